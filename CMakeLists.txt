@@ -1,0 +1,80 @@
+cmake_minimum_required(VERSION 3.18)
+project(obstab VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Small-signal stability analysis of sensorless motor-drive observers")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(OBSTAB_WERROR "Treat compiler warnings as errors" OFF)
+option(OBSTAB_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(OBSTAB_BUILD_EXAMPLES "Build the examples" ON)
+option(OBSTAB_BUILD_BENCH "Build the Google Benchmark programs under tests/bench" OFF)
+option(OBSTAB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+find_package(NLopt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+add_library(obstab_warnings INTERFACE)
+target_compile_options(obstab_warnings INTERFACE -Wall -Wextra -Wpedantic
+                       $<$<BOOL:${OBSTAB_WERROR}>:-Werror>)
+if(OBSTAB_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# The library: every .cpp under src/ except the command-line front end in src/cli/.
+file(GLOB_RECURSE OBSTAB_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
+list(FILTER OBSTAB_LIB_SOURCES EXCLUDE REGEX "/src/cli/")
+add_library(obstab ${OBSTAB_LIB_SOURCES})
+add_library(obstab::obstab ALIAS obstab)
+target_include_directories(obstab PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(obstab
+  PUBLIC Eigen3::Eigen
+  PRIVATE $<BUILD_INTERFACE:obstab_warnings> $<BUILD_INTERFACE:fmt::fmt>
+          $<BUILD_INTERFACE:tomlplusplus::tomlplusplus> $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
+          ${NLOPT_LIBRARIES})
+set_target_properties(obstab PROPERTIES POSITION_INDEPENDENT_CODE ON)
+configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/obstab/version.hpp @ONLY)
+
+# The command-line tool.
+file(GLOB_RECURSE OBSTAB_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
+add_executable(obstab_cli ${OBSTAB_CLI_SOURCES})
+set_target_properties(obstab_cli PROPERTIES OUTPUT_NAME obstab)
+target_link_libraries(obstab_cli PRIVATE obstab obstab_warnings fmt::fmt CLI11::CLI11
+                      tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+
+# Installation and the exported CMake package: find_package(obstab) -> obstab::obstab.
+install(TARGETS obstab EXPORT obstabTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS obstab_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/obstab DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${PROJECT_BINARY_DIR}/include/obstab/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/obstab)
+install(EXPORT obstabTargets NAMESPACE obstab:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/obstab)
+configure_package_config_file(cmake/obstabConfig.cmake.in ${PROJECT_BINARY_DIR}/obstabConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/obstab)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/obstabConfigVersion.cmake COMPATIBILITY SameMajorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/obstabConfig.cmake ${PROJECT_BINARY_DIR}/obstabConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/obstab)
+
+if(OBSTAB_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(OBSTAB_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()

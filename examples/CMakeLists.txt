@@ -1,0 +1,10 @@
+# Short programs that use the library API the way a user would; each is also a smoke test.
+file(GLOB OBSTAB_EXAMPLES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(src ${OBSTAB_EXAMPLES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(example_${name} ${src})
+  target_link_libraries(example_${name} PRIVATE obstab obstab_warnings)
+  if(OBSTAB_BUILD_TESTS)
+    add_test(NAME example.${name} COMMAND example_${name})
+  endif()
+endforeach()
