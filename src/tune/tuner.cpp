@@ -86,7 +86,8 @@ class Evaluator {
     for (const auto& c : problem_.constraints) {
       const double ck = c.function(v);
       p.constraints.push_back(ck);
-      if (!std::isfinite(ck)) p.finite = false;
+      // -inf is satisfied by any margin (e.g. an infinite phase margin); NaN and +inf are not.
+      if (std::isnan(ck) || ck == HUGE_VAL) p.finite = false;
       violation = std::max(violation, ck);
     }
     p.violation = p.finite ? violation : std::numeric_limits<double>::infinity();
@@ -104,7 +105,8 @@ class Evaluator {
   }
   static double nlopt_constraint(const Point& p, std::size_t k) {
     const double c = p.constraints[k];
-    return std::isfinite(c) ? c : HUGE_VAL;
+    if (std::isnan(c) || c == HUGE_VAL) return HUGE_VAL;
+    return std::max(c, -1e10);  // keep COBYLA's linear models finite for a -inf constraint value
   }
 
   // Forward-difference gradient of the NLopt objective (k = npos) or of constraint k.

@@ -372,3 +372,15 @@ TEST_CASE("minimising the spectral abscissa of a 2x2 companion matrix finds the 
   CHECK(s.params.at("k1") == Approx(4.0).margin(1e-3));
   CHECK(s.params.at("k2") == Approx(4.0).margin(1e-2));
 }
+
+TEST_CASE("a constraint value of -inf counts as satisfied, NaN as violated", "[tune][tuner]") {
+  Problem p = quadratic();
+  p.constraints.push_back({"always_met", [](const Values&) { return -std::numeric_limits<double>::infinity(); }});
+  const Summary s = solve(p, quiet_options());
+  CHECK(s.feasible);
+  CHECK(s.objective == Approx(2.0).margin(1e-6));  // COBYLA: 1e-6 with the default xtol 1e-6
+  Problem q = quadratic();
+  q.constraints.push_back({"undefined", [](const Values&) { return std::nan(""); }});
+  const Summary t = solve(q, quiet_options());
+  CHECK_FALSE(t.feasible);
+}
