@@ -1,0 +1,89 @@
+#pragma once
+// Stability verdicts, stability boundaries along a one-parameter sweep, two-parameter maps.
+//
+// Verdict of a matrix A with eigenvalues lambda_i, spectral abscissa alpha = max_i Re(lambda_i)
+// attained by lambda* (1/s), and threshold m = marginal_tolerance * max(1, |lambda*|):
+//   stable    alpha < -m
+//   marginal  |alpha| <= m     (an eigenvalue on the imaginary axis within the tolerance)
+//   unstable  alpha > m
+// The threshold is relative to |lambda*| (absolute below 1 rad/s) because the eigenvalue solver's
+// error grows like eps*||A||: a lossless oscillator at 1e4 rad/s gets Re = O(1e-12), which must
+// not be reported as unstable.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "obstab/core/sweep.hpp"
+
+namespace obstab::core {
+
+enum class Verdict { stable = 0, marginal = 1, unstable = 2 };
+/// "stable", "marginal" or "unstable".
+std::string to_string(Verdict v);
+
+struct SpectrumVerdict {
+  double max_real_part;  ///< spectral abscissa alpha (1/s)
+  double threshold;      ///< m = marginal_tolerance * max(1, |lambda*|) (1/s)
+  Verdict verdict;
+};
+/// Verdict of a set of eigenvalues (non-empty) for a marginal tolerance >= 0 (see file comment).
+SpectrumVerdict classify(const Eigen::VectorXcd& lambda, double marginal_tolerance = 1e-9);
+
+struct Interval {
+  double lo, hi;  ///< closed interval [lo, hi] in the unit of the parameter; lo <= hi
+};
+
+struct StabilityOptions {
+  double tolerance = 1e-9;           ///< bisection tolerance in the parameter (unit of p), > 0
+  double marginal_tolerance = 1e-9;  ///< relative imaginary-axis band, see file comment, >= 0
+  int max_bisections = 200;          ///< safety cap per boundary, >= 1
+  std::string validate() const;
+};
+
+struct StabilityReport {
+  /// Maximal intervals with verdict unstable. An end strictly inside the grid is refined by
+  /// bisection to within options.tolerance: to the root of alpha(p) when the neighbouring grid
+  /// point is stable, to the edge of the marginal band when it is marginal. An interval that
+  /// touches a grid end is closed at that end (lo = grid.front() or hi = grid.back()).
+  std::vector<Interval> unstable;
+  /// Maximal intervals with verdict marginal, ends refined the same way. A single marginal grid
+  /// point between a stable and an unstable neighbour is a transversal crossing (the grid landed
+  /// in the band): it is not reported here and the unstable end is the root of alpha.
+  std::vector<Interval> marginal;
+  double max_real_part;     ///< max of alpha over the grid and the refinement points (1/s)
+  double parameter_at_max;  ///< where it is attained
+  std::vector<double> grid_max_real_part;  ///< alpha at each grid point (1/s)
+  std::vector<Verdict> grid_verdict;       ///< verdict at each grid point
+  int evaluations = 0;                     ///< number of eigenvalue solves
+};
+
+/// Stability boundaries of x' = A(p) x along a strictly increasing grid (>= 1 point).
+/// Resolution: a pair of sign changes between two neighbouring grid points is not seen; refine
+/// the grid where that matters. Throws InputError for a bad grid or options or a bad A(p).
+StabilityReport stability_intervals(const MatrixBuilder& A_of_p, const std::vector<double>& grid,
+                                    const StabilityOptions& options = {});
+
+struct StabilityMapOptions {
+  double marginal_tolerance = 1e-9;  ///< as in StabilityOptions, >= 0
+  /// worker threads over rows of p1 (std::thread), >= 0; 0 = std::thread::hardware_concurrency().
+  /// With more than one thread the builder is called concurrently and must be thread-safe.
+  int threads = 1;
+  std::string validate() const;
+};
+
+struct StabilityMap {
+  std::vector<double> p1, p2;
+  Eigen::MatrixXd max_real_part;  ///< rows p1, cols p2: spectral abscissa (1/s)
+  std::vector<Verdict> verdict;   ///< row-major, index i * p2.size() + j
+  Verdict at(std::size_t i, std::size_t j) const { return verdict[i * p2.size() + j]; }
+  std::size_t count(Verdict v) const;
+};
+
+/// Spectral abscissa and verdict of A(p1_i, p2_j) on the full grid (strictly increasing grids).
+StabilityMap stability_map(const std::function<Eigen::MatrixXd(double, double)>& A_of_p1p2,
+                           const std::vector<double>& grid1, const std::vector<double>& grid2,
+                           const StabilityMapOptions& options = {});
+
+}  // namespace obstab::core

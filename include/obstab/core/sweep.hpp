@@ -1,0 +1,133 @@
+#pragma once
+// Pole loci against an arbitrary parameter p (speed, load, a gain, a parameter error, ...).
+//
+// General control libraries offer root loci against a loop gain only; pole_locus() takes any
+// builder p -> A(p) and returns the eigenvalues at every grid point, with the columns ("branches")
+// matched between neighbouring points so that every column is a continuous curve.
+//
+// Branch matching (documented algorithm):
+//  1. Each point's eigenvalues are assigned to the branches by an exact minimum-total-distance
+//     assignment, sum_k |predicted_k - lambda_sigma(k)| -> min over permutations sigma, solved
+//     with the Hungarian (Kuhn-Munkres, shortest augmenting path) algorithm in O(n^3). This is
+//     exact for every n, not a greedy nearest-neighbour pass.
+//  2. predicted_k is the previous point of branch k (LocusOptions::extrapolate = false), or by
+//     default its linear extrapolation from the two previous points,
+//       predicted_k = lambda_k[i-1] + (lambda_k[i-1] - lambda_k[i-2]) (p_i - p_{i-1})/(p_{i-1} - p_{i-2}),
+//     so that two loci crossing at one point pass through each other instead of bouncing off
+//     (plain nearest-neighbour matching cannot tell a crossing from a touch). The first step
+//     always matches against the previous point.
+//  3. Columns of the first grid point are sorted by (Re, Im) ascending; column j is branch id j.
+#include <algorithm>
+#include <complex>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "obstab/core/eigen.hpp"
+#include "obstab/error.hpp"
+
+namespace obstab::core {
+
+/// Builds the state matrix at parameter p; must return the same square size for every p.
+using MatrixBuilder = std::function<Eigen::MatrixXd(double p)>;
+/// Complex-coefficient variant (e.g. complex space-vector models).
+using ComplexMatrixBuilder = std::function<Eigen::MatrixXcd(double p)>;
+
+struct PoleLocus {
+  std::vector<double> parameter;  ///< the grid (unit of p)
+  Eigen::MatrixXcd eigenvalues;   ///< rows = grid points, cols = branch id (1/s)
+  Eigen::Index branches() const { return eigenvalues.cols(); }
+};
+
+struct LocusOptions {
+  /// Match against the linear extrapolation of each branch (true) or its last point (false).
+  bool extrapolate = true;
+  std::string validate() const { return ""; }
+};
+
+/// Eigenvalue loci of A(p) over a strictly increasing, finite grid (at least one point).
+/// Throws InputError for a bad grid, a size change of A(p), or a non-finite entry (naming p).
+PoleLocus pole_locus(const MatrixBuilder& A_of_p, const std::vector<double>& grid);
+PoleLocus pole_locus(const MatrixBuilder& A_of_p, const std::vector<double>& grid,
+                     const LocusOptions& options);
+PoleLocus pole_locus_complex(const ComplexMatrixBuilder& A_of_p, const std::vector<double>& grid,
+                             const LocusOptions& options = {});
+
+/// Exact minimum-cost assignment of an n x n cost matrix (Hungarian algorithm, O(n^3)):
+/// returns col[i], the column assigned to row i, minimising sum_i cost(i, col[i]).
+/// Costs must be finite. Ties are broken deterministically.
+std::vector<int> min_cost_assignment(const Eigen::MatrixXd& cost);
+
+/// "" when grid is non-empty, finite and strictly increasing; otherwise the reason, naming `what`.
+std::string validate_grid(const std::vector<double>& grid, const std::string& what = "grid");
+
+namespace detail {
+
+/// Reorders `current` in place so that current(k) continues the branch predicted at predicted(k)
+/// (minimum total distance). `cost` is a workspace (resized only when n changes).
+void match_branches(const Eigen::VectorXcd& predicted, Eigen::VectorXcd& current,
+                    Eigen::MatrixXd& cost);
+
+/// Shared implementation: eig_at(p) returns the eigenvalues at p as a VectorXcd-compatible vector.
+template <class EigAt>
+PoleLocus pole_locus_impl(EigAt&& eig_at, const std::vector<double>& grid,
+                          const LocusOptions& options) {
+  throw_if_invalid(validate_grid(grid, "pole_locus grid"));
+  PoleLocus out;
+  out.parameter = grid;
+  const Eigen::Index m = static_cast<Eigen::Index>(grid.size());
+  Eigen::VectorXcd current = eig_at(grid[0]);
+  const Eigen::Index n = current.size();
+  // Sort the first point by (Re, Im) so branch ids are reproducible.
+  std::sort(current.data(), current.data() + n,
+            [](const std::complex<double>& a, const std::complex<double>& b) {
+              return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag();
+            });
+  out.eigenvalues.resize(m, n);
+  out.eigenvalues.row(0) = current.transpose();
+  Eigen::VectorXcd predicted(n);
+  Eigen::MatrixXd cost(n, n);
+  for (Eigen::Index i = 1; i < m; ++i) {
+    const double p = grid[static_cast<std::size_t>(i)];
+    current = eig_at(p);
+    if (current.size() != n)
+      throw InputError("pole_locus: A(p) at p = " + std::to_string(p) + " has " +
+                       std::to_string(current.size()) + " eigenvalues: must have " +
+                       std::to_string(n) + " at every grid point (same size)");
+    if (options.extrapolate && i >= 2) {
+      const double r = (p - grid[static_cast<std::size_t>(i - 1)]) /
+                       (grid[static_cast<std::size_t>(i - 1)] - grid[static_cast<std::size_t>(i - 2)]);
+      predicted = out.eigenvalues.row(i - 1).transpose() +
+                  r * (out.eigenvalues.row(i - 1) - out.eigenvalues.row(i - 2)).transpose();
+    } else {
+      predicted = out.eigenvalues.row(i - 1).transpose();
+    }
+    match_branches(predicted, current, cost);
+    out.eigenvalues.row(i) = current.transpose();
+  }
+  return out;
+}
+
+}  // namespace detail
+
+/// Fixed-size fast path: builder returns Eigen::Matrix<double, N, N> (no per-point allocation of
+/// the matrix or the eigen solver workspace). Same matching as pole_locus().
+template <int N, class Builder>
+PoleLocus pole_locus_fixed(Builder&& A_of_p, const std::vector<double>& grid,
+                           const LocusOptions& options = {}) {
+  Eigen::VectorXcd lambda(N);
+  return detail::pole_locus_impl(
+      [&](double p) -> const Eigen::VectorXcd& {
+        const Eigen::Matrix<double, N, N> A = A_of_p(p);
+        if (!A.allFinite())
+          throw InputError("pole_locus: A(p) at p = " + std::to_string(p) +
+                           " has a non-finite entry: every entry must be finite");
+        lambda = eigenvalues<N>(A);
+        return lambda;
+      },
+      grid, options);
+}
+
+}  // namespace obstab::core

@@ -1,0 +1,228 @@
+#include "obstab/core/stability.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <thread>
+
+#include "obstab/error.hpp"
+
+namespace obstab::core {
+
+std::string to_string(Verdict v) {
+  switch (v) {
+    case Verdict::stable: return "stable";
+    case Verdict::marginal: return "marginal";
+    case Verdict::unstable: return "unstable";
+  }
+  return "unknown";
+}
+
+SpectrumVerdict classify(const Eigen::VectorXcd& lambda, double marginal_tolerance) {
+  if (lambda.size() == 0) throw InputError("classify: no eigenvalues: need at least one");
+  Eigen::Index k = 0;
+  lambda.real().maxCoeff(&k);
+  const double alpha = lambda(k).real();
+  const double m = marginal_tolerance * std::max(1.0, std::abs(lambda(k)));
+  const Verdict v = alpha > m ? Verdict::unstable : (alpha < -m ? Verdict::stable : Verdict::marginal);
+  return SpectrumVerdict{alpha, m, v};
+}
+
+std::string StabilityOptions::validate() const {
+  if (!(tolerance > 0.0) || !std::isfinite(tolerance))
+    return "stability.tolerance = " + std::to_string(tolerance) + ": must be > 0 and finite (unit of p)";
+  if (!(marginal_tolerance >= 0.0) || !std::isfinite(marginal_tolerance))
+    return "stability.marginal_tolerance = " + std::to_string(marginal_tolerance) +
+           ": must be >= 0 and finite (relative)";
+  if (max_bisections < 1)
+    return "stability.max_bisections = " + std::to_string(max_bisections) + ": must be >= 1";
+  return "";
+}
+
+std::string StabilityMapOptions::validate() const {
+  if (!(marginal_tolerance >= 0.0) || !std::isfinite(marginal_tolerance))
+    return "stability_map.marginal_tolerance = " + std::to_string(marginal_tolerance) +
+           ": must be >= 0 and finite (relative)";
+  if (threads < 0) return "stability_map.threads = " + std::to_string(threads) + ": must be >= 0";
+  return "";
+}
+
+std::size_t StabilityMap::count(Verdict v) const {
+  return static_cast<std::size_t>(std::count(verdict.begin(), verdict.end(), v));
+}
+
+namespace {
+
+// `where()` builds the location text only when an error is thrown (no string per point).
+template <class Where>
+SpectrumVerdict classify_matrix(const Eigen::MatrixXd& A, const Where& where,
+                                double marginal_tolerance) {
+  if (A.rows() == 0 || A.rows() != A.cols())
+    throw InputError("stability: A at " + where() + " is " +
+                     std::to_string(A.rows()) + "x" + std::to_string(A.cols()) +
+                     ": must be non-empty and square");
+  if (!A.allFinite())
+    throw InputError("stability: A at " + where() +
+                     " has a non-finite entry: every entry must be finite");
+  return classify(eigenvalues(A), marginal_tolerance);
+}
+
+SpectrumVerdict evaluate(const MatrixBuilder& A_of_p, double p, double marginal_tolerance) {
+  return classify_matrix(A_of_p(p), [p] { return "p = " + std::to_string(p); },
+                         marginal_tolerance);
+}
+
+class Refiner {
+ public:
+  Refiner(const MatrixBuilder& A_of_p, const StabilityOptions& o, StabilityReport& r)
+      : A_of_p_(A_of_p), o_(o), r_(r) {}
+
+  SpectrumVerdict eval(double p) {
+    const SpectrumVerdict s = evaluate(A_of_p_, p, o_.marginal_tolerance);
+    ++r_.evaluations;
+    if (s.max_real_part > r_.max_real_part) {
+      r_.max_real_part = s.max_real_part;
+      r_.parameter_at_max = p;
+    }
+    return s;
+  }
+
+  // Bisection between a (pred true) and b (pred false), in either order on the axis, until the
+  // bracket is within the tolerance; returns the bracket midpoint (error <= tolerance / 2).
+  template <class Pred>
+  double bisect(double a, double b, Pred pred) {
+    for (int it = 0; it < o_.max_bisections && std::abs(b - a) > o_.tolerance; ++it) {
+      const double mid = 0.5 * (a + b);
+      if (mid == a || mid == b) break;  // floating-point resolution reached
+      if (pred(eval(mid))) a = mid; else b = mid;
+    }
+    return 0.5 * (a + b);
+  }
+
+  // Root of alpha between a stable-side point s and an unstable-side point u.
+  double root(double s, double u) {
+    return bisect(u, s, [](const SpectrumVerdict& v) { return v.max_real_part > 0.0; });
+  }
+  // Edge of the set {verdict == inside} between a point with that verdict and one without.
+  double edge(double in, double out, Verdict inside) {
+    return bisect(in, out, [inside](const SpectrumVerdict& v) { return v.verdict == inside; });
+  }
+
+ private:
+  const MatrixBuilder& A_of_p_;
+  const StabilityOptions& o_;
+  StabilityReport& r_;
+};
+
+}  // namespace
+
+StabilityReport stability_intervals(const MatrixBuilder& A_of_p, const std::vector<double>& grid,
+                                    const StabilityOptions& options) {
+  throw_if_invalid(validate_grid(grid, "stability grid"));
+  throw_if_invalid(options.validate());
+  StabilityReport r;
+  r.max_real_part = -std::numeric_limits<double>::infinity();
+  r.parameter_at_max = grid.front();
+  Refiner ref(A_of_p, options, r);
+  const std::size_t n = grid.size();
+  r.grid_max_real_part.resize(n);
+  r.grid_verdict.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const SpectrumVerdict s = ref.eval(grid[i]);
+    r.grid_max_real_part[i] = s.max_real_part;
+    r.grid_verdict[i] = s.verdict;
+  }
+  const auto& v = r.grid_verdict;
+  const auto V = [&](std::size_t i) { return v[i]; };
+  // A single marginal grid point with a stable neighbour on one side and an unstable one on the
+  // other: the grid landed inside the band of a transversal crossing.
+  const auto transversal = [&](std::size_t i) {
+    if (V(i) != Verdict::marginal || i == 0 || i + 1 >= n) return false;
+    return (V(i - 1) == Verdict::stable && V(i + 1) == Verdict::unstable) ||
+           (V(i - 1) == Verdict::unstable && V(i + 1) == Verdict::stable);
+  };
+  // Refined left end of a run starting at grid index a with verdict `inside`.
+  const auto left_end = [&](std::size_t a, Verdict inside) -> double {
+    if (a == 0) return grid.front();
+    const std::size_t q = a - 1;
+    if (inside == Verdict::unstable) {
+      if (V(q) == Verdict::stable) return ref.root(grid[q], grid[a]);
+      if (transversal(q)) return ref.root(grid[q - 1], grid[a]);
+    }
+    return ref.edge(grid[a], grid[q], inside);
+  };
+  const auto right_end = [&](std::size_t b, Verdict inside) -> double {
+    if (b + 1 == n) return grid.back();
+    const std::size_t q = b + 1;
+    if (inside == Verdict::unstable) {
+      if (V(q) == Verdict::stable) return ref.root(grid[q], grid[b]);
+      if (transversal(q)) return ref.root(grid[q + 1], grid[b]);
+    }
+    return ref.edge(grid[b], grid[q], inside);
+  };
+  for (std::size_t i = 0; i < n;) {
+    std::size_t j = i;
+    while (j + 1 < n && V(j + 1) == V(i)) ++j;
+    if (V(i) == Verdict::unstable) {
+      r.unstable.push_back(Interval{left_end(i, Verdict::unstable), right_end(j, Verdict::unstable)});
+    } else if (V(i) == Verdict::marginal && !(i == j && transversal(i))) {
+      r.marginal.push_back(Interval{left_end(i, Verdict::marginal), right_end(j, Verdict::marginal)});
+    }
+    i = j + 1;
+  }
+  return r;
+}
+
+StabilityMap stability_map(const std::function<Eigen::MatrixXd(double, double)>& A_of_p1p2,
+                           const std::vector<double>& grid1, const std::vector<double>& grid2,
+                           const StabilityMapOptions& options) {
+  throw_if_invalid(validate_grid(grid1, "stability_map grid1"));
+  throw_if_invalid(validate_grid(grid2, "stability_map grid2"));
+  throw_if_invalid(options.validate());
+  StabilityMap map;
+  map.p1 = grid1;
+  map.p2 = grid2;
+  const std::size_t n1 = grid1.size(), n2 = grid2.size();
+  map.max_real_part.resize(static_cast<Eigen::Index>(n1), static_cast<Eigen::Index>(n2));
+  map.verdict.assign(n1 * n2, Verdict::stable);
+  const auto row = [&](std::size_t i) {
+    for (std::size_t j = 0; j < n2; ++j) {
+      const double p1 = grid1[i], p2 = grid2[j];
+      const SpectrumVerdict s = classify_matrix(
+          A_of_p1p2(p1, p2),
+          [p1, p2] { return "(p1, p2) = (" + std::to_string(p1) + ", " + std::to_string(p2) + ")"; },
+          options.marginal_tolerance);
+      map.max_real_part(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = s.max_real_part;
+      map.verdict[i * n2 + j] = s.verdict;
+    }
+  };
+  std::size_t threads = options.threads == 0 ? std::max(1u, std::thread::hardware_concurrency())
+                                             : static_cast<std::size_t>(options.threads);
+  threads = std::min(threads, n1);
+  if (threads <= 1) {
+    for (std::size_t i = 0; i < n1; ++i) row(i);
+    return map;
+  }
+  std::atomic<std::size_t> next{0};
+  std::vector<std::exception_ptr> errors(threads);
+  std::vector<std::thread> pool;
+  pool.reserve(threads);
+  for (std::size_t t = 0; t < threads; ++t) {
+    pool.emplace_back([&, t] {
+      try {
+        for (std::size_t i = next++; i < n1; i = next++) row(i);
+      } catch (...) {
+        errors[t] = std::current_exception();
+        next = n1;  // stop the other workers early
+      }
+    });
+  }
+  for (auto& th : pool) th.join();
+  for (auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  return map;
+}
+
+}  // namespace obstab::core

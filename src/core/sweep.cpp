@@ -1,0 +1,126 @@
+#include "obstab/core/sweep.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace obstab::core {
+
+std::string validate_grid(const std::vector<double>& grid, const std::string& what) {
+  if (grid.empty()) return what + " size = 0: must have at least 1 point";
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    if (!std::isfinite(grid[i]))
+      return what + "[" + std::to_string(i) + "] = " + std::to_string(grid[i]) + ": must be finite";
+    if (i > 0 && !(grid[i] > grid[i - 1]))
+      return what + "[" + std::to_string(i) + "] = " + std::to_string(grid[i]) +
+             ": must be strictly increasing (previous " + std::to_string(grid[i - 1]) + ")";
+  }
+  return "";
+}
+
+std::vector<int> min_cost_assignment(const Eigen::MatrixXd& cost) {
+  // Hungarian algorithm with potentials (shortest augmenting path), 1-based internal indexing.
+  const int n = static_cast<int>(cost.rows());
+  if (cost.cols() != cost.rows())
+    throw InputError("min_cost_assignment: cost = " + std::to_string(cost.rows()) + "x" +
+                     std::to_string(cost.cols()) + ": must be square");
+  if (!cost.allFinite()) throw InputError("min_cost_assignment: every cost must be finite");
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> u(static_cast<std::size_t>(n) + 1, 0.0), v(u), minv(u);
+  std::vector<int> p(static_cast<std::size_t>(n) + 1, 0), way(p);
+  std::vector<char> used(static_cast<std::size_t>(n) + 1, 0);
+  for (int i = 1; i <= n; ++i) {
+    p[0] = i;
+    int j0 = 0;
+    std::fill(minv.begin(), minv.end(), inf);
+    std::fill(used.begin(), used.end(), 0);
+    do {
+      used[static_cast<std::size_t>(j0)] = 1;
+      const int i0 = p[static_cast<std::size_t>(j0)];
+      double delta = inf;
+      int j1 = 0;
+      for (int j = 1; j <= n; ++j) {
+        const auto sj = static_cast<std::size_t>(j);
+        if (used[sj]) continue;
+        const double cur = cost(i0 - 1, j - 1) - u[static_cast<std::size_t>(i0)] - v[sj];
+        if (cur < minv[sj]) {
+          minv[sj] = cur;
+          way[sj] = j0;
+        }
+        if (minv[sj] < delta) {
+          delta = minv[sj];
+          j1 = j;
+        }
+      }
+      for (int j = 0; j <= n; ++j) {
+        const auto sj = static_cast<std::size_t>(j);
+        if (used[sj]) {
+          u[static_cast<std::size_t>(p[sj])] += delta;
+          v[sj] -= delta;
+        } else {
+          minv[sj] -= delta;
+        }
+      }
+      j0 = j1;
+    } while (p[static_cast<std::size_t>(j0)] != 0);
+    do {
+      const int j1 = way[static_cast<std::size_t>(j0)];
+      p[static_cast<std::size_t>(j0)] = p[static_cast<std::size_t>(j1)];
+      j0 = j1;
+    } while (j0 != 0);
+  }
+  std::vector<int> col(static_cast<std::size_t>(n), 0);
+  for (int j = 1; j <= n; ++j) col[static_cast<std::size_t>(p[static_cast<std::size_t>(j)] - 1)] = j - 1;
+  return col;
+}
+
+namespace detail {
+
+void match_branches(const Eigen::VectorXcd& predicted, Eigen::VectorXcd& current,
+                    Eigen::MatrixXd& cost) {
+  const Eigen::Index n = current.size();
+  if (n <= 1) return;
+  cost.resize(n, n);
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = 0; i < n; ++i) cost(i, j) = std::abs(predicted(i) - current(j));
+  const std::vector<int> col = min_cost_assignment(cost);
+  Eigen::VectorXcd reordered(n);
+  for (Eigen::Index i = 0; i < n; ++i) reordered(i) = current(col[static_cast<std::size_t>(i)]);
+  current = reordered;
+}
+
+}  // namespace detail
+
+namespace {
+template <class Matrix, class Builder>
+Eigen::VectorXcd checked_eigenvalues(const Builder& A_of_p, double p) {
+  const Matrix A = A_of_p(p);
+  if (A.rows() == 0 || A.rows() != A.cols())
+    throw InputError("pole_locus: A(p) at p = " + std::to_string(p) + " is " +
+                     std::to_string(A.rows()) + "x" + std::to_string(A.cols()) +
+                     ": must be non-empty and square");
+  if (!A.allFinite())
+    throw InputError("pole_locus: A(p) at p = " + std::to_string(p) +
+                     " has a non-finite entry: every entry must be finite");
+  return eigenvalues(A);
+}
+}  // namespace
+
+PoleLocus pole_locus(const MatrixBuilder& A_of_p, const std::vector<double>& grid,
+                     const LocusOptions& options) {
+  return detail::pole_locus_impl(
+      [&](double p) { return checked_eigenvalues<Eigen::MatrixXd>(A_of_p, p); }, grid, options);
+}
+
+PoleLocus pole_locus(const MatrixBuilder& A_of_p, const std::vector<double>& grid) {
+  return pole_locus(A_of_p, grid, LocusOptions{});
+}
+
+PoleLocus pole_locus_complex(const ComplexMatrixBuilder& A_of_p, const std::vector<double>& grid,
+                             const LocusOptions& options) {
+  return detail::pole_locus_impl(
+      [&](double p) { return checked_eigenvalues<Eigen::MatrixXcd>(A_of_p, p); }, grid, options);
+}
+
+}  // namespace obstab::core

@@ -1,0 +1,186 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "obstab/core/stability.hpp"
+
+using namespace obstab::core;
+
+namespace {
+
+std::vector<double> uniform(double lo, double hi, int n) {
+  std::vector<double> g(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) g[static_cast<std::size_t>(i)] = lo + (hi - lo) * i / (n - 1);
+  return g;
+}
+
+// 3x3 matrix with eigenvalues {r, -1, -2}, hidden by a fixed well-conditioned similarity.
+Eigen::MatrixXd hidden(double r) {
+  Eigen::Matrix3d T;
+  T << 2, 1, 0, 0.5, 3, 1, 0, 1, 2;
+  return T * Eigen::Vector3d(r, -1.0, -2.0).asDiagonal() * T.inverse();
+}
+
+// Oscillatory pair r +- j w (2x2 real block).
+Eigen::MatrixXd pair(double r, double w) {
+  Eigen::MatrixXd A(2, 2);
+  A << r, w, -w, r;
+  return A;
+}
+
+}  // namespace
+
+TEST_CASE("unstable intervals of p^2 - 0.25 end at +-0.5 to 1e-9", "[core][stability]") {
+  const MatrixBuilder build = [](double p) { return hidden(p * p - 0.25); };
+  // 40 points: the grid does not contain +-0.5, so both ends are found by bisection.
+  const StabilityReport r = stability_intervals(build, uniform(-1.0, 1.0, 40));
+  REQUIRE(r.unstable.size() == 2);
+  CHECK(r.marginal.empty());
+  // Left interval touches the grid start: closed there. Boundaries: the bisection returns the
+  // bracket midpoint (error <= tolerance/2 = 5e-10) of the root of alpha; alpha has slope 1 and
+  // eigenvalue errors ~1e-16, so 1e-9 is the documented accuracy.
+  CHECK(r.unstable[0].lo == -1.0);
+  CHECK(std::abs(r.unstable[0].hi - (-0.5)) < 1e-9);
+  CHECK(std::abs(r.unstable[1].lo - 0.5) < 1e-9);
+  CHECK(r.unstable[1].hi == 1.0);
+  CHECK(r.max_real_part == Approx(0.75).epsilon(1e-12));
+  CHECK(std::abs(r.parameter_at_max) == 1.0);
+  CHECK(r.grid_verdict.front() == Verdict::unstable);
+  CHECK(r.grid_verdict[20] == Verdict::stable);
+}
+
+TEST_CASE("a grid point on the boundary is a crossing, not a marginal interval",
+          "[core][stability]") {
+  const MatrixBuilder build = [](double p) { return hidden(p * p - 0.25); };
+  const auto grid = uniform(-1.0, 1.0, 41);  // contains +-0.5 exactly
+  const StabilityReport r = stability_intervals(build, grid);
+  CHECK(r.grid_verdict[10] == Verdict::marginal);  // p = -0.5
+  CHECK(r.grid_verdict[30] == Verdict::marginal);  // p = +0.5
+  CHECK(r.marginal.empty());
+  REQUIRE(r.unstable.size() == 2);
+  CHECK(std::abs(r.unstable[0].hi + 0.5) < 1e-9);
+  CHECK(std::abs(r.unstable[1].lo - 0.5) < 1e-9);
+}
+
+TEST_CASE("a tighter tolerance gives a tighter boundary", "[core][stability]") {
+  // Boundary sqrt(0.3) is irrational, so it is never a grid or bisection point.
+  const MatrixBuilder build = [](double p) { return hidden(p * p - 0.3); };
+  StabilityOptions o;
+  o.tolerance = 1e-4;
+  const auto coarse = stability_intervals(build, uniform(0.0, 1.0, 11), o);
+  o.tolerance = 1e-12;
+  const auto fine = stability_intervals(build, uniform(0.0, 1.0, 11), o);
+  REQUIRE(coarse.unstable.size() == 1);
+  REQUIRE(fine.unstable.size() == 1);
+  CHECK(std::abs(coarse.unstable[0].lo - std::sqrt(0.3)) < 0.5e-4);
+  CHECK(std::abs(fine.unstable[0].lo - std::sqrt(0.3)) < 1e-12);
+  CHECK(fine.evaluations > coarse.evaluations);
+}
+
+TEST_CASE("lossless oscillation is marginal, band relative to |lambda|", "[core][stability]") {
+  // r(p) = -max(p, 0), pair r +- j 1000: on the axis for p <= 0, stable for p > 0. The band is
+  // |Re| <= 1e-9 * |lambda| ~ 1e-6, so the marginal interval ends at p ~ 1e-6 (not 1e-9).
+  const double w = 1000.0;
+  const MatrixBuilder build = [w](double p) { return pair(-std::max(p, 0.0), w); };
+  const StabilityReport r = stability_intervals(build, uniform(-1.0, 1.0, 30));
+  CHECK(r.unstable.empty());
+  REQUIRE(r.marginal.size() == 1);
+  CHECK(r.marginal[0].lo == -1.0);
+  // Band edge p* solves p = 1e-9 sqrt(p^2 + w^2), p* = 1e-6 (1 + O(1e-12)); bisection 5e-10.
+  CHECK(std::abs(r.marginal[0].hi - 1e-6) < 1e-9);
+}
+
+TEST_CASE("stable, marginal and unstable stretches are told apart", "[core][stability]") {
+  // r(p) = p + 0.3 (p < -0.3), 0 (|p| <= 0.3), p - 0.3 (p > 0.3); eigenvalues r +- j.
+  const MatrixBuilder build = [](double p) {
+    const double r = p < -0.3 ? p + 0.3 : (p > 0.3 ? p - 0.3 : 0.0);
+    return pair(r, 1.0);
+  };
+  const StabilityReport r = stability_intervals(build, uniform(-1.0, 1.0, 26));
+  REQUIRE(r.marginal.size() == 1);
+  REQUIRE(r.unstable.size() == 1);
+  // Band edges at |r| = 1e-9 |lambda| ~ 1e-9: -0.3 - 1e-9 and 0.3 + 1e-9; bisection +- 5e-10.
+  CHECK(std::abs(r.marginal[0].lo - (-0.3 - 1e-9)) < 1e-9);
+  CHECK(std::abs(r.marginal[0].hi - (0.3 + 1e-9)) < 1e-9);
+  CHECK(std::abs(r.unstable[0].lo - (0.3 + 1e-9)) < 1e-9);
+  CHECK(r.unstable[0].hi == 1.0);
+  CHECK(r.max_real_part == Approx(0.7).epsilon(1e-12));
+  CHECK(r.parameter_at_max == 1.0);
+}
+
+TEST_CASE("an eigenvalue touching the axis at one point gives a thin marginal interval",
+          "[core][stability]") {
+  // alpha(p) = -p^2 touches 0 at p = 0: marginal where p^2 <= 1e-9, |p| <= 3.16e-5.
+  const MatrixBuilder build = [](double p) { return hidden(-p * p); };
+  const StabilityReport r = stability_intervals(build, uniform(-1.0, 1.0, 21));
+  CHECK(r.unstable.empty());
+  REQUIRE(r.marginal.size() == 1);
+  CHECK(std::abs(r.marginal[0].lo + std::sqrt(1e-9)) < 1e-9);
+  CHECK(std::abs(r.marginal[0].hi - std::sqrt(1e-9)) < 1e-9);
+}
+
+TEST_CASE("classify uses the documented relative band", "[core][stability]") {
+  Eigen::VectorXcd l(2);
+  l << std::complex<double>(0.5e-9, 0.0), std::complex<double>(-3.0, 0.0);
+  CHECK(classify(l).verdict == Verdict::marginal);
+  l(0) = std::complex<double>(2e-9, 0.0);
+  CHECK(classify(l).verdict == Verdict::unstable);
+  l(0) = std::complex<double>(2e-9, 1e4);  // band 1e-5 at |lambda| = 1e4
+  CHECK(classify(l).verdict == Verdict::marginal);
+  CHECK(classify(l).threshold == Approx(1e-5).epsilon(1e-12));
+  l(0) = std::complex<double>(-2e-9, 0.0);
+  CHECK(classify(l).verdict == Verdict::stable);
+  CHECK(to_string(Verdict::unstable) == "unstable");
+}
+
+TEST_CASE("stability_intervals rejects bad grids and options", "[core][stability]") {
+  const MatrixBuilder build = [](double p) { return hidden(p); };
+  CHECK_THROWS_AS(stability_intervals(build, {}), obstab::InputError);
+  CHECK_THROWS_AS(stability_intervals(build, {1.0, 0.0}), obstab::InputError);
+  StabilityOptions o;
+  o.tolerance = 0.0;
+  CHECK(o.validate() == "stability.tolerance = 0.000000: must be > 0 and finite (unit of p)");
+  CHECK_THROWS_AS(stability_intervals(build, {0.0, 1.0}, o), obstab::InputError);
+  const MatrixBuilder nan = [](double) { return Eigen::MatrixXd::Constant(2, 2, std::nan("")); };
+  CHECK_THROWS_AS(stability_intervals(nan, {0.0, 1.0}), obstab::InputError);
+}
+
+TEST_CASE("stability map matches the analytic disc and is thread-count independent",
+          "[core][stability]") {
+  // Eigenvalue p1^2 + p2^2 - 0.25: unstable outside the disc of radius 0.5.
+  const auto f = [](double p1, double p2) { return hidden(p1 * p1 + p2 * p2 - 0.25); };
+  // Even point counts: 0 is not a grid point, and no point lies on the circle (checked below).
+  const auto g1 = uniform(-1.0, 1.0, 22), g2 = uniform(-1.0, 1.0, 16);
+  const StabilityMap m1 = stability_map(f, g1, g2);
+  StabilityMapOptions o;
+  o.threads = 2;
+  const StabilityMap m2 = stability_map(f, g1, g2, o);
+  REQUIRE(m1.max_real_part.rows() == 22);
+  REQUIRE(m1.max_real_part.cols() == 16);
+  for (std::size_t i = 0; i < g1.size(); ++i)
+    for (std::size_t j = 0; j < g2.size(); ++j) {
+      const double a = g1[i] * g1[i] + g2[j] * g2[j] - 0.25;
+      REQUIRE(std::abs(a) > 1e-6);  // grid chosen off the boundary
+      const auto ii = static_cast<Eigen::Index>(i), jj = static_cast<Eigen::Index>(j);
+      CHECK(m1.max_real_part(ii, jj) == Approx(a).margin(1e-12));  // similarity rounding
+      CHECK(m1.at(i, j) == (a > 0 ? Verdict::unstable : Verdict::stable));
+      CHECK(m2.at(i, j) == m1.at(i, j));
+      CHECK(m2.max_real_part(ii, jj) == m1.max_real_part(ii, jj));  // same arithmetic per point
+    }
+  CHECK(m1.count(Verdict::stable) + m1.count(Verdict::unstable) == 22u * 16u);
+  CHECK(m1.count(Verdict::stable) > 0u);
+}
+
+TEST_CASE("stability map propagates a worker's InputError", "[core][stability]") {
+  const auto f = [](double p1, double p2) {
+    return p1 > 0.5 ? Eigen::MatrixXd::Constant(1, 1, std::nan("")) : hidden(p2);
+  };
+  StabilityMapOptions o;
+  o.threads = 2;
+  CHECK_THROWS_AS(stability_map(f, uniform(0.0, 1.0, 5), uniform(0.0, 1.0, 3), o),
+                  obstab::InputError);
+  o.threads = -1;
+  CHECK_THROWS_AS(stability_map(f, uniform(0.0, 1.0, 5), uniform(0.0, 1.0, 3), o),
+                  obstab::InputError);
+}
