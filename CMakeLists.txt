@@ -55,6 +55,7 @@ configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/obstab/version
 file(GLOB_RECURSE OBSTAB_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(obstab_cli ${OBSTAB_CLI_SOURCES})
 set_target_properties(obstab_cli PROPERTIES OUTPUT_NAME obstab)
+target_include_directories(obstab_cli PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(obstab_cli PRIVATE obstab obstab_warnings fmt::fmt CLI11::CLI11
                       tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 

@@ -1,9 +1,18 @@
-// obstab command-line tool (placeholder until the CLI skeleton lands).
-#include <iostream>
+// obstab command-line tool: `obstab <model> <verb> [options]` (ARCHITECTURE.md, "CLI and output").
+// The machinery is in cli.hpp; each module registers its configuration keys, commands and report
+// section from src/cli/<module>_commands.cpp with one line below.
+#include "cli.hpp"
 
-#include "obstab/version.hpp"
+namespace obstab::cli {
+// Declared here, defined in the module's src/cli/<module>_commands.cpp:
+// void register_pmsm_commands(Cli& cli);
+// void register_im_commands(Cli& cli);
+}  // namespace obstab::cli
 
-int main() {
-  std::cout << "obstab " << OBSTAB_VERSION << "\n";
-  return 0;
+int main(int argc, char** argv) {
+  obstab::cli::Cli cli;
+  // One line per module:
+  // obstab::cli::register_pmsm_commands(cli);
+  // obstab::cli::register_im_commands(cli);
+  return cli.run(argc, argv);
 }

@@ -1,0 +1,105 @@
+#pragma once
+// Column tables written as CSV or JSON, and atomic output files (ARCHITECTURE.md, "CLI and
+// output"; issue 2, "Writers").
+//
+//   obstab::io::Table t;
+//   t.add_double_column("speed_pu").add_int_column("branch").add_double_column("re");
+//   t.add_row({0.5, 0, -12.5});
+//   obstab::io::write_output(obstab::io::format_table(t, obstab::io::Format::Csv), "poles.csv");
+//
+// CSV: a header row of the column names, then one line per row; doubles with fmt "{:.17g}"
+// (full precision, reads back exactly); strings quoted only when they contain , " or a newline.
+// JSON: one object of column arrays, {"speed_pu": [...], "branch": [...], "re": [...]}, in
+// column order; doubles at full (round-trip) precision.
+//
+// Non-finite values: a double column is either strict (the default: NaN or +-Inf make
+// format_table throw NonFiniteError naming column and row, so nothing is written) or nullable
+// (declared with nullable = true; NaN and +-Inf are written as JSON null and as an empty CSV
+// field, and the column's documentation must say what a missing value means).
+#include <cstdint>
+#include <initializer_list>
+#include <stdexcept>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace obstab::io {
+
+enum class Format { Csv, Json };
+
+// "csv" -> Csv, "json" -> Json; anything else throws InputError("--format = xml: must be csv or json").
+Format parse_format(const std::string& text);
+const char* to_string(Format format);
+
+// A value refused by a strict column: not a user-input error (the CLI exits with code 1).
+class NonFiniteError : public std::runtime_error {
+ public:
+  explicit NonFiniteError(const std::string& message) : std::runtime_error(message) {}
+};
+
+// One table cell for add_row: a double, an integer or a string.
+class Cell {
+ public:
+  Cell(double v) : value_(v) {}                                        // NOLINT: implicit on purpose
+  Cell(int v) : value_(static_cast<std::int64_t>(v)) {}                // NOLINT
+  Cell(long v) : value_(static_cast<std::int64_t>(v)) {}               // NOLINT
+  Cell(long long v) : value_(static_cast<std::int64_t>(v)) {}          // NOLINT
+  Cell(unsigned long v) : value_(static_cast<std::int64_t>(v)) {}      // NOLINT
+  Cell(unsigned long long v) : value_(static_cast<std::int64_t>(v)) {} // NOLINT
+  Cell(const char* v) : value_(std::string(v)) {}                      // NOLINT
+  Cell(std::string v) : value_(std::move(v)) {}                        // NOLINT
+  const std::variant<double, std::int64_t, std::string>& value() const { return value_; }
+
+ private:
+  std::variant<double, std::int64_t, std::string> value_;
+};
+
+class Table {
+ public:
+  using Data = std::variant<std::vector<double>, std::vector<std::int64_t>, std::vector<std::string>>;
+  struct Column {
+    std::string name;
+    Data data;
+    bool nullable = false;  // double columns only: NaN/Inf written as null / empty field
+  };
+
+  // Declares an empty column (to be filled with add_row). Names must be unique and non-empty;
+  // std::logic_error otherwise. Returns *this for chaining.
+  Table& add_double_column(const std::string& name, bool nullable = false);
+  Table& add_int_column(const std::string& name);
+  Table& add_string_column(const std::string& name);
+  // Adds a whole column at once (all columns must end up with the same length).
+  Table& add_column(const std::string& name, std::vector<double> values, bool nullable = false);
+  Table& add_column(const std::string& name, std::vector<std::int64_t> values);
+  Table& add_column(const std::string& name, std::vector<std::string> values);
+
+  // Appends one row: one cell per column, in column order; an int cell is accepted by a double
+  // column. std::logic_error on a count or type mismatch.
+  void add_row(std::initializer_list<Cell> cells);
+  void add_row(const std::vector<Cell>& cells);
+
+  std::size_t rows() const;  // length of the first column (0 without columns)
+  std::size_t columns() const { return columns_.size(); }
+  const std::vector<Column>& data() const { return columns_; }
+  // "" when consistent (equal column lengths), otherwise the reason.
+  std::string validate() const;
+
+ private:
+  Table& add(Column column);
+  std::vector<Column> columns_;
+};
+
+// The table as CSV or JSON text. Throws NonFiniteError for a non-finite value in a strict column
+// and std::logic_error for an inconsistent table.
+std::string to_csv(const Table& table);
+std::string to_json(const Table& table);
+std::string format_table(const Table& table, Format format);
+
+// Writes content to path atomically: a temporary file in the target directory, flushed and
+// closed, then renamed over path; on any failure the temporary is removed and no file is left
+// behind. Throws InputError ("--out /no/such/dir/x.csv: cannot write (No such file or directory)").
+void write_file_atomic(const std::string& path, const std::string& content);
+// Writes to stdout when path is "" or "-", otherwise write_file_atomic.
+void write_output(const std::string& content, const std::string& path);
+
+}  // namespace obstab::io

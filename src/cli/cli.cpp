@@ -1,0 +1,287 @@
+#include "cli.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+#include <sstream>
+#include <streambuf>
+
+#include "io/table_json.hpp"
+#include "obstab/version.hpp"
+
+namespace obstab::cli {
+namespace {
+
+// Keeps an error message on one line.
+std::string one_line(std::string s) {
+  for (char& c : s) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  return s;
+}
+
+class NullBuffer : public std::streambuf {
+ protected:
+  int overflow(int c) override { return traits_type::not_eof(c); }
+};
+
+std::ostream& null_stream() {
+  static NullBuffer buffer;
+  static std::ostream stream(&buffer);
+  return stream;
+}
+
+std::string shown(double value) { return fmt::format("{}", value); }
+
+}  // namespace
+
+// --------------------------------------------------------------------------------------- Context
+
+std::ostream& Context::progress() { return quiet_ ? null_stream() : std::cerr; }
+
+void Context::warn(const std::string& message) {
+  std::cerr << "warning: " << one_line(message) << "\n";
+}
+
+void Context::write(const io::Table& table) {
+  if (output_ == Output::Text) {
+    write_text(io::to_csv(table));
+    return;
+  }
+  io::write_output(io::format_table(table, format_), out_);
+}
+
+void Context::write(const Json& document) {
+  if (output_ == Output::Data && format_ == io::Format::Csv) {
+    throw InputError("--format csv: this command writes JSON only (use --format json)");
+  }
+  io::write_output(io::detail::dump_json(document), out_);
+}
+
+void Context::write(const nlohmann::json& document) {
+  if (output_ == Output::Data && format_ == io::Format::Csv) {
+    throw InputError("--format csv: this command writes JSON only (use --format json)");
+  }
+  io::write_output(io::detail::dump_json(document), out_);
+}
+
+void Context::write_text(const std::string& text) { io::write_output(text, out_); }
+
+// ------------------------------------------------------------------------------------------- Cli
+
+Cli::Cli() : app_("obstab " OBSTAB_VERSION ": small-signal stability analysis of sensorless motor-drive observers", "obstab") {
+  app_.set_version_flag("--version", std::string("obstab ") + OBSTAB_VERSION, "print the version and exit");
+  app_.require_subcommand(1);
+  app_.fallthrough();
+  app_.add_option("--config", config_file_,
+                  "TOML file merged over the embedded defaults (see `obstab config`)")
+      ->type_name("FILE");
+  app_.add_option("--set", sets_,
+                  "override one configuration key, e.g. --set pmsm.L_d=0.036 (repeatable)")
+      ->type_name("KEY=VALUE")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->allow_extra_args(false);
+  app_.add_flag("-q,--quiet", quiet_, "no progress messages on stderr (warnings and errors remain)");
+  app_.footer(
+      "Exit codes: 0 success, 1 computation failed, 2 bad input (command line, configuration, "
+      "files).\nRun `obstab <command> --help` for the options of a command.");
+  add_builtin_commands();
+}
+
+CLI::App& Cli::add_group(const std::string& name, const std::string& description) {
+  CLI::App* group = app_.add_subcommand(name, description);
+  group->require_subcommand(1);
+  group->fallthrough();
+  return *group;
+}
+
+CLI::App& Cli::add_command(CLI::App& parent, const std::string& name,
+                           const std::string& description, Output output, Handler handler) {
+  CLI::App* sub = parent.add_subcommand(name, description);
+  sub->fallthrough();
+  auto command = std::make_unique<Command>();
+  command->output = output;
+  command->handler = std::move(handler);
+  if (output == Output::Data) {
+    sub->add_option("--format", command->format, "output format")
+        ->check(CLI::IsMember({"csv", "json"}))
+        ->capture_default_str();
+  } else if (output == Output::Json) {
+    command->format = "json";
+    sub->add_option("--format", command->format, "output format (this command writes JSON only)")
+        ->check(CLI::IsMember({"json"}))
+        ->capture_default_str();
+  }
+  if (output != Output::Text) {
+    sub->add_option("--out", command->out,
+                    "output file (default: stdout); written atomically, no partial file on failure")
+        ->type_name("FILE");
+  }
+  commands_[sub] = std::move(command);
+  return *sub;
+}
+
+void Cli::add_report_section(const std::string& title, ReportSection section) {
+  report_sections_.emplace_back(title, std::move(section));
+}
+
+void Cli::add_builtin_commands() {
+  // obstab config [--list | --defaults]
+  CLI::App& config = add_command(
+      app_, "config", "print the effective configuration (defaults + --config + --set) as TOML",
+      Output::Text, [this](Context& ctx) {
+        if (config_list_ && config_defaults_) {
+          throw InputError("obstab config: --list and --defaults exclude each other");
+        }
+        if (config_list_) {
+          ctx.write_text(schema_.markdown());
+        } else if (config_defaults_) {
+          ctx.write_text(schema_.defaults_toml());
+        } else {
+          ctx.write_text(ctx.config().to_toml());
+        }
+      });
+  config.add_flag("--list", config_list_,
+                  "list the known keys (type, default, unit, rule) as a Markdown table");
+  config.add_flag("--defaults", config_defaults_, "print the embedded defaults only");
+
+  // obstab report
+  add_command(app_, "report", "print a short stability summary of the configured models",
+              Output::Text, [this](Context& ctx) {
+                std::ostringstream out;
+                out << "obstab " << OBSTAB_VERSION << " stability report\n";
+                out << "configuration: " << ctx.config().source() << "\n";
+                if (report_sections_.empty()) {
+                  out << "\n(no model sections registered yet)\n";
+                }
+                for (const auto& [title, section] : report_sections_) {
+                  out << "\n== " << title << " ==\n";
+                  section(ctx, out);
+                }
+                ctx.write_text(out.str());
+              });
+}
+
+int Cli::dispatch() {
+  const CLI::App* selected = &app_;
+  for (;;) {
+    const auto subs = selected->get_subcommands();
+    if (subs.empty()) break;
+    selected = subs.front();
+  }
+  const auto it = commands_.find(selected);
+  if (it == commands_.end()) {
+    throw CLI::RequiredError("A subcommand");  // a group without its verb; CLI11 normally catches it
+  }
+  Command& command = *it->second;
+  const io::Config config = io::Config::load(schema_, config_file_, sets_);
+  Context ctx;
+  ctx.config_ = &config;
+  ctx.quiet_ = quiet_;
+  ctx.output_ = command.output;
+  ctx.out_ = command.out;
+  if (command.output != Output::Text) ctx.format_ = io::parse_format(command.format);
+  command.handler(ctx);
+  return kExitOk;
+}
+
+int Cli::run(int argc, const char* const* argv) {
+  try {
+    try {
+      app_.parse(argc, argv);
+    } catch (const CLI::CallForHelp&) {
+      std::cout << app_.help() << "\n";
+      return kExitOk;
+    } catch (const CLI::CallForAllHelp&) {
+      std::cout << app_.help("", CLI::AppFormatMode::All) << "\n";
+      return kExitOk;
+    } catch (const CLI::CallForVersion& e) {
+      std::cout << e.what() << "\n";
+      return kExitOk;
+    } catch (const CLI::ParseError& e) {
+      // The deepest command reached, for the hint and for "unknown command" messages.
+      const CLI::App* reached = &app_;
+      while (!reached->get_subcommands().empty()) reached = reached->get_subcommands().front();
+      const auto extra = reached->remaining();
+      std::string help = "obstab";
+      for (const CLI::App* a = reached; a != &app_; a = a->get_parent()) help.insert(6, " " + a->get_name());
+      if (!extra.empty() && reached->get_require_subcommand_min() > 0 &&
+          reached->get_subcommands().empty() && extra.front().rfind('-', 0) != 0) {
+        std::cerr << "error: unknown command '" << one_line(extra.front()) << "' (run '" << help
+                  << " --help' for the list)\n";
+      } else {
+        std::cerr << "error: " << one_line(e.what()) << " (run '" << help << " --help')\n";
+      }
+      return kExitBadInput;
+    }
+    return dispatch();
+  } catch (const InputError& e) {
+    std::cerr << "error: " << one_line(e.what()) << "\n";
+    return kExitBadInput;
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "error: " << one_line(e.what()) << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << one_line(e.what()) << "\n";
+    return kExitFailure;
+  } catch (...) {
+    std::cerr << "error: unknown internal error\n";
+    return kExitFailure;
+  }
+}
+
+// ------------------------------------------------------------------------------------ helpers
+
+CLI::Validator finite_number() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || end != text.c_str() + text.size()) return "must be a number, got '" + text + "'";
+        if (!std::isfinite(v)) return "must be finite, got '" + text + "'";
+        return "";
+      },
+      "FINITE");
+}
+
+void require_finite(const std::string& option, double value) {
+  if (!std::isfinite(value)) throw InputError(option + " = " + shown(value) + ": must be finite");
+}
+
+void require_positive(const std::string& option, double value) {
+  require_finite(option, value);
+  if (!(value > 0)) throw InputError(option + " = " + shown(value) + ": must be > 0");
+}
+
+void require_grid(const std::string& min_option, double min, const std::string& max_option,
+                  double max, const std::string& points_option, long points) {
+  require_finite(min_option, min);
+  require_finite(max_option, max);
+  if (points < 2) {
+    throw InputError(fmt::format("{} = {}: must be >= 2", points_option, points));
+  }
+  if (points > kMaxGridPoints) {
+    throw InputError(fmt::format("{} = {}: must be <= {} (grid size limit)", points_option, points,
+                                 kMaxGridPoints));
+  }
+  if (!(min < max)) {
+    throw InputError(fmt::format("{} = {}: must be < {} = {}", min_option, shown(min), max_option,
+                                 shown(max)));
+  }
+}
+
+void require_grid_product(const std::string& points1_option, long points1,
+                          const std::string& points2_option, long points2) {
+  if (points1 > 0 && points2 > 0 && points1 > kMaxGridPoints / points2) {
+    throw InputError(fmt::format("{} x {} = {} x {}: must be <= {} points (grid size limit)",
+                                 points1_option, points2_option, points1, points2, kMaxGridPoints));
+  }
+}
+
+Json to_json(const io::Table& table) { return io::detail::table_to_json(table); }
+
+}  // namespace obstab::cli

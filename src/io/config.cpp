@@ -1,0 +1,654 @@
+#include "obstab/io/config.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <system_error>
+#include <toml++/toml.h>
+
+namespace obstab::io {
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto first = s.find_first_not_of(" \t\r\n");
+  if (first == std::string::npos) return "";
+  const auto last = s.find_last_not_of(" \t\r\n");
+  return s.substr(first, last - first + 1);
+}
+
+// Keeps a message on one line and of reasonable length (a value shown from a binary file or a
+// long string must not flood the terminal).
+std::string one_line(std::string s, std::size_t max_length = 80) {
+  for (char& c : s) {
+    if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+  }
+  if (s.size() > max_length) s = s.substr(0, max_length) + "...";
+  return s;
+}
+
+bool valid_key_syntax(const std::string& key) {
+  if (key.empty() || key.front() == '.' || key.back() == '.') return false;
+  char previous = '\0';
+  for (char c : key) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '.';
+    if (!ok || (c == '.' && previous == '.')) return false;
+    previous = c;
+  }
+  return true;
+}
+
+std::string table_of(const std::string& key) {
+  const auto dot = key.rfind('.');
+  return dot == std::string::npos ? std::string() : key.substr(0, dot);
+}
+
+std::string leaf_of(const std::string& key) {
+  const auto dot = key.rfind('.');
+  return dot == std::string::npos ? key : key.substr(dot + 1);
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string quote_toml(const std::string& s) {
+  std::string out = "\"";
+  for (unsigned char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      case '\r': out += "\\r"; break;
+      default:
+        if (c < 0x20 || c == 0x7f) {
+          out += fmt::format("\\u{:04X}", static_cast<unsigned>(c));
+        } else {
+          out += static_cast<char>(c);
+        }
+    }
+  }
+  return out + "\"";
+}
+
+std::string choices_text(const std::vector<std::string>& choices) {
+  std::string out;
+  for (std::size_t i = 0; i < choices.size(); ++i) {
+    if (i > 0) out += i + 1 == choices.size() ? " or " : ", ";
+    out += quote_toml(choices[i]);
+  }
+  return out;
+}
+
+std::string type_rule(ValueType type) {
+  switch (type) {
+    case ValueType::Double: return "must be a number";
+    case ValueType::Int: return "must be an integer";
+    case ValueType::Bool: return "must be true or false";
+    case ValueType::String: return "must be a string";
+    case ValueType::Enum: return "must be a string";
+  }
+  return "has the wrong type";
+}
+
+std::string unit_suffix(const KeySpec& spec) {
+  return spec.unit.empty() ? std::string() : " (" + spec.unit + ")";
+}
+
+// "<origin>: <key> = <shown>: <reason> (<unit>)"; the origin is omitted for defaults.
+std::string value_error(const std::string& origin, const KeySpec& spec, const std::string& shown,
+                        const std::string& reason) {
+  std::string prefix = origin.empty() || origin == "default" ? std::string() : origin + ": ";
+  return one_line(prefix + spec.key + " = " + one_line(shown, 60) + ": " + reason + unit_suffix(spec),
+                  400);
+}
+
+std::string unknown_key_message(const Schema& schema, const std::string& origin,
+                                const std::string& key) {
+  std::string message = origin + ": unknown key '" + one_line(key, 60) + "'";
+  const std::string hint = schema.suggest(key);
+  if (!hint.empty()) message += " (did you mean '" + hint + "'?)";
+  message += "; `obstab config --list` shows the known keys";
+  return message;
+}
+
+std::string show_node(const toml::node& node) {
+  std::ostringstream os;
+  if (const auto* table = node.as_table()) {
+    (void)table;
+    return "{table}";
+  }
+  if (const auto* array = node.as_array()) {
+    os << *array;
+  } else if (const auto* s = node.as_string()) {
+    return quote_toml(s->get());
+  } else if (const auto* d = node.as_floating_point()) {
+    return format_value(Value{d->get()});
+  } else if (const auto* i = node.as_integer()) {
+    return std::to_string(i->get());
+  } else if (const auto* b = node.as_boolean()) {
+    return b->get() ? "true" : "false";
+  } else {
+    node.visit([&os](const auto& n) { os << n; });
+  }
+  return os.str();
+}
+
+}  // namespace
+
+const char* to_string(ValueType type) {
+  switch (type) {
+    case ValueType::Double: return "double";
+    case ValueType::Int: return "integer";
+    case ValueType::Bool: return "boolean";
+    case ValueType::String: return "string";
+    case ValueType::Enum: return "enum";
+  }
+  return "?";
+}
+
+std::string format_value(const Value& value) {
+  if (const auto* d = std::get_if<double>(&value)) {
+    if (std::isnan(*d)) return "nan";
+    if (std::isinf(*d)) return *d > 0 ? "inf" : "-inf";
+    std::string s = fmt::format("{}", *d);
+    if (s.find_first_of(".eE") == std::string::npos) s += ".0";
+    return s;
+  }
+  if (const auto* i = std::get_if<std::int64_t>(&value)) return std::to_string(*i);
+  if (const auto* b = std::get_if<bool>(&value)) return *b ? "true" : "false";
+  return quote_toml(std::get<std::string>(value));
+}
+
+// ---------------------------------------------------------------------------------------- Rule
+
+Rule::Rule(const std::string& text) : text_(trim(text)) {
+  if (text_.empty()) return;
+  std::size_t start = 0;
+  while (start <= text_.size()) {
+    std::size_t end = text_.find(" and ", start);
+    const std::string term = trim(text_.substr(start, end == std::string::npos ? std::string::npos
+                                                                               : end - start));
+    Op op{};
+    std::size_t op_length = 1;
+    if (term.rfind(">=", 0) == 0) {
+      op = Op::GreaterEqual, op_length = 2;
+    } else if (term.rfind("<=", 0) == 0) {
+      op = Op::LessEqual, op_length = 2;
+    } else if (term.rfind("!=", 0) == 0) {
+      op = Op::NotEqual, op_length = 2;
+    } else if (term.rfind('>', 0) == 0) {
+      op = Op::Greater;
+    } else if (term.rfind('<', 0) == 0) {
+      op = Op::Less;
+    } else {
+      throw std::logic_error("obstab::io::Rule: malformed rule '" + text_ + "'");
+    }
+    const std::string number = trim(term.substr(op_length));
+    char* parse_end = nullptr;
+    const double bound = std::strtod(number.c_str(), &parse_end);
+    if (number.empty() || parse_end != number.c_str() + number.size() || !std::isfinite(bound)) {
+      throw std::logic_error("obstab::io::Rule: malformed bound in rule '" + text_ + "'");
+    }
+    terms_.push_back({op, bound});
+    if (end == std::string::npos) break;
+    start = end + 5;
+  }
+}
+
+std::string Rule::check(double value) const {
+  for (const Term& t : terms_) {
+    bool ok = true;
+    switch (t.op) {
+      case Op::Less: ok = value < t.bound; break;
+      case Op::LessEqual: ok = value <= t.bound; break;
+      case Op::Greater: ok = value > t.bound; break;
+      case Op::GreaterEqual: ok = value >= t.bound; break;
+      case Op::NotEqual: ok = value != t.bound; break;
+    }
+    if (!ok) return "must be " + text_;
+  }
+  return "";
+}
+
+// -------------------------------------------------------------------------------------- Schema
+
+void Schema::add(KeySpec spec) {
+  const auto fail = [&spec](const std::string& why) {
+    throw std::logic_error("obstab::io::Schema: key '" + spec.key + "': " + why);
+  };
+  if (!valid_key_syntax(spec.key)) fail("not a dotted path of [A-Za-z0-9_] names");
+  if (index_.count(spec.key)) fail("registered twice");
+  if (is_table(spec.key)) fail("already a table of other keys");
+  for (std::string t = table_of(spec.key); !t.empty(); t = table_of(t)) {
+    if (index_.count(t)) fail("its table '" + t + "' is already a key");
+  }
+  if (spec.type == ValueType::Enum && spec.choices.empty()) fail("enum without choices");
+  if (!spec.rule.empty() && spec.type != ValueType::Double && spec.type != ValueType::Int) {
+    fail("a numeric rule on a non-numeric key");
+  }
+  if (spec.optional) {
+    if (spec.default_value) fail("optional keys have no default");
+  } else {
+    if (!spec.default_value) fail("no default value");
+    const Value& v = *spec.default_value;
+    bool type_ok = false;
+    switch (spec.type) {
+      case ValueType::Double:
+        type_ok = std::holds_alternative<double>(v);
+        if (type_ok && !std::isfinite(std::get<double>(v))) fail("non-finite default");
+        if (type_ok && !spec.rule.check(std::get<double>(v)).empty()) fail("default breaks its rule");
+        break;
+      case ValueType::Int:
+        type_ok = std::holds_alternative<std::int64_t>(v);
+        if (type_ok && !spec.rule.check(static_cast<double>(std::get<std::int64_t>(v))).empty()) {
+          fail("default breaks its rule");
+        }
+        break;
+      case ValueType::Bool: type_ok = std::holds_alternative<bool>(v); break;
+      case ValueType::String: type_ok = std::holds_alternative<std::string>(v); break;
+      case ValueType::Enum:
+        type_ok = std::holds_alternative<std::string>(v);
+        if (type_ok && std::find(spec.choices.begin(), spec.choices.end(),
+                                 std::get<std::string>(v)) == spec.choices.end()) {
+          fail("default is not one of its choices");
+        }
+        break;
+    }
+    if (!type_ok) fail("default value of the wrong type");
+  }
+  index_[spec.key] = keys_.size();
+  keys_.push_back(std::move(spec));
+}
+
+void Schema::add_double(const std::string& key, double default_value, const std::string& unit,
+                        const std::string& rule, const std::string& doc) {
+  KeySpec s;
+  s.key = key, s.type = ValueType::Double, s.default_value = Value{default_value};
+  s.unit = unit, s.rule = Rule(rule), s.doc = doc;
+  add(std::move(s));
+}
+
+void Schema::add_int(const std::string& key, std::int64_t default_value, const std::string& unit,
+                     const std::string& rule, const std::string& doc) {
+  KeySpec s;
+  s.key = key, s.type = ValueType::Int, s.default_value = Value{default_value};
+  s.unit = unit, s.rule = Rule(rule), s.doc = doc;
+  add(std::move(s));
+}
+
+void Schema::add_bool(const std::string& key, bool default_value, const std::string& doc) {
+  KeySpec s;
+  s.key = key, s.type = ValueType::Bool, s.default_value = Value{default_value}, s.doc = doc;
+  add(std::move(s));
+}
+
+void Schema::add_string(const std::string& key, const std::string& default_value,
+                        const std::string& doc) {
+  KeySpec s;
+  s.key = key, s.type = ValueType::String, s.default_value = Value{default_value}, s.doc = doc;
+  add(std::move(s));
+}
+
+void Schema::add_enum(const std::string& key, const std::string& default_value,
+                      const std::vector<std::string>& choices, const std::string& doc) {
+  KeySpec s;
+  s.key = key, s.type = ValueType::Enum, s.default_value = Value{default_value};
+  s.choices = choices, s.doc = doc;
+  add(std::move(s));
+}
+
+void Schema::add_optional_double(const std::string& key, const std::string& unit,
+                                 const std::string& rule, const std::string& doc) {
+  KeySpec s;
+  s.key = key, s.type = ValueType::Double, s.optional = true;
+  s.unit = unit, s.rule = Rule(rule), s.doc = doc;
+  add(std::move(s));
+}
+
+void Schema::add_check(const std::string& name, ConfigCheck check) {
+  if (!check) throw std::logic_error("obstab::io::Schema: empty check '" + name + "'");
+  checks_.emplace_back(name, std::move(check));
+}
+
+const KeySpec* Schema::find(const std::string& key) const {
+  const auto it = index_.find(key);
+  return it == index_.end() ? nullptr : &keys_[it->second];
+}
+
+bool Schema::is_table(const std::string& key) const {
+  const std::string prefix = key + ".";
+  return std::any_of(keys_.begin(), keys_.end(),
+                     [&prefix](const KeySpec& s) { return s.key.rfind(prefix, 0) == 0; });
+}
+
+std::string Schema::suggest(const std::string& key) const {
+  std::string best;
+  std::size_t best_distance = std::max<std::size_t>(2, key.size() / 4) + 1;
+  for (const KeySpec& s : keys_) {
+    std::size_t d = edit_distance(key, s.key);
+    // The right name in the wrong table ("pmsm.alpha_fo_pu" for "pmsm.observer.alpha_fo_pu").
+    if (leaf_of(s.key) == leaf_of(key) && d > 1) d = 1;
+    if (d < best_distance) best_distance = d, best = s.key;
+  }
+  return best;
+}
+
+std::string Schema::defaults_toml() const { return Config(*this).to_toml(); }
+
+std::string Schema::markdown() const {
+  std::string out = "| key | type | default | unit | rule | description |\n|---|---|---|---|---|---|\n";
+  for (const KeySpec& s : keys_) {
+    std::string type = to_string(s.type);
+    std::string rule = s.rule.text();
+    if (s.type == ValueType::Enum) rule = "one of " + choices_text(s.choices);
+    const std::string def = s.default_value ? format_value(*s.default_value) : "(unset)";
+    out += fmt::format("| `{}` | {} | `{}` | {} | {} | {} |\n", s.key, type, def, s.unit, rule, s.doc);
+  }
+  return out;
+}
+
+// -------------------------------------------------------------------------------------- Config
+
+Config::Config(const Schema& schema) : schema_(&schema) {
+  for (const KeySpec& s : schema.keys()) {
+    if (s.default_value) values_[s.key] = Entry{*s.default_value, "default"};
+  }
+}
+
+Config Config::load(const Schema& schema, const std::string& config_file,
+                    const std::vector<std::string>& sets) {
+  Config config(schema);
+  if (!config_file.empty()) config.merge_file(config_file);
+  for (const std::string& s : sets) config.set(s);
+  config.validate();
+  return config;
+}
+
+void Config::merge_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw InputError("--config " + path + ": is a directory, expected a TOML file");
+  }
+  errno = 0;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    const int err = errno;
+    throw InputError("--config " + path + ": cannot read the file (" +
+                     (err ? std::generic_category().message(err) : std::string("open failed")) + ")");
+  }
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw InputError("--config " + path + ": cannot read the file (read error)");
+  merge_toml(text, path);
+  files_.push_back(path);
+}
+
+void Config::merge_toml(const std::string& text, const std::string& source_name) {
+  const std::string source = source_name.empty() ? std::string("<string>") : source_name;
+  if (text.find('\0') != std::string::npos) {
+    throw InputError(source + ": not a TOML file (contains NUL bytes; binary file?)");
+  }
+  if (trim(text).empty()) {
+    throw InputError(source + ": empty configuration file (expected TOML such as [pmsm] L_d = 0.036)");
+  }
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw InputError(one_line(fmt::format("{}:{}: invalid TOML: {}", source, e.source().begin.line,
+                                          std::string(e.description())),
+                              400));
+  }
+
+  const std::function<void(const toml::table&, const std::string&)> walk =
+      [&](const toml::table& table, const std::string& prefix) {
+        for (const auto& [k, node] : table) {
+          const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+          const std::string where = fmt::format("{}:{}", source, node.source().begin.line);
+          const KeySpec* spec = schema_->find(key);
+          if (const auto* sub = node.as_table()) {
+            if (spec) {
+              throw InputError(value_error(where, *spec, "{table}", type_rule(spec->type)));
+            }
+            if (!schema_->is_table(key)) throw InputError(unknown_key_message(*schema_, where, key));
+            walk(*sub, key);
+            continue;
+          }
+          if (!spec) {
+            if (schema_->is_table(key)) {
+              throw InputError(where + ": " + key + " = " + one_line(show_node(node), 60) +
+                               ": must be a table ([" + key + "])");
+            }
+            throw InputError(unknown_key_message(*schema_, where, key));
+          }
+          const std::string shown = show_node(node);
+          std::optional<Value> value;
+          switch (spec->type) {
+            case ValueType::Double:
+              if (const auto* d = node.as_floating_point()) value = Value{d->get()};
+              if (const auto* i = node.as_integer()) value = Value{static_cast<double>(i->get())};
+              break;
+            case ValueType::Int:
+              if (const auto* i = node.as_integer()) value = Value{static_cast<std::int64_t>(i->get())};
+              break;
+            case ValueType::Bool:
+              if (const auto* b = node.as_boolean()) value = Value{b->get()};
+              break;
+            case ValueType::String:
+            case ValueType::Enum:
+              if (const auto* s = node.as_string()) value = Value{s->get()};
+              break;
+          }
+          if (!value) throw InputError(value_error(where, *spec, shown, type_rule(spec->type)));
+          assign(*spec, std::move(*value), where, shown);
+        }
+      };
+  walk(root, "");
+}
+
+void Config::set(const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || trim(assignment.substr(0, eq)).empty()) {
+    throw InputError("--set " + one_line(assignment, 60) +
+                     ": expected key=value, e.g. --set pmsm.L_d=0.036");
+  }
+  set(trim(assignment.substr(0, eq)), trim(assignment.substr(eq + 1)));
+}
+
+void Config::set(const std::string& key, const std::string& value_text) {
+  const std::string origin = "--set";
+  const KeySpec* spec = schema_->find(key);
+  if (!spec) {
+    if (schema_->is_table(key)) {
+      throw InputError("--set " + key + ": is a table, not a key; set one of its keys, e.g. " +
+                       key + ".<name>=<value>");
+    }
+    throw InputError(unknown_key_message(*schema_, origin, key));
+  }
+  const std::string text = value_text;
+  const std::string shown = text.empty() ? "\"\"" : text;
+  std::optional<Value> value;
+  switch (spec->type) {
+    case ValueType::Double: {
+      char* end = nullptr;
+      errno = 0;
+      const double d = std::strtod(text.c_str(), &end);
+      if (!text.empty() && end == text.c_str() + text.size()) value = Value{d};
+      break;
+    }
+    case ValueType::Int: {
+      char* end = nullptr;
+      errno = 0;
+      const long long i = std::strtoll(text.c_str(), &end, 10);
+      if (!text.empty() && end == text.c_str() + text.size()) {
+        if (errno == ERANGE) {
+          throw InputError(value_error(origin, *spec, shown, "must be a 64-bit integer"));
+        }
+        value = Value{static_cast<std::int64_t>(i)};
+      }
+      break;
+    }
+    case ValueType::Bool:
+      if (text == "true") value = Value{true};
+      if (text == "false") value = Value{false};
+      break;
+    case ValueType::String:
+    case ValueType::Enum: {
+      std::string s = text;
+      if (s.size() >= 2 && (s.front() == '"' || s.front() == '\'') && s.back() == s.front()) {
+        s = s.substr(1, s.size() - 2);
+      }
+      value = Value{s};
+      break;
+    }
+  }
+  if (!value) throw InputError(value_error(origin, *spec, shown, type_rule(spec->type)));
+  assign(*spec, std::move(*value), origin, shown);
+  ++set_count_;
+}
+
+void Config::assign(const KeySpec& spec, Value value, const std::string& origin,
+                    const std::string& shown_value) {
+  std::string reason;
+  if (const auto* d = std::get_if<double>(&value)) {
+    reason = std::isfinite(*d) ? spec.rule.check(*d) : "must be finite";
+  } else if (const auto* i = std::get_if<std::int64_t>(&value)) {
+    reason = spec.rule.check(static_cast<double>(*i));
+  } else if (spec.type == ValueType::Enum) {
+    const auto& s = std::get<std::string>(value);
+    if (std::find(spec.choices.begin(), spec.choices.end(), s) == spec.choices.end()) {
+      reason = "must be one of " + choices_text(spec.choices);
+    }
+  }
+  if (!reason.empty()) throw InputError(value_error(origin, spec, shown_value, reason));
+  values_[spec.key] = Entry{std::move(value), origin};
+}
+
+void Config::validate() const {
+  for (const auto& [name, check] : schema_->checks()) {
+    const std::string message = check(*this);
+    if (!message.empty()) throw InputError(one_line(message, 400));
+  }
+}
+
+const KeySpec& Config::spec_or_throw(const std::string& key) const {
+  const KeySpec* spec = schema_->find(key);
+  if (!spec) throw std::logic_error("obstab::io::Config: unknown key '" + key + "'");
+  return *spec;
+}
+
+const Config::Entry& Config::entry_or_throw(const std::string& key, ValueType expected) const {
+  const KeySpec& spec = spec_or_throw(key);
+  const bool compatible = spec.type == expected ||
+                          (expected == ValueType::String && spec.type == ValueType::Enum);
+  if (!compatible) {
+    throw std::logic_error("obstab::io::Config: key '" + key + "' is a " + to_string(spec.type) +
+                           ", read as a " + to_string(expected));
+  }
+  const auto it = values_.find(key);
+  if (it == values_.end()) {
+    throw std::logic_error("obstab::io::Config: optional key '" + key +
+                           "' is unset (check has() first)");
+  }
+  return it->second;
+}
+
+bool Config::has(const std::string& key) const { return values_.count(key) > 0; }
+
+double Config::get_double(const std::string& key) const {
+  return std::get<double>(entry_or_throw(key, ValueType::Double).value);
+}
+
+std::int64_t Config::get_int(const std::string& key) const {
+  return std::get<std::int64_t>(entry_or_throw(key, ValueType::Int).value);
+}
+
+bool Config::get_bool(const std::string& key) const {
+  return std::get<bool>(entry_or_throw(key, ValueType::Bool).value);
+}
+
+const std::string& Config::get_string(const std::string& key) const {
+  return std::get<std::string>(entry_or_throw(key, ValueType::String).value);
+}
+
+std::optional<double> Config::find_double(const std::string& key) const {
+  const KeySpec& spec = spec_or_throw(key);
+  if (spec.type != ValueType::Double) {
+    throw std::logic_error("obstab::io::Config: key '" + key + "' is not a double");
+  }
+  if (!has(key)) return std::nullopt;
+  return get_double(key);
+}
+
+std::string Config::origin(const std::string& key) const {
+  spec_or_throw(key);
+  const auto it = values_.find(key);
+  return it == values_.end() ? std::string("unset") : it->second.origin;
+}
+
+std::string Config::source() const {
+  std::string out = "embedded defaults";
+  for (const std::string& f : files_) out += " + " + f;
+  if (set_count_ == 1) out += " + 1 --set";
+  if (set_count_ > 1) out += fmt::format(" + {} --set", set_count_);
+  return out;
+}
+
+std::string Config::to_toml() const {
+  // Tables in order of first appearance in the schema; root keys first (TOML requires keys of the
+  // root table before any [table] header).
+  std::vector<std::string> tables;
+  std::map<std::string, std::vector<const KeySpec*>> by_table;
+  for (const KeySpec& s : schema_->keys()) {
+    const std::string t = table_of(s.key);
+    if (!by_table.count(t)) tables.push_back(t);
+    by_table[t].push_back(&s);
+  }
+  std::stable_partition(tables.begin(), tables.end(), [](const std::string& t) { return t.empty(); });
+
+  std::string out = "# obstab configuration: " + source() + "\n";
+  for (const std::string& t : tables) {
+    out += "\n";
+    if (!t.empty()) out += "[" + t + "]\n";
+    for (const KeySpec* s : by_table[t]) {
+      std::string comment;
+      const auto add = [&comment](const std::string& part) {
+        if (part.empty()) return;
+        comment += comment.empty() ? part : "; " + part;
+      };
+      add(s->unit);
+      add(s->type == ValueType::Enum ? "one of " + choices_text(s->choices) : s->rule.text());
+      add(s->doc);
+      const auto it = values_.find(s->key);
+      std::string line = it == values_.end()
+                             ? "# " + leaf_of(s->key) + " = (unset, optional)"
+                             : leaf_of(s->key) + " = " + format_value(it->second.value);
+      if (!comment.empty()) line += "  # " + one_line(comment, 400);
+      out += line + "\n";
+    }
+  }
+  return out;
+}
+
+}  // namespace obstab::io
