@@ -9,3 +9,14 @@ target_link_libraries(obstab_tests PRIVATE obstab obstab_warnings Catch2::Catch2
                       nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 include(Catch)
 catch_discover_tests(obstab_tests)
+
+# End-to-end tests of the obstab command: one ctest test per cases file tests/cli/cases/*.toml
+# (table-driven; see tests/cli/run_cases.py for the keys of a case).
+find_package(Python3 3.11 REQUIRED COMPONENTS Interpreter)  # tomllib
+file(GLOB OBSTAB_CLI_CASES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/cases/*.toml)
+foreach(cases ${OBSTAB_CLI_CASES})
+  get_filename_component(name ${cases} NAME_WE)
+  add_test(NAME cli.${name}
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cases.py
+                   $<TARGET_FILE:obstab_cli> ${cases})
+endforeach()

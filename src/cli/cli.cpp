@@ -89,7 +89,19 @@ Cli::Cli() : app_("obstab " OBSTAB_VERSION ": small-signal stability analysis of
   app_.footer(
       "Exit codes: 0 success, 1 computation failed, 2 bad input (command line, configuration, "
       "files).\nRun `obstab <command> --help` for the options of a command.");
+  register_analysis_config(schema_);
   add_builtin_commands();
+}
+
+void register_analysis_config(io::Schema& schema) {
+  schema.add_double("analysis.boundary_tolerance", 1e-9, "", "> 0",
+                    "bisection tolerance of stability boundaries, in the swept parameter's unit "
+                    "(core::StabilityOptions::tolerance)");
+  schema.add_double("analysis.marginal_tolerance", 1e-9, "", ">= 0",
+                    "an eigenvalue with |Re| at or below this (relative to max(1, |eig|)) is "
+                    "marginal, not unstable (core::StabilityOptions::marginal_tolerance)");
+  schema.add_int("analysis.threads", 0, "", ">= 0 and <= 256",
+                 "worker threads for sweeps and maps (0 = one per hardware thread)");
 }
 
 CLI::App& Cli::add_group(const std::string& name, const std::string& description) {
@@ -148,6 +160,28 @@ void Cli::add_builtin_commands() {
   config.add_flag("--list", config_list_,
                   "list the known keys (type, default, unit, rule) as a Markdown table");
   config.add_flag("--defaults", config_defaults_, "print the embedded defaults only");
+  config.add_option("--out", commands_.at(&config)->out,
+                    "write to FILE instead of stdout (a starting point for --config FILE)")
+      ->type_name("FILE");
+
+  // obstab keys: the schema as a table, for scripts and documentation.
+  add_command(app_, "keys",
+              "list the known configuration keys as a table (columns key,type,default,unit,rule,doc)",
+              Output::Data, [this](Context& ctx) {
+                io::Table t;
+                t.add_string_column("key").add_string_column("type").add_string_column("default");
+                t.add_string_column("unit").add_string_column("rule").add_string_column("doc");
+                for (const io::KeySpec& k : schema_.keys()) {
+                  std::string rule = k.rule.text();
+                  if (k.type == io::ValueType::Enum) {
+                    for (const auto& c : k.choices) rule += (rule.empty() ? "" : "|") + c;
+                  }
+                  t.add_row({k.key, io::to_string(k.type),
+                             k.default_value ? io::format_value(*k.default_value) : std::string(),
+                             k.unit, rule, k.doc});
+                }
+                ctx.write(t);
+              });
 
   // obstab report
   add_command(app_, "report", "print a short stability summary of the configured models",

@@ -158,6 +158,10 @@ class Cli {
   bool config_defaults_ = false;
 };
 
+// The general keys analysis.* (registered by Cli itself): boundary_tolerance, marginal_tolerance
+// (core::StabilityOptions) and threads. Commands that run sweeps read them from ctx.config().
+void register_analysis_config(io::Schema& schema);
+
 // ---- helpers for option checks (throw InputError "<option> = <value>: <rule>") ----
 
 // A CLI11 validator rejecting NaN, Inf and non-numbers: add_option(...)->check(finite_number()).

@@ -350,6 +350,8 @@ std::string Schema::suggest(const std::string& key) const {
     std::size_t d = edit_distance(key, s.key);
     // The right name in the wrong table ("pmsm.alpha_fo_pu" for "pmsm.observer.alpha_fo_pu").
     if (leaf_of(s.key) == leaf_of(key) && d > 1) d = 1;
+    // An abbreviation ("analysis.boundary_tol" for "analysis.boundary_tolerance").
+    if (key.size() >= 4 && s.key.rfind(key, 0) == 0 && d > 2) d = 2;
     if (d < best_distance) best_distance = d, best = s.key;
   }
   return best;
@@ -364,7 +366,14 @@ std::string Schema::markdown() const {
     std::string rule = s.rule.text();
     if (s.type == ValueType::Enum) rule = "one of " + choices_text(s.choices);
     const std::string def = s.default_value ? format_value(*s.default_value) : "(unset)";
-    out += fmt::format("| `{}` | {} | `{}` | {} | {} | {} |\n", s.key, type, def, s.unit, rule, s.doc);
+    const auto cell = [](std::string text) {  // a '|' would end the Markdown cell
+      for (std::size_t p = text.find('|'); p != std::string::npos; p = text.find('|', p + 2)) {
+        text.replace(p, 1, "\\|");
+      }
+      return text;
+    };
+    out += fmt::format("| `{}` | {} | `{}` | {} | {} | {} |\n", s.key, type, def, cell(s.unit),
+                       cell(rule), cell(s.doc));
   }
   return out;
 }

@@ -216,11 +216,11 @@ void check_json_finite(const nlohmann::json& j, const std::string& where) { chec
 
 std::string dump_json(const Json& j) {
   check_json_finite(j, "");
-  return j.dump(2) + "\n";
+  return j.dump() + "\n";
 }
 std::string dump_json(const nlohmann::json& j) {
   check_json_finite(j, "");
-  return j.dump(2) + "\n";
+  return j.dump() + "\n";
 }
 }  // namespace detail
 
