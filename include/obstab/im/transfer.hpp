@@ -1,0 +1,101 @@
+#pragma once
+// Transfer functions and stability conditions of paper 002: G(s) (7), G'22(s) (9), the speed
+// estimation loop (10), the critical frequency (13)-(14), (19).
+//
+// Error sign (paper 002): e_i = i_s_est - i_s, Delta_omega_r = omega_r_est - omega_r.
+// (7):  e_i = G(s) [J lambda_r_est (omega_r - omega_r_est)],  stationary frame, complex-vector form
+//       G(s) = (s/c) / (s^2 + (x + j y) s + m + j n),
+//   x + j y = H_1 - a_11 - a_22, m + j n = -a_22 (H_1 - a_11 + (H_2 - a_21)/c), so
+//   x = h1 + R_s/(sigma L_s) + R_r/(sigma L_r), y = h2 - omega_r,
+//   m = (1/tau_r)(h1 + R_s/(sigma L_s) + h3/c) + omega_r (h2 + h4/c),
+//   n = (1/tau_r)(h2 + h4/c) - omega_r (h1 + R_s/(sigma L_s) + h3/c).
+//   ERRATUM: the extracted text prints x = h1 + R_s/(sigma L_s) + h3/c; derived from (7):
+//   x = h1 - a_r11 - a_r22 = h1 + R_s/(sigma L_s) + R_r/(sigma L_r) (the denominator of (14) as printed).
+// (9):  G'22(s), the transfer function from (omega_r - omega_r_est)|lambda_r| (q-axis input) to the
+//       q-axis current error in the rotor-flux frame (synchronous speed omega_e):
+//         G'22(s) = [G(s + j omega_e) + G*(s - j omega_e)]/2          (G*: conjugated coefficients)
+//                 = (1/c) (s^3 + x s^2 + (w_e^2 + m) s + x w_e^2 + n w_e)
+//                   / ((s^2 + x s - w_e^2 - w_e y + m)^2 + ((2 w_e + y) s + w_e x + n)^2).
+//       (The paper writes "a_e" for omega_e and "approximately equal"; the equality is exact for the
+//       linearized model.)
+// (10): omega_r_est/omega_r = L/(1 + L),  L(s) = |lambda_r|^2 G'22(s)(K_P + K_I/s).
+// (13)-(14): the numerator of G'22 is Hurwitz iff (Routh) x > 0, x w_e^2 + n w_e > 0 and
+//       x (w_e^2 + m) > x w_e^2 + n w_e (i.e. x m > n w_e). With x > 0 the second is (13):
+//       w_e (w_e - w_c) > 0, w_c = -n/x (14). For gains matching (16): x = A, n = D, w_c = -D/A (19).
+//       Conventional gains (12): w_c = k omega_r R_s L_r/(R_s L_r + R_r L_s) (derived; 0.533 k omega_r
+//       for Table I with L_s = L_r).
+#include <complex>
+#include <string>
+#include <vector>
+
+#include "obstab/im/motor.hpp"
+#include "obstab/im/observer_gains.hpp"
+
+namespace obstab::im {
+
+// Coefficients x, y, m, n of (7) for gains g at rotor speed omega_r (observer at omega_r_est = omega_r).
+struct TransferCoefficients {
+  double x, y, m, n;  // x, y: 1/s; m, n: 1/s^2
+};
+TransferCoefficients transfer_coefficients(const MotorParameters& motor, double omega_r, const ObserverGains<double>& g);
+
+// Real polynomial ratio N(s)/D(s), coefficients in DESCENDING powers of s.
+struct RealRational {
+  std::vector<double> num, den;
+  std::complex<double> operator()(std::complex<double> s) const;
+};
+
+// Complex-coefficient polynomial ratio (descending powers), the form of G(s) in (7).
+struct ComplexCoefficientRational {
+  std::vector<std::complex<double>> num, den;
+  std::complex<double> operator()(std::complex<double> s) const;
+  ComplexCoefficientRational conjugated_coefficients() const;  // G*
+};
+
+// G(s) of (7): num = {1/c, 0}, den = {1, x + j y, m + j n}.
+ComplexCoefficientRational transfer_G(const MotorParameters& motor, const TransferCoefficients& t);
+
+// G'22(s) of (9), closed form, as a real rational (numerator cubic, denominator quartic).
+RealRational transfer_G22(const MotorParameters& motor, const TransferCoefficients& t, double omega_e);
+
+// G'22(s) = [G(s + j omega_e) + G*(s - j omega_e)]/2 evaluated directly from G (independent of (9)).
+std::complex<double> G22_by_rotation(const ComplexCoefficientRational& G, double omega_e, std::complex<double> s);
+
+// Routh-Hurwitz conditions of the numerator s^3 + a2 s^2 + a1 s + a0 of G'22 (see header comment).
+struct RouthHurwitz {
+  double a2, a1, a0;
+  bool a2_positive;       // x > 0
+  bool a0_positive;       // x w_e^2 + n w_e > 0   (condition (13) when x > 0)
+  bool a2a1_exceeds_a0;   // a2 a1 > a0            (x m > n w_e)
+  bool hurwitz() const { return a2_positive && a0_positive && a2a1_exceeds_a0; }
+};
+RouthHurwitz numerator_routh_hurwitz(const TransferCoefficients& t, double omega_e);
+
+// Zeros of G'22 (the three roots of its numerator), sorted by (re, im).
+std::vector<std::complex<double>> zeros_G22(const TransferCoefficients& t, double omega_e);
+
+// Critical frequency (14): w_c = -n/x (rad/s), and condition (13): w_e (w_e - w_c) > 0.
+double critical_frequency(const TransferCoefficients& t);
+double critical_frequency(const MotorParameters& motor, double omega_r, const ObserverOptions& observer);
+bool condition_13(double omega_e, double omega_c);
+
+// Speed-estimation PI (8) gains. Paper 002 Section IV: K_P = 5, K_I = 6000 (empirical).
+struct SpeedLoopOptions {
+  double K_P = 5.0;     // proportional gain (rad/s per (Vs A)), finite, >= 0
+  double K_I = 6000.0;  // integral gain (rad/s^2 per (Vs A)), finite, >= 0; K_P + K_I > 0
+  std::string validate() const;  // "im.speed.K_P = ...: ..."
+};
+
+// Open speed loop L(s) = |lambda_r|^2 G'22(s) (K_P + K_I/s) of (10), as a real rational.
+RealRational speed_loop(const MotorParameters& motor, const TransferCoefficients& t, double omega_e, double rotor_flux,
+                        const SpeedLoopOptions& pi);
+// Closed-loop poles of (10): roots of c s D(s) + |lambda_r|^2 (K_P s + K_I) N(s) (degree 5), sorted by (re, im).
+std::vector<std::complex<double>> speed_loop_closed_loop_poles(const MotorParameters& motor, const TransferCoefficients& t,
+                                                               double omega_e, double rotor_flux,
+                                                               const SpeedLoopOptions& pi);
+
+// Roots of a real polynomial (descending coefficients, leading one non-zero), companion-matrix
+// eigenvalues, sorted by (re, im).
+std::vector<std::complex<double>> polynomial_roots(const std::vector<double>& descending);
+
+}  // namespace obstab::im

@@ -1,0 +1,198 @@
+// Transfer functions of paper 002, (7), (9), (10), (13)-(14). See include/obstab/im/transfer.hpp.
+#include "obstab/im/transfer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include <Eigen/Eigenvalues>
+
+#include "obstab/error.hpp"
+
+namespace obstab::im {
+namespace {
+
+using cd = std::complex<double>;
+
+
+cd eval_real(const std::vector<double>& p, cd s) {
+  cd acc = 0.0;
+  for (double c : p) acc = acc * s + c;
+  return acc;
+}
+
+cd eval_complex(const std::vector<cd>& p, cd s) {
+  cd acc = 0.0;
+  for (const cd& c : p) acc = acc * s + c;
+  return acc;
+}
+
+std::vector<double> poly_mul(const std::vector<double>& a, const std::vector<double>& b) {
+  std::vector<double> r(a.size() + b.size() - 1, 0.0);
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (std::size_t j = 0; j < b.size(); ++j) r[i + j] += a[i] * b[j];
+  return r;
+}
+
+std::vector<double> poly_add(std::vector<double> a, std::vector<double> b) {
+  if (a.size() < b.size()) std::swap(a, b);
+  const std::size_t off = a.size() - b.size();
+  for (std::size_t i = 0; i < b.size(); ++i) a[off + i] += b[i];
+  return a;
+}
+
+bool less_by_re_im(const cd& a, const cd& b) {
+  if (a.real() != b.real()) return a.real() < b.real();
+  return a.imag() < b.imag();
+}
+
+std::string fmt_value(double v) {
+  std::ostringstream os;
+  os.precision(12);
+  os << v;
+  return os.str();
+}
+
+// Numerator N(s) and denominator D(s) of (9) without the 1/c factor.
+void g22_polynomials(const TransferCoefficients& t, double we, std::vector<double>& N, std::vector<double>& D) {
+  N = {1.0, t.x, we * we + t.m, t.x * we * we + t.n * we};
+  const std::vector<double> R = {1.0, t.x, t.m - we * we - we * t.y};
+  const std::vector<double> I = {2.0 * we + t.y, we * t.x + t.n};
+  D = poly_add(poly_mul(R, R), poly_mul(I, I));
+}
+
+}  // namespace
+
+TransferCoefficients transfer_coefficients(const MotorParameters& mo, double omega_r, const ObserverGains<double>& g) {
+  const double c = mo.c(), tr = mo.tau_r();
+  const double P = g.h1 + mo.R_s / (mo.sigma() * mo.L_s) + g.h3 / c;  // h1 + R_s/(sigma L_s) + h3/c
+  const double Q = g.h2 + g.h4 / c;                                    // h2 + h4/c
+  TransferCoefficients t;
+  t.x = g.h1 - mo.a_r11() - mo.a_r22();  // = h1 + R_s/(sigma L_s) + R_r/(sigma L_r), (7) (see erratum)
+  t.y = g.h2 - omega_r;                  // (7)
+  t.m = P / tr + omega_r * Q;            // (7)
+  t.n = Q / tr - omega_r * P;            // (7)
+  return t;
+}
+
+cd RealRational::operator()(cd s) const { return eval_real(num, s) / eval_real(den, s); }
+
+cd ComplexCoefficientRational::operator()(cd s) const { return eval_complex(num, s) / eval_complex(den, s); }
+
+ComplexCoefficientRational ComplexCoefficientRational::conjugated_coefficients() const {
+  ComplexCoefficientRational r = *this;
+  for (cd& c : r.num) c = std::conj(c);
+  for (cd& c : r.den) c = std::conj(c);
+  return r;
+}
+
+ComplexCoefficientRational transfer_G(const MotorParameters& mo, const TransferCoefficients& t) {
+  return {{1.0 / mo.c(), 0.0}, {1.0, cd(t.x, t.y), cd(t.m, t.n)}};
+}
+
+RealRational transfer_G22(const MotorParameters& mo, const TransferCoefficients& t, double omega_e) {
+  RealRational r;
+  g22_polynomials(t, omega_e, r.num, r.den);
+  for (double& c : r.num) c /= mo.c();
+  return r;
+}
+
+cd G22_by_rotation(const ComplexCoefficientRational& G, double omega_e, cd s) {
+  const cd j(0.0, 1.0);
+  return 0.5 * (G(s + j * omega_e) + G.conjugated_coefficients()(s - j * omega_e));
+}
+
+RouthHurwitz numerator_routh_hurwitz(const TransferCoefficients& t, double we) {
+  RouthHurwitz r;
+  r.a2 = t.x;
+  r.a1 = we * we + t.m;
+  r.a0 = t.x * we * we + t.n * we;
+  r.a2_positive = r.a2 > 0.0;
+  r.a0_positive = r.a0 > 0.0;
+  r.a2a1_exceeds_a0 = r.a2 * r.a1 > r.a0;
+  return r;
+}
+
+std::vector<cd> polynomial_roots(const std::vector<double>& p) {
+  if (p.empty() || p.front() == 0.0 || !std::isfinite(p.front()))
+    throw InputError("polynomial_roots: leading coefficient must be finite and non-zero");
+  // strip trailing zero coefficients (roots at s = 0)
+  std::size_t n_zero = 0;
+  std::vector<double> q = p;
+  while (q.size() > 1 && q.back() == 0.0) {
+    q.pop_back();
+    ++n_zero;
+  }
+  const int n = static_cast<int>(q.size()) - 1;
+  std::vector<cd> r(n_zero, cd(0.0, 0.0));
+  if (n > 0) {
+    // scale s = alpha t so that the monic polynomial in t has |constant| = 1 (balances the
+    // companion matrix; the coefficients of G'22 loops span ~15 decades)
+    const double alpha = std::pow(std::abs(q.back() / q.front()), 1.0 / n);
+    Eigen::MatrixXd comp = Eigen::MatrixXd::Zero(n, n);
+    for (int i = 0; i < n; ++i)
+      comp(0, i) = -q[static_cast<std::size_t>(i + 1)] / q[0] / std::pow(alpha, i + 1);
+    for (int i = 1; i < n; ++i) comp(i, i - 1) = 1.0;
+    Eigen::EigenSolver<Eigen::MatrixXd> es(comp, false);
+    for (int i = 0; i < n; ++i) {
+      cd z = alpha * es.eigenvalues()(i);
+      // two Newton steps on the unscaled polynomial, kept only when they reduce the residual
+      for (int it = 0; it < 2; ++it) {
+        cd f = 0.0, df = 0.0;
+        for (double c : q) {
+          df = df * z + f;
+          f = f * z + c;
+        }
+        if (df == cd(0.0, 0.0)) break;
+        const cd z_new = z - f / df;
+        cd f_new = 0.0;
+        for (double c : q) f_new = f_new * z_new + c;
+        if (!(std::abs(f_new) < std::abs(f))) break;
+        z = z_new;
+      }
+      r.push_back(z);
+    }
+  }
+  std::sort(r.begin(), r.end(), less_by_re_im);
+  return r;
+}
+
+std::vector<cd> zeros_G22(const TransferCoefficients& t, double omega_e) {
+  std::vector<double> N, D;
+  g22_polynomials(t, omega_e, N, D);
+  return polynomial_roots(N);
+}
+
+double critical_frequency(const TransferCoefficients& t) { return -t.n / t.x; }  // (14)
+
+double critical_frequency(const MotorParameters& mo, double omega_r, const ObserverOptions& o) {
+  return critical_frequency(transfer_coefficients(mo, omega_r, observer_gains(mo, omega_r, o)));
+}
+
+bool condition_13(double omega_e, double omega_c) { return omega_e * (omega_e - omega_c) > 0.0; }  // (13)
+
+std::string SpeedLoopOptions::validate() const {
+  if (!(std::isfinite(K_P) && K_P >= 0.0)) return "im.speed.K_P = " + fmt_value(K_P) + ": must be finite and >= 0";
+  if (!(std::isfinite(K_I) && K_I >= 0.0)) return "im.speed.K_I = " + fmt_value(K_I) + ": must be finite and >= 0";
+  if (!(K_P + K_I > 0.0)) return "im.speed.K_P = " + fmt_value(K_P) + ": K_P and K_I must not both be 0";
+  return "";
+}
+
+RealRational speed_loop(const MotorParameters& mo, const TransferCoefficients& t, double omega_e, double rotor_flux,
+                        const SpeedLoopOptions& pi) {
+  std::vector<double> N, D;
+  g22_polynomials(t, omega_e, N, D);
+  RealRational L;
+  const double l2 = rotor_flux * rotor_flux;
+  L.num = poly_mul(N, {l2 * pi.K_P, l2 * pi.K_I});  // |lambda|^2 N (K_P s + K_I)
+  L.den = poly_mul(D, {mo.c(), 0.0});               // c s D
+  return L;
+}
+
+std::vector<cd> speed_loop_closed_loop_poles(const MotorParameters& mo, const TransferCoefficients& t, double omega_e,
+                                             double rotor_flux, const SpeedLoopOptions& pi) {
+  const RealRational L = speed_loop(mo, t, omega_e, rotor_flux, pi);
+  return polynomial_roots(poly_add(L.den, L.num));
+}
+
+}  // namespace obstab::im
