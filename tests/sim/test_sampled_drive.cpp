@@ -89,6 +89,45 @@ TEST_CASE("record_every decimates the recorder calls but not the controller", "[
   CHECK(drive.sample_index() == 200);
 }
 
+namespace {
+// Plant with a load step at t = 5 ms: x' = -load(t). With begin_interval the step is sampled at
+// t_k and held, so x(t_k) is exactly -T_s * (number of intervals after the step).
+struct SteppedLoadPlant {
+  using State = double;
+  using Input = double;
+  using Measurement = double;
+  double held = 0;
+  std::vector<double> interval_starts;
+  static double load(double t) { return t >= 5e-3 ? 1.0 : 0.0; }
+  void begin_interval(double t_k) {
+    interval_starts.push_back(t_k);
+    held = load(t_k);
+  }
+  State derivative(double, const State&, const Input&) const { return -held; }
+  Measurement measure(double, const State& x) const { return x; }
+};
+struct NullController {
+  double update(double, const double&) { return 0.0; }
+};
+}  // namespace
+
+TEST_CASE("begin_interval is called at every t_k and holds exogenous steps over the interval",
+          "[sim][sampled_drive]") {
+  SteppedLoadPlant plant;
+  NullController controller;
+  SampledDriveOptions o;
+  o.sampling_period = 1e-3;
+  o.substeps = 4;
+  SampledDrive<SteppedLoadPlant, NullController> drive(plant, controller, 0.0, 0.0, o);
+  drive.run_until(5e-3);
+  // Without holding, the last RK4 stage of the interval ending at 5 ms would see the step.
+  CHECK(drive.state() == 0.0);
+  drive.run_until(8e-3);
+  CHECK(drive.state() == Approx(-3e-3).epsilon(1e-13));
+  REQUIRE(plant.interval_starts.size() == 8);
+  for (int k = 0; k < 8; ++k) CHECK(plant.interval_starts[k] == k * 1e-3);
+}
+
 TEST_CASE("sampled drive rejects invalid options with the field named", "[sim][sampled_drive]") {
   IntegratorPlant plant;
   CountingController controller;

@@ -14,7 +14,7 @@
 //   2. u_ref_k = controller.update(t_k, y_k)
 //   3. u_k = computational_delay ? u_ref_(k-1) : u_ref_k   (u_ref_(-1) = the initial input)
 //   4. recorder(t_k, x_k, u_k)                     (only in run_until, every record_every samples)
-//   5. x_(k+1) = RK4 over [t_k, t_k+1) with u_k held
+//   5. plant.begin_interval(t_k) if the plant has it; x_(k+1) = RK4 over [t_k, t_k+1), u_k held
 //
 // Plant requirements (a class, or anything with these members):
 //   using State = ...;          // e.g. Eigen::Matrix<double, 4, 1>
@@ -24,6 +24,12 @@
 //                               // exogenous inputs (load torque, parameter steps) are functions
 //                               // of t inside the plant. Make their steps coincide with t_k.
 //   Measurement measure(double t, const State& x) const;
+//   void begin_interval(double t_k);   // OPTIONAL: called before the integration over
+//                               // [t_k, t_k+1). A plant with piecewise-constant exogenous inputs
+//                               // (load steps, parameter steps) should sample them here and hold
+//                               // them over the interval: otherwise the last RK4 stage, evaluated
+//                               // at t_k+1, already sees a step that happens at t_k+1, an O(h)
+//                               // error. Steps then act at sampling instants.
 // Controller requirements:
 //   Plant::Input update(double t_k, const Plant::Measurement& y);  // owns its own state
 // Inverter limits (DC link) belong to the controller's modulator stage: update() returns the
@@ -36,6 +42,7 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include "obstab/sim/integrators.hpp"
@@ -49,6 +56,14 @@ struct SampledDriveOptions {
   int record_every = 1;              // run_until records every n-th sample, >= 1
   std::string validate() const;      // "" when valid (src/sim/sampled_drive.cpp)
 };
+
+namespace detail {
+template <class P, class = void>
+struct has_begin_interval : std::false_type {};
+template <class P>
+struct has_begin_interval<P, std::void_t<decltype(std::declval<P&>().begin_interval(0.0))>>
+    : std::true_type {};
+}  // namespace detail
 
 template <class Plant, class Controller>
 class SampledDrive {
@@ -116,6 +131,7 @@ class SampledDrive {
       u_applied_ = std::move(u_ref);
     }
     recorder(t_k, static_cast<const State&>(x_), static_cast<const Input&>(u_applied_));
+    if constexpr (detail::has_begin_interval<Plant>::value) plant_.begin_interval(t_k);
     const Input& u = u_applied_;
     const Plant& plant = plant_;
     auto f = [&plant, &u](double t, const State& x) { return State(plant.derivative(t, x, u)); };

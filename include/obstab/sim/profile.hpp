@@ -1,0 +1,30 @@
+#pragma once
+// Exogenous signals of a simulation scenario (speed reference, load torque, parameter steps):
+// piecewise-constant in time, with an optional rate limit that turns each step into a ramp.
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace obstab::sim {
+
+struct StepProfile {
+  double initial = 0;                           // value before the first step (signal unit)
+  std::vector<std::pair<double, double>> steps; // (time (s), new value), times strictly increasing
+  // Largest slope (signal unit / s), > 0; +inf = ideal steps. A step then becomes a ramp that
+  // starts at the step time and ends when the new value is reached (or at the next step, which
+  // starts from the value reached so far).
+  double rate_limit = std::numeric_limits<double>::infinity();
+
+  StepProfile() = default;
+  explicit StepProfile(double value) : initial(value) {}
+  StepProfile(double value, std::vector<std::pair<double, double>> s)
+      : initial(value), steps(std::move(s)) {}
+
+  // Value at time t (the value of the last step with time <= t; ramped when rate-limited).
+  double operator()(double t) const;
+  // "" when valid, else "<name>: <rule>" (finite values, increasing times, rate_limit > 0).
+  std::string validate(const std::string& name) const;
+};
+
+}  // namespace obstab::sim
