@@ -56,8 +56,8 @@ std::size_t StabilityMap::count(Verdict v) const {
 namespace {
 
 // `where()` builds the location text only when an error is thrown (no string per point).
-template <class Where>
-SpectrumVerdict classify_matrix(const Eigen::MatrixXd& A, const Where& where,
+template <class Matrix, class Where>
+SpectrumVerdict classify_matrix(const Matrix& A, const Where& where,
                                 double marginal_tolerance) {
   if (A.rows() == 0 || A.rows() != A.cols())
     throw InputError("stability: A at " + where() + " is " +
@@ -69,18 +69,20 @@ SpectrumVerdict classify_matrix(const Eigen::MatrixXd& A, const Where& where,
   return classify(eigenvalues(A), marginal_tolerance);
 }
 
-SpectrumVerdict evaluate(const MatrixBuilder& A_of_p, double p, double marginal_tolerance) {
-  return classify_matrix(A_of_p(p), [p] { return "p = " + std::to_string(p); },
-                         marginal_tolerance);
+template <class Matrix>
+SpectrumVerdict classify_matrix(const Matrix& A, double p, double marginal_tolerance) {
+  return classify_matrix(A, [p] { return "p = " + std::to_string(p); }, marginal_tolerance);
 }
+
+using VerdictFunction = std::function<SpectrumVerdict(double)>;
 
 class Refiner {
  public:
-  Refiner(const MatrixBuilder& A_of_p, const StabilityOptions& o, StabilityReport& r)
-      : A_of_p_(A_of_p), o_(o), r_(r) {}
+  Refiner(const VerdictFunction& verdict_of_p, const StabilityOptions& o, StabilityReport& r)
+      : verdict_of_p_(verdict_of_p), o_(o), r_(r) {}
 
   SpectrumVerdict eval(double p) {
-    const SpectrumVerdict s = evaluate(A_of_p_, p, o_.marginal_tolerance);
+    const SpectrumVerdict s = verdict_of_p_(p);
     ++r_.evaluations;
     if (s.max_real_part > r_.max_real_part) {
       r_.max_real_part = s.max_real_part;
@@ -111,21 +113,20 @@ class Refiner {
   }
 
  private:
-  const MatrixBuilder& A_of_p_;
+  const VerdictFunction& verdict_of_p_;
   const StabilityOptions& o_;
   StabilityReport& r_;
 };
 
-}  // namespace
 
-StabilityReport stability_intervals(const MatrixBuilder& A_of_p, const std::vector<double>& grid,
-                                    const StabilityOptions& options) {
+StabilityReport intervals(const VerdictFunction& verdict_of_p, const std::vector<double>& grid,
+                          const StabilityOptions& options) {
   throw_if_invalid(validate_grid(grid, "stability grid"));
   throw_if_invalid(options.validate());
   StabilityReport r;
   r.max_real_part = -std::numeric_limits<double>::infinity();
   r.parameter_at_max = grid.front();
-  Refiner ref(A_of_p, options, r);
+  Refiner ref(verdict_of_p, options, r);
   const std::size_t n = grid.size();
   r.grid_max_real_part.resize(n);
   r.grid_verdict.resize(n);
@@ -173,6 +174,36 @@ StabilityReport stability_intervals(const MatrixBuilder& A_of_p, const std::vect
     i = j + 1;
   }
   return r;
+}
+
+}  // namespace
+
+StabilityReport stability_intervals(const MatrixBuilder& A_of_p, const std::vector<double>& grid,
+                                    const StabilityOptions& options) {
+  const double mt = options.marginal_tolerance;
+  return intervals([&](double p) { return classify_matrix(A_of_p(p), p, mt); }, grid, options);
+}
+
+StabilityReport stability_intervals_complex(const ComplexMatrixBuilder& A_of_p,
+                                            const std::vector<double>& grid,
+                                            const StabilityOptions& options) {
+  const double mt = options.marginal_tolerance;
+  return intervals([&](double p) { return classify_matrix(A_of_p(p), p, mt); }, grid, options);
+}
+
+StabilityReport stability_intervals_spectrum(const SpectrumFunction& eigenvalues_of_p,
+                                             const std::vector<double>& grid,
+                                             const StabilityOptions& options) {
+  const double mt = options.marginal_tolerance;
+  return intervals(
+      [&](double p) {
+        const Eigen::VectorXcd l = eigenvalues_of_p(p);
+        if (l.size() == 0 || !l.allFinite())
+          throw InputError("stability: eigenvalues at p = " + std::to_string(p) +
+                           ": must be a non-empty list of finite values");
+        return classify(l, mt);
+      },
+      grid, options);
 }
 
 StabilityMap stability_map(const std::function<Eigen::MatrixXd(double, double)>& A_of_p1p2,

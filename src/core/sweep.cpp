@@ -19,17 +19,25 @@ std::string validate_grid(const std::vector<double>& grid, const std::string& wh
   return "";
 }
 
-std::vector<int> min_cost_assignment(const Eigen::MatrixXd& cost) {
-  // Hungarian algorithm with potentials (shortest augmenting path), 1-based internal indexing.
+void min_cost_assignment(const Eigen::MatrixXd& cost, AssignmentWorkspace& ws) {
+  // Hungarian algorithm with potentials (shortest augmenting path), 1-based internal indexing:
+  // u, v are the row / column potentials, p[j] the row matched to column j, way[] the path.
   const int n = static_cast<int>(cost.rows());
   if (cost.cols() != cost.rows())
     throw InputError("min_cost_assignment: cost = " + std::to_string(cost.rows()) + "x" +
                      std::to_string(cost.cols()) + ": must be square");
   if (!cost.allFinite()) throw InputError("min_cost_assignment: every cost must be finite");
   const double inf = std::numeric_limits<double>::infinity();
-  std::vector<double> u(static_cast<std::size_t>(n) + 1, 0.0), v(u), minv(u);
-  std::vector<int> p(static_cast<std::size_t>(n) + 1, 0), way(p);
-  std::vector<char> used(static_cast<std::size_t>(n) + 1, 0);
+  const auto sz = static_cast<std::size_t>(n) + 1;
+  ws.u.assign(sz, 0.0);
+  ws.v.assign(sz, 0.0);
+  ws.minv.resize(sz);
+  ws.p.assign(sz, 0);
+  ws.way.assign(sz, 0);
+  ws.used.resize(sz);
+  auto &u = ws.u, &v = ws.v, &minv = ws.minv;
+  auto &p = ws.p, &way = ws.way;
+  auto& used = ws.used;
   for (int i = 1; i <= n; ++i) {
     p[0] = i;
     int j0 = 0;
@@ -70,24 +78,31 @@ std::vector<int> min_cost_assignment(const Eigen::MatrixXd& cost) {
       j0 = j1;
     } while (j0 != 0);
   }
-  std::vector<int> col(static_cast<std::size_t>(n), 0);
-  for (int j = 1; j <= n; ++j) col[static_cast<std::size_t>(p[static_cast<std::size_t>(j)] - 1)] = j - 1;
-  return col;
+  ws.col.resize(static_cast<std::size_t>(n));
+  for (int j = 1; j <= n; ++j)
+    ws.col[static_cast<std::size_t>(p[static_cast<std::size_t>(j)] - 1)] = j - 1;
+}
+
+std::vector<int> min_cost_assignment(const Eigen::MatrixXd& cost) {
+  AssignmentWorkspace ws;
+  min_cost_assignment(cost, ws);
+  return ws.col;
 }
 
 namespace detail {
 
 void match_branches(const Eigen::VectorXcd& predicted, Eigen::VectorXcd& current,
-                    Eigen::MatrixXd& cost) {
+                    MatchWorkspace& ws) {
   const Eigen::Index n = current.size();
   if (n <= 1) return;
-  cost.resize(n, n);
+  ws.cost.resize(n, n);
+  ws.reordered.resize(n);
   for (Eigen::Index j = 0; j < n; ++j)
-    for (Eigen::Index i = 0; i < n; ++i) cost(i, j) = std::abs(predicted(i) - current(j));
-  const std::vector<int> col = min_cost_assignment(cost);
-  Eigen::VectorXcd reordered(n);
-  for (Eigen::Index i = 0; i < n; ++i) reordered(i) = current(col[static_cast<std::size_t>(i)]);
-  current = reordered;
+    for (Eigen::Index i = 0; i < n; ++i) ws.cost(i, j) = std::abs(predicted(i) - current(j));
+  min_cost_assignment(ws.cost, ws.assignment);
+  for (Eigen::Index i = 0; i < n; ++i)
+    ws.reordered(i) = current(ws.assignment.col[static_cast<std::size_t>(i)]);
+  current.swap(ws.reordered);
 }
 
 }  // namespace detail

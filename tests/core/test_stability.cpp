@@ -184,3 +184,25 @@ TEST_CASE("stability map propagates a worker's InputError", "[core][stability]")
   CHECK_THROWS_AS(stability_map(f, uniform(0.0, 1.0, 5), uniform(0.0, 1.0, 3), o),
                   obstab::InputError);
 }
+
+TEST_CASE("complex and spectrum variants find the same boundaries", "[core][stability]") {
+  // Complex 1x1: eigenvalue (p^2 - 0.25) + 3j; spectrum variant from the closed form.
+  const ComplexMatrixBuilder cb = [](double p) {
+    return Eigen::MatrixXcd::Constant(1, 1, std::complex<double>(p * p - 0.25, 3.0));
+  };
+  const SpectrumFunction sf = [](double p) {
+    return Eigen::VectorXcd::Constant(1, std::complex<double>(p * p - 0.25, 3.0));
+  };
+  const auto grid = uniform(-1.0, 1.0, 40);
+  const auto rc = stability_intervals_complex(cb, grid);
+  const auto rs = stability_intervals_spectrum(sf, grid);
+  REQUIRE(rc.unstable.size() == 2);
+  REQUIRE(rs.unstable.size() == 2);
+  for (std::size_t i = 0; i < 2; ++i) {
+    CHECK(rc.unstable[i].lo == rs.unstable[i].lo);  // same arithmetic on the same spectrum
+    CHECK(rc.unstable[i].hi == rs.unstable[i].hi);
+  }
+  CHECK(std::abs(rc.unstable[1].lo - 0.5) < 1e-9);
+  const SpectrumFunction empty = [](double) { return Eigen::VectorXcd(); };
+  CHECK_THROWS_AS(stability_intervals_spectrum(empty, grid), obstab::InputError);
+}

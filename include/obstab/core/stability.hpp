@@ -64,6 +64,17 @@ struct StabilityReport {
 /// the grid where that matters. Throws InputError for a bad grid or options or a bad A(p).
 StabilityReport stability_intervals(const MatrixBuilder& A_of_p, const std::vector<double>& grid,
                                     const StabilityOptions& options = {});
+/// Same for complex-coefficient state matrices.
+StabilityReport stability_intervals_complex(const ComplexMatrixBuilder& A_of_p,
+                                            const std::vector<double>& grid,
+                                            const StabilityOptions& options = {});
+/// Returns the eigenvalues at p (non-empty, finite), e.g. from eigenvalues<N>() on a fixed-size
+/// matrix or from a closed form.
+using SpectrumFunction = std::function<Eigen::VectorXcd(double p)>;
+/// Same analysis from eigenvalues supplied by the caller.
+StabilityReport stability_intervals_spectrum(const SpectrumFunction& eigenvalues_of_p,
+                                             const std::vector<double>& grid,
+                                             const StabilityOptions& options = {});
 
 struct StabilityMapOptions {
   double marginal_tolerance = 1e-9;  ///< as in StabilityOptions, >= 0

@@ -60,15 +60,30 @@ PoleLocus pole_locus_complex(const ComplexMatrixBuilder& A_of_p, const std::vect
 /// Costs must be finite. Ties are broken deterministically.
 std::vector<int> min_cost_assignment(const Eigen::MatrixXd& cost);
 
+/// Reusable buffers for min_cost_assignment (no allocation once sized for n).
+struct AssignmentWorkspace {
+  std::vector<double> u, v, minv;
+  std::vector<int> p, way, col;
+  std::vector<char> used;
+};
+/// As above, writing the result into ws.col (allocation-free after the first call for n).
+void min_cost_assignment(const Eigen::MatrixXd& cost, AssignmentWorkspace& ws);
+
 /// "" when grid is non-empty, finite and strictly increasing; otherwise the reason, naming `what`.
 std::string validate_grid(const std::vector<double>& grid, const std::string& what = "grid");
 
 namespace detail {
 
+/// Buffers for match_branches (sized on first use, then reused along the sweep).
+struct MatchWorkspace {
+  Eigen::MatrixXd cost;
+  Eigen::VectorXcd reordered;
+  AssignmentWorkspace assignment;
+};
 /// Reorders `current` in place so that current(k) continues the branch predicted at predicted(k)
-/// (minimum total distance). `cost` is a workspace (resized only when n changes).
+/// (minimum total distance).
 void match_branches(const Eigen::VectorXcd& predicted, Eigen::VectorXcd& current,
-                    Eigen::MatrixXd& cost);
+                    MatchWorkspace& ws);
 
 /// Shared implementation: eig_at(p) returns the eigenvalues at p as a VectorXcd-compatible vector.
 template <class EigAt>
@@ -88,7 +103,7 @@ PoleLocus pole_locus_impl(EigAt&& eig_at, const std::vector<double>& grid,
   out.eigenvalues.resize(m, n);
   out.eigenvalues.row(0) = current.transpose();
   Eigen::VectorXcd predicted(n);
-  Eigen::MatrixXd cost(n, n);
+  MatchWorkspace ws;
   for (Eigen::Index i = 1; i < m; ++i) {
     const double p = grid[static_cast<std::size_t>(i)];
     current = eig_at(p);
@@ -104,7 +119,7 @@ PoleLocus pole_locus_impl(EigAt&& eig_at, const std::vector<double>& grid,
     } else {
       predicted = out.eigenvalues.row(i - 1).transpose();
     }
-    match_branches(predicted, current, cost);
+    match_branches(predicted, current, ws);
     out.eigenvalues.row(i) = current.transpose();
   }
   return out;
