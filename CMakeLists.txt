@@ -15,13 +15,15 @@ option(OBSTAB_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(OBSTAB_BUILD_EXAMPLES "Build the examples" ON)
 option(OBSTAB_BUILD_BENCH "Build the Google Benchmark programs under tests/bench" OFF)
 option(OBSTAB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(BUILD_SHARED_LIBS "Build libobstab as a shared library (default: static)" OFF)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
-find_package(NLopt REQUIRED)
+include(cmake/obstabNLopt.cmake)
+obstab_find_nlopt()  # -> OBSTAB_NLOPT_TARGET (see cmake/obstabNLopt.cmake)
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -43,25 +45,37 @@ target_include_directories(obstab PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# Public: Eigen (in the headers). Private: fmt, toml++, NLopt (compiled libraries: a static
+# libobstab exports them as link-only dependencies, found again by obstabConfig.cmake) and the
+# header-only nlohmann_json (build only). Keep nlopt.hpp, toml++ and nlohmann out of the public
+# headers; a header that needs one makes it a PUBLIC dependency here and in obstabConfig.cmake.in.
 target_link_libraries(obstab
   PUBLIC Eigen3::Eigen
-  PRIVATE $<BUILD_INTERFACE:obstab_warnings> $<BUILD_INTERFACE:fmt::fmt>
-          $<BUILD_INTERFACE:tomlplusplus::tomlplusplus> $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
-          ${NLOPT_LIBRARIES})
-set_target_properties(obstab PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  PRIVATE $<BUILD_INTERFACE:obstab_warnings> fmt::fmt tomlplusplus::tomlplusplus
+          $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> ${OBSTAB_NLOPT_TARGET})
+set_target_properties(obstab PROPERTIES POSITION_INDEPENDENT_CODE ON
+                      VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+get_target_property(_obstab_type obstab TYPE)
+if(_obstab_type STREQUAL "STATIC_LIBRARY")
+  set(OBSTAB_STATIC ON)
+else()
+  set(OBSTAB_STATIC OFF)
+endif()
 configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/obstab/version.hpp @ONLY)
 
 # The command-line tool.
 file(GLOB_RECURSE OBSTAB_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(obstab_cli ${OBSTAB_CLI_SOURCES})
-set_target_properties(obstab_cli PROPERTIES OUTPUT_NAME obstab)
+set_target_properties(obstab_cli PROPERTIES OUTPUT_NAME obstab
+                      INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 target_include_directories(obstab_cli PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(obstab_cli PRIVATE obstab obstab_warnings fmt::fmt CLI11::CLI11
                       tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 
 # Installation and the exported CMake package: find_package(obstab) -> obstab::obstab.
 install(TARGETS obstab EXPORT obstabTargets
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS obstab_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/obstab DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${PROJECT_BINARY_DIR}/include/obstab/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/obstab)
@@ -70,6 +84,7 @@ configure_package_config_file(cmake/obstabConfig.cmake.in ${PROJECT_BINARY_DIR}/
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/obstab)
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/obstabConfigVersion.cmake COMPATIBILITY SameMajorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/obstabConfig.cmake ${PROJECT_BINARY_DIR}/obstabConfigVersion.cmake
+              cmake/obstabNLopt.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/obstab)
 
 if(OBSTAB_BUILD_TESTS)

@@ -20,3 +20,6 @@ foreach(cases ${OBSTAB_CLI_CASES})
            COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cases.py
                    $<TARGET_FILE:obstab_cli> ${cases})
 endforeach()
+
+# The installed package, consumed by a tiny find_package(obstab) project.
+add_subdirectory(package)

@@ -1,0 +1,40 @@
+# The installed package tested the way a user consumes it (ARCHITECTURE.md, "Tests"):
+#   package.install   cmake --install of this build into a fresh staging prefix (fixture setup)
+#   package.consumer  configures, builds and runs tests/package/consumer against that prefix
+#   package.cli       runs the installed obstab binary
+set(OBSTAB_STAGING ${CMAKE_CURRENT_BINARY_DIR}/staging)
+set(OBSTAB_CONSUMER_BUILD ${CMAKE_CURRENT_BINARY_DIR}/consumer-build)
+
+add_test(NAME package.install
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DPREFIX=${OBSTAB_STAGING}
+                 -DCONSUMER_BUILD=${OBSTAB_CONSUMER_BUILD} -DCONFIG=$<CONFIG>
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install.cmake)
+set_tests_properties(package.install PROPERTIES FIXTURES_SETUP obstab_staging)
+
+# The consumer is built with the same compiler (and, in the asan preset, the same sanitizers,
+# which a static instrumented libobstab needs at link time).
+set(_consumer_flags "")
+if(OBSTAB_SANITIZE)
+  set(_consumer_flags "-fsanitize=address,undefined -fno-omit-frame-pointer")
+endif()
+set(_consumer_build_type ${CMAKE_BUILD_TYPE})
+if(NOT _consumer_build_type)
+  set(_consumer_build_type Release)
+endif()
+add_test(NAME package.consumer
+         COMMAND ${CMAKE_CTEST_COMMAND}
+                 --build-and-test ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${OBSTAB_CONSUMER_BUILD}
+                 --build-generator ${CMAKE_GENERATOR}
+                 --build-options -DCMAKE_PREFIX_PATH=${OBSTAB_STAGING}
+                                 -DOBSTAB_EXPECTED_PREFIX=${OBSTAB_STAGING}
+                                 -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
+                                 -DCMAKE_BUILD_TYPE=${_consumer_build_type}
+                                 "-DCMAKE_CXX_FLAGS=${_consumer_flags}"
+                                 "-DCMAKE_EXE_LINKER_FLAGS=${_consumer_flags}"
+                 --test-command ${CMAKE_CTEST_COMMAND} --output-on-failure)
+set_tests_properties(package.consumer PROPERTIES FIXTURES_REQUIRED obstab_staging
+                     PASS_REGULAR_EXPRESSION "100% tests passed")
+
+add_test(NAME package.cli COMMAND ${OBSTAB_STAGING}/${CMAKE_INSTALL_BINDIR}/obstab report)
+set_tests_properties(package.cli PROPERTIES FIXTURES_REQUIRED obstab_staging
+                     PASS_REGULAR_EXPRESSION "^obstab [0-9.]+ stability report")
