@@ -1,0 +1,320 @@
+#pragma once
+// Nonlinear time-domain drive of paper 002 (Yoo et al. 2016, JPE 16-4-11): induction motor
+// (1)-(4) with mechanics, sampled rotor-flux-oriented speed control, and the speed-adaptive
+// full-order observer (5) with speed adaptation (8), with the conventional gains (12) or the
+// proposed pole-placement gains (21)-(22). Used to reproduce the experiments of Section IV in
+// simulation and to validate the linearized IM closed loop.
+//
+// Sign convention of paper 002 (kept in this header): an estimation error is estimate - actual,
+// e_i = i_s_est - i_s, e_lambda = lambda_r_est - lambda_r.
+// Frames: every vector here is in the stationary frame (alpha-beta, superscript s in the paper)
+// unless its name says otherwise (..._flux_frame: estimated rotor-flux frame).
+// Speeds: omega_r is the ELECTRICAL rotor speed (rad/s), omega_m the mechanical one;
+// speed_rpm is mechanical r/min.
+//
+// Structure (as in a real drive): continuous plant integrated with RK4 on sub-steps of the
+// sampling period T_s, zero-order-hold stator voltage, optional one-sample computational delay,
+// discrete controller and observer executed once per sampling period.
+//
+// Observer state (estimated current, flux and speed, adaptation integrator) lives in
+// ImAdaptiveObserver; the plant's parameters live in ImDriveOptions::plant and are never written
+// by the observer, which has its own copy (ImDriveOptions::observer_model).
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace obstab::sim {
+
+// Induction-machine parameters of paper 002 (Table I), SI. Default L_s = L_r from the transient
+// inductance sigma*L_s = 5.9 mH with equal leakage split: L = (L_sigma + sqrt(L_sigma^2 + 4 L_m^2))/2.
+struct ImMachine {
+  double R_s = 0.384;          // stator resistance (Ohm), > 0
+  double R_r = 0.336;          // rotor resistance (Ohm), > 0
+  double L_m = 66.547e-3;      // magnetizing inductance (H), > 0, < min(L_s, L_r)
+  double L_s = 0.0;            // stator inductance (H); 0 -> derived from L_sigma (equal split)
+  double L_r = 0.0;            // rotor inductance (H); 0 -> derived from L_sigma (equal split)
+  double L_sigma = 5.9e-3;     // transient inductance sigma*L_s (H), used only when L_s = L_r = 0
+  int poles = 4;               // number of poles (even, >= 2)
+  double rated_power = 3.7e3;  // W, > 0 (for the rated torque)
+  double rated_rpm = 1745.0;   // mechanical r/min, > 0
+  // Field-by-field check; "" when valid.
+  std::string validate() const;
+  // L_s and L_r actually used (derived from L_sigma when both are 0).
+  double stator_inductance() const;
+  double rotor_inductance() const;
+  double pole_pairs() const { return 0.5 * poles; }
+  double rated_torque() const;  // rated_power / rated mechanical speed (N m)
+};
+
+// Coefficients of (3): A11 = a_r11 I, A12 = a_r12 I + a_i12 J, A21 = a_r21 I,
+// A22 = a_r22 I + a_i22 J, B1 = b_1 I, with J = [0 -1; 1 0]; c = sigma L_s L_r / L_m.
+// Also the pole pairs p and the torque constant k_t = 3/2 p L_m / L_r, so that the templated
+// model functions below need nothing else (computed once, not per derivative call).
+struct ImCoefficients {
+  double a_r11, a_r12, a_i12, a_r21, a_r22, a_i22, b_1, c, sigma, tau_r, pole_pairs, k_t;
+};
+// omega_r: electrical rotor speed (rad/s).
+ImCoefficients im_coefficients(const ImMachine& machine, double omega_r);
+
+// Mechanics of the test bench (not in Table I; documented assumption).
+struct ImMechanics {
+  double J = 0.05;   // total inertia of motor + load machine (kg m^2), > 0 (assumed; Table I has none)
+  double B = 0.0;    // viscous friction (N m s), >= 0
+  std::string validate() const;
+};
+
+enum class ImGainMethod { conventional, proposed };
+// "conventional" / "proposed"; throws InputError for any other name.
+ImGainMethod im_gain_method_from_string(const std::string& name);
+std::string to_string(ImGainMethod method);
+
+// Observer gains H1 = h1 I + h2 J, H2 = h3 I + h4 J of (5).
+struct ImObserverGains {
+  double h1, h2, h3, h4;
+};
+
+struct ImObserverOptions {
+  ImGainMethod method = ImGainMethod::proposed;
+  double k = 1.3;         // conventional (12): observer poles k times the motor poles, > 0
+  double zeta = 1.0;      // proposed (21): damping, > 0
+  double wn_min = 30.0;   // proposed: w_n = max(|omega_r_est|, wn_min) (rad/s), > 0 (paper gives no value)
+  double K_P = 5.0;       // speed adaptation (8), proportional, >= 0 (paper: 5)
+  double K_I = 6000.0;    // speed adaptation (8), integral (1/s), >= 0 (paper: 6000)
+  std::string validate() const;
+};
+
+// Observer gains of the chosen method at the estimated electrical speed omega_r_est (rad/s).
+ImObserverGains im_observer_gains(const ImMachine& model, const ImObserverOptions& options,
+                                  double omega_r_est);
+
+// Templated model equations (one function per model: used by the RK4 integrator, by the
+// continuous-time validation and by AutoDiff linearization).
+// (1)-(4) with mechanics. x = [i_ds, i_qs, lambda_dr, lambda_qr, omega_m] (stationary frame);
+// returns dx/dt for stator voltage v_s and load torque T_L (positive = braking at positive speed).
+template <class T>
+Eigen::Matrix<T, 5, 1> im_plant_derivative(const ImCoefficients& a, const ImMechanics& mechanics,
+                                           const Eigen::Matrix<T, 5, 1>& x,
+                                           const Eigen::Matrix<T, 2, 1>& v_s, const T& T_L);
+// Electromagnetic torque 3/2 p (L_m/L_r) (lambda_r x i_s) (N m).
+template <class T>
+T im_torque(const ImCoefficients& a, const Eigen::Matrix<T, 2, 1>& i_s,
+            const Eigen::Matrix<T, 2, 1>& lambda_r);
+
+// (5): derivative of x_est = [i_ds_est, i_qs_est, lambda_dr_est, lambda_qr_est] with the gains
+// and estimated speed given: A(omega_r_est) x_est + B v_s - [H1; H2] e_i, e_i = i_est - i.
+template <class T>
+Eigen::Matrix<T, 4, 1> im_observer_derivative(const ImCoefficients& a, const ImObserverGains& gains,
+                                              const T& omega_r_est,
+                                              const Eigen::Matrix<T, 4, 1>& x_est,
+                                              const Eigen::Matrix<T, 2, 1>& v_s,
+                                              const Eigen::Matrix<T, 2, 1>& e_i);
+
+// Speed-adaptive full-order observer (5)-(8), discretised once per sampling period:
+//   correct(i_s): e_i = i_est - i_s, eps = (J lambda_est)^T e_i,
+//                 omega_r_est = K_P eps + I,  I <- I + K_I eps T_s (8);
+//   predict(v_s): x_est propagated over T_s by RK4 of (5) with v_s, omega_r_est, the gains and the
+//                 correction -H e_i held over the period (so a perfect estimate stays perfect).
+// The gains are recomputed from omega_r_est at every correct().
+class ImAdaptiveObserver {
+ public:
+  ImAdaptiveObserver(const ImMachine& model, const ImObserverOptions& options, double T_s);
+  void reset(const Eigen::Vector4d& x_est, double omega_r_est);
+  void correct(const Eigen::Vector2d& i_s);
+  void predict(const Eigen::Vector2d& v_s);
+
+  Eigen::Vector2d i_s_est() const { return x_est_.head<2>(); }
+  Eigen::Vector2d lambda_r_est() const { return x_est_.tail<2>(); }
+  const Eigen::Vector4d& state() const { return x_est_; }
+  double omega_r_est() const { return omega_r_est_; }
+  const Eigen::Vector2d& e_i() const { return e_i_; }
+  const ImObserverGains& gains() const { return gains_; }
+  const ImMachine& model() const { return model_; }
+
+ private:
+  ImMachine model_;
+  ImCoefficients coefficients_;
+  ImObserverOptions options_;
+  double T_s_;
+  Eigen::Vector4d x_est_ = Eigen::Vector4d::Zero();
+  double integral_ = 0.0;      // integral part of (8) (rad/s, electrical)
+  double omega_r_est_ = 0.0;   // (8) (rad/s, electrical)
+  Eigen::Vector2d e_i_ = Eigen::Vector2d::Zero();
+  ImObserverGains gains_{};
+};
+
+// Rotor-flux-oriented speed control (direct vector control on the estimated flux).
+struct ImControlOptions {
+  double speed_bandwidth_hz = 5.0;     // speed PI: K_p = J w_s, K_i = J w_s^2 / 4 (Hz), > 0
+  double current_bandwidth_hz = 250.0; // current PI in the flux frame: K_p = w_c sigma L_s,
+                                       // K_i = w_c (R_s + (L_m/L_r)^2 R_r) (Hz), > 0
+  double rotor_flux_ref = 0.43;        // rotor-flux reference (Vs), > 0; i_ds_ref = lambda_ref / L_m
+  double torque_max_pu = 2.0;          // torque-reference limit (per unit of rated torque), > 0
+  double current_max = 40.0;           // current-reference magnitude limit (A peak), > 0
+  double U_dc = 311.0;                 // DC link (V), > 0; |v_s| <= U_dc / sqrt(3)
+  bool computational_delay = true;     // voltage applied one sampling period after it is computed
+  std::string validate() const;
+};
+
+struct ImDriveOptions {
+  ImMachine plant;           // the machine simulated
+  ImMachine observer_model;  // the observer's (and controller's) copy of the parameters
+  ImMechanics mechanics;
+  ImObserverOptions observer;
+  ImControlOptions control;
+  double T_s = 100e-6;       // sampling period (s), > 0 (paper: 100 us)
+  int plant_substeps = 2;    // RK4 steps of the plant per sampling period, >= 1
+  int record_every = 1;      // record every n-th sample, >= 1
+  // Inverter: ideal, except an optional uncompensated dead time. Each phase voltage is off by
+  // -U_dc t_d / T_sw sign(i_phase) (phase current sign at the sampling instant); the observer
+  // and the controller see only the commanded voltage. Paper: t_d = 3 us, T_sw = 200 us.
+  double dead_time = 0.0;            // t_d (s), >= 0, < switching_period
+  double switching_period = 200e-6;  // T_sw (s), > 0
+  // Divergence: the run stops when |omega_r_est - omega_r| exceeds this (rad/s electrical) or
+  // anything becomes non-finite. > 0.
+  double divergence_speed_error = 100.0;
+  std::string validate() const;
+};
+
+// Piecewise-linear profile; a step is two points at the same time. Before the first point the
+// first value, after the last the last value.
+struct Profile {
+  std::vector<double> t, value;
+  double operator()(double time) const;
+  std::string validate(const std::string& name) const;
+};
+
+struct ImScenario {
+  std::string name;
+  std::string description;
+  Profile speed_ref_rpm;   // mechanical r/min
+  Profile load_torque;     // T_L (N m), positive = braking at positive speed; held over each
+                           // sampling period at its value at the sampling instant
+  double t_end = 1.0;      // s, > 0
+  // Initial observer error: the observer starts with its rotor-flux estimate this many times
+  // the actual flux (1 = exact start), > 0. The steady-state scenarios use it to show how fast
+  // each gain design removes an estimation error at the operating frequency.
+  double initial_flux_estimate_scale = 1.0;
+  std::string validate() const;
+};
+
+// Scenarios of Section IV (t_end defaults shortened to what shows the property):
+//   steady-100, steady-1800 (Figs. 8, 9), motoring-30 (Fig. 10), regenerating-110 (Fig. 11),
+//   motoring-1800 (Fig. 12), regenerating-1800 (Fig. 13), ramp-110 (Fig. 14), unstable-regen.
+std::vector<std::string> im_scenario_names();
+// Loads are scaled by options.plant.rated_torque(). Throws InputError for an unknown name.
+ImScenario im_scenario(const std::string& name, const ImDriveOptions& options);
+
+// Recorded time series; column names are part of the public contract (CSV header).
+struct ImTimeSeries {
+  std::vector<double> t, speed_rpm, speed_rpm_est, speed_rpm_ref, T_L, T_e, i_ds, i_qs,
+      i_ds_est, i_qs_est, rotor_flux, rotor_flux_est, current_error;
+  static const std::vector<std::string>& column_names();
+  // Column by name (as in column_names()); throws InputError for an unknown name.
+  const std::vector<double>& column(const std::string& name) const;
+  std::size_t size() const { return t.size(); }
+};
+
+struct ImSimulationResult {
+  ImTimeSeries series;
+  bool diverged = false;     // speed estimate lost (see ImDriveOptions::divergence_speed_error)
+  double t_diverged = 0.0;   // s, when diverged
+  std::string message;
+  double simulated_seconds = 0.0;
+  double wall_seconds = 0.0;
+};
+
+// Runs the scenario. The plant starts in the steady state of the scenario's initial speed
+// reference and load (flux at the reference), the observer at the plant state and the
+// controller's integrators at their steady values, so that a run shows the scenario, not a
+// start-up transient. Throws InputError when options or scenario are invalid.
+ImSimulationResult simulate_im_drive(const ImDriveOptions& options, const ImScenario& scenario);
+
+// ---- small-signal validation: observer + speed adaptation with the motor held ------------------
+// Steady operating point of the motor: electrical rotor speed, slip frequency, rotor-flux magnitude.
+struct ImOperatingPoint {
+  double omega_r = 0.0;     // electrical rotor speed (rad/s)
+  double omega_slip = 0.0;  // slip frequency omega_e - omega_r (rad/s); < 0 regenerating at omega_r > 0
+  double rotor_flux = 0.43; // |lambda_r| (Vs), > 0
+  std::string validate() const;
+};
+
+// The motor held at the operating point (currents, flux and voltage rotating at omega_e), the
+// continuous-time observer (5) with gains(omega_r_est) and adaptation (8) running on it. In the
+// actual rotor-flux frame (rotating at omega_e, flux on the d axis) this is autonomous, with state
+//   e = [e_id, e_iq, e_lambda_d, e_lambda_q, omega_I - omega_r]   (flux frame, paper-002 sign)
+// where omega_I is the integral part of (8), so omega_r_est = K_P (J lambda_est)^T e_i + omega_I.
+struct ImHeldObserver {
+  ImCoefficients a;            // observer model (= motor: no parameter error)
+  ImObserverOptions observer;
+  double omega_r = 0, omega_e = 0;
+  Eigen::Vector4d x0;          // [i_d, i_q, lambda_d, lambda_q] of the motor (flux frame)
+  Eigen::Vector2d v0;          // stator voltage (flux frame)
+};
+ImHeldObserver im_held_observer(const ImMachine& machine, const ImObserverOptions& observer,
+                                const ImOperatingPoint& point);
+// de/dt of the held error dynamics (nonlinear).
+Eigen::Matrix<double, 5, 1> im_held_error_derivative(const ImHeldObserver& held,
+                                                     const Eigen::Matrix<double, 5, 1>& e);
+// Jacobian of im_held_error_derivative at e = 0 by central differences (step 1e-6 scaled).
+Eigen::Matrix<double, 5, 5> im_held_jacobian_numeric(const ImHeldObserver& held);
+// omega_r_est - omega_r for an error state e (includes the proportional part of (8)).
+double im_held_speed_error(const ImHeldObserver& held, const Eigen::Matrix<double, 5, 1>& e);
+
+struct ImHeldTrajectory {
+  std::vector<double> t;
+  std::vector<Eigen::Matrix<double, 5, 1>> e;
+};
+// RK4 with step dt from e0 to t_end, recording every record_every steps (and the last).
+ImHeldTrajectory simulate_im_held(const ImHeldObserver& held, const Eigen::Matrix<double, 5, 1>& e0,
+                                  double t_end, double dt = 1e-5, int record_every = 10);
+
+// ---- template definitions ------------------------------------------------------------------
+template <class T>
+T im_torque(const ImCoefficients& a, const Eigen::Matrix<T, 2, 1>& i_s,
+            const Eigen::Matrix<T, 2, 1>& lambda_r) {
+  return a.k_t * (lambda_r(0) * i_s(1) - lambda_r(1) * i_s(0));
+}
+
+template <class T>
+Eigen::Matrix<T, 5, 1> im_plant_derivative(const ImCoefficients& a, const ImMechanics& mechanics,
+                                           const Eigen::Matrix<T, 5, 1>& x,
+                                           const Eigen::Matrix<T, 2, 1>& v_s, const T& T_L) {
+  // a: only the speed-independent entries are used; a_i12, a_i22 follow from x(4).
+  const T omega_r = a.pole_pairs * x(4);
+  const T a_i12 = -omega_r / a.c;  // a_i12 = -L_m omega_r / (sigma L_s L_r)
+  const Eigen::Matrix<T, 2, 1> i_s = x.template head<2>();
+  const Eigen::Matrix<T, 2, 1> lambda_r = x.template segment<2>(2);
+  Eigen::Matrix<T, 5, 1> dx;
+  // (1): di/dt = a_r11 i + (a_r12 I + a_i12 J) lambda + b_1 v;  J lambda = [-lambda_q, lambda_d]
+  dx(0) = a.a_r11 * i_s(0) + a.a_r12 * lambda_r(0) - a_i12 * lambda_r(1) + a.b_1 * v_s(0);
+  dx(1) = a.a_r11 * i_s(1) + a.a_r12 * lambda_r(1) + a_i12 * lambda_r(0) + a.b_1 * v_s(1);
+  // (2): dlambda/dt = a_r21 i + (a_r22 I + omega_r J) lambda
+  dx(2) = a.a_r21 * i_s(0) + a.a_r22 * lambda_r(0) - omega_r * lambda_r(1);
+  dx(3) = a.a_r21 * i_s(1) + a.a_r22 * lambda_r(1) + omega_r * lambda_r(0);
+  // mechanics: J domega_m/dt = T_e - T_L - B omega_m
+  dx(4) = (im_torque<T>(a, i_s, lambda_r) - T_L - mechanics.B * x(4)) / mechanics.J;
+  return dx;
+}
+
+template <class T>
+Eigen::Matrix<T, 4, 1> im_observer_derivative(const ImCoefficients& a, const ImObserverGains& gains,
+                                              const T& omega_r_est,
+                                              const Eigen::Matrix<T, 4, 1>& x_est,
+                                              const Eigen::Matrix<T, 2, 1>& v_s,
+                                              const Eigen::Matrix<T, 2, 1>& e_i) {
+  // a: the observer's model coefficients (speed-independent entries); omega_r_est gives the rest.
+  const T a_i12 = -omega_r_est / a.c;  // hat a_i12 of (5)
+  Eigen::Matrix<T, 4, 1> dx;
+  // (5): A(omega_r_est) x_est + B v_s - H e_i;  H1 e = h1 e + h2 J e, H2 e = h3 e + h4 J e
+  dx(0) = a.a_r11 * x_est(0) + a.a_r12 * x_est(2) - a_i12 * x_est(3) + a.b_1 * v_s(0) -
+          (gains.h1 * e_i(0) - gains.h2 * e_i(1));
+  dx(1) = a.a_r11 * x_est(1) + a.a_r12 * x_est(3) + a_i12 * x_est(2) + a.b_1 * v_s(1) -
+          (gains.h1 * e_i(1) + gains.h2 * e_i(0));
+  dx(2) = a.a_r21 * x_est(0) + a.a_r22 * x_est(2) - omega_r_est * x_est(3) -
+          (gains.h3 * e_i(0) - gains.h4 * e_i(1));
+  dx(3) = a.a_r21 * x_est(1) + a.a_r22 * x_est(3) + omega_r_est * x_est(2) -
+          (gains.h3 * e_i(1) + gains.h4 * e_i(0));
+  return dx;
+}
+
+}  // namespace obstab::sim

@@ -1,0 +1,647 @@
+// Nonlinear time-domain drive of paper 002: plant (1)-(4) with mechanics, observer (5)-(8),
+// rotor-flux-oriented speed control, scenarios of Section IV. See include/obstab/sim/im_drive.hpp.
+#include "obstab/sim/im_drive.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "obstab/error.hpp"
+
+namespace obstab::sim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string fmt_value(double v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v;
+  return os.str();
+}
+std::string rule(const std::string& field, double value, const std::string& text) {
+  return field + " = " + fmt_value(value) + ": " + text;
+}
+bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
+
+double rpm_to_rad_s(double rpm) { return rpm * 2.0 * kPi / 60.0; }
+double rad_s_to_rpm(double w) { return w * 60.0 / (2.0 * kPi); }
+
+// 2-D rotation by angle (stationary <-> rotor-flux frame).
+Eigen::Vector2d rotate(const Eigen::Vector2d& v, double angle) {
+  const double c = std::cos(angle), s = std::sin(angle);
+  return {c * v(0) - s * v(1), s * v(0) + c * v(1)};
+}
+
+}  // namespace
+
+// ---- machine model ------------------------------------------------------------------------------
+// NOTE (bridge): the machine parameters, the coefficients of (3) and the gains (12), (22) belong
+// to the "im" module (include/obstab/im/motor.hpp, observer_gains.hpp). Until it lands they are
+// implemented here, in this one section; the drive uses them only through im_coefficients() and
+// im_observer_gains().
+
+std::string ImMachine::validate() const {
+  if (!finite_positive(R_s)) return rule("im.R_s", R_s, "must be > 0 (Ohm)");
+  if (!finite_positive(R_r)) return rule("im.R_r", R_r, "must be > 0 (Ohm)");
+  if (!finite_positive(L_m)) return rule("im.L_m", L_m, "must be > 0 (H)");
+  if (L_s == 0.0 && L_r == 0.0) {
+    if (!finite_positive(L_sigma)) return rule("im.L_sigma", L_sigma, "must be > 0 (H)");
+  } else {
+    if (!finite_positive(L_s)) return rule("im.L_s", L_s, "must be > 0 (H)");
+    if (!finite_positive(L_r)) return rule("im.L_r", L_r, "must be > 0 (H)");
+    if (L_m * L_m >= L_s * L_r)
+      return rule("im.L_m", L_m, "must be < sqrt(L_s L_r) (sigma > 0) (H)");
+  }
+  if (poles < 2 || poles % 2 != 0) return rule("im.poles", poles, "must be even and >= 2");
+  if (!finite_positive(rated_power)) return rule("im.rated_power", rated_power, "must be > 0 (W)");
+  if (!finite_positive(rated_rpm)) return rule("im.rated_rpm", rated_rpm, "must be > 0 (r/min)");
+  return "";
+}
+
+double ImMachine::stator_inductance() const {
+  if (L_s != 0.0 || L_r != 0.0) return L_s;
+  // equal leakage split L_s = L_r = L: sigma L = L - L_m^2 / L  ->  L^2 - L_sigma L - L_m^2 = 0
+  return 0.5 * (L_sigma + std::sqrt(L_sigma * L_sigma + 4.0 * L_m * L_m));
+}
+double ImMachine::rotor_inductance() const {
+  if (L_s != 0.0 || L_r != 0.0) return L_r;
+  return stator_inductance();
+}
+double ImMachine::rated_torque() const { return rated_power / rpm_to_rad_s(rated_rpm); }
+
+ImCoefficients im_coefficients(const ImMachine& machine, double omega_r) {
+  const double L_s = machine.stator_inductance(), L_r = machine.rotor_inductance();
+  const double L_m = machine.L_m;
+  ImCoefficients a{};
+  a.sigma = 1.0 - L_m * L_m / (L_s * L_r);
+  a.tau_r = L_r / machine.R_r;
+  a.c = a.sigma * L_s * L_r / L_m;
+  a.a_r11 = -(machine.R_s / (a.sigma * L_s) + (1.0 - a.sigma) / (a.sigma * a.tau_r));  // (3) A11
+  a.a_r12 = L_m / (a.sigma * L_s * L_r) / a.tau_r;                                     // (3) A12
+  a.a_i12 = -L_m / (a.sigma * L_s * L_r) * omega_r;
+  a.a_r21 = L_m / a.tau_r;                                                             // (3) A21
+  a.a_r22 = -1.0 / a.tau_r;                                                            // (3) A22
+  a.a_i22 = omega_r;
+  a.b_1 = 1.0 / (a.sigma * L_s);                                                       // (3) B1
+  a.pole_pairs = machine.pole_pairs();
+  a.k_t = 1.5 * a.pole_pairs * L_m / L_r;
+  return a;
+}
+
+ImGainMethod im_gain_method_from_string(const std::string& name) {
+  if (name == "conventional") return ImGainMethod::conventional;
+  if (name == "proposed") return ImGainMethod::proposed;
+  throw InputError("method = " + name + ": must be conventional or proposed");
+}
+std::string to_string(ImGainMethod method) {
+  return method == ImGainMethod::conventional ? "conventional" : "proposed";
+}
+
+std::string ImObserverOptions::validate() const {
+  if (!finite_positive(k)) return rule("im.observer.k", k, "must be > 0");
+  if (!finite_positive(zeta)) return rule("im.observer.zeta", zeta, "must be > 0");
+  if (!finite_positive(wn_min)) return rule("im.observer.wn_min", wn_min, "must be > 0 (rad/s)");
+  if (!std::isfinite(K_P) || K_P < 0.0) return rule("im.speed.K_P", K_P, "must be >= 0");
+  if (!std::isfinite(K_I) || K_I < 0.0) return rule("im.speed.K_I", K_I, "must be >= 0 (1/s)");
+  return "";
+}
+
+namespace {
+ImObserverGains gains_from_coefficients(const ImCoefficients& a, const ImObserverOptions& options,
+                                        double omega_r_est) {
+  ImObserverGains g{};
+  if (options.method == ImGainMethod::conventional) {
+    // (12), with hat a_i22 = omega_r_est: observer poles k times the motor poles.
+    const double k = options.k;
+    g.h1 = (1.0 - k) * (a.a_r11 + a.a_r22);
+    g.h2 = (1.0 - k) * omega_r_est;
+    g.h3 = (1.0 - k * k) * (a.c * a.a_r11 + a.a_r21) + a.c * (k - 1.0) * (a.a_r11 + a.a_r22);
+    g.h4 = a.c * (k - 1.0) * omega_r_est;
+  } else {
+    // (21)-(22): s^2 + 2 zeta w_n s + w_n^2, w_n = max(|omega_r_est|, wn_min).
+    // Erratum: matching (11) with (21) gives the last terms of h3 and h4 with a PLUS sign:
+    //   (a_11 - h) + (a_21 - g)/c = w_n^2 / a_22 with a_22 = -1/tau_r + j omega_r, and
+    //   -c w_n^2 / a_22 = c w_n^2 tau_r (1 + j omega_r tau_r) / ((omega_r tau_r)^2 + 1);
+    // the printed minus signs put the poles elsewhere (checked by the pole test).
+    const double wn = std::max(std::abs(omega_r_est), options.wn_min);
+    const double zeta = options.zeta;
+    const double wt = omega_r_est * a.tau_r;
+    const double den = wt * wt + 1.0;
+    g.h1 = a.a_r11 + a.a_r22 + 2.0 * zeta * wn;
+    g.h2 = omega_r_est;
+    g.h3 = a.a_r21 - a.c * a.a_r22 - 2.0 * a.c * zeta * wn + a.c * wn * wn * a.tau_r / den;
+    g.h4 = -a.c * omega_r_est + a.c * wn * wn * a.tau_r * wt / den;
+  }
+  return g;
+}
+}  // namespace
+
+ImObserverGains im_observer_gains(const ImMachine& model, const ImObserverOptions& options,
+                                  double omega_r_est) {
+  return gains_from_coefficients(im_coefficients(model, omega_r_est), options, omega_r_est);
+}
+
+// ---- options ------------------------------------------------------------------------------------
+
+std::string ImMechanics::validate() const {
+  if (!finite_positive(J)) return rule("sim.im.J", J, "must be > 0 (kg m^2)");
+  if (!std::isfinite(B) || B < 0.0) return rule("sim.im.B", B, "must be >= 0 (N m s)");
+  return "";
+}
+
+std::string ImControlOptions::validate() const {
+  if (!finite_positive(speed_bandwidth_hz))
+    return rule("sim.im.speed_bandwidth_hz", speed_bandwidth_hz, "must be > 0 (Hz)");
+  if (!finite_positive(current_bandwidth_hz))
+    return rule("sim.im.current_bandwidth_hz", current_bandwidth_hz, "must be > 0 (Hz)");
+  if (!finite_positive(rotor_flux_ref))
+    return rule("sim.im.rotor_flux_ref", rotor_flux_ref, "must be > 0 (Vs)");
+  if (!finite_positive(torque_max_pu))
+    return rule("sim.im.torque_max_pu", torque_max_pu, "must be > 0 (p.u.)");
+  if (!finite_positive(current_max)) return rule("sim.im.current_max", current_max, "must be > 0 (A)");
+  if (!finite_positive(U_dc)) return rule("sim.im.U_dc", U_dc, "must be > 0 (V)");
+  return "";
+}
+
+std::string ImDriveOptions::validate() const {
+  std::string why = plant.validate();
+  if (!why.empty()) return "plant: " + why;
+  why = observer_model.validate();
+  if (!why.empty()) return "observer model: " + why;
+  for (const std::string& w : {mechanics.validate(), observer.validate(), control.validate()})
+    if (!w.empty()) return w;
+  if (!finite_positive(T_s) || T_s > 1e-2) return rule("sim.im.T_s", T_s, "must be in (0, 0.01] (s)");
+  if (plant_substeps < 1) return rule("sim.im.plant_substeps", plant_substeps, "must be >= 1");
+  if (record_every < 1) return rule("sim.im.record_every", record_every, "must be >= 1");
+  if (!finite_positive(switching_period))
+    return rule("sim.im.switching_period", switching_period, "must be > 0 (s)");
+  if (!std::isfinite(dead_time) || dead_time < 0.0 || dead_time >= switching_period)
+    return rule("sim.im.dead_time", dead_time, "must be in [0, switching_period) (s)");
+  if (!finite_positive(divergence_speed_error))
+    return rule("sim.im.divergence_speed_error", divergence_speed_error, "must be > 0 (rad/s)");
+  return "";
+}
+
+// ---- observer (5)-(8) ---------------------------------------------------------------------------
+
+ImAdaptiveObserver::ImAdaptiveObserver(const ImMachine& model, const ImObserverOptions& options,
+                                       double T_s)
+    : model_(model), coefficients_(im_coefficients(model, 0.0)), options_(options), T_s_(T_s) {
+  throw_if_invalid(model.validate());
+  throw_if_invalid(options.validate());
+  if (!finite_positive(T_s)) throw InputError(rule("T_s", T_s, "must be > 0 (s)"));
+  gains_ = im_observer_gains(model_, options_, 0.0);
+}
+
+void ImAdaptiveObserver::reset(const Eigen::Vector4d& x_est, double omega_r_est) {
+  x_est_ = x_est;
+  integral_ = omega_r_est;
+  omega_r_est_ = omega_r_est;
+  e_i_.setZero();
+  gains_ = im_observer_gains(model_, options_, omega_r_est_);
+}
+
+void ImAdaptiveObserver::correct(const Eigen::Vector2d& i_s) {
+  e_i_ = x_est_.head<2>() - i_s;                                 // e_i = i_est - i (paper 002 sign)
+  const Eigen::Vector2d J_lambda(-x_est_(3), x_est_(2));          // J lambda_est
+  const double eps = J_lambda.dot(e_i_);                          // (J lambda_est)^T e_i
+  omega_r_est_ = options_.K_P * eps + integral_;                  // (8), proportional + integral
+  integral_ += options_.K_I * eps * T_s_;                         // (8), forward-Euler integral
+  gains_ = gains_from_coefficients(coefficients_, options_, omega_r_est_);  // (12)/(22) at omega_r_est
+}
+
+void ImAdaptiveObserver::predict(const Eigen::Vector2d& v_s) {
+  // RK4 over one sampling period of (5) with v_s, omega_r_est, H and e_i held.
+  const auto f = [&](const Eigen::Vector4d& x) {
+    return im_observer_derivative<double>(coefficients_, gains_, omega_r_est_, x, v_s, e_i_);
+  };
+  const double h = T_s_;
+  const Eigen::Vector4d k1 = f(x_est_);
+  const Eigen::Vector4d k2 = f(x_est_ + 0.5 * h * k1);
+  const Eigen::Vector4d k3 = f(x_est_ + 0.5 * h * k2);
+  const Eigen::Vector4d k4 = f(x_est_ + h * k3);
+  x_est_ += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+}
+
+// ---- held observer (small-signal validation) ---------------------------------------------------
+
+std::string ImOperatingPoint::validate() const {
+  if (!std::isfinite(omega_r)) return rule("omega_r", omega_r, "must be finite (rad/s)");
+  if (!std::isfinite(omega_slip)) return rule("omega_slip", omega_slip, "must be finite (rad/s)");
+  if (!finite_positive(rotor_flux)) return rule("rotor_flux", rotor_flux, "must be > 0 (Vs)");
+  return "";
+}
+
+ImHeldObserver im_held_observer(const ImMachine& machine, const ImObserverOptions& observer,
+                                const ImOperatingPoint& point) {
+  throw_if_invalid(machine.validate());
+  throw_if_invalid(observer.validate());
+  throw_if_invalid(point.validate());
+  ImHeldObserver h;
+  h.a = im_coefficients(machine, 0.0);
+  h.observer = observer;
+  h.omega_r = point.omega_r;
+  h.omega_e = point.omega_r + point.omega_slip;
+  const double L = point.rotor_flux;
+  const double i_d = L / machine.L_m;                 // (2) d row at steady state
+  const double i_q = point.omega_slip * L / h.a.a_r21;  // (2) q row: a_r21 i_q = omega_slip L
+  h.x0 << i_d, i_q, L, 0.0;
+  // (1) at steady state in the frame rotating at omega_e: j w_e i = a_11 i + A12 lambda + b_1 v
+  const double a_i12 = -point.omega_r / h.a.c;
+  h.v0 << (-h.omega_e * i_q - h.a.a_r11 * i_d - h.a.a_r12 * L) / h.a.b_1,
+      (h.omega_e * i_d - h.a.a_r11 * i_q - a_i12 * L) / h.a.b_1;
+  return h;
+}
+
+double im_held_speed_error(const ImHeldObserver& held, const Eigen::Matrix<double, 5, 1>& e) {
+  const Eigen::Vector2d lambda_est = held.x0.tail<2>() + e.segment<2>(2);
+  const double eps = -lambda_est(1) * e(0) + lambda_est(0) * e(1);  // (J lambda_est)^T e_i
+  return held.observer.K_P * eps + e(4);
+}
+
+Eigen::Matrix<double, 5, 1> im_held_error_derivative(const ImHeldObserver& held,
+                                                     const Eigen::Matrix<double, 5, 1>& e) {
+  const Eigen::Vector4d x_est = held.x0 + e.head<4>();
+  const Eigen::Vector2d e_i = e.head<2>();
+  const double eps = -x_est(3) * e_i(0) + x_est(2) * e_i(1);  // (J lambda_est)^T e_i
+  const double omega_r_est = held.omega_r + held.observer.K_P * eps + e(4);  // (8)
+  const ImObserverGains g = gains_from_coefficients(held.a, held.observer, omega_r_est);
+  // (5) in the frame rotating at omega_e: d/dt x = f(x) - omega_e J x; the motor state is constant
+  // there, so de/dt = dx_est/dt.
+  Eigen::Vector4d dx = im_observer_derivative<double>(held.a, g, omega_r_est, x_est, held.v0, e_i);
+  dx(0) += held.omega_e * x_est(1);
+  dx(1) -= held.omega_e * x_est(0);
+  dx(2) += held.omega_e * x_est(3);
+  dx(3) -= held.omega_e * x_est(2);
+  Eigen::Matrix<double, 5, 1> de;
+  de.head<4>() = dx;
+  de(4) = held.observer.K_I * eps;  // (8), integral part
+  return de;
+}
+
+Eigen::Matrix<double, 5, 5> im_held_jacobian_numeric(const ImHeldObserver& held) {
+  // steps scaled to the state magnitudes (A, Vs, rad/s)
+  const double scale[5] = {1.0, 1.0, 0.1, 0.1, 10.0};
+  Eigen::Matrix<double, 5, 5> A;
+  for (int j = 0; j < 5; ++j) {
+    Eigen::Matrix<double, 5, 1> d = Eigen::Matrix<double, 5, 1>::Zero();
+    d(j) = 1e-6 * scale[j];
+    A.col(j) = (im_held_error_derivative(held, d) - im_held_error_derivative(held, -d)) / (2.0 * d(j));
+  }
+  return A;
+}
+
+ImHeldTrajectory simulate_im_held(const ImHeldObserver& held, const Eigen::Matrix<double, 5, 1>& e0,
+                                  double t_end, double dt, int record_every) {
+  if (!finite_positive(t_end)) throw InputError(rule("t_end", t_end, "must be > 0 (s)"));
+  if (!finite_positive(dt)) throw InputError(rule("dt", dt, "must be > 0 (s)"));
+  if (record_every < 1) throw InputError(rule("record_every", record_every, "must be >= 1"));
+  ImHeldTrajectory out;
+  Eigen::Matrix<double, 5, 1> e = e0;
+  const long n = static_cast<long>(std::ceil(t_end / dt - 1e-9));
+  const double h = t_end / static_cast<double>(n);
+  out.t.push_back(0.0);
+  out.e.push_back(e);
+  for (long k = 1; k <= n; ++k) {
+    const auto k1 = im_held_error_derivative(held, e);
+    const auto k2 = im_held_error_derivative(held, e + 0.5 * h * k1);
+    const auto k3 = im_held_error_derivative(held, e + 0.5 * h * k2);
+    const auto k4 = im_held_error_derivative(held, e + h * k3);
+    e += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    if (k % record_every == 0 || k == n) {
+      out.t.push_back(k * h);
+      out.e.push_back(e);
+    }
+    if (!e.allFinite()) break;
+  }
+  return out;
+}
+
+// ---- profiles and scenarios ---------------------------------------------------------------------
+
+double Profile::operator()(double time) const {
+  if (t.empty()) return 0.0;
+  if (time <= t.front()) return value.front();
+  if (time >= t.back()) return value.back();
+  // last point with t[i] <= time (steps: two points at one time, the later value wins)
+  const auto it = std::upper_bound(t.begin(), t.end(), time);
+  const std::size_t i = static_cast<std::size_t>(it - t.begin());  // t[i-1] <= time < t[i]
+  const double t0 = t[i - 1], t1 = t[i];
+  const double w = (time - t0) / (t1 - t0);
+  return value[i - 1] + w * (value[i] - value[i - 1]);
+}
+
+std::string Profile::validate(const std::string& name) const {
+  if (t.size() != value.size()) return name + ": t and value differ in length";
+  if (t.empty()) return name + ": needs at least one point";
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (!std::isfinite(t[i]) || !std::isfinite(value[i]))
+      return name + ".t[" + std::to_string(i) + "]: must be finite";
+    if (i > 0 && t[i] < t[i - 1]) return rule(name + ".t[" + std::to_string(i) + "]", t[i], "must not decrease (s)");
+  }
+  return "";
+}
+
+std::string ImScenario::validate() const {
+  std::string why = speed_ref_rpm.validate("speed_ref_rpm");
+  if (!why.empty()) return why;
+  why = load_torque.validate("load_torque");
+  if (!why.empty()) return why;
+  if (!finite_positive(t_end)) return rule("t_end", t_end, "must be > 0 (s)");
+  if (!finite_positive(initial_flux_estimate_scale))
+    return rule("initial_flux_estimate_scale", initial_flux_estimate_scale, "must be > 0");
+  return "";
+}
+
+std::vector<std::string> im_scenario_names() {
+  return {"steady-100",    "steady-1800",       "motoring-30", "regenerating-110",
+          "motoring-1800", "regenerating-1800", "ramp-110",    "unstable-regen"};
+}
+
+namespace {
+// Constant speed with 125 % and 150 % load steps (Figs. 10-13): sign +1 motoring, -1 regenerating.
+ImScenario step_scenario(const std::string& name, const std::string& description, double rpm,
+                         double sign, double T_N) {
+  ImScenario s;
+  s.name = name;
+  s.description = description;
+  s.speed_ref_rpm = {{0.0}, {rpm}};
+  const double a = sign * 1.25 * T_N, b = sign * 1.5 * T_N;
+  s.load_torque = {{0.25, 0.25, 1.25, 1.25, 1.75, 1.75, 2.75, 2.75}, {0, a, a, 0, 0, b, b, 0}};
+  s.t_end = 3.25;
+  return s;
+}
+}  // namespace
+
+ImScenario im_scenario(const std::string& name, const ImDriveOptions& options) {
+  const double T_N = options.plant.rated_torque();
+  ImScenario s;
+  if (name == "steady-100" || name == "steady-1800") {
+    const double rpm = name == "steady-100" ? 100.0 : 1800.0;
+    s.name = name;
+    s.description = "steady state at " + fmt_value(rpm) + " r/min, no load (Figs. 8, 9)";
+    s.speed_ref_rpm = {{0.0}, {rpm}};
+    s.load_torque = {{0.0}, {0.0}};
+    s.t_end = 0.5;
+    s.initial_flux_estimate_scale = 0.9;
+    return s;
+  }
+  if (name == "motoring-30")
+    return step_scenario(name, "30 r/min motoring, 125 % and 150 % load steps (Fig. 10)", 30.0, 1.0, T_N);
+  if (name == "regenerating-110")
+    return step_scenario(name, "110 r/min regenerating, 125 % and 150 % load steps (Fig. 11)", 110.0,
+                         -1.0, T_N);
+  if (name == "motoring-1800")
+    return step_scenario(name, "1800 r/min motoring, 125 % and 150 % load steps (Fig. 12)", 1800.0,
+                         1.0, T_N);
+  if (name == "regenerating-1800")
+    return step_scenario(name, "1800 r/min regenerating, 125 % and 150 % load steps (Fig. 13)",
+                         1800.0, -1.0, T_N);
+  if (name == "ramp-110") {
+    s.name = name;
+    s.description = "110 r/min regenerating, load ramp 0 -> 150 % over 15 s (Fig. 14)";
+    s.speed_ref_rpm = {{0.0}, {110.0}};
+    s.load_torque = {{0.5, 15.5}, {0.0, -1.5 * T_N}};
+    s.t_end = 16.5;
+    return s;
+  }
+  if (name == "unstable-regen") {
+    s.name = name;
+    s.description =
+        "low-speed regenerating heavy load inside the unstable region of the conventional gains";
+    s.speed_ref_rpm = {{0.0}, {60.0}};
+    s.load_torque = {{0.0}, {-1.0 * T_N}};
+    s.t_end = 2.0;
+    return s;
+  }
+  throw InputError("scenario = " + name +
+                   ": unknown (steady-100, steady-1800, motoring-30, regenerating-110, "
+                   "motoring-1800, regenerating-1800, ramp-110, unstable-regen)");
+}
+
+// ---- time series --------------------------------------------------------------------------------
+
+const std::vector<std::string>& ImTimeSeries::column_names() {
+  static const std::vector<std::string> names = {
+      "t",        "speed_rpm", "speed_rpm_est", "speed_rpm_ref", "T_L",            "T_e",
+      "i_ds",     "i_qs",      "i_ds_est",      "i_qs_est",      "rotor_flux",     "rotor_flux_est",
+      "current_error"};
+  return names;
+}
+
+const std::vector<double>& ImTimeSeries::column(const std::string& name) const {
+  const std::vector<const std::vector<double>*> cols = {
+      &t,    &speed_rpm, &speed_rpm_est, &speed_rpm_ref, &T_L,           &T_e,          &i_ds,
+      &i_qs, &i_ds_est,  &i_qs_est,      &rotor_flux,    &rotor_flux_est, &current_error};
+  const auto& names = column_names();
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return *cols[i];
+  throw InputError("column = " + name + ": unknown time-series column");
+}
+
+// ---- rotor-flux-oriented controller -------------------------------------------------------------
+
+namespace {
+
+// Discrete controller executed once per sampling period, on the observer's estimates:
+// speed PI -> torque reference -> i_q reference; i_d reference = lambda_ref / L_m;
+// synchronous-frame current PI in the estimated rotor-flux frame with decoupling feedforward,
+// voltage limit U_dc/sqrt(3) with conditional integration, delay-compensated back-rotation.
+class ImVectorController {
+ public:
+  ImVectorController(const ImDriveOptions& o, double J)
+      : o_(o), a_(im_coefficients(o.observer_model, 0.0)) {
+    const double ws = 2.0 * kPi * o.control.speed_bandwidth_hz;
+    K_p_speed_ = J * ws;               // J s^2 + K_p s + K_i: double pole at ws/2
+    K_i_speed_ = J * ws * ws / 4.0;
+    const double wc = 2.0 * kPi * o.control.current_bandwidth_hz;
+    const double sigma_L_s = 1.0 / a_.b_1;
+    const double L_r = o.observer_model.rotor_inductance();
+    R_sigma_ = o.observer_model.R_s + std::pow(o.observer_model.L_m / L_r, 2) * o.observer_model.R_r;
+    K_p_current_ = wc * sigma_L_s;     // IMC: PI / (sigma L_s s + R_sigma) = wc / s
+    K_i_current_ = wc * R_sigma_;
+    T_max_ = o.control.torque_max_pu * o.observer_model.rated_torque();
+    V_max_ = o.control.U_dc / std::sqrt(3.0);
+  }
+
+  // Feedforward in the flux frame: j w_e sigma L_s i - (L_m/L_r)(1/tau_r - j w_r) |lambda|.
+  Eigen::Vector2d feedforward(const Eigen::Vector2d& i_dq, double lambda, double omega_e,
+                              double omega_r) const {
+    const double sigma_L_s = 1.0 / a_.b_1;
+    const double g = o_.observer_model.L_m / o_.observer_model.rotor_inductance();
+    return {-omega_e * sigma_L_s * i_dq(1) - g * lambda / a_.tau_r,
+            omega_e * sigma_L_s * i_dq(0) + g * omega_r * lambda};
+  }
+
+  void initialise(double torque_ref, const Eigen::Vector2d& v_dq_steady,
+                  const Eigen::Vector2d& i_dq, double lambda, double omega_e, double omega_r) {
+    speed_integral_ = torque_ref;
+    current_integral_ = v_dq_steady - feedforward(i_dq, lambda, omega_e, omega_r);
+  }
+
+  // Returns the stator voltage command (stationary frame) for the next application interval.
+  Eigen::Vector2d step(double omega_m_ref, const Eigen::Vector2d& i_s, const ImAdaptiveObserver& obs) {
+    const Eigen::Vector2d lambda_est = obs.lambda_r_est();
+    const double lambda = std::max(lambda_est.norm(), 1e-3 * o_.control.rotor_flux_ref);
+    const double theta = std::atan2(lambda_est(1), lambda_est(0));
+    const double omega_r = obs.omega_r_est();
+    const double omega_m = omega_r / a_.pole_pairs;
+    // speed PI (mechanical rad/s) with clamped integrator
+    const double e_w = omega_m_ref - omega_m;
+    double T_ref = K_p_speed_ * e_w + speed_integral_;
+    T_ref = std::clamp(T_ref, -T_max_, T_max_);
+    speed_integral_ = std::clamp(speed_integral_ + K_i_speed_ * e_w * o_.T_s, -T_max_, T_max_);
+    // current references
+    const double i_d_ref = o_.control.rotor_flux_ref / o_.observer_model.L_m;
+    double i_q_ref = T_ref / (a_.k_t * lambda);
+    const double i_q_max = std::sqrt(std::max(0.0, std::pow(o_.control.current_max, 2) - i_d_ref * i_d_ref));
+    i_q_ref = std::clamp(i_q_ref, -i_q_max, i_q_max);
+    // current PI in the estimated flux frame
+    const Eigen::Vector2d i_dq = rotate(i_s, -theta);
+    const double omega_slip = a_.a_r21 * i_dq(1) / lambda;  // (2) in the flux frame, q row
+    const double omega_e = omega_r + omega_slip;
+    const Eigen::Vector2d err(i_d_ref - i_dq(0), i_q_ref - i_dq(1));
+    Eigen::Vector2d v_dq = K_p_current_ * err + current_integral_ + feedforward(i_dq, lambda, omega_e, omega_r);
+    const double v_norm = v_dq.norm();
+    if (v_norm > V_max_) {
+      v_dq *= V_max_ / v_norm;  // saturated: no integration (anti-windup)
+    } else {
+      current_integral_ += K_i_current_ * o_.T_s * err;
+    }
+    // back to stationary frame at the mean angle of the application interval
+    const double advance = omega_e * o_.T_s * (o_.control.computational_delay ? 1.5 : 0.5);
+    return rotate(v_dq, theta + advance);
+  }
+
+ private:
+  const ImDriveOptions& o_;
+  ImCoefficients a_;
+  double K_p_speed_ = 0, K_i_speed_ = 0, K_p_current_ = 0, K_i_current_ = 0, R_sigma_ = 0;
+  double T_max_ = 0, V_max_ = 0;
+  double speed_integral_ = 0;             // torque (N m)
+  Eigen::Vector2d current_integral_ = Eigen::Vector2d::Zero();  // V, flux frame
+};
+
+}  // namespace
+
+// ---- the sampled drive --------------------------------------------------------------------------
+
+ImSimulationResult simulate_im_drive(const ImDriveOptions& options, const ImScenario& scenario) {
+  throw_if_invalid(options.validate());
+  throw_if_invalid(scenario.validate());
+  const auto wall_start = std::chrono::steady_clock::now();
+
+  const ImCoefficients a = im_coefficients(options.plant, 0.0);
+  const double T_s = options.T_s;
+  const double p = a.pole_pairs;
+
+  // Steady state of the initial condition, flux frame at angle 0 (plant's own parameters).
+  const double omega_m0 = rpm_to_rad_s(scenario.speed_ref_rpm(0.0));
+  const double T_L0 = scenario.load_torque(0.0);
+  const double lambda0 = options.control.rotor_flux_ref;
+  const double T_e0 = T_L0 + options.mechanics.B * omega_m0;
+  const double i_d0 = lambda0 / options.plant.L_m;
+  const double i_q0 = T_e0 / (a.k_t * lambda0);
+  const double omega_r0 = p * omega_m0;
+  const double omega_e0 = omega_r0 + a.a_r21 * i_q0 / lambda0;
+  // (1) in the synchronous frame at steady state: j w_e i = a_11 i + (a_r12 + j a_i12) lambda + b_1 v
+  const double a_i12 = -omega_r0 / a.c;
+  const Eigen::Vector2d v0((-omega_e0 * i_q0 - a.a_r11 * i_d0 - a.a_r12 * lambda0) / a.b_1,
+                           (omega_e0 * i_d0 - a.a_r11 * i_q0 - a_i12 * lambda0) / a.b_1);
+
+  Eigen::Matrix<double, 5, 1> x;
+  x << i_d0, i_q0, lambda0, 0.0, omega_m0;
+
+  ImAdaptiveObserver observer(options.observer_model, options.observer, T_s);
+  Eigen::Vector4d x_est0 = x.head<4>();
+  x_est0.tail<2>() *= scenario.initial_flux_estimate_scale;
+  observer.reset(x_est0, omega_r0);
+  ImVectorController controller(options, options.mechanics.J);
+  controller.initialise(T_e0, v0, Eigen::Vector2d(i_d0, i_q0), lambda0, omega_e0, omega_r0);
+  // voltage applied over the first period (with delay: the command of the previous sample)
+  Eigen::Vector2d v_applied = rotate(v0, 0.5 * omega_e0 * T_s);
+
+  ImSimulationResult result;
+  ImTimeSeries& ts = result.series;
+  const long n_steps = static_cast<long>(std::ceil(scenario.t_end / T_s - 1e-9));
+  const std::size_t n_rec = static_cast<std::size_t>(n_steps / options.record_every + 2);
+  for (std::vector<double>* c : {&ts.t, &ts.speed_rpm, &ts.speed_rpm_est, &ts.speed_rpm_ref, &ts.T_L,
+                                 &ts.T_e, &ts.i_ds, &ts.i_qs, &ts.i_ds_est, &ts.i_qs_est,
+                                 &ts.rotor_flux, &ts.rotor_flux_est, &ts.current_error})
+    c->reserve(n_rec);
+
+  const int m = options.plant_substeps;
+  const double h = T_s / m;
+  const auto plant_f = [&](const Eigen::Matrix<double, 5, 1>& xx, const Eigen::Vector2d& v, double TL) {
+    return im_plant_derivative<double>(a, options.mechanics, xx, v, TL);
+  };
+
+  // Dead-time voltage error (stationary frame, amplitude-invariant Clarke transform).
+  const double dV = options.control.U_dc * options.dead_time / options.switching_period;
+  const auto dead_time_voltage = [dV](const Eigen::Vector2d& i) -> Eigen::Vector2d {
+    if (dV == 0.0) return Eigen::Vector2d::Zero();
+    const double s3 = 0.5 * std::sqrt(3.0);
+    const auto sgn = [](double v) { return static_cast<double>((v > 0.0) - (v < 0.0)); };
+    const double ea = -dV * sgn(i(0)), eb = -dV * sgn(-0.5 * i(0) + s3 * i(1)),
+                 ec = -dV * sgn(-0.5 * i(0) - s3 * i(1));
+    return {(2.0 / 3.0) * (ea - 0.5 * eb - 0.5 * ec), (2.0 / 3.0) * s3 * (eb - ec)};
+  };
+
+  long k = 0;
+  for (; k <= n_steps; ++k) {
+    const double t = k * T_s;
+    const Eigen::Vector2d i_s = x.head<2>();
+    observer.correct(i_s);
+    const double omega_r = p * x(4);
+    const double T_L = scenario.load_torque(t);
+    const double speed_ref_rpm = scenario.speed_ref_rpm(t);
+    const double omega_m_ref = rpm_to_rad_s(speed_ref_rpm);
+    const bool finite = x.allFinite() && observer.state().allFinite() && std::isfinite(observer.omega_r_est());
+    if (k % options.record_every == 0 || !finite) {
+      ts.t.push_back(t);
+      ts.speed_rpm.push_back(rad_s_to_rpm(x(4)));
+      ts.speed_rpm_est.push_back(rad_s_to_rpm(observer.omega_r_est() / p));
+      ts.speed_rpm_ref.push_back(speed_ref_rpm);
+      ts.T_L.push_back(T_L);
+      ts.T_e.push_back(im_torque<double>(a, i_s, x.segment<2>(2)));
+      ts.i_ds.push_back(x(0));
+      ts.i_qs.push_back(x(1));
+      ts.i_ds_est.push_back(observer.state()(0));
+      ts.i_qs_est.push_back(observer.state()(1));
+      ts.rotor_flux.push_back(x.segment<2>(2).norm());
+      ts.rotor_flux_est.push_back(observer.lambda_r_est().norm());
+      ts.current_error.push_back(observer.e_i().norm());
+    }
+    if (!finite || std::abs(observer.omega_r_est() - omega_r) > options.divergence_speed_error) {
+      result.diverged = true;
+      result.t_diverged = t;
+      std::ostringstream os;
+      os << "speed estimate lost at t = " << t << " s: omega_r_est - omega_r = "
+         << observer.omega_r_est() - omega_r << " rad/s (limit " << options.divergence_speed_error << ")";
+      result.message = os.str();
+      break;
+    }
+    if (k == n_steps) break;
+    const Eigen::Vector2d v_cmd = controller.step(omega_m_ref, i_s, observer);
+    if (!options.control.computational_delay) v_applied = v_cmd;
+    observer.predict(v_applied);
+    const Eigen::Vector2d v_plant = v_applied + dead_time_voltage(i_s);
+    for (int j = 0; j < m; ++j) {  // RK4 sub-steps of the continuous plant, ZOH voltage and load
+      const auto k1 = plant_f(x, v_plant, T_L);
+      const auto k2 = plant_f(x + 0.5 * h * k1, v_plant, T_L);
+      const auto k3 = plant_f(x + 0.5 * h * k2, v_plant, T_L);
+      const auto k4 = plant_f(x + h * k3, v_plant, T_L);
+      x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    }
+    if (options.control.computational_delay) v_applied = v_cmd;
+  }
+  if (!result.diverged) result.message = "completed";
+  result.simulated_seconds = std::min(static_cast<double>(k), static_cast<double>(n_steps)) * T_s;
+  result.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return result;
+}
+
+}  // namespace obstab::sim
