@@ -6,8 +6,10 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <utility>
 
 #include "obstab/error.hpp"
+#include "obstab/sim/sampled_drive.hpp"
 
 namespace obstab::sim {
 namespace {
@@ -411,9 +413,12 @@ ImScenario im_scenario(const std::string& name, const ImDriveOptions& options) {
     s.name = name;
     s.description =
         "low-speed regenerating heavy load inside the unstable region of the conventional gains";
-    s.speed_ref_rpm = {{0.0}, {60.0}};
-    s.load_torque = {{0.0}, {-1.0 * T_N}};
+    // 200 r/min, -175 % load: w_e = w_r + w_slip ~ 41.9 - 21.4 = 20.5 rad/s, where the linear
+    // held closed loop of the conventional gains (k = 1.3) has a pole at about +9 1/s.
+    s.speed_ref_rpm = {{0.0}, {200.0}};
+    s.load_torque = {{0.0}, {-1.75 * T_N}};
     s.t_end = 2.0;
+    s.initial_flux_estimate_scale = 0.99;  // a 1 % kick off the (unstable) equilibrium
     return s;
   }
   throw InputError("scenario = " + name +
@@ -423,7 +428,7 @@ ImScenario im_scenario(const std::string& name, const ImDriveOptions& options) {
 
 // ---- time series --------------------------------------------------------------------------------
 
-const std::vector<std::string>& ImTimeSeries::column_names() {
+const std::vector<std::string>& im_time_series_columns() {
   static const std::vector<std::string> names = {
       "t",        "speed_rpm", "speed_rpm_est", "speed_rpm_ref", "T_L",            "T_e",
       "i_ds",     "i_qs",      "i_ds_est",      "i_qs_est",      "rotor_flux",     "rotor_flux_est",
@@ -431,100 +436,118 @@ const std::vector<std::string>& ImTimeSeries::column_names() {
   return names;
 }
 
-const std::vector<double>& ImTimeSeries::column(const std::string& name) const {
-  const std::vector<const std::vector<double>*> cols = {
-      &t,    &speed_rpm, &speed_rpm_est, &speed_rpm_ref, &T_L,           &T_e,          &i_ds,
-      &i_qs, &i_ds_est,  &i_qs_est,      &rotor_flux,    &rotor_flux_est, &current_error};
-  const auto& names = column_names();
-  for (std::size_t i = 0; i < names.size(); ++i)
-    if (names[i] == name) return *cols[i];
-  throw InputError("column = " + name + ": unknown time-series column");
+// ---- plant --------------------------------------------------------------------------------------
+
+ImPlant::ImPlant(const ImDriveOptions& options, Profile load_torque)
+    : a_(im_coefficients(options.plant, 0.0)),
+      mechanics_(options.mechanics),
+      load_(std::move(load_torque)),
+      dead_time_voltage_(options.control.U_dc * options.dead_time / options.switching_period) {}
+
+Eigen::Vector2d ImPlant::dead_time_voltage(const Eigen::Vector2d& i) const {
+  // Phase error -dV sign(i_phase), to the stationary frame (amplitude-invariant Clarke).
+  if (dead_time_voltage_ == 0.0) return Eigen::Vector2d::Zero();
+  const double s3 = 0.5 * std::sqrt(3.0), dV = dead_time_voltage_;
+  const auto sgn = [](double v) { return static_cast<double>((v > 0.0) - (v < 0.0)); };
+  const double ea = -dV * sgn(i(0)), eb = -dV * sgn(-0.5 * i(0) + s3 * i(1)),
+               ec = -dV * sgn(-0.5 * i(0) - s3 * i(1));
+  return {(2.0 / 3.0) * (ea - 0.5 * eb - 0.5 * ec), (2.0 / 3.0) * s3 * (eb - ec)};
 }
 
-// ---- rotor-flux-oriented controller -------------------------------------------------------------
+ImPlant::State ImPlant::derivative(double t, const State& x, const Input& v_s) const {
+  const Eigen::Vector2d v = dead_time_voltage_ == 0.0 ? v_s : Eigen::Vector2d(v_s + dead_time_voltage(x.head<2>()));
+  return im_plant_derivative<double>(a_, mechanics_, x, v, load_(t));
+}
 
-namespace {
+double ImPlant::torque(const State& x) const {
+  return im_torque<double>(a_, Eigen::Vector2d(x.head<2>()), Eigen::Vector2d(x.segment<2>(2)));
+}
 
-// Discrete controller executed once per sampling period, on the observer's estimates:
-// speed PI -> torque reference -> i_q reference; i_d reference = lambda_ref / L_m;
-// synchronous-frame current PI in the estimated rotor-flux frame with decoupling feedforward,
-// voltage limit U_dc/sqrt(3) with conditional integration, delay-compensated back-rotation.
-class ImVectorController {
- public:
-  ImVectorController(const ImDriveOptions& o, double J)
-      : o_(o), a_(im_coefficients(o.observer_model, 0.0)) {
-    const double ws = 2.0 * kPi * o.control.speed_bandwidth_hz;
-    K_p_speed_ = J * ws;               // J s^2 + K_p s + K_i: double pole at ws/2
-    K_i_speed_ = J * ws * ws / 4.0;
-    const double wc = 2.0 * kPi * o.control.current_bandwidth_hz;
-    const double sigma_L_s = 1.0 / a_.b_1;
-    const double L_r = o.observer_model.rotor_inductance();
-    R_sigma_ = o.observer_model.R_s + std::pow(o.observer_model.L_m / L_r, 2) * o.observer_model.R_r;
-    K_p_current_ = wc * sigma_L_s;     // IMC: PI / (sigma L_s s + R_sigma) = wc / s
-    K_i_current_ = wc * R_sigma_;
-    T_max_ = o.control.torque_max_pu * o.observer_model.rated_torque();
-    V_max_ = o.control.U_dc / std::sqrt(3.0);
-  }
+// ---- rotor-flux-oriented sensorless controller --------------------------------------------------
 
-  // Feedforward in the flux frame: j w_e sigma L_s i - (L_m/L_r)(1/tau_r - j w_r) |lambda|.
-  Eigen::Vector2d feedforward(const Eigen::Vector2d& i_dq, double lambda, double omega_e,
-                              double omega_r) const {
-    const double sigma_L_s = 1.0 / a_.b_1;
-    const double g = o_.observer_model.L_m / o_.observer_model.rotor_inductance();
-    return {-omega_e * sigma_L_s * i_dq(1) - g * lambda / a_.tau_r,
-            omega_e * sigma_L_s * i_dq(0) + g * omega_r * lambda};
-  }
+ImSensorlessController::ImSensorlessController(const ImDriveOptions& o, Profile speed_ref_rpm)
+    : o_(o),
+      a_(im_coefficients(o.observer_model, 0.0)),
+      observer_(o.observer_model, o.observer, o.T_s),
+      speed_ref_rpm_(std::move(speed_ref_rpm)) {
+  const double J = o.mechanics.J;  // the controller is tuned for the bench inertia
+  const double ws = 2.0 * kPi * o.control.speed_bandwidth_hz;
+  K_p_speed_ = J * ws;  // J s^2 + K_p s + K_i = J (s + ws/2)^2: double pole at ws/2
+  K_i_speed_ = J * ws * ws / 4.0;
+  const double wc = 2.0 * kPi * o.control.current_bandwidth_hz;
+  const double sigma_L_s = 1.0 / a_.b_1;
+  const double g = o.observer_model.L_m / o.observer_model.rotor_inductance();
+  const double R_sigma = o.observer_model.R_s + g * g * o.observer_model.R_r;
+  K_p_current_ = wc * sigma_L_s;  // IMC: PI / (sigma L_s s + R_sigma) = wc / s
+  K_i_current_ = wc * R_sigma;
+  T_max_ = o.control.torque_max_pu * o.observer_model.rated_torque();
+  V_max_ = o.control.U_dc / std::sqrt(3.0);
+}
 
-  void initialise(double torque_ref, const Eigen::Vector2d& v_dq_steady,
-                  const Eigen::Vector2d& i_dq, double lambda, double omega_e, double omega_r) {
-    speed_integral_ = torque_ref;
-    current_integral_ = v_dq_steady - feedforward(i_dq, lambda, omega_e, omega_r);
-  }
+Eigen::Vector2d ImSensorlessController::feedforward(const Eigen::Vector2d& i_dq, double lambda,
+                                                    double omega_e, double omega_r) const {
+  // Flux frame: v = R_sigma i + sigma L_s di/dt + j w_e sigma L_s i - (L_m/L_r)(1/tau_r - j w_r) lambda
+  // (from (1)); the PI handles R_sigma i and sigma L_s di/dt, the rest is fed forward.
+  const double sigma_L_s = 1.0 / a_.b_1;
+  const double g = o_.observer_model.L_m / o_.observer_model.rotor_inductance();
+  return {-omega_e * sigma_L_s * i_dq(1) - g * lambda / a_.tau_r,
+          omega_e * sigma_L_s * i_dq(0) + g * omega_r * lambda};
+}
 
-  // Returns the stator voltage command (stationary frame) for the next application interval.
-  Eigen::Vector2d step(double omega_m_ref, const Eigen::Vector2d& i_s, const ImAdaptiveObserver& obs) {
-    const Eigen::Vector2d lambda_est = obs.lambda_r_est();
-    const double lambda = std::max(lambda_est.norm(), 1e-3 * o_.control.rotor_flux_ref);
-    const double theta = std::atan2(lambda_est(1), lambda_est(0));
-    const double omega_r = obs.omega_r_est();
-    const double omega_m = omega_r / a_.pole_pairs;
-    // speed PI (mechanical rad/s) with clamped integrator
-    const double e_w = omega_m_ref - omega_m;
-    double T_ref = K_p_speed_ * e_w + speed_integral_;
-    T_ref = std::clamp(T_ref, -T_max_, T_max_);
+void ImSensorlessController::initialise(const Eigen::Vector4d& x_est, double omega_r_est,
+                                        double torque_ref, const Eigen::Vector2d& v_dq,
+                                        const Eigen::Vector2d& i_dq, double lambda, double omega_e,
+                                        const Eigen::Vector2d& v_applied_initial) {
+  observer_.reset(x_est, omega_r_est);
+  speed_integral_ = torque_ref;
+  current_integral_ = v_dq - feedforward(i_dq, lambda, omega_e, omega_r_est);
+  v_previous_ = v_applied_initial;
+}
+
+Eigen::Vector2d ImSensorlessController::update(double t_k, const Eigen::Vector2d& i_s) {
+  observer_.correct(i_s);  // (8) at t_k
+  sample_.x_est = observer_.state();
+  sample_.omega_r_est = observer_.omega_r_est();
+  sample_.e_i = observer_.e_i();
+  sample_.speed_ref_rpm = speed_ref_rpm_(t_k);
+
+  const Eigen::Vector2d lambda_est = observer_.lambda_r_est();
+  const double lambda = std::max(lambda_est.norm(), 1e-3 * o_.control.rotor_flux_ref);
+  const double theta = std::atan2(lambda_est(1), lambda_est(0));
+  const double omega_r = observer_.omega_r_est();
+  // speed PI (mechanical rad/s)
+  const double e_w = rpm_to_rad_s(sample_.speed_ref_rpm) - omega_r / a_.pole_pairs;
+  const double T_ref = std::clamp(K_p_speed_ * e_w + speed_integral_, -T_max_, T_max_);
+  // clamped integrator; frozen while the voltage is saturated (the torque cannot follow anyway)
+  if (!voltage_saturated_)
     speed_integral_ = std::clamp(speed_integral_ + K_i_speed_ * e_w * o_.T_s, -T_max_, T_max_);
-    // current references
-    const double i_d_ref = o_.control.rotor_flux_ref / o_.observer_model.L_m;
-    double i_q_ref = T_ref / (a_.k_t * lambda);
-    const double i_q_max = std::sqrt(std::max(0.0, std::pow(o_.control.current_max, 2) - i_d_ref * i_d_ref));
-    i_q_ref = std::clamp(i_q_ref, -i_q_max, i_q_max);
-    // current PI in the estimated flux frame
-    const Eigen::Vector2d i_dq = rotate(i_s, -theta);
-    const double omega_slip = a_.a_r21 * i_dq(1) / lambda;  // (2) in the flux frame, q row
-    const double omega_e = omega_r + omega_slip;
-    const Eigen::Vector2d err(i_d_ref - i_dq(0), i_q_ref - i_dq(1));
-    Eigen::Vector2d v_dq = K_p_current_ * err + current_integral_ + feedforward(i_dq, lambda, omega_e, omega_r);
-    const double v_norm = v_dq.norm();
-    if (v_norm > V_max_) {
-      v_dq *= V_max_ / v_norm;  // saturated: no integration (anti-windup)
-    } else {
-      current_integral_ += K_i_current_ * o_.T_s * err;
-    }
-    // back to stationary frame at the mean angle of the application interval
-    const double advance = omega_e * o_.T_s * (o_.control.computational_delay ? 1.5 : 0.5);
-    return rotate(v_dq, theta + advance);
+  // current references
+  const double i_d_ref = o_.control.rotor_flux_ref / o_.observer_model.L_m;
+  const double i_q_max =
+      std::sqrt(std::max(0.0, o_.control.current_max * o_.control.current_max - i_d_ref * i_d_ref));
+  const double i_q_ref = std::clamp(T_ref / (a_.k_t * lambda), -i_q_max, i_q_max);
+  // current PI in the estimated flux frame
+  const Eigen::Vector2d i_dq = rotate(i_s, -theta);
+  const double omega_e = omega_r + a_.a_r21 * i_dq(1) / lambda;  // slip from (2), q row
+  const Eigen::Vector2d err(i_d_ref - i_dq(0), i_q_ref - i_dq(1));
+  Eigen::Vector2d v_dq = K_p_current_ * err + current_integral_ + feedforward(i_dq, lambda, omega_e, omega_r);
+  voltage_saturated_ = v_dq.norm() > V_max_;
+  if (voltage_saturated_) {
+    // Saturated: d-axis (flux) priority, the q axis gets the rest; no integration (anti-windup).
+    v_dq(0) = std::clamp(v_dq(0), -V_max_, V_max_);
+    v_dq(1) = std::copysign(std::sqrt(V_max_ * V_max_ - v_dq(0) * v_dq(0)), v_dq(1));
+  } else {
+    current_integral_ += K_i_current_ * o_.T_s * err;
   }
-
- private:
-  const ImDriveOptions& o_;
-  ImCoefficients a_;
-  double K_p_speed_ = 0, K_i_speed_ = 0, K_p_current_ = 0, K_i_current_ = 0, R_sigma_ = 0;
-  double T_max_ = 0, V_max_ = 0;
-  double speed_integral_ = 0;             // torque (N m)
-  Eigen::Vector2d current_integral_ = Eigen::Vector2d::Zero();  // V, flux frame
-};
-
-}  // namespace
+  // back to the stationary frame at the mean angle of the interval the voltage is applied on
+  const bool delay = o_.control.computational_delay;
+  const Eigen::Vector2d v_cmd = rotate(v_dq, theta + omega_e * o_.T_s * (delay ? 1.5 : 0.5));
+  // observer prediction (5) to t_k+1 with the voltage the inverter applies on [t_k, t_k+1)
+  const Eigen::Vector2d v_applied = delay ? v_previous_ : v_cmd;
+  observer_.predict(v_applied);
+  v_previous_ = v_cmd;
+  return v_cmd;
+}
 
 // ---- the sampled drive --------------------------------------------------------------------------
 
@@ -533,112 +556,87 @@ ImSimulationResult simulate_im_drive(const ImDriveOptions& options, const ImScen
   throw_if_invalid(scenario.validate());
   const auto wall_start = std::chrono::steady_clock::now();
 
-  const ImCoefficients a = im_coefficients(options.plant, 0.0);
+  ImPlant plant(options, scenario.load_torque);
+  const ImCoefficients& a = plant.coefficients();
   const double T_s = options.T_s;
   const double p = a.pole_pairs;
 
-  // Steady state of the initial condition, flux frame at angle 0 (plant's own parameters).
+  // Steady state of the initial condition in the flux frame at angle 0 (plant's own parameters).
   const double omega_m0 = rpm_to_rad_s(scenario.speed_ref_rpm(0.0));
-  const double T_L0 = scenario.load_torque(0.0);
   const double lambda0 = options.control.rotor_flux_ref;
-  const double T_e0 = T_L0 + options.mechanics.B * omega_m0;
+  const double T_e0 = scenario.load_torque(0.0) + options.mechanics.B * omega_m0;
   const double i_d0 = lambda0 / options.plant.L_m;
   const double i_q0 = T_e0 / (a.k_t * lambda0);
   const double omega_r0 = p * omega_m0;
   const double omega_e0 = omega_r0 + a.a_r21 * i_q0 / lambda0;
-  // (1) in the synchronous frame at steady state: j w_e i = a_11 i + (a_r12 + j a_i12) lambda + b_1 v
+  // (1) at steady state in the synchronous frame: j w_e i = a_11 i + (a_r12 + j a_i12) lambda + b_1 v
   const double a_i12 = -omega_r0 / a.c;
   const Eigen::Vector2d v0((-omega_e0 * i_q0 - a.a_r11 * i_d0 - a.a_r12 * lambda0) / a.b_1,
                            (omega_e0 * i_d0 - a.a_r11 * i_q0 - a_i12 * lambda0) / a.b_1);
+  ImPlant::State x0;
+  x0 << i_d0, i_q0, lambda0, 0.0, omega_m0;
 
-  Eigen::Matrix<double, 5, 1> x;
-  x << i_d0, i_q0, lambda0, 0.0, omega_m0;
-
-  ImAdaptiveObserver observer(options.observer_model, options.observer, T_s);
-  Eigen::Vector4d x_est0 = x.head<4>();
+  ImSensorlessController controller(options, scenario.speed_ref_rpm);
+  Eigen::Vector4d x_est0 = x0.head<4>();
   x_est0.tail<2>() *= scenario.initial_flux_estimate_scale;
-  observer.reset(x_est0, omega_r0);
-  ImVectorController controller(options, options.mechanics.J);
-  controller.initialise(T_e0, v0, Eigen::Vector2d(i_d0, i_q0), lambda0, omega_e0, omega_r0);
-  // voltage applied over the first period (with delay: the command of the previous sample)
-  Eigen::Vector2d v_applied = rotate(v0, 0.5 * omega_e0 * T_s);
+  // the voltage over the first period: the steady voltage at its mid-point angle
+  const Eigen::Vector2d v_first = rotate(v0, 0.5 * omega_e0 * T_s);
+  controller.initialise(x_est0, omega_r0, T_e0, v0, Eigen::Vector2d(i_d0, i_q0), lambda0, omega_e0,
+                        v_first);
+
+  SampledDriveOptions drive_options;
+  drive_options.sampling_period = T_s;
+  drive_options.substeps = options.plant_substeps;
+  drive_options.computational_delay = options.control.computational_delay;
+  drive_options.record_every = options.record_every;
+  SampledDrive<ImPlant, ImSensorlessController> drive(plant, controller, x0, v_first, drive_options);
 
   ImSimulationResult result;
-  ImTimeSeries& ts = result.series;
-  const long n_steps = static_cast<long>(std::ceil(scenario.t_end / T_s - 1e-9));
-  const std::size_t n_rec = static_cast<std::size_t>(n_steps / options.record_every + 2);
-  for (std::vector<double>* c : {&ts.t, &ts.speed_rpm, &ts.speed_rpm_est, &ts.speed_rpm_ref, &ts.T_L,
-                                 &ts.T_e, &ts.i_ds, &ts.i_qs, &ts.i_ds_est, &ts.i_qs_est,
-                                 &ts.rotor_flux, &ts.rotor_flux_est, &ts.current_error})
-    c->reserve(n_rec);
-
-  const int m = options.plant_substeps;
-  const double h = T_s / m;
-  const auto plant_f = [&](const Eigen::Matrix<double, 5, 1>& xx, const Eigen::Vector2d& v, double TL) {
-    return im_plant_derivative<double>(a, options.mechanics, xx, v, TL);
+  result.series = TimeSeries(im_time_series_columns());
+  TimeSeries& ts = result.series;
+  ts.reserve(static_cast<std::size_t>(scenario.t_end / T_s / options.record_every) + 2);
+  bool lost = false;
+  double speed_error_lost = 0.0, t_lost = 0.0;
+  const auto recorder = [&](double t, const ImPlant::State& x, const Eigen::Vector2d&) {
+    const auto& s = controller.last_sample();
+    const double row[13] = {t,
+                            rad_s_to_rpm(x(4)),
+                            rad_s_to_rpm(s.omega_r_est / p),
+                            s.speed_ref_rpm,
+                            plant.load_torque(t),
+                            plant.torque(x),
+                            x(0),
+                            x(1),
+                            s.x_est(0),
+                            s.x_est(1),
+                            x.segment<2>(2).norm(),
+                            s.x_est.tail<2>().norm(),
+                            s.e_i.norm()};
+    ts.add_row(row);
+    const double speed_error = s.omega_r_est - p * x(4);
+    if (!lost && (!(std::abs(speed_error) <= options.divergence_speed_error) || !x.allFinite() ||
+                  !s.x_est.allFinite())) {
+      lost = true;
+      speed_error_lost = speed_error;
+      t_lost = t;
+    }
   };
-
-  // Dead-time voltage error (stationary frame, amplitude-invariant Clarke transform).
-  const double dV = options.control.U_dc * options.dead_time / options.switching_period;
-  const auto dead_time_voltage = [dV](const Eigen::Vector2d& i) -> Eigen::Vector2d {
-    if (dV == 0.0) return Eigen::Vector2d::Zero();
-    const double s3 = 0.5 * std::sqrt(3.0);
-    const auto sgn = [](double v) { return static_cast<double>((v > 0.0) - (v < 0.0)); };
-    const double ea = -dV * sgn(i(0)), eb = -dV * sgn(-0.5 * i(0) + s3 * i(1)),
-                 ec = -dV * sgn(-0.5 * i(0) - s3 * i(1));
-    return {(2.0 / 3.0) * (ea - 0.5 * eb - 0.5 * ec), (2.0 / 3.0) * s3 * (eb - ec)};
-  };
-
-  long k = 0;
-  for (; k <= n_steps; ++k) {
-    const double t = k * T_s;
-    const Eigen::Vector2d i_s = x.head<2>();
-    observer.correct(i_s);
-    const double omega_r = p * x(4);
-    const double T_L = scenario.load_torque(t);
-    const double speed_ref_rpm = scenario.speed_ref_rpm(t);
-    const double omega_m_ref = rpm_to_rad_s(speed_ref_rpm);
-    const bool finite = x.allFinite() && observer.state().allFinite() && std::isfinite(observer.omega_r_est());
-    if (k % options.record_every == 0 || !finite) {
-      ts.t.push_back(t);
-      ts.speed_rpm.push_back(rad_s_to_rpm(x(4)));
-      ts.speed_rpm_est.push_back(rad_s_to_rpm(observer.omega_r_est() / p));
-      ts.speed_rpm_ref.push_back(speed_ref_rpm);
-      ts.T_L.push_back(T_L);
-      ts.T_e.push_back(im_torque<double>(a, i_s, x.segment<2>(2)));
-      ts.i_ds.push_back(x(0));
-      ts.i_qs.push_back(x(1));
-      ts.i_ds_est.push_back(observer.state()(0));
-      ts.i_qs_est.push_back(observer.state()(1));
-      ts.rotor_flux.push_back(x.segment<2>(2).norm());
-      ts.rotor_flux_est.push_back(observer.lambda_r_est().norm());
-      ts.current_error.push_back(observer.e_i().norm());
-    }
-    if (!finite || std::abs(observer.omega_r_est() - omega_r) > options.divergence_speed_error) {
-      result.diverged = true;
-      result.t_diverged = t;
-      std::ostringstream os;
-      os << "speed estimate lost at t = " << t << " s: omega_r_est - omega_r = "
-         << observer.omega_r_est() - omega_r << " rad/s (limit " << options.divergence_speed_error << ")";
-      result.message = os.str();
-      break;
-    }
-    if (k == n_steps) break;
-    const Eigen::Vector2d v_cmd = controller.step(omega_m_ref, i_s, observer);
-    if (!options.control.computational_delay) v_applied = v_cmd;
-    observer.predict(v_applied);
-    const Eigen::Vector2d v_plant = v_applied + dead_time_voltage(i_s);
-    for (int j = 0; j < m; ++j) {  // RK4 sub-steps of the continuous plant, ZOH voltage and load
-      const auto k1 = plant_f(x, v_plant, T_L);
-      const auto k2 = plant_f(x + 0.5 * h * k1, v_plant, T_L);
-      const auto k3 = plant_f(x + 0.5 * h * k2, v_plant, T_L);
-      const auto k4 = plant_f(x + h * k3, v_plant, T_L);
-      x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-    }
-    if (options.control.computational_delay) v_applied = v_cmd;
+  // Run in chunks of 10 ms so that a lost estimate stops the run early.
+  const double chunk = std::max(0.01, T_s * options.record_every);
+  while (drive.time() < scenario.t_end - 0.5 * T_s && !lost) {
+    drive.run_until(std::min(scenario.t_end, drive.time() + chunk), recorder);
   }
-  if (!result.diverged) result.message = "completed";
-  result.simulated_seconds = std::min(static_cast<double>(k), static_cast<double>(n_steps)) * T_s;
+  if (lost) {
+    result.diverged = true;
+    result.t_diverged = t_lost;
+    std::ostringstream os;
+    os << "speed estimate lost at t = " << t_lost << " s: omega_r_est - omega_r = " << speed_error_lost
+       << " rad/s (limit " << options.divergence_speed_error << ")";
+    result.message = os.str();
+  } else {
+    result.message = "completed";
+  }
+  result.simulated_seconds = drive.time();
   result.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;

@@ -12,9 +12,10 @@
 // Speeds: omega_r is the ELECTRICAL rotor speed (rad/s), omega_m the mechanical one;
 // speed_rpm is mechanical r/min.
 //
-// Structure (as in a real drive): continuous plant integrated with RK4 on sub-steps of the
-// sampling period T_s, zero-order-hold stator voltage, optional one-sample computational delay,
-// discrete controller and observer executed once per sampling period.
+// Structure (as in a real drive), from the shared mechanism sim/sampled_drive.hpp: continuous
+// plant (ImPlant) integrated with RK4 on sub-steps of the sampling period T_s, zero-order-hold
+// stator voltage, optional one-sample computational delay, discrete controller with the observer
+// (ImSensorlessController) executed once per sampling period.
 //
 // Observer state (estimated current, flux and speed, adaptation integrator) lives in
 // ImAdaptiveObserver; the plant's parameters live in ImDriveOptions::plant and are never written
@@ -22,6 +23,8 @@
 #include <Eigen/Core>
 #include <string>
 #include <vector>
+
+#include "obstab/sim/time_series.hpp"
 
 namespace obstab::sim {
 
@@ -150,7 +153,7 @@ struct ImControlOptions {
   double rotor_flux_ref = 0.43;        // rotor-flux reference (Vs), > 0; i_ds_ref = lambda_ref / L_m
   double torque_max_pu = 2.0;          // torque-reference limit (per unit of rated torque), > 0
   double current_max = 40.0;           // current-reference magnitude limit (A peak), > 0
-  double U_dc = 311.0;                 // DC link (V), > 0; |v_s| <= U_dc / sqrt(3)
+  double U_dc = 311.0;                 // DC link (V), > 0; |v_s| <= U_dc / sqrt(3), d axis first
   bool computational_delay = true;     // voltage applied one sampling period after it is computed
   std::string validate() const;
 };
@@ -163,7 +166,7 @@ struct ImDriveOptions {
   ImControlOptions control;
   double T_s = 100e-6;       // sampling period (s), > 0 (paper: 100 us)
   int plant_substeps = 2;    // RK4 steps of the plant per sampling period, >= 1
-  int record_every = 1;      // record every n-th sample, >= 1
+  int record_every = 10;     // record every n-th sample, >= 1 (10: 1 kHz, enough for 60 Hz signals)
   // Inverter: ideal, except an optional uncompensated dead time. Each phase voltage is off by
   // -U_dc t_d / T_sw sign(i_phase) (phase current sign at the sampling instant); the observer
   // and the controller see only the commanded voltage. Paper: t_d = 3 us, T_sw = 200 us.
@@ -197,6 +200,67 @@ struct ImScenario {
   std::string validate() const;
 };
 
+// The continuous plant for sim::SampledDrive: machine (1)-(4), mechanics, load T_L(t), ideal
+// inverter with the optional dead-time error (sign of the instantaneous phase currents).
+class ImPlant {
+ public:
+  using State = Eigen::Matrix<double, 5, 1>;  // [i_ds, i_qs, lambda_dr, lambda_qr, omega_m]
+  using Input = Eigen::Vector2d;              // commanded stator voltage (stationary frame)
+  using Measurement = Eigen::Vector2d;        // stator current i_s (stationary frame)
+  ImPlant(const ImDriveOptions& options, Profile load_torque);
+  State derivative(double t, const State& x, const Input& v_s) const;
+  Measurement measure(double /*t*/, const State& x) const { return x.head<2>(); }
+  double load_torque(double t) const { return load_(t); }
+  double torque(const State& x) const;
+  const ImCoefficients& coefficients() const { return a_; }
+  Eigen::Vector2d dead_time_voltage(const Eigen::Vector2d& i_s) const;
+
+ private:
+  ImCoefficients a_;
+  ImMechanics mechanics_;
+  Profile load_;
+  double dead_time_voltage_;  // U_dc t_d / T_sw (V)
+};
+
+// The discrete controller for sim::SampledDrive, once per sampling period on the measured current:
+// observer correction (8), speed PI -> torque -> i_q reference, i_d = lambda_ref / L_m,
+// synchronous-frame current PI in the ESTIMATED rotor-flux frame with decoupling feedforward,
+// voltage limit U_dc / sqrt(3) with conditional integration, delay-compensated back-rotation,
+// then the observer prediction (5) with the voltage that the inverter applies over the period.
+class ImSensorlessController {
+ public:
+  ImSensorlessController(const ImDriveOptions& options, Profile speed_ref_rpm);
+  Eigen::Vector2d update(double t_k, const Eigen::Vector2d& i_s);
+  // Steady-state start: observer state, speed estimate, integrators from the operating point.
+  void initialise(const Eigen::Vector4d& x_est, double omega_r_est, double torque_ref,
+                  const Eigen::Vector2d& v_dq, const Eigen::Vector2d& i_dq, double lambda,
+                  double omega_e, const Eigen::Vector2d& v_applied_initial);
+  // Estimates at the last sampling instant t_k (before the prediction to t_k+1).
+  struct Sample {
+    Eigen::Vector4d x_est = Eigen::Vector4d::Zero();
+    double omega_r_est = 0.0;
+    Eigen::Vector2d e_i = Eigen::Vector2d::Zero();
+    double speed_ref_rpm = 0.0;
+  };
+  const Sample& last_sample() const { return sample_; }
+  const ImAdaptiveObserver& observer() const { return observer_; }
+
+ private:
+  Eigen::Vector2d feedforward(const Eigen::Vector2d& i_dq, double lambda, double omega_e,
+                              double omega_r) const;
+  ImDriveOptions o_;
+  ImCoefficients a_;
+  ImAdaptiveObserver observer_;
+  Profile speed_ref_rpm_;
+  double K_p_speed_ = 0, K_i_speed_ = 0, K_p_current_ = 0, K_i_current_ = 0;
+  double T_max_ = 0, V_max_ = 0;
+  double speed_integral_ = 0;                                   // N m
+  Eigen::Vector2d current_integral_ = Eigen::Vector2d::Zero();  // V, estimated flux frame
+  Eigen::Vector2d v_previous_ = Eigen::Vector2d::Zero();        // last command (for the delay)
+  bool voltage_saturated_ = false;
+  Sample sample_;
+};
+
 // Scenarios of Section IV (t_end defaults shortened to what shows the property):
 //   steady-100, steady-1800 (Figs. 8, 9), motoring-30 (Fig. 10), regenerating-110 (Fig. 11),
 //   motoring-1800 (Fig. 12), regenerating-1800 (Fig. 13), ramp-110 (Fig. 14), unstable-regen.
@@ -204,18 +268,14 @@ std::vector<std::string> im_scenario_names();
 // Loads are scaled by options.plant.rated_torque(). Throws InputError for an unknown name.
 ImScenario im_scenario(const std::string& name, const ImDriveOptions& options);
 
-// Recorded time series; column names are part of the public contract (CSV header).
-struct ImTimeSeries {
-  std::vector<double> t, speed_rpm, speed_rpm_est, speed_rpm_ref, T_L, T_e, i_ds, i_qs,
-      i_ds_est, i_qs_est, rotor_flux, rotor_flux_est, current_error;
-  static const std::vector<std::string>& column_names();
-  // Column by name (as in column_names()); throws InputError for an unknown name.
-  const std::vector<double>& column(const std::string& name) const;
-  std::size_t size() const { return t.size(); }
-};
+// Columns of the recorded time series (public contract, CSV header):
+//   t (s), speed_rpm, speed_rpm_est, speed_rpm_ref (mechanical r/min), T_L, T_e (N m),
+//   i_ds, i_qs, i_ds_est, i_qs_est (A, stationary frame), rotor_flux, rotor_flux_est (|lambda_r|, Vs),
+//   current_error (|e_i| = |i_s_est - i_s|, A).
+const std::vector<std::string>& im_time_series_columns();
 
 struct ImSimulationResult {
-  ImTimeSeries series;
+  TimeSeries series;         // columns im_time_series_columns()
   bool diverged = false;     // speed estimate lost (see ImDriveOptions::divergence_speed_error)
   double t_diverged = 0.0;   // s, when diverged
   std::string message;
