@@ -65,7 +65,15 @@ configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/obstab/version
 
 # The command-line tool.
 file(GLOB_RECURSE OBSTAB_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
-add_executable(obstab_cli ${OBSTAB_CLI_SOURCES})
+# The gnuplot scripts of analysis/, embedded for `obstab reproduce` (cmake/embed_files.cmake).
+file(GLOB OBSTAB_ANALYSIS_SCRIPTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/analysis/*.gp)
+set(OBSTAB_EMBEDDED_SCRIPTS ${PROJECT_BINARY_DIR}/generated/analysis_scripts.cpp)
+add_custom_command(OUTPUT ${OBSTAB_EMBEDDED_SCRIPTS}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${OBSTAB_EMBEDDED_SCRIPTS} -DDIR=${PROJECT_SOURCE_DIR}/analysis
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+  DEPENDS ${OBSTAB_ANALYSIS_SCRIPTS} ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+  COMMENT "Embedding analysis/*.gp")
+add_executable(obstab_cli ${OBSTAB_CLI_SOURCES} ${OBSTAB_EMBEDDED_SCRIPTS})
 set_target_properties(obstab_cli PROPERTIES OUTPUT_NAME obstab
                       INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 target_include_directories(obstab_cli PRIVATE ${PROJECT_SOURCE_DIR}/src)

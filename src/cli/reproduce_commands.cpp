@@ -1,0 +1,292 @@
+// `obstab reproduce --out DIR [--only NAME,...] [--list]` (issue 8): see reproduce.hpp.
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <set>
+#include <sstream>
+
+#include "obstab/io/tables.hpp"
+#include "obstab/version.hpp"
+#include "reproduce.hpp"
+
+namespace obstab::cli {
+namespace fs = std::filesystem;
+
+namespace {
+
+// gnuplot -e "k='v'" takes the value between single quotes: refuse anything that would break out.
+std::string gnuplot_string(const std::string& key, const std::string& value) {
+  if (value.find_first_of("'\"\\\n") != std::string::npos)
+    throw std::runtime_error(fmt::format("figure variable {} = {}: must not contain quotes", key, value));
+  return fmt::format("{}='{}'", key, value);
+}
+
+// Single-quoted for the POSIX shell.
+std::string shell_quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += (c == '\'') ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+bool gnuplot_available() { return std::system("gnuplot --version > /dev/null 2>&1") == 0; }
+
+// Markdown table cell: no pipes or newlines.
+std::string cell(std::string s) {
+  for (char& c : s)
+    if (c == '|' || c == '\n') c = (c == '|') ? '/' : ' ';
+  return s;
+}
+
+std::string shorten(const std::string& s, std::size_t n) {
+  return s.size() <= n ? s : s.substr(0, n - 3) + "...";
+}
+
+}  // namespace
+
+Reproduction::Reproduction(std::string out_dir, std::string config_file, bool quiet)
+    : out_dir_(std::move(out_dir)), config_file_(std::move(config_file)), quiet_(quiet) {}
+
+std::ostream& Reproduction::progress() const {
+  static std::ostream null_stream(nullptr);
+  return quiet_ ? null_stream : std::cerr;
+}
+
+void Reproduction::run(std::vector<std::string> args) const {
+  Cli sub;
+  register_all_commands(sub);
+  std::vector<std::string> full = {"obstab", "--quiet", "--config", config_file_};
+  full.insert(full.end(), args.begin(), args.end());
+  std::vector<const char*> argv;
+  for (const auto& a : full) argv.push_back(a.c_str());
+  const int code = sub.run(static_cast<int>(argv.size()), argv.data());
+  if (code != 0) {
+    std::string line;
+    for (const auto& a : args) line += (line.empty() ? "" : " ") + a;
+    throw std::runtime_error(fmt::format("`obstab {}` exited with code {}", line, code));
+  }
+}
+
+std::string Reproduction::data(const std::string& name) const {
+  return (fs::path(out_dir_) / "data" / name).string();
+}
+
+nlohmann::json Reproduction::read_json(const std::string& name) const {
+  std::ifstream in(data(name));
+  if (!in) throw std::runtime_error("cannot read " + data(name));
+  return nlohmann::json::parse(in);
+}
+
+std::map<std::string, std::vector<double>> Reproduction::read_csv(const std::string& name) const {
+  std::ifstream in(data(name));
+  if (!in) throw std::runtime_error("cannot read " + data(name));
+  std::string line;
+  std::vector<std::string> header;
+  std::map<std::string, std::vector<double>> columns;
+  auto split = [](const std::string& l) {
+    std::vector<std::string> fields;
+    std::stringstream ss(l);
+    std::string f;
+    while (std::getline(ss, f, ',')) fields.push_back(f);
+    if (!l.empty() && l.back() == ',') fields.emplace_back();
+    return fields;
+  };
+  if (!std::getline(in, line)) throw std::runtime_error(data(name) + " is empty");
+  header = split(line);
+  for (const auto& h : header) columns[h];
+  while (std::getline(in, line)) {
+    const auto fields = split(line);
+    for (std::size_t i = 0; i < header.size(); ++i) {
+      double v = std::numeric_limits<double>::quiet_NaN();
+      if (i < fields.size() && !fields[i].empty()) {
+        try {
+          std::size_t used = 0;
+          v = std::stod(fields[i], &used);
+          if (used != fields[i].size()) v = std::numeric_limits<double>::quiet_NaN();
+        } catch (const std::exception&) {
+        }
+      }
+      columns[header[i]].push_back(v);
+    }
+  }
+  return columns;
+}
+
+namespace {
+
+struct PartOutcome {
+  std::string name;
+  double seconds = 0;
+  std::string error;  // "" when the part ran
+};
+
+std::string render_report(const Reproduction& rep, const std::vector<PartOutcome>& outcomes,
+                          const std::map<std::string, bool>& rendered, bool plotted,
+                          const std::string& config_source) {
+  std::ostringstream md;
+  const auto& claims = rep.claims();
+  int passed = 0;
+  for (const auto& c : claims) passed += c.pass ? 1 : 0;
+  md << "# obstab reproduction report\n\n"
+     << "obstab " << OBSTAB_VERSION << ", configuration: " << config_source
+     << " (the effective configuration is in `config.toml`; figure data in `data/`, gnuplot "
+        "scripts in `plots/`).\n\n"
+     << "Papers: [001] Piippo, Hinkkanen, Luomi, \"Adaptation of motor parameters in sensorless "
+        "PMSM drives\", IEEE Trans. Ind. Appl. 45(1), 2009; [002] Yoo et al., \"Gain design of an "
+        "adaptive full-order observer using a pole placement technique for speed sensorless "
+        "induction motor drives\", J. Power Electron. 16(4), 2016.\n\n"
+     << "## Claims\n\n"
+     << passed << " of " << claims.size() << " checked statements hold.\n\n"
+     << "| # | paper | statement | obstab measured | verdict | note |\n"
+     << "|---|---|---|---|---|---|\n";
+  for (std::size_t i = 0; i < claims.size(); ++i) {
+    const auto& c = claims[i];
+    md << "| " << i + 1 << " | " << c.paper << " | " << cell(c.statement) << " | " << cell(c.measured)
+       << " | " << (c.pass ? "PASS" : "**FAIL**") << " | " << cell(c.note) << " |\n";
+  }
+  bool any_error = false;
+  for (const auto& o : outcomes) any_error = any_error || !o.error.empty();
+  md << "\n## Parts\n\n| part | seconds | outcome |\n|---|---|---|\n";
+  for (const auto& o : outcomes)
+    md << "| " << o.name << " | " << fmt::format("{:.2f}", o.seconds) << " | "
+       << (o.error.empty() ? "ran" : "**error**: " + cell(o.error)) << " |\n";
+  if (any_error) md << "\nA part that stopped with an error contributes no claims or figures.\n";
+  md << "\n## Figures\n\n";
+  if (!plotted)
+    md << "gnuplot was not found: the figures were not rendered. Install it (Debian: gnuplot-nox) "
+          "and run the scripts in `plots/` (see `plots/README.txt`).\n\n";
+  for (const auto& f : rep.figures()) {
+    md << "### " << f.title << "\n\n";
+    const auto it = rendered.find(f.name);
+    if (it != rendered.end() && it->second)
+      md << "![" << f.title << "](" << f.name << ".png)\n\n[SVG](" << f.name << ".svg) · script `plots/"
+         << f.script << "`\n\n";
+    else
+      md << "(not rendered; script `plots/" << f.script << "`)\n\n";
+  }
+  return md.str();
+}
+
+}  // namespace
+
+void register_reproduce_command(Cli& cli) {
+  struct Options {
+    std::string out;
+    std::vector<std::string> only;
+    bool list = false;
+  };
+  auto o = std::make_shared<Options>();
+  // obstab reproduce --out out            (everything)
+  // obstab reproduce --out out --only pmsm-poles,im-bode
+  CLI::App& cmd = cli.add_command(
+      cli.app(), "reproduce",
+      "rebuild the papers' analyses: figure data, figures (gnuplot) and DIR/report.md with claims",
+      Output::Text, [o](Context& ctx) {
+        const auto& parts = reproduce_parts();
+        if (o->list) {
+          std::ostringstream s;
+          for (const auto& p : parts) s << fmt::format("{:<22} {}\n", p.name, p.description);
+          ctx.write_text(s.str());
+          return;
+        }
+        if (o->out.empty()) throw InputError("--out: required (the output directory)");
+        std::set<std::string> selected;
+        for (const auto& name : o->only) {
+          bool known = false;
+          for (const auto& p : parts) known = known || p.name == name;
+          if (!known) {
+            std::string names;
+            for (const auto& p : parts) names += (names.empty() ? "" : ", ") + p.name;
+            throw InputError(fmt::format("--only = {}: must be one of {}", name, names));
+          }
+          selected.insert(name);
+        }
+        std::error_code ec;
+        fs::create_directories(fs::path(o->out) / "data", ec);
+        if (!ec) fs::create_directories(fs::path(o->out) / "plots", ec);
+        if (ec)
+          throw InputError(fmt::format("--out = {}: cannot create the directory ({})", o->out, ec.message()));
+        const std::string config_file = (fs::path(o->out) / "config.toml").string();
+        io::write_file_atomic(config_file, ctx.config().to_toml());
+
+        Reproduction rep(o->out, config_file, ctx.quiet());
+        std::vector<PartOutcome> outcomes;
+        const auto t_start = std::chrono::steady_clock::now();
+        std::size_t k = 0;
+        const std::size_t n = selected.empty() ? parts.size() : selected.size();
+        for (const auto& part : parts) {
+          if (!selected.empty() && selected.count(part.name) == 0) continue;
+          ++k;
+          ctx.progress() << fmt::format("[{}/{}] {}: {}\n", k, n, part.name, part.description);
+          const auto t0 = std::chrono::steady_clock::now();
+          PartOutcome outcome{part.name, 0, ""};
+          const auto claims_before = rep.claims().size();
+          try {
+            part.run(rep);
+          } catch (const std::exception& e) {
+            outcome.error = e.what();
+            ctx.warn(fmt::format("reproduce part {} failed: {}", part.name, e.what()));
+          }
+          (void)claims_before;
+          outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          outcomes.push_back(outcome);
+        }
+
+        // Scripts next to the data, so that users can restyle and re-run them.
+        std::ostringstream how;
+        how << "Figures of `obstab reproduce`, rendered by gnuplot from ../data/*.csv.\n"
+               "Re-run one (from this folder):\n";
+        for (const auto& [name, text] : analysis_scripts()) io::write_file_atomic((fs::path(o->out) / "plots" / name).string(), text);
+        std::map<std::string, bool> rendered;
+        const bool plotted = !rep.figures().empty() && gnuplot_available();
+        if (!rep.figures().empty() && !plotted)
+          ctx.warn("gnuplot not found: figures not rendered (data and report are written; install gnuplot-nox)");
+        for (const auto& f : rep.figures()) {
+          std::string vars = "datadir='../data'; outbase='../" + f.name + "'";
+          for (const auto& [key, value] : f.variables) vars += "; " + gnuplot_string(key, value);
+          how << "  gnuplot -e \"" << vars << "; fmt='png'\" " << f.script << "\n";
+          if (!plotted) continue;
+          bool ok = true;
+          for (const char* format : {"png", "svg"}) {
+            const std::string command = "cd " + shell_quote((fs::path(o->out) / "plots").string()) +
+                                        " && gnuplot -e " + shell_quote(vars + "; fmt='" + format + "'") +
+                                        " " + shell_quote(f.script) + " > " + shell_quote(f.name + ".log") + " 2>&1";
+            ok = ok && std::system(command.c_str()) == 0;
+          }
+          rendered[f.name] = ok;
+          if (!ok) ctx.warn(fmt::format("figure {} failed to render (see {}/plots/{}.log)", f.name, o->out, f.name));
+        }
+        io::write_file_atomic((fs::path(o->out) / "plots" / "README.txt").string(), how.str());
+        io::write_file_atomic((fs::path(o->out) / "report.md").string(),
+                              render_report(rep, outcomes, rendered, plotted, ctx.config().source()));
+
+        // The same table in short on stdout.
+        std::ostringstream s;
+        int passed = 0;
+        for (const auto& c : rep.claims()) passed += c.pass ? 1 : 0;
+        for (const auto& c : rep.claims())
+          s << fmt::format("{:<4} [{}] {} -- {}\n", c.pass ? "PASS" : "FAIL", c.paper, shorten(c.statement, 70),
+                           shorten(c.measured, 60));
+        bool any_error = false;
+        for (const auto& out : outcomes)
+          if (!out.error.empty()) {
+            any_error = true;
+            s << fmt::format("ERR  part {}: {}\n", out.name, out.error);
+          }
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+        s << fmt::format("{} of {} claims hold; {} figures; report: {}/report.md ({:.1f} s)\n", passed,
+                         rep.claims().size(), rep.figures().size(), o->out, seconds);
+        ctx.write_text(s.str());
+        if (any_error) throw std::runtime_error("some reproduce parts failed (see above)");
+      });
+  cmd.add_option("--out", o->out, "output directory (created; data/, plots/, report.md, figures)");
+  cmd.add_option("--only", o->only, "run only these parts (comma-separated; see --list)")->delimiter(',');
+  cmd.add_flag("--list", o->list, "list the parts and exit");
+}
+
+}  // namespace obstab::cli
