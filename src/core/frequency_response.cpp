@@ -60,8 +60,18 @@ bool hessenberg_solve(Eigen::MatrixXcd& M, Eigen::VectorXcd& z) {
 template <class Scalar>
 FrequencyResponse state_space_response(const StateSpace<Scalar>& sys, const std::vector<double>& w,
                                        int input, int output) {
-  throw_if_invalid(sys.validate());
+  const ChannelResponse G(sys, input, output);
   check_w(w, "frequency_response");
+  std::vector<cd> value(w.size());
+  for (std::size_t k = 0; k < w.size(); ++k) value[k] = G(w[k]);
+  return make_frequency_response(w, std::move(value));
+}
+
+}  // namespace
+
+template <class Scalar>
+void ChannelResponse::init(const StateSpace<Scalar>& sys, int input, int output) {
+  throw_if_invalid(sys.validate());
   if (input < 0 || input >= sys.n_inputs())
     throw InputError("frequency_response: input = " + std::to_string(input) + ": must be in [0, " +
                      std::to_string(sys.n_inputs() - 1) + "]");
@@ -70,35 +80,42 @@ FrequencyResponse state_space_response(const StateSpace<Scalar>& sys, const std:
                      ": must be in [0, " + std::to_string(sys.n_outputs() - 1) + "]");
   using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
   const Eigen::Index n = sys.n_states();
-  Eigen::MatrixXcd H, Q;
+  Eigen::MatrixXcd Q;
   if (n == 1) {
-    H = sys.A.template cast<cd>();
+    H_ = sys.A.template cast<cd>();
     Q = Eigen::MatrixXcd::Identity(1, 1);
   } else {
     const Eigen::HessenbergDecomposition<Matrix> hd(sys.A);
-    H = Matrix(hd.matrixH()).template cast<cd>();
+    H_ = Matrix(hd.matrixH()).template cast<cd>();
     Q = Matrix(hd.matrixQ()).template cast<cd>();
   }
-  const Eigen::VectorXcd b = Q.adjoint() * sys.B.col(input).template cast<cd>();
-  const Eigen::RowVectorXcd c = sys.C.row(output).template cast<cd>() * Q;
-  const cd d = static_cast<cd>(sys.D(output, input));
-  std::vector<cd> value(w.size());
-  Eigen::MatrixXcd M(n, n);
-  Eigen::VectorXcd z(n);
-  for (std::size_t k = 0; k < w.size(); ++k) {
-    M = -H;
-    M.diagonal().array() += cd(0.0, w[k]);
-    z = b;
-    if (!hessenberg_solve(M, z))
-      throw InputError("frequency_response: jw I - A is singular at w = " + std::to_string(w[k]) +
-                       " rad/s: a pole on the imaginary axis at a grid frequency (move the grid point)");
-    value[k] = (c * z).value() + d;
-    check_finite_value(value[k], w[k], "frequency_response");
-  }
-  return make_frequency_response(w, std::move(value));
+  b_ = Q.adjoint() * sys.B.col(input).template cast<cd>();
+  c_ = sys.C.row(output).template cast<cd>() * Q;
+  d_ = static_cast<cd>(sys.D(output, input));
+  M_.resize(n, n);
+  z_.resize(n);
 }
 
-}  // namespace
+ChannelResponse::ChannelResponse(const RealStateSpace& sys, int input, int output) {
+  init(sys, input, output);
+}
+ChannelResponse::ChannelResponse(const ComplexStateSpace& sys, int input, int output) {
+  init(sys, input, output);
+}
+
+cd ChannelResponse::operator()(double w) const {
+  if (!std::isfinite(w))
+    throw InputError("frequency_response: w = " + std::to_string(w) + ": must be finite (rad/s)");
+  M_ = -H_;
+  M_.diagonal().array() += cd(0.0, w);
+  z_ = b_;
+  if (!hessenberg_solve(M_, z_))
+    throw InputError("frequency_response: jw I - A is singular at w = " + std::to_string(w) +
+                     " rad/s: a pole on the imaginary axis at a grid frequency (move the grid point)");
+  const cd value = (c_ * z_).value() + d_;
+  check_finite_value(value, w, "frequency_response");
+  return value;
+}
 
 std::vector<double> linspace(double lo, double hi, int n) {
   if (n < 1) throw InputError("linspace: n = " + std::to_string(n) + ": must be >= 1");

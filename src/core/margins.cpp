@@ -111,6 +111,15 @@ Margins margins(const std::function<cd(double)>& L, double w_min, double w_max, 
   return m;
 }
 
+Margins margins(const RealStateSpace& L, double w_min, double w_max, int points) {
+  throw_if_invalid(L.validate());
+  if (L.n_inputs() != 1 || L.n_outputs() != 1)
+    throw InputError("margins: L has " + std::to_string(L.n_inputs()) + " inputs and " +
+                     std::to_string(L.n_outputs()) + " outputs: must be SISO (1 and 1)");
+  const ChannelResponse G(L);
+  return margins(std::function<cd(double)>([&G](double w) { return G(w); }), w_min, w_max, points);
+}
+
 RealStateSpace feedback(const RealStateSpace& L) {
   throw_if_invalid(L.validate());
   if (L.n_inputs() != 1 || L.n_outputs() != 1)

@@ -172,3 +172,14 @@ TEST_CASE("frequency_response rejects poles on the grid and bad indices",
   CHECK(std::isinf(r.mag_db[1]));
   CHECK(r.phase_deg[1] == Approx(90.0));
 }
+
+TEST_CASE("ChannelResponse evaluates single frequencies like the grid version",
+          "[core][frequency_response]") {
+  const RealStateSpace s = second_order(0.2, 3.0);
+  const ChannelResponse G(s);
+  const auto w = logspace(0.1, 100.0, 30);
+  const auto r = frequency_response(s, w);
+  for (std::size_t k = 0; k < w.size(); ++k) CHECK(G(w[k]) == r.value[k]);  // same arithmetic
+  CHECK_THROWS_AS(G(std::nan("")), obstab::InputError);
+  CHECK_THROWS_AS(ChannelResponse(s, 0, 3), obstab::InputError);
+}

@@ -132,3 +132,17 @@ TEST_CASE("margins rejects bad ranges and non-finite loops", "[core][margins]") 
   CHECK_THROWS_AS(margins(type1_loop(1.0), 1.0, 10.0, 1), obstab::InputError);
   CHECK_THROWS_AS(margins([](double) { return cd(INFINITY, 0); }, 1.0, 10.0), obstab::InputError);
 }
+
+TEST_CASE("state-space loop gives the same margins as the transfer function", "[core][margins]") {
+  const Margins a = margins(type1_ss(2.0), 1e-3, 1e3);
+  const Margins b = margins(type1_loop(2.0), 1e-3, 1e3);
+  // Two evaluation paths of the same L (Hessenberg solve vs product of factors): 1e-10 relative.
+  CHECK(a.gain_margin_db == Approx(b.gain_margin_db).epsilon(1e-10));
+  CHECK(a.phase_margin_deg == Approx(b.phase_margin_deg).epsilon(1e-10));
+  CHECK(a.phase_crossover_w == Approx(std::sqrt(2.0)).epsilon(1e-10));
+  CHECK(a.gain_crossover_w == Approx(b.gain_crossover_w).epsilon(1e-10));
+  RealStateSpace mimo = type1_ss(2.0);
+  mimo.C = Eigen::MatrixXd::Ones(2, 3);
+  mimo.D = Eigen::MatrixXd::Zero(2, 1);
+  CHECK_THROWS_AS(margins(mimo, 1e-3, 1e3), obstab::InputError);
+}

@@ -44,6 +44,27 @@ struct ComplexRational {
   std::string validate() const;
 };
 
+/// G(j w) of one SISO channel (input -> output) of a state space, Hessenberg-reduced once in the
+/// constructor (O(n^3)); each call then costs one O(n^2) Hessenberg solve. Throws InputError
+/// like frequency_response(). Not thread-safe (it reuses a workspace): copy it per thread.
+class ChannelResponse {
+ public:
+  ChannelResponse(const RealStateSpace& sys, int input = 0, int output = 0);
+  ChannelResponse(const ComplexStateSpace& sys, int input = 0, int output = 0);
+  /// G(j w) at w (rad/s).
+  std::complex<double> operator()(double w) const;
+
+ private:
+  template <class Scalar>
+  void init(const StateSpace<Scalar>& sys, int input, int output);
+  Eigen::MatrixXcd H_;    // Q^* A Q, upper Hessenberg
+  Eigen::VectorXcd b_;    // Q^* B(:, input)
+  Eigen::RowVectorXcd c_;  // C(output, :) Q
+  std::complex<double> d_;
+  mutable Eigen::MatrixXcd M_;  // workspace j w I - H
+  mutable Eigen::VectorXcd z_;
+};
+
 /// Polynomial with coefficients in descending powers, by Horner's rule.
 std::complex<double> polyval(const std::vector<std::complex<double>>& c, std::complex<double> s);
 

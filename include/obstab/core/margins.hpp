@@ -42,6 +42,10 @@ struct Margins {
 Margins margins(const std::function<std::complex<double>(double w)>& L, double w_min, double w_max,
                 int points = 2000);
 
+/// Margins of the SISO loop given as a real state space (L(j w) = C (j w I - A)^-1 B + D,
+/// evaluated with ChannelResponse). Throws InputError when L is not SISO or invalid.
+Margins margins(const RealStateSpace& L, double w_min, double w_max, int points = 2000);
+
 /// Unity negative feedback u = r - y around a SISO real state space L (x' = A x + B u,
 /// y = C x + D u): x' = (A - B C/(1+D)) x + B/(1+D) r, y = C/(1+D) x + D/(1+D) r.
 /// Throws InputError when L is invalid, not SISO, or 1 + D = 0 (algebraic loop).
