@@ -152,3 +152,21 @@ TEST_CASE("linearize rejects non-finite points and wrong output sizes", "[core][
   CHECK_THROWS_WITH(linearize(wrong, Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(1)),
                     "linearize: f returned 1 components: must return one per state (2)");
 }
+
+TEST_CASE("fixed-size AutoDiff linearisation equals the dynamic one", "[core][linearize]") {
+  const Lorenz lz;
+  std::mt19937 rng{42};
+  std::uniform_real_distribution<double> r(-10.0, 10.0);
+  for (int k = 0; k < 10; ++k) {
+    Eigen::VectorXd x(3), u(1);
+    x << r(rng), r(rng), r(rng);
+    u << r(rng);
+    const auto a = linearize(lz, x, u);
+    const auto b = linearize_fixed<3, 1>(lz, x, u);
+    CHECK((a.A - b.A).cwiseAbs().maxCoeff() == 0.0);  // same operations, same rounding
+    CHECK((a.B - b.B).cwiseAbs().maxCoeff() == 0.0);
+    CHECK((a.f0 - b.f0).cwiseAbs().maxCoeff() == 0.0);
+  }
+  CHECK_THROWS_AS((linearize_fixed<3, 1>(lz, Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(1))),
+                  obstab::InputError);
+}

@@ -96,6 +96,37 @@ Linearization linearize(F&& f, const Eigen::VectorXd& x0, const Eigen::VectorXd&
   return out;
 }
 
+/// Same as linearize() with fixed-size derivative vectors (N states, M inputs known at compile
+/// time): AutoDiffScalar<Matrix<double, N + M, 1>> allocates nothing per arithmetic operation,
+/// which makes it several times faster inside sweeps. Throws InputError when x0.size() != N or
+/// u0.size() != M. Results are identical to linearize() up to rounding.
+template <int N, int M, class F>
+Linearization linearize_fixed(F&& f, const Eigen::VectorXd& x0, const Eigen::VectorXd& u0) {
+  static_assert(N > 0 && M >= 0, "linearize_fixed: N must be > 0 and M >= 0");
+  if (x0.size() != N || u0.size() != M)
+    throw InputError("linearize_fixed: x0 size = " + std::to_string(x0.size()) + ", u0 size = " +
+                     std::to_string(u0.size()) + ": must be " + std::to_string(N) + " and " +
+                     std::to_string(M));
+  detail::check_vector(x0, "linearize_fixed", "x0");
+  detail::check_vector(u0, "linearize_fixed", "u0");
+  constexpr int NZ = N + M;
+  using AD = Eigen::AutoDiffScalar<Eigen::Matrix<double, NZ, 1>>;
+  using VecAD = Eigen::Matrix<AD, Eigen::Dynamic, 1>;
+  VecAD x(N), u(M);
+  for (int i = 0; i < N; ++i) x(i) = AD(x0(i), NZ, i);
+  for (int i = 0; i < M; ++i) u(i) = AD(u0(i), NZ, N + i);
+  const VecAD y = f(x, u);
+  if (y.size() != N)
+    throw InputError("linearize_fixed: f returned " + std::to_string(y.size()) +
+                     " components: must return one per state (" + std::to_string(N) + ")");
+  Linearization out;
+  Eigen::MatrixXd J;
+  detail::unpack(y, NZ, out.f0, J, "linearize_fixed");
+  out.A = J.leftCols(N);
+  out.B = J.rightCols(M);
+  return out;
+}
+
 /// Central-difference linearisation (fallback for callables that only accept double).
 /// Step and accuracy: see the file comment. Costs 2 (n + m) + 1 evaluations of f.
 template <class F>
