@@ -1,0 +1,19 @@
+# Bode plot of one or more frequency responses (paper 002 Figs. 4 and 7: G'22(s) at several
+# speeds). Data: CSV w_rad_s,re,im,mag_db,phase_deg (obstab im bode), one file per curve.
+# Extra variables: files (space-separated data file names), titles (space-separated curve
+# titles, '_' shown as a space), title_text.
+load "common.gp"
+if (!exists("title_text")) title_text = "Bode plot"
+set multiplot layout 2,1 title title_text
+set logscale x
+set format x "10^{%T}"
+set xlabel ""
+set ylabel "magnitude (dB)"
+set key bottom left
+label(i) = system("echo ".word(titles, i)." | tr _ ' '")
+plot for [i=1:words(files)] data(word(files, i)) using "w_rad_s":"mag_db" with lines lw 2 title label(i)
+set xlabel "angular frequency {/Symbol w} (rad/s)"
+set ylabel "phase (deg)"
+set ytics 15
+plot for [i=1:words(files)] data(word(files, i)) using "w_rad_s":"phase_deg" with lines lw 2 title label(i)
+unset multiplot
