@@ -63,14 +63,20 @@ else()
 endif()
 configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/obstab/version.hpp @ONLY)
 
-# The command-line tool.
+# The command-line tool: src/cli/main.cpp, plus every other src/cli/*.cpp (the shared machinery
+# cli.cpp and the modules' <module>_commands.cpp) in an internal static library that the CLI
+# tests (tests/cli/test_cli.cpp) link as well. Not installed, not exported.
 file(GLOB_RECURSE OBSTAB_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
-add_executable(obstab_cli ${OBSTAB_CLI_SOURCES})
+list(FILTER OBSTAB_CLI_SOURCES EXCLUDE REGEX "/src/cli/main\\.cpp$")
+add_library(obstab_cli_core STATIC ${OBSTAB_CLI_SOURCES})
+target_include_directories(obstab_cli_core PUBLIC ${PROJECT_SOURCE_DIR}/src/cli
+                           PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(obstab_cli_core PUBLIC obstab CLI11::CLI11 nlohmann_json::nlohmann_json
+                      fmt::fmt tomlplusplus::tomlplusplus PRIVATE obstab_warnings)
+add_executable(obstab_cli src/cli/main.cpp)
 set_target_properties(obstab_cli PROPERTIES OUTPUT_NAME obstab
                       INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
-target_include_directories(obstab_cli PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(obstab_cli PRIVATE obstab obstab_warnings fmt::fmt CLI11::CLI11
-                      tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+target_link_libraries(obstab_cli PRIVATE obstab_cli_core obstab_warnings)
 
 # Installation and the exported CMake package: find_package(obstab) -> obstab::obstab.
 install(TARGETS obstab EXPORT obstabTargets

@@ -10,6 +10,12 @@ target_link_libraries(obstab_tests PRIVATE obstab obstab_warnings Catch2::Catch2
 include(Catch)
 catch_discover_tests(obstab_tests)
 
+# In-process tests of the CLI machinery (src/cli/cli.hpp): tests/cli/*.cpp.
+file(GLOB OBSTAB_CLI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+add_executable(obstab_cli_tests test_main.cpp ${OBSTAB_CLI_TEST_SOURCES})
+target_link_libraries(obstab_cli_tests PRIVATE obstab_cli_core obstab_warnings Catch2::Catch2)
+catch_discover_tests(obstab_cli_tests TEST_PREFIX "cli: ")
+
 # End-to-end tests of the obstab command: one ctest test per cases file tests/cli/cases/*.toml
 # (table-driven; see tests/cli/run_cases.py for the keys of a case).
 find_package(Python3 3.11 REQUIRED COMPONENTS Interpreter)  # tomllib

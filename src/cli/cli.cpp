@@ -94,14 +94,33 @@ Cli::Cli() : app_("obstab " OBSTAB_VERSION ": small-signal stability analysis of
 }
 
 void register_analysis_config(io::Schema& schema) {
-  schema.add_double("analysis.boundary_tolerance", 1e-9, "", "> 0",
+  const core::StabilityOptions stability;
+  schema.add_double("analysis.boundary_tolerance", stability.tolerance, "", "> 0",
                     "bisection tolerance of stability boundaries, in the swept parameter's unit "
                     "(core::StabilityOptions::tolerance)");
-  schema.add_double("analysis.marginal_tolerance", 1e-9, "", ">= 0",
+  schema.add_double("analysis.marginal_tolerance", stability.marginal_tolerance, "", ">= 0",
                     "an eigenvalue with |Re| at or below this (relative to max(1, |eig|)) is "
                     "marginal, not unstable (core::StabilityOptions::marginal_tolerance)");
-  schema.add_int("analysis.threads", 0, "", ">= 0 and <= 256",
-                 "worker threads for sweeps and maps (0 = one per hardware thread)");
+  schema.add_int("analysis.max_bisections", stability.max_bisections, "", ">= 1 and <= 10000",
+                 "safety cap on bisection steps per boundary (core::StabilityOptions::max_bisections)");
+  schema.add_int("analysis.threads", 1, "", ">= 0 and <= 256",
+                 "worker threads for stability maps, 0 = one per hardware thread "
+                 "(core::StabilityMapOptions::threads)");
+}
+
+core::StabilityOptions stability_options(const io::Config& config) {
+  core::StabilityOptions o;
+  o.tolerance = config.get_double("analysis.boundary_tolerance");
+  o.marginal_tolerance = config.get_double("analysis.marginal_tolerance");
+  o.max_bisections = static_cast<int>(config.get_int("analysis.max_bisections"));
+  return o;
+}
+
+core::StabilityMapOptions stability_map_options(const io::Config& config) {
+  core::StabilityMapOptions o;
+  o.marginal_tolerance = config.get_double("analysis.marginal_tolerance");
+  o.threads = static_cast<int>(config.get_int("analysis.threads"));
+  return o;
 }
 
 CLI::App& Cli::add_group(const std::string& name, const std::string& description) {
@@ -240,7 +259,9 @@ int Cli::run(int argc, const char* const* argv) {
       // The deepest command reached, for the hint and for "unknown command" messages.
       const CLI::App* reached = &app_;
       while (!reached->get_subcommands().empty()) reached = reached->get_subcommands().front();
-      const auto extra = reached->remaining();
+      // Unmatched arguments may be collected by the command or, with fallthrough, by a parent.
+      auto extra = reached->remaining();
+      if (extra.empty()) extra = app_.remaining(true);
       std::string help = "obstab";
       for (const CLI::App* a = reached; a != &app_; a = a->get_parent()) help.insert(6, " " + a->get_name());
       if (!extra.empty() && reached->get_require_subcommand_min() > 0 &&

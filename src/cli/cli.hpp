@@ -50,6 +50,7 @@
 #include <string>
 #include <vector>
 
+#include "obstab/core/stability.hpp"
 #include "obstab/error.hpp"
 #include "obstab/io/config.hpp"
 #include "obstab/io/tables.hpp"
@@ -131,6 +132,7 @@ class Cli {
   void add_report_section(const std::string& title, ReportSection section);
 
   // Parses argv, loads the configuration, runs the selected command; returns the exit code.
+  // Call it once per Cli (option variables keep their parsed values).
   // Never throws: InputError and CLI11 parse errors -> "error: <message>" + kExitBadInput,
   // other exceptions -> "error: <message>" + kExitFailure.
   int run(int argc, const char* const* argv);
@@ -158,9 +160,12 @@ class Cli {
   bool config_defaults_ = false;
 };
 
-// The general keys analysis.* (registered by Cli itself): boundary_tolerance, marginal_tolerance
-// (core::StabilityOptions) and threads. Commands that run sweeps read them from ctx.config().
+// The general keys analysis.* (registered by Cli itself): boundary_tolerance, marginal_tolerance,
+// max_bisections (core::StabilityOptions) and threads (core::StabilityMapOptions). Commands that
+// compute stability intervals or maps take their options from these two functions.
 void register_analysis_config(io::Schema& schema);
+core::StabilityOptions stability_options(const io::Config& config);
+core::StabilityMapOptions stability_map_options(const io::Config& config);
 
 // ---- helpers for option checks (throw InputError "<option> = <value>: <rule>") ----
 

@@ -1,0 +1,193 @@
+// Tests of src/cli/cli.hpp: the registration mechanism the modules use (a group with a data
+// command, configuration keys with a cross-key check, a report section), run in-process.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli.hpp"
+
+using obstab::cli::Cli;
+using obstab::cli::Context;
+using obstab::cli::Output;
+using Catch::Matchers::Contains;
+using Catch::Matchers::Equals;
+using Catch::Matchers::StartsWith;
+
+namespace {
+
+struct Result {
+  int code;
+  std::string out, err;
+};
+
+// Runs `obstab <args>` in-process, capturing std::cout and std::cerr.
+Result run(Cli& cli, std::vector<std::string> args) {
+  args.insert(args.begin(), "obstab");
+  std::vector<const char*> argv;
+  for (const auto& a : args) argv.push_back(a.c_str());
+  std::ostringstream out, err;
+  auto* old_out = std::cout.rdbuf(out.rdbuf());
+  auto* old_err = std::cerr.rdbuf(err.rdbuf());
+  const int code = cli.run(static_cast<int>(argv.size()), argv.data());
+  std::cout.rdbuf(old_out);
+  std::cerr.rdbuf(old_err);
+  return {code, out.str(), err.str()};
+}
+
+// A module the way src/cli/<module>_commands.cpp would write it.
+struct Demo {
+  double x_min = 0, x_max = 1;
+  long points = 3;
+  bool make_nan = false;
+  int runs = 0;
+};
+
+std::shared_ptr<Demo> register_demo(Cli& cli) {
+  auto& schema = cli.schema();
+  schema.add_double("demo.gain", 2.0, "1/s", "> 0", "demo gain");
+  schema.add_double("demo.lo", 0.1, "", ">= 0", "lower corner");
+  schema.add_double("demo.hi", 0.2, "", ">= 0", "upper corner");
+  schema.add_check("demo.lo < demo.hi", [](const obstab::io::Config& c) -> std::string {
+    return c.get_double("demo.lo") < c.get_double("demo.hi") ? "" : "demo.lo: must be < demo.hi";
+  });
+  auto o = std::make_shared<Demo>();
+  CLI::App& group = cli.add_group("demo", "a demonstration model");
+  CLI::App& line = cli.add_command(group, "line", "y = gain * x on a grid", Output::Data, [o](Context& ctx) {
+    obstab::cli::require_grid("--x-min", o->x_min, "--x-max", o->x_max, "--points", o->points);
+    ++o->runs;
+    ctx.progress() << "computing\n";
+    const double gain = ctx.config().get_double("demo.gain");
+    obstab::io::Table t;
+    t.add_double_column("x").add_double_column("y").add_int_column("i");
+    for (long i = 0; i < o->points; ++i) {
+      const double x = o->x_min + (o->x_max - o->x_min) * static_cast<double>(i) / static_cast<double>(o->points - 1);
+      t.add_row({x, o->make_nan && i == 1 ? std::nan("") : gain * x, i});
+    }
+    ctx.write(t);
+  });
+  line.add_option("--x-min", o->x_min, "lowest x")->check(obstab::cli::finite_number());
+  line.add_option("--x-max", o->x_max, "highest x")->check(obstab::cli::finite_number());
+  line.add_option("--points", o->points, "grid points");
+  line.add_flag("--nan", o->make_nan, "produce a NaN (test of the non-finite policy)");
+  cli.add_command(group, "summary", "a JSON document", Output::Json, [](Context& ctx) {
+    obstab::cli::Json j;
+    j["gain"] = ctx.config().get_double("demo.gain");
+    j["zeta"] = 0.5;
+    ctx.write(j);
+  });
+  cli.add_report_section("Demo", [](Context& ctx, std::ostream& out) {
+    out << "gain " << ctx.config().get_double("demo.gain") << "\n";
+  });
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("a registered data command runs with the loaded configuration", "[cli]") {
+  Cli cli;
+  auto demo = register_demo(cli);
+  const Result r = run(cli, {"--set", "demo.gain=3", "demo", "line", "--x-max", "2"});
+  CHECK(r.code == 0);
+  CHECK_THAT(r.out, Equals("x,y,i\n0,0,0\n1,3,1\n2,6,2\n"));
+  CHECK_THAT(r.err, Equals("computing\n"));
+  CHECK(demo->runs == 1);
+}
+
+TEST_CASE("data commands honour --format json and --quiet", "[cli]") {
+  Cli cli;
+  register_demo(cli);
+  const Result r = run(cli, {"demo", "line", "--format", "json", "--quiet"});
+  CHECK(r.code == 0);
+  CHECK_THAT(r.out, Equals("{\"x\":[0.0,0.5,1.0],\"y\":[0.0,1.0,2.0],\"i\":[0,1,2]}\n"));
+  CHECK(r.err.empty());
+}
+
+TEST_CASE("JSON-only commands keep field order and refuse csv", "[cli]") {
+  Cli cli;
+  register_demo(cli);
+  CHECK_THAT(run(cli, {"demo", "summary"}).out, Equals("{\"gain\":2.0,\"zeta\":0.5}\n"));
+  Cli cli2;
+  register_demo(cli2);
+  const Result r = run(cli2, {"demo", "summary", "--format", "csv"});
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, StartsWith("error: --format: csv not in {json}"));
+}
+
+TEST_CASE("module keys appear in obstab config and the report shows module sections", "[cli]") {
+  Cli cli;
+  register_demo(cli);
+  const Result config = run(cli, {"config"});
+  CHECK(config.code == 0);
+  CHECK_THAT(config.out, Contains("[demo]\ngain = 2.0  # 1/s; > 0; demo gain\n"));
+  Cli cli2;
+  register_demo(cli2);
+  const Result report = run(cli2, {"report", "--set", "demo.gain=4"});
+  CHECK(report.code == 0);
+  CHECK_THAT(report.out, Contains("configuration: embedded defaults + 1 --set\n\n== Demo ==\ngain 4\n"));
+}
+
+TEST_CASE("bad input gives exit code 2, one error line and no output", "[cli]") {
+  // A fresh Cli per run, as in the obstab program (Cli::run parses once).
+  const auto check = [](std::vector<std::string> args, const std::string& message) {
+    Cli cli;
+    auto demo = register_demo(cli);
+    const Result r = run(cli, std::move(args));
+    INFO(r.err);
+    CHECK(r.code == 2);
+    CHECK(r.out.empty());
+    CHECK_THAT(r.err, Equals("error: " + message + "\n"));
+    CHECK(demo->runs == 0);  // the handler never ran to completion with bad input
+  };
+  check({"--set", "demo.gain=-1", "demo", "line"}, "--set: demo.gain = -1: must be > 0 (1/s)");
+  check({"--set", "demo.lo=0.5", "demo", "line"}, "demo.lo: must be < demo.hi");
+  check({"demo", "line", "--points", "1"}, "--points = 1: must be >= 2");
+  check({"demo", "line", "--points", "100000000"}, "--points = 100000000: must be <= 2000000 (grid size limit)");
+  check({"demo", "line", "--x-min", "2"}, "--x-min = 2: must be < --x-max = 1");
+  check({"demo"}, "A subcommand is required (run 'obstab demo --help')");
+  check({"demo", "nope"}, "unknown command 'nope' (run 'obstab demo --help' for the list)");
+  Cli cli;
+  register_demo(cli);
+  const Result nan = run(cli, {"demo", "line", "--x-min", "nan"});
+  CHECK(nan.code == 2);
+  CHECK_THAT(nan.err, Contains("must be finite"));
+}
+
+TEST_CASE("a non-finite result fails with exit code 1 and leaves no output file", "[cli]") {
+  namespace fs = std::filesystem;
+  const fs::path out = fs::temp_directory_path() / "obstab_test_cli_nan.csv";
+  fs::remove(out);
+  Cli cli;
+  register_demo(cli);
+  const Result r = run(cli, {"demo", "line", "--nan", "--quiet", "--out", out.string()});
+  CHECK(r.code == 1);
+  CHECK_THAT(r.err, Equals("error: refusing to write a non-finite value (NaN) in column 'y', row 1 (rows count from 0)\n"));
+  CHECK_FALSE(fs::exists(out));
+  // Without --nan the same command writes the file.
+  Cli cli2;
+  register_demo(cli2);
+  CHECK(run(cli2, {"demo", "line", "--out", out.string()}).code == 0);
+  CHECK(fs::file_size(out) > 0);
+  fs::remove(out);
+}
+
+TEST_CASE("help works on every level", "[cli]") {
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {"--help"}, {"demo", "--help"}, {"demo", "line", "--help"}, {"config", "--help"}}) {
+    Cli cli;
+    register_demo(cli);
+    const Result r = run(cli, args);
+    CHECK(r.code == 0);
+    CHECK_THAT(r.out, Contains("Usage: obstab"));
+  }
+  Cli cli;
+  register_demo(cli);
+  CHECK_THAT(run(cli, {"demo", "line", "--help"}).out, Contains("--format") && Contains("--x-min"));
+}
