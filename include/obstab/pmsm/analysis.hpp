@@ -1,0 +1,48 @@
+#pragma once
+// Speed sweeps of the linearized PMSM models (linear_models.hpp) with the core layer: pole loci,
+// unstable speed intervals and speed x current stability maps (paper 001, Section IV-D, Fig. 5).
+// Speeds in p.u. of omega_B, currents in p.u. of I_B, eigenvalues in 1/s.
+#include <string>
+#include <vector>
+
+#include "obstab/core/stability.hpp"
+#include "obstab/core/state_space.hpp"
+#include "obstab/core/sweep.hpp"
+#include "obstab/pmsm/linear_models.hpp"
+
+namespace obstab::pmsm {
+
+/// Which linear model a sweep uses.
+enum class SweepModel {
+  closed_loop,  ///< (38) or (39) by AnalysisSetup::loop
+  speed_only,   ///< the observer of [18] without parameter adaptation (top-left 4x4 of (38))
+};
+
+/// (37) as a core::RealStateSpace with named states, inputs and outputs.
+core::RealStateSpace open_loop_state_space(const ErrorDynamicsModel& m);
+
+/// A -> builder over speed_pu for the core sweeps (copies the setup; thread-safe).
+core::MatrixBuilder speed_builder(const AnalysisSetup& setup, SweepModel model = SweepModel::closed_loop);
+
+/// Eigenvalue loci against speed_pu (Fig. 5): branches matched by core::pole_locus.
+core::PoleLocus speed_pole_locus(const AnalysisSetup& setup, const std::vector<double>& speeds_pu,
+                                 SweepModel model = SweepModel::closed_loop);
+
+/// Unstable (and marginal) speed intervals on [speed_min, speed_max] (p.u.) sampled at `points`
+/// grid points, boundaries refined by bisection to options.tolerance (p.u.).
+core::StabilityReport unstable_speed_intervals(const AnalysisSetup& setup, double speed_min,
+                                               double speed_max, int points,
+                                               const core::StabilityOptions& options = {},
+                                               SweepModel model = SweepModel::closed_loop);
+
+/// Spectral abscissa over a speed (rows) x current-magnitude (columns) grid, both in p.u.
+core::StabilityMap speed_current_map(const AnalysisSetup& setup, const std::vector<double>& speeds_pu,
+                                     const std::vector<double>& currents_pu,
+                                     const core::StabilityMapOptions& options = {},
+                                     SweepModel model = SweepModel::closed_loop);
+
+/// Number of eigenvalues with |lambda| <= tolerance * max(1, ||A||_inf): the order lost by the
+/// closed loop at a speed (two for (39) at |omega_m0| >= omega_Delta, where alpha_i0 = k_R0 = 0).
+int zero_eigenvalue_count(const Eigen::MatrixXd& A, double tolerance = 1e-9);
+
+}  // namespace obstab::pmsm

@@ -1,0 +1,147 @@
+// Tests of include/obstab/pmsm/analysis.hpp: the statements of Section IV-D of paper 001, with
+// the numbers obstab computes (Table I motor, Section V tuning, nominal current, MTPA).
+#include <catch2/catch.hpp>
+
+#include <Eigen/Eigenvalues>
+
+#include "obstab/error.hpp"
+#include "obstab/core/frequency_response.hpp"
+#include "obstab/pmsm/analysis.hpp"
+
+using namespace obstab;
+using namespace obstab::pmsm;
+
+namespace {
+double upper_unstable_end(const core::StabilityReport& r) {
+  double hi = -1e300;
+  for (const auto& i : r.unstable) hi = std::max(hi, i.hi);
+  return hi;
+}
+}  // namespace
+
+TEST_CASE("(38) at nominal current is stable above 0.05 p.u. (Fig. 5(a), (b))", "[pmsm][analysis]") {
+  AnalysisSetup s;  // constant k_psi = 0.2 omega_B L_d, as in Fig. 5
+  const core::StabilityReport r = unstable_speed_intervals(s, -1.0, 1.0, 2001);
+  INFO("unstable " << r.unstable.size() << " interval(s), upper end " << upper_unstable_end(r));
+  // obstab: one unstable interval (0, 0.04153) p.u. at low positive speed (motoring), refined
+  // to 1e-9 p.u.; zero speed itself is marginal (position unobservable without injection).
+  REQUIRE(r.unstable.size() == 1);
+  CHECK(r.unstable[0].lo >= -1e-9);  // zero speed is the marginal end, located to 1e-9 p.u.
+  CHECK(r.unstable[0].lo < 1e-6);
+  CHECK(r.unstable[0].hi > 0.03);
+  CHECK(r.unstable[0].hi < 0.05);  // the paper's statement
+  for (std::size_t i = 0; i < r.grid_verdict.size(); ++i) {
+    const double speed = -1.0 + 0.001 * static_cast<double>(i);
+    if (speed >= 0.05 || speed < 0.0) CHECK(r.grid_verdict[i] == core::Verdict::stable);
+  }
+}
+
+TEST_CASE("PM-flux adaptation slightly enlarges the low-speed unstable region", "[pmsm][analysis]") {
+  AnalysisSetup s;
+  const core::StabilityReport with = unstable_speed_intervals(s, -0.2, 0.2, 401);
+  const core::StabilityReport without = unstable_speed_intervals(s, -0.2, 0.2, 401, {}, SweepModel::speed_only);
+  REQUIRE(with.unstable.size() == 1);
+  REQUIRE(without.unstable.size() == 1);
+  const double w_with = with.unstable[0].hi - with.unstable[0].lo;
+  const double w_without = without.unstable[0].hi - without.unstable[0].lo;
+  INFO("unstable width with " << w_with << ", without " << w_without);
+  CHECK(without.unstable[0].lo >= with.unstable[0].lo - 1e-9);
+  CHECK(w_with > w_without);           // enlarged ...
+  CHECK(w_with - w_without < 0.02);    // ... slightly (obstab: 0.04153 vs 0.02514 p.u.)
+}
+
+TEST_CASE("(39) is stable on (-omega_Delta, omega_Delta) and drops to order four at its ends (Fig. 5(c))",
+          "[pmsm][analysis]") {
+  AnalysisSetup s;
+  s.loop = Loop::resistance;
+  const double wd = s.tuning.omega_delta_pu;
+  const core::StabilityReport r = unstable_speed_intervals(s, -wd, wd, 1001);
+  CHECK(r.unstable.empty());
+  // Interior grid points stable, the two ends marginal (two zero eigenvalues).
+  for (std::size_t i = 1; i + 1 < r.grid_verdict.size(); ++i) CHECK(r.grid_verdict[i] == core::Verdict::stable);
+  CHECK(r.grid_verdict.front() == core::Verdict::marginal);
+  CHECK(r.grid_verdict.back() == core::Verdict::marginal);
+  const ClosedLoopBuilder b(s);
+  CHECK(zero_eigenvalue_count(b(wd)) == 2);
+  CHECK(zero_eigenvalue_count(b(-wd)) == 2);
+  CHECK(zero_eigenvalue_count(b(0.99 * wd)) == 0);
+  CHECK(zero_eigenvalue_count(b(0.0)) == 0);
+  // The two eigenvalues move continuously to the origin: the smallest |lambda| shrinks with f.
+  double previous = 1e300;
+  for (double frac : {0.9, 0.99, 0.999}) {
+    const Eigen::VectorXcd e = Eigen::EigenSolver<Eigen::MatrixXd>(b(frac * wd)).eigenvalues();
+    const double smallest = e.cwiseAbs().minCoeff();
+    CHECK(smallest < previous);
+    previous = smallest;
+  }
+}
+
+TEST_CASE("reversing speed and torque together mirrors the spectrum", "[pmsm][analysis]") {
+  // The drive is symmetric under (omega_m0, i_q0) -> (-omega_m0, -i_q0) (a reflection of the q axis).
+  for (Loop loop : {Loop::flux, Loop::resistance}) {
+    AnalysisSetup plus, minus;
+    plus.loop = minus.loop = loop;
+    minus.torque_sign = -1;
+    const ClosedLoopBuilder bp(plus), bm(minus);
+    for (double w : {0.01, 0.04, 0.1, 0.7, 1.2}) {
+      if (loop == Loop::resistance && w > 0.13) continue;
+      Eigen::VectorXcd ep = Eigen::EigenSolver<Eigen::MatrixXd>(bp(w)).eigenvalues();
+      Eigen::VectorXcd em = Eigen::EigenSolver<Eigen::MatrixXd>(bm(-w)).eigenvalues();
+      for (Eigen::Index i = 0; i < ep.size(); ++i) {
+        double best = 1e300;
+        for (Eigen::Index j = 0; j < em.size(); ++j) best = std::min(best, std::abs(ep(i) - em(j)));
+        CHECK(best <= 1e-8 * (1 + std::abs(ep(i))));  // eigen-solver accuracy of 5x5 / 6x6
+      }
+    }
+  }
+  AnalysisSetup minus;
+  minus.torque_sign = -1;
+  const core::StabilityReport r = unstable_speed_intervals(minus, -1.0, 1.0, 2001);
+  REQUIRE(r.unstable.size() == 1);
+  CHECK(r.unstable[0].hi <= 1e-6);
+  CHECK(r.unstable[0].lo > -0.05);
+}
+
+TEST_CASE("scheduled k_psi freezes the PM-flux estimate below omega_Delta", "[pmsm][analysis]") {
+  AnalysisSetup s;
+  s.tuning.psi_schedule = PsiSchedule::scheduled;
+  const ClosedLoopBuilder b(s);
+  CHECK(zero_eigenvalue_count(b(0.1)) == 1);   // g = 0: psi_pm_err is constant
+  CHECK(zero_eigenvalue_count(b(0.3)) == 0);
+  const core::StabilityReport r = unstable_speed_intervals(s, -1.0, 1.0, 2001);
+  // Unstable only where the observer of [18] is (PM-flux adaptation off below omega_Delta).
+  const core::StabilityReport speed_only = unstable_speed_intervals(s, -1.0, 1.0, 2001, {}, SweepModel::speed_only);
+  REQUIRE(r.unstable.size() == speed_only.unstable.size());
+  for (std::size_t i = 0; i < r.unstable.size(); ++i) {
+    CHECK(r.unstable[i].lo == Approx(speed_only.unstable[i].lo).margin(1e-8));
+    CHECK(r.unstable[i].hi == Approx(speed_only.unstable[i].hi).margin(1e-8));
+  }
+}
+
+TEST_CASE("speed x current map agrees with the one-speed verdicts", "[pmsm][analysis]") {
+  AnalysisSetup s;
+  const std::vector<double> speeds = core::linspace(-0.1, 0.1, 21);
+  const std::vector<double> currents = core::linspace(0.0, 1.5, 4);
+  const core::StabilityMap map = speed_current_map(s, speeds, currents);
+  for (std::size_t j = 0; j < currents.size(); ++j) {
+    AnalysisSetup c = s;
+    c.current_pu = currents[j];
+    const ClosedLoopBuilder b(c);
+    for (std::size_t i = 0; i < speeds.size(); ++i) {
+      const Eigen::VectorXcd e = Eigen::EigenSolver<Eigen::MatrixXd>(b(speeds[i])).eigenvalues();
+      CHECK(map.max_real_part(i, j) == Approx(e.real().maxCoeff()).margin(1e-9));
+    }
+  }
+  CHECK(map.count(core::Verdict::unstable) > 0);
+  CHECK_THROWS_AS(speed_current_map(s, speeds, {-1.0, 1.0}), InputError);
+}
+
+TEST_CASE("open-loop (37) state space carries its names", "[pmsm][analysis]") {
+  AnalysisSetup s;
+  const ClosedLoopBuilder b(s);
+  const core::RealStateSpace sys = open_loop_state_space(b.model(0.5));
+  CHECK(sys.validate().empty());
+  CHECK(sys.input_names == std::vector<std::string>{"theta_m_err", "psi_pm_err", "R_s_err", "omega_eps"});
+  CHECK(sys.output_names == std::vector<std::string>{"i_d_err", "i_q_err"});
+  CHECK((sys.A - b.flux(0.5).topLeftCorner<2, 2>()).norm() == 0.0);
+}
