@@ -12,6 +12,11 @@ using namespace obstab;
 using namespace obstab::pmsm;
 
 namespace {
+Eigen::Index j_max(const Eigen::VectorXcd& e) {
+  Eigen::Index j = 0;
+  e.cwiseAbs().maxCoeff(&j);
+  return j;
+}
 double upper_unstable_end(const core::StabilityReport& r) {
   double hi = -1e300;
   for (const auto& i : r.unstable) hi = std::max(hi, i.hi);
@@ -144,4 +149,24 @@ TEST_CASE("open-loop (37) state space carries its names", "[pmsm][analysis]") {
   CHECK(sys.input_names == std::vector<std::string>{"theta_m_err", "psi_pm_err", "R_s_err", "omega_eps"});
   CHECK(sys.output_names == std::vector<std::string>{"i_d_err", "i_q_err"});
   CHECK((sys.A - b.flux(0.5).topLeftCorner<2, 2>()).norm() == 0.0);
+}
+
+TEST_CASE("pole loci of (38) and (39) are the eigenvalues at every speed (Fig. 5)", "[pmsm][analysis]") {
+  for (Loop loop : {Loop::flux, Loop::resistance}) {
+    AnalysisSetup s;
+    s.loop = loop;
+    const double lim = loop == Loop::flux ? 1.0 : s.tuning.omega_delta_pu;
+    const std::vector<double> grid = core::linspace(-lim, lim, 41);
+    const core::PoleLocus locus = speed_pole_locus(s, grid);
+    REQUIRE(locus.branches() == (loop == Loop::flux ? 5 : 6));
+    const ClosedLoopBuilder b(s);
+    for (std::size_t i = 0; i < grid.size(); i += 10) {
+      const Eigen::VectorXcd e = Eigen::EigenSolver<Eigen::MatrixXd>(b(grid[i])).eigenvalues();
+      for (Eigen::Index k = 0; k < locus.branches(); ++k) {
+        double best = 1e300;
+        for (Eigen::Index j = 0; j < e.size(); ++j) best = std::min(best, std::abs(locus.eigenvalues(i, k) - e(j)));
+        CHECK(best <= 1e-9 * (1 + std::abs(e(j_max(e)))));
+      }
+    }
+  }
 }
