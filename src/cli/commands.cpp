@@ -5,10 +5,12 @@
 
 namespace obstab::cli {
 // Defined in the module's src/cli/<module>_commands.cpp:
+void register_pmsm_commands(Cli& cli);
 void register_reproduce_command(Cli& cli);
 
 void register_all_commands(Cli& cli) {
   // One line per module:
+  register_pmsm_commands(cli);
   register_reproduce_command(cli);
 }
 }  // namespace obstab::cli
