@@ -1,0 +1,138 @@
+// Linearized closed loop of paper 002, (6) + (8). See include/obstab/im/closed_loop.hpp.
+#include "obstab/im/closed_loop.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include <Eigen/Eigenvalues>
+
+#include "obstab/error.hpp"
+
+namespace obstab::im {
+namespace {
+
+std::string fmt_value(double v) {
+  std::ostringstream os;
+  os.precision(12);
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+std::string ClosedLoopModel::validate() const {
+  for (const std::string& s : {motor.validate(), observer.validate(), speed.validate(), op.validate()})
+    if (!s.empty()) return s;
+  return "";
+}
+
+Eigen::VectorXd ClosedLoopModel::equilibrium_state() const {
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(5);
+  x(4) = op.omega_r;
+  return x;
+}
+
+Eigen::VectorXd ClosedLoopModel::equilibrium_input() const { return Eigen::VectorXd::Constant(1, op.omega_r); }
+
+Eigen::Matrix4d error_matrix_flux_frame(const ClosedLoopModel& model) {
+  const MotorParameters& m = model.motor;
+  const double w_r = model.op.omega_r, w_e = model.op.omega_e();
+  const ObserverGains<double> g = observer_gains(m, w_r, model.observer);
+  const std::complex<double> j(0.0, 1.0);
+  const std::complex<double> H1(g.h1, g.h2), H2(g.h3, g.h4);
+  const std::complex<double> a11 = m.a_r11(), a12(m.a_r12(), m.a_i12(w_r)), a21 = m.a_r21(),
+                             a22(m.a_r22(), m.a_i22(w_r));
+  Eigen::Matrix4d a;
+  a.block<2, 2>(0, 0) = complex_block(a11 - H1 - j * w_e);
+  a.block<2, 2>(0, 2) = complex_block(a12);
+  a.block<2, 2>(2, 0) = complex_block(a21 - H2);
+  a.block<2, 2>(2, 2) = complex_block(a22 - j * w_e);
+  return a;
+}
+
+ClosedLoopLinear closed_loop_linear(const ClosedLoopModel& model) {
+  const double flux = model.op.rotor_flux, c = model.motor.c();
+  const Eigen::Vector4d b(0.0, -flux / c, 0.0, flux);          // j Delta_w |lambda| input direction
+  const Eigen::RowVector4d r(0.0, flux, 0.0, 0.0);             // eps = |lambda| e_iq
+  const Eigen::Matrix4d A4 = error_matrix_flux_frame(model);
+  ClosedLoopLinear lin;
+  lin.A.setZero();
+  lin.A.topLeftCorner<4, 4>() = A4 + model.speed.K_P * b * r;  // Delta_w = K_P eps + omega_I - omega_r
+  lin.A.topRightCorner<4, 1>() = b;
+  lin.A.bottomLeftCorner<1, 4>() = model.speed.K_I * r;
+  lin.B.setZero();
+  lin.B.head<4>() = -b;
+  lin.C.setZero();
+  lin.C.head<4>() = model.speed.K_P * r;
+  lin.C(4) = 1.0;
+  return lin;
+}
+
+Eigen::Matrix<double, 5, 5> closed_loop_matrix(const ClosedLoopModel& model) { return closed_loop_linear(model).A; }
+
+ClosedLoopVerdict closed_loop_verdict(const ClosedLoopModel& model) {
+  Eigen::EigenSolver<Eigen::Matrix<double, 5, 5>> es(closed_loop_matrix(model), false);
+  const auto& ev = es.eigenvalues();
+  Eigen::Index k = 0;
+  for (Eigen::Index i = 1; i < ev.size(); ++i)
+    if (ev(i).real() > ev(k).real()) k = i;
+  const double alpha = ev(k).real();
+  const double threshold = 1e-9 * std::max(1.0, std::abs(ev(k)));
+  return {alpha, alpha < -threshold};
+}
+
+std::string MapOptions::validate() const {
+  auto finite = [](const char* key, double v) -> std::string {
+    return std::isfinite(v) ? "" : std::string(key) + " = " + fmt_value(v) + ": must be finite";
+  };
+  for (const std::string& s : {finite("--speed-rpm-min", speed_rpm_min), finite("--speed-rpm-max", speed_rpm_max),
+                               finite("--slip-min", slip_min), finite("--slip-max", slip_max)})
+    if (!s.empty()) return s;
+  if (speed_points < 1) return "--speed-points = " + std::to_string(speed_points) + ": must be >= 1";
+  if (slip_points < 1) return "--slip-points = " + std::to_string(slip_points) + ": must be >= 1";
+  if (speed_points == 1 ? speed_rpm_max != speed_rpm_min : !(speed_rpm_max > speed_rpm_min))
+    return "--speed-rpm-max = " + fmt_value(speed_rpm_max) + ": must be > --speed-rpm-min = " +
+           fmt_value(speed_rpm_min) + " (equal only with --speed-points 1) (r/min)";
+  if (slip_points == 1 ? slip_max != slip_min : !(slip_max > slip_min))
+    return "--slip-max = " + fmt_value(slip_max) + ": must be > --slip-min = " + fmt_value(slip_min) +
+           " (equal only with --slip-points 1) (rad/s)";
+  return "";
+}
+
+std::vector<double> even_grid(double lo, double hi, int n) {
+  std::vector<double> g;
+  if (n == 1) return {lo};
+  g.reserve(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) g.push_back(i == n - 1 ? hi : lo + (hi - lo) * i / (n - 1));
+  return g;
+}
+
+StabilityMapResult stability_map(const MotorParameters& motor, const ObserverOptions& observer,
+                                 const SpeedLoopOptions& speed, double rotor_flux, const MapOptions& grid) {
+  throw_if_invalid(grid.validate());
+  ClosedLoopModel model{motor, observer, speed, OperatingPoint{}};
+  model.op.rotor_flux = rotor_flux;
+  throw_if_invalid(model.validate());
+  StabilityMapResult res;
+  int agree = 0;
+  for (double rpm : even_grid(grid.speed_rpm_min, grid.speed_rpm_max, grid.speed_points)) {
+    const double w_r = motor.rpm_to_electrical(rpm);
+    const double w_c = critical_frequency(motor, w_r, observer);
+    for (double slip : even_grid(grid.slip_min, grid.slip_max, grid.slip_points)) {
+      model.op.omega_r = w_r;
+      model.op.omega_slip = slip;
+      const ClosedLoopVerdict v = closed_loop_verdict(model);
+      MapPoint p{rpm, w_r, slip, model.op.omega_e(), v.max_real_part, v.stable,
+                 condition_13(model.op.omega_e(), w_c)};
+      if (!p.stable) ++res.unstable_points;
+      if (p.stable == p.critical_condition) ++agree;
+      res.points.push_back(p);
+    }
+  }
+  res.total_points = static_cast<int>(res.points.size());
+  res.critical_condition_agreement = res.total_points ? double(agree) / res.total_points : 0.0;
+  return res;
+}
+
+}  // namespace obstab::im
