@@ -6,13 +6,13 @@
 namespace obstab::cli {
 // Declared here, defined in the module's src/cli/<module>_commands.cpp:
 // void register_pmsm_commands(Cli& cli);
-// void register_im_commands(Cli& cli);
+void register_im_commands(Cli& cli);
 }  // namespace obstab::cli
 
 int main(int argc, char** argv) {
   obstab::cli::Cli cli;
   // One line per module:
   // obstab::cli::register_pmsm_commands(cli);
-  // obstab::cli::register_im_commands(cli);
+  obstab::cli::register_im_commands(cli);
   return cli.run(argc, argv);
 }

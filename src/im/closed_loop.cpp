@@ -7,6 +7,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "obstab/core/sweep.hpp"
 #include "obstab/error.hpp"
 
 namespace obstab::im {
@@ -133,6 +134,25 @@ StabilityMapResult stability_map(const MotorParameters& motor, const ObserverOpt
   res.total_points = static_cast<int>(res.points.size());
   res.critical_condition_agreement = res.total_points ? double(agree) / res.total_points : 0.0;
   return res;
+}
+
+ObserverPoleLoci observer_pole_loci(const MotorParameters& motor, const ObserverOptions& observer,
+                                    const std::vector<double>& speeds_rpm) {
+  throw_if_invalid(motor.validate());
+  throw_if_invalid(observer.validate());
+  ObserverPoleLoci loci;
+  loci.speed_rpm = speeds_rpm;
+  const core::PoleLocus m = core::pole_locus(
+      [&motor](double rpm) -> Eigen::MatrixXd { return motor.A(motor.rpm_to_electrical(rpm)); }, speeds_rpm);
+  const core::PoleLocus o = core::pole_locus(
+      [&motor, &observer](double rpm) -> Eigen::MatrixXd {
+        const double w = motor.rpm_to_electrical(rpm);
+        return observer_error_matrix(motor, w, observer_gains(motor, w, observer));
+      },
+      speeds_rpm);
+  loci.motor = m.eigenvalues;
+  loci.observer = o.eigenvalues;
+  return loci;
 }
 
 }  // namespace obstab::im

@@ -21,11 +21,6 @@ cd eval_real(const std::vector<double>& p, cd s) {
   return acc;
 }
 
-cd eval_complex(const std::vector<cd>& p, cd s) {
-  cd acc = 0.0;
-  for (const cd& c : p) acc = acc * s + c;
-  return acc;
-}
 
 std::vector<double> poly_mul(const std::vector<double>& a, const std::vector<double>& b) {
   std::vector<double> r(a.size() + b.size() - 1, 0.0);
@@ -77,17 +72,15 @@ TransferCoefficients transfer_coefficients(const MotorParameters& mo, double ome
 
 cd RealRational::operator()(cd s) const { return eval_real(num, s) / eval_real(den, s); }
 
-cd ComplexCoefficientRational::operator()(cd s) const { return eval_complex(num, s) / eval_complex(den, s); }
+core::ComplexRational transfer_G(const MotorParameters& mo, const TransferCoefficients& t) {
+  return {{1.0 / mo.c(), 0.0}, {1.0, cd(t.x, t.y), cd(t.m, t.n)}};
+}
 
-ComplexCoefficientRational ComplexCoefficientRational::conjugated_coefficients() const {
-  ComplexCoefficientRational r = *this;
+core::ComplexRational conjugated_coefficients(const core::ComplexRational& G) {
+  core::ComplexRational r = G;
   for (cd& c : r.num) c = std::conj(c);
   for (cd& c : r.den) c = std::conj(c);
   return r;
-}
-
-ComplexCoefficientRational transfer_G(const MotorParameters& mo, const TransferCoefficients& t) {
-  return {{1.0 / mo.c(), 0.0}, {1.0, cd(t.x, t.y), cd(t.m, t.n)}};
 }
 
 RealRational transfer_G22(const MotorParameters& mo, const TransferCoefficients& t, double omega_e) {
@@ -97,9 +90,47 @@ RealRational transfer_G22(const MotorParameters& mo, const TransferCoefficients&
   return r;
 }
 
-cd G22_by_rotation(const ComplexCoefficientRational& G, double omega_e, cd s) {
+cd G22_by_rotation(const core::ComplexRational& G, double omega_e, cd s) {
   const cd j(0.0, 1.0);
-  return 0.5 * (G(s + j * omega_e) + G.conjugated_coefficients()(s - j * omega_e));
+  return 0.5 * (G(s + j * omega_e) + conjugated_coefficients(G)(s - j * omega_e));
+}
+
+core::FrequencyResponse G22_response_by_rotation(const core::ComplexRational& G, double omega_e,
+                                                 const std::vector<double>& w) {
+  std::vector<double> up(w), down(w);
+  for (double& v : up) v += omega_e;
+  for (double& v : down) v -= omega_e;
+  const core::FrequencyResponse a = core::frequency_response(G, up);
+  const core::FrequencyResponse b = core::frequency_response(conjugated_coefficients(G), down);
+  std::vector<cd> value(w.size());
+  for (std::size_t i = 0; i < w.size(); ++i) value[i] = 0.5 * (a.value[i] + b.value[i]);
+  return core::make_frequency_response(w, std::move(value));
+}
+
+core::FrequencyResponse bode_G22(const MotorParameters& mo, const ObserverOptions& observer, const OperatingPoint& op,
+                                 const std::vector<double>& w) {
+  throw_if_invalid(mo.validate());
+  throw_if_invalid(observer.validate());
+  throw_if_invalid(op.validate());
+  const auto t = transfer_coefficients(mo, op.omega_r, observer_gains(mo, op.omega_r, observer));
+  const RealRational G22 = transfer_G22(mo, t, op.omega_e());
+  std::vector<cd> value(w.size());
+  for (std::size_t i = 0; i < w.size(); ++i) value[i] = G22(cd(0.0, w[i]));
+  return core::make_frequency_response(w, std::move(value));
+}
+
+std::vector<BodeCurve> bode_G22_speeds(const MotorParameters& mo, const ObserverOptions& observer,
+                                       const std::vector<double>& speeds_rpm, double omega_slip, double rotor_flux,
+                                       const std::vector<double>& w) {
+  std::vector<BodeCurve> out;
+  for (double rpm : speeds_rpm) {
+    OperatingPoint op;
+    op.omega_r = mo.rpm_to_electrical(rpm);
+    op.omega_slip = omega_slip;
+    op.rotor_flux = rotor_flux;
+    out.push_back({rpm, op.omega_r, op.omega_e(), bode_G22(mo, observer, op, w)});
+  }
+  return out;
 }
 
 RouthHurwitz numerator_routh_hurwitz(const TransferCoefficients& t, double we) {
@@ -193,6 +224,42 @@ std::vector<cd> speed_loop_closed_loop_poles(const MotorParameters& mo, const Tr
                                              double rotor_flux, const SpeedLoopOptions& pi) {
   const RealRational L = speed_loop(mo, t, omega_e, rotor_flux, pi);
   return polynomial_roots(poly_add(L.den, L.num));
+}
+
+SpeedLoopAnalysis analyze_speed_loop(const MotorParameters& mo, const ObserverOptions& observer,
+                                     const SpeedLoopOptions& pi, const OperatingPoint& op,
+                                     const std::vector<double>& w) {
+  throw_if_invalid(mo.validate());
+  throw_if_invalid(observer.validate());
+  throw_if_invalid(pi.validate());
+  throw_if_invalid(op.validate());
+  if (w.size() < 2) throw InputError("frequency grid: must have >= 2 points");
+  const auto t = transfer_coefficients(mo, op.omega_r, observer_gains(mo, op.omega_r, observer));
+  const RealRational L = speed_loop(mo, t, op.omega_e(), op.rotor_flux, pi);
+  SpeedLoopAnalysis a;
+  std::vector<cd> value(w.size());
+  for (std::size_t i = 0; i < w.size(); ++i) value[i] = L(cd(0.0, w[i]));
+  a.loop = core::make_frequency_response(w, std::move(value));
+  a.margins = core::margins([&L](double wi) { return L(cd(0.0, wi)); }, w.front(), w.back(),
+                            std::max<int>(2000, static_cast<int>(w.size())));
+  a.closed_loop_poles = speed_loop_closed_loop_poles(mo, t, op.omega_e(), op.rotor_flux, pi);
+  const cd* worst = &a.closed_loop_poles.front();
+  for (const cd& p : a.closed_loop_poles)
+    if (p.real() > worst->real()) worst = &p;
+  a.closed_loop_stable = worst->real() < -1e-9 * std::max(1.0, std::abs(*worst));
+  return a;
+}
+
+std::vector<CriticalPoint> critical_frequency_over_speed(const MotorParameters& mo, const ObserverOptions& observer,
+                                                         const std::vector<double>& speeds_rpm) {
+  throw_if_invalid(mo.validate());
+  throw_if_invalid(observer.validate());
+  std::vector<CriticalPoint> out;
+  for (double rpm : speeds_rpm) {
+    const double w = mo.rpm_to_electrical(rpm);
+    out.push_back({rpm, w, critical_frequency(mo, w, observer)});
+  }
+  return out;
 }
 
 }  // namespace obstab::im

@@ -54,7 +54,7 @@ TEST_CASE("G(s) of (7) equals the transfer function of the error dynamics (6)", 
   for (const ObserverOptions& o : sample_methods()) {
     for (double w : {-700.0, -120.0, 0.0, 35.0, 377.0, 731.0}) {
       const auto g = observer_gains(mo, w, o);
-      const ComplexCoefficientRational G = transfer_G(mo, transfer_coefficients(mo, w, g));
+      const obstab::core::ComplexRational G = transfer_G(mo, transfer_coefficients(mo, w, g));
       Eigen::Matrix2cd M;
       M << cd(mo.a_r11() - g.h1, -g.h2), cd(mo.a_r12(), mo.a_i12(w)), cd(mo.a_r21() - g.h3, -g.h4),
           cd(mo.a_r22(), mo.a_i22(w));
@@ -92,13 +92,13 @@ TEST_CASE("G'22 closed form (9) equals [G(s + j w_e) + G*(s - j w_e)]/2", "[im][
       const double wr = speed(rng), we = wr + slip(rng);
       const auto t = transfer_coefficients(mo, wr, observer_gains(mo, wr, o));
       const RealRational G22 = transfer_G22(mo, t, we);
-      const ComplexCoefficientRational G = transfer_G(mo, t);
+      const obstab::core::ComplexRational G = transfer_G(mo, t);
       for (double f : log_grid(0.1, 1e5, 60)) {
         const cd s(0.0, f);
         const cd a = G22(s), b = G22_by_rotation(G, we, s);
         // quartic/cubic evaluation vs two quadratics: rounding ~1e-13 relative away from zeros;
         // 1e-9 of the larger of |a| and the two rotated terms covers cancellation at the zeros.
-        const double scale = std::abs(G(s + cd(0, we))) + std::abs(G.conjugated_coefficients()(s - cd(0, we)));
+        const double scale = std::abs(G(s + cd(0, we))) + std::abs(conjugated_coefficients(G)(s - cd(0, we)));
         CHECK(std::abs(a - b) <= 1e-9 * scale);
       }
     }
@@ -182,4 +182,59 @@ TEST_CASE("speed-loop closed-loop poles are roots of 1 + L(s) of (10)", "[im][tr
   SpeedLoopOptions bad;
   bad.K_P = -1.0;
   CHECK_THAT(bad.validate(), Catch::StartsWith("im.speed.K_P = -1: must be finite and >= 0"));
+}
+
+TEST_CASE("G'22 from the core complex frequency response of rotated G equals the closed form (9)",
+          "[im][transfer]") {
+  const MotorParameters mo;
+  const auto w = obstab::core::logspace(0.1, 1e5, 300);
+  std::mt19937 rng{42};
+  std::uniform_real_distribution<double> speed(-731.0, 731.0), slip(-30.0, 30.0);
+  for (const ObserverOptions& o : sample_methods()) {
+    for (int trial = 0; trial < 5; ++trial) {
+      OperatingPoint op;
+      op.omega_r = speed(rng);
+      op.omega_slip = slip(rng);
+      const auto closed = bode_G22(mo, o, op, w);
+      const auto t = transfer_coefficients(mo, op.omega_r, observer_gains(mo, op.omega_r, o));
+      const auto rotated = G22_response_by_rotation(transfer_G(mo, t), op.omega_e(), w);
+      const auto G = transfer_G(mo, t);
+      for (std::size_t i = 0; i < w.size(); ++i) {
+        const double scale = std::abs(G(cd(0.0, w[i] + op.omega_e()))) +
+                             std::abs(conjugated_coefficients(G)(cd(0.0, w[i] - op.omega_e())));
+        CHECK(std::abs(closed.value[i] - rotated.value[i]) <= 1e-9 * scale);  // as above
+      }
+      // both unwrap the phase along the same grid: equal phase curves where |G'22| is not tiny
+      CHECK(std::abs(closed.phase_deg.back() - rotated.phase_deg.back()) < 1e-6);
+    }
+  }
+}
+
+TEST_CASE("speed-loop margins are consistent with the closed-loop poles of (10)", "[im][transfer]") {
+  const MotorParameters mo;
+  const SpeedLoopOptions pi;
+  const auto w = obstab::core::logspace(0.01, 1e5, 400);
+  ObserverOptions conv;
+  conv.method = ObserverMethod::conventional;
+  conv.k = 1.0;
+  OperatingPoint motoring;  // 1000 r/min, rated slip: stable for every method
+  motoring.omega_r = mo.rpm_to_electrical(1000.0);
+  motoring.omega_slip = mo.rated_slip();
+  const auto a = analyze_speed_loop(mo, conv, pi, motoring, w);
+  CHECK(a.closed_loop_stable);
+  REQUIRE(std::isfinite(a.margins.gain_crossover_w));
+  CHECK(a.margins.phase_margin_deg > 0.0);
+  CHECK(std::abs(std::abs(speed_loop(mo, transfer_coefficients(mo, motoring.omega_r, observer_gains(mo, motoring.omega_r, conv)),
+                                     motoring.omega_e(), motoring.rotor_flux, pi)(cd(0.0, a.margins.gain_crossover_w))) -
+                 1.0) < 1e-9);
+  // regenerating inside the conventional unstable band: omega_e = omega_c / 2 (see (13))
+  OperatingPoint regen = motoring;
+  regen.omega_r = mo.rpm_to_electrical(100.0);
+  const double wc = critical_frequency(mo, regen.omega_r, conv);
+  regen.omega_slip = 0.5 * wc - regen.omega_r;
+  const auto b = analyze_speed_loop(mo, conv, pi, regen, w);
+  CHECK_FALSE(b.closed_loop_stable);
+  ObserverOptions prop;  // proposed gains at the same point: stable
+  const auto c = analyze_speed_loop(mo, prop, pi, regen, w);
+  CHECK(c.closed_loop_stable);
 }

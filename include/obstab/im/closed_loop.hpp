@@ -97,6 +97,18 @@ struct StabilityMapResult {
 StabilityMapResult stability_map(const MotorParameters& motor, const ObserverOptions& observer,
                                  const SpeedLoopOptions& speed, double rotor_flux, const MapOptions& grid);
 
+// ---- observer pole loci against speed (Figs. 3 and 6) ----
+// Eigenvalues of the observer error matrix (6) (gains scheduled at omega_r_est = omega_r) and of
+// the motor matrix A(omega_r) (3) over a strictly increasing speed grid (r/min), branches matched
+// between neighbouring speeds by core::pole_locus (minimum total distance with extrapolation).
+struct ObserverPoleLoci {
+  std::vector<double> speed_rpm;
+  Eigen::MatrixXcd motor;     // rows = speeds, cols = branch (4), 1/s
+  Eigen::MatrixXcd observer;  // rows = speeds, cols = branch (4), 1/s
+};
+ObserverPoleLoci observer_pole_loci(const MotorParameters& motor, const ObserverOptions& observer,
+                                    const std::vector<double>& speeds_rpm);
+
 // Evenly spaced grid lo..hi with n points (n == 1 -> {lo}).
 std::vector<double> even_grid(double lo, double hi, int n);
 

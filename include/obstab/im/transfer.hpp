@@ -28,6 +28,8 @@
 #include <string>
 #include <vector>
 
+#include "obstab/core/frequency_response.hpp"
+#include "obstab/core/margins.hpp"
 #include "obstab/im/motor.hpp"
 #include "obstab/im/observer_gains.hpp"
 
@@ -45,21 +47,33 @@ struct RealRational {
   std::complex<double> operator()(std::complex<double> s) const;
 };
 
-// Complex-coefficient polynomial ratio (descending powers), the form of G(s) in (7).
-struct ComplexCoefficientRational {
-  std::vector<std::complex<double>> num, den;
-  std::complex<double> operator()(std::complex<double> s) const;
-  ComplexCoefficientRational conjugated_coefficients() const;  // G*
-};
-
-// G(s) of (7): num = {1/c, 0}, den = {1, x + j y, m + j n}.
-ComplexCoefficientRational transfer_G(const MotorParameters& motor, const TransferCoefficients& t);
+// G(s) of (7) as a complex-coefficient rational: num = {1/c, 0}, den = {1, x + j y, m + j n}.
+core::ComplexRational transfer_G(const MotorParameters& motor, const TransferCoefficients& t);
+// G*: the same rational with conjugated coefficients (G*(s) = conj(G(conj s))).
+core::ComplexRational conjugated_coefficients(const core::ComplexRational& G);
 
 // G'22(s) of (9), closed form, as a real rational (numerator cubic, denominator quartic).
 RealRational transfer_G22(const MotorParameters& motor, const TransferCoefficients& t, double omega_e);
 
 // G'22(s) = [G(s + j omega_e) + G*(s - j omega_e)]/2 evaluated directly from G (independent of (9)).
-std::complex<double> G22_by_rotation(const ComplexCoefficientRational& G, double omega_e, std::complex<double> s);
+std::complex<double> G22_by_rotation(const core::ComplexRational& G, double omega_e, std::complex<double> s);
+// The same on a frequency grid, with the core complex frequency response of G on the shifted
+// grids w + omega_e and w - omega_e (for G*).
+core::FrequencyResponse G22_response_by_rotation(const core::ComplexRational& G, double omega_e,
+                                                 const std::vector<double>& w);
+
+// Bode data of G'22 (closed form (9)) at an operating point, for the observer gains of `observer`
+// scheduled at omega_r_est = op.omega_r. Figs. 4 and 7.
+core::FrequencyResponse bode_G22(const MotorParameters& motor, const ObserverOptions& observer,
+                                 const OperatingPoint& op, const std::vector<double>& w);
+struct BodeCurve {
+  double speed_rpm, omega_r, omega_e;  // r/min; electrical rad/s
+  core::FrequencyResponse response;
+};
+// One curve per speed (r/min) at a fixed slip frequency (rad/s) and rotor flux.
+std::vector<BodeCurve> bode_G22_speeds(const MotorParameters& motor, const ObserverOptions& observer,
+                                       const std::vector<double>& speeds_rpm, double omega_slip, double rotor_flux,
+                                       const std::vector<double>& w);
 
 // Routh-Hurwitz conditions of the numerator s^3 + a2 s^2 + a1 s + a0 of G'22 (see header comment).
 struct RouthHurwitz {
@@ -93,6 +107,25 @@ RealRational speed_loop(const MotorParameters& motor, const TransferCoefficients
 std::vector<std::complex<double>> speed_loop_closed_loop_poles(const MotorParameters& motor, const TransferCoefficients& t,
                                                                double omega_e, double rotor_flux,
                                                                const SpeedLoopOptions& pi);
+
+// Speed-loop analysis at one operating point: L(j w) on the grid, gain and phase margins over
+// [w.front(), w.back()] (core::margins, with max(2000, w.size()) points), closed-loop poles.
+struct SpeedLoopAnalysis {
+  core::FrequencyResponse loop;               // L(j w)
+  core::Margins margins;
+  std::vector<std::complex<double>> closed_loop_poles;  // 5, sorted by (re, im)
+  bool closed_loop_stable;                    // max Re < -1e-9 max(1, |p|)
+};
+SpeedLoopAnalysis analyze_speed_loop(const MotorParameters& motor, const ObserverOptions& observer,
+                                     const SpeedLoopOptions& pi, const OperatingPoint& op,
+                                     const std::vector<double>& w);
+
+// Critical frequency and condition (13) over a speed grid (r/min), at the observer's gains.
+struct CriticalPoint {
+  double speed_rpm, omega_r, omega_c;  // r/min; rad/s; rad/s (14)
+};
+std::vector<CriticalPoint> critical_frequency_over_speed(const MotorParameters& motor, const ObserverOptions& observer,
+                                                         const std::vector<double>& speeds_rpm);
 
 // Roots of a real polynomial (descending coefficients, leading one non-zero), companion-matrix
 // eigenvalues, sorted by (re, im).

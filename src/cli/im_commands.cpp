@@ -1,0 +1,363 @@
+// `obstab im gains|poles|bode|critical|map` and the IM section of `obstab report` (paper 002).
+// Column and key names are part of the public interface (README, cli-im).
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "cli.hpp"
+#include "obstab/core/frequency_response.hpp"
+#include "obstab/core/stability.hpp"
+#include "obstab/im/closed_loop.hpp"
+#include "obstab/im/config.hpp"
+#include "obstab/im/motor.hpp"
+#include "obstab/im/observer_gains.hpp"
+#include "obstab/im/transfer.hpp"
+
+namespace obstab::cli {
+namespace {
+
+using cd = std::complex<double>;
+
+// --method/--k/--zeta/--wn-min: override im.observer.* for one command.
+struct MethodOptions {
+  std::string method;
+  double k = 0.0, zeta = 0.0, wn_min = 0.0;
+  CLI::Option *method_opt = nullptr, *k_opt = nullptr, *zeta_opt = nullptr, *wn_min_opt = nullptr;
+};
+
+void add_method_options(CLI::App& cmd, MethodOptions& m) {
+  m.method_opt = cmd.add_option("--method", m.method,
+                                "observer gains: conventional (12), proposed (21)-(22) or poles (15)-(17) "
+                                "(default: im.observer.method)")
+                     ->check(CLI::IsMember({"conventional", "proposed", "poles"}));
+  m.k_opt = cmd.add_option("--k", m.k, "conventional: observer poles = k x motor poles, > 0 (default: im.observer.k)")
+                ->check(finite_number());
+  m.zeta_opt = cmd.add_option("--zeta", m.zeta, "proposed: damping, > 0 (default: im.observer.zeta)")
+                   ->check(finite_number());
+  m.wn_min_opt = cmd.add_option("--wn-min", m.wn_min,
+                                "proposed: minimum natural frequency (rad/s), > 0 (default: im.observer.wn_min)")
+                     ->check(finite_number());
+}
+
+im::ObserverOptions observer_from(Context& ctx, const MethodOptions& m) {
+  im::ObserverOptions o = im::read_observer(ctx.config());
+  if (m.method_opt->count()) o.method = im::parse_observer_method(m.method, "--method");
+  if (m.k_opt->count()) {
+    require_positive("--k", m.k);
+    o.k = m.k;
+  }
+  if (m.zeta_opt->count()) {
+    require_positive("--zeta", m.zeta);
+    o.zeta = m.zeta;
+  }
+  if (m.wn_min_opt->count()) {
+    require_positive("--wn-min", m.wn_min);
+    o.wn_min = m.wn_min;
+  }
+  throw_if_invalid(o.validate());
+  const std::string w = o.warnings();
+  if (!w.empty()) ctx.warn(w);
+  return o;
+}
+
+Json complex_list(const std::array<cd, 4>& v) {
+  Json a = Json::array();
+  for (const cd& z : v) a.push_back(Json{{"re", z.real() + 0.0}, {"im", z.imag() + 0.0}});  // + 0.0: no -0
+  return a;
+}
+
+Json finite_or_null(double v) { return std::isfinite(v) ? Json(v + 0.0) : Json(nullptr); }
+
+std::string fmt_interval(double lo, double hi) { return fmt::format("({:.4f}, {:.4f})", lo, hi); }
+
+}  // namespace
+
+void register_im_commands(Cli& cli) {
+  im::register_config(cli.schema());
+  CLI::App& group = cli.add_group("im", "induction-motor speed-adaptive full-order observer (paper 002)");
+
+  // ------------------------------------------------------------------ gains
+  {
+    struct Opts {
+      MethodOptions m;
+      double speed_rpm = 0.0;
+      CLI::Option* speed_opt = nullptr;
+    };
+    auto o = std::make_shared<Opts>();
+    CLI::App& cmd = cli.add_command(
+        group, "gains", "observer gains h1..h4, observer and motor poles, critical frequency at one speed",
+        Output::Json, [o](Context& ctx) {
+          const im::MotorParameters motor = im::read_motor(ctx.config());
+          const im::ObserverOptions obs = observer_from(ctx, o->m);
+          const double rpm = o->speed_opt->count() ? o->speed_rpm : motor.rated_rpm;
+          require_finite("--speed-rpm", rpm);
+          const double w = motor.rpm_to_electrical(rpm);
+          const auto g = im::observer_gains(motor, w, obs);
+          const auto mp = im::motor_poles_complex(motor, w);
+          std::array<cd, 4> motor_poles{mp.first, mp.second, std::conj(mp.first), std::conj(mp.second)};
+          std::sort(motor_poles.begin(), motor_poles.end(), [](cd a, cd b) {
+            return a.real() < b.real() || (a.real() == b.real() && a.imag() < b.imag());
+          });
+          Json doc;
+          doc["h1"] = g.h1 + 0.0;  // + 0.0 turns -0 into 0
+          doc["h2"] = g.h2 + 0.0;
+          doc["h3"] = g.h3 + 0.0;
+          doc["h4"] = g.h4 + 0.0;
+          doc["observer_poles"] = complex_list(im::observer_poles(motor, w, g));
+          doc["motor_poles"] = complex_list(motor_poles);
+          doc["critical_frequency"] = im::critical_frequency(motor, w, obs) + 0.0;
+          ctx.write(doc);
+        });
+    add_method_options(cmd, o->m);
+    o->speed_opt = cmd.add_option("--speed-rpm", o->speed_rpm, "rotor speed (mechanical r/min; default im.rated_rpm)")
+                       ->check(finite_number());
+  }
+
+  // ------------------------------------------------------------------ poles
+  {
+    struct Opts {
+      MethodOptions m;
+      double rpm_min = -1800.0, rpm_max = 1800.0;
+      long points = 73;
+    };
+    auto o = std::make_shared<Opts>();
+    CLI::App& cmd = cli.add_command(
+        group, "poles", "observer pole loci against speed beside the motor poles (Figs. 3, 6)", Output::Data,
+        [o](Context& ctx) {
+          require_grid("--speed-rpm-min", o->rpm_min, "--speed-rpm-max", o->rpm_max, "--points", o->points);
+          const im::MotorParameters motor = im::read_motor(ctx.config());
+          const im::ObserverOptions obs = observer_from(ctx, o->m);
+          const auto speeds = core::linspace(o->rpm_min, o->rpm_max, static_cast<int>(o->points));
+          const im::ObserverPoleLoci loci = im::observer_pole_loci(motor, obs, speeds);
+          io::Table t;
+          t.add_double_column("speed_rpm").add_string_column("kind").add_int_column("branch");
+          t.add_double_column("re").add_double_column("im");
+          for (std::size_t i = 0; i < speeds.size(); ++i) {
+            const auto row = static_cast<Eigen::Index>(i);
+            for (Eigen::Index b = 0; b < loci.motor.cols(); ++b)
+              t.add_row({speeds[i], "motor", static_cast<long>(b), loci.motor(row, b).real(), loci.motor(row, b).imag()});
+            for (Eigen::Index b = 0; b < loci.observer.cols(); ++b)
+              t.add_row({speeds[i], "observer", static_cast<long>(b), loci.observer(row, b).real(),
+                         loci.observer(row, b).imag()});
+          }
+          ctx.write(t);
+        });
+    add_method_options(cmd, o->m);
+    cmd.add_option("--speed-rpm-min", o->rpm_min, "lowest speed (r/min)")->check(finite_number())->capture_default_str();
+    cmd.add_option("--speed-rpm-max", o->rpm_max, "highest speed (r/min)")->check(finite_number())->capture_default_str();
+    cmd.add_option("--points", o->points, "number of speeds, >= 2")->capture_default_str();
+  }
+
+  // ------------------------------------------------------------------ bode
+  {
+    struct Opts {
+      MethodOptions m;
+      double speed_rpm = 0.0, slip = 0.0, w_min = 0.1, w_max = 1e4;
+      long points = 400;
+      bool loop = false;
+      CLI::Option* speed_opt = nullptr;
+    };
+    auto o = std::make_shared<Opts>();
+    CLI::App& cmd = cli.add_command(
+        group, "bode", "frequency response of G'22 (9) (Figs. 4, 7) or, with --loop, of the speed loop (10)",
+        Output::Data, [o](Context& ctx) {
+          require_finite("--slip", o->slip);
+          require_positive("--w-min", o->w_min);
+          require_positive("--w-max", o->w_max);
+          require_grid("--w-min", o->w_min, "--w-max", o->w_max, "--points", o->points);
+          const im::MotorParameters motor = im::read_motor(ctx.config());
+          const im::ObserverOptions obs = observer_from(ctx, o->m);
+          im::OperatingPoint op;
+          op.omega_r = motor.rpm_to_electrical(o->speed_opt->count() ? o->speed_rpm : motor.rated_rpm);
+          op.omega_slip = o->slip;
+          op.rotor_flux = im::read_rotor_flux(ctx.config());
+          const auto w = core::logspace(o->w_min, o->w_max, static_cast<int>(o->points));
+          core::FrequencyResponse fr;
+          im::SpeedLoopAnalysis a;
+          if (o->loop) {
+            a = im::analyze_speed_loop(motor, obs, im::read_speed_loop(ctx.config()), op, w);
+            fr = a.loop;
+          } else {
+            fr = im::bode_G22(motor, obs, op, w);
+          }
+          io::Table t;
+          t.add_double_column("w_rad_s").add_double_column("re").add_double_column("im");
+          t.add_double_column("mag_db").add_double_column("phase_deg");
+          for (std::size_t i = 0; i < w.size(); ++i)
+            t.add_row({fr.w[i], fr.value[i].real(), fr.value[i].imag(), fr.mag_db[i], fr.phase_deg[i]});
+          if (!o->loop) {
+            ctx.write(t);
+            return;
+          }
+          if (ctx.format() == io::Format::Json) {
+            Json doc = obstab::cli::to_json(t);
+            doc["margins"] = Json{{"gain_margin_db", finite_or_null(a.margins.gain_margin_db)},
+                                  {"phase_crossover_w", finite_or_null(a.margins.phase_crossover_w)},
+                                  {"phase_margin_deg", finite_or_null(a.margins.phase_margin_deg)},
+                                  {"gain_crossover_w", finite_or_null(a.margins.gain_crossover_w)}};
+            Json poles = Json::array();
+            for (const cd& p : a.closed_loop_poles) poles.push_back(Json{{"re", p.real()}, {"im", p.imag()}});
+            doc["closed_loop_poles"] = poles;
+            doc["closed_loop_stable"] = a.closed_loop_stable;
+            ctx.write(doc);
+          } else {
+            // margins repeated on every row (empty field = none: no crossover in [w-min, w-max])
+            const std::size_t n = w.size();
+            t.add_column("gain_margin_db", std::vector<double>(n, a.margins.gain_margin_db), true);
+            t.add_column("phase_crossover_w", std::vector<double>(n, a.margins.phase_crossover_w), true);
+            t.add_column("phase_margin_deg", std::vector<double>(n, a.margins.phase_margin_deg), true);
+            t.add_column("gain_crossover_w", std::vector<double>(n, a.margins.gain_crossover_w), true);
+            ctx.write(t);
+          }
+        });
+    add_method_options(cmd, o->m);
+    o->speed_opt = cmd.add_option("--speed-rpm", o->speed_rpm, "rotor speed (r/min; default im.rated_rpm)")
+                       ->check(finite_number());
+    cmd.add_option("--slip", o->slip, "slip frequency w_e - w_r (electrical rad/s)")
+        ->check(finite_number())
+        ->capture_default_str();
+    cmd.add_option("--w-min", o->w_min, "lowest frequency (rad/s), > 0")->check(finite_number())->capture_default_str();
+    cmd.add_option("--w-max", o->w_max, "highest frequency (rad/s)")->check(finite_number())->capture_default_str();
+    cmd.add_option("--points", o->points, "number of frequencies (log spaced), >= 2")->capture_default_str();
+    cmd.add_flag("--loop", o->loop, "the speed loop L = |lambda_r|^2 G'22 (K_P + K_I/s) of (10), with margins");
+  }
+
+  // ------------------------------------------------------------------ critical
+  {
+    struct Opts {
+      MethodOptions m;
+      double rpm_min = -1800.0, rpm_max = 1800.0;
+      long points = 73;
+    };
+    auto o = std::make_shared<Opts>();
+    CLI::App& cmd = cli.add_command(
+        group, "critical", "critical frequency w_c (14)/(19) over speed; condition (13) is w_e (w_e - w_c) > 0",
+        Output::Data, [o](Context& ctx) {
+          require_grid("--speed-rpm-min", o->rpm_min, "--speed-rpm-max", o->rpm_max, "--points", o->points);
+          const im::MotorParameters motor = im::read_motor(ctx.config());
+          const im::ObserverOptions obs = observer_from(ctx, o->m);
+          io::Table t;
+          t.add_double_column("speed_rpm").add_double_column("omega_r").add_double_column("omega_c");
+          for (const auto& p : im::critical_frequency_over_speed(
+                   motor, obs, core::linspace(o->rpm_min, o->rpm_max, static_cast<int>(o->points))))
+            t.add_row({p.speed_rpm, p.omega_r + 0.0, p.omega_c + 0.0});
+          ctx.write(t);
+        });
+    add_method_options(cmd, o->m);
+    cmd.add_option("--speed-rpm-min", o->rpm_min, "lowest speed (r/min)")->check(finite_number())->capture_default_str();
+    cmd.add_option("--speed-rpm-max", o->rpm_max, "highest speed (r/min)")->check(finite_number())->capture_default_str();
+    cmd.add_option("--points", o->points, "number of speeds, >= 2")->capture_default_str();
+  }
+
+  // ------------------------------------------------------------------ map
+  {
+    struct Opts {
+      MethodOptions m;
+      double rpm_min = -1800.0, rpm_max = 1800.0, slip_min = -30.0, slip_max = 30.0;
+      long speed_points = 73, slip_points = 61;
+    };
+    auto o = std::make_shared<Opts>();
+    CLI::App& cmd = cli.add_command(
+        group, "map",
+        "stability of the 5-state closed loop (6)+(8) over speed x slip, compared with condition (13)",
+        Output::Data, [o](Context& ctx) {
+          require_grid("--speed-rpm-min", o->rpm_min, "--speed-rpm-max", o->rpm_max, "--speed-points",
+                       o->speed_points);
+          require_grid("--slip-min", o->slip_min, "--slip-max", o->slip_max, "--slip-points", o->slip_points);
+          require_grid_product("--speed-points", o->speed_points, "--slip-points", o->slip_points);
+          const im::MotorParameters motor = im::read_motor(ctx.config());
+          const im::ObserverOptions obs = observer_from(ctx, o->m);
+          im::MapOptions grid;
+          grid.speed_rpm_min = o->rpm_min;
+          grid.speed_rpm_max = o->rpm_max;
+          grid.speed_points = static_cast<int>(o->speed_points);
+          grid.slip_min = o->slip_min;
+          grid.slip_max = o->slip_max;
+          grid.slip_points = static_cast<int>(o->slip_points);
+          ctx.progress() << "im map: " << grid.speed_points * grid.slip_points << " points\n";
+          const im::StabilityMapResult r = im::stability_map(motor, obs, im::read_speed_loop(ctx.config()),
+                                                             im::read_rotor_flux(ctx.config()), grid);
+          io::Table t;
+          t.add_double_column("speed_rpm").add_double_column("slip").add_double_column("omega_e");
+          t.add_double_column("max_real_part").add_int_column("stable").add_int_column("critical_condition");
+          for (const im::MapPoint& p : r.points)
+            t.add_row({p.speed_rpm, p.slip, p.omega_e, p.max_real_part, p.stable ? 1 : 0, p.critical_condition ? 1 : 0});
+          ctx.progress() << "im map: " << r.unstable_points << " of " << r.total_points
+                         << " points unstable; agreement with (13): " << r.critical_condition_agreement << "\n";
+          if (ctx.format() == io::Format::Json) {
+            Json doc = obstab::cli::to_json(t);
+            doc["summary"] = Json{{"unstable_points", r.unstable_points},
+                                  {"total_points", r.total_points},
+                                  {"critical_condition_agreement", r.critical_condition_agreement}};
+            ctx.write(doc);
+          } else {
+            ctx.write(t);
+          }
+        });
+    add_method_options(cmd, o->m);
+    cmd.add_option("--speed-rpm-min", o->rpm_min, "lowest speed (r/min)")->check(finite_number())->capture_default_str();
+    cmd.add_option("--speed-rpm-max", o->rpm_max, "highest speed (r/min)")->check(finite_number())->capture_default_str();
+    cmd.add_option("--speed-points", o->speed_points, "number of speeds, >= 2")->capture_default_str();
+    cmd.add_option("--slip-min", o->slip_min, "lowest slip frequency (electrical rad/s)")
+        ->check(finite_number())
+        ->capture_default_str();
+    cmd.add_option("--slip-max", o->slip_max, "highest slip frequency (electrical rad/s)")
+        ->check(finite_number())
+        ->capture_default_str();
+    cmd.add_option("--slip-points", o->slip_points, "number of slip frequencies, >= 2")->capture_default_str();
+  }
+
+  // ------------------------------------------------------------------ report
+  cli.add_report_section("IM (paper 002)", [](Context& ctx, std::ostream& out) {
+    const im::MotorParameters motor = im::read_motor(ctx.config());
+    const im::ObserverOptions obs = im::read_observer(ctx.config());
+    const im::SpeedLoopOptions pi = im::read_speed_loop(ctx.config());
+    const double flux = im::read_rotor_flux(ctx.config());
+    out << fmt::format("  motor: L_s = {:.4f} mH, L_r = {:.4f} mH, sigma = {:.4f}, tau_r = {:.4f} s, rotor flux {:.4f} Vs\n",
+                       motor.L_s * 1e3, motor.L_r * 1e3, motor.sigma(), motor.tau_r(), flux);
+    out << fmt::format("  observer: {} (k = {}, zeta = {}, wn_min = {:.2f} rad/s), K_P = {}, K_I = {}\n",
+                       im::to_string(obs.method), obs.k, obs.zeta, obs.wn_min, pi.K_P, pi.K_I);
+    // critical frequency and the unstable band at 100 r/min for the configured and the proposed gains
+    im::ObserverOptions conv = obs;
+    conv.method = im::ObserverMethod::conventional;
+    im::ObserverOptions prop = obs;
+    prop.method = im::ObserverMethod::proposed;
+    const double w100 = motor.rpm_to_electrical(100.0);
+    for (const im::ObserverOptions* o : {&conv, &prop}) {
+      const double wc = im::critical_frequency(motor, w100, *o);
+      out << fmt::format("  {:<12} at 100 r/min: w_c = {:.4f} rad/s (w_c/w_r = {:.4f})", im::to_string(o->method), wc,
+                         wc / w100);
+      if (std::abs(wc) > 1e-9 * w100)
+        out << ", (13) violated for slip in " << fmt_interval(std::min(-w100, wc - w100), std::max(-w100, wc - w100))
+            << " rad/s\n";
+      else
+        out << ", (13) holds for every w_e != 0\n";
+    }
+    // map summaries on the default grid (speed -1800..1800 r/min x slip -30..30 rad/s, 37 x 31)
+    im::MapOptions grid;
+    grid.speed_points = 37;
+    grid.slip_points = 31;
+    for (const im::ObserverOptions* o : {&conv, &prop}) {
+      const auto r = im::stability_map(motor, *o, pi, flux, grid);
+      out << fmt::format("  {:<12} map 37 x 31 (+-1800 r/min, +-30 rad/s): {} of {} unstable, agreement with (13) {:.4f}\n",
+                         im::to_string(o->method), r.unstable_points, r.total_points, r.critical_condition_agreement);
+    }
+    im::OperatingPoint op;
+    op.omega_r = motor.rated_omega_r();
+    op.omega_slip = motor.rated_slip();
+    op.rotor_flux = flux;
+    const auto a = im::analyze_speed_loop(motor, obs, pi, op, core::logspace(0.01, 1e5, 400));
+    out << fmt::format("  speed loop at rated speed and slip ({}): PM = {:.2f} deg at {:.2f} rad/s, GM = {:.2f} dB, closed loop {}\n",
+                       im::to_string(obs.method), a.margins.phase_margin_deg, a.margins.gain_crossover_w,
+                       a.margins.gain_margin_db, a.closed_loop_stable ? "stable" : "unstable");
+  });
+}
+
+}  // namespace obstab::cli

@@ -1,0 +1,225 @@
+// Tests of include/obstab/im/closed_loop.hpp: the 5-state closed loop (6) + (8), stability map
+// against condition (13), observer pole loci.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <random>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
+
+#include "obstab/core/frequency_response.hpp"
+#include "obstab/core/linearize.hpp"
+#include "obstab/core/stability.hpp"
+#include "obstab/core/state_space.hpp"
+#include "obstab/im/closed_loop.hpp"
+
+using namespace obstab::im;
+using cd = std::complex<double>;
+
+namespace {
+
+std::vector<ObserverOptions> methods() {
+  std::vector<ObserverOptions> v;
+  for (double k : {1.0, 1.3, 2.5}) {
+    ObserverOptions o;
+    o.method = ObserverMethod::conventional;
+    o.k = k;
+    v.push_back(o);
+  }
+  ObserverOptions p;
+  v.push_back(p);  // proposed, zeta = 1
+  p.zeta = 0.6;
+  p.wn_min = 20.0;
+  v.push_back(p);
+  ObserverOptions q;
+  q.method = ObserverMethod::poles;
+  q.pole1 = cd(-120.0, -30.0);
+  q.pole2 = cd(-350.0, 60.0);
+  v.push_back(q);
+  return v;
+}
+
+ClosedLoopModel random_model(std::mt19937& rng, const ObserverOptions& o) {
+  std::uniform_real_distribution<double> speed(-731.0, 731.0), slip(-30.0, 30.0), flux(0.2, 0.6);
+  ClosedLoopModel m;
+  m.observer = o;
+  m.op.omega_r = speed(rng);
+  m.op.omega_slip = slip(rng);
+  m.op.rotor_flux = flux(rng);
+  return m;
+}
+
+obstab::core::RealStateSpace to_state_space(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                                            const Eigen::MatrixXd& C) {
+  obstab::core::RealStateSpace s;
+  s.A = A;
+  s.B = B;
+  s.C = C;
+  s.D = Eigen::MatrixXd::Zero(C.rows(), B.cols());
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("AutoDiff linearization of the nonlinear closed loop equals the closed-form 5-state model",
+          "[im][closed_loop]") {
+  std::mt19937 rng{42};
+  for (const ObserverOptions& o : methods()) {
+    for (int trial = 0; trial < 20; ++trial) {
+      const ClosedLoopModel model = random_model(rng, o);
+      REQUIRE(model.validate().empty());
+      const auto lin = obstab::core::linearize(model, model.equilibrium_state(), model.equilibrium_input());
+      const ClosedLoopLinear cf = closed_loop_linear(model);
+      CHECK(lin.f0.norm() == 0.0);  // the operating point is an equilibrium (exactly)
+      // AutoDiff vs closed form: same arithmetic up to reassociation, ~1e-15 relative; 1e-12
+      const double scale = cf.A.norm();
+      CHECK((lin.A - cf.A).norm() <= 1e-12 * scale);
+      CHECK((lin.B - cf.B).norm() <= 1e-12 * cf.B.norm());
+      // central differences: ~eps^(2/3) relative (core/linearize.hpp), 1e-7
+      const auto num = obstab::core::linearize_numeric(
+          [&model](const Eigen::VectorXd& x, const Eigen::VectorXd& u) -> Eigen::VectorXd { return model(x, u); },
+          model.equilibrium_state(), model.equilibrium_input());
+      CHECK((num.A - cf.A).norm() <= 1e-7 * scale);
+    }
+  }
+}
+
+TEST_CASE("5-state closed-loop eigenvalues are the roots of 1 + L(s) of (10)", "[im][closed_loop]") {
+  std::mt19937 rng{42};
+  for (const ObserverOptions& o : methods()) {
+    for (int trial = 0; trial < 20; ++trial) {
+      const ClosedLoopModel model = random_model(rng, o);
+      Eigen::EigenSolver<Eigen::Matrix<double, 5, 5>> es(closed_loop_matrix(model), false);
+      const auto t = transfer_coefficients(model.motor, model.op.omega_r,
+                                           observer_gains(model.motor, model.op.omega_r, o));
+      const auto roots = speed_loop_closed_loop_poles(model.motor, t, model.op.omega_e(), model.op.rotor_flux,
+                                                      model.speed);
+      double scale = 0.0;
+      for (const cd& r : roots) scale = std::max(scale, std::abs(r));
+      for (int i = 0; i < 5; ++i) {
+        double best = 1e300;
+        for (const cd& r : roots) best = std::min(best, std::abs(es.eigenvalues()(i) - r));
+        // two different eigenvalue problems (5x5 matrix, degree-5 polynomial): ~1e-12 of the
+        // spectral radius; near-double roots lose half the digits, so 1e-7
+        CHECK(best <= 1e-7 * scale);
+      }
+    }
+  }
+}
+
+TEST_CASE("transfer functions of the 5-state model: G'22 a third way, and (10)", "[im][closed_loop]") {
+  std::mt19937 rng{42};
+  const auto w = obstab::core::logspace(0.1, 1e5, 120);
+  for (const ObserverOptions& o : methods()) {
+    for (int trial = 0; trial < 5; ++trial) {
+      const ClosedLoopModel model = random_model(rng, o);
+      const double flux = model.op.rotor_flux, c = model.motor.c();
+      // open loop: Delta_omega -> eps = |lambda| e_iq equals -|lambda|^2 G'22 (section (9)-(10))
+      Eigen::MatrixXd b(4, 1), r(1, 4);
+      b << 0.0, -flux / c, 0.0, flux;
+      r << 0.0, flux, 0.0, 0.0;
+      const auto open = obstab::core::frequency_response(to_state_space(error_matrix_flux_frame(model), b, r), w);
+      const auto g22 = bode_G22(model.motor, o, model.op, w);
+      const auto t = transfer_coefficients(model.motor, model.op.omega_r,
+                                           observer_gains(model.motor, model.op.omega_r, o));
+      const RealRational L = speed_loop(model.motor, t, model.op.omega_e(), flux, model.speed);
+      const ClosedLoopLinear lin = closed_loop_linear(model);
+      const auto closed = obstab::core::frequency_response(to_state_space(lin.A, lin.B, lin.C), w);
+      for (std::size_t i = 0; i < w.size(); ++i) {
+        const cd want = -flux * flux * g22.value[i];
+        // Hessenberg solve vs quartic closed form; 1e-8 relative (cond(jwI - A) up to ~1e4 near
+        // lightly damped observer poles)
+        CHECK(std::abs(open.value[i] - want) <= 1e-8 * (std::abs(want) + 1e-12 * flux * flux / c));
+        const cd Li = L(cd(0.0, w[i]));
+        const cd T = Li / (1.0 + Li);
+        CHECK(std::abs(closed.value[i] - T) <= 1e-8 * (std::abs(T) + 1e-12));
+      }
+    }
+  }
+}
+
+TEST_CASE("conventional gains (k = 1): unstable regenerating band equals condition (13)", "[im][closed_loop]") {
+  // At 100 r/min the 5-state model is unstable exactly for omega_e in (0, omega_c), i.e.
+  // slip in (-omega_r, omega_c - omega_r): the closed-loop constant term is |lambda|^2 K_I x w_e (w_e - w_c).
+  ClosedLoopModel model;
+  model.observer.method = ObserverMethod::conventional;
+  model.observer.k = 1.0;
+  model.op.omega_r = model.motor.rpm_to_electrical(100.0);
+  const double wc = critical_frequency(model.motor, model.op.omega_r, model.observer);
+  const auto grid = even_grid(-40.0, 20.0, 121);
+  const auto report = obstab::core::stability_intervals(
+      [model](double slip) mutable -> Eigen::MatrixXd {
+        model.op.omega_slip = slip;
+        return closed_loop_matrix(model);
+      },
+      grid);
+  REQUIRE(report.unstable.size() == 1);
+  CHECK(report.unstable[0].lo == Approx(-model.op.omega_r).margin(1e-6));   // omega_e = 0
+  CHECK(report.unstable[0].hi == Approx(wc - model.op.omega_r).margin(1e-6));  // omega_e = omega_c
+  CHECK(report.unstable[0].hi < 0.0);  // regenerating (slip opposite to speed)
+}
+
+TEST_CASE("stability map: conventional gains have a regenerating unstable region, proposed gains only w_e = 0",
+          "[im][closed_loop]") {
+  const MotorParameters mo;
+  const SpeedLoopOptions pi;
+  MapOptions grid;
+  grid.speed_rpm_min = -1800.0;
+  grid.speed_rpm_max = 1800.0;
+  grid.speed_points = 37;
+  grid.slip_min = -30.0;
+  grid.slip_max = 30.0;
+  grid.slip_points = 31;
+  ObserverOptions conv;
+  conv.method = ObserverMethod::conventional;
+  conv.k = 1.0;
+  const auto a = stability_map(mo, conv, pi, rated_rotor_flux(mo), grid);
+  CHECK(a.total_points == 37 * 31);
+  CHECK(a.unstable_points > 10);
+  for (const MapPoint& p : a.points) {
+    if (!p.stable && p.omega_e != 0.0) CHECK(p.omega_r * p.slip < 0.0);  // regenerating only (k = 1 < 1.875)
+  }
+  // every point agrees with (13): real-axis crossings sit exactly on its boundary and the other
+  // Routh conditions hold on this grid
+  CHECK(a.critical_condition_agreement == 1.0);
+  ObserverOptions prop;  // proposed, zeta = 1, wn_min default
+  const auto b = stability_map(mo, prop, pi, rated_rotor_flux(mo), grid);
+  for (const MapPoint& p : b.points) {
+    if (!p.stable) CHECK(std::abs(p.omega_e) < 1e-9);
+  }
+  CHECK(b.unstable_points < a.unstable_points);
+  CHECK(b.critical_condition_agreement == 1.0);
+  MapOptions bad = grid;
+  bad.slip_points = 0;
+  CHECK_THROWS_WITH(stability_map(mo, prop, pi, 0.4, bad), Catch::StartsWith("--slip-points = 0: must be >= 1"));
+  CHECK_THROWS_WITH(stability_map(mo, prop, pi, -0.4, grid), Catch::StartsWith("im.rotor_flux = -0.4"));
+}
+
+TEST_CASE("observer pole loci: conventional = k x motor branches, proposed at -w_n", "[im][closed_loop]") {
+  const MotorParameters mo;
+  const auto speeds = even_grid(10.0, 1800.0, 60);
+  ObserverOptions conv;
+  conv.method = ObserverMethod::conventional;
+  conv.k = 1.5;
+  const auto loci = observer_pole_loci(mo, conv, speeds);
+  REQUIRE(loci.observer.rows() == 60);
+  REQUIRE(loci.observer.cols() == 4);
+  for (Eigen::Index i = 0; i < loci.observer.rows(); ++i) {
+    for (Eigen::Index j = 0; j < 4; ++j) {
+      double best = 1e300;
+      for (Eigen::Index k = 0; k < 4; ++k) best = std::min(best, std::abs(loci.observer(i, j) - 1.5 * loci.motor(i, k)));
+      CHECK(best <= 1e-9 * std::abs(loci.observer(i, j)));
+    }
+  }
+  ObserverOptions prop;
+  prop.zeta = 0.8;  // distinct poles: -w_n (0.8 +- j 0.6)
+  const auto lp = observer_pole_loci(mo, prop, speeds);
+  for (Eigen::Index i = 0; i < lp.observer.rows(); ++i) {
+    const double wn = std::max(mo.rpm_to_electrical(speeds[static_cast<std::size_t>(i)]), prop.wn_min);
+    for (Eigen::Index j = 0; j < 4; ++j) CHECK(std::abs(lp.observer(i, j)) == Approx(wn).epsilon(1e-9));
+  }
+}
