@@ -7,6 +7,7 @@ namespace obstab::cli {
 // Declared here, defined in the module's src/cli/<module>_commands.cpp:
 // void register_pmsm_commands(Cli& cli);
 // void register_im_commands(Cli& cli);
+void register_sim_pmsm_commands(Cli& cli);  // src/cli/sim_pmsm_commands.cpp
 }  // namespace obstab::cli
 
 int main(int argc, char** argv) {
@@ -14,5 +15,6 @@ int main(int argc, char** argv) {
   // One line per module:
   // obstab::cli::register_pmsm_commands(cli);
   // obstab::cli::register_im_commands(cli);
+  obstab::cli::register_sim_pmsm_commands(cli);
   return cli.run(argc, argv);
 }

@@ -47,15 +47,15 @@ double wrap_angle(double a) {
 // ---- plant -------------------------------------------------------------------------------------
 
 std::string PmsmPlantParameters::validate() const {
-  for (const auto& m : {motor.validate(), R_s_added.validate("sim.R_s_added"),
-                        load_torque.validate("sim.load_torque"),
-                        imposed_speed.validate("sim.imposed_speed")})
+  for (const auto& m : {motor.validate(), R_s_added.validate("sim.pmsm.R_s_added"),
+                        load_torque.validate("sim.pmsm.load_torque"),
+                        imposed_speed.validate("sim.pmsm.imposed_speed")})
     if (!m.empty()) return m;
   // The resistance must stay positive along the profile.
   double lowest = R_s_added.initial;
   for (const auto& s : R_s_added.steps) lowest = std::min(lowest, s.second);
   if (!(motor.R_s + lowest > 0))
-    return fmt::format("sim.R_s_added = {}: R_s + R_s_added must stay > 0 (Ohm)", lowest);
+    return fmt::format("sim.pmsm.R_s_added = {}: R_s + R_s_added must stay > 0 (Ohm)", lowest);
   return "";
 }
 
@@ -117,21 +117,21 @@ double PmsmPlant::omega_m(double t, const State& x) const {
 // ---- controller --------------------------------------------------------------------------------
 
 std::string PmsmControlOptions::validate() const {
-  for (const auto& m : {positive("sim.speed_bandwidth_pu", speed_bandwidth_pu, "p.u."),
-                        positive("sim.current_bandwidth_pu", current_bandwidth_pu, "p.u."),
-                        positive("sim.torque_limit", torque_limit, "N m"),
-                        positive("sim.U_dc", U_dc, "V"), positive("sim.bpf_quality", bpf_quality, "1")})
+  for (const auto& m : {positive("sim.pmsm.speed_bandwidth_pu", speed_bandwidth_pu, "p.u."),
+                        positive("sim.pmsm.current_bandwidth_pu", current_bandwidth_pu, "p.u."),
+                        positive("sim.pmsm.torque_limit", torque_limit, "N m"),
+                        positive("sim.pmsm.U_dc", U_dc, "V"), positive("sim.pmsm.bpf_quality", bpf_quality, "1")})
     if (!m.empty()) return m;
   if (carrier_samples < 4 || carrier_samples > 1000)
-    return fmt::format("sim.carrier_samples = {}: must be in 4..1000 (samples per carrier period)",
+    return fmt::format("sim.pmsm.carrier_samples = {}: must be in 4..1000 (samples per carrier period)",
                        carrier_samples);
   return "";
 }
 
 std::string PmsmControllerParameters::validate() const {
   for (const auto& m : {motor.validate(), tuning.validate(), control.validate(),
-                        speed_ref.validate("sim.speed_ref"),
-                        positive("sim.sampling_period", sampling_period, "s")})
+                        speed_ref.validate("sim.pmsm.speed_ref"),
+                        positive("sim.pmsm.sampling_period", sampling_period, "s")})
     if (!m.empty()) return m;
   if (control.injection && !motor.salient())
     return fmt::format(

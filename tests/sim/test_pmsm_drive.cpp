@@ -144,7 +144,7 @@ TEST_CASE("time series has the documented columns and one row per sample", "[sim
 TEST_CASE("drive set-up validation names the key, value and rule", "[sim][pmsm_drive]") {
   PmsmSimulation sim = pmsm_scenario(PmsmScenario::flux_adaptation);
   sim.controller.control.U_dc = -1;
-  CHECK(sim.validate() == "sim.U_dc = -1: must be > 0 and finite (V)");
+  CHECK(sim.validate() == "sim.pmsm.U_dc = -1: must be > 0 and finite (V)");
   CHECK_THROWS_AS(simulate_pmsm(sim), obstab::InputError);
   sim = pmsm_scenario(PmsmScenario::flux_adaptation);
   sim.controller.motor.L_q = sim.controller.motor.L_d;
@@ -154,7 +154,7 @@ TEST_CASE("drive set-up validation names the key, value and rule", "[sim][pmsm_d
   CHECK(sim.validate() == "controller sampling_period = 0.0001: must equal the drive's 0.0002 (s)");
   sim = pmsm_scenario(PmsmScenario::flux_adaptation);
   sim.plant.R_s_added = StepProfile(0.0, {{1.0, -5.0}});
-  CHECK(sim.validate() == "sim.R_s_added = -5: R_s + R_s_added must stay > 0 (Ohm)");
+  CHECK(sim.validate() == "sim.pmsm.R_s_added = -5: R_s + R_s_added must stay > 0 (Ohm)");
   CHECK_THROWS_WITH(parse_pmsm_scenario("fig7"),
                     "scenario = fig7: must be flux-adaptation, resistance-adaptation or resistance-error");
   CHECK(parse_pmsm_scenario("resistance-error") == PmsmScenario::resistance_error);

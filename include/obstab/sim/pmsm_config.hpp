@@ -1,0 +1,33 @@
+#pragma once
+// Configuration keys of the PMSM drive simulation (sim.pmsm.*) and the reader building a
+// PmsmSimulation from an io::Config. The motor and observer keys (pmsm.*) belong to the pmsm
+// module; read_pmsm_simulation uses them when they are registered in the schema and the Table I /
+// Section V defaults of the structs otherwise.
+#include "obstab/io/config.hpp"
+#include "obstab/sim/pmsm_drive.hpp"
+
+namespace obstab::sim {
+
+// Keys (defaults = Section V of paper 001):
+//   sim.pmsm.f_s = 5000 (Hz)              sampling (and switching) frequency
+//   sim.pmsm.substeps = 1                 RK4 steps of the plant per sampling period
+//   sim.pmsm.computational_delay = true   one-sample delay between sampling and actuation
+//   sim.pmsm.U_dc = 540 (V)               DC-link voltage, |u_s| <= U_dc / sqrt(3)
+//   sim.pmsm.torque_limit = 22 (N m)      torque-reference limit
+//   sim.pmsm.speed_bandwidth_pu = 0.067   speed PI with active damping (p.u. of omega_B)
+//   sim.pmsm.current_bandwidth_pu = 5.33  current PI (p.u. of omega_B)
+//   sim.pmsm.injection = true             HF injection (11) with the PI (15) below omega_Delta
+//   sim.pmsm.carrier_samples = 6          f_c = f_s / carrier_samples (833 Hz)
+//   sim.pmsm.bpf_quality = 8              Q of the band-pass filter of the HF current
+void register_pmsm_drive_config(io::Schema& schema);
+
+// The scenario set-up of pmsm_scenario() with the configured motor, observer tuning and drive
+// options. Throws InputError when the result is invalid.
+PmsmSimulation read_pmsm_simulation(const io::Config& config, PmsmScenario scenario,
+                                    bool adaptation, double resistance_error_factor = 1.15);
+
+// The motor and observer tuning of the configuration (pmsm.* keys when registered).
+pmsm::MotorParameters read_pmsm_motor(const io::Config& config);
+pmsm::ObserverTuning read_pmsm_tuning(const io::Config& config);
+
+}  // namespace obstab::sim

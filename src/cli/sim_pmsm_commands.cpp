@@ -1,0 +1,171 @@
+// obstab simulate pmsm / obstab validate pmsm: the time-domain PMSM drive of paper 001 and the
+// small-signal validation of (38), (39) against the nonlinear error dynamics.
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "cli.hpp"
+#include "obstab/sim/pmsm_config.hpp"
+#include "obstab/sim/pmsm_drive.hpp"
+#include "obstab/sim/pmsm_validation.hpp"
+
+namespace obstab::cli {
+
+namespace {
+
+// `obstab <name>`: the group shared with the other machines (simulate im, validate im), created
+// by whichever module registers first.
+CLI::App& shared_group(Cli& cli, const std::string& name, const std::string& description) {
+  const auto found =
+      cli.app().get_subcommands([&name](CLI::App* sub) { return sub->get_name() == name; });
+  return found.empty() ? cli.add_group(name, description) : *found.front();
+}
+
+io::Table to_table(const sim::TimeSeries& ts) {
+  io::Table t;
+  for (std::size_t c = 0; c < ts.columns(); ++c) t.add_column(ts.column_names()[c], ts.column(c));
+  return t;
+}
+
+}  // namespace
+
+void register_sim_pmsm_commands(Cli& cli) {
+  sim::register_pmsm_drive_config(cli.schema());
+
+  // ---- obstab simulate pmsm ---------------------------------------------------------------------
+  struct Simulate {
+    std::string scenario = "resistance-adaptation";
+    std::string adaptation = "on";
+    double t_end = 0;
+    double resistance_error = 1.15;
+    int record_every = 1;
+  };
+  auto s = std::make_shared<Simulate>();
+  CLI::App& simulate = shared_group(cli, "simulate", "time-domain drive simulations");
+  CLI::App& sim_pmsm = cli.add_command(
+      simulate, "pmsm",
+      "sensorless PMSM drive of paper 001 (Section V scenarios); columns t, omega_m, omega_m_est, "
+      "omega_m_ref, theta_m_err, T_L, T_e, T_e_est, psi_pm, psi_pm_est, R_s, R_s_est, eps, "
+      "omega_eps, i_d, i_q (SI, electrical rad/s and rad)",
+      Output::Data, [s](Context& ctx) {
+        if (s->t_end != 0) require_positive("--t-end", s->t_end);
+        require_positive("--resistance-error", s->resistance_error);
+        if (s->record_every < 1)
+          throw InputError(fmt::format("--record-every = {}: must be >= 1", s->record_every));
+        const sim::PmsmScenario scenario = sim::parse_pmsm_scenario(s->scenario);
+        sim::PmsmSimulation setup = sim::read_pmsm_simulation(
+            ctx.config(), scenario, s->adaptation == "on", s->resistance_error);
+        if (s->t_end > 0) setup.t_end = s->t_end;
+        setup.sampling.record_every = s->record_every;
+        ctx.progress() << fmt::format("simulate pmsm: {} ({} s, adaptation {})\n", s->scenario,
+                                      setup.t_end, s->adaptation);
+        const auto start = std::chrono::steady_clock::now();
+        const sim::TimeSeries ts = sim::simulate_pmsm(setup);
+        const double wall =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        ctx.progress() << fmt::format(
+            "simulate pmsm: {} s simulated in {:.3f} s wall ({:.0f} simulated s per wall s)\n",
+            setup.t_end, wall, setup.t_end / wall);
+        for (const char* c : {"omega_m", "theta_m_err", "R_s_est", "psi_pm_est"})
+          for (double v : ts.column(c))
+            if (!std::isfinite(v))
+              throw std::runtime_error(
+                  fmt::format("simulate pmsm: the simulation diverged ({} not finite)", c));
+        ctx.write(to_table(ts));
+      });
+  sim_pmsm.add_option("--scenario", s->scenario,
+                      "flux-adaptation (Fig. 7), resistance-adaptation (Fig. 10), resistance-error (Fig. 13)")
+      ->check(CLI::IsMember({"flux-adaptation", "resistance-adaptation", "resistance-error"}))
+      ->capture_default_str();
+  sim_pmsm.add_option("--adaptation", s->adaptation, "parameter adaptation (18), (19): on or off")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  sim_pmsm.add_option("--t-end", s->t_end, "end time (s); 0 = the scenario's (1.5 s or 3 s)")
+      ->check(finite_number())
+      ->capture_default_str();
+  sim_pmsm.add_option("--resistance-error", s->resistance_error,
+                      "resistance-error scenario: R_s_est(0) / R_s (1); Fig. 13: 1.15")
+      ->check(finite_number())
+      ->capture_default_str();
+  sim_pmsm.add_option("--record-every", s->record_every, "write every n-th sample (1)")
+      ->capture_default_str();
+
+  // ---- obstab validate pmsm ---------------------------------------------------------------------
+  auto v = std::make_shared<sim::PmsmValidationOptions>();
+  auto loop = std::make_shared<std::string>("flux");
+  CLI::App& validate = shared_group(cli, "validate", "small-signal validation against the nonlinear dynamics");
+  CLI::App& val_pmsm = cli.add_command(
+      validate, "pmsm",
+      "nonlinear error dynamics (20)-(21) from small perturbations of each state vs exp(A t) x0 "
+      "of (38) or (39): trajectory errors, their order in the perturbation (2 expected), decay rates",
+      Output::Json, [v, loop](Context& ctx) {
+        v->loop = pmsm::parse_loop(*loop);
+        const auto r = sim::validate_pmsm_small_signal(sim::read_pmsm_motor(ctx.config()),
+                                                       sim::read_pmsm_tuning(ctx.config()), *v);
+        if (!r.integration_ok) throw std::runtime_error("validate pmsm: " + r.message);
+        Json doc;
+        doc["loop"] = *loop;
+        doc["speed_pu"] = v->speed_pu;
+        doc["current_pu"] = v->current_pu;
+        doc["torque_sign"] = v->torque_sign;
+        doc["size"] = v->size;
+        doc["t_end"] = r.t_end;
+        doc["states"] = r.state_names;
+        doc["state_scales"] = r.state_scales;
+        Json eig_re = Json::array(), eig_im = Json::array();
+        for (const auto& e : r.eigenvalues) {
+          eig_re.push_back(e.real());
+          eig_im.push_back(e.imag());
+        }
+        doc["eigenvalues_re"] = eig_re;
+        doc["eigenvalues_im"] = eig_im;
+        doc["spectral_abscissa"] = r.spectral_abscissa;
+        doc["linear_unstable"] = r.linear_unstable;
+        doc["all_grow_linear"] = r.all_grow_linear;
+        doc["all_grow_nonlinear"] = r.all_grow_nonlinear;
+        doc["min_error_order"] = r.min_error_order;
+        doc["max_error_order"] = r.max_error_order;
+        doc["max_relative_error"] = r.max_relative_error;
+        Json cases = Json::array();
+        for (const auto& c : r.cases) {
+          Json j;
+          j["state"] = c.state;
+          j["size"] = c.size;
+          j["error"] = c.error;
+          j["relative_error"] = c.relative_error;
+          if (std::isfinite(c.error_order))
+            j["error_order"] = c.error_order;
+          else
+            j["error_order"] = nullptr;  // error at the integration floor: exact to roundoff
+          j["growth_nonlinear"] = c.growth_nonlinear;
+          j["growth_linear"] = c.growth_linear;
+          j["final_norm_nonlinear"] = c.final_norm_nonlinear;
+          j["final_norm_linear"] = c.final_norm_linear;
+          cases.push_back(j);
+        }
+        doc["cases"] = cases;
+        ctx.write(doc);
+      });
+  val_pmsm.add_option("--loop", *loop, "flux (38) or resistance (39)")
+      ->check(CLI::IsMember({"flux", "resistance"}))
+      ->capture_default_str();
+  val_pmsm.add_option("--speed", v->speed_pu, "operating-point speed (p.u. of w_B)")
+      ->check(finite_number())
+      ->capture_default_str();
+  val_pmsm.add_option("--current", v->current_pu, "stator-current magnitude, MTPA (p.u. of I_B)")
+      ->check(finite_number())
+      ->capture_default_str();
+  val_pmsm.add_option("--torque-sign", v->torque_sign, "1 or -1")->capture_default_str();
+  val_pmsm.add_option("--size", v->size, "perturbation size (p.u. of the state scales); also size/2 is run")
+      ->check(finite_number())
+      ->capture_default_str();
+  val_pmsm.add_option("--t-end", v->t_end, "horizon (s); 0 = automatic from the slowest eigenvalue")
+      ->check(finite_number())
+      ->capture_default_str();
+  val_pmsm.add_option("--points", v->points, "output times on [0, t-end]")->capture_default_str();
+}
+
+}  // namespace obstab::cli
