@@ -131,6 +131,7 @@ std::string PmsmControlOptions::validate() const {
 std::string PmsmControllerParameters::validate() const {
   for (const auto& m : {motor.validate(), tuning.validate(), control.validate(),
                         speed_ref.validate("sim.pmsm.speed_ref"),
+                        torque_ref.validate("sim.pmsm.torque_ref"),
                         positive("sim.pmsm.sampling_period", sampling_period, "s")})
     if (!m.empty()) return m;
   if (control.injection && !motor.salient())
@@ -202,14 +203,6 @@ PmsmController::PmsmController(PmsmControllerParameters parameters) : p_(std::mo
   psi_s_est_ = Eigen::Vector2d(psi_pm_est_, 0.0);
   s_.psi_pm_est = psi_pm_est_;
   s_.R_s_est = R_s_est_;
-}
-
-void PmsmController::set_estimates(double theta_m_est, double omega_m_est_integral,
-                                   double psi_pm_est, double R_s_est) {
-  theta_m_est_ = theta_m_est;
-  x_omega_ = -omega_m_est_integral;
-  psi_pm_est_ = psi_pm_est;
-  R_s_est_ = R_s_est;
 }
 
 Eigen::Vector2d PmsmController::mtpa_reference(double T_ref) {
@@ -296,8 +289,12 @@ Eigen::Vector2d PmsmController::update(double t_k, const PmsmPlant::Measurement&
   const double omega_ref = p_.speed_ref(t_k);
   const double e_speed = omega_ref - omega_ctrl;
   const double T_unlimited = k_p_speed_ * e_speed + x_speed_ - b_a_ * omega_ctrl;
-  const double T_ref = std::clamp(T_unlimited, -o.torque_limit, o.torque_limit);
-  x_speed_ += T_s_ * k_i_speed_ * (e_speed + (T_ref - T_unlimited) / k_p_speed_);
+  double T_ref = std::clamp(T_unlimited, -o.torque_limit, o.torque_limit);
+  if (p_.torque_control) {
+    T_ref = std::clamp(p_.torque_ref(t_k), -o.torque_limit, o.torque_limit);
+  } else {
+    x_speed_ += T_s_ * k_i_speed_ * (e_speed + (T_ref - T_unlimited) / k_p_speed_);
+  }
 
   // MTPA references with the estimated parameters.
   const Eigen::Vector2d i_ref = mtpa_reference(T_ref);

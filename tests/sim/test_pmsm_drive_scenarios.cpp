@@ -104,7 +104,8 @@ TEST_CASE("with a 28 % resistance error the drive loses the speed without adapta
           "[sim][pmsm_drive][scenario]") {
   // Paper: "with a 28% error in the resistance, the drive becomes unstable without the stator
   // resistance adaptation" (an experiment). obstab's simulation agrees at 28 %; its threshold
-  // without adaptation is lower, between 18 % (stable, 0.31 rad position error) and 20 %.
+  // without adaptation is lower: stable up to 18.5 % (0.36 rad position error at 0.15 p.u.),
+  // speed lost from 18.75 % on (scanned in steps of 0.25 %).
   const TimeSeries with = simulate_pmsm(pmsm_scenario(PmsmScenario::resistance_error, {}, {}, true, 1.28));
   const TimeSeries without = simulate_pmsm(pmsm_scenario(PmsmScenario::resistance_error, {}, {}, false, 1.28));
   // Measured over [2.5, 3] s: max |omega_m - omega_m_ref| 185 rad/s without (0.39 p.u.; the speed
@@ -114,7 +115,7 @@ TEST_CASE("with a 28 % resistance error the drive loses the speed without adapta
   CHECK(deviation(with, "theta_m_err", "", 2.5, 3.0).mean < 5e-3);
   const TimeSeries at18 = simulate_pmsm(pmsm_scenario(PmsmScenario::resistance_error, {}, {}, false, 1.18));
   CHECK(deviation(at18, "omega_m", "omega_m_ref", 2.5, 3.0).max < 0.5);
-  // (1.22 rather than the first failing 1.20 keeps the check away from the threshold.)
+  // (1.22 rather than the first failing 1.1875 keeps the check away from the threshold.)
   const TimeSeries at22 = simulate_pmsm(pmsm_scenario(PmsmScenario::resistance_error, {}, {}, false, 1.22));
   CHECK(deviation(at22, "omega_m", "omega_m_ref", 2.5, 3.0).max > 47.0);
 }

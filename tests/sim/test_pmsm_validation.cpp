@@ -91,3 +91,85 @@ TEST_CASE("validation options are checked with the option named", "[sim][pmsm_va
   o.current_pu = -1;
   CHECK(o.validate() == "--current = -1: must be finite and >= 0 (p.u.)");
 }
+
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "obstab/pmsm/linear_models.hpp"
+#include "obstab/sim/pmsm_drive.hpp"
+
+namespace {
+// The full sampled drive with the speed imposed at speed_pu and a constant torque reference
+// (14 N m, MTPA), run to steady state; then the PM-flux estimate of one of two identical drives
+// is lowered by delta psi_pm. Returns the largest deviation of the responses of psi_pm_err and
+// theta_m_err (perturbed minus unperturbed drive) from exp(A t) x0 of (38), relative to the
+// largest predicted value, over 0.2 s.
+std::pair<double, double> full_drive_discrepancy(double speed_pu, double delta) {
+  PmsmSimulation sim = pmsm_scenario(PmsmScenario::flux_adaptation);
+  const auto base = obstab::pmsm::base_values(sim.plant.motor);
+  sim.controller.motor.psi_pm = sim.plant.motor.psi_pm;  // no initial error
+  sim.plant.speed_imposed = true;
+  sim.plant.imposed_speed = StepProfile(speed_pu * base.omega_B);
+  sim.plant.load_torque = StepProfile(0.0);
+  sim.controller.torque_control = true;
+  sim.controller.torque_ref = StepProfile(14.0);
+  PmsmPlant plant_a(sim.plant), plant_b(sim.plant);
+  PmsmController ctrl_a(sim.controller), ctrl_b(sim.controller);
+  SampledDrive<PmsmPlant, PmsmController> a(plant_a, ctrl_a, plant_a.initial_state(),
+                                            Eigen::Vector2d::Zero(), sim.sampling);
+  SampledDrive<PmsmPlant, PmsmController> b(plant_b, ctrl_b, plant_b.initial_state(),
+                                            Eigen::Vector2d::Zero(), sim.sampling);
+  a.run_until(0.5);
+  b.run_until(0.5);
+  const double psi_pm = sim.plant.motor.psi_pm;
+  ctrl_b.set_psi_pm_est(ctrl_b.signals().psi_pm_est - delta * psi_pm);
+
+  obstab::pmsm::AnalysisSetup setup;
+  setup.motor = sim.plant.motor;
+  setup.tuning = sim.controller.tuning;  // psi_schedule scheduled; g = 1 above 0.2 p.u.
+  setup.current_pu = plant_a.current(a.state()).norm() / base.I_B;
+  const Eigen::MatrixXd A = obstab::pmsm::ClosedLoopBuilder(setup)(speed_pu);
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(5);
+  x0(4) = delta * psi_pm;
+  const double T_s = sim.sampling.sampling_period;
+  const Eigen::MatrixXd Phi = (A * T_s).exp();
+  // Errors at t_k as the recorder sees them (plant state and the controller's values at t_k).
+  std::vector<double> psi_a, psi_b, th_a, th_b;
+  auto recorder = [](const PmsmController& c, std::vector<double>& psi, std::vector<double>& th) {
+    return [&c, &psi, &th, psi_pm = 0.545](double, const PmsmPlant::State& x, const Eigen::Vector2d&) {
+      psi.push_back(psi_pm - c.signals().psi_pm_est);
+      th.push_back(wrap_angle(x(3) - c.signals().theta_m_est));
+    };
+  };
+  a.run_until(0.7, recorder(ctrl_a, psi_a, th_a));
+  b.run_until(0.7, recorder(ctrl_b, psi_b, th_b));
+  Eigen::VectorXd x = x0;
+  double err_psi = 0, max_psi = 0, err_th = 0, max_th = 0;
+  for (std::size_t k = 0; k < psi_a.size(); ++k, x = Phi * x) {
+    err_psi = std::max(err_psi, std::abs(psi_b[k] - psi_a[k] - x(4)));
+    err_th = std::max(err_th, std::abs(th_b[k] - th_a[k] - x(2)));
+    max_psi = std::max(max_psi, std::abs(x(4)));
+    max_th = std::max(max_th, std::abs(x(2)));
+  }
+  return {err_psi / max_psi, err_th / max_th};
+}
+}  // namespace
+
+TEST_CASE("the full sampled drive at imposed speed follows (38) after a PM-flux estimate step",
+          "[sim][pmsm_validation][pmsm_drive]") {
+  // Measured relative discrepancies (psi_pm_err, theta_m_err): 0.3 p.u. 0.5 %, 1.5 %; 0.5 p.u.
+  // 0.6 %, 2.6 % for perturbations of 0.2 %, 1 % and 2 % alike; 1.0 p.u. 0.5 %, 5.4 %. They do
+  // not shrink with the perturbation, so they are not nonlinearity: they are the discrete-time
+  // implementation (forward-Euler observer, omega_m T_s = 0.05 rad at 0.5 p.u., one-sample delay)
+  // and the current control, which keeps the current in estimated coordinates whereas (38) holds
+  // it in rotor coordinates; hence the growth with speed.
+  const auto [psi_small, th_small] = full_drive_discrepancy(0.5, 0.002);
+  const auto [psi_large, th_large] = full_drive_discrepancy(0.5, 0.02);
+  CHECK(psi_small < 0.02);
+  CHECK(th_small < 0.06);
+  CHECK(psi_large == Approx(psi_small).epsilon(0.2));
+  CHECK(th_large == Approx(th_small).epsilon(0.2));
+  const auto [psi_fast, th_fast] = full_drive_discrepancy(1.0, 0.01);
+  CHECK(psi_fast < 0.02);
+  CHECK(th_fast < 0.12);
+  CHECK(th_fast > th_small);  // grows with omega_m T_s
+}

@@ -108,6 +108,9 @@ struct PmsmControllerParameters {
   pmsm::ObserverTuning tuning;   // f_c is replaced by f_s / carrier_samples (synchronized carrier)
   PmsmControlOptions control;
   StepProfile speed_ref{0.0};    // omega_m_ref, electrical rad/s
+  bool torque_control = false;   // true: no speed controller, T_ref = torque_ref(t) (limited);
+                                 // with an imposed plant speed this holds an operating point
+  StepProfile torque_ref{0.0};   // N m (used when torque_control)
   double sampling_period = 200e-6;   // must equal the drive's (s)
   bool computational_delay = true;   // must equal the drive's: the observer uses the voltage that
                                      // is actually applied and the carrier phase accounts for it
@@ -140,9 +143,9 @@ class PmsmController {
   const PmsmControllerParameters& parameters() const { return p_; }
   // Observer state (for validation scripts): flux estimate in estimated coordinates.
   const Eigen::Vector2d& psi_s_est() const { return psi_s_est_; }
-  // Overrides the observer state (small-signal validation in the full drive).
-  void set_estimates(double theta_m_est, double omega_m_est_integral, double psi_pm_est,
-                     double R_s_est);
+  // Overrides adapted parameters of the observer state (perturbations in validation scripts).
+  void set_psi_pm_est(double psi_pm_est) { psi_pm_est_ = psi_pm_est; }
+  void set_R_s_est(double R_s_est) { R_s_est_ = R_s_est; }
 
  private:
   struct Biquad {  // direct form II transposed
