@@ -8,11 +8,13 @@ namespace obstab::cli {
 void register_pmsm_commands(Cli& cli);
 void register_im_commands(Cli& cli);
 void register_reproduce_command(Cli& cli);
+void register_sim_pmsm_commands(Cli& cli);  // sim_pmsm_commands.cpp
 
 void register_all_commands(Cli& cli) {
   // One line per module:
   register_pmsm_commands(cli);
   register_im_commands(cli);
   register_reproduce_command(cli);
+  register_sim_pmsm_commands(cli);
 }
 }  // namespace obstab::cli
