@@ -38,111 +38,22 @@ Eigen::Vector2d rotate(const Eigen::Vector2d& v, double angle) {
 
 }  // namespace
 
-// ---- machine model ------------------------------------------------------------------------------
-// NOTE (bridge): the machine parameters, the coefficients of (3) and the gains (12), (22) belong
-// to the "im" module (include/obstab/im/motor.hpp, observer_gains.hpp). Until it lands they are
-// implemented here, in this one section; the drive uses them only through im_coefficients() and
-// im_observer_gains().
+// ---- machine model (formulas from im::MotorParameters) -------------------------------------------
 
-std::string ImMachine::validate() const {
-  if (!finite_positive(R_s)) return rule("im.R_s", R_s, "must be > 0 (Ohm)");
-  if (!finite_positive(R_r)) return rule("im.R_r", R_r, "must be > 0 (Ohm)");
-  if (!finite_positive(L_m)) return rule("im.L_m", L_m, "must be > 0 (H)");
-  if (L_s == 0.0 && L_r == 0.0) {
-    if (!finite_positive(L_sigma)) return rule("im.L_sigma", L_sigma, "must be > 0 (H)");
-  } else {
-    if (!finite_positive(L_s)) return rule("im.L_s", L_s, "must be > 0 (H)");
-    if (!finite_positive(L_r)) return rule("im.L_r", L_r, "must be > 0 (H)");
-    if (L_m * L_m >= L_s * L_r)
-      return rule("im.L_m", L_m, "must be < sqrt(L_s L_r) (sigma > 0) (H)");
-  }
-  if (poles < 2 || poles % 2 != 0) return rule("im.poles", poles, "must be even and >= 2");
-  if (!finite_positive(rated_power)) return rule("im.rated_power", rated_power, "must be > 0 (W)");
-  if (!finite_positive(rated_rpm)) return rule("im.rated_rpm", rated_rpm, "must be > 0 (r/min)");
-  return "";
-}
-
-double ImMachine::stator_inductance() const {
-  if (L_s != 0.0 || L_r != 0.0) return L_s;
-  // equal leakage split L_s = L_r = L: sigma L = L - L_m^2 / L  ->  L^2 - L_sigma L - L_m^2 = 0
-  return 0.5 * (L_sigma + std::sqrt(L_sigma * L_sigma + 4.0 * L_m * L_m));
-}
-double ImMachine::rotor_inductance() const {
-  if (L_s != 0.0 || L_r != 0.0) return L_r;
-  return stator_inductance();
-}
-double ImMachine::rated_torque() const { return rated_power / rpm_to_rad_s(rated_rpm); }
-
-ImCoefficients im_coefficients(const ImMachine& machine, double omega_r) {
-  const double L_s = machine.stator_inductance(), L_r = machine.rotor_inductance();
-  const double L_m = machine.L_m;
+ImCoefficients im_coefficients(const im::MotorParameters& m) {
   ImCoefficients a{};
-  a.sigma = 1.0 - L_m * L_m / (L_s * L_r);
-  a.tau_r = L_r / machine.R_r;
-  a.c = a.sigma * L_s * L_r / L_m;
-  a.a_r11 = -(machine.R_s / (a.sigma * L_s) + (1.0 - a.sigma) / (a.sigma * a.tau_r));  // (3) A11
-  a.a_r12 = L_m / (a.sigma * L_s * L_r) / a.tau_r;                                     // (3) A12
-  a.a_i12 = -L_m / (a.sigma * L_s * L_r) * omega_r;
-  a.a_r21 = L_m / a.tau_r;                                                             // (3) A21
-  a.a_r22 = -1.0 / a.tau_r;                                                            // (3) A22
-  a.a_i22 = omega_r;
-  a.b_1 = 1.0 / (a.sigma * L_s);                                                       // (3) B1
-  a.pole_pairs = machine.pole_pairs();
-  a.k_t = 1.5 * a.pole_pairs * L_m / L_r;
+  a.a_r11 = m.a_r11();                    // (3) A11
+  a.a_r12 = m.a_r12();                    // (3) A12, real part
+  a.a_i12_per_speed = m.a_i12(1.0);       // (3) A12, imaginary part per unit speed
+  a.a_r21 = m.a_r21();                    // (3) A21
+  a.a_r22 = m.a_r22();                    // (3) A22, real part (imaginary part: omega_r)
+  a.b_1 = m.b_1();                        // (3) B1
+  a.c = m.c();
+  a.sigma = m.sigma();
+  a.tau_r = m.tau_r();
+  a.pole_pairs = m.pole_pairs();
+  a.k_t = 1.5 * m.pole_pairs() * m.L_m / m.L_r;  // as im::MotorParameters::torque
   return a;
-}
-
-ImGainMethod im_gain_method_from_string(const std::string& name) {
-  if (name == "conventional") return ImGainMethod::conventional;
-  if (name == "proposed") return ImGainMethod::proposed;
-  throw InputError("method = " + name + ": must be conventional or proposed");
-}
-std::string to_string(ImGainMethod method) {
-  return method == ImGainMethod::conventional ? "conventional" : "proposed";
-}
-
-std::string ImObserverOptions::validate() const {
-  if (!finite_positive(k)) return rule("im.observer.k", k, "must be > 0");
-  if (!finite_positive(zeta)) return rule("im.observer.zeta", zeta, "must be > 0");
-  if (!finite_positive(wn_min)) return rule("im.observer.wn_min", wn_min, "must be > 0 (rad/s)");
-  if (!std::isfinite(K_P) || K_P < 0.0) return rule("im.speed.K_P", K_P, "must be >= 0");
-  if (!std::isfinite(K_I) || K_I < 0.0) return rule("im.speed.K_I", K_I, "must be >= 0 (1/s)");
-  return "";
-}
-
-namespace {
-ImObserverGains gains_from_coefficients(const ImCoefficients& a, const ImObserverOptions& options,
-                                        double omega_r_est) {
-  ImObserverGains g{};
-  if (options.method == ImGainMethod::conventional) {
-    // (12), with hat a_i22 = omega_r_est: observer poles k times the motor poles.
-    const double k = options.k;
-    g.h1 = (1.0 - k) * (a.a_r11 + a.a_r22);
-    g.h2 = (1.0 - k) * omega_r_est;
-    g.h3 = (1.0 - k * k) * (a.c * a.a_r11 + a.a_r21) + a.c * (k - 1.0) * (a.a_r11 + a.a_r22);
-    g.h4 = a.c * (k - 1.0) * omega_r_est;
-  } else {
-    // (21)-(22): s^2 + 2 zeta w_n s + w_n^2, w_n = max(|omega_r_est|, wn_min).
-    // Erratum: matching (11) with (21) gives the last terms of h3 and h4 with a PLUS sign:
-    //   (a_11 - h) + (a_21 - g)/c = w_n^2 / a_22 with a_22 = -1/tau_r + j omega_r, and
-    //   -c w_n^2 / a_22 = c w_n^2 tau_r (1 + j omega_r tau_r) / ((omega_r tau_r)^2 + 1);
-    // the printed minus signs put the poles elsewhere (checked by the pole test).
-    const double wn = std::max(std::abs(omega_r_est), options.wn_min);
-    const double zeta = options.zeta;
-    const double wt = omega_r_est * a.tau_r;
-    const double den = wt * wt + 1.0;
-    g.h1 = a.a_r11 + a.a_r22 + 2.0 * zeta * wn;
-    g.h2 = omega_r_est;
-    g.h3 = a.a_r21 - a.c * a.a_r22 - 2.0 * a.c * zeta * wn + a.c * wn * wn * a.tau_r / den;
-    g.h4 = -a.c * omega_r_est + a.c * wn * wn * a.tau_r * wt / den;
-  }
-  return g;
-}
-}  // namespace
-
-ImObserverGains im_observer_gains(const ImMachine& model, const ImObserverOptions& options,
-                                  double omega_r_est) {
-  return gains_from_coefficients(im_coefficients(model, omega_r_est), options, omega_r_est);
 }
 
 // ---- options ------------------------------------------------------------------------------------
@@ -172,7 +83,8 @@ std::string ImDriveOptions::validate() const {
   if (!why.empty()) return "plant: " + why;
   why = observer_model.validate();
   if (!why.empty()) return "observer model: " + why;
-  for (const std::string& w : {mechanics.validate(), observer.validate(), control.validate()})
+  for (const std::string& w :
+       {mechanics.validate(), observer.validate(), speed.validate(), control.validate()})
     if (!w.empty()) return w;
   if (!finite_positive(T_s) || T_s > 1e-2) return rule("sim.im.T_s", T_s, "must be in (0, 0.01] (s)");
   if (plant_substeps < 1) return rule("sim.im.plant_substeps", plant_substeps, "must be >= 1");
@@ -188,13 +100,16 @@ std::string ImDriveOptions::validate() const {
 
 // ---- observer (5)-(8) ---------------------------------------------------------------------------
 
-ImAdaptiveObserver::ImAdaptiveObserver(const ImMachine& model, const ImObserverOptions& options,
-                                       double T_s)
-    : model_(model), coefficients_(im_coefficients(model, 0.0)), options_(options), T_s_(T_s) {
+ImAdaptiveObserver::ImAdaptiveObserver(const im::MotorParameters& model,
+                                       const im::ObserverOptions& observer,
+                                       const im::SpeedLoopOptions& speed, double T_s)
+    : model_(model), coefficients_(), options_(observer), speed_(speed), T_s_(T_s) {
   throw_if_invalid(model.validate());
-  throw_if_invalid(options.validate());
+  throw_if_invalid(observer.validate());
+  throw_if_invalid(speed.validate());
   if (!finite_positive(T_s)) throw InputError(rule("T_s", T_s, "must be > 0 (s)"));
-  gains_ = im_observer_gains(model_, options_, 0.0);
+  coefficients_ = im_coefficients(model_);
+  gains_ = im::observer_gains(model_, 0.0, options_);
 }
 
 void ImAdaptiveObserver::reset(const Eigen::Vector4d& x_est, double omega_r_est) {
@@ -202,16 +117,16 @@ void ImAdaptiveObserver::reset(const Eigen::Vector4d& x_est, double omega_r_est)
   integral_ = omega_r_est;
   omega_r_est_ = omega_r_est;
   e_i_.setZero();
-  gains_ = im_observer_gains(model_, options_, omega_r_est_);
+  gains_ = im::observer_gains(model_, omega_r_est_, options_);
 }
 
 void ImAdaptiveObserver::correct(const Eigen::Vector2d& i_s) {
   e_i_ = x_est_.head<2>() - i_s;                                 // e_i = i_est - i (paper 002 sign)
   const Eigen::Vector2d J_lambda(-x_est_(3), x_est_(2));          // J lambda_est
   const double eps = J_lambda.dot(e_i_);                          // (J lambda_est)^T e_i
-  omega_r_est_ = options_.K_P * eps + integral_;                  // (8), proportional + integral
-  integral_ += options_.K_I * eps * T_s_;                         // (8), forward-Euler integral
-  gains_ = gains_from_coefficients(coefficients_, options_, omega_r_est_);  // (12)/(22) at omega_r_est
+  omega_r_est_ = speed_.K_P * eps + integral_;                    // (8), proportional + integral
+  integral_ += speed_.K_I * eps * T_s_;                           // (8), forward-Euler integral
+  gains_ = im::observer_gains(model_, omega_r_est_, options_);    // (12)/(22)/(17) at omega_r_est
 }
 
 void ImAdaptiveObserver::predict(const Eigen::Vector2d& v_s) {
@@ -229,38 +144,29 @@ void ImAdaptiveObserver::predict(const Eigen::Vector2d& v_s) {
 
 // ---- held observer (small-signal validation) ---------------------------------------------------
 
-std::string ImOperatingPoint::validate() const {
-  if (!std::isfinite(omega_r)) return rule("omega_r", omega_r, "must be finite (rad/s)");
-  if (!std::isfinite(omega_slip)) return rule("omega_slip", omega_slip, "must be finite (rad/s)");
-  if (!finite_positive(rotor_flux)) return rule("rotor_flux", rotor_flux, "must be > 0 (Vs)");
-  return "";
-}
-
-ImHeldObserver im_held_observer(const ImMachine& machine, const ImObserverOptions& observer,
-                                const ImOperatingPoint& point) {
-  throw_if_invalid(machine.validate());
+ImHeldObserver im_held_observer(const im::MotorParameters& motor, const im::ObserverOptions& observer,
+                                const im::SpeedLoopOptions& speed, const im::OperatingPoint& point) {
+  throw_if_invalid(motor.validate());
   throw_if_invalid(observer.validate());
+  throw_if_invalid(speed.validate());
   throw_if_invalid(point.validate());
   ImHeldObserver h;
-  h.a = im_coefficients(machine, 0.0);
+  h.motor = motor;
+  h.a = im_coefficients(motor);
   h.observer = observer;
+  h.speed = speed;
   h.omega_r = point.omega_r;
-  h.omega_e = point.omega_r + point.omega_slip;
-  const double L = point.rotor_flux;
-  const double i_d = L / machine.L_m;                 // (2) d row at steady state
-  const double i_q = point.omega_slip * L / h.a.a_r21;  // (2) q row: a_r21 i_q = omega_slip L
-  h.x0 << i_d, i_q, L, 0.0;
-  // (1) at steady state in the frame rotating at omega_e: j w_e i = a_11 i + A12 lambda + b_1 v
-  const double a_i12 = -point.omega_r / h.a.c;
-  h.v0 << (-h.omega_e * i_q - h.a.a_r11 * i_d - h.a.a_r12 * L) / h.a.b_1,
-      (h.omega_e * i_d - h.a.a_r11 * i_q - a_i12 * L) / h.a.b_1;
+  h.omega_e = point.omega_e();
+  const im::SteadyState ss = im::steady_state(motor, point);  // flux frame, lambda_r on d
+  h.x0 << ss.i_s.real(), ss.i_s.imag(), ss.lambda_r.real(), ss.lambda_r.imag();
+  h.v0 << ss.u_s.real(), ss.u_s.imag();
   return h;
 }
 
 double im_held_speed_error(const ImHeldObserver& held, const Eigen::Matrix<double, 5, 1>& e) {
   const Eigen::Vector2d lambda_est = held.x0.tail<2>() + e.segment<2>(2);
   const double eps = -lambda_est(1) * e(0) + lambda_est(0) * e(1);  // (J lambda_est)^T e_i
-  return held.observer.K_P * eps + e(4);
+  return held.speed.K_P * eps + e(4);
 }
 
 Eigen::Matrix<double, 5, 1> im_held_error_derivative(const ImHeldObserver& held,
@@ -268,8 +174,8 @@ Eigen::Matrix<double, 5, 1> im_held_error_derivative(const ImHeldObserver& held,
   const Eigen::Vector4d x_est = held.x0 + e.head<4>();
   const Eigen::Vector2d e_i = e.head<2>();
   const double eps = -x_est(3) * e_i(0) + x_est(2) * e_i(1);  // (J lambda_est)^T e_i
-  const double omega_r_est = held.omega_r + held.observer.K_P * eps + e(4);  // (8)
-  const ImObserverGains g = gains_from_coefficients(held.a, held.observer, omega_r_est);
+  const double omega_r_est = held.omega_r + held.speed.K_P * eps + e(4);  // (8)
+  const im::ObserverGains<double> g = im::observer_gains(held.motor, omega_r_est, held.observer);
   // (5) in the frame rotating at omega_e: d/dt x = f(x) - omega_e J x; the motor state is constant
   // there, so de/dt = dx_est/dt.
   Eigen::Vector4d dx = im_observer_derivative<double>(held.a, g, omega_r_est, x_est, held.v0, e_i);
@@ -279,7 +185,7 @@ Eigen::Matrix<double, 5, 1> im_held_error_derivative(const ImHeldObserver& held,
   dx(3) -= held.omega_e * x_est(2);
   Eigen::Matrix<double, 5, 1> de;
   de.head<4>() = dx;
-  de(4) = held.observer.K_I * eps;  // (8), integral part
+  de(4) = held.speed.K_I * eps;  // (8), integral part
   return de;
 }
 
@@ -323,29 +229,6 @@ ImHeldTrajectory simulate_im_held(const ImHeldObserver& held, const Eigen::Matri
 
 // ---- profiles and scenarios ---------------------------------------------------------------------
 
-double Profile::operator()(double time) const {
-  if (t.empty()) return 0.0;
-  if (time <= t.front()) return value.front();
-  if (time >= t.back()) return value.back();
-  // last point with t[i] <= time (steps: two points at one time, the later value wins)
-  const auto it = std::upper_bound(t.begin(), t.end(), time);
-  const std::size_t i = static_cast<std::size_t>(it - t.begin());  // t[i-1] <= time < t[i]
-  const double t0 = t[i - 1], t1 = t[i];
-  const double w = (time - t0) / (t1 - t0);
-  return value[i - 1] + w * (value[i] - value[i - 1]);
-}
-
-std::string Profile::validate(const std::string& name) const {
-  if (t.size() != value.size()) return name + ": t and value differ in length";
-  if (t.empty()) return name + ": needs at least one point";
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    if (!std::isfinite(t[i]) || !std::isfinite(value[i]))
-      return name + ".t[" + std::to_string(i) + "]: must be finite";
-    if (i > 0 && t[i] < t[i - 1]) return rule(name + ".t[" + std::to_string(i) + "]", t[i], "must not decrease (s)");
-  }
-  return "";
-}
-
 std::string ImScenario::validate() const {
   std::string why = speed_ref_rpm.validate("speed_ref_rpm");
   if (!why.empty()) return why;
@@ -369,9 +252,9 @@ ImScenario step_scenario(const std::string& name, const std::string& description
   ImScenario s;
   s.name = name;
   s.description = description;
-  s.speed_ref_rpm = {{0.0}, {rpm}};
+  s.speed_ref_rpm = StepProfile(rpm);
   const double a = sign * 1.25 * T_N, b = sign * 1.5 * T_N;
-  s.load_torque = {{0.25, 0.25, 1.25, 1.25, 1.75, 1.75, 2.75, 2.75}, {0, a, a, 0, 0, b, b, 0}};
+  s.load_torque = StepProfile(0.0, {{0.25, a}, {1.25, 0.0}, {1.75, b}, {2.75, 0.0}});
   s.t_end = 3.25;
   return s;
 }
@@ -384,8 +267,8 @@ ImScenario im_scenario(const std::string& name, const ImDriveOptions& options) {
     const double rpm = name == "steady-100" ? 100.0 : 1800.0;
     s.name = name;
     s.description = "steady state at " + fmt_value(rpm) + " r/min, no load (Figs. 8, 9)";
-    s.speed_ref_rpm = {{0.0}, {rpm}};
-    s.load_torque = {{0.0}, {0.0}};
+    s.speed_ref_rpm = StepProfile(rpm);
+    s.load_torque = StepProfile(0.0);
     s.t_end = 0.5;
     s.initial_flux_estimate_scale = 0.9;
     return s;
@@ -404,8 +287,9 @@ ImScenario im_scenario(const std::string& name, const ImDriveOptions& options) {
   if (name == "ramp-110") {
     s.name = name;
     s.description = "110 r/min regenerating, load ramp 0 -> 150 % over 15 s (Fig. 14)";
-    s.speed_ref_rpm = {{0.0}, {110.0}};
-    s.load_torque = {{0.5, 15.5}, {0.0, -1.5 * T_N}};
+    s.speed_ref_rpm = StepProfile(110.0);
+    s.load_torque = StepProfile(0.0, {{0.5, -1.5 * T_N}});
+    s.load_torque.rate_limit = 1.5 * T_N / 15.0;  // 0 -> 150 % in 15 s
     s.t_end = 16.5;
     return s;
   }
@@ -415,8 +299,8 @@ ImScenario im_scenario(const std::string& name, const ImDriveOptions& options) {
         "low-speed regenerating heavy load inside the unstable region of the conventional gains";
     // 200 r/min, -175 % load: w_e = w_r + w_slip ~ 41.9 - 21.4 = 20.5 rad/s, where the linear
     // held closed loop of the conventional gains (k = 1.3) has a pole at about +9 1/s.
-    s.speed_ref_rpm = {{0.0}, {200.0}};
-    s.load_torque = {{0.0}, {-1.75 * T_N}};
+    s.speed_ref_rpm = StepProfile(200.0);
+    s.load_torque = StepProfile(-1.75 * T_N);
     s.t_end = 2.0;
     s.initial_flux_estimate_scale = 0.99;  // a 1 % kick off the (unstable) equilibrium
     return s;
@@ -438,8 +322,8 @@ const std::vector<std::string>& im_time_series_columns() {
 
 // ---- plant --------------------------------------------------------------------------------------
 
-ImPlant::ImPlant(const ImDriveOptions& options, Profile load_torque)
-    : a_(im_coefficients(options.plant, 0.0)),
+ImPlant::ImPlant(const ImDriveOptions& options, StepProfile load_torque)
+    : a_(im_coefficients(options.plant)),
       mechanics_(options.mechanics),
       load_(std::move(load_torque)),
       dead_time_voltage_(options.control.U_dc * options.dead_time / options.switching_period) {}
@@ -465,10 +349,10 @@ double ImPlant::torque(const State& x) const {
 
 // ---- rotor-flux-oriented sensorless controller --------------------------------------------------
 
-ImSensorlessController::ImSensorlessController(const ImDriveOptions& o, Profile speed_ref_rpm)
+ImSensorlessController::ImSensorlessController(const ImDriveOptions& o, StepProfile speed_ref_rpm)
     : o_(o),
-      a_(im_coefficients(o.observer_model, 0.0)),
-      observer_(o.observer_model, o.observer, o.T_s),
+      a_(im_coefficients(o.observer_model)),
+      observer_(o.observer_model, o.observer, o.speed, o.T_s),
       speed_ref_rpm_(std::move(speed_ref_rpm)) {
   const double J = o.mechanics.J;  // the controller is tuned for the bench inertia
   const double ws = 2.0 * kPi * o.control.speed_bandwidth_hz;
@@ -476,7 +360,7 @@ ImSensorlessController::ImSensorlessController(const ImDriveOptions& o, Profile 
   K_i_speed_ = J * ws * ws / 4.0;
   const double wc = 2.0 * kPi * o.control.current_bandwidth_hz;
   const double sigma_L_s = 1.0 / a_.b_1;
-  const double g = o.observer_model.L_m / o.observer_model.rotor_inductance();
+  const double g = o.observer_model.L_m / o.observer_model.L_r;
   const double R_sigma = o.observer_model.R_s + g * g * o.observer_model.R_r;
   K_p_current_ = wc * sigma_L_s;  // IMC: PI / (sigma L_s s + R_sigma) = wc / s
   K_i_current_ = wc * R_sigma;
@@ -489,7 +373,7 @@ Eigen::Vector2d ImSensorlessController::feedforward(const Eigen::Vector2d& i_dq,
   // Flux frame: v = R_sigma i + sigma L_s di/dt + j w_e sigma L_s i - (L_m/L_r)(1/tau_r - j w_r) lambda
   // (from (1)); the PI handles R_sigma i and sigma L_s di/dt, the rest is fed forward.
   const double sigma_L_s = 1.0 / a_.b_1;
-  const double g = o_.observer_model.L_m / o_.observer_model.rotor_inductance();
+  const double g = o_.observer_model.L_m / o_.observer_model.L_r;
   return {-omega_e * sigma_L_s * i_dq(1) - g * lambda / a_.tau_r,
           omega_e * sigma_L_s * i_dq(0) + g * omega_r * lambda};
 }
@@ -565,14 +449,12 @@ ImSimulationResult simulate_im_drive(const ImDriveOptions& options, const ImScen
   const double omega_m0 = rpm_to_rad_s(scenario.speed_ref_rpm(0.0));
   const double lambda0 = options.control.rotor_flux_ref;
   const double T_e0 = scenario.load_torque(0.0) + options.mechanics.B * omega_m0;
-  const double i_d0 = lambda0 / options.plant.L_m;
-  const double i_q0 = T_e0 / (a.k_t * lambda0);
   const double omega_r0 = p * omega_m0;
-  const double omega_e0 = omega_r0 + a.a_r21 * i_q0 / lambda0;
-  // (1) at steady state in the synchronous frame: j w_e i = a_11 i + (a_r12 + j a_i12) lambda + b_1 v
-  const double a_i12 = -omega_r0 / a.c;
-  const Eigen::Vector2d v0((-omega_e0 * i_q0 - a.a_r11 * i_d0 - a.a_r12 * lambda0) / a.b_1,
-                           (omega_e0 * i_d0 - a.a_r11 * i_q0 - a_i12 * lambda0) / a.b_1);
+  const im::OperatingPoint op0 = im::operating_point_from_torque(options.plant, omega_r0, T_e0, lambda0);
+  const im::SteadyState ss0 = im::steady_state(options.plant, op0);
+  const double omega_e0 = op0.omega_e();
+  const double i_d0 = ss0.i_s.real(), i_q0 = ss0.i_s.imag();
+  const Eigen::Vector2d v0(ss0.u_s.real(), ss0.u_s.imag());
   ImPlant::State x0;
   x0 << i_d0, i_q0, lambda0, 0.0, omega_m0;
 

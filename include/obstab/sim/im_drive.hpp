@@ -24,40 +24,28 @@
 #include <string>
 #include <vector>
 
+#include "obstab/im/motor.hpp"
+#include "obstab/im/observer_gains.hpp"
+#include "obstab/im/transfer.hpp"
+#include "obstab/sim/profile.hpp"
 #include "obstab/sim/time_series.hpp"
 
 namespace obstab::sim {
 
-// Induction-machine parameters of paper 002 (Table I), SI. Default L_s = L_r from the transient
-// inductance sigma*L_s = 5.9 mH with equal leakage split: L = (L_sigma + sqrt(L_sigma^2 + 4 L_m^2))/2.
-struct ImMachine {
-  double R_s = 0.384;          // stator resistance (Ohm), > 0
-  double R_r = 0.336;          // rotor resistance (Ohm), > 0
-  double L_m = 66.547e-3;      // magnetizing inductance (H), > 0, < min(L_s, L_r)
-  double L_s = 0.0;            // stator inductance (H); 0 -> derived from L_sigma (equal split)
-  double L_r = 0.0;            // rotor inductance (H); 0 -> derived from L_sigma (equal split)
-  double L_sigma = 5.9e-3;     // transient inductance sigma*L_s (H), used only when L_s = L_r = 0
-  int poles = 4;               // number of poles (even, >= 2)
-  double rated_power = 3.7e3;  // W, > 0 (for the rated torque)
-  double rated_rpm = 1745.0;   // mechanical r/min, > 0
-  // Field-by-field check; "" when valid.
-  std::string validate() const;
-  // L_s and L_r actually used (derived from L_sigma when both are 0).
-  double stator_inductance() const;
-  double rotor_inductance() const;
-  double pole_pairs() const { return 0.5 * poles; }
-  double rated_torque() const;  // rated_power / rated mechanical speed (N m)
-};
+// Machine model, gains and operating point come from the im module (one set of formulas):
+//   im::MotorParameters (Table I, a_r11 ... b_1), im::ObserverOptions / im::observer_gains
+//   ((12), corrected (22)), im::SpeedLoopOptions (K_P, K_I of (8)), im::OperatingPoint,
+//   im::steady_state, im::rated_rotor_flux.
 
-// Coefficients of (3): A11 = a_r11 I, A12 = a_r12 I + a_i12 J, A21 = a_r21 I,
-// A22 = a_r22 I + a_i22 J, B1 = b_1 I, with J = [0 -1; 1 0]; c = sigma L_s L_r / L_m.
-// Also the pole pairs p and the torque constant k_t = 3/2 p L_m / L_r, so that the templated
-// model functions below need nothing else (computed once, not per derivative call).
+// The coefficients of (3) of one motor, evaluated once (the hot loop reads them, the formulas are
+// im::MotorParameters'): A11 = a_r11 I, A12 = a_r12 I + a_i12(w) J, A21 = a_r21 I,
+// A22 = a_r22 I + w J, B1 = b_1 I; c = sigma L_s L_r / L_m; p pole pairs; torque constant
+// k_t = 3/2 p L_m / L_r.
 struct ImCoefficients {
-  double a_r11, a_r12, a_i12, a_r21, a_r22, a_i22, b_1, c, sigma, tau_r, pole_pairs, k_t;
+  double a_r11, a_r12, a_i12_per_speed, a_r21, a_r22, b_1, c, sigma, tau_r, pole_pairs, k_t;
+  // a_i12_per_speed = a_i12(w) / w = -1/c
 };
-// omega_r: electrical rotor speed (rad/s).
-ImCoefficients im_coefficients(const ImMachine& machine, double omega_r);
+ImCoefficients im_coefficients(const im::MotorParameters& motor);
 
 // Mechanics of the test bench (not in Table I; documented assumption).
 struct ImMechanics {
@@ -65,30 +53,6 @@ struct ImMechanics {
   double B = 0.0;    // viscous friction (N m s), >= 0
   std::string validate() const;
 };
-
-enum class ImGainMethod { conventional, proposed };
-// "conventional" / "proposed"; throws InputError for any other name.
-ImGainMethod im_gain_method_from_string(const std::string& name);
-std::string to_string(ImGainMethod method);
-
-// Observer gains H1 = h1 I + h2 J, H2 = h3 I + h4 J of (5).
-struct ImObserverGains {
-  double h1, h2, h3, h4;
-};
-
-struct ImObserverOptions {
-  ImGainMethod method = ImGainMethod::proposed;
-  double k = 1.3;         // conventional (12): observer poles k times the motor poles, > 0
-  double zeta = 1.0;      // proposed (21): damping, > 0
-  double wn_min = 30.0;   // proposed: w_n = max(|omega_r_est|, wn_min) (rad/s), > 0 (paper gives no value)
-  double K_P = 5.0;       // speed adaptation (8), proportional, >= 0 (paper: 5)
-  double K_I = 6000.0;    // speed adaptation (8), integral (1/s), >= 0 (paper: 6000)
-  std::string validate() const;
-};
-
-// Observer gains of the chosen method at the estimated electrical speed omega_r_est (rad/s).
-ImObserverGains im_observer_gains(const ImMachine& model, const ImObserverOptions& options,
-                                  double omega_r_est);
 
 // Templated model equations (one function per model: used by the RK4 integrator, by the
 // continuous-time validation and by AutoDiff linearization).
@@ -106,7 +70,7 @@ T im_torque(const ImCoefficients& a, const Eigen::Matrix<T, 2, 1>& i_s,
 // (5): derivative of x_est = [i_ds_est, i_qs_est, lambda_dr_est, lambda_qr_est] with the gains
 // and estimated speed given: A(omega_r_est) x_est + B v_s - [H1; H2] e_i, e_i = i_est - i.
 template <class T>
-Eigen::Matrix<T, 4, 1> im_observer_derivative(const ImCoefficients& a, const ImObserverGains& gains,
+Eigen::Matrix<T, 4, 1> im_observer_derivative(const ImCoefficients& a, const im::ObserverGains<double>& gains,
                                               const T& omega_r_est,
                                               const Eigen::Matrix<T, 4, 1>& x_est,
                                               const Eigen::Matrix<T, 2, 1>& v_s,
@@ -120,7 +84,9 @@ Eigen::Matrix<T, 4, 1> im_observer_derivative(const ImCoefficients& a, const ImO
 // The gains are recomputed from omega_r_est at every correct().
 class ImAdaptiveObserver {
  public:
-  ImAdaptiveObserver(const ImMachine& model, const ImObserverOptions& options, double T_s);
+  // Throws InputError when an argument is invalid.
+  ImAdaptiveObserver(const im::MotorParameters& model, const im::ObserverOptions& observer,
+                     const im::SpeedLoopOptions& speed, double T_s);
   void reset(const Eigen::Vector4d& x_est, double omega_r_est);
   void correct(const Eigen::Vector2d& i_s);
   void predict(const Eigen::Vector2d& v_s);
@@ -130,19 +96,20 @@ class ImAdaptiveObserver {
   const Eigen::Vector4d& state() const { return x_est_; }
   double omega_r_est() const { return omega_r_est_; }
   const Eigen::Vector2d& e_i() const { return e_i_; }
-  const ImObserverGains& gains() const { return gains_; }
-  const ImMachine& model() const { return model_; }
+  const im::ObserverGains<double>& gains() const { return gains_; }
+  const im::MotorParameters& model() const { return model_; }
 
  private:
-  ImMachine model_;
+  im::MotorParameters model_;
   ImCoefficients coefficients_;
-  ImObserverOptions options_;
+  im::ObserverOptions options_;
+  im::SpeedLoopOptions speed_;
   double T_s_;
   Eigen::Vector4d x_est_ = Eigen::Vector4d::Zero();
   double integral_ = 0.0;      // integral part of (8) (rad/s, electrical)
   double omega_r_est_ = 0.0;   // (8) (rad/s, electrical)
   Eigen::Vector2d e_i_ = Eigen::Vector2d::Zero();
-  ImObserverGains gains_{};
+  im::ObserverGains<double> gains_{};
 };
 
 // Rotor-flux-oriented speed control (direct vector control on the estimated flux).
@@ -150,7 +117,9 @@ struct ImControlOptions {
   double speed_bandwidth_hz = 5.0;     // speed PI: K_p = J w_s, K_i = J w_s^2 / 4 (Hz), > 0
   double current_bandwidth_hz = 250.0; // current PI in the flux frame: K_p = w_c sigma L_s,
                                        // K_i = w_c (R_s + (L_m/L_r)^2 R_r) (Hz), > 0
-  double rotor_flux_ref = 0.43;        // rotor-flux reference (Vs), > 0; i_ds_ref = lambda_ref / L_m
+  // rotor-flux reference (Vs), > 0; i_ds_ref = lambda_ref / L_m. Default: im::rated_rotor_flux of
+  // the Table I motor (0.4333 Vs: rated voltage at the rated point).
+  double rotor_flux_ref = im::rated_rotor_flux(im::MotorParameters{});
   double torque_max_pu = 2.0;          // torque-reference limit (per unit of rated torque), > 0
   double current_max = 40.0;           // current-reference magnitude limit (A peak), > 0
   double U_dc = 311.0;                 // DC link (V), > 0; |v_s| <= U_dc / sqrt(3), d axis first
@@ -159,10 +128,11 @@ struct ImControlOptions {
 };
 
 struct ImDriveOptions {
-  ImMachine plant;           // the machine simulated
-  ImMachine observer_model;  // the observer's (and controller's) copy of the parameters
+  im::MotorParameters plant;           // the machine simulated
+  im::MotorParameters observer_model;  // the observer's (and controller's) copy of the parameters
   ImMechanics mechanics;
-  ImObserverOptions observer;
+  im::ObserverOptions observer;        // gain method (conventional k / proposed / poles)
+  im::SpeedLoopOptions speed;          // K_P, K_I of (8)
   ImControlOptions control;
   double T_s = 100e-6;       // sampling period (s), > 0 (paper: 100 us)
   int plant_substeps = 2;    // RK4 steps of the plant per sampling period, >= 1
@@ -178,20 +148,12 @@ struct ImDriveOptions {
   std::string validate() const;
 };
 
-// Piecewise-linear profile; a step is two points at the same time. Before the first point the
-// first value, after the last the last value.
-struct Profile {
-  std::vector<double> t, value;
-  double operator()(double time) const;
-  std::string validate(const std::string& name) const;
-};
-
 struct ImScenario {
   std::string name;
   std::string description;
-  Profile speed_ref_rpm;   // mechanical r/min
-  Profile load_torque;     // T_L (N m), positive = braking at positive speed; held over each
-                           // sampling period at its value at the sampling instant
+  StepProfile speed_ref_rpm;  // mechanical r/min
+  StepProfile load_torque;    // T_L (N m), positive = braking at positive speed (a rate limit
+                              // makes a ramp; step times on sampling instants)
   double t_end = 1.0;      // s, > 0
   // Initial observer error: the observer starts with its rotor-flux estimate this many times
   // the actual flux (1 = exact start), > 0. The steady-state scenarios use it to show how fast
@@ -207,7 +169,7 @@ class ImPlant {
   using State = Eigen::Matrix<double, 5, 1>;  // [i_ds, i_qs, lambda_dr, lambda_qr, omega_m]
   using Input = Eigen::Vector2d;              // commanded stator voltage (stationary frame)
   using Measurement = Eigen::Vector2d;        // stator current i_s (stationary frame)
-  ImPlant(const ImDriveOptions& options, Profile load_torque);
+  ImPlant(const ImDriveOptions& options, StepProfile load_torque);
   State derivative(double t, const State& x, const Input& v_s) const;
   Measurement measure(double /*t*/, const State& x) const { return x.head<2>(); }
   double load_torque(double t) const { return load_(t); }
@@ -218,7 +180,7 @@ class ImPlant {
  private:
   ImCoefficients a_;
   ImMechanics mechanics_;
-  Profile load_;
+  StepProfile load_;
   double dead_time_voltage_;  // U_dc t_d / T_sw (V)
 };
 
@@ -229,7 +191,7 @@ class ImPlant {
 // then the observer prediction (5) with the voltage that the inverter applies over the period.
 class ImSensorlessController {
  public:
-  ImSensorlessController(const ImDriveOptions& options, Profile speed_ref_rpm);
+  ImSensorlessController(const ImDriveOptions& options, StepProfile speed_ref_rpm);
   Eigen::Vector2d update(double t_k, const Eigen::Vector2d& i_s);
   // Steady-state start: observer state, speed estimate, integrators from the operating point.
   void initialise(const Eigen::Vector4d& x_est, double omega_r_est, double torque_ref,
@@ -251,7 +213,7 @@ class ImSensorlessController {
   ImDriveOptions o_;
   ImCoefficients a_;
   ImAdaptiveObserver observer_;
-  Profile speed_ref_rpm_;
+  StepProfile speed_ref_rpm_;
   double K_p_speed_ = 0, K_i_speed_ = 0, K_p_current_ = 0, K_i_current_ = 0;
   double T_max_ = 0, V_max_ = 0;
   double speed_integral_ = 0;                                   // N m
@@ -266,6 +228,8 @@ class ImSensorlessController {
 //   motoring-1800 (Fig. 12), regenerating-1800 (Fig. 13), ramp-110 (Fig. 14), unstable-regen.
 std::vector<std::string> im_scenario_names();
 // Loads are scaled by options.plant.rated_torque(). Throws InputError for an unknown name.
+// unstable-regen: 200 r/min, -175 % load (w_e ~ 20 rad/s), inside the regenerating unstable region
+// of the conventional gains (k = 1.3) of the linear closed loop.
 ImScenario im_scenario(const std::string& name, const ImDriveOptions& options);
 
 // Columns of the recorded time series (public contract, CSV header):
@@ -290,32 +254,28 @@ struct ImSimulationResult {
 ImSimulationResult simulate_im_drive(const ImDriveOptions& options, const ImScenario& scenario);
 
 // ---- small-signal validation: observer + speed adaptation with the motor held ------------------
-// Steady operating point of the motor: electrical rotor speed, slip frequency, rotor-flux magnitude.
-struct ImOperatingPoint {
-  double omega_r = 0.0;     // electrical rotor speed (rad/s)
-  double omega_slip = 0.0;  // slip frequency omega_e - omega_r (rad/s); < 0 regenerating at omega_r > 0
-  double rotor_flux = 0.43; // |lambda_r| (Vs), > 0
-  std::string validate() const;
-};
-
 // The motor held at the operating point (currents, flux and voltage rotating at omega_e), the
 // continuous-time observer (5) with gains(omega_r_est) and adaptation (8) running on it. In the
 // actual rotor-flux frame (rotating at omega_e, flux on the d axis) this is autonomous, with state
 //   e = [e_id, e_iq, e_lambda_d, e_lambda_q, omega_I - omega_r]   (flux frame, paper-002 sign)
 // where omega_I is the integral part of (8), so omega_r_est = K_P (J lambda_est)^T e_i + omega_I.
 struct ImHeldObserver {
-  ImCoefficients a;            // observer model (= motor: no parameter error)
-  ImObserverOptions observer;
+  im::MotorParameters motor;   // observer model = motor (no parameter error)
+  ImCoefficients a;
+  im::ObserverOptions observer;
+  im::SpeedLoopOptions speed;
   double omega_r = 0, omega_e = 0;
   Eigen::Vector4d x0;          // [i_d, i_q, lambda_d, lambda_q] of the motor (flux frame)
   Eigen::Vector2d v0;          // stator voltage (flux frame)
 };
-ImHeldObserver im_held_observer(const ImMachine& machine, const ImObserverOptions& observer,
-                                const ImOperatingPoint& point);
+// Throws InputError when an argument is invalid.
+ImHeldObserver im_held_observer(const im::MotorParameters& motor, const im::ObserverOptions& observer,
+                                const im::SpeedLoopOptions& speed, const im::OperatingPoint& point);
 // de/dt of the held error dynamics (nonlinear).
 Eigen::Matrix<double, 5, 1> im_held_error_derivative(const ImHeldObserver& held,
                                                      const Eigen::Matrix<double, 5, 1>& e);
-// Jacobian of im_held_error_derivative at e = 0 by central differences (step 1e-6 scaled).
+// Jacobian of im_held_error_derivative at e = 0 by central differences (step 1e-6 scaled); an
+// independent check of im::closed_loop_linear (its state 5 is omega_I itself, here omega_I - omega_r).
 Eigen::Matrix<double, 5, 5> im_held_jacobian_numeric(const ImHeldObserver& held);
 // omega_r_est - omega_r for an error state e (includes the proportional part of (8)).
 double im_held_speed_error(const ImHeldObserver& held, const Eigen::Matrix<double, 5, 1>& e);
@@ -341,7 +301,7 @@ Eigen::Matrix<T, 5, 1> im_plant_derivative(const ImCoefficients& a, const ImMech
                                            const Eigen::Matrix<T, 2, 1>& v_s, const T& T_L) {
   // a: only the speed-independent entries are used; a_i12, a_i22 follow from x(4).
   const T omega_r = a.pole_pairs * x(4);
-  const T a_i12 = -omega_r / a.c;  // a_i12 = -L_m omega_r / (sigma L_s L_r)
+  const T a_i12 = a.a_i12_per_speed * omega_r;  // a_i12 = -L_m omega_r / (sigma L_s L_r)
   const Eigen::Matrix<T, 2, 1> i_s = x.template head<2>();
   const Eigen::Matrix<T, 2, 1> lambda_r = x.template segment<2>(2);
   Eigen::Matrix<T, 5, 1> dx;
@@ -357,13 +317,13 @@ Eigen::Matrix<T, 5, 1> im_plant_derivative(const ImCoefficients& a, const ImMech
 }
 
 template <class T>
-Eigen::Matrix<T, 4, 1> im_observer_derivative(const ImCoefficients& a, const ImObserverGains& gains,
+Eigen::Matrix<T, 4, 1> im_observer_derivative(const ImCoefficients& a, const im::ObserverGains<double>& gains,
                                               const T& omega_r_est,
                                               const Eigen::Matrix<T, 4, 1>& x_est,
                                               const Eigen::Matrix<T, 2, 1>& v_s,
                                               const Eigen::Matrix<T, 2, 1>& e_i) {
   // a: the observer's model coefficients (speed-independent entries); omega_r_est gives the rest.
-  const T a_i12 = -omega_r_est / a.c;  // hat a_i12 of (5)
+  const T a_i12 = a.a_i12_per_speed * omega_r_est;  // hat a_i12 of (5)
   Eigen::Matrix<T, 4, 1> dx;
   // (5): A(omega_r_est) x_est + B v_s - H e_i;  H1 e = h1 e + h2 J e, H2 e = h3 e + h4 J e
   dx(0) = a.a_r11 * x_est(0) + a.a_r12 * x_est(2) - a_i12 * x_est(3) + a.b_1 * v_s(0) -
