@@ -35,7 +35,7 @@
 //   }
 //   }  // namespace obstab::cli
 //
-//   // src/cli/main.cpp:  register_pmsm_commands(cli);
+//   // src/cli/commands.cpp, in register_all_commands:  register_pmsm_commands(cli);
 //
 // Handlers run after the whole command line is parsed and the configuration is loaded (defaults
 // + --config + --set, cross-key checks passed). They report bad input by throwing
