@@ -223,3 +223,45 @@ TEST_CASE("observer pole loci: conventional = k x motor branches, proposed at -w
     for (Eigen::Index j = 0; j < 4; ++j) CHECK(std::abs(lp.observer(i, j)) == Approx(wn).epsilon(1e-9));
   }
 }
+
+TEST_CASE("nonlinear closed loop from a small perturbation follows exp(A t) x0, error ~ perturbation^2",
+          "[im][closed_loop]") {
+  // RK4 on the templated nonlinear model (double) vs the matrix exponential of the closed form;
+  // the linearization error must shrink by ~4x when the perturbation halves.
+  ClosedLoopModel model;
+  model.observer.method = ObserverMethod::conventional;
+  model.observer.k = 1.3;
+  model.op.omega_r = model.motor.rpm_to_electrical(600.0);
+  model.op.omega_slip = 8.0;
+  const Eigen::VectorXd x0 = model.equilibrium_state(), u0 = model.equilibrium_input();
+  const Eigen::Matrix<double, 5, 5> A = closed_loop_matrix(model);
+  Eigen::VectorXd dir(5);
+  dir << 0.3, -0.2, 0.01, -0.02, 5.0;  // A, A, Vs, Vs, rad/s
+  const double t_end = 0.01, h = 2e-6;
+  auto error_for = [&](double eps) {
+    Eigen::VectorXd x = x0 + eps * dir;
+    const int steps = static_cast<int>(std::lround(t_end / h));
+    for (int i = 0; i < steps; ++i) {
+      const Eigen::VectorXd k1 = model(x, u0);
+      const Eigen::VectorXd k2 = model(Eigen::VectorXd(x + 0.5 * h * k1), u0);
+      const Eigen::VectorXd k3 = model(Eigen::VectorXd(x + 0.5 * h * k2), u0);
+      const Eigen::VectorXd k4 = model(Eigen::VectorXd(x + h * k3), u0);
+      x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    }
+    // exp(A t) by scaling and squaring of a Taylor series (||A t|| ~ 10 -> 2^-10 scaling)
+    Eigen::Matrix<double, 5, 5> M = A * (t_end / 1024.0), E = Eigen::Matrix<double, 5, 5>::Identity(),
+                                term = Eigen::Matrix<double, 5, 5>::Identity();
+    for (int k = 1; k < 20; ++k) {
+      term = term * M / k;
+      E += term;
+    }
+    for (int k = 0; k < 10; ++k) E = E * E;
+    const Eigen::VectorXd lin = x0 + E * (eps * dir);
+    return (x - lin).norm() / eps;  // relative to the perturbation size
+  };
+  const double e1 = error_for(1e-2), e2 = error_for(5e-3), e3 = error_for(2.5e-3);
+  // relative error ~ eps: halves with eps (ratio 2 +- 20 %); RK4 error h^4 ~ 1e-20 is negligible
+  CHECK(e1 / e2 == Approx(2.0).epsilon(0.2));
+  CHECK(e2 / e3 == Approx(2.0).epsilon(0.2));
+  CHECK(e3 < 1e-2);
+}

@@ -70,7 +70,7 @@ constexpr double kPoleTol = 1e-9;
 
 }  // namespace
 
-TEST_CASE("conventional gains (12) put the observer poles at k times the motor poles", "[im][gains]") {
+TEST_CASE("conventional gains (12): observer poles equal k x motor poles from -2 to +2 rated speed", "[im][gains]") {
   const MotorParameters m;
   for (double k : {0.5, 1.0, 1.3, 2.0, 4.0}) {
     ObserverOptions o;
