@@ -8,6 +8,8 @@
 #include <sstream>
 #include <utility>
 
+#include <Eigen/Eigenvalues>
+
 #include "obstab/error.hpp"
 #include "obstab/sim/sampled_drive.hpp"
 
@@ -225,6 +227,100 @@ ImHeldTrajectory simulate_im_held(const ImHeldObserver& held, const Eigen::Matri
     if (!e.allFinite()) break;
   }
   return out;
+}
+
+// ---- small-signal validation -----------------------------------------------------------------
+
+std::string ImValidationOptions::validate() const {
+  if (!std::isfinite(speed_rpm)) return rule("--speed-rpm", speed_rpm, "must be finite (r/min)");
+  if (!std::isfinite(slip)) return rule("--slip", slip, "must be finite (rad/s)");
+  if (!std::isfinite(rotor_flux) || rotor_flux < 0.0)
+    return rule("--rotor-flux", rotor_flux, "must be >= 0 (Vs; 0 = rated)");
+  if (!finite_positive(size)) return rule("--size", size, "must be > 0");
+  if (!finite_positive(t_end)) return rule("--t-end", t_end, "must be > 0 (s)");
+  if (!finite_positive(dt) || dt > t_end) return rule("--dt", dt, "must be > 0 and <= t_end (s)");
+  return "";
+}
+
+ImValidationResult validate_im_small_signal(const im::MotorParameters& motor,
+                                            const im::ObserverOptions& observer,
+                                            const im::SpeedLoopOptions& speed,
+                                            const ImValidationOptions& options) {
+  throw_if_invalid(options.validate());
+  im::OperatingPoint op;
+  op.omega_r = motor.rpm_to_electrical(options.speed_rpm);
+  op.omega_slip = options.slip;
+  op.rotor_flux = options.rotor_flux > 0.0 ? options.rotor_flux : im::rated_rotor_flux(motor);
+  const ImHeldObserver held = im_held_observer(motor, observer, speed, op);
+  ImValidationResult r;
+  // Linear model: central-difference Jacobian of the nonlinear held dynamics.
+  // TODO(simim): im::closed_loop_linear (the im module's closed form) once it is on main.
+  r.A = im_held_jacobian_numeric(held);
+  r.linear_model = "central-difference Jacobian of the held error dynamics";
+  Eigen::EigenSolver<Eigen::Matrix<double, 5, 5>> es(r.A);
+  r.spectral_abscissa = -INFINITY;
+  for (int i = 0; i < 5; ++i) {
+    r.eigenvalues.push_back(es.eigenvalues()(i));
+    r.spectral_abscissa = std::max(r.spectral_abscissa, es.eigenvalues()(i).real());
+  }
+  r.linear_unstable = r.spectral_abscissa > 0.0;
+  const Eigen::Matrix<std::complex<double>, 5, 5> V = es.eigenvectors();
+  const Eigen::Matrix<std::complex<double>, 5, 5> V_inv = V.inverse();
+  const auto exp_At = [&](double t, const Eigen::Matrix<double, 5, 1>& e0) {
+    const Eigen::Matrix<std::complex<double>, 5, 1> z =
+        V * (es.eigenvalues().array() * t).exp().matrix().asDiagonal() * (V_inv * e0.cast<std::complex<double>>());
+    return Eigen::Matrix<double, 5, 1>(z.real());
+  };
+  const double scale[5] = {0.5, 0.5, 0.02, 0.02, 5.0};
+  const char* names[5] = {"e_id", "e_iq", "e_lambda_d", "e_lambda_q", "omega_I"};
+  const int record_every = std::max(1, static_cast<int>(options.t_end / options.dt / 200));
+  r.min_error_order = INFINITY;
+  r.max_error_order = -INFINITY;
+  r.all_grow_nonlinear = r.all_decay_nonlinear = true;
+  for (int j = 0; j < 5; ++j) {
+    double errors[2] = {0, 0};
+    for (int half = 0; half < 2; ++half) {
+      Eigen::Matrix<double, 5, 1> e0 = Eigen::Matrix<double, 5, 1>::Zero();
+      e0(j) = options.size * scale[j] * (half ? 0.5 : 1.0);
+      const ImHeldTrajectory tr = simulate_im_held(held, e0, options.t_end, options.dt, record_every);
+      double err = 0, ref = 0;
+      Eigen::Matrix<double, 5, 1> lin_end = e0;
+      for (std::size_t i = 0; i < tr.t.size(); ++i) {
+        const Eigen::Matrix<double, 5, 1> lin = exp_At(tr.t[i], e0);
+        Eigen::Matrix<double, 5, 1> d = tr.e[i] - lin, ls = lin;
+        for (int q = 0; q < 5; ++q) {
+          d(q) /= scale[q];
+          ls(q) /= scale[q];
+        }
+        err = std::max(err, d.norm());
+        ref = std::max(ref, ls.norm());
+        lin_end = lin;
+      }
+      const auto scaled_norm = [&](const Eigen::Matrix<double, 5, 1>& v) {
+        double n2 = 0;
+        for (int q = 0; q < 5; ++q) n2 += (v(q) / scale[q]) * (v(q) / scale[q]);
+        return std::sqrt(n2);
+      };
+      ImValidationCase c;
+      c.state = names[j];
+      c.size = e0(j);
+      c.error = std::isfinite(err) ? err : INFINITY;
+      c.relative_error = ref > 0 ? c.error / ref : INFINITY;
+      c.error_order = NAN;
+      c.growth_linear = scaled_norm(lin_end) / scaled_norm(e0);
+      c.growth_nonlinear = tr.e.back().allFinite() ? scaled_norm(tr.e.back()) / scaled_norm(e0) : INFINITY;
+      r.all_grow_nonlinear = r.all_grow_nonlinear && c.growth_nonlinear > 1.0;
+      r.all_decay_nonlinear = r.all_decay_nonlinear && c.growth_nonlinear < 1.0;
+      r.max_relative_error = std::max(r.max_relative_error, c.relative_error);
+      errors[half] = c.error;
+      r.cases.push_back(c);
+    }
+    const double order = std::log2(errors[0] / errors[1]);
+    r.cases[r.cases.size() - 2].error_order = order;
+    r.min_error_order = std::min(r.min_error_order, order);
+    r.max_error_order = std::max(r.max_error_order, order);
+  }
+  return r;
 }
 
 // ---- profiles and scenarios ---------------------------------------------------------------------

@@ -320,3 +320,33 @@ TEST_CASE("the observer's model is separate from the plant's parameters", "[sim]
   CHECK(o.observer_model.R_s == Approx(1.2 * 0.384));
   CHECK(rms(r.series, "current_error", 0.2, 0.3) > 1e-3);
 }
+
+TEST_CASE("validate_im_small_signal: second-order agreement at a stable point, both diverge at an "
+          "unstable one",
+          "[sim][im][validation]") {
+  const obstab::im::MotorParameters m;
+  ImValidationOptions v;  // 500 r/min, slip 6 rad/s (motoring), size 0.1
+  obstab::im::ObserverOptions proposed;
+  const auto r = validate_im_small_signal(m, proposed, {}, v);
+  INFO("orders " << r.min_error_order << " .. " << r.max_error_order << ", max rel. error "
+                 << r.max_relative_error << ", abscissa " << r.spectral_abscissa);
+  CHECK_FALSE(r.linear_unstable);
+  CHECK(r.min_error_order > 1.8);  // 2 expected (error ~ perturbation^2)
+  CHECK(r.max_error_order < 2.2);
+  CHECK(r.max_relative_error < 0.05);
+  // conventional gains at the unstable-regen point: 200 r/min, -175 % (slip from the torque)
+  ImValidationOptions u;
+  u.speed_rpm = 200.0;
+  const double lambda = obstab::im::rated_rotor_flux(m);
+  u.slip = obstab::im::operating_point_from_torque(m, m.rpm_to_electrical(200.0), -1.75 * m.rated_torque(), lambda).omega_slip;
+  u.size = 0.01;
+  u.t_end = 0.5;
+  u.dt = 5e-5;
+  obstab::im::ObserverOptions conventional;
+  conventional.method = ObserverMethod::conventional;
+  const auto c = validate_im_small_signal(m, conventional, {}, u);
+  INFO("unstable point: abscissa " << c.spectral_abscissa << ", slip " << u.slip);
+  CHECK(c.linear_unstable);
+  CHECK(c.all_grow_nonlinear);
+  for (const auto& k : c.cases) CHECK(k.growth_linear > 1.0);
+}

@@ -21,12 +21,14 @@
 // ImAdaptiveObserver; the plant's parameters live in ImDriveOptions::plant and are never written
 // by the observer, which has its own copy (ImDriveOptions::observer_model).
 #include <Eigen/Core>
+#include <complex>
 #include <string>
 #include <vector>
 
 #include "obstab/im/motor.hpp"
 #include "obstab/im/observer_gains.hpp"
 #include "obstab/im/transfer.hpp"
+#include "obstab/io/config.hpp"
 #include "obstab/sim/profile.hpp"
 #include "obstab/sim/time_series.hpp"
 
@@ -287,6 +289,55 @@ struct ImHeldTrajectory {
 // RK4 with step dt from e0 to t_end, recording every record_every steps (and the last).
 ImHeldTrajectory simulate_im_held(const ImHeldObserver& held, const Eigen::Matrix<double, 5, 1>& e0,
                                   double t_end, double dt = 1e-5, int record_every = 10);
+
+// Small-signal validation at an operating point (obstab validate im): from a perturbation of each
+// of the 5 error states, of two sizes (size and size/2 times the state scales 0.5 A, 0.5 A,
+// 0.02 Vs, 0.02 Vs, 5 rad/s), integrate the nonlinear held dynamics and compare with the linear
+// prediction exp(A t) e0. The error of a trajectory is max_t |e_nl(t) - e_lin(t)| (scaled
+// states); its order in the perturbation size, log2(err(size) / err(size/2)), is 2 when the
+// nonlinear dynamics and the linear model agree to first order.
+struct ImValidationOptions {
+  double speed_rpm = 500.0;   // rotor speed (mechanical r/min), finite
+  double slip = 6.0;          // slip frequency (electrical rad/s), finite (< 0: regenerating)
+  double rotor_flux = 0.0;    // |lambda_r| (Vs); 0 = im::rated_rotor_flux of the motor
+  double size = 0.1;          // perturbation size (times the state scales), > 0
+  double t_end = 0.05;        // horizon (s), > 0
+  double dt = 1e-5;           // RK4 step (s), > 0, <= t_end
+  std::string validate() const;
+};
+struct ImValidationCase {
+  std::string state;          // e_id, e_iq, e_lambda_d, e_lambda_q, omega_I
+  double size;                // perturbation (state units)
+  double error;               // max |e_nl - e_lin| (scaled)
+  double relative_error;      // error / max |e_lin| (scaled)
+  double error_order;         // log2 ratio with the half-size run (only on the full-size case)
+  double growth_linear;       // |e_lin(t_end)| / |e0|
+  double growth_nonlinear;    // |e_nl(t_end)| / |e0|
+};
+struct ImValidationResult {
+  Eigen::Matrix<double, 5, 5> A;              // linear model used (see linear_model)
+  std::string linear_model;                   // where A comes from
+  std::vector<std::complex<double>> eigenvalues;
+  double spectral_abscissa = 0.0;             // 1/s
+  bool linear_unstable = false;
+  std::vector<ImValidationCase> cases;        // 10: 5 states x 2 sizes
+  double min_error_order = 0, max_error_order = 0, max_relative_error = 0;
+  bool all_grow_nonlinear = false;            // every nonlinear run ends larger than it started
+  bool all_decay_nonlinear = false;           // every nonlinear run ends smaller than it started
+};
+ImValidationResult validate_im_small_signal(const im::MotorParameters& motor,
+                                            const im::ObserverOptions& observer,
+                                            const im::SpeedLoopOptions& speed,
+                                            const ImValidationOptions& options);
+
+// ---- configuration (keys sim.im.*; the motor, gains and speed adaptation come from im.*) ----------
+// Adds sim.im.J, B, T_s, plant_substeps, record_every, dead_time, switching_period,
+// speed_bandwidth_hz, current_bandwidth_hz, torque_max_pu, current_max, U_dc,
+// computational_delay, divergence_speed_error (defaults = ImDriveOptions{}).
+void register_im_drive_config(io::Schema& schema);
+// ImDriveOptions from the sim.im.* keys; motor, observer, speed adaptation and rotor flux from the
+// im.* keys when the schema has them (im module), else the defaults. Throws InputError.
+ImDriveOptions read_im_drive_options(const io::Config& config);
 
 // ---- template definitions ------------------------------------------------------------------
 template <class T>

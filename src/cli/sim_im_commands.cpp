@@ -1,0 +1,170 @@
+// obstab simulate im / obstab validate im: the time-domain IM drive of paper 002 (Section IV
+// scenarios) and the small-signal validation of the observer + speed-adaptation closed loop.
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "cli.hpp"
+#include "obstab/sim/im_drive.hpp"
+
+namespace obstab::cli {
+
+namespace {
+
+// `obstab <name>`: the group shared with the other machines (simulate pmsm, validate pmsm),
+// created by whichever module registers first.
+CLI::App& shared_group(Cli& cli, const std::string& name, const std::string& description) {
+  const auto found =
+      cli.app().get_subcommands([&name](CLI::App* sub) { return sub->get_name() == name; });
+  return found.empty() ? cli.add_group(name, description) : *found.front();
+}
+
+struct MethodOptions {
+  std::string method;  // "" = from the configuration
+  double k = NAN, zeta = NAN, wn_min = NAN;
+};
+
+void apply_method(const MethodOptions& m, im::ObserverOptions& o) {
+  if (!m.method.empty()) o.method = im::parse_observer_method(m.method, "--method");
+  if (std::isfinite(m.k)) o.k = m.k;
+  if (std::isfinite(m.zeta)) o.zeta = m.zeta;
+  if (std::isfinite(m.wn_min)) o.wn_min = m.wn_min;
+  throw_if_invalid(o.validate());
+}
+
+void add_method_options(CLI::App& cmd, const std::shared_ptr<MethodOptions>& m) {
+  cmd.add_option("--method", m->method,
+                 "observer gains: conventional (12) or proposed (22) (default: im.observer.method)")
+      ->check(CLI::IsMember({"conventional", "proposed", "poles"}));
+  cmd.add_option("--k", m->k, "conventional gains: pole ratio k (default im.observer.k)")
+      ->check(finite_number());
+  cmd.add_option("--zeta", m->zeta, "proposed gains: damping (default im.observer.zeta)")
+      ->check(finite_number());
+  cmd.add_option("--wn-min", m->wn_min, "proposed gains: minimum w_n (rad/s) (default im.observer.wn_min)")
+      ->check(finite_number());
+}
+
+io::Table to_table(const sim::TimeSeries& ts) {
+  io::Table t;
+  for (std::size_t c = 0; c < ts.columns(); ++c) t.add_column(ts.column_names()[c], ts.column(c));
+  return t;
+}
+
+}  // namespace
+
+void register_sim_im_commands(Cli& cli) {
+  sim::register_im_drive_config(cli.schema());
+
+  // ---- obstab simulate im ---------------------------------------------------------------------
+  struct Simulate {
+    std::string scenario = "steady-1800";
+    double t_end = 0.0;
+  };
+  auto s = std::make_shared<Simulate>();
+  auto ms = std::make_shared<MethodOptions>();
+  CLI::App& simulate = shared_group(cli, "simulate", "time-domain drive simulations");
+  std::string scenario_help = "Section IV scenario:";
+  for (const auto& n : sim::im_scenario_names()) scenario_help += " " + n;
+  CLI::App& sim_im = cli.add_command(
+      simulate, "im",
+      "sensorless IM drive of paper 002 (plant (1)-(4), observer (5)-(8), flux-oriented control, "
+      "10 kHz); columns t, speed_rpm, speed_rpm_est, speed_rpm_ref, T_L, T_e, i_ds, i_qs, "
+      "i_ds_est, i_qs_est, rotor_flux, rotor_flux_est, current_error",
+      Output::Data, [s, ms](Context& ctx) {
+        sim::ImDriveOptions o = sim::read_im_drive_options(ctx.config());
+        apply_method(*ms, o.observer);
+        sim::ImScenario sc = sim::im_scenario(s->scenario, o);
+        if (s->t_end < 0) throw InputError(fmt::format("--t-end = {}: must be >= 0 (s; 0 = the scenario's)", s->t_end));
+        if (s->t_end > 0) sc.t_end = s->t_end;
+        ctx.progress() << fmt::format("simulate im: {} with {} gains ({} s)\n", sc.name,
+                                      im::to_string(o.observer.method), sc.t_end);
+        const sim::ImSimulationResult r = sim::simulate_im_drive(o, sc);
+        ctx.progress() << fmt::format(
+            "simulate im: {} s simulated in {:.3f} s wall ({:.0f} simulated s per wall s); {}\n",
+            r.simulated_seconds, r.wall_seconds, r.simulated_seconds / r.wall_seconds, r.message);
+        if (r.diverged) ctx.warn("simulate im: " + r.message + " (time series up to there)");
+        ctx.write(to_table(r.series));
+      });
+  sim_im.add_option("--scenario", s->scenario, scenario_help)
+      ->check(CLI::IsMember(sim::im_scenario_names()))
+      ->capture_default_str();
+  add_method_options(sim_im, ms);
+  sim_im.add_option("--t-end", s->t_end, "end time (s); 0 = the scenario's")
+      ->check(finite_number())
+      ->capture_default_str();
+
+  // ---- obstab validate im ---------------------------------------------------------------------
+  auto v = std::make_shared<sim::ImValidationOptions>();
+  auto mv = std::make_shared<MethodOptions>();
+  CLI::App& validate =
+      shared_group(cli, "validate", "small-signal validation against the nonlinear dynamics");
+  CLI::App& val_im = cli.add_command(
+      validate, "im",
+      "nonlinear observer (5) + speed adaptation (8), motor held at the operating point, from small "
+      "perturbations of each error state vs exp(A t) e0 of the 5-state linear closed loop: "
+      "trajectory errors and their order in the perturbation (2 expected)",
+      Output::Json, [v, mv](Context& ctx) {
+        const sim::ImDriveOptions o = sim::read_im_drive_options(ctx.config());
+        im::ObserverOptions observer = o.observer;
+        apply_method(*mv, observer);
+        sim::ImValidationOptions vo = *v;
+        if (vo.rotor_flux == 0.0) vo.rotor_flux = o.control.rotor_flux_ref;
+        const auto r = sim::validate_im_small_signal(o.plant, observer, o.speed, vo);
+        Json doc;
+        doc["method"] = im::to_string(observer.method);
+        doc["speed_rpm"] = vo.speed_rpm;
+        doc["slip"] = vo.slip;
+        doc["rotor_flux"] = vo.rotor_flux;
+        doc["size"] = vo.size;
+        doc["t_end"] = vo.t_end;
+        doc["states"] = {"e_id", "e_iq", "e_lambda_d", "e_lambda_q", "omega_I"};
+        doc["linear_model"] = r.linear_model;
+        Json re = Json::array(), im_ = Json::array();
+        for (const auto& e : r.eigenvalues) {
+          re.push_back(e.real());
+          im_.push_back(e.imag());
+        }
+        doc["eigenvalues_re"] = re;
+        doc["eigenvalues_im"] = im_;
+        doc["spectral_abscissa"] = r.spectral_abscissa;
+        doc["linear_unstable"] = r.linear_unstable;
+        doc["all_grow_nonlinear"] = r.all_grow_nonlinear;
+        doc["all_decay_nonlinear"] = r.all_decay_nonlinear;
+        doc["min_error_order"] = r.min_error_order;
+        doc["max_error_order"] = r.max_error_order;
+        doc["max_relative_error"] = r.max_relative_error;
+        Json cases = Json::array();
+        for (const auto& c : r.cases) {
+          Json j;
+          j["state"] = c.state;
+          j["size"] = c.size;
+          j["error"] = c.error;
+          j["relative_error"] = c.relative_error;
+          if (std::isfinite(c.error_order)) j["error_order"] = c.error_order;
+          j["growth_linear"] = c.growth_linear;
+          j["growth_nonlinear"] = c.growth_nonlinear;
+          cases.push_back(j);
+        }
+        doc["cases"] = cases;
+        ctx.write(doc);
+      });
+  add_method_options(val_im, mv);
+  val_im.add_option("--speed-rpm", v->speed_rpm, "rotor speed (mechanical r/min)")
+      ->check(finite_number())
+      ->capture_default_str();
+  val_im.add_option("--slip", v->slip, "slip frequency (electrical rad/s; < 0 regenerating)")
+      ->check(finite_number())
+      ->capture_default_str();
+  val_im.add_option("--rotor-flux", v->rotor_flux, "rotor-flux magnitude (Vs); 0 = im.rotor_flux")
+      ->check(finite_number())
+      ->capture_default_str();
+  val_im.add_option("--size", v->size, "perturbation size (times 0.5 A, 0.5 A, 0.02 Vs, 0.02 Vs, 5 rad/s)")
+      ->check(finite_number())
+      ->capture_default_str();
+  val_im.add_option("--t-end", v->t_end, "horizon (s)")->check(finite_number())->capture_default_str();
+}
+
+}  // namespace obstab::cli
