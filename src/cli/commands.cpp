@@ -7,6 +7,7 @@ namespace obstab::cli {
 // Defined in the module's src/cli/<module>_commands.cpp:
 void register_pmsm_commands(Cli& cli);
 void register_im_commands(Cli& cli);
+void register_sim_im_commands(Cli& cli);
 void register_reproduce_command(Cli& cli);
 void register_sim_pmsm_commands(Cli& cli);  // sim_pmsm_commands.cpp
 
@@ -14,6 +15,7 @@ void register_all_commands(Cli& cli) {
   // One line per module:
   register_pmsm_commands(cli);
   register_im_commands(cli);
+  register_sim_im_commands(cli);
   register_reproduce_command(cli);
   register_sim_pmsm_commands(cli);
 }
