@@ -9,6 +9,7 @@ void register_pmsm_commands(Cli& cli);
 void register_im_commands(Cli& cli);
 void register_reproduce_command(Cli& cli);
 void register_sim_pmsm_commands(Cli& cli);  // sim_pmsm_commands.cpp
+void register_tune_commands(Cli& cli);      // tune_commands.cpp
 
 void register_all_commands(Cli& cli) {
   // One line per module:
@@ -16,5 +17,6 @@ void register_all_commands(Cli& cli) {
   register_im_commands(cli);
   register_reproduce_command(cli);
   register_sim_pmsm_commands(cli);
+  register_tune_commands(cli);
 }
 }  // namespace obstab::cli
