@@ -44,6 +44,8 @@ class Reproduction {
   // Runs `obstab <args...> --config <the run's configuration>` in-process; throws
   // std::runtime_error with the command line when it does not exit with code 0.
   void run(std::vector<std::string> args) const;
+  // The same, returning the exit code instead of throwing (for runs that are expected to fail).
+  int run_status(std::vector<std::string> args) const;
   // Path of a data file: DIR/data/<name>.
   std::string data(const std::string& name) const;
   // Reads a JSON file written by run().

@@ -58,18 +58,22 @@ std::ostream& Reproduction::progress() const {
 }
 
 void Reproduction::run(std::vector<std::string> args) const {
+  const int code = run_status(args);
+  if (code != 0) {
+    std::string line;
+    for (const auto& a : args) line += (line.empty() ? "" : " ") + a;
+    throw std::runtime_error(fmt::format("`obstab {}` exited with code {}", line, code));
+  }
+}
+
+int Reproduction::run_status(std::vector<std::string> args) const {
   Cli sub;
   register_all_commands(sub);
   std::vector<std::string> full = {"obstab", "--quiet", "--config", config_file_};
   full.insert(full.end(), args.begin(), args.end());
   std::vector<const char*> argv;
   for (const auto& a : full) argv.push_back(a.c_str());
-  const int code = sub.run(static_cast<int>(argv.size()), argv.data());
-  if (code != 0) {
-    std::string line;
-    for (const auto& a : args) line += (line.empty() ? "" : " ") + a;
-    throw std::runtime_error(fmt::format("`obstab {}` exited with code {}", line, code));
-  }
+  return sub.run(static_cast<int>(argv.size()), argv.data());
 }
 
 std::string Reproduction::data(const std::string& name) const {

@@ -8,6 +8,7 @@
 #include <complex>
 #include <Eigen/Dense>
 #include <limits>
+#include <map>
 
 #include "obstab/core/eigen.hpp"
 #include "reproduce.hpp"
@@ -94,11 +95,120 @@ void pmsm_map(Reproduction& r) {
          r.data("pmsm_flux_map.csv")});
   r.figure({"pmsm_flux_map", "Stability of (38) over speed and stator-current magnitude (MTPA, positive torque)",
             "stability_map.gp",
-            {{"file", "pmsm_flux_map.csv"}, {"xcol", "speed_pu"}, {"ycol", "current_pu"},
+            {{"file", "pmsm_flux_map.csv"}, {"xcol", "speed_pu"}, {"ycol", "current_pu"}, {"verdictcol", "verdict"},
              {"xlabel_text", "speed w_{m0} (p.u.)"}, {"ylabel_text", "stator current |i_s| (p.u.)"},
              {"title_text", "(38): speed x current stability map"}}});
 }
 
+
+// Time-domain PMSM drive (paper 001, Section V).
+using Columns = std::map<std::string, std::vector<double>>;
+
+// Index of the first sample with t >= time.
+std::size_t at(const Columns& c, double time) {
+  const auto& t = c.at("t");
+  return static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), time) - t.begin());
+}
+
+// Relative error |x_est - x| / |x| of two columns at sample i.
+double rel(const Columns& c, const std::string& x, std::size_t i) {
+  return std::abs(c.at(x + "_est")[i] - c.at(x)[i]) / std::abs(c.at(x)[i]);
+}
+
+// First time in [t0, t1) after which the relative error of x stays below tol (NaN if never).
+double settling_time(const Columns& c, const std::string& x, double t0, double t1, double tol) {
+  const std::size_t i0 = at(c, t0), i1 = std::min(at(c, t1), c.at("t").size());
+  double settled = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t i = i0; i < i1; ++i) {
+    if (rel(c, x, i) >= tol) settled = std::numeric_limits<double>::quiet_NaN();
+    else if (std::isnan(settled)) settled = c.at("t")[i];
+  }
+  return settled;
+}
+
+double mean_abs(const std::vector<double>& v, std::size_t i0, std::size_t i1) {
+  double s = 0;
+  for (std::size_t i = i0; i < i1; ++i) s += std::abs(v[i]);
+  return i1 > i0 ? s / static_cast<double>(i1 - i0) : 0.0;
+}
+
+const std::map<std::string, std::string> kPmsmPanels = {
+    {"p1", "omega_m omega_m_est omega_m_ref"}, {"y1", "speed (rad/s)"},
+    {"p2", "T_L T_e T_e_est"},                 {"y2", "torque (N m)"},
+    {"p3", "theta_m_err"},                     {"y3", "position error (rad)"}};
+
+Figure pmsm_sim_figure(const std::string& name, const std::string& title, const std::string& file,
+                       std::map<std::string, std::string> extra) {
+  Figure f{name, title, "timeseries.gp", kPmsmPanels};
+  f.variables["file"] = file;
+  f.variables["title_text"] = title.substr(0, title.find(':'));
+  for (auto& [k, v] : extra) f.variables[k] = v;
+  return f;
+}
+
+void pmsm_sim(Reproduction& r) {
+  // Fig. 7: PM-flux adaptation.
+  r.run({"simulate", "pmsm", "--scenario", "flux-adaptation", "--record-every", "5", "--format", "csv", "--out",
+         r.data("pmsm_fig7_flux_adaptation.csv")});
+  const Columns f7 = r.read_csv("pmsm_fig7_flux_adaptation.csv");
+  const double err_before_load = rel(f7, "psi_pm", at(f7, 0.99));
+  double worst_after_load = 0;
+  for (std::size_t i = at(f7, 1.0); i < f7.at("t").size(); ++i) worst_after_load = std::max(worst_after_load, rel(f7, "psi_pm", i));
+  r.claim({"001", "Sec. V-A, Fig. 7: a 15 % PM-flux error is practically removed after the acceleration, and the "
+                  "nominal load step does not disturb the estimate",
+           fmt::format("|psi_pm error| {:.2f} % at t = 0.99 s, at most {:.2f} % after the load step at 1 s",
+                       100 * err_before_load, 100 * worst_after_load),
+           err_before_load < 0.02 && worst_after_load < 0.02, "'practically removed' read as below 2 %"});
+  r.figure(pmsm_sim_figure("pmsm_fig7", "Paper 001 Fig. 7: PM-flux adaptation (simulation)", "pmsm_fig7_flux_adaptation.csv",
+                           {{"p4", "psi_pm psi_pm_est"}, {"y4", "PM flux (Vs)"}}));
+
+  // Fig. 10: stator-resistance adaptation.
+  r.run({"simulate", "pmsm", "--scenario", "resistance-adaptation", "--record-every", "5", "--format", "csv", "--out",
+         r.data("pmsm_fig10_resistance_adaptation.csv")});
+  const Columns f10 = r.read_csv("pmsm_fig10_resistance_adaptation.csv");
+  const double t_end10 = f10.at("t").back();
+  const double s1 = settling_time(f10, "R_s", 1.0, 2.0, 0.05) - 1.0;
+  const double s2 = settling_time(f10, "R_s", 2.0, t_end10 + 1.0, 0.05) - 2.0;
+  r.claim({"001", "Sec. V-B, Fig. 10: the R_s estimate converges close to the actual resistance in less than 1 s "
+                  "(after the load step at 1 s and after the 1-ohm step of R_s at 2 s)",
+           fmt::format("within 5 % after {:.2f} s (load step) and {:.2f} s (R_s step)", s1, s2),
+           s1 < 1.0 && s2 < 1.0, "'close' read as within 5 % and staying there; NaN = never"});
+  r.figure(pmsm_sim_figure("pmsm_fig10", "Paper 001 Fig. 10: stator-resistance adaptation (simulation)",
+                           "pmsm_fig10_resistance_adaptation.csv",
+                           {{"p4", "omega_eps"}, {"y4", "w_eps (rad/s)"}, {"p5", "R_s R_s_est"}, {"y5", "R_s (ohm)"}}));
+
+  // Fig. 13: 15 % resistance error, with and without adaptation.
+  double err[2];
+  const char* modes[2] = {"on", "off"};
+  for (int k = 0; k < 2; ++k) {
+    const std::string name = fmt::format("pmsm_fig13_resistance_error_adaptation_{}.csv", modes[k]);
+    r.run({"simulate", "pmsm", "--scenario", "resistance-error", "--adaptation", modes[k], "--record-every", "5",
+           "--format", "csv", "--out", r.data(name)});
+    const Columns c = r.read_csv(name);
+    err[k] = mean_abs(c.at("theta_m_err"), at(c, 2.5), c.at("t").size());
+    r.figure(pmsm_sim_figure(fmt::format("pmsm_fig13{}", k == 0 ? "b" : "a"),
+                             fmt::format("Paper 001 Fig. 13({}): 15 % R_s error, adaptation {} (simulation)",
+                                         k == 0 ? "b" : "a", modes[k]),
+                             name, {{"p4", "R_s R_s_est"}, {"y4", "R_s (ohm)"}}));
+  }
+  r.claim({"001", "Sec. V-B, Fig. 13: with a 15 % R_s error the position error after the acceleration at 2 s is smaller "
+                  "with the resistance adaptation",
+           fmt::format("mean |theta_m_err| on t > 2.5 s: {:.4f} rad with, {:.4f} rad without adaptation", err[0], err[1]),
+           err[0] < err[1], ""});
+  const int lost = r.run_status({"simulate", "pmsm", "--scenario", "resistance-error", "--adaptation", "off",
+                                 "--resistance-error", "1.28", "--record-every", "50", "--format", "csv", "--out",
+                                 r.data("pmsm_resistance_error_28pct_off.csv")});
+  double worst = 0;
+  if (lost == 0) {
+    const Columns c = r.read_csv("pmsm_resistance_error_28pct_off.csv");
+    for (std::size_t i = at(c, 2.0); i < c.at("t").size(); ++i) worst = std::max(worst, std::abs(c.at("theta_m_err")[i]));
+  }
+  const bool unstable = lost != 0 || worst > 3.14159265358979323846 / 2;
+  r.claim({"001", "Sec. V-B: with a 28 % resistance error the drive becomes unstable without the resistance adaptation",
+           lost != 0 ? "simulation diverged (non-finite states)"
+                     : fmt::format("largest |theta_m_err| after 2 s: {:.3f} rad", worst),
+           unstable, "unstable = diverged or position error beyond pi/2 after the acceleration"});
+}
 
 // ---------------------------------------------------------------- paper 002 (induction motor)
 
@@ -138,7 +248,9 @@ void im_poles(Reproduction& r) {
   r.claim({"002", "Sec. III-C: at 1800 r/min the dominant motor pole is about -160 ± j10 rad/s",
            "dominant motor pole " + pole_text(motor),
            std::abs(motor.real() + 160) < 30 && std::abs(std::abs(motor.imag()) - 10) < 15,
-           "tolerance ±30 rad/s on the real part, ±15 rad/s on the imaginary part (the paper reads it off a plot)"});
+           "tolerance ±30 rad/s on Re, ±15 rad/s on Im. The real parts of each motor pole pair add up to "
+           "-(R_s/(sigma L_s) + R_r/(sigma L_r)) = -122 rad/s for Table I, so -160 ± j10 cannot be a pole of the "
+           "Table I motor (the paper's Fig. 3 may use other data)"});
   r.claim({"002", "Sec. IV, Fig. 3: with k = 1 the dominant observer poles at 1800 r/min (about -160 ± j40, 165 rad/s) "
                   "are slower than the 377 rad/s operating frequency",
            fmt::format("dominant observer pole {}, |p| = {:.0f} rad/s vs w = {:.0f} rad/s", pole_text(observer),
@@ -175,7 +287,9 @@ void im_bode(Reproduction& r) {
                   "conventional one",
            fmt::format("most negative phase {:.1f} deg; ratio conventional/proposed {:.2f}", min_phase[1],
                        min_phase[0] / min_phase[1]),
-           min_phase[1] >= -50 && min_phase[0] / min_phase[1] > 1.5, "'up to -45' read as >= -50 deg, 'twice' as ratio > 1.5"});
+           min_phase[1] >= -50 && min_phase[0] / min_phase[1] > 1.5, "'up to -45' read as >= -50 deg, 'twice' as ratio > 1.5. G'22 tends to 1/(c s) at high frequency (the "
+           "numerator of (9) is of degree 3, the denominator of degree 4), so its phase tends to -90 deg for any "
+           "gains; the paper's -45 deg can only hold on a limited frequency range, which it does not give"});
 }
 
 void im_critical(Reproduction& r) {
@@ -230,14 +344,92 @@ void im_map(Reproduction& r) {
   const json prop = r.read_json("im_map_proposed.json");
   const json convj = r.read_json("im_map_conventional.json");
   r.claim({"002", "Sec. III-C: the proposed gains minimise the unstable region",
-           fmt::format("unstable points: {} (proposed) vs {} (conventional)", prop["unstable_points"].get<long>(),
-                       convj["unstable_points"].get<long>()),
-           prop["unstable_points"].get<long>() < convj["unstable_points"].get<long>(), ""});
+           fmt::format("unstable points: {} (proposed) vs {} (conventional)", prop["summary"]["unstable_points"].get<long>(),
+                       convj["summary"]["unstable_points"].get<long>()),
+           prop["summary"]["unstable_points"].get<long>() < convj["summary"]["unstable_points"].get<long>(),
+           "the proposed gains keep only the w_e = 0 points, where no observer can see the speed"});
   r.claim({"002", "Sec. III-B: condition (13) predicts the stability of the speed-adaptive observer",
            fmt::format("agreement with the 5-state eigenvalues: {:.1f} % (conventional), {:.1f} % (proposed)",
-                       100 * convj["critical_condition_agreement"].get<double>(),
-                       100 * prop["critical_condition_agreement"].get<double>()),
-           convj["critical_condition_agreement"].get<double>() > 0.9, "(13) is a high-gain approximation: > 90 % expected"});
+                       100 * convj["summary"]["critical_condition_agreement"].get<double>(),
+                       100 * prop["summary"]["critical_condition_agreement"].get<double>()),
+           convj["summary"]["critical_condition_agreement"].get<double>() > 0.9, "(13) is a high-gain approximation: > 90 % expected"});
+}
+
+// Time-domain IM drive (paper 002, Section IV, in simulation).
+const std::map<std::string, std::string> kImPanels = {
+    {"p1", "speed_rpm speed_rpm_est speed_rpm_ref"}, {"y1", "speed (r/min)"},
+    {"p2", "T_L T_e"},                               {"y2", "torque (N m)"},
+    {"p3", "rotor_flux rotor_flux_est"},             {"y3", "rotor flux (Vs)"},
+    {"p4", "current_error"},                         {"y4", "|e_i| (A)"}};
+
+double rms(const std::vector<double>& v, std::size_t i0, std::size_t i1) {
+  double s = 0;
+  for (std::size_t i = i0; i < i1; ++i) s += v[i] * v[i];
+  return i1 > i0 ? std::sqrt(s / static_cast<double>(i1 - i0)) : 0.0;
+}
+
+void im_sim(Reproduction& r) {
+  const char* methods[2] = {"conventional", "proposed"};
+  const std::vector<std::pair<std::string, std::string>> scenarios = {
+      {"steady-100", "Fig. 8: 100 r/min steady state"},
+      {"steady-1800", "Fig. 9: 1800 r/min steady state"},
+      {"motoring-30", "Fig. 10: 30 r/min motoring, 125 % and 150 % load steps"},
+      {"regenerating-110", "Fig. 11: 110 r/min regenerating, 125 % and 150 % load steps"},
+      {"motoring-1800", "Fig. 12: 1800 r/min motoring, 125 % and 150 % load steps"},
+      {"regenerating-1800", "Fig. 13: 1800 r/min regenerating, 125 % and 150 % load steps"},
+      {"ramp-110", "Fig. 14: 110 r/min regenerating, 0 to 150 % load ramp over 15 s"},
+      {"unstable-regen", "a regenerating point inside the conventional gains' unstable region"}};
+  std::map<std::string, double> end_time, error_rms;
+  for (const auto& [scenario, title] : scenarios) {
+    for (int m = 0; m < 2; ++m) {
+      // The experiments of Figs. 10-14 use the proposed gains only; both are run where the paper compares.
+      const bool compare = scenario.rfind("steady", 0) == 0 || scenario == "unstable-regen";
+      if (m == 0 && !compare) continue;
+      const std::string name = fmt::format("im_sim_{}_{}.csv", scenario, methods[m]);
+      std::vector<std::string> args = {"simulate", "im", "--scenario", scenario, "--method", methods[m]};
+      if (m == 0) args.insert(args.end(), {"--k", "1.3"});
+      args.insert(args.end(), {"--format", "csv", "--out", r.data(name)});
+      r.run(args);
+      const Columns c = r.read_csv(name);
+      end_time[name] = c.at("t").back();
+      error_rms[name] = rms(c.at("current_error"), at(c, 0.05), c.at("t").size());
+      Figure f{"im_sim_" + scenario + "_" + methods[m],
+               fmt::format("Paper 002 {} ({} gains, simulation)", title, methods[m]), "timeseries.gp", kImPanels};
+      f.variables["file"] = name;
+      f.variables["title_text"] = fmt::format("{}, {} gains", scenario, methods[m]);
+      r.figure(f);
+    }
+  }
+  const double conv = error_rms["im_sim_steady-1800_conventional.csv"], prop = error_rms["im_sim_steady-1800_proposed.csv"];
+  r.claim({"002", "Sec. IV, Figs. 8, 9: at 1800 r/min the current estimation error is markedly larger with the "
+                  "conventional gains (k = 1.3) than with the proposed gains",
+           fmt::format("RMS |e_i| after 0.05 s: {:.4g} A conventional, {:.4g} A proposed (ratio {:.0f})", conv, prop,
+                       conv / prop),
+           conv > 3 * prop, "'markedly' read as more than 3 times; the observer starts with a 10 % flux error"});
+  bool all_stable = true;
+  std::string lost;
+  for (const auto& [scenario, title] : scenarios) {
+    if (scenario == "unstable-regen") continue;
+    (void)title;
+    const std::string csv = fmt::format("im_sim_{}_proposed.csv", scenario);
+    const auto it = end_time.find(csv);
+    if (it == end_time.end()) continue;
+    const Columns c = r.read_csv(csv);
+    double worst = 0;
+    for (std::size_t i = 0; i < c.at("t").size(); ++i)
+      worst = std::max(worst, std::abs(c.at("speed_rpm_est")[i] - c.at("speed_rpm")[i]));
+    if (worst > 100) { all_stable = false; lost += " " + scenario; }
+  }
+  r.claim({"002", "Sec. IV, Figs. 10-14: with the proposed gains the drive is stable in all the load tests, up to 150 % "
+                  "load, motoring and regenerating, at 30, 110 and 1800 r/min",
+           all_stable ? "speed estimate within 100 r/min in every scenario" : "estimate lost in:" + lost, all_stable,
+           "inertia J = 0.05 kg m^2 assumed (Table I gives none)"});
+  const double t_conv = end_time["im_sim_unstable-regen_conventional.csv"];
+  const double t_prop = end_time["im_sim_unstable-regen_proposed.csv"];
+  r.claim({"002", "Sec. III-B: inside the regenerating unstable region of the conventional gains the drive loses the "
+                  "speed estimate; the proposed gains keep it",
+           fmt::format("conventional run ends at {:.2f} s (estimate lost), proposed runs to {:.2f} s", t_conv, t_prop),
+           t_conv < t_prop, "operating point picked from the im map: 200 r/min, -175 % load"});
 }
 
 }  // namespace
@@ -247,10 +439,12 @@ const std::vector<ReproducePart>& reproduce_parts() {
       {"pmsm-poles", "paper 001 Fig. 5: pole loci of (38) and (39) against speed", pmsm_poles},
       {"pmsm-stability", "paper 001 Sec. IV-D: unstable speed ranges of (38) and (39)", pmsm_stability},
       {"pmsm-map", "paper 001: speed x current stability map of (38)", pmsm_map},
+      {"pmsm-sim", "paper 001 Figs. 7, 10, 13: time-domain drive with PM-flux and R_s adaptation", pmsm_sim},
       {"im-poles", "paper 002 Figs. 3, 6: observer and motor pole loci against speed", im_poles},
       {"im-bode", "paper 002 Figs. 4, 7: Bode plots of G'22(s), conventional and proposed gains", im_bode},
       {"im-critical", "paper 002 (14), (19): critical frequency against speed", im_critical},
       {"im-map", "paper 002: speed x slip stability maps of the observer with speed adaptation", im_map},
+      {"im-sim", "paper 002 Figs. 8-14: time-domain drive with conventional and proposed gains", im_sim},
   };
   return parts;
 }
