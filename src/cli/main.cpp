@@ -6,11 +6,13 @@
 namespace obstab::cli {
 // Defined in the module's src/cli/<module>_commands.cpp:
 void register_reproduce_command(Cli& cli);
+void register_check_command(Cli& cli);
 
 // Every command of obstab (also used by `obstab reproduce` to run commands in-process).
 void register_all_commands(Cli& cli) {
   // One line per module:
   register_reproduce_command(cli);
+  register_check_command(cli);
 }
 }  // namespace obstab::cli
 

@@ -38,3 +38,18 @@ set_tests_properties(package.consumer PROPERTIES FIXTURES_REQUIRED obstab_stagin
 add_test(NAME package.cli COMMAND ${OBSTAB_STAGING}/${CMAKE_INSTALL_BINDIR}/obstab report)
 set_tests_properties(package.cli PROPERTIES FIXTURES_REQUIRED obstab_staging
                      PASS_REGULAR_EXPRESSION "^obstab [0-9.]+ stability report")
+
+# examples/consumer-tests: a user's Catch2 stability tests (obstab/testing.hpp) against the install.
+add_test(NAME package.consumer_tests
+         COMMAND ${CMAKE_CTEST_COMMAND}
+                 --build-and-test ${PROJECT_SOURCE_DIR}/examples/consumer-tests
+                                  ${CMAKE_CURRENT_BINARY_DIR}/consumer-tests-build
+                 --build-generator ${CMAKE_GENERATOR}
+                 --build-options -DCMAKE_PREFIX_PATH=${OBSTAB_STAGING}
+                                 -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
+                                 -DCMAKE_BUILD_TYPE=${_consumer_build_type}
+                                 "-DCMAKE_CXX_FLAGS=${_consumer_flags}"
+                                 "-DCMAKE_EXE_LINKER_FLAGS=${_consumer_flags}"
+                 --test-command ${CMAKE_CTEST_COMMAND} --output-on-failure)
+set_tests_properties(package.consumer_tests PROPERTIES FIXTURES_REQUIRED obstab_staging
+                     PASS_REGULAR_EXPRESSION "100% tests passed")

@@ -1,0 +1,311 @@
+// `obstab check --require "<requirement>" [--require ...]`: the stability requirements of
+// include/obstab/testing.hpp from the command line (issue 11). Exit 0 when every requirement
+// holds, 1 when one fails (the report on stdout says which and where), 2 on bad input.
+//
+// Requirement syntax (words separated by spaces; README "Testing stability margins in your own CI"):
+//   flux-loop stable over A..B pu [margin S rad/s]              (38) Re <= -S over speeds A..B
+//   resistance-loop stable over A..B pu [margin S rad/s]        (39)
+//   flux-loop damping >= Z over A..B pu                         (also resistance-loop)
+//   speed-loop phase-margin >= X deg over A..B rpm [slip S rad/s]      IM (10)
+//   critical-frequency zero over A..B rpm [tolerance T rad/s]          IM (14)
+//   speed-slip-map stable over A..B rpm slip C..D rad/s                IM (10) on the map
+// optional modifiers, any order: points N (speed grid), slip-points M (map), current C pu and
+// torque-sign 1|-1 (PMSM operating point).
+//
+// The motor and tuning come from the effective configuration (pmsm.*, im.* keys of --config /
+// --set) when the modules register those keys, else from the modules' defaults.
+#include <cmath>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "cli.hpp"
+#include "obstab/testing.hpp"
+
+namespace obstab::cli {
+namespace {
+
+// ---- configuration readers (only keys the schema knows; defaults otherwise) -------------------
+
+void read(const io::Config& c, const std::string& key, double& v) {
+  if (c.has(key)) v = c.get_double(key);
+}
+void read(const io::Config& c, const std::string& key, int& v) {
+  if (c.has(key)) v = static_cast<int>(c.get_int(key));
+}
+
+pmsm::AnalysisSetup read_pmsm(const io::Config& c) {
+  pmsm::AnalysisSetup s;
+  auto& m = s.motor;
+  read(c, "pmsm.R_s", m.R_s);
+  read(c, "pmsm.L_d", m.L_d);
+  read(c, "pmsm.L_q", m.L_q);
+  read(c, "pmsm.psi_pm", m.psi_pm);
+  read(c, "pmsm.pole_pairs", m.pole_pairs);
+  read(c, "pmsm.J", m.J);
+  read(c, "pmsm.U_N", m.U_N);
+  read(c, "pmsm.I_N", m.I_N);
+  read(c, "pmsm.f_N", m.f_N);
+  read(c, "pmsm.T_N", m.T_N);
+  auto& t = s.tuning;
+  read(c, "pmsm.observer.alpha_fo_pu", t.alpha_fo_pu);
+  read(c, "pmsm.observer.k_psi_pu", t.k_psi_pu);
+  if (c.has("pmsm.observer.psi_schedule")) t.psi_schedule = pmsm::parse_psi_schedule(c.get_string("pmsm.observer.psi_schedule"));
+  read(c, "pmsm.observer.alpha_R_pu", t.alpha_R_pu);
+  read(c, "pmsm.observer.alpha_i_pu", t.alpha_i_pu);
+  read(c, "pmsm.observer.omega_delta_pu", t.omega_delta_pu);
+  read(c, "pmsm.observer.omega_psi_pu", t.omega_psi_pu);
+  read(c, "pmsm.observer.u_c", t.u_c);
+  read(c, "pmsm.observer.f_c", t.f_c);
+  return s;
+}
+
+testing::ImSetup read_im(const io::Config& c) {
+  testing::ImSetup s;
+  auto& m = s.motor;
+  read(c, "im.R_s", m.R_s);
+  read(c, "im.R_r", m.R_r);
+  read(c, "im.L_m", m.L_m);
+  if (c.has("im.L_s") && c.has("im.L_r")) {
+    m.L_s = c.get_double("im.L_s");
+    m.L_r = c.get_double("im.L_r");
+  } else if (c.has("im.L_sigma")) {
+    const auto split = im::split_leakage(m.L_m, c.get_double("im.L_sigma"), im::LeakageSplit::equal);
+    m.L_s = split.L_s;
+    m.L_r = split.L_r;
+  }
+  read(c, "im.poles", m.poles);
+  read(c, "im.f_N", m.f_N);
+  read(c, "im.U_N", m.U_N);
+  read(c, "im.I_N", m.I_N);
+  read(c, "im.rated_rpm", m.rated_rpm);
+  read(c, "im.P_N", m.P_N);
+  read(c, "im.rotor_flux", s.rotor_flux);
+  auto& o = s.observer;
+  if (c.has("im.observer.method")) o.method = im::parse_observer_method(c.get_string("im.observer.method"));
+  read(c, "im.observer.k", o.k);
+  read(c, "im.observer.zeta", o.zeta);
+  read(c, "im.observer.wn_min", o.wn_min);
+  double re1 = o.pole1.real(), im1 = o.pole1.imag(), re2 = o.pole2.real(), im2 = o.pole2.imag();
+  read(c, "im.observer.pole1_re", re1);
+  read(c, "im.observer.pole1_im", im1);
+  read(c, "im.observer.pole2_re", re2);
+  read(c, "im.observer.pole2_im", im2);
+  o.pole1 = {re1, im1};
+  o.pole2 = {re2, im2};
+  read(c, "im.speed.K_P", s.speed_loop.K_P);
+  read(c, "im.speed.K_I", s.speed_loop.K_I);
+  return s;
+}
+
+// ---- the requirement language ------------------------------------------------------------------
+
+class Parser {
+ public:
+  explicit Parser(std::string text) : text_(std::move(text)) {
+    std::istringstream in(text_);
+    for (std::string w; in >> w;) words_.push_back(w);
+  }
+  [[noreturn]] void fail(const std::string& why) const {
+    throw InputError(fmt::format("--require \"{}\": {}", text_, why));
+  }
+  bool done() const { return pos_ >= words_.size(); }
+  std::string next(const char* expected) {
+    if (done()) fail(fmt::format("ends early, expected {}", expected));
+    return words_[pos_++];
+  }
+  void expect(const std::string& word) {
+    const auto w = next(("'" + word + "'").c_str());
+    if (w != word) fail(fmt::format("word {} is '{}', expected '{}'", pos_, w, word));
+  }
+  double number(const char* what) {
+    const auto w = next(what);
+    return to_number(w, what);
+  }
+  double to_number(const std::string& w, const char* what) const {
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(w, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != w.size() || w.empty()) fail(fmt::format("'{}' is not a number ({})", w, what));
+    if (!std::isfinite(v)) fail(fmt::format("{} = {}: must be finite", what, w));
+    return v;
+  }
+  int count(const char* what) {
+    const double v = number(what);
+    if (v != std::floor(v) || v < 1 || v > 1e6) fail(fmt::format("{} = {}: must be an integer in [1, 1000000]", what, v));
+    return static_cast<int>(v);
+  }
+  // "A..B" followed by the unit word.
+  testing::Range range(const char* what, const std::string& unit) {
+    const auto w = next(what);
+    const auto dots = w.find("..", 1);
+    if (dots == std::string::npos) fail(fmt::format("'{}' is not a range A..B ({})", w, what));
+    testing::Range r;
+    r.lo = to_number(w.substr(0, dots), what);
+    r.hi = to_number(w.substr(dots + 2), what);
+    if (r.lo >= r.hi) fail(fmt::format("{} {}: must have A < B", what, w));
+    expect(unit);
+    return r;
+  }
+  const std::string& text() const { return text_; }
+
+ private:
+  std::string text_;
+  std::vector<std::string> words_;
+  std::size_t pos_ = 0;
+};
+
+struct Requirement {
+  std::string text;
+  std::function<testing::CheckResult()> run;
+};
+
+Requirement parse_requirement(const std::string& text, const io::Config& config) {
+  Parser p(text);
+  const std::string subject = p.next("a subject (flux-loop, resistance-loop, speed-loop, critical-frequency, "
+                                     "speed-slip-map)");
+  const bool pmsm_subject = subject == "flux-loop" || subject == "resistance-loop";
+  std::string property;
+  double threshold = 0;
+  if (pmsm_subject) {
+    property = p.next("'stable' or 'damping'");
+    if (property == "damping") {
+      p.expect(">=");
+      threshold = p.number("damping");
+    } else if (property != "stable") {
+      p.fail(fmt::format("'{}' after {}: expected 'stable' or 'damping'", property, subject));
+    }
+  } else if (subject == "speed-loop") {
+    p.expect("phase-margin");
+    p.expect(">=");
+    threshold = p.number("phase margin");
+    p.expect("deg");
+  } else if (subject == "critical-frequency") {
+    p.expect("zero");
+  } else if (subject == "speed-slip-map") {
+    p.expect("stable");
+  } else {
+    p.fail(fmt::format("unknown subject '{}' (expected flux-loop, resistance-loop, speed-loop, "
+                       "critical-frequency or speed-slip-map)",
+                       subject));
+  }
+  p.expect("over");
+  testing::Range speeds = p.range("speed range", pmsm_subject ? "pu" : "rpm");
+  testing::Range slips{0, 0, 1};
+  bool have_slip_range = false;
+  double margin = 0, tolerance = 1e-9, slip = 0, current = -1;
+  int torque_sign = 0, slip_points = 21;
+  while (!p.done()) {
+    const auto w = p.next("a modifier");
+    if (w == "margin" && pmsm_subject && property == "stable") {
+      margin = p.number("margin");
+      p.expect("rad/s");
+      if (margin < 0) p.fail(fmt::format("margin = {}: must be >= 0 (rad/s)", margin));
+    } else if (w == "points") {
+      speeds.points = p.count("points");
+      if (speeds.points < 2) p.fail("points = 1: must be >= 2");
+    } else if (w == "current" && pmsm_subject) {
+      current = p.number("current");
+      p.expect("pu");
+      if (current < 0) p.fail(fmt::format("current = {}: must be >= 0 (p.u.)", current));
+    } else if (w == "torque-sign" && pmsm_subject) {
+      const double v = p.number("torque-sign");
+      if (v != 1 && v != -1) p.fail(fmt::format("torque-sign = {}: must be 1 or -1", v));
+      torque_sign = static_cast<int>(v);
+    } else if (w == "slip" && subject == "speed-loop") {
+      slip = p.number("slip");
+      p.expect("rad/s");
+    } else if (w == "slip" && subject == "speed-slip-map") {
+      slips = p.range("slip range", "rad/s");
+      have_slip_range = true;
+    } else if (w == "slip-points" && subject == "speed-slip-map") {
+      slip_points = p.count("slip-points");
+      if (slip_points < 2) p.fail("slip-points = 1: must be >= 2");
+    } else if (w == "tolerance" && subject == "critical-frequency") {
+      tolerance = p.number("tolerance");
+      p.expect("rad/s");
+      if (tolerance < 0) p.fail(fmt::format("tolerance = {}: must be >= 0 (rad/s)", tolerance));
+    } else {
+      p.fail(fmt::format("unexpected '{}' (modifiers of {}: {})", w, subject,
+                         pmsm_subject ? "margin S rad/s (stable only), points N, current C pu, torque-sign 1|-1"
+                         : subject == "speed-loop"         ? "slip S rad/s, points N"
+                         : subject == "critical-frequency" ? "tolerance T rad/s, points N"
+                                                           : "slip C..D rad/s, points N, slip-points M"));
+    }
+  }
+  if (subject == "speed-slip-map") {
+    if (!have_slip_range) p.fail("speed-slip-map needs 'slip C..D rad/s'");
+    slips.points = slip_points;
+  }
+  if (static_cast<long long>(speeds.points) * slips.points > kMaxGridPoints)
+    p.fail(fmt::format("grid of {} x {} points: must have at most {} points", speeds.points, slips.points,
+                       kMaxGridPoints));
+
+  Requirement r{text, {}};
+  if (pmsm_subject) {
+    auto setup = read_pmsm(config);
+    setup.loop = subject == "flux-loop" ? pmsm::Loop::flux : pmsm::Loop::resistance;
+    if (current >= 0) setup.current_pu = current;
+    if (torque_sign != 0) setup.torque_sign = torque_sign;
+    throw_if_invalid(setup.validate());
+    if (property == "damping") {
+      if (threshold < -1 || threshold > 1) p.fail(fmt::format("damping = {}: must be in [-1, 1]", threshold));
+      r.run = [=] { return testing::pmsm_damping_at_least(setup, speeds, threshold); };
+    } else {
+      r.run = [=] { return testing::pmsm_loop_stable(setup, speeds, margin); };
+    }
+    return r;
+  }
+  const auto setup = read_im(config);
+  throw_if_invalid(setup.validate());
+  if (subject == "speed-loop") {
+    if (threshold < -180 || threshold > 180) p.fail(fmt::format("phase margin = {}: must be in [-180, 180] (deg)", threshold));
+    r.run = [=] { return testing::im_phase_margin_at_least(setup, speeds, threshold, slip); };
+  } else if (subject == "critical-frequency") {
+    r.run = [=] { return testing::im_critical_frequency_zero(setup, speeds, tolerance); };
+  } else {
+    r.run = [=] { return testing::im_map_stable(setup, speeds, slips); };
+  }
+  return r;
+}
+
+}  // namespace
+
+void register_check_command(Cli& cli) {
+  auto requires_ = std::make_shared<std::vector<std::string>>();
+  CLI::App& check = cli.add_command(
+      cli.app(), "check",
+      "check stability requirements (obstab/testing.hpp); exit 0 when all hold, 1 when one fails, 2 on bad input",
+      Output::Text, [requires_](Context& ctx) {
+        // Parse every requirement first: a typo in the third is bad input, not a failure.
+        std::vector<Requirement> list;
+        for (const auto& text : *requires_) list.push_back(parse_requirement(text, ctx.config()));
+        std::string report;
+        int failed = 0;
+        for (const auto& r : list) {
+          const auto result = r.run();
+          if (!result.ok) ++failed;
+          report += fmt::format("{} {}\n  {}\n", result.ok ? "PASS" : "FAIL", r.text, result.message);
+        }
+        report += fmt::format("{} of {} requirements hold\n", list.size() - static_cast<std::size_t>(failed),
+                              list.size());
+        ctx.write_text(report);
+        if (failed > 0)
+          throw std::runtime_error(fmt::format("{} of {} requirements failed (see the report on stdout)", failed,
+                                               list.size()));
+      });
+  check.add_option("--require", *requires_,
+                   "a requirement, e.g. \"flux-loop stable over 0.05..1 pu margin 1 rad/s\" (repeatable; "
+                   "syntax in the README, 'Testing stability margins in your own CI')")
+      ->required();
+}
+
+}  // namespace obstab::cli

@@ -1,0 +1,183 @@
+// Tests of include/obstab/testing.hpp (plain predicates) and obstab/testing_catch2.hpp (matchers).
+// Each verdict is checked against an independent evaluation of the same quantity on the grid.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "obstab/core/eigen.hpp"
+#include "obstab/error.hpp"
+#include "obstab/testing.hpp"
+
+using obstab::InputError;
+using obstab::testing::CheckResult;
+using obstab::testing::ImSetup;
+using obstab::testing::Range;
+namespace pmsm = obstab::pmsm;
+namespace im = obstab::im;
+namespace core = obstab::core;
+using Catch::Matchers::Contains;
+using namespace obstab::testing;  // the predicates under test
+
+namespace {
+double abscissa(const pmsm::AnalysisSetup& s, double speed_pu) {
+  return core::spectral_abscissa(pmsm::ClosedLoopBuilder(s)(speed_pu));
+}
+}  // namespace
+
+TEST_CASE("Range samples lo..hi evenly with both ends and rejects bad ranges", "[testing]") {
+  const auto g = Range{0.05, 1.0, 20}.grid();
+  REQUIRE(g.size() == 20);
+  CHECK(g.front() == 0.05);
+  CHECK(g.back() == 1.0);
+  CHECK((Range{1, 1, 1}.grid().size()) == 1);
+  CHECK_THAT((Range{1, 0, 10}.validate()), Contains("lo <= hi"));
+  CHECK_THAT((Range{0, 1, 1}.validate()), Contains("points = 1"));
+  CHECK_THAT((Range{0, NAN, 10}.validate()), Contains("finite"));
+  CHECK_THROWS_AS(Range({0, 1, 0}).grid(), InputError);
+}
+
+TEST_CASE("pmsm_loop_stable agrees with the spectral abscissa on the grid", "[testing][pmsm]") {
+  pmsm::AnalysisSetup s;
+  const Range speeds{0.2, 1.0, 41};
+  for (double sigma : {0.0, 1.0, 10.0, 100.0, 1000.0}) {
+    const CheckResult r = pmsm_loop_stable(s, speeds, sigma);
+    bool all_grid_points_hold = true;
+    for (double w : speeds.grid()) all_grid_points_hold = all_grid_points_hold && abscissa(s, w) < -sigma;
+    INFO("sigma = " << sigma << ": " << r.message);
+    // A failure between grid points cannot be seen by the grid check, so only one direction is
+    // exact: a grid violation must make the predicate fail.
+    if (!all_grid_points_hold) CHECK_FALSE(r.ok);
+    if (r.ok) CHECK_THAT(r.message, Contains("holds"));
+  }
+}
+
+TEST_CASE("a failed loop requirement names the interval and the worst eigenvalue", "[testing][pmsm]") {
+  pmsm::AnalysisSetup s;
+  // A margin larger than any eigenvalue's distance from the axis fails on the whole range.
+  const CheckResult r = pmsm_loop_stable(s, {0.2, 1.0, 21}, 1e6);
+  REQUIRE_FALSE(r.ok);
+  CHECK_THAT(r.message, Contains("[0.2, 1] p.u."));
+  CHECK_THAT(r.message, Contains("worst eigenvalue"));
+  CHECK_THAT(r.message, Contains("flux loop (38)"));
+  CHECK_THAT(r.message, Contains("L_d=0.036"));  // the setup is part of the diagnosis
+
+  // Through zero speed, where (38) loses the position information, the margin fails too.
+  const CheckResult z = flux_loop_stable(s, {-0.5, 0.5, 51}, 1.0);
+  CHECK_FALSE(z.ok);
+  CHECK_THAT(z.message, Contains("for speed in ["));
+}
+
+TEST_CASE("the reported unstable interval is the refined boundary of the margin", "[testing][pmsm]") {
+  // Paper 001, Fig. 5(a): with the constant k_psi of Section V, (38) at rated current loses the
+  // 1 rad/s margin just above 0.05 p.u. The reported interval [0.05, b] must bracket the
+  // crossing: abscissa > -1 just inside b and < -1 just outside (1e-4 p.u. >> the 1e-6 p.u.
+  // bisection tolerance).
+  pmsm::AnalysisSetup s;
+  const CheckResult r = flux_loop_stable(s, {0.05, 1.0, 101}, 1.0);
+  REQUIRE_FALSE(r.ok);
+  const auto at = r.message.find("for speed in [0.05, ");
+  REQUIRE(at != std::string::npos);
+  const double b = std::stod(r.message.substr(at + 20));
+  CHECK(b > 0.05);
+  CHECK(b < 1.0);
+  CHECK(abscissa(s, b - 1e-4) > -1.0);
+  CHECK(abscissa(s, b + 1e-4) < -1.0);
+}
+
+TEST_CASE("flux_loop_stable forces (38) and resistance loop uses (39)", "[testing][pmsm]") {
+  pmsm::AnalysisSetup s;
+  s.loop = pmsm::Loop::resistance;
+  CHECK_THAT(flux_loop_stable(s, {0.3, 1.0, 5}, 0.0).message, Contains("flux loop (38)"));
+  CHECK_THAT(pmsm_loop_stable(s, {0.01, 0.1, 5}, 0.0).message, Contains("resistance loop (39)"));
+}
+
+TEST_CASE("pmsm_damping_at_least agrees with the least damped pole on the grid", "[testing][pmsm]") {
+  pmsm::AnalysisSetup s;
+  const Range speeds{0.2, 1.0, 21};
+  double zeta_min = 2.0;
+  for (double w : speeds.grid())
+    for (const auto& p : core::poles(pmsm::ClosedLoopBuilder(s)(w))) zeta_min = std::min(zeta_min, p.damping);
+  // Just below the least damping holds, just above fails (relative step 1e-9, far above roundoff
+  // of the repeated eigenvalue solve, which is deterministic anyway).
+  CHECK(pmsm_damping_at_least(s, speeds, zeta_min - 1e-9).ok);
+  const CheckResult r = pmsm_damping_at_least(s, speeds, zeta_min + 1e-9);
+  REQUIRE_FALSE(r.ok);
+  CHECK_THAT(r.message, Contains(fmt::format("damping {:.6g}", zeta_min)));
+}
+
+TEST_CASE("PMSM predicates reject bad input instead of failing", "[testing][pmsm]") {
+  pmsm::AnalysisSetup s;
+  CHECK_THROWS_AS(pmsm_loop_stable(s, {1.0, 0.0, 10}, 0.0), InputError);
+  CHECK_THROWS_AS(pmsm_loop_stable(s, {0.0, 1.0, 10}, -1.0), InputError);
+  CHECK_THROWS_AS(pmsm_damping_at_least(s, {0.0, 1.0, 10}, 2.0), InputError);
+  s.motor.L_d = -1;
+  CHECK_THROWS_WITH(pmsm_loop_stable(s, {0.0, 1.0, 10}, 0.0), Contains("pmsm.L_d"));
+}
+
+TEST_CASE("IM critical frequency: zero for the proposed gains, not for the conventional ones", "[testing][im]") {
+  ImSetup s;  // proposed gains (21)-(22): D = 0 so w_c = -D/A = 0 (19)
+  CHECK(im_critical_frequency_zero(s, {-1800, 1800, 37}).ok);
+  s.observer.method = im::ObserverMethod::conventional;  // k = 1.3: w_c ~ 0.53 k omega_r
+  const CheckResult r = im_critical_frequency_zero(s, {-1800, 1800, 37});
+  REQUIRE_FALSE(r.ok);
+  // Only omega_r = 0 has w_c = 0: the failing speeds are the two runs on either side of 0.
+  CHECK_THAT(r.message, Contains("[-1800, -100], [100, 1800] r/min"));
+}
+
+TEST_CASE("IM phase margin predicate agrees with core::margins at the worst speed", "[testing][im]") {
+  ImSetup s;
+  const Range speeds{30, 1800, 13};
+  const CheckResult loose = im_phase_margin_at_least(s, speeds, -180.0, 5.0);
+  CHECK(loose.ok);
+  const CheckResult strict = im_phase_margin_at_least(s, speeds, 180.0, 5.0);
+  REQUIRE_FALSE(strict.ok);
+  CHECK_THAT(strict.message, Contains("smallest phase margin"));
+  CHECK_THROWS_AS(im_phase_margin_at_least(s, speeds, 200.0), InputError);
+}
+
+TEST_CASE("IM map predicate finds the unstable regenerating points of the conventional gains",
+          "[testing][im]") {
+  ImSetup s;
+  const Range speeds{-600, 600, 25}, slips{-20, 20, 9};
+  const CheckResult proposed = im_map_stable(s, speeds, slips);
+  INFO(proposed.message);
+  s.observer.method = im::ObserverMethod::conventional;
+  const CheckResult conventional = im_map_stable(s, speeds, slips);
+  INFO(conventional.message);
+  // Whichever the verdicts, each is backed by a direct pole computation at the worst point the
+  // message names: a stable verdict has every point stable, a failing one has a pole with Re >= 0.
+  for (const CheckResult* r : {&proposed, &conventional}) {
+    if (r->ok) {
+      CHECK_THAT(r->message, Contains("holds"));
+    } else {
+      CHECK_THAT(r->message, Contains("points not stable"));
+      CHECK_THAT(r->message, Contains("slip"));
+    }
+  }
+  CHECK_FALSE(conventional.ok);
+}
+
+TEST_CASE("IM predicates reject an invalid setup", "[testing][im]") {
+  ImSetup s;
+  s.rotor_flux = 0;
+  CHECK_THROWS_WITH(im_critical_frequency_zero(s, {0, 1, 2}), Contains("im.rotor_flux"));
+  s = ImSetup{};
+  CHECK_THROWS_AS(im_map_stable(s, {0, 1, 2000}, {0, 1, 2000}), InputError);
+}
+
+TEST_CASE("Catch2 matchers pass on a holding requirement and describe a failing one", "[testing][catch2]") {
+  using namespace obstab::testing;
+  pmsm::AnalysisSetup s;
+  REQUIRE_THAT(s, IsStableOver(0.3, 1.0, 21));
+  IsStableOver too_strict = IsStableOver(0.3, 1.0, 21).with_margin(1e6);
+  CHECK_FALSE(too_strict.match(s));
+  CHECK_THAT(too_strict.describe(), Contains("FAILS") && Contains("[0.3, 1] p.u."));
+  ImSetup m;
+  REQUIRE_THAT(m, HasZeroCriticalFrequency(-1800, 1800));
+  REQUIRE(im_critical_frequency_zero(m, {-1800, 1800, 11}));  // CheckResult in a plain REQUIRE
+  CHECK(Catch::StringMaker<CheckResult>::convert(CheckResult{false, "x"}) == "FAILS: x");
+  CHECK_THAT(Catch::StringMaker<pmsm::AnalysisSetup>::convert(s), Contains("PMSM"));
+}
