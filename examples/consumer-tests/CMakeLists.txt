@@ -25,4 +25,4 @@ add_test(NAME drive.requirements COMMAND drive_stability_tests)
 # name the unstable speed interval of (38) and the worst eigenvalue.
 add_test(NAME drive.bad_gains_are_caught COMMAND drive_stability_tests "[bad]")
 set_tests_properties(drive.bad_gains_are_caught PROPERTIES
-  PASS_REGULAR_EXPRESSION "FAILS: Re\\(lambda\\) > -1 rad/s for speed in \\[[-0-9.e]+, [-0-9.e]+\\]( p\\.u\\.)?.*worst eigenvalue.*test cases: 1 \\| 1 failed")
+  PASS_REGULAR_EXPRESSION "FAILS: Re\\(lambda\\) > -1 rad/s for speed in \\[0\\.1, 0\\.35[0-9]*\\] p\\.u\\..*worst eigenvalue.*test cases: 1 \\| 1 failed")

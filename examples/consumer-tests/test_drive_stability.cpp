@@ -4,6 +4,7 @@
 // obstab command (pmsm.R_s, pmsm.observer.alpha_fo_pu, ...), so the same files also work with
 // `obstab check --config data/drive.toml --require "..."`.
 #define CATCH_CONFIG_MAIN
+#define CATCH_CONFIG_CONSOLE_WIDTH 1000  // keep the diagnosis on one line for the ctest regex
 #include <catch2/catch.hpp>
 
 #include <string>
