@@ -8,7 +8,7 @@ namespace obstab::cli {
 void register_pmsm_commands(Cli& cli);
 void register_im_commands(Cli& cli);
 void register_sim_im_commands(Cli& cli);
-void register_check_commands(Cli& cli);
+void register_check_command(Cli& cli);
 void register_reproduce_command(Cli& cli);
 void register_sim_pmsm_commands(Cli& cli);  // sim_pmsm_commands.cpp
 void register_tune_commands(Cli& cli);      // tune_commands.cpp
@@ -18,7 +18,7 @@ void register_all_commands(Cli& cli) {
   register_pmsm_commands(cli);
   register_im_commands(cli);
   register_sim_im_commands(cli);
-  register_check_commands(cli);
+  register_check_command(cli);
   register_reproduce_command(cli);
   register_sim_pmsm_commands(cli);
   register_tune_commands(cli);
