@@ -34,6 +34,12 @@ target_compile_options(obstab_warnings INTERFACE -Wall -Wextra -Wpedantic
 if(OBSTAB_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+  # GCC 12 reports false -Wmaybe-uninitialized inside libstdc++ (std::regex, std::function) when
+  # the sanitizers are on (GCC documents that -fsanitize can cause such false positives); it made
+  # -Werror fail on tests/test_main.cpp. The warning stays on in the other presets.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
 endif()
 
 # The library: every .cpp under src/ except the command-line front end in src/cli/.
