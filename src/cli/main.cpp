@@ -1,19 +1,9 @@
 // obstab command-line tool: `obstab <model> <verb> [options]` (ARCHITECTURE.md, "CLI and output").
-// The machinery is in cli.hpp; each module registers its configuration keys, commands and report
-// section from src/cli/<module>_commands.cpp with one line in register_all_commands below.
+// The machinery is in cli.hpp; the modules' commands are registered in commands.cpp.
 #include "cli.hpp"
 
 namespace obstab::cli {
-// Defined in the module's src/cli/<module>_commands.cpp:
-void register_pmsm_commands(Cli& cli);
-void register_reproduce_command(Cli& cli);
-
-// Every command of obstab (also used by `obstab reproduce` to run commands in-process).
-void register_all_commands(Cli& cli) {
-  // One line per module:
-  register_pmsm_commands(cli);
-  register_reproduce_command(cli);
-}
+void register_all_commands(Cli& cli);  // commands.cpp
 }  // namespace obstab::cli
 
 int main(int argc, char** argv) {

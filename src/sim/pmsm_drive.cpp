@@ -47,15 +47,15 @@ double wrap_angle(double a) {
 // ---- plant -------------------------------------------------------------------------------------
 
 std::string PmsmPlantParameters::validate() const {
-  for (const auto& m : {motor.validate(), R_s_added.validate("sim.R_s_added"),
-                        load_torque.validate("sim.load_torque"),
-                        imposed_speed.validate("sim.imposed_speed")})
+  for (const auto& m : {motor.validate(), R_s_added.validate("sim.pmsm.R_s_added"),
+                        load_torque.validate("sim.pmsm.load_torque"),
+                        imposed_speed.validate("sim.pmsm.imposed_speed")})
     if (!m.empty()) return m;
   // The resistance must stay positive along the profile.
   double lowest = R_s_added.initial;
   for (const auto& s : R_s_added.steps) lowest = std::min(lowest, s.second);
   if (!(motor.R_s + lowest > 0))
-    return fmt::format("sim.R_s_added = {}: R_s + R_s_added must stay > 0 (Ohm)", lowest);
+    return fmt::format("sim.pmsm.R_s_added = {}: R_s + R_s_added must stay > 0 (Ohm)", lowest);
   return "";
 }
 
@@ -117,21 +117,22 @@ double PmsmPlant::omega_m(double t, const State& x) const {
 // ---- controller --------------------------------------------------------------------------------
 
 std::string PmsmControlOptions::validate() const {
-  for (const auto& m : {positive("sim.speed_bandwidth_pu", speed_bandwidth_pu, "p.u."),
-                        positive("sim.current_bandwidth_pu", current_bandwidth_pu, "p.u."),
-                        positive("sim.torque_limit", torque_limit, "N m"),
-                        positive("sim.U_dc", U_dc, "V"), positive("sim.bpf_quality", bpf_quality, "1")})
+  for (const auto& m : {positive("sim.pmsm.speed_bandwidth_pu", speed_bandwidth_pu, "p.u."),
+                        positive("sim.pmsm.current_bandwidth_pu", current_bandwidth_pu, "p.u."),
+                        positive("sim.pmsm.torque_limit", torque_limit, "N m"),
+                        positive("sim.pmsm.U_dc", U_dc, "V"), positive("sim.pmsm.bpf_quality", bpf_quality, "1")})
     if (!m.empty()) return m;
   if (carrier_samples < 4 || carrier_samples > 1000)
-    return fmt::format("sim.carrier_samples = {}: must be in 4..1000 (samples per carrier period)",
+    return fmt::format("sim.pmsm.carrier_samples = {}: must be in 4..1000 (samples per carrier period)",
                        carrier_samples);
   return "";
 }
 
 std::string PmsmControllerParameters::validate() const {
   for (const auto& m : {motor.validate(), tuning.validate(), control.validate(),
-                        speed_ref.validate("sim.speed_ref"),
-                        positive("sim.sampling_period", sampling_period, "s")})
+                        speed_ref.validate("sim.pmsm.speed_ref"),
+                        torque_ref.validate("sim.pmsm.torque_ref"),
+                        positive("sim.pmsm.sampling_period", sampling_period, "s")})
     if (!m.empty()) return m;
   if (control.injection && !motor.salient())
     return fmt::format(
@@ -202,14 +203,6 @@ PmsmController::PmsmController(PmsmControllerParameters parameters) : p_(std::mo
   psi_s_est_ = Eigen::Vector2d(psi_pm_est_, 0.0);
   s_.psi_pm_est = psi_pm_est_;
   s_.R_s_est = R_s_est_;
-}
-
-void PmsmController::set_estimates(double theta_m_est, double omega_m_est_integral,
-                                   double psi_pm_est, double R_s_est) {
-  theta_m_est_ = theta_m_est;
-  x_omega_ = -omega_m_est_integral;
-  psi_pm_est_ = psi_pm_est;
-  R_s_est_ = R_s_est;
 }
 
 Eigen::Vector2d PmsmController::mtpa_reference(double T_ref) {
@@ -296,8 +289,12 @@ Eigen::Vector2d PmsmController::update(double t_k, const PmsmPlant::Measurement&
   const double omega_ref = p_.speed_ref(t_k);
   const double e_speed = omega_ref - omega_ctrl;
   const double T_unlimited = k_p_speed_ * e_speed + x_speed_ - b_a_ * omega_ctrl;
-  const double T_ref = std::clamp(T_unlimited, -o.torque_limit, o.torque_limit);
-  x_speed_ += T_s_ * k_i_speed_ * (e_speed + (T_ref - T_unlimited) / k_p_speed_);
+  double T_ref = std::clamp(T_unlimited, -o.torque_limit, o.torque_limit);
+  if (p_.torque_control) {
+    T_ref = std::clamp(p_.torque_ref(t_k), -o.torque_limit, o.torque_limit);
+  } else {
+    x_speed_ += T_s_ * k_i_speed_ * (e_speed + (T_ref - T_unlimited) / k_p_speed_);
+  }
 
   // MTPA references with the estimated parameters.
   const Eigen::Vector2d i_ref = mtpa_reference(T_ref);

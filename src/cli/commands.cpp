@@ -1,0 +1,20 @@
+// Every command of obstab, registered on a Cli (used by main.cpp and, to run commands
+// in-process, by `obstab reproduce`). Each module registers its configuration keys, commands and
+// report section from src/cli/<module>_commands.cpp with ONE line below.
+#include "cli.hpp"
+
+namespace obstab::cli {
+// Defined in the module's src/cli/<module>_commands.cpp:
+void register_pmsm_commands(Cli& cli);
+void register_im_commands(Cli& cli);
+void register_reproduce_command(Cli& cli);
+void register_sim_pmsm_commands(Cli& cli);  // sim_pmsm_commands.cpp
+
+void register_all_commands(Cli& cli) {
+  // One line per module:
+  register_pmsm_commands(cli);
+  register_im_commands(cli);
+  register_reproduce_command(cli);
+  register_sim_pmsm_commands(cli);
+}
+}  // namespace obstab::cli
