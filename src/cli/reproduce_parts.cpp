@@ -70,6 +70,21 @@ void pmsm_stability(Reproduction& r) {
            "unstable speeds (p.u.): " + intervals_text(flux["unstable"]), widest <= 0.05 + 1e-9,
            "boundaries refined to 1e-9 p.u. by bisection"});
 
+  r.run({"pmsm", "stability", "--loop", "flux", "--model", "speed-only", "--speed-min", "-1", "--speed-max", "1",
+         "--points", "2001", "--format", "json", "--out", r.data("pmsm_speed_only_stability.json")});
+  const json speed_only = r.read_json("pmsm_speed_only_stability.json");
+  auto width = [](const json& intervals) {
+    double w = 0;
+    for (const auto& iv : intervals) w += iv[1].get<double>() - iv[0].get<double>();
+    return w;
+  };
+  const double w_flux = width(flux["unstable"]), w_speed = width(speed_only["unstable"]);
+  r.claim({"001", "Sec. IV-D1: PM-flux adaptation at low speeds would slightly enlarge the unstable region of the "
+                  "observer without it",
+           fmt::format("unstable width {:.4f} p.u. with, {:.4f} p.u. without PM-flux adaptation ({})", w_flux, w_speed,
+                       intervals_text(speed_only["unstable"])),
+           w_flux > w_speed, "enlarged, though by about 65 % relative: 'slightly' is generous"});
+
   r.run({"pmsm", "stability", "--loop", "resistance", "--speed-min", "-0.1299", "--speed-max", "0.1299", "--points",
          "1001", "--format", "json", "--out", r.data("pmsm_resistance_stability.json")});
   const json res = r.read_json("pmsm_resistance_stability.json");
