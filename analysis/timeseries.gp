@@ -10,7 +10,7 @@ if (!exists("title_text")) title_text = ""
 n = 0
 do for [i=1:6] { if (exists("p".i)) { n = i } }
 set multiplot layout n,1 title title_text
-set key outside right top
+set key outside right top Left reverse width 1
 set lmargin 12
 set rmargin 22
 do for [i=1:n] {
