@@ -8,19 +8,12 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
+#include "sim_common.hpp"
 #include "obstab/sim/im_drive.hpp"
 
 namespace obstab::cli {
 
 namespace {
-
-// `obstab <name>`: the group shared with the other machines (simulate pmsm, validate pmsm),
-// created by whichever module registers first.
-CLI::App& shared_group(Cli& cli, const std::string& name, const std::string& description) {
-  const auto found =
-      cli.app().get_subcommands([&name](CLI::App* sub) { return sub->get_name() == name; });
-  return found.empty() ? cli.add_group(name, description) : *found.front();
-}
 
 struct MethodOptions {
   std::string method;  // "" = from the configuration
@@ -47,12 +40,6 @@ void add_method_options(CLI::App& cmd, const std::shared_ptr<MethodOptions>& m) 
       ->check(finite_number());
 }
 
-io::Table to_table(const sim::TimeSeries& ts) {
-  io::Table t;
-  for (std::size_t c = 0; c < ts.columns(); ++c) t.add_column(ts.column_names()[c], ts.column(c));
-  return t;
-}
-
 }  // namespace
 
 void register_sim_im_commands(Cli& cli) {
@@ -65,25 +52,24 @@ void register_sim_im_commands(Cli& cli) {
   };
   auto s = std::make_shared<Simulate>();
   auto ms = std::make_shared<MethodOptions>();
-  CLI::App& simulate = shared_group(cli, "simulate", "time-domain drive simulations");
   std::string scenario_help = "Section IV scenario:";
   for (const auto& n : sim::im_scenario_names()) scenario_help += " " + n;
-  CLI::App& sim_im = cli.add_command(
-      simulate, "im",
+  CLI::App& sim_im = add_simulate_command(
+      cli, "im",
       "sensorless IM drive of paper 002 (plant (1)-(4), observer (5)-(8), flux-oriented control, "
       "10 kHz); columns t, speed_rpm, speed_rpm_est, speed_rpm_ref, T_L, T_e, i_ds, i_qs, "
       "i_ds_est, i_qs_est, rotor_flux, rotor_flux_est, current_error",
-      Output::Data, [s, ms](Context& ctx) {
+      [s, ms](Context& ctx) {
         sim::ImDriveOptions o = sim::read_im_drive_options(ctx.config());
         apply_method(*ms, o.observer);
+        require_t_end(s->t_end, o.T_s * o.record_every, "sim.im.record_every");
         sim::ImScenario sc = sim::im_scenario(s->scenario, o);
-        if (s->t_end < 0) throw InputError(fmt::format("--t-end = {}: must be >= 0 (s; 0 = the scenario's)", s->t_end));
         if (s->t_end > 0) sc.t_end = s->t_end;
         ctx.progress() << fmt::format("simulate im: {} with {} gains ({} s)\n", sc.name,
                                       im::to_string(o.observer.method), sc.t_end);
         const sim::ImSimulationResult r = sim::simulate_im_drive(o, sc);
         ctx.progress() << fmt::format(
-            "simulate im: {} s simulated in {:.3f} s wall ({:.0f} simulated s per wall s); {}\n",
+            "simulate im: {:.6g} s simulated in {:.3f} s wall ({:.0f} simulated s per wall s); {}\n",
             r.simulated_seconds, r.wall_seconds, r.simulated_seconds / r.wall_seconds, r.message);
         if (r.diverged) ctx.warn("simulate im: " + r.message + " (time series up to there)");
         ctx.write(to_table(r.series));
@@ -99,14 +85,12 @@ void register_sim_im_commands(Cli& cli) {
   // ---- obstab validate im ---------------------------------------------------------------------
   auto v = std::make_shared<sim::ImValidationOptions>();
   auto mv = std::make_shared<MethodOptions>();
-  CLI::App& validate =
-      shared_group(cli, "validate", "small-signal validation against the nonlinear dynamics");
-  CLI::App& val_im = cli.add_command(
-      validate, "im",
+  CLI::App& val_im = add_validate_command(
+      cli, "im",
       "nonlinear observer (5) + speed adaptation (8), motor held at the operating point, from small "
       "perturbations of each error state vs exp(A t) e0 of the 5-state linear closed loop: "
       "trajectory errors and their order in the perturbation (2 expected)",
-      Output::Json, [v, mv](Context& ctx) {
+      [v, mv](Context& ctx) {
         const sim::ImDriveOptions o = sim::read_im_drive_options(ctx.config());
         im::ObserverOptions observer = o.observer;
         apply_method(*mv, observer);
@@ -122,20 +106,10 @@ void register_sim_im_commands(Cli& cli) {
         doc["t_end"] = vo.t_end;
         doc["states"] = {"e_id", "e_iq", "e_lambda_d", "e_lambda_q", "omega_I"};
         doc["linear_model"] = r.linear_model;
-        Json re = Json::array(), im_ = Json::array();
-        for (const auto& e : r.eigenvalues) {
-          re.push_back(e.real());
-          im_.push_back(e.imag());
-        }
-        doc["eigenvalues_re"] = re;
-        doc["eigenvalues_im"] = im_;
-        doc["spectral_abscissa"] = r.spectral_abscissa;
-        doc["linear_unstable"] = r.linear_unstable;
+        add_validation_summary(doc, {r.eigenvalues, r.spectral_abscissa, r.linear_unstable, r.min_error_order,
+                                     r.max_error_order, r.max_relative_error});
         doc["all_grow_nonlinear"] = r.all_grow_nonlinear;
         doc["all_decay_nonlinear"] = r.all_decay_nonlinear;
-        doc["min_error_order"] = r.min_error_order;
-        doc["max_error_order"] = r.max_error_order;
-        doc["max_relative_error"] = r.max_relative_error;
         Json cases = Json::array();
         for (const auto& c : r.cases) {
           Json j;
@@ -143,7 +117,7 @@ void register_sim_im_commands(Cli& cli) {
           j["size"] = c.size;
           j["error"] = c.error;
           j["relative_error"] = c.relative_error;
-          if (std::isfinite(c.error_order)) j["error_order"] = c.error_order;
+          j["error_order"] = error_order_json(c.error_order);
           j["growth_linear"] = c.growth_linear;
           j["growth_nonlinear"] = c.growth_nonlinear;
           cases.push_back(j);

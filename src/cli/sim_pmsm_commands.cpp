@@ -8,29 +8,13 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
+#include "sim_common.hpp"
+#include "obstab/pmsm/config.hpp"
 #include "obstab/sim/pmsm_config.hpp"
 #include "obstab/sim/pmsm_drive.hpp"
 #include "obstab/sim/pmsm_validation.hpp"
 
 namespace obstab::cli {
-
-namespace {
-
-// `obstab <name>`: the group shared with the other machines (simulate im, validate im), created
-// by whichever module registers first.
-CLI::App& shared_group(Cli& cli, const std::string& name, const std::string& description) {
-  const auto found =
-      cli.app().get_subcommands([&name](CLI::App* sub) { return sub->get_name() == name; });
-  return found.empty() ? cli.add_group(name, description) : *found.front();
-}
-
-io::Table to_table(const sim::TimeSeries& ts) {
-  io::Table t;
-  for (std::size_t c = 0; c < ts.columns(); ++c) t.add_column(ts.column_names()[c], ts.column(c));
-  return t;
-}
-
-}  // namespace
 
 void register_sim_pmsm_commands(Cli& cli) {
   sim::register_pmsm_drive_config(cli.schema());
@@ -44,20 +28,19 @@ void register_sim_pmsm_commands(Cli& cli) {
     int record_every = 1;
   };
   auto s = std::make_shared<Simulate>();
-  CLI::App& simulate = shared_group(cli, "simulate", "time-domain drive simulations");
-  CLI::App& sim_pmsm = cli.add_command(
-      simulate, "pmsm",
+  CLI::App& sim_pmsm = add_simulate_command(
+      cli, "pmsm",
       "sensorless PMSM drive of paper 001 (Section V scenarios); columns t, omega_m, omega_m_est, "
       "omega_m_ref, theta_m_err, T_L, T_e, T_e_est, psi_pm, psi_pm_est, R_s, R_s_est, eps, "
       "omega_eps, i_d, i_q (SI, electrical rad/s and rad)",
-      Output::Data, [s](Context& ctx) {
-        if (s->t_end != 0) require_positive("--t-end", s->t_end);
+      [s](Context& ctx) {
         require_positive("--resistance-error", s->resistance_error);
         if (s->record_every < 1)
           throw InputError(fmt::format("--record-every = {}: must be >= 1", s->record_every));
         const sim::PmsmScenario scenario = sim::parse_pmsm_scenario(s->scenario);
         sim::PmsmSimulation setup = sim::read_pmsm_simulation(
             ctx.config(), scenario, s->adaptation == "on", s->resistance_error);
+        require_t_end(s->t_end, setup.sampling.sampling_period * s->record_every, "--record-every");
         if (s->t_end > 0) setup.t_end = s->t_end;
         setup.sampling.record_every = s->record_every;
         ctx.progress() << fmt::format("simulate pmsm: {} ({} s, adaptation {})\n", s->scenario,
@@ -96,15 +79,14 @@ void register_sim_pmsm_commands(Cli& cli) {
   // ---- obstab validate pmsm ---------------------------------------------------------------------
   auto v = std::make_shared<sim::PmsmValidationOptions>();
   auto loop = std::make_shared<std::string>("flux");
-  CLI::App& validate = shared_group(cli, "validate", "small-signal validation against the nonlinear dynamics");
-  CLI::App& val_pmsm = cli.add_command(
-      validate, "pmsm",
+  CLI::App& val_pmsm = add_validate_command(
+      cli, "pmsm",
       "nonlinear error dynamics (20)-(21) from small perturbations of each state vs exp(A t) x0 "
       "of (38) or (39): trajectory errors, their order in the perturbation (2 expected), decay rates",
-      Output::Json, [v, loop](Context& ctx) {
+      [v, loop](Context& ctx) {
         v->loop = pmsm::parse_loop(*loop);
-        const auto r = sim::validate_pmsm_small_signal(sim::read_pmsm_motor(ctx.config()),
-                                                       sim::read_pmsm_tuning(ctx.config()), *v);
+        const auto r = sim::validate_pmsm_small_signal(pmsm::read_motor(ctx.config()),
+                                                       pmsm::read_observer_tuning(ctx.config()), *v);
         if (!r.integration_ok) throw std::runtime_error("validate pmsm: " + r.message);
         Json doc;
         doc["loop"] = *loop;
@@ -115,20 +97,10 @@ void register_sim_pmsm_commands(Cli& cli) {
         doc["t_end"] = r.t_end;
         doc["states"] = r.state_names;
         doc["state_scales"] = r.state_scales;
-        Json eig_re = Json::array(), eig_im = Json::array();
-        for (const auto& e : r.eigenvalues) {
-          eig_re.push_back(e.real());
-          eig_im.push_back(e.imag());
-        }
-        doc["eigenvalues_re"] = eig_re;
-        doc["eigenvalues_im"] = eig_im;
-        doc["spectral_abscissa"] = r.spectral_abscissa;
-        doc["linear_unstable"] = r.linear_unstable;
+        add_validation_summary(doc, {r.eigenvalues, r.spectral_abscissa, r.linear_unstable, r.min_error_order,
+                                     r.max_error_order, r.max_relative_error});
         doc["all_grow_linear"] = r.all_grow_linear;
         doc["all_grow_nonlinear"] = r.all_grow_nonlinear;
-        doc["min_error_order"] = r.min_error_order;
-        doc["max_error_order"] = r.max_error_order;
-        doc["max_relative_error"] = r.max_relative_error;
         Json cases = Json::array();
         for (const auto& c : r.cases) {
           Json j;
@@ -136,10 +108,7 @@ void register_sim_pmsm_commands(Cli& cli) {
           j["size"] = c.size;
           j["error"] = c.error;
           j["relative_error"] = c.relative_error;
-          if (std::isfinite(c.error_order))
-            j["error_order"] = c.error_order;
-          else
-            j["error_order"] = nullptr;  // error at the integration floor: exact to roundoff
+          j["error_order"] = error_order_json(c.error_order);  // null: error at the integration floor
           j["growth_nonlinear"] = c.growth_nonlinear;
           j["growth_linear"] = c.growth_linear;
           j["final_norm_nonlinear"] = c.final_norm_nonlinear;

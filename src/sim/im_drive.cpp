@@ -154,6 +154,7 @@ ImHeldObserver im_held_observer(const im::MotorParameters& motor, const im::Obse
   throw_if_invalid(point.validate());
   ImHeldObserver h;
   h.motor = motor;
+  h.point = point;
   h.a = im_coefficients(motor);
   h.observer = observer;
   h.speed = speed;
@@ -201,6 +202,30 @@ Eigen::Matrix<double, 5, 5> im_held_jacobian_numeric(const ImHeldObserver& held)
     A.col(j) = (im_held_error_derivative(held, d) - im_held_error_derivative(held, -d)) / (2.0 * d(j));
   }
   return A;
+}
+
+ImHeldStateMap im_held_state_map(const ImHeldObserver& held) {
+  // See the header: x (analysis) = T e (held) + x_eq, T = I, x_eq = [0 0 0 0 omega_r].
+  ImHeldStateMap map;
+  map.T.setIdentity();
+  map.offset.setZero();
+  map.offset(4) = held.omega_r;
+  return map;
+}
+
+im::ClosedLoopModel im_held_closed_loop_model(const ImHeldObserver& held) {
+  im::ClosedLoopModel model;
+  model.motor = held.motor;
+  model.observer = held.observer;
+  model.speed = held.speed;
+  model.op = held.point;
+  return model;
+}
+
+Eigen::Matrix<double, 5, 5> im_held_linear_model(const ImHeldObserver& held) {
+  const ImHeldStateMap map = im_held_state_map(held);
+  const Eigen::Matrix<double, 5, 5> A = im::closed_loop_linear(im_held_closed_loop_model(held)).A;
+  return map.T.inverse() * A * map.T;  // similarity transform (exact: T = I)
 }
 
 ImHeldTrajectory simulate_im_held(const ImHeldObserver& held, const Eigen::Matrix<double, 5, 1>& e0,
@@ -253,10 +278,14 @@ ImValidationResult validate_im_small_signal(const im::MotorParameters& motor,
   op.rotor_flux = options.rotor_flux > 0.0 ? options.rotor_flux : im::rated_rotor_flux(motor);
   const ImHeldObserver held = im_held_observer(motor, observer, speed, op);
   ImValidationResult r;
-  // Linear model: central-difference Jacobian of the nonlinear held dynamics.
-  // TODO(simim): im::closed_loop_linear (the im module's closed form) once it is on main.
-  r.A = im_held_jacobian_numeric(held);
-  r.linear_model = "central-difference Jacobian of the held error dynamics";
+  // Linear model: the IM analysis' own closed form (im::closed_loop_linear), mapped to the held
+  // error coordinates by the similarity transform of im_held_state_map (5th state omega_I ->
+  // omega_I - omega_r). The nonlinear side is the drive's observer (5) + adaptation (8)
+  // (im_observer_derivative), an implementation independent of the analysis' model.
+  r.A = im_held_linear_model(held);
+  r.linear_model =
+      "im::closed_loop_linear (IM analysis, 5-state closed loop) in held coordinates: "
+      "e_5 = omega_I - omega_r, T = I";
   Eigen::EigenSolver<Eigen::Matrix<double, 5, 5>> es(r.A);
   r.spectral_abscissa = -INFINITY;
   for (int i = 0; i < 5; ++i) {
@@ -316,7 +345,8 @@ ImValidationResult validate_im_small_signal(const im::MotorParameters& motor,
       r.cases.push_back(c);
     }
     const double order = std::log2(errors[0] / errors[1]);
-    r.cases[r.cases.size() - 2].error_order = order;
+    r.cases[r.cases.size() - 2].error_order = order;  // both cases of the state carry it
+    r.cases[r.cases.size() - 1].error_order = order;
     r.min_error_order = std::min(r.min_error_order, order);
     r.max_error_order = std::max(r.max_error_order, order);
   }
@@ -390,13 +420,15 @@ ImScenario im_scenario(const std::string& name, const ImDriveOptions& options) {
     return s;
   }
   if (name == "unstable-regen") {
+    // Table I drive: 200 r/min, -175 % load, w_e = w_r + w_slip ~ 41.9 - 21.4 = 20.5 rad/s, where
+    // the linear closed loop of the conventional gains (k = 1.3) has a pole at +10.2 1/s.
+    const ImMapChoice point = im_unstable_regen_point(options);
     s.name = name;
-    s.description =
-        "low-speed regenerating heavy load inside the unstable region of the conventional gains";
-    // 200 r/min, -175 % load: w_e = w_r + w_slip ~ 41.9 - 21.4 = 20.5 rad/s, where the linear
-    // held closed loop of the conventional gains (k = 1.3) has a pole at about +9 1/s.
-    s.speed_ref_rpm = StepProfile(200.0);
-    s.load_torque = StepProfile(-1.75 * T_N);
+    s.description = "regenerating point of the conventional gains' unstable region chosen from the "
+                    "stability map: " + fmt_value(point.speed_rpm) + " r/min, " +
+                    fmt_value(100.0 * point.load_pu) + " % load";
+    s.speed_ref_rpm = StepProfile(point.speed_rpm);
+    s.load_torque = StepProfile(point.load_pu * T_N);
     s.t_end = 2.0;
     s.initial_flux_estimate_scale = 0.99;  // a 1 % kick off the (unstable) equilibrium
     return s;
@@ -404,6 +436,49 @@ ImScenario im_scenario(const std::string& name, const ImDriveOptions& options) {
   throw InputError("scenario = " + name +
                    ": unknown (steady-100, steady-1800, motoring-30, regenerating-110, "
                    "motoring-1800, regenerating-1800, ramp-110, unstable-regen)");
+}
+
+ImMapChoice im_unstable_regen_point(const ImDriveOptions& options) {
+  throw_if_invalid(options.validate());
+  const im::MotorParameters& motor = options.plant;
+  const double flux = options.control.rotor_flux_ref;
+  const double T_N = motor.rated_torque();
+  const auto slip_of_load = [&](double load_pu) {  // at constant flux: linear in the torque
+    return im::operating_point_from_torque(motor, 0.0, load_pu * T_N, flux).omega_slip;
+  };
+  constexpr double kLoadMin = -1.75, kLoadMax = -0.25;  // p.u. of rated torque
+  im::MapOptions grid;
+  grid.speed_rpm_min = 25.0;
+  grid.speed_rpm_max = 400.0;
+  grid.speed_points = 16;  // 25 r/min steps
+  grid.slip_min = slip_of_load(kLoadMin);
+  grid.slip_max = slip_of_load(kLoadMax);
+  grid.slip_points = 7;    // 25 % load steps
+  im::ObserverOptions conventional = options.observer;
+  conventional.method = im::ObserverMethod::conventional;
+  const im::StabilityMapResult map = im::stability_map(motor, conventional, options.speed, flux, grid);
+  ImMapChoice c;
+  c.unstable_points = map.unstable_points;
+  c.total_points = map.total_points;
+  const im::MapPoint* best = nullptr;
+  for (const im::MapPoint& p : map.points)
+    if (!p.stable && (best == nullptr || p.max_real_part > best->max_real_part)) best = &p;
+  if (best == nullptr)
+    throw InputError(rule("im.observer.k", conventional.k,
+                          "scenario unstable-regen: the conventional gains have no unstable point in the "
+                          "regenerating region 25-400 r/min x 25-175 % load of this drive"));
+  const int j = static_cast<int>((best - map.points.data()) % grid.slip_points);
+  c.speed_rpm = best->speed_rpm;
+  c.load_pu = kLoadMin + (kLoadMax - kLoadMin) * j / (grid.slip_points - 1);
+  c.slip = best->slip;
+  c.max_real_part = best->max_real_part;
+  im::ClosedLoopModel proposed{motor, options.observer, options.speed, {}};
+  proposed.observer.method = im::ObserverMethod::proposed;
+  proposed.op.omega_r = best->omega_r;
+  proposed.op.omega_slip = best->slip;
+  proposed.op.rotor_flux = flux;
+  c.max_real_part_proposed = im::closed_loop_verdict(proposed).max_real_part;
+  return c;
 }
 
 // ---- time series --------------------------------------------------------------------------------

@@ -1,10 +1,16 @@
 // Configuration keys sim.im.* of the IM drive and the reader of ImDriveOptions (with the im.* keys
 // of the im module for the motor, the observer gains, the speed adaptation and the rotor flux).
+#include "obstab/im/config.hpp"
 #include "obstab/sim/im_drive.hpp"
 
 namespace obstab::sim {
 
 void register_im_drive_config(io::Schema& schema) {
+  // The motor, the observer gains, the speed adaptation and the rotor flux are the im module's
+  // keys (im.*, read by im::read_motor and friends). The obstab CLI registers them through the
+  // im module first; a library user who builds a schema with the drive's keys only gets them here,
+  // so that read_im_drive_options never falls back to built-in defaults.
+  if (schema.find("im.R_s") == nullptr) im::register_config(schema);
   schema.add_double("sim.im.J", 0.05, "kg m^2", "> 0",
                     "IM drive: total inertia of motor and load machine (not in Table I; assumed)");
   schema.add_double("sim.im.B", 0.0, "N m s", ">= 0", "IM drive: viscous friction");
@@ -35,9 +41,12 @@ void register_im_drive_config(io::Schema& schema) {
 
 ImDriveOptions read_im_drive_options(const io::Config& c) {
   ImDriveOptions o;
-  // TODO(simim): im::read_motor / read_observer / read_speed_loop / read_rotor_flux (im.* keys)
-  // once include/obstab/im/config.hpp is on main; until then the Table I defaults.
+  // im.* keys: one reader per struct, written once in the im module (src/im/config.cpp).
+  o.plant = im::read_motor(c);
   o.observer_model = o.plant;  // same parameters; the observer keeps its own copy
+  o.observer = im::read_observer(c);
+  o.speed = im::read_speed_loop(c);
+  o.control.rotor_flux_ref = im::read_rotor_flux(c);
   o.mechanics.J = c.get_double("sim.im.J");
   o.mechanics.B = c.get_double("sim.im.B");
   o.T_s = c.get_double("sim.im.T_s");

@@ -3,10 +3,15 @@
 #include <fmt/format.h>
 
 #include "obstab/error.hpp"
+#include "obstab/pmsm/config.hpp"
 
 namespace obstab::sim {
 
 void register_pmsm_drive_config(io::Schema& s) {
+  // The motor and observer keys (pmsm.*) are the pmsm module's. The obstab CLI registers them
+  // through the pmsm module first; a schema built with the drive's keys only gets them here, so
+  // that read_pmsm_simulation always reads the configuration (never built-in defaults).
+  if (s.find("pmsm.R_s") == nullptr) pmsm::register_config(s);
   s.add_double("sim.pmsm.f_s", 5000.0, "Hz", "> 0", "PMSM drive: sampling frequency f_s (Section V: 5 kHz)");
   s.add_int("sim.pmsm.substeps", 1, "", ">= 1 and <= 10000",
             "PMSM drive: RK4 steps of the plant per sampling period");
@@ -22,50 +27,15 @@ void register_pmsm_drive_config(io::Schema& s) {
   s.add_int("sim.pmsm.carrier_samples", 6, "", ">= 4 and <= 1000",
             "PMSM drive: samples per carrier period, f_c = f_s / carrier_samples");
   s.add_double("sim.pmsm.bpf_quality", 8.0, "", "> 0", "PMSM drive: quality factor of the band-pass filter");
-}
-
-namespace {
-// Reads key into value when the pmsm module has registered it.
-void read_if_known(const io::Config& c, const char* key, double& value) {
-  if (c.schema().find(key)) value = c.get_double(key);
-}
-}  // namespace
-
-pmsm::MotorParameters read_pmsm_motor(const io::Config& c) {
-  pmsm::MotorParameters m;
-  read_if_known(c, "pmsm.R_s", m.R_s);
-  read_if_known(c, "pmsm.L_d", m.L_d);
-  read_if_known(c, "pmsm.L_q", m.L_q);
-  read_if_known(c, "pmsm.psi_pm", m.psi_pm);
-  read_if_known(c, "pmsm.J", m.J);
-  read_if_known(c, "pmsm.U_N", m.U_N);
-  read_if_known(c, "pmsm.I_N", m.I_N);
-  read_if_known(c, "pmsm.f_N", m.f_N);
-  read_if_known(c, "pmsm.T_N", m.T_N);
-  if (c.schema().find("pmsm.pole_pairs")) m.pole_pairs = static_cast<int>(c.get_int("pmsm.pole_pairs"));
-  throw_if_invalid(m.validate());
-  return m;
-}
-
-pmsm::ObserverTuning read_pmsm_tuning(const io::Config& c) {
-  pmsm::ObserverTuning t;
-  read_if_known(c, "pmsm.observer.alpha_fo_pu", t.alpha_fo_pu);
-  read_if_known(c, "pmsm.observer.k_psi_pu", t.k_psi_pu);
-  read_if_known(c, "pmsm.observer.alpha_R_pu", t.alpha_R_pu);
-  read_if_known(c, "pmsm.observer.alpha_i_pu", t.alpha_i_pu);
-  read_if_known(c, "pmsm.observer.omega_delta_pu", t.omega_delta_pu);
-  read_if_known(c, "pmsm.observer.omega_psi_pu", t.omega_psi_pu);
-  read_if_known(c, "pmsm.observer.u_c", t.u_c);
-  read_if_known(c, "pmsm.observer.f_c", t.f_c);
-  if (c.schema().find("pmsm.observer.psi_schedule"))
-    t.psi_schedule = pmsm::parse_psi_schedule(c.get_string("pmsm.observer.psi_schedule"));
-  throw_if_invalid(t.validate());
-  return t;
+  s.add_enum("sim.pmsm.psi_schedule", "scheduled", {"constant", "scheduled"},
+             "PMSM drive: k_psi of the PM-flux adaptation (18), scheduled by (35) (Section V) or constant "
+             "(pmsm.observer.psi_schedule is the analysis' choice, Fig. 5: constant)");
 }
 
 PmsmSimulation read_pmsm_simulation(const io::Config& c, PmsmScenario scenario, bool adaptation,
                                     double resistance_error_factor) {
-  PmsmSimulation sim = pmsm_scenario(scenario, read_pmsm_motor(c), read_pmsm_tuning(c), adaptation,
+  // pmsm.* keys: the pmsm module's readers (written once, src/pmsm/config.cpp).
+  PmsmSimulation sim = pmsm_scenario(scenario, pmsm::read_motor(c), pmsm::read_observer_tuning(c), adaptation,
                                      resistance_error_factor);
   const double f_s = c.get_double("sim.pmsm.f_s");
   sim.sampling.sampling_period = 1.0 / f_s;
@@ -81,6 +51,9 @@ PmsmSimulation read_pmsm_simulation(const io::Config& c, PmsmScenario scenario, 
   o.injection = c.get_bool("sim.pmsm.injection");
   o.carrier_samples = static_cast<int>(c.get_int("sim.pmsm.carrier_samples"));
   o.bpf_quality = c.get_double("sim.pmsm.bpf_quality");
+  // The drive's k_psi law has its own key: the analysis default (constant, Fig. 5) is not the
+  // drive's (scheduled by (35), Section V).
+  sim.controller.tuning.psi_schedule = pmsm::parse_psi_schedule(c.get_string("sim.pmsm.psi_schedule"));
   throw_if_invalid(sim.validate());
   return sim;
 }

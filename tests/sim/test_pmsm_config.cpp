@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include "obstab/error.hpp"
+#include "obstab/pmsm/config.hpp"
 
 using namespace obstab::sim;
 
@@ -38,4 +39,45 @@ TEST_CASE("drive configuration keys override the set-up and are checked", "[sim]
   CHECK(s.controller.control.U_dc == 600.0);
   CHECK_FALSE(s.controller.control.flux_adaptation);
   CHECK_THROWS_WITH(config.set("sim.pmsm.substeps=0"), "--set: sim.pmsm.substeps = 0: must be >= 1 and <= 10000");
+}
+
+TEST_CASE("pmsm.* motor and observer keys reach the drive simulation", "[sim][pmsm_config]") {
+  // The drive reads the motor and the observer tuning with the pmsm module's readers: a --set of a
+  // pmsm.* key changes the plant, the controller's model and the recorded time series.
+  obstab::io::Schema schema;
+  register_pmsm_drive_config(schema);  // registers the pmsm.* keys too (no pmsm module here)
+  REQUIRE(schema.find("pmsm.R_s") != nullptr);
+  obstab::io::Config config(schema);
+  config.set("pmsm.R_s=4.2");
+  config.set("pmsm.psi_pm=0.5");
+  config.set("pmsm.observer.alpha_R_pu=0.05");
+  config.set("pmsm.observer.u_c=30");
+  PmsmSimulation s = read_pmsm_simulation(config, PmsmScenario::resistance_adaptation, true);
+  CHECK(s.plant.motor.R_s == 4.2);
+  CHECK(s.plant.motor.psi_pm == 0.5);
+  CHECK(s.controller.motor.R_s == 0.85 * 4.2);  // the scenario's initial estimate: 15 % low
+  CHECK(s.controller.tuning.alpha_R_pu == 0.05);
+  CHECK(s.controller.tuning.u_c == 30.0);
+  CHECK(s.controller.tuning.psi_schedule == obstab::pmsm::PsiSchedule::scheduled);  // sim.pmsm.psi_schedule
+  // ... and in the output: R_s (plant) and R_s_est (observer) columns at t = 0
+  s.t_end = 0.002;
+  const TimeSeries ts = simulate_pmsm(s);
+  CHECK(ts.at(0, "R_s") == 4.2);
+  CHECK(ts.at(0, "R_s_est") == Approx(0.85 * 4.2).epsilon(1e-12));  // before any adaptation step
+  CHECK(ts.at(0, "psi_pm") == 0.5);
+  // the drive's own k_psi key
+  config.set("sim.pmsm.psi_schedule=constant");
+  CHECK(read_pmsm_simulation(config, PmsmScenario::flux_adaptation, true).controller.tuning.psi_schedule ==
+        obstab::pmsm::PsiSchedule::constant);
+}
+
+TEST_CASE("bad pmsm.* values are reported by the pmsm module's rules", "[sim][pmsm_config]") {
+  obstab::io::Schema schema;
+  register_pmsm_drive_config(schema);
+  obstab::io::Config config(schema);
+  CHECK_THROWS_WITH(config.set("pmsm.R_s=-1"), Catch::Contains("pmsm.R_s = -1: must be > 0"));
+  // a schema that has the pmsm module's keys already (the obstab CLI) is not registered twice
+  obstab::io::Schema cli_schema;
+  obstab::pmsm::register_config(cli_schema);
+  CHECK_NOTHROW(register_pmsm_drive_config(cli_schema));
 }

@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "obstab/im/closed_loop.hpp"
 #include "obstab/im/motor.hpp"
 #include "obstab/im/observer_gains.hpp"
 #include "obstab/im/transfer.hpp"
@@ -230,9 +231,28 @@ class ImSensorlessController {
 //   motoring-1800 (Fig. 12), regenerating-1800 (Fig. 13), ramp-110 (Fig. 14), unstable-regen.
 std::vector<std::string> im_scenario_names();
 // Loads are scaled by options.plant.rated_torque(). Throws InputError for an unknown name.
-// unstable-regen: 200 r/min, -175 % load (w_e ~ 20 rad/s), inside the regenerating unstable region
-// of the conventional gains (k = 1.3) of the linear closed loop.
+// unstable-regen: the point im_unstable_regen_point(options) chosen from the stability map
+// (Table I drive: 200 r/min, -175 % load, w_e ~ 20.5 rad/s), constant speed reference and load.
 ImScenario im_scenario(const std::string& name, const ImDriveOptions& options);
+
+// The operating point of scenario unstable-regen, chosen from the IM analysis' stability map
+// (im::stability_map of the 5-state closed loop, im/closed_loop.hpp) of the CONVENTIONAL gains
+// (pole ratio options.observer.k, whatever options.observer.method is), the drive's motor, speed
+// adaptation and rotor-flux reference. The map covers the drive's feasible regenerating points:
+// rotor speed 25 ... 400 r/min in steps of 25 r/min x regenerating load 25 ... 175 % of rated
+// torque in steps of 25 % (175 %: headroom below the 200 % torque limit for the speed controller;
+// at constant flux the slip is linear in the torque, omega_slip = T R_r / (1.5 p |lambda_r|^2),
+// so the load steps are an even slip grid). Chosen: the map's most unstable point (largest
+// spectral abscissa). Throws InputError when that map has no unstable point.
+struct ImMapChoice {
+  double speed_rpm = 0;              // mechanical r/min
+  double load_pu = 0;                // T_L / T_N (< 0: regenerating, the load drives the machine)
+  double slip = 0;                   // electrical rad/s
+  double max_real_part = 0;          // spectral abscissa, conventional gains (1/s)
+  double max_real_part_proposed = 0; // the same point with the proposed gains (1/s)
+  int unstable_points = 0, total_points = 0;  // of the map searched
+};
+ImMapChoice im_unstable_regen_point(const ImDriveOptions& options);
 
 // Columns of the recorded time series (public contract, CSV header):
 //   t (s), speed_rpm, speed_rpm_est, speed_rpm_ref (mechanical r/min), T_L, T_e (N m),
@@ -263,6 +283,7 @@ ImSimulationResult simulate_im_drive(const ImDriveOptions& options, const ImScen
 // where omega_I is the integral part of (8), so omega_r_est = K_P (J lambda_est)^T e_i + omega_I.
 struct ImHeldObserver {
   im::MotorParameters motor;   // observer model = motor (no parameter error)
+  im::OperatingPoint point;    // the operating point held (omega_r, omega_slip, |lambda_r|)
   ImCoefficients a;
   im::ObserverOptions observer;
   im::SpeedLoopOptions speed;
@@ -277,8 +298,30 @@ ImHeldObserver im_held_observer(const im::MotorParameters& motor, const im::Obse
 Eigen::Matrix<double, 5, 1> im_held_error_derivative(const ImHeldObserver& held,
                                                      const Eigen::Matrix<double, 5, 1>& e);
 // Jacobian of im_held_error_derivative at e = 0 by central differences (step 1e-6 scaled); an
-// independent check of im::closed_loop_linear (its state 5 is omega_I itself, here omega_I - omega_r).
+// independent check of im_held_linear_model (tests only: validate uses the closed form).
 Eigen::Matrix<double, 5, 5> im_held_jacobian_numeric(const ImHeldObserver& held);
+
+// The IM analysis' linear closed loop (im::closed_loop_linear, include/obstab/im/closed_loop.hpp)
+// in the held observer's error coordinates. The two models share the first four states
+// (e_id, e_iq, e_lambda_d, e_lambda_q: rotor-flux frame with the flux on d, paper-002 sign) but
+// not the fifth:
+//   analysis  x_5 = omega_I            (integral part of (8)), equilibrium x_5 = omega_r;
+//   held      e_5 = omega_I - omega_r,                          equilibrium e_5 = 0.
+// With the actual speed held (input u = omega_r constant) the states are related by the affine
+// map x = T e + x_eq, T = I_5, x_eq = [0 0 0 0 omega_r]^T, so the deviations obey
+// delta_x = T delta_e and the held linear model is the similarity transform
+//   A_held = T^-1 A_analysis T     (= A_analysis: T is the identity in deviation coordinates;
+// the offset only moves the equilibrium). The speed-estimate output maps the same way:
+// omega_r_est - omega_r = C_analysis T e (C x_eq = omega_r cancels the actual speed).
+struct ImHeldStateMap {
+  Eigen::Matrix<double, 5, 5> T;        // delta_x (analysis) = T delta_e (held)
+  Eigen::Matrix<double, 5, 1> offset;   // x_eq: analysis state at e = 0
+};
+ImHeldStateMap im_held_state_map(const ImHeldObserver& held);
+// im::ClosedLoopModel of the held point (motor, gains, speed adaptation, operating point).
+im::ClosedLoopModel im_held_closed_loop_model(const ImHeldObserver& held);
+// T^-1 A T with A = im::closed_loop_linear(im_held_closed_loop_model(held)).A.
+Eigen::Matrix<double, 5, 5> im_held_linear_model(const ImHeldObserver& held);
 // omega_r_est - omega_r for an error state e (includes the proportional part of (8)).
 double im_held_speed_error(const ImHeldObserver& held, const Eigen::Matrix<double, 5, 1>& e);
 
@@ -306,16 +349,17 @@ struct ImValidationOptions {
   std::string validate() const;
 };
 struct ImValidationCase {
-  std::string state;          // e_id, e_iq, e_lambda_d, e_lambda_q, omega_I
+  std::string state;          // e_id, e_iq, e_lambda_d, e_lambda_q, omega_I (its deviation:
+                              // the same in both coordinates, see im_held_state_map)
   double size;                // perturbation (state units)
   double error;               // max |e_nl - e_lin| (scaled)
   double relative_error;      // error / max |e_lin| (scaled)
-  double error_order;         // log2 ratio with the half-size run (only on the full-size case)
+  double error_order;         // log2(error(size) / error(size / 2)) of this state (both cases)
   double growth_linear;       // |e_lin(t_end)| / |e0|
   double growth_nonlinear;    // |e_nl(t_end)| / |e0|
 };
 struct ImValidationResult {
-  Eigen::Matrix<double, 5, 5> A;              // linear model used (see linear_model)
+  Eigen::Matrix<double, 5, 5> A;              // linear model used: im_held_linear_model (see linear_model)
   std::string linear_model;                   // where A comes from
   std::vector<std::complex<double>> eigenvalues;
   double spectral_abscissa = 0.0;             // 1/s
@@ -335,8 +379,11 @@ ImValidationResult validate_im_small_signal(const im::MotorParameters& motor,
 // speed_bandwidth_hz, current_bandwidth_hz, torque_max_pu, current_max, U_dc,
 // computational_delay, divergence_speed_error (defaults = ImDriveOptions{}).
 void register_im_drive_config(io::Schema& schema);
-// ImDriveOptions from the sim.im.* keys; motor, observer, speed adaptation and rotor flux from the
-// im.* keys when the schema has them (im module), else the defaults. Throws InputError.
+// Also registers the im module's keys (im::register_config) when the schema does not have them yet.
+// ImDriveOptions from the sim.im.* keys, with the motor (plant and observer model alike:
+// im::read_motor), the observer gains (im::read_observer), the speed adaptation
+// (im::read_speed_loop) and the rotor-flux reference (im::read_rotor_flux) from the im.* keys.
+// Throws InputError.
 ImDriveOptions read_im_drive_options(const io::Config& config);
 
 // ---- template definitions ------------------------------------------------------------------

@@ -1,8 +1,9 @@
 #pragma once
 // Configuration keys of the PMSM drive simulation (sim.pmsm.*) and the reader building a
 // PmsmSimulation from an io::Config. The motor and observer keys (pmsm.*) belong to the pmsm
-// module; read_pmsm_simulation uses them when they are registered in the schema and the Table I /
-// Section V defaults of the structs otherwise.
+// module: read_pmsm_simulation reads them with pmsm::read_motor and pmsm::read_observer_tuning
+// (obstab/pmsm/config.hpp), and register_pmsm_drive_config registers them (pmsm::register_config)
+// when the schema does not have them yet.
 #include "obstab/io/config.hpp"
 #include "obstab/sim/pmsm_drive.hpp"
 
@@ -19,15 +20,14 @@ namespace obstab::sim {
 //   sim.pmsm.injection = true             HF injection (11) with the PI (15) below omega_Delta
 //   sim.pmsm.carrier_samples = 6          f_c = f_s / carrier_samples (833 Hz)
 //   sim.pmsm.bpf_quality = 8              Q of the band-pass filter of the HF current
+//   sim.pmsm.psi_schedule = "scheduled"   k_psi of (18): scheduled by (35) or constant (the drive's
+//                                         own key: pmsm.observer.psi_schedule is the analysis'
+//                                         choice, constant as in Fig. 5)
 void register_pmsm_drive_config(io::Schema& schema);
 
 // The scenario set-up of pmsm_scenario() with the configured motor, observer tuning and drive
 // options. Throws InputError when the result is invalid.
 PmsmSimulation read_pmsm_simulation(const io::Config& config, PmsmScenario scenario,
                                     bool adaptation, double resistance_error_factor = 1.15);
-
-// The motor and observer tuning of the configuration (pmsm.* keys when registered).
-pmsm::MotorParameters read_pmsm_motor(const io::Config& config);
-pmsm::ObserverTuning read_pmsm_tuning(const io::Config& config);
 
 }  // namespace obstab::sim

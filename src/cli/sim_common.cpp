@@ -1,0 +1,63 @@
+// See sim_common.hpp.
+#include "sim_common.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+namespace obstab::cli {
+
+namespace {
+// `obstab <name>`: one group for both machines, created by whichever module registers first.
+CLI::App& shared_group(Cli& cli, const std::string& name, const std::string& description) {
+  const auto found = cli.app().get_subcommands([&name](CLI::App* sub) { return sub->get_name() == name; });
+  return found.empty() ? cli.add_group(name, description) : *found.front();
+}
+}  // namespace
+
+CLI::App& add_simulate_command(Cli& cli, const std::string& machine, const std::string& description,
+                               Handler handler) {
+  CLI::App& group = shared_group(cli, "simulate", "time-domain drive simulations");
+  return cli.add_command(group, machine, description, Output::Data, std::move(handler));
+}
+
+CLI::App& add_validate_command(Cli& cli, const std::string& machine, const std::string& description,
+                               Handler handler) {
+  CLI::App& group = shared_group(cli, "validate", "small-signal validation against the nonlinear dynamics");
+  return cli.add_command(group, machine, description, Output::Json, std::move(handler));
+}
+
+void require_t_end(double t_end, double recorded_interval, const std::string& decimation_option) {
+  const double limit = static_cast<double>(kMaxGridPoints) * recorded_interval;
+  if (!std::isfinite(t_end) || t_end < 0.0)
+    throw InputError(fmt::format("--t-end = {}: must be finite and >= 0 (s; 0 = the scenario's)", t_end));
+  if (t_end > limit)
+    throw InputError(fmt::format("--t-end = {}: must be <= {:g} (s; at most {} recorded samples, {:g} s apart; "
+                                 "raise {} to record fewer)",
+                                 t_end, limit, kMaxGridPoints, recorded_interval, decimation_option));
+}
+
+io::Table to_table(const sim::TimeSeries& series) {
+  io::Table t;
+  for (std::size_t c = 0; c < series.columns(); ++c) t.add_column(series.column_names()[c], series.column(c));
+  return t;
+}
+
+void add_validation_summary(Json& doc, const ValidationSummary& s) {
+  Json re = Json::array(), im = Json::array();
+  for (const auto& e : s.eigenvalues) {
+    re.push_back(e.real());
+    im.push_back(e.imag());
+  }
+  doc["eigenvalues_re"] = re;
+  doc["eigenvalues_im"] = im;
+  doc["spectral_abscissa"] = s.spectral_abscissa;
+  doc["linear_unstable"] = s.linear_unstable;
+  doc["min_error_order"] = s.min_error_order;
+  doc["max_error_order"] = s.max_error_order;
+  doc["max_relative_error"] = s.max_relative_error;
+}
+
+Json error_order_json(double order) { return std::isfinite(order) ? Json(order) : Json(nullptr); }
+
+}  // namespace obstab::cli

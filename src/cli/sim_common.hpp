@@ -1,0 +1,44 @@
+#pragma once
+// Plumbing shared by the time-domain commands of both machines (src/cli/sim_pmsm_commands.cpp,
+// src/cli/sim_im_commands.cpp): the `obstab simulate` / `obstab validate` groups, the time series
+// as a table, and the part of the `validate` JSON document that both machines write.
+#include <complex>
+#include <string>
+#include <vector>
+
+#include "cli.hpp"
+#include "obstab/sim/time_series.hpp"
+
+namespace obstab::cli {
+
+// `obstab simulate <machine>`: a Data command (--format csv|json, --out) in the shared group.
+CLI::App& add_simulate_command(Cli& cli, const std::string& machine, const std::string& description,
+                               Handler handler);
+// `obstab validate <machine>`: a Json command in the shared group.
+CLI::App& add_validate_command(Cli& cli, const std::string& machine, const std::string& description,
+                               Handler handler);
+
+// --t-end of `simulate`: finite and >= 0 (0 = the scenario's end time), and short enough that
+// the recorded series has at most kMaxGridPoints rows (one row per recorded_interval seconds).
+// Throws InputError "--t-end = <value>: must be ... (s)" naming the option that raises the limit.
+void require_t_end(double t_end, double recorded_interval, const std::string& decimation_option);
+
+// Every column of the series, in order, under its name.
+io::Table to_table(const sim::TimeSeries& series);
+
+// The keys common to `validate pmsm` and `validate im`, in this order: eigenvalues_re,
+// eigenvalues_im (of the linear model A), spectral_abscissa (1/s), linear_unstable,
+// min_error_order, max_error_order, max_relative_error.
+struct ValidationSummary {
+  std::vector<std::complex<double>> eigenvalues;
+  double spectral_abscissa = 0;
+  bool linear_unstable = false;
+  double min_error_order = 0, max_error_order = 0, max_relative_error = 0;
+};
+void add_validation_summary(Json& doc, const ValidationSummary& summary);
+
+// An error order as JSON: the number, or null when it is not finite (the trajectory error is at
+// the integration floor: the trajectories agree to roundoff).
+Json error_order_json(double order);
+
+}  // namespace obstab::cli
