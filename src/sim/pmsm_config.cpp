@@ -1,5 +1,7 @@
 #include "obstab/sim/pmsm_config.hpp"
 
+#include <cmath>
+
 #include <fmt/format.h>
 
 #include "obstab/error.hpp"
@@ -51,6 +53,16 @@ PmsmSimulation read_pmsm_simulation(const io::Config& c, PmsmScenario scenario, 
   o.injection = c.get_bool("sim.pmsm.injection");
   o.carrier_samples = static_cast<int>(c.get_int("sim.pmsm.carrier_samples"));
   o.bpf_quality = c.get_double("sim.pmsm.bpf_quality");
+  // The drive synchronizes its carrier to the sampling, f_c = f_s / carrier_samples (Section V:
+  // 5 kHz / 6 = 833 Hz), so pmsm.observer.f_c is not used by the drive; a value set on purpose
+  // that the drive would not apply is an error rather than a silent override.
+  const double f_c_drive = f_s / static_cast<double>(o.carrier_samples);
+  const double f_c_key = c.get_double("pmsm.observer.f_c");
+  if (c.origin("pmsm.observer.f_c") != "default" && std::abs(f_c_key - f_c_drive) > 0.01 * f_c_drive)
+    throw InputError(fmt::format(
+        "pmsm.observer.f_c = {}: the drive's carrier is f_c = sim.pmsm.f_s / sim.pmsm.carrier_samples = {:.6g} "
+        "(Hz); set those keys to change it",
+        f_c_key, f_c_drive));
   // The drive's k_psi law has its own key: the analysis default (constant, Fig. 5) is not the
   // drive's (scheduled by (35), Section V).
   sim.controller.tuning.psi_schedule = pmsm::parse_psi_schedule(c.get_string("sim.pmsm.psi_schedule"));

@@ -81,3 +81,20 @@ TEST_CASE("bad pmsm.* values are reported by the pmsm module's rules", "[sim][pm
   obstab::pmsm::register_config(cli_schema);
   CHECK_NOTHROW(register_pmsm_drive_config(cli_schema));
 }
+
+TEST_CASE("a PMSM carrier frequency the drive cannot apply is an error, not a silent override",
+          "[sim][pmsm_config]") {
+  // The drive's carrier is synchronized to the sampling: f_c = f_s / carrier_samples.
+  obstab::io::Schema schema;
+  register_pmsm_drive_config(schema);
+  obstab::io::Config config(schema);
+  config.set("pmsm.observer.f_c=1000");
+  CHECK_THROWS_WITH(read_pmsm_simulation(config, PmsmScenario::flux_adaptation, true),
+                    "pmsm.observer.f_c = 1000: the drive's carrier is f_c = sim.pmsm.f_s / "
+                    "sim.pmsm.carrier_samples = 833.333 (Hz); set those keys to change it");
+  config.set("sim.pmsm.carrier_samples=5");  // 5000 / 5 = 1000 Hz: consistent
+  CHECK_NOTHROW(read_pmsm_simulation(config, PmsmScenario::flux_adaptation, true));
+  obstab::io::Config same(schema);
+  same.set("pmsm.observer.f_c=833");  // the Section V value, within 1 % of 5000 / 6
+  CHECK_NOTHROW(read_pmsm_simulation(same, PmsmScenario::flux_adaptation, true));
+}

@@ -26,7 +26,9 @@ namespace obstab::sim {
 void register_pmsm_drive_config(io::Schema& schema);
 
 // The scenario set-up of pmsm_scenario() with the configured motor, observer tuning and drive
-// options. Throws InputError when the result is invalid.
+// options. Throws InputError when the result is invalid, and when pmsm.observer.f_c is set (not
+// the default) to a value more than 1 % off the drive's synchronized carrier
+// sim.pmsm.f_s / sim.pmsm.carrier_samples (the drive would not apply it).
 PmsmSimulation read_pmsm_simulation(const io::Config& config, PmsmScenario scenario,
                                     bool adaptation, double resistance_error_factor = 1.15);
 
