@@ -2,6 +2,7 @@
 #include "sim_common.hpp"
 
 #include <cmath>
+#include <utility>
 
 #include <fmt/format.h>
 
