@@ -1,18 +1,40 @@
 # Stability map on a two-parameter grid. Data: CSV with the two grid columns and either a column
 # stable (1 stable, 0 unstable; obstab im map) or a verdict column of strings stable / marginal /
-# unstable (obstab pmsm map; give its name in verdictcol).
-# Extra variables: file, xcol, ycol (column names), verdictcol, xlabel_text, ylabel_text, title_text.
+# unstable (obstab pmsm map; give its name in verdictcol). The grid points are drawn as filled
+# cells (gnuplot "with image"), so the data must be a full rectangular grid in the order the
+# obstab commands write it (one grid column varying fastest).
+# For the IM speed x slip map (xcol speed_rpm, ycol slip) the four quadrants are labelled:
+# regenerating where speed and slip have opposite signs.
+# Extra variables: file, xcol, ycol (column names), verdictcol, xlabel_text, ylabel_text, title_text,
+# xrange / yrange (gnuplot ranges, optional).
 load "common.gp"
 set title title_text
 set xlabel xlabel_text
 set ylabel ylabel_text
+if (exists("xrange")) eval "set xrange ".xrange
+if (exists("yrange")) eval "set yrange ".yrange
+set autoscale fix
 set key outside right top
-set style fill solid
+set tics front
+unset grid
+# 0 stable, 1 marginal, 2 unstable
 if (exists("verdictcol")) {
-  is(v) = strcol(verdictcol) eq v
+  code(dummy) = strcol(verdictcol) eq "unstable" ? 2 : (strcol(verdictcol) eq "marginal" ? 1 : 0)
 } else {
-  is(v) = (v eq "stable") ? column("stable") > 0.5 : ((v eq "unstable") ? column("stable") < 0.5 : 0)
+  code(dummy) = column("stable") > 0.5 ? 0 : 2
 }
-plot data(file) using xcol:(is("stable") ? column(ycol) : 1/0) with points pt 5 ps 0.6 lc rgb "#4dac26" title "stable", \
-     data(file) using xcol:(is("unstable") ? column(ycol) : 1/0) with points pt 5 ps 0.6 lc rgb "#d01c8b" title "unstable", \
-     data(file) using xcol:(is("marginal") ? column(ycol) : 1/0) with points pt 5 ps 0.6 lc rgb "#f1a340" title "marginal"
+# discrete: one colour per code (repeated positions give sharp steps)
+set palette defined (0 "#4dac26", 1 "#4dac26", 1 "#f1a340", 2 "#f1a340", 2 "#d01c8b", 3 "#d01c8b")
+set cbrange [-0.5:2.5]
+unset colorbox
+if (xcol eq "speed_rpm" && ycol eq "slip") {
+  set style textbox opaque noborder
+  set label 1 "regenerating" at graph 0.02, 0.96 left front boxed
+  set label 2 "motoring" at graph 0.98, 0.96 right front boxed
+  set label 3 "motoring" at graph 0.02, 0.04 left front boxed
+  set label 4 "regenerating" at graph 0.98, 0.04 right front boxed
+}
+plot data(file) using xcol:ycol:(code(0)) with image notitle, \
+     keyentry with boxes fs solid fc rgb "#4dac26" title "stable", \
+     keyentry with boxes fs solid fc rgb "#d01c8b" title "unstable", \
+     keyentry with boxes fs solid fc rgb "#f1a340" title "marginal"
