@@ -11,6 +11,7 @@
 #include <map>
 
 #include "obstab/core/eigen.hpp"
+#include "obstab/io/tables.hpp"
 #include "reproduce.hpp"
 
 namespace obstab::cli {
@@ -452,6 +453,144 @@ void im_sim(Reproduction& r) {
            t_conv < t_prop, "operating point picked from the im map: 200 r/min, -175 % load"});
 }
 
+
+// ---------------------------------------------------------------- tuned against paper gains (issue 5)
+
+// "--set key=value" pairs for the tuned parameters of a `tune` JSON result.
+std::vector<std::string> tuned_sets(const json& result, const std::string& prefix) {
+  std::vector<std::string> sets;
+  for (const auto& [name, value] : result["params"].items())
+    sets.insert(sets.end(), {"--set", fmt::format("{}{}={:.17g}", prefix, name, value.get<double>())});
+  return sets;
+}
+
+std::vector<std::string> concat(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+// NaN (not plotted; gnuplot breaks the line there) outside a curve's domain.
+std::string csv_number(double v) { return std::isfinite(v) ? fmt::format("{:.17g}", v) : "NaN"; }
+
+void tune_part(Reproduction& r) {
+  // ---- PMSM flux loop (38): worst spectral abscissa over |w| >= w_Delta, damping >= 0.2
+  r.run({"tune", "pmsm", "--loop", "flux", "--points", "201", "--format", "json", "--out", r.data("tune_pmsm_flux.json")});
+  const json pm = r.read_json("tune_pmsm_flux.json");
+  const std::vector<std::string> poles = {"pmsm", "poles", "--loop", "flux", "--speed-min", "-1", "--speed-max", "1",
+                                          "--points", "201", "--format", "csv", "--out"};
+  r.run(concat(poles, {r.data("tune_pmsm_poles_paper.csv")}));
+  r.run(concat(concat(tuned_sets(pm, "pmsm.observer."), poles), {r.data("tune_pmsm_poles_tuned.csv")}));
+  // spectral abscissa per speed from the pole loci of `pmsm poles` (an analysis command, not the tuner)
+  auto abscissa = [&](const std::string& name) {
+    const Columns c = r.read_csv(name);
+    std::map<double, double> out;
+    for (std::size_t i = 0; i < c.at("speed_pu").size(); ++i) {
+      auto [it, fresh] = out.emplace(c.at("speed_pu")[i], c.at("re")[i]);
+      if (!fresh) it->second = std::max(it->second, c.at("re")[i]);
+    }
+    return out;
+  };
+  const auto paper = abscissa("tune_pmsm_poles_paper.csv"), tuned = abscissa("tune_pmsm_poles_tuned.csv");
+  const double w_delta = pm["grid"]["omega_delta_pu"].get<double>();
+  std::string csv = "speed_pu,paper,tuned\n";
+  double worst_paper = -INFINITY, worst_tuned = -INFINITY;
+  for (const auto& [w, a] : paper) {
+    const bool active = std::abs(w) >= w_delta - 1e-12;  // tune pmsm's grid filter
+    if (active) {
+      worst_paper = std::max(worst_paper, a);
+      worst_tuned = std::max(worst_tuned, tuned.at(w));
+    }
+    csv += fmt::format("{:.17g},{},{}\n", w, csv_number(active ? a : NAN), csv_number(active ? tuned.at(w) : NAN));
+  }
+  io::write_output(csv, r.data("tune_pmsm_abscissa.csv"));
+  const double obj = pm["objective"].get<double>(), base = pm["baseline_objective"].get<double>();
+  std::string params;
+  for (const auto& [name, value] : pm["params"].items())
+    params += fmt::format("{}{} = {:.4g}", params.empty() ? "" : ", ", name, value.get<double>());
+  r.figure({"tune_pmsm", "Tuned against paper gains, PMSM flux loop (38): spectral abscissa against speed where the PM-flux adaptation is active",
+            "tune_compare.gp",
+            {{"file", "tune_pmsm_abscissa.csv"}, {"xcol", "speed_pu"}, {"ycols", "paper tuned"},
+             {"titles", "paper_gains_(Sec._V) tuned_(obstab_tune_pmsm)"},
+             {"xlabel_text", "speed w_{m0} (p.u.)"}, {"ylabel_text", "max Re of the eigenvalues of (38) (1/s)"},
+             {"title_text", "(38) spectral abscissa, |w| >= w_{/Symbol D}: paper vs tuned gains"},
+             {"key_pos", "bottom center"}}});
+  r.claim({"001", "obstab tuning (issue 5): tuned alpha_fo, k_psi give a worst spectral abscissa of (38) over |w| >= w_Delta "
+                  "no worse than the paper's Sec. V gains, with damping >= 0.2",
+           fmt::format("worst abscissa {:.4f} 1/s tuned ({}) vs {:.4f} 1/s paper; min damping {:.3f} vs {:.3f}; {}",
+                       obj, params, base, pm["min_damping"].get<double>(), pm["baseline_min_damping"].get<double>(),
+                       pm["nlopt_result"].get<std::string>()),
+           obj <= base && pm["feasible"].get<bool>(), "not a claim of the paper: a check of obstab's tuner against the paper's gains"});
+  const double tol = 1e-9 * std::max(1.0, std::abs(obj));
+  r.claim({"001", "obstab tuning: the reported objective equals the worst abscissa of `obstab pmsm poles` for the returned gains",
+           fmt::format("pmsm poles: {:.12g} (tuned), {:.12g} (paper); tune pmsm: {:.12g}, {:.12g}", worst_tuned, worst_paper,
+                       obj, base),
+           std::abs(worst_tuned - obj) <= tol && std::abs(worst_paper - base) <= 1e-9 * std::max(1.0, std::abs(base)),
+           "same 201-point grid; tolerance 1e-9 relative (fixed-size vs dynamic eigen solver)"});
+
+  // ---- IM proposed gains: worst speed-loop phase margin, speed x slip map stable (w_e != 0)
+  r.run({"tune", "im", "--method", "proposed", "--format", "json", "--out", r.data("tune_im_proposed.json")});
+  const json im = r.read_json("tune_im_proposed.json");
+  const std::vector<std::string> im_sets = concat({"--set", "im.observer.method=proposed"}, tuned_sets(im, "im.observer."));
+  // phase margin against speed from `obstab im bode --loop` (the tune im defaults: slip 0, 0.1..1e4 rad/s,
+  // 2000-point margin search), every 50 r/min (the tuning grid is every 150 r/min)
+  std::string pm_csv = "speed_rpm,paper,tuned\n";
+  double worst_paper_pm = INFINITY, worst_tuned_pm = INFINITY;
+  for (int i = 0; i <= 72; ++i) {
+    const int rpm = -1800 + 50 * i;
+    if (rpm == 0) {  // w_e = 0 at slip 0: unobservable, left out by tune im
+      pm_csv += "0,NaN,NaN\n";
+      continue;
+    }
+    double margin[2];
+    for (int k = 0; k < 2; ++k) {
+      const std::string name = fmt::format("tune_im_loop_{}_{}rpm.json", k == 0 ? "paper" : "tuned", rpm);
+      std::vector<std::string> args = {"im", "bode", "--loop", "--method", "proposed", "--speed-rpm", std::to_string(rpm),
+                                       "--slip", "0", "--w-min", "0.1", "--w-max", "10000", "--points", "2", "--format",
+                                       "json", "--out", r.data(name)};
+      r.run(k == 0 ? args : concat(im_sets, args));
+      const json m = r.read_json(name)["margins"]["phase_margin_deg"];
+      margin[k] = m.is_null() ? INFINITY : m.get<double>();
+    }
+    if ((rpm + 1800) % 150 == 0) {
+      worst_paper_pm = std::min(worst_paper_pm, margin[0]);
+      worst_tuned_pm = std::min(worst_tuned_pm, margin[1]);
+    }
+    pm_csv += fmt::format("{},{},{}\n", rpm, csv_number(margin[0]), csv_number(margin[1]));
+  }
+  io::write_output(pm_csv, r.data("tune_im_phase_margin.csv"));
+  // the map of `obstab im map` for the tuned gains on the tuning grid (25 x 13)
+  r.run(concat(im_sets, {"im", "map", "--method", "proposed", "--speed-rpm-min", "-1800", "--speed-rpm-max", "1800",
+                         "--speed-points", "25", "--slip-min", "-30", "--slip-max", "30", "--slip-points", "13",
+                         "--format", "csv", "--out", r.data("tune_im_map_tuned.csv")}));
+  const Columns map = r.read_csv("tune_im_map_tuned.csv");
+  int map_unstable = 0;
+  for (std::size_t i = 0; i < map.at("stable").size(); ++i)
+    map_unstable += map.at("stable")[i] < 0.5 && std::abs(map.at("omega_e")[i]) > 1e-9 ? 1 : 0;
+  std::string im_params;
+  for (const auto& [name, value] : im["params"].items())
+    im_params += fmt::format("{}{} = {:.4g}", im_params.empty() ? "" : ", ", name, value.get<double>());
+  r.figure({"tune_im", "Tuned against paper gains, IM proposed gains: phase margin of the speed loop (10) against speed (slip 0)",
+            "tune_compare.gp",
+            {{"file", "tune_im_phase_margin.csv"}, {"xcol", "speed_rpm"}, {"ycols", "paper tuned"},
+             {"titles", "paper_gains_(Sec._III-C) tuned_(obstab_tune_im)"}, {"xrange", "[-1800:1800]"},
+             {"xlabel_text", "rotor speed (r/min)"}, {"ylabel_text", "phase margin of L(s) (10) (deg)"},
+             {"title_text", "speed-loop (10) phase margin at slip 0, proposed gains: paper vs tuned"},
+             {"yrange", "[0:*]"}, {"key_pos", "bottom center"}}});
+  const double iobj = im["objective"].get<double>(), ibase = im["baseline_objective"].get<double>();
+  r.claim({"002", "obstab tuning (issue 5): tuned zeta, wn_min, wn_factor give a worst speed-loop phase margin no smaller than "
+                  "the paper's proposed gains, with no unstable point of the speed x slip map (w_e != 0)",
+           fmt::format("worst PM {:.2f} deg tuned ({}) vs {:.2f} deg paper; map max Re {:.4g} 1/s, `im map`: {} unstable "
+                       "points with w_e != 0; {}",
+                       iobj, im_params, ibase, im["map_max_real_part"].get<double>(), map_unstable,
+                       im["nlopt_result"].get<std::string>()),
+           iobj >= ibase && im["feasible"].get<bool>() && map_unstable == 0,
+           "not a claim of the paper; w_n = wn_factor |w_r| generalises the paper's w_n = |w_r| (wn_factor = 1)"});
+  r.claim({"002", "obstab tuning: the reported phase margins equal those of `obstab im bode --loop` for the returned gains",
+           fmt::format("im bode --loop: {:.12g} (tuned), {:.12g} (paper); tune im: {:.12g}, {:.12g}", worst_tuned_pm,
+                       worst_paper_pm, iobj, ibase),
+           std::abs(worst_tuned_pm - iobj) <= 1e-9 * std::abs(iobj) && std::abs(worst_paper_pm - ibase) <= 1e-9 * std::abs(ibase),
+           "speeds every 150 r/min of ±1800 without 0 (the tune im grid); tolerance 1e-9 relative"});
+}
 }  // namespace
 
 const std::vector<ReproducePart>& reproduce_parts() {
@@ -465,6 +604,7 @@ const std::vector<ReproducePart>& reproduce_parts() {
       {"im-critical", "paper 002 (14), (19): critical frequency against speed", im_critical},
       {"im-map", "paper 002: speed x slip stability maps of the observer with speed adaptation", im_map},
       {"im-sim", "paper 002 Figs. 8-14: time-domain drive with conventional and proposed gains", im_sim},
+      {"tune", "obstab tune: tuned against paper gains (PMSM flux loop, IM proposed gains)", tune_part},
   };
   return parts;
 }

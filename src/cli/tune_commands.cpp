@@ -1,15 +1,25 @@
-// `obstab tune pmsm` (issue 5): NLopt tuning of the PMSM observer gains over the speed range of
-// the flux loop (38) or the resistance loop (39), reported beside the configured (paper) gains.
+// `obstab tune pmsm` and `obstab tune im` (issue 5): NLopt tuning of the observer gains, reported
+// beside the configured (paper) gains.
 //
 //   obstab tune pmsm --loop flux --points 201 --format json
 //   obstab tune pmsm --loop flux --format toml --out tuned.toml && obstab --config tuned.toml pmsm poles
+//   obstab tune im --method proposed --format json
+//   obstab tune im --format toml --out tuned.toml && obstab --config tuned.toml im map
 //
+// tune pmsm:
 // JSON: {"problem", "loop", "params": {name: value}, "baseline": {name: value}, "objective",
 //        "baseline_objective", "objective_unit": "1/s", "worst_speed_pu", "nlopt_result", "message",
 //        "algorithm", "evaluations", "seconds", "feasible", "baseline_feasible",
 //        "constraints": {name: value}, "baseline_constraints": {name: value}, "grid": {...}}.
 // TOML (--format toml): the effective configuration with the tuned pmsm.observer.* values, which
 // --config reads back.
+// tune im: the worst speed-loop (10) phase margin over a speed grid (maximised) subject to a stable
+// speed x slip map of the 5-state closed loop (tune/im_problems.hpp). JSON: {"problem": "im",
+//   "method", "params", "baseline", "objective", "baseline_objective", "objective_unit": "deg",
+//   "worst_speed_rpm", "nlopt_result", "message", "algorithm", "evaluations", "seconds", "feasible",
+//   "baseline_feasible", "constraints", "baseline_constraints", "map_max_real_part",
+//   "baseline_map_max_real_part", "grid": {...}}. TOML: the configuration with im.observer.method
+// and the tuned im.observer.* values.
 #include <fmt/format.h>
 
 #include <cmath>
@@ -18,7 +28,9 @@
 #include <optional>
 
 #include "cli.hpp"
+#include "obstab/im/config.hpp"
 #include "obstab/pmsm/config.hpp"
+#include "obstab/tune/im_problems.hpp"
 #include "obstab/tune/pmsm_problems.hpp"
 
 namespace obstab::cli {
@@ -27,22 +39,12 @@ namespace {
 
 struct TuneOptions {
   std::string loop = "flux";
-  std::vector<std::string> params;
-  std::vector<std::string> bounds;  // NAME=LO:HI
-  std::string algorithm;
-  bool global = false;
-  int max_evals = 1000;
-  unsigned long seed = 42;
-  double xtol_rel = 1e-4;
-  double ftol_rel = 1e-7;
   double speed_min = -1.0, speed_max = 1.0;
   int points = 201;
   std::optional<double> current_min, current_max;
   std::optional<int> current_points;
   int torque_sign = 1;
   std::string zeta_min = "0.2";
-  std::string format = "json";
-  std::string out;
 };
 
 std::pair<std::string, std::pair<double, double>> parse_bound(const std::string& text) {
@@ -68,124 +70,310 @@ nlohmann::json values_json(const tune::Values& v) {
   return j;
 }
 
+// The options both tune commands share: parameters, bounds, NLopt, output.
+struct CommonOptions {
+  std::vector<std::string> params;
+  std::vector<std::string> bounds;  // NAME=LO:HI
+  std::string algorithm;
+  bool global = false;
+  int max_evals = 1000;
+  unsigned long seed = 42;
+  double xtol_rel = 1e-4;
+  double ftol_rel = 1e-7;
+  std::string format = "json";
+  std::string out;
+};
+
+void add_common_options(CLI::App& cmd, CommonOptions& o, const std::string& params_help,
+                        const std::string& bounds_help, const std::string& algorithm_help) {
+  cmd.add_option("--params", o.params, params_help)->delimiter(',');
+  cmd.add_option("--bounds", o.bounds, bounds_help);
+  cmd.add_option("--algorithm", o.algorithm, algorithm_help);
+  cmd.add_flag("--global", o.global, "global phase first (GN_ISRES / GN_DIRECT_L), then a local polish");
+  cmd.add_option("--max-evals", o.max_evals, "maximum objective evaluations (>= 2)")->capture_default_str();
+  cmd.add_option("--seed", o.seed, "seed of NLopt's random numbers (stochastic algorithms)")->capture_default_str();
+  cmd.add_option("--xtol-rel", o.xtol_rel, "relative parameter tolerance (>= 0)")->check(finite_number())->capture_default_str();
+  cmd.add_option("--ftol-rel", o.ftol_rel, "relative objective tolerance (>= 0, 0 = off)")->check(finite_number())->capture_default_str();
+}
+
+void add_output_options(CLI::App& cmd, CommonOptions& o) {
+  cmd.add_option("--format", o.format, "json (result) or toml (configuration with the tuned gains)")
+      ->check(CLI::IsMember({"json", "toml"}))->capture_default_str();
+  cmd.add_option("--out", o.out, "output file (written atomically); default stdout");
+}
+
+tune::TunerOptions tuner_options(const CommonOptions& o, Context& ctx) {
+  if (o.max_evals < 2) throw InputError(fmt::format("--max-evals = {}: must be >= 2", o.max_evals));
+  if (!(o.xtol_rel >= 0)) throw InputError(fmt::format("--xtol-rel = {}: must be >= 0", o.xtol_rel));
+  if (!(o.ftol_rel >= 0)) throw InputError(fmt::format("--ftol-rel = {}: must be >= 0 (0 = off)", o.ftol_rel));
+  tune::TunerOptions t;
+  t.algorithm = o.algorithm;
+  t.global_search = o.global;
+  t.max_evaluations = o.max_evals;
+  t.seed = o.seed;
+  t.xtol_rel = o.xtol_rel;
+  t.ftol_rel = o.ftol_rel;
+  t.quiet = ctx.quiet();
+  t.progress_stream = &ctx.progress();
+  throw_if_invalid(t.validate());
+  return t;
+}
+
+std::map<std::string, std::pair<double, double>> parse_bounds(const std::vector<std::string>& texts) {
+  std::map<std::string, std::pair<double, double>> out;
+  for (const auto& text : texts) {
+    auto b = parse_bound(text);
+    if (!out.insert(b).second)
+      throw InputError(fmt::format("--bounds = {}: bounds of {} given twice", text, b.first));
+  }
+  return out;
+}
+
+// "none" -> NaN (constraint off), else a finite number.
+double number_or_none(const std::string& option, const std::string& text, const std::string& rule) {
+  if (text == "none") return NAN;
+  try {
+    std::size_t n = 0;
+    const double v = std::stod(text, &n);
+    if (n != text.size() || !std::isfinite(v)) throw std::invalid_argument("");
+    return v;
+  } catch (const std::logic_error&) {
+    throw InputError(fmt::format("{} = {}: {}", option, text, rule));
+  }
+}
+
+nlohmann::json run_json(const tune::Summary& s) {
+  nlohmann::json j;
+  j["params"] = values_json(s.params);
+  j["objective"] = s.objective;
+  j["nlopt_result"] = s.nlopt_result;
+  j["message"] = s.message;
+  j["algorithm"] = s.algorithm;
+  j["evaluations"] = s.evaluations;
+  j["seconds"] = s.seconds;
+  j["feasible"] = s.feasible;
+  nlohmann::json c = nlohmann::json::object();
+  for (const auto& [k, x] : s.constraints) c[k] = x;
+  j["constraints"] = c;
+  return j;
+}
+
 }  // namespace
 
 void register_tune_commands(Cli& cli) {
   CLI::App& group = cli.add_group("tune", "NLopt tuning of observer gains (issue 5)");
-  auto o = std::make_shared<TuneOptions>();
-  CLI::App& cmd = cli.add_command(
-      group, "pmsm", "tune the PMSM flux-loop (38) or resistance-loop (39) gains", Output::Text,
-      [o](Context& ctx) {
-        const TuneOptions& opt = *o;
-        if (opt.format != "json" && opt.format != "toml")
-          throw InputError(fmt::format("--format = {}: must be json or toml", opt.format));
-        const pmsm::MotorParameters motor = pmsm::read_motor(ctx.config());
-        const pmsm::ObserverTuning base = pmsm::read_observer_tuning(ctx.config());
-        tune::PmsmTuningOptions p;
-        p.loop = pmsm::parse_loop(opt.loop);
-        p.params = opt.params;
-        for (const auto& b : opt.bounds) p.bounds.insert(parse_bound(b));
-        p.speed_min_pu = opt.speed_min;
-        p.speed_max_pu = opt.speed_max;
-        p.speed_points = opt.points;
-        if (opt.current_min || opt.current_max || opt.current_points) {
-          p.current_min_pu = opt.current_min.value_or(opt.current_max.value_or(1.0));
-          p.current_max_pu = opt.current_max.value_or(p.current_min_pu);
-          p.current_points = opt.current_points.value_or(p.current_max_pu > p.current_min_pu ? 15 : 1);
-        }
-        p.torque_sign = opt.torque_sign;
-        if (opt.zeta_min == "none") {
-          p.zeta_min = NAN;
-        } else {
-          try {
-            std::size_t n = 0;
-            p.zeta_min = std::stod(opt.zeta_min, &n);
-            if (n != opt.zeta_min.size() || !std::isfinite(p.zeta_min)) throw std::invalid_argument("");
-          } catch (const std::logic_error&) {
-            throw InputError(fmt::format("--zeta-min = {}: must be a number in [-1, 1] or none", opt.zeta_min));
-          }
-        }
-        tune::TunerOptions t;
-        t.algorithm = opt.algorithm;
-        t.global_search = opt.global;
-        t.max_evaluations = opt.max_evals;
-        t.seed = opt.seed;
-        t.xtol_rel = opt.xtol_rel;
-        t.ftol_rel = opt.ftol_rel;
-        t.quiet = ctx.quiet();
-        t.progress_stream = &ctx.progress();
-        const tune::PmsmTuningResult r = tune::tune_pmsm(motor, base, p, t);
-        if (!ctx.quiet()) ctx.progress() << "tune pmsm: " << r.summary.BriefReport() << "\n";
 
-        std::string content;
-        if (opt.format == "toml") {
-          io::Config tuned = ctx.config();
-          for (const auto& [name, value] : r.summary.params)
-            tuned.set("pmsm.observer." + name, fmt::format("{:.17g}", value));
-          tuned.validate();
-          content = fmt::format("# obstab tune pmsm --loop {}: {}\n# worst spectral abscissa {:.17g} 1/s "
-                                "(configured gains: {:.17g} 1/s)\n",
-                                opt.loop, r.summary.nlopt_result, r.summary.objective, r.baseline_objective) +
-                    tuned.to_toml();
-        } else {
-          nlohmann::json j;
-          j["problem"] = "pmsm";
-          j["loop"] = opt.loop;
-          j["params"] = values_json(r.summary.params);
-          j["baseline"] = values_json(r.baseline);
-          j["objective"] = r.summary.objective;
-          j["baseline_objective"] = r.baseline_objective;
-          j["objective_name"] = "worst spectral abscissa";
-          j["objective_unit"] = "1/s";
-          j["worst_speed_pu"] = r.tuned_spectrum.p1_at_max_real;
-          j["worst_current_pu"] = r.tuned_spectrum.p2_at_max_real;
-          j["min_damping"] = r.tuned_spectrum.min_damping;
-          j["baseline_min_damping"] = r.baseline_spectrum.min_damping;
-          j["nlopt_result"] = r.summary.nlopt_result;
-          j["message"] = r.summary.message;
-          j["algorithm"] = r.summary.algorithm;
-          j["evaluations"] = r.summary.evaluations;
-          j["seconds"] = r.summary.seconds;
-          j["feasible"] = r.summary.feasible;
-          j["baseline_feasible"] = r.baseline_feasible;
-          nlohmann::json c = nlohmann::json::object(), bc = nlohmann::json::object();
-          for (const auto& [k, x] : r.summary.constraints) c[k] = x;
-          for (const auto& [k, x] : r.baseline_constraints) bc[k] = x;
-          j["constraints"] = c;
-          j["baseline_constraints"] = bc;
-          j["grid"] = {{"speeds", r.grid.speeds_pu.size()}, {"currents", r.grid.currents_pu.size()}};
-          content = j.dump(2) + "\n";
-        }
-        io::write_output(content, opt.out);
-      });
-  cmd.add_option("--loop", o->loop, "flux: alpha_fo_pu, k_psi_pu over |w| >= w_Delta (38); resistance: "
-                                    "alpha_i_pu, alpha_R_pu over |w| < w_Delta x currents (39)")
-      ->check(CLI::IsMember({"flux", "resistance"}))
-      ->capture_default_str();
-  cmd.add_option("--params", o->params, "tuned parameters, comma separated (alpha_fo_pu, k_psi_pu, alpha_i_pu, "
-                                        "alpha_R_pu); default: the loop's pair")
-      ->delimiter(',');
-  cmd.add_option("--bounds", o->bounds, "bounds NAME=LO:HI (p.u.), repeatable; defaults alpha_fo_pu 0.1:3, "
-                                        "k_psi_pu 0.01:1, alpha_i_pu 0.005:0.5, alpha_R_pu 0.001:0.1");
-  cmd.add_option("--algorithm", o->algorithm, "NLopt algorithm, e.g. LN_COBYLA, LN_SBPLX, GN_DIRECT_L "
-                                              "(default: LN_COBYLA with the damping constraint, else LN_SBPLX)");
-  cmd.add_flag("--global", o->global, "global phase first (GN_ISRES / GN_DIRECT_L), then a local polish");
-  cmd.add_option("--max-evals", o->max_evals, "maximum objective evaluations (>= 2)")->capture_default_str();
-  cmd.add_option("--seed", o->seed, "seed of NLopt's random numbers (stochastic algorithms)")->capture_default_str();
-  cmd.add_option("--xtol-rel", o->xtol_rel, "relative parameter tolerance (>= 0)")->check(finite_number())->capture_default_str();
-  cmd.add_option("--ftol-rel", o->ftol_rel, "relative objective tolerance (>= 0, 0 = off)")->check(finite_number())->capture_default_str();
-  cmd.add_option("--speed-min", o->speed_min, "lowest grid speed (p.u. of w_B)")->check(finite_number())->capture_default_str();
-  cmd.add_option("--speed-max", o->speed_max, "highest grid speed (p.u. of w_B)")->check(finite_number())->capture_default_str();
-  cmd.add_option("--points", o->points, "speed grid points; those in the loop's active range are used")->capture_default_str();
-  cmd.add_option("--current-min", o->current_min, "lowest current (p.u. of I_B); default flux 1, resistance 0.1")->check(finite_number());
-  cmd.add_option("--current-max", o->current_max, "highest current (p.u. of I_B); default flux 1, resistance 1.5")->check(finite_number());
-  cmd.add_option("--current-points", o->current_points, "current grid points; default flux 1, resistance 15");
-  cmd.add_option("--torque-sign", o->torque_sign, "sign of the MTPA torque: 1 or -1")
-      ->check(CLI::IsMember({1, -1}))->capture_default_str();
-  cmd.add_option("--zeta-min", o->zeta_min, "damping constraint min zeta >= ZETA over the grid, or none")->capture_default_str();
-  cmd.add_option("--format", o->format, "json (result) or toml (configuration with the tuned gains)")
-      ->check(CLI::IsMember({"json", "toml"}))->capture_default_str();
-  cmd.add_option("--out", o->out, "output file (written atomically); default stdout");
+  // ------------------------------------------------------------------ tune pmsm
+  {
+    struct Opts {
+      TuneOptions p;
+      CommonOptions c;
+    };
+    auto o = std::make_shared<Opts>();
+    CLI::App& cmd = cli.add_command(
+        group, "pmsm", "tune the PMSM flux-loop (38) or resistance-loop (39) gains", Output::Text,
+        [o](Context& ctx) {
+          const TuneOptions& opt = o->p;
+          const CommonOptions& com = o->c;
+          const pmsm::MotorParameters motor = pmsm::read_motor(ctx.config());
+          const pmsm::ObserverTuning base = pmsm::read_observer_tuning(ctx.config());
+          tune::PmsmTuningOptions p;
+          p.loop = pmsm::parse_loop(opt.loop);
+          p.params = com.params;
+          p.bounds = parse_bounds(com.bounds);
+          p.speed_min_pu = opt.speed_min;
+          p.speed_max_pu = opt.speed_max;
+          p.speed_points = opt.points;
+          if (opt.current_min || opt.current_max || opt.current_points) {
+            p.current_min_pu = opt.current_min.value_or(opt.current_max.value_or(1.0));
+            p.current_max_pu = opt.current_max.value_or(p.current_min_pu);
+            p.current_points = opt.current_points.value_or(p.current_max_pu > p.current_min_pu ? 15 : 1);
+          }
+          p.torque_sign = opt.torque_sign;
+          p.zeta_min = number_or_none("--zeta-min", opt.zeta_min, "must be a number in [-1, 1] or none");
+          const tune::TunerOptions t = tuner_options(com, ctx);
+          const tune::PmsmTuningResult r = tune::tune_pmsm(motor, base, p, t);
+          if (!ctx.quiet()) ctx.progress() << "tune pmsm: " << r.summary.BriefReport() << "\n";
+
+          std::string content;
+          if (com.format == "toml") {
+            io::Config tuned = ctx.config();
+            for (const auto& [name, value] : r.summary.params)
+              tuned.set("pmsm.observer." + name, fmt::format("{:.17g}", value));
+            tuned.validate();
+            content = fmt::format("# obstab tune pmsm --loop {}: {}\n# worst spectral abscissa {:.17g} 1/s "
+                                  "(configured gains: {:.17g} 1/s)\n",
+                                  opt.loop, r.summary.nlopt_result, r.summary.objective, r.baseline_objective) +
+                      tuned.to_toml();
+          } else {
+            nlohmann::json j = run_json(r.summary);
+            j["problem"] = "pmsm";
+            j["loop"] = opt.loop;
+            j["baseline"] = values_json(r.baseline);
+            j["baseline_objective"] = r.baseline_objective;
+            j["objective_name"] = "worst spectral abscissa";
+            j["objective_unit"] = "1/s";
+            j["worst_speed_pu"] = r.tuned_spectrum.p1_at_max_real;
+            j["worst_current_pu"] = r.tuned_spectrum.p2_at_max_real;
+            j["min_damping"] = r.tuned_spectrum.min_damping;
+            j["baseline_min_damping"] = r.baseline_spectrum.min_damping;
+            j["baseline_feasible"] = r.baseline_feasible;
+            nlohmann::json bc = nlohmann::json::object();
+            for (const auto& [k, x] : r.baseline_constraints) bc[k] = x;
+            j["baseline_constraints"] = bc;
+            j["grid"] = {{"speeds", r.grid.speeds_pu.size()},
+                         {"currents", r.grid.currents_pu.size()},
+                         {"omega_delta_pu", base.omega_delta_pu}};
+            content = j.dump(2) + "\n";
+          }
+          io::write_output(content, com.out);
+        });
+    cmd.add_option("--loop", o->p.loop, "flux: alpha_fo_pu, k_psi_pu over |w| >= w_Delta (38); resistance: "
+                                        "alpha_i_pu, alpha_R_pu over |w| < w_Delta x currents (39)")
+        ->check(CLI::IsMember({"flux", "resistance"}))
+        ->capture_default_str();
+    add_common_options(cmd, o->c,
+                       "tuned parameters, comma separated (alpha_fo_pu, k_psi_pu, alpha_i_pu, alpha_R_pu); "
+                       "default: the loop's pair",
+                       "bounds NAME=LO:HI (p.u.), repeatable; defaults alpha_fo_pu 0.1:3, k_psi_pu 0.01:1, "
+                       "alpha_i_pu 0.005:0.5, alpha_R_pu 0.001:0.1",
+                       "NLopt algorithm, e.g. LN_COBYLA, LN_SBPLX, GN_DIRECT_L (default: LN_COBYLA with the "
+                       "damping constraint, else LN_SBPLX)");
+    TuneOptions& p = o->p;
+    cmd.add_option("--speed-min", p.speed_min, "lowest grid speed (p.u. of w_B)")->check(finite_number())->capture_default_str();
+    cmd.add_option("--speed-max", p.speed_max, "highest grid speed (p.u. of w_B)")->check(finite_number())->capture_default_str();
+    cmd.add_option("--points", p.points, "speed grid points; those in the loop's active range are used")->capture_default_str();
+    cmd.add_option("--current-min", p.current_min, "lowest current (p.u. of I_B); default flux 1, resistance 0.1")->check(finite_number());
+    cmd.add_option("--current-max", p.current_max, "highest current (p.u. of I_B); default flux 1, resistance 1.5")->check(finite_number());
+    cmd.add_option("--current-points", p.current_points, "current grid points; default flux 1, resistance 15");
+    cmd.add_option("--torque-sign", p.torque_sign, "sign of the MTPA torque: 1 or -1")
+        ->check(CLI::IsMember({1, -1}))->capture_default_str();
+    cmd.add_option("--zeta-min", p.zeta_min, "damping constraint min zeta >= ZETA over the grid, or none")->capture_default_str();
+    add_output_options(cmd, o->c);
+  }
+
+  // ------------------------------------------------------------------ tune im
+  {
+    struct Opts {
+      CommonOptions c;
+      std::string method;
+      double rpm_min = -1800.0, rpm_max = 1800.0, slip = 0.0, slip_min = -30.0, slip_max = 30.0;
+      long speed_points = 25, slip_points = 13;
+      double w_min = 0.1, w_max = 1e4;
+      std::string sigma_min = "0.001";
+      CLI::Option* method_opt = nullptr;
+    };
+    auto o = std::make_shared<Opts>();
+    // Each evaluation sweeps the margins and the map (about 5 ms of CPU on the default grids); the
+    // proposed 3-parameter problem converges in about 110 evaluations, so 300 keeps a default run
+    // within a few seconds even when COBYLA cannot converge (e.g. an infeasible conventional map).
+    o->c.max_evals = 300;
+    CLI::App& cmd = cli.add_command(
+        group, "im",
+        "tune the IM observer gains (paper 002): maximise the worst speed-loop (10) phase margin over speed "
+        "subject to a stable speed x slip map",
+        Output::Text, [o](Context& ctx) {
+          const CommonOptions& com = o->c;
+          require_grid("--speed-rpm-min", o->rpm_min, "--speed-rpm-max", o->rpm_max, "--speed-points", o->speed_points);
+          require_grid("--slip-min", o->slip_min, "--slip-max", o->slip_max, "--slip-points", o->slip_points);
+          require_grid_product("--speed-points", o->speed_points, "--slip-points", o->slip_points);
+          require_finite("--slip", o->slip);
+          require_positive("--w-min", o->w_min);
+          require_positive("--w-max", o->w_max);
+          if (!(o->w_min < o->w_max))
+            throw InputError(fmt::format("--w-min = {}: must be < --w-max = {} (rad/s)", o->w_min, o->w_max));
+          tune::ImPlant plant;
+          plant.motor = im::read_motor(ctx.config());
+          plant.speed = im::read_speed_loop(ctx.config());
+          plant.rotor_flux = im::read_rotor_flux(ctx.config());
+          im::ObserverOptions base = im::read_observer(ctx.config());
+          tune::ImTuningOptions p;
+          const std::string method = o->method_opt->count() ? o->method : im::to_string(base.method);
+          if (method != "proposed" && method != "conventional")
+            throw InputError(fmt::format("{} = {}: tune im tunes the proposed or the conventional gains; give "
+                                         "--method proposed|conventional",
+                                         o->method_opt->count() ? "--method" : "im.observer.method", method));
+          p.method = im::parse_observer_method(method, "--method");
+          p.params = com.params;
+          p.bounds = parse_bounds(com.bounds);
+          p.speed_rpm_min = o->rpm_min;
+          p.speed_rpm_max = o->rpm_max;
+          p.speed_points = static_cast<int>(o->speed_points);
+          p.slip = o->slip;
+          p.slip_min = o->slip_min;
+          p.slip_max = o->slip_max;
+          p.slip_points = static_cast<int>(o->slip_points);
+          p.w_min = o->w_min;
+          p.w_max = o->w_max;
+          p.sigma_min = number_or_none("--sigma-min", o->sigma_min, "must be a number >= 0 (1/s) or none");
+          if (!std::isnan(p.sigma_min) && p.sigma_min < 0)
+            throw InputError(fmt::format("--sigma-min = {}: must be a number >= 0 (1/s) or none", o->sigma_min));
+          const tune::TunerOptions t = tuner_options(com, ctx);
+          const tune::ImTuningResult r = tune::tune_im(plant, base, p, t);
+          if (!ctx.quiet()) ctx.progress() << "tune im: " << r.summary.BriefReport() << "\n";
+
+          std::string content;
+          if (com.format == "toml") {
+            io::Config tuned = ctx.config();
+            tuned.set("im.observer.method", method);
+            for (const auto& [name, value] : r.summary.params)
+              tuned.set("im.observer." + name, fmt::format("{:.17g}", value));
+            tuned.validate();
+            content = fmt::format("# obstab tune im --method {}: {}\n# worst speed-loop phase margin {:.17g} deg "
+                                  "(configured gains: {:.17g} deg)\n",
+                                  method, r.summary.nlopt_result, r.summary.objective, r.baseline_objective) +
+                      tuned.to_toml();
+          } else {
+            nlohmann::json j = run_json(r.summary);
+            j["problem"] = "im";
+            j["method"] = method;
+            j["baseline"] = values_json(r.baseline);
+            j["baseline_objective"] = r.baseline_objective;
+            j["objective_name"] = "worst speed-loop phase margin";
+            j["objective_unit"] = "deg";
+            j["worst_speed_rpm"] = r.tuned_margins.p_at_worst_phase_margin;
+            j["slip"] = p.slip;
+            j["map_max_real_part"] = r.tuned_map.max_real_part;
+            j["baseline_map_max_real_part"] = r.baseline_map.max_real_part;
+            j["baseline_feasible"] = r.baseline_feasible;
+            nlohmann::json bc = nlohmann::json::object();
+            for (const auto& [k, x] : r.baseline_constraints) bc[k] = x;
+            j["baseline_constraints"] = bc;
+            j["grid"] = {{"margin_speeds", r.grid.margin_speeds_rpm.size()},
+                         {"map_points", r.grid.map_points.size()},
+                         {"excluded_margin_points", r.grid.excluded_margin_points},
+                         {"excluded_map_points", r.grid.excluded_map_points}};
+            content = j.dump(2) + "\n";
+          }
+          io::write_output(content, com.out);
+        });
+    o->method_opt = cmd.add_option("--method", o->method,
+                                   "proposed (21)-(22): zeta, wn_min, wn_factor; conventional (12): k "
+                                   "(default: im.observer.method)")
+                        ->check(CLI::IsMember({"proposed", "conventional"}));
+    add_common_options(cmd, o->c,
+                       "tuned parameters, comma separated: proposed zeta, wn_min, wn_factor; conventional k; "
+                       "default: all of the method's",
+                       "bounds NAME=LO:HI, repeatable; defaults zeta 0.3:3, wn_min 5:500 (rad/s), "
+                       "wn_factor 0.2:5, k 0.5:3",
+                       "NLopt algorithm, e.g. LN_COBYLA, LN_SBPLX, GN_ISRES (default: LN_COBYLA with the map "
+                       "constraint, else LN_SBPLX)");
+    cmd.add_option("--speed-rpm-min", o->rpm_min, "lowest speed (r/min)")->check(finite_number())->capture_default_str();
+    cmd.add_option("--speed-rpm-max", o->rpm_max, "highest speed (r/min)")->check(finite_number())->capture_default_str();
+    cmd.add_option("--speed-points", o->speed_points, "number of speeds (phase margins and map), >= 2")->capture_default_str();
+    cmd.add_option("--slip", o->slip, "slip frequency of the phase-margin grid (electrical rad/s)")
+        ->check(finite_number())->capture_default_str();
+    cmd.add_option("--slip-min", o->slip_min, "lowest map slip frequency (electrical rad/s)")->check(finite_number())->capture_default_str();
+    cmd.add_option("--slip-max", o->slip_max, "highest map slip frequency (electrical rad/s)")->check(finite_number())->capture_default_str();
+    cmd.add_option("--slip-points", o->slip_points, "number of map slip frequencies, >= 2")->capture_default_str();
+    cmd.add_option("--w-min", o->w_min, "lowest frequency of the margin search (rad/s), > 0")->check(finite_number())->capture_default_str();
+    cmd.add_option("--w-max", o->w_max, "highest frequency of the margin search (rad/s)")->check(finite_number())->capture_default_str();
+    cmd.add_option("--sigma-min", o->sigma_min,
+                   "map constraint: every closed-loop pole at every map point (w_e != 0) has Re <= -SIGMA (1/s), "
+                   "or none")
+        ->capture_default_str();
+    add_output_options(cmd, o->c);
+  }
 }
 
 }  // namespace obstab::cli

@@ -31,7 +31,9 @@ void register_config(io::Schema& s) {
   s.add_double("im.observer.k", o.k, "", "> 0", "conventional (12): observer poles = k x motor poles");
   s.add_double("im.observer.zeta", o.zeta, "", "> 0", "proposed (21): damping");
   s.add_double("im.observer.wn_min", o.wn_min, "rad/s", "> 0",
-               "proposed: minimum natural frequency, w_n = max(|w_r_est|, wn_min) (obstab choice 2 pi 10 Hz)");
+               "proposed: minimum natural frequency, w_n = max(wn_factor |w_r_est|, wn_min) (obstab choice 2 pi 10 Hz)");
+  s.add_double("im.observer.wn_factor", o.wn_factor, "", "> 0",
+               "proposed: w_n = max(wn_factor |w_r_est|, wn_min) (paper: 1; obstab extension for tuning)");
   s.add_double("im.observer.pole1_re", o.pole1.real(), "rad/s", "", "poles (15): real part of the first root of (11)");
   s.add_double("im.observer.pole1_im", o.pole1.imag(), "rad/s", "", "poles (15): imaginary part of the first root");
   s.add_double("im.observer.pole2_re", o.pole2.real(), "rad/s", "", "poles (15): real part of the second root of (11)");
@@ -80,6 +82,7 @@ ObserverOptions read_observer(const io::Config& c) {
   o.k = c.get_double("im.observer.k");
   o.zeta = c.get_double("im.observer.zeta");
   o.wn_min = c.get_double("im.observer.wn_min");
+  o.wn_factor = c.get_double("im.observer.wn_factor");
   o.pole1 = {c.get_double("im.observer.pole1_re"), c.get_double("im.observer.pole1_im")};
   o.pole2 = {c.get_double("im.observer.pole2_re"), c.get_double("im.observer.pole2_im")};
   return o;

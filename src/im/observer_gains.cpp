@@ -55,6 +55,8 @@ std::string ObserverOptions::validate() const {
     return "im.observer.zeta = " + fmt_value(zeta) + ": must be finite and > 0";
   if (!(std::isfinite(wn_min) && wn_min > 0.0))
     return "im.observer.wn_min = " + fmt_value(wn_min) + ": must be finite and > 0 (rad/s)";
+  if (!(std::isfinite(wn_factor) && wn_factor > 0.0))
+    return "im.observer.wn_factor = " + fmt_value(wn_factor) + ": must be finite and > 0";
   if (!(std::isfinite(pole1.real()) && std::isfinite(pole1.imag())))
     return "im.observer.pole1 = " + fmt_complex(pole1) + ": must be finite (rad/s)";
   if (!(std::isfinite(pole2.real()) && std::isfinite(pole2.imag())))
@@ -81,7 +83,7 @@ ComplexPair requested_poles_complex(const MotorParameters& m, double omega_r_est
       return {o.k * mp.first, o.k * mp.second};
     }
     case ObserverMethod::proposed: {
-      const double wn = proposed_natural_frequency(omega_r_est, o.wn_min);
+      const double wn = proposed_natural_frequency(omega_r_est, o.wn_min, o.wn_factor);
       return quadratic_roots(2.0 * o.zeta * wn, wn * wn);  // (21)
     }
     case ObserverMethod::poles: break;

@@ -8,6 +8,8 @@ code, stdout, stderr and the files left behind. Keys of a case (all optional exc
 
   name          unique within the file; shown in failures
   args          list of arguments; "{dir}" is replaced by the case's directory
+  before        list of argument lists run first, in order, in the same directory (each must exit
+                0; e.g. write a file with one command that the case's command reads back)
   exit          expected exit code (default 0)
   stdout        Python regex (re.search, MULTILINE) that stdout must match; a list: all must match
   stderr        same for stderr
@@ -41,7 +43,7 @@ import tomllib
 KNOWN_KEYS = {
     "name", "args", "exit", "stdout", "stderr", "stdout_not", "stderr_not", "stdout_equals",
     "stderr_equals", "files", "files_base64", "absent", "present", "file_matches", "json",
-    "json_file", "json_keys", "csv_header", "csv_file", "timeout",
+    "json_file", "json_keys", "csv_header", "csv_file", "timeout", "before",
 }
 
 
@@ -64,6 +66,16 @@ def run_case(obstab, case):
         for name, data in case.get("files_base64", {}).items():
             with open(os.path.join(tmp, name), "wb") as f:
                 f.write(base64.b64decode(data))
+        for step in case.get("before", []):
+            step_args = [a.replace("{dir}", tmp) for a in step]
+            try:
+                prep = subprocess.run([obstab] + step_args, cwd=tmp, capture_output=True,
+                                      timeout=case.get("timeout", 60), stdin=subprocess.DEVNULL)
+            except subprocess.TimeoutExpired:
+                return [f"before-step {step} timed out"]
+            if prep.returncode != 0:
+                return [f"before-step {step} exited {prep.returncode}: "
+                        f"{prep.stderr.decode('utf-8', 'replace')[:300]!r}"]
         args = [a.replace("{dir}", tmp) for a in case["args"]]
         try:
             proc = subprocess.run([obstab] + args, cwd=tmp, capture_output=True,

@@ -186,6 +186,32 @@ TEST_CASE("proposed gains (22, corrected) give s^2 + 2 zeta w_n s + w_n^2 with w
   }
 }
 
+TEST_CASE("proposed gains with wn_factor place the roots of (21) at w_n = max(wn_factor |w|, wn_min)",
+          "[im][gains]") {
+  // obstab extension for tuning (tune/im_problems.hpp): w_n = wn_factor |w_r|; wn_factor = 1 is the paper.
+  const MotorParameters m;
+  for (double factor : {0.25, 1.0, 2.0, 4.0}) {
+    ObserverOptions o;
+    o.method = ObserverMethod::proposed;
+    o.zeta = 0.8;
+    o.wn_factor = factor;
+    for (double w : speeds_minus2_to_2_rated(m)) {
+      const double wn = std::max(factor * std::abs(w), o.wn_min);
+      CHECK(proposed_natural_frequency(w, o.wn_min, factor) == wn);
+      INFO("wn_factor = " << factor << ", omega_r = " << w);
+      // (11) of the gains against s^2 + 2 zeta wn s + wn^2 (closed form, 1e-12 relative to wn^i).
+      const auto q = observer_characteristic(m, w, observer_gains(m, w, o));
+      CHECK(std::abs(q.p - std::complex<double>(2 * o.zeta * wn, 0.0)) < 1e-12 * wn);
+      CHECK(std::abs(q.q - std::complex<double>(wn * wn, 0.0)) < 1e-12 * wn * wn);
+      // and the eigenvalues of the real 4x4 error matrix are the requested poles (distinct pair, zeta < 1)
+      CHECK(max_relative_mismatch(observer_poles(m, w, observer_gains(m, w, o)), requested_poles(m, w, o)) < kPoleTol);
+    }
+  }
+  ObserverOptions bad;
+  bad.wn_factor = 0.0;
+  CHECK_THAT(bad.validate(), Catch::StartsWith("im.observer.wn_factor = 0: must be finite and > 0"));
+}
+
 TEST_CASE("observer options validation and warnings", "[im][gains]") {
   ObserverOptions o;
   CHECK(o.validate().empty());

@@ -6,7 +6,7 @@
 //   or neither; when given, im.L_sigma is not used), im.poles, im.f_N (Hz), im.U_N (V), im.I_N (A),
 //   im.rated_rpm (r/min), im.P_N (W), im.rotor_flux (Vs), im.observer.method
 //   ("conventional" | "proposed" | "poles"), im.observer.k, im.observer.zeta, im.observer.wn_min
-//   (rad/s), im.observer.pole1_re / pole1_im / pole2_re / pole2_im (rad/s, method "poles"),
+//   (rad/s), im.observer.wn_factor, im.observer.pole1_re / pole1_im / pole2_re / pole2_im (rad/s, method "poles"),
 //   im.speed.K_P, im.speed.K_I.
 // Defaults: Table I motor, the paper's speed-adaptation gains (K_P = 5, K_I = 6000), and
 // im.rotor_flux = rated_rotor_flux(Table I motor) = 0.43338 Vs (see motor.hpp for the rule;

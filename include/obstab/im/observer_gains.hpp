@@ -49,7 +49,7 @@ struct ObserverGains {
 
 enum class ObserverMethod {
   conventional,  // (12): observer poles k times the motor poles [Kubota et al.]
-  proposed,      // (21)-(22): s^2 + 2 zeta w_n s + w_n^2, w_n = max(|omega_r_est|, wn_min)
+  proposed,      // (21)-(22): s^2 + 2 zeta w_n s + w_n^2, w_n = max(wn_factor |omega_r_est|, wn_min)
   poles          // (15)-(17): any pair of roots of (11), fixed
 };
 ObserverMethod parse_observer_method(const std::string& text, const std::string& key = "im.observer.method");
@@ -61,6 +61,8 @@ struct ObserverOptions {
   double zeta = 1.0;      // proposed (21): damping, > 0 (paper: 1, quadruple real pole)
   double wn_min = 2.0 * 3.14159265358979323846 * 10.0;  // proposed: minimum w_n (rad/s), > 0;
                           // not given in the paper; obstab default 2 pi 10 Hz = 62.83 rad/s
+  double wn_factor = 1.0; // proposed: w_n = max(wn_factor |omega_r_est|, wn_min), > 0 (dimensionless);
+                          // paper: 1 (w_n = |omega_r|, Sec. III-C); obstab extension for tuning
   std::complex<double> pole1{-200.0, -50.0};  // poles (15): roots of (11) (rad/s), finite;
   std::complex<double> pole2{-300.0, 50.0};   //   the real system has these and their conjugates
   // "" when valid, else "im.observer.<field> = <value>: <rule> (<unit>)".
@@ -111,18 +113,19 @@ ObserverGains<T> pole_placement_gains(const MotorParameters& m, const T& omega_r
   return pole_placement_gains(m, omega_r_est, DesiredPolynomial::from_roots(pole1, pole2));
 }
 
-// w_n of the proposed method: max(|omega_r_est|, wn_min).
+// w_n of the proposed method: max(wn_factor |omega_r_est|, wn_min) (paper: wn_factor = 1).
 template <class T>
-T proposed_natural_frequency(const T& omega_r_est, double wn_min) {
-  const T abs_w = omega_r_est < 0.0 ? T(-omega_r_est) : T(omega_r_est);
+T proposed_natural_frequency(const T& omega_r_est, double wn_min, double wn_factor = 1.0) {
+  const T abs_w = wn_factor * (omega_r_est < 0.0 ? T(-omega_r_est) : T(omega_r_est));
   return abs_w > wn_min ? abs_w : T(wn_min);
 }
 
 // ---- (21)-(22), corrected (see ERRATA above) ----
 template <class T>
-ObserverGains<T> proposed_gains(const MotorParameters& m, const T& omega_r_est, double zeta, double wn_min) {
+ObserverGains<T> proposed_gains(const MotorParameters& m, const T& omega_r_est, double zeta, double wn_min,
+                                double wn_factor = 1.0) {
   const double ar11 = m.a_r11(), ar22 = m.a_r22(), ar21 = m.a_r21(), c = m.c(), tau_r = m.tau_r();
-  const T wn = proposed_natural_frequency(omega_r_est, wn_min);
+  const T wn = proposed_natural_frequency(omega_r_est, wn_min, wn_factor);
   const T wt = omega_r_est * tau_r;
   const T den = wt * wt + 1.0;
   ObserverGains<T> g;
@@ -138,7 +141,7 @@ template <class T>
 ObserverGains<T> observer_gains(const MotorParameters& m, const T& omega_r_est, const ObserverOptions& o) {
   switch (o.method) {
     case ObserverMethod::conventional: return conventional_gains(m, omega_r_est, o.k);
-    case ObserverMethod::proposed: return proposed_gains(m, omega_r_est, o.zeta, o.wn_min);
+    case ObserverMethod::proposed: return proposed_gains(m, omega_r_est, o.zeta, o.wn_min, o.wn_factor);
     case ObserverMethod::poles: break;
   }
   return pole_placement_gains(m, omega_r_est, o.pole1, o.pole2);
