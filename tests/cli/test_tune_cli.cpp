@@ -191,3 +191,15 @@ TEST_CASE("tune --format toml read back by --config gives the tuned gains bit fo
                             fmt::format("wn_factor = {}", io::format_value(first["params"]["wn_factor"].get<double>()))));
   }
 }
+
+TEST_CASE("tune im with a stochastic algorithm is reproducible for a given --seed", "[cli][tune]") {
+  const std::vector<std::string> args = {"--quiet", "tune", "im", "--algorithm", "GN_ISRES", "--max-evals", "40",
+                                         "--speed-points", "7", "--slip-points", "3", "--format", "json"};
+  const json a = run_json(concat(args, {"--seed", "7"}));
+  const json b = run_json(concat(args, {"--seed", "7"}));
+  const json c = run_json(concat(args, {"--seed", "8"}));
+  CHECK(a["params"] == b["params"]);
+  CHECK(a["objective"] == b["objective"]);
+  CHECK(a["params"] != c["params"]);  // ISRES draws its population from the seed
+  CHECK(a["evaluations"].get<int>() <= 40);
+}
