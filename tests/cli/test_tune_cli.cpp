@@ -133,6 +133,29 @@ TEST_CASE("tune pmsm reports the worst abscissa that pmsm poles computes for the
   CHECK(t["feasible"].get<bool>());
 }
 
+TEST_CASE("tune pmsm --loop resistance reports the worst abscissa of pmsm poles at the tuned gains", "[cli][tune]") {
+  // One current (1 p.u.) so that `pmsm poles --current 1` sweeps the same operating points: the
+  // speeds of linspace(-1, 1, 101) with |w| < w_Delta = 0.13 are -0.12, -0.10, ..., 0.12.
+  const json t = run_json({"--quiet", "tune", "pmsm", "--loop", "resistance", "--points", "101", "--current-min", "1",
+                           "--current-max", "1", "--current-points", "1", "--format", "json"});
+  REQUIRE(t["grid"]["speeds"].get<int>() == 13);
+  auto worst = [](const std::vector<std::string>& set_args) {
+    const Result r = run_obstab(concat(set_args, {"pmsm", "poles", "--loop", "resistance", "--speed-min", "-0.12",
+                                                  "--speed-max", "0.12", "--points", "13", "--current", "1", "--format",
+                                                  "csv"}));
+    REQUIRE(r.code == 0);
+    const auto c = csv_columns(r.out);
+    double w = -std::numeric_limits<double>::infinity();
+    for (const double re : c.at("re")) w = std::max(w, re);
+    return w;
+  };
+  // The two grids' speeds agree to round-off (linspace endpoints vs interior points, ~1e-17 p.u.),
+  // and the abscissa is smooth in speed there: 1e-9 relative.
+  CHECK(t["objective"].get<double>() == Approx(worst(sets(t, "pmsm.observer."))).epsilon(1e-9));
+  CHECK(t["baseline_objective"].get<double>() == Approx(worst({})).epsilon(1e-9));
+  CHECK(t["objective"].get<double>() <= t["baseline_objective"].get<double>());
+}
+
 TEST_CASE("tune im reports the phase margins of im bode --loop and a map im map finds stable", "[cli][tune]") {
   const std::vector<std::string> grid = {"--speed-rpm-min", "-1800", "--speed-rpm-max", "1800", "--speed-points", "13",
                                          "--slip-min", "-30", "--slip-max", "30", "--slip-points", "7"};
