@@ -77,7 +77,7 @@ struct CommonOptions {
   std::string algorithm;
   bool global = false;
   int max_evals = 1000;
-  unsigned long seed = 42;
+  long long seed = 42;  // signed so that a negative value is rejected, not wrapped
   double xtol_rel = 1e-4;
   double ftol_rel = 1e-7;
   std::string format = "json";
@@ -91,7 +91,7 @@ void add_common_options(CLI::App& cmd, CommonOptions& o, const std::string& para
   cmd.add_option("--algorithm", o.algorithm, algorithm_help);
   cmd.add_flag("--global", o.global, "global phase first (GN_ISRES / GN_DIRECT_L), then a local polish");
   cmd.add_option("--max-evals", o.max_evals, "maximum objective evaluations (>= 2)")->capture_default_str();
-  cmd.add_option("--seed", o.seed, "seed of NLopt's random numbers (stochastic algorithms)")->capture_default_str();
+  cmd.add_option("--seed", o.seed, "seed of NLopt's random numbers (stochastic algorithms), >= 0")->capture_default_str();
   cmd.add_option("--xtol-rel", o.xtol_rel, "relative parameter tolerance (>= 0)")->check(finite_number())->capture_default_str();
   cmd.add_option("--ftol-rel", o.ftol_rel, "relative objective tolerance (>= 0, 0 = off)")->check(finite_number())->capture_default_str();
 }
@@ -106,11 +106,12 @@ tune::TunerOptions tuner_options(const CommonOptions& o, Context& ctx) {
   if (o.max_evals < 2) throw InputError(fmt::format("--max-evals = {}: must be >= 2", o.max_evals));
   if (!(o.xtol_rel >= 0)) throw InputError(fmt::format("--xtol-rel = {}: must be >= 0", o.xtol_rel));
   if (!(o.ftol_rel >= 0)) throw InputError(fmt::format("--ftol-rel = {}: must be >= 0 (0 = off)", o.ftol_rel));
+  if (o.seed < 0) throw InputError(fmt::format("--seed = {}: must be >= 0", o.seed));
   tune::TunerOptions t;
   t.algorithm = o.algorithm;
   t.global_search = o.global;
   t.max_evaluations = o.max_evals;
-  t.seed = o.seed;
+  t.seed = static_cast<unsigned long>(o.seed);
   t.xtol_rel = o.xtol_rel;
   t.ftol_rel = o.ftol_rel;
   t.quiet = ctx.quiet();
