@@ -52,12 +52,18 @@ void pmsm_poles(Reproduction& r) {
   r.figure({"pmsm_fig5b", "Paper 001 Fig. 5(b): the vicinity of the origin of Fig. 5(a)", "pmsm_poles.gp",
             {{"file", "pmsm_fig5a_flux_poles.csv"}, {"title_text", "(38), vicinity of the origin"},
              {"xrange", "[-120:20]"}, {"yrange", "[0:120]"}}});
+  // obstab's own zoom (the extracted paper gives no axis values for Fig. 5(b)): the crossing of
+  // the imaginary axis at 0.0415 p.u. is visible only this close to the origin.
+  r.figure({"pmsm_fig5b_origin", "Fig. 5(a) closer still to the origin: the low-speed crossing of the imaginary axis",
+            "pmsm_poles.gp",
+            {{"file", "pmsm_fig5a_flux_poles.csv"}, {"title_text", "(38), |s| < 30 1/s: the crossing at 0.0415 p.u."},
+             {"xrange", "[-4:1]"}, {"yrange", "[0:30]"}, {"cbmax", "0.1"}}});
   r.figure({"pmsm_fig5_scheduled", "Eigenvalues of (38) with k_psi scheduled by (35)", "pmsm_poles.gp",
-            {{"file", "pmsm_flux_poles_scheduled.csv"}, {"title_text", "(38) with k_psi = k_psi,0 g(w) (35)"}}});
+            {{"file", "pmsm_flux_poles_scheduled.csv"}, {"title_text", "(38) with k_{/Symbol y} = k_{/Symbol y}^{0} g({/Symbol w}) (35)"}}});
   r.figure({"pmsm_fig5c", "Paper 001 Fig. 5(c): eigenvalues of (39), speed and stator-resistance adaptation with HF injection",
             "pmsm_poles.gp",
-            {{"file", "pmsm_fig5c_resistance_poles.csv"}, {"title_text", "(39): speed and R_s adaptation, |w| < w_Delta"},
-             {"cbmax", "0.13"}}});
+            {{"file", "pmsm_fig5c_resistance_poles.csv"}, {"title_text", "(39): speed and R_s adaptation, |{/Symbol w}| < {/Symbol w}_{/Symbol D}"},
+             {"cbmax", "0.13"}, {"xrange", "[-110:10]"}, {"yrange", "[0:60]"}}});
 }
 
 void pmsm_stability(Reproduction& r) {
@@ -112,8 +118,16 @@ void pmsm_map(Reproduction& r) {
   r.figure({"pmsm_flux_map", "Stability of (38) over speed and stator-current magnitude (MTPA, positive torque)",
             "stability_map.gp",
             {{"file", "pmsm_flux_map.csv"}, {"xcol", "speed_pu"}, {"ycol", "current_pu"}, {"verdictcol", "verdict"},
-             {"xlabel_text", "speed w_{m0} (p.u.)"}, {"ylabel_text", "stator current |i_s| (p.u.)"},
+             {"xlabel_text", "speed {/Symbol w}_{m0} (p.u.)"}, {"ylabel_text", "stator current |i_s| (p.u.)"},
              {"title_text", "(38): speed x current stability map"}}});
+  // The unstable band (0 to about 0.06 p.u.) is a few columns of the full map: a zoom.
+  r.run({"pmsm", "map", "--loop", "flux", "--speed-min", "-0.2", "--speed-max", "0.2", "--speed-points", "201",
+         "--current-min", "0.05", "--current-max", "1.5", "--current-points", "30", "--format", "csv", "--out",
+         r.data("pmsm_flux_map_low_speed.csv")});
+  r.figure({"pmsm_flux_map_low_speed", "The low-speed part of the (38) stability map", "stability_map.gp",
+            {{"file", "pmsm_flux_map_low_speed.csv"}, {"xcol", "speed_pu"}, {"ycol", "current_pu"}, {"verdictcol", "verdict"},
+             {"xlabel_text", "speed {/Symbol w}_{m0} (p.u.)"}, {"ylabel_text", "stator current |i_s| (p.u.)"},
+             {"title_text", "(38): speed x current stability map, |{/Symbol w}_{m0}| < 0.2 p.u."}}});
 }
 
 
@@ -381,7 +395,8 @@ const std::map<std::string, std::string> kImPanels = {
     {"p1", "speed_rpm speed_rpm_est speed_rpm_ref"}, {"y1", "speed (r/min)"},
     {"p2", "T_L T_e"},                               {"y2", "torque (N m)"},
     {"p3", "rotor_flux rotor_flux_est"},             {"y3", "rotor flux (Vs)"},
-    {"p4", "current_error"},                         {"y4", "|e_i| (A)"}};
+    {"p4", "i_ds i_ds_est"},                         {"y4", "i_ds, stationary frame (A)"},
+    {"p5", "current_error"},                         {"y5", "|e_i| (A)"},  {"logy5", "1"}};
 
 double rms(const std::vector<double>& v, std::size_t i0, std::size_t i1) {
   double s = 0;
@@ -511,7 +526,7 @@ void tune_part(Reproduction& r) {
             "tune_compare.gp",
             {{"file", "tune_pmsm_abscissa.csv"}, {"xcol", "speed_pu"}, {"ycols", "paper tuned"},
              {"titles", "paper_gains_(Sec._V) tuned_(obstab_tune_pmsm)"},
-             {"xlabel_text", "speed w_{m0} (p.u.)"}, {"ylabel_text", "max Re of the eigenvalues of (38) (1/s)"},
+             {"xlabel_text", "speed {/Symbol w}_{m0} (p.u.)"}, {"ylabel_text", "max Re of the eigenvalues of (38) (1/s)"},
              {"title_text", "(38) spectral abscissa, |w| >= w_{/Symbol D}: paper vs tuned gains"},
              {"key_pos", "bottom center"}}});
   r.claim({"001", "obstab tuning (issue 5): tuned alpha_fo, k_psi give a worst spectral abscissa of (38) over |w| >= w_Delta "
