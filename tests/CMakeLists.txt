@@ -30,3 +30,7 @@ endforeach()
 
 # The installed package, consumed by a tiny find_package(obstab) project.
 add_subdirectory(package)
+
+# Benchmarks (tests/bench): the Google Benchmark programs only with OBSTAB_BUILD_BENCH=ON and never
+# run by ctest; the ~1 s correctness check of their numpy reference is a test in every build.
+add_subdirectory(bench)

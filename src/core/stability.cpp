@@ -22,12 +22,7 @@ std::string to_string(Verdict v) {
 
 SpectrumVerdict classify(const Eigen::VectorXcd& lambda, double marginal_tolerance) {
   if (lambda.size() == 0) throw InputError("classify: no eigenvalues: need at least one");
-  Eigen::Index k = 0;
-  lambda.real().maxCoeff(&k);
-  const double alpha = lambda(k).real();
-  const double m = marginal_tolerance * std::max(1.0, std::abs(lambda(k)));
-  const Verdict v = alpha > m ? Verdict::unstable : (alpha < -m ? Verdict::stable : Verdict::marginal);
-  return SpectrumVerdict{alpha, m, v};
+  return classify_values(lambda, marginal_tolerance);
 }
 
 std::string StabilityOptions::validate() const {
@@ -74,7 +69,7 @@ SpectrumVerdict classify_matrix(const Matrix& A, double p, double marginal_toler
   return classify_matrix(A, [p] { return "p = " + std::to_string(p); }, marginal_tolerance);
 }
 
-using VerdictFunction = std::function<SpectrumVerdict(double)>;
+using detail::VerdictFunction;
 
 class Refiner {
  public:
@@ -229,12 +224,25 @@ StabilityMap stability_map(const std::function<Eigen::MatrixXd(double, double)>&
       map.verdict[i * n2 + j] = s.verdict;
     }
   };
-  std::size_t threads = options.threads == 0 ? std::max(1u, std::thread::hardware_concurrency())
-                                             : static_cast<std::size_t>(options.threads);
-  threads = std::min(threads, n1);
+  detail::parallel_for(n1, options.threads, row);
+  return map;
+}
+
+namespace detail {
+
+StabilityReport stability_intervals_verdicts(const VerdictFunction& verdict_of_p,
+                                             const std::vector<double>& grid,
+                                             const StabilityOptions& options) {
+  return intervals(verdict_of_p, grid, options);
+}
+
+void parallel_for(std::size_t n, int threads_requested, const std::function<void(std::size_t)>& body) {
+  std::size_t threads = threads_requested <= 0 ? std::max(1u, std::thread::hardware_concurrency())
+                                               : static_cast<std::size_t>(threads_requested);
+  threads = std::min(threads, n);
   if (threads <= 1) {
-    for (std::size_t i = 0; i < n1; ++i) row(i);
-    return map;
+    for (std::size_t i = 0; i < n; ++i) body(i);
+    return;
   }
   std::atomic<std::size_t> next{0};
   std::vector<std::exception_ptr> errors(threads);
@@ -243,17 +251,18 @@ StabilityMap stability_map(const std::function<Eigen::MatrixXd(double, double)>&
   for (std::size_t t = 0; t < threads; ++t) {
     pool.emplace_back([&, t] {
       try {
-        for (std::size_t i = next++; i < n1; i = next++) row(i);
+        for (std::size_t i = next++; i < n; i = next++) body(i);
       } catch (...) {
         errors[t] = std::current_exception();
-        next = n1;  // stop the other workers early
+        next = n;  // stop the other workers early
       }
     });
   }
   for (auto& th : pool) th.join();
   for (auto& e : errors)
     if (e) std::rethrow_exception(e);
-  return map;
 }
+
+}  // namespace detail
 
 }  // namespace obstab::core

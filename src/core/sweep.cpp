@@ -95,8 +95,45 @@ void match_branches(const Eigen::VectorXcd& predicted, Eigen::VectorXcd& current
                     MatchWorkspace& ws) {
   const Eigen::Index n = current.size();
   if (n <= 1) return;
-  ws.cost.resize(n, n);
   ws.reordered.resize(n);
+  // Exact fast path: when every predicted point has a strictly nearest eigenvalue and these are all
+  // different, that permutation is the unique minimum-cost assignment (its cost is the sum of the
+  // row minima, a lower bound for every assignment, and any other assignment moves some row off
+  // its strict minimum), i.e. what the Hungarian algorithm returns. Squared distances are compared
+  // with a relative margin of 1e-6, far above the rounding of |.|, so "strictly nearest" holds for
+  // the |.| costs as well. Otherwise (near-ties, crossings): the Hungarian algorithm.
+  {
+    auto& col = ws.assignment.col;
+    auto& taken = ws.assignment.used;
+    col.resize(static_cast<std::size_t>(n));
+    taken.assign(static_cast<std::size_t>(n), 0);
+    bool ok = true;
+    for (Eigen::Index i = 0; i < n && ok; ++i) {
+      double best = std::numeric_limits<double>::infinity(), second = best;
+      Eigen::Index jb = -1;
+      for (Eigen::Index j = 0; j < n; ++j) {
+        const double d = std::norm(predicted(i) - current(j));
+        if (d < best) {
+          second = best;
+          best = d;
+          jb = j;
+        } else if (d < second) {
+          second = d;
+        }
+      }
+      ok = jb >= 0 && best < (1.0 - 1e-6) * second && !taken[static_cast<std::size_t>(jb)];
+      if (ok) {
+        taken[static_cast<std::size_t>(jb)] = 1;
+        col[static_cast<std::size_t>(i)] = static_cast<int>(jb);
+      }
+    }
+    if (ok) {
+      for (Eigen::Index i = 0; i < n; ++i) ws.reordered(i) = current(col[static_cast<std::size_t>(i)]);
+      current.swap(ws.reordered);
+      return;
+    }
+  }
+  ws.cost.resize(n, n);
   for (Eigen::Index j = 0; j < n; ++j)
     for (Eigen::Index i = 0; i < n; ++i) ws.cost(i, j) = std::abs(predicted(i) - current(j));
   min_cost_assignment(ws.cost, ws.assignment);

@@ -1,8 +1,13 @@
 #include "obstab/pmsm/analysis.hpp"
 
+#include <type_traits>
+
 #include <Eigen/Eigenvalues>
 
+#include "obstab/core/eigen.hpp"
+
 #include "obstab/core/frequency_response.hpp"
+#include "obstab/core/small_eigen.hpp"
 #include "obstab/error.hpp"
 
 namespace obstab::pmsm {
@@ -27,9 +32,45 @@ core::MatrixBuilder speed_builder(const AnalysisSetup& setup, SweepModel model) 
   return [b](double speed_pu) -> Eigen::MatrixXd { return b(speed_pu); };
 }
 
+namespace {
+
+// Calls f(std::integral_constant<int, N>, builder) with the fixed-size builder of the model:
+// speed_only 4x4, (38) 5x5, (39) 6x6.
+template <class F>
+decltype(auto) with_fixed_builder(const ClosedLoopBuilder& b, SweepModel model, F&& f) {
+  if (model == SweepModel::speed_only)
+    return f(std::integral_constant<int, 4>{}, [&b](double w) { return b.speed_only(w); });
+  if (b.setup().loop == Loop::flux)
+    return f(std::integral_constant<int, 5>{}, [&b](double w) { return b.flux(w); });
+  return f(std::integral_constant<int, 6>{}, [&b](double w) { return b.resistance(w); });
+}
+
+template <class Matrix>
+void check_finite(const Matrix& A, double speed_pu) {
+  if (!A.allFinite())
+    throw InputError("stability: A at p = " + std::to_string(speed_pu) +
+                     " has a non-finite entry: every entry must be finite");
+}
+
+}  // namespace
+
 core::PoleLocus speed_pole_locus(const AnalysisSetup& setup, const std::vector<double>& speeds_pu,
                                  SweepModel model) {
-  return core::pole_locus(speed_builder(setup, model), speeds_pu);
+  const ClosedLoopBuilder b(setup);
+  return with_fixed_builder(b, model, [&](auto n, const auto& build) {
+    constexpr int N = decltype(n)::value;
+    Eigen::VectorXcd lambda(N);
+    return core::detail::pole_locus_impl(
+        [&](double w) -> const Eigen::VectorXcd& {
+          const Eigen::Matrix<double, N, N> A = build(w);
+          if (!A.allFinite())
+            throw InputError("pole_locus: A(p) at p = " + std::to_string(w) +
+                             " has a non-finite entry: every entry must be finite");
+          lambda = core::eigenvalues_hqr<N>(A);  // core/small_eigen.hpp
+          return lambda;
+        },
+        speeds_pu, core::LocusOptions{});
+  });
 }
 
 core::StabilityReport unstable_speed_intervals(const AnalysisSetup& setup, double speed_min,
@@ -39,8 +80,39 @@ core::StabilityReport unstable_speed_intervals(const AnalysisSetup& setup, doubl
   if (!(speed_min < speed_max) || points < 2)
     throw InputError("speed range [" + std::to_string(speed_min) + ", " + std::to_string(speed_max) +
                      "] with " + std::to_string(points) + " points: need min < max and >= 2 points");
-  return core::stability_intervals(speed_builder(setup, model), core::linspace(speed_min, speed_max, points),
-                                   options);
+  const ClosedLoopBuilder b(setup);
+  const std::vector<double> grid = core::linspace(speed_min, speed_max, points);
+  const double mt = options.marginal_tolerance;
+  return with_fixed_builder(b, model, [&](auto n, const auto& build) {
+    constexpr int N = decltype(n)::value;
+    return core::detail::stability_intervals_verdicts(
+        [&](double w) {
+          const Eigen::Matrix<double, N, N> A = build(w);
+          check_finite(A, w);
+          return core::classify_values(core::eigenvalues<N>(A), mt);
+        },
+        grid, options);
+  });
+}
+
+core::ScanSummary speed_stability_scan(const AnalysisSetup& setup, double speed_min, double speed_max,
+                                       std::size_t points, const core::ScanOptions& options,
+                                       SweepModel model) {
+  if (!(speed_min < speed_max) || points < 2)
+    throw InputError("speed range [" + std::to_string(speed_min) + ", " + std::to_string(speed_max) +
+                     "] with " + std::to_string(points) + " points: need min < max and >= 2 points");
+  const ClosedLoopBuilder b(setup);
+  const double mt = options.marginal_tolerance;
+  return with_fixed_builder(b, model, [&](auto n, const auto& build) {
+    constexpr int N = decltype(n)::value;
+    return core::stability_scan(
+        [&](double w) {
+          const Eigen::Matrix<double, N, N> A = build(w);
+          check_finite(A, w);
+          return core::stability_verdict<N>(A, mt);
+        },
+        speed_min, speed_max, points, options);
+  });
 }
 
 core::StabilityMap speed_current_map(const AnalysisSetup& setup, const std::vector<double>& speeds_pu,
@@ -57,18 +129,35 @@ core::StabilityMap speed_current_map(const AnalysisSetup& setup, const std::vect
     s.current_pu = c;
     builders.emplace_back(s);
   }
-  const auto index_of = [&currents_pu](double c) {
-    for (std::size_t j = 0; j < currents_pu.size(); ++j)
-      if (currents_pu[j] == c) return j;
-    throw std::logic_error("speed_current_map: current not on the grid");
+  throw_if_invalid(core::validate_grid(speeds_pu, "stability_map grid1"));
+  throw_if_invalid(core::validate_grid(currents_pu, "stability_map grid2"));
+  throw_if_invalid(options.validate());
+  core::StabilityMap map;
+  map.p1 = speeds_pu;
+  map.p2 = currents_pu;
+  const std::size_t n1 = speeds_pu.size(), n2 = currents_pu.size();
+  map.max_real_part.resize(static_cast<Eigen::Index>(n1), static_cast<Eigen::Index>(n2));
+  map.verdict.assign(n1 * n2, core::Verdict::stable);
+  const double mt = options.marginal_tolerance;
+  const auto classify_at = [&](std::size_t i, std::size_t j, const auto& A) {
+    constexpr int N = std::decay_t<decltype(A)>::RowsAtCompileTime;
+    if (!A.allFinite())
+      throw InputError("stability: A at (p1, p2) = (" + std::to_string(speeds_pu[i]) + ", " +
+                       std::to_string(currents_pu[j]) + ") has a non-finite entry: every entry must be finite");
+    const core::SpectrumVerdict v = core::classify_values(core::eigenvalues<N>(A), mt);
+    map.max_real_part(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = v.max_real_part;
+    map.verdict[i * n2 + j] = v.verdict;
   };
-  return core::stability_map(
-      [&](double speed, double current) -> Eigen::MatrixXd {
-        const ClosedLoopBuilder& b = builders[index_of(current)];
-        if (model == SweepModel::speed_only) return b.speed_only(speed);
-        return b(speed);
-      },
-      speeds_pu, currents_pu, options);
+  core::detail::parallel_for(n1, options.threads, [&](std::size_t i) {
+    for (std::size_t j = 0; j < n2; ++j) {
+      const ClosedLoopBuilder& b = builders[j];
+      const double w = speeds_pu[i];
+      if (model == SweepModel::speed_only) classify_at(i, j, b.speed_only(w));
+      else if (setup.loop == Loop::flux) classify_at(i, j, b.flux(w));
+      else classify_at(i, j, b.resistance(w));
+    }
+  });
+  return map;
 }
 
 int zero_eigenvalue_count(const Eigen::MatrixXd& A, double tolerance) {

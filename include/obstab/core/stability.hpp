@@ -9,6 +9,10 @@
 // The threshold is relative to |lambda*| (absolute below 1 rad/s) because the eigenvalue solver's
 // error grows like eps*||A||: a lossless oscillator at 1e4 rad/s gets Re = O(1e-12), which must
 // not be reported as unstable.
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <cstddef>
 #include <functional>
 #include <string>
 #include <vector>
@@ -30,6 +34,17 @@ struct SpectrumVerdict {
 };
 /// Verdict of a set of eigenvalues (non-empty) for a marginal tolerance >= 0 (see file comment).
 SpectrumVerdict classify(const Eigen::VectorXcd& lambda, double marginal_tolerance = 1e-9);
+/// Same for any Eigen vector of complex eigenvalues (fixed size: no allocation); the caller
+/// guarantees a non-empty vector. classify() is this function plus the emptiness check.
+template <class Derived>
+SpectrumVerdict classify_values(const Eigen::MatrixBase<Derived>& lambda, double marginal_tolerance = 1e-9) {
+  Eigen::Index k = 0;
+  lambda.real().maxCoeff(&k);
+  const double alpha = lambda(k).real();
+  const double m = marginal_tolerance * std::max(1.0, std::abs(lambda(k)));
+  const Verdict v = alpha > m ? Verdict::unstable : (alpha < -m ? Verdict::stable : Verdict::marginal);
+  return SpectrumVerdict{alpha, m, v};
+}
 
 struct Interval {
   double lo, hi;  ///< closed interval [lo, hi] in the unit of the parameter; lo <= hi
@@ -96,5 +111,18 @@ struct StabilityMap {
 StabilityMap stability_map(const std::function<Eigen::MatrixXd(double, double)>& A_of_p1p2,
                            const std::vector<double>& grid1, const std::vector<double>& grid2,
                            const StabilityMapOptions& options = {});
+
+namespace detail {
+/// Runs body(i) for i = 0 .. n-1 on `threads` std::threads (0 = hardware_concurrency, at most n),
+/// handing out indices dynamically; the first exception thrown by a body is rethrown after all
+/// workers stopped. threads <= 1 or n <= 1: a plain loop on the calling thread.
+void parallel_for(std::size_t n, int threads, const std::function<void(std::size_t)>& body);
+/// The analysis of stability_intervals() on verdicts supplied by the caller (e.g. classify_values
+/// of eigenvalues<N>() of a fixed-size matrix); verdict_of_p must not return NaN.
+using VerdictFunction = std::function<SpectrumVerdict(double p)>;
+StabilityReport stability_intervals_verdicts(const VerdictFunction& verdict_of_p,
+                                             const std::vector<double>& grid,
+                                             const StabilityOptions& options);
+}  // namespace detail
 
 }  // namespace obstab::core

@@ -2,9 +2,20 @@
 // Speed sweeps of the linearized PMSM models (linear_models.hpp) with the core layer: pole loci,
 // unstable speed intervals and speed x current stability maps (paper 001, Section IV-D, Fig. 5).
 // Speeds in p.u. of omega_B, currents in p.u. of I_B, eigenvalues in 1/s.
+//
+// Performance (issue 9): every sweep below assembles the fixed-size matrices of
+// ClosedLoopBuilder (flux / resistance / speed_only: 5x5, 6x6, 4x4; the MTPA current, flux and
+// observer constants computed once per sweep): no heap allocation per operating point. Pole loci
+// use the small-matrix QR of core/small_eigen.hpp (eigenvalues_hqr<N>), stability intervals and
+// maps the fixed-size Eigen solver (core::eigenvalues<N>, the same algorithm as the dynamic-size
+// one), stability-only scans Routh-Hurwitz (core/routh_hurwitz.hpp). The eigenvalues agree with
+// the dynamic-size solver on the same matrix to round-off (1e-9 of the largest |lambda| at the
+// double zero eigenvalue of (38) at zero speed, ~1e-13 elsewhere; tests/pmsm/test_analysis_fast.cpp).
+#include <cstddef>
 #include <string>
 #include <vector>
 
+#include "obstab/core/scan.hpp"
 #include "obstab/core/stability.hpp"
 #include "obstab/core/state_space.hpp"
 #include "obstab/core/sweep.hpp"
@@ -35,7 +46,16 @@ core::StabilityReport unstable_speed_intervals(const AnalysisSetup& setup, doubl
                                                const core::StabilityOptions& options = {},
                                                SweepModel model = SweepModel::closed_loop);
 
+/// Stability-only scan over linspace(speed_min, speed_max, points) (p.u.), points >= 2:
+/// Routh-Hurwitz verdicts with eigenvalue fallback (core/routh_hurwitz.hpp), streamed (memory
+/// independent of points), threads over chunks (options.threads), unstable / marginal intervals
+/// refined by bisection (core/scan.hpp for how they relate to unstable_speed_intervals()).
+core::ScanSummary speed_stability_scan(const AnalysisSetup& setup, double speed_min, double speed_max,
+                                       std::size_t points, const core::ScanOptions& options = {},
+                                       SweepModel model = SweepModel::closed_loop);
+
 /// Spectral abscissa over a speed (rows) x current-magnitude (columns) grid, both in p.u.
+/// options.threads threads over speed rows.
 core::StabilityMap speed_current_map(const AnalysisSetup& setup, const std::vector<double>& speeds_pu,
                                      const std::vector<double>& currents_pu,
                                      const core::StabilityMapOptions& options = {},
