@@ -4,7 +4,8 @@
 //
 // Method (fixed size N, no heap allocation):
 //  1. A is scaled by a power of two, s = 2^k ~ max |a_ij| (exact: the verdict and every relative
-//     quantity are unchanged), and reduced to upper Hessenberg form H (Householder, backward stable).
+//     quantity are unchanged), and reduced to upper Hessenberg form H (elimination with pivoting,
+//     elimination_hessenberg below; Householder reduction gave the same verdicts at twice the cost).
 //  2. det(s I - H) by the Hessenberg recurrence (Wilkinson, "The algebraic eigenvalue problem",
 //     Ch. 7; 1-based indices):
 //       p_0 = 1,  p_k(s) = (s - h_kk) p_{k-1}(s) - sum_{i<k} h_ik (prod_{j=i+1..k} h_{j,j-1}) p_{i-1}(s),
@@ -37,6 +38,7 @@
 //  (tests/core/test_routh_hurwitz.cpp).
 #include <algorithm>
 #include <array>
+#include <utility>
 #include <cmath>
 #include <complex>
 
@@ -95,14 +97,48 @@ CharacteristicPolynomial<N> hessenberg_characteristic_polynomial(const Eigen::Ma
   return out;
 }
 
+/// Reduces a to upper Hessenberg form in place by stabilised elementary similarity transforms
+/// (Gaussian elimination with row/column interchanges, EISPACK elmhes; Press et al., "Numerical
+/// Recipes", 2nd ed., Section 11.5): about half the work of Householder reduction and stable in
+/// practice; the entries below the subdiagonal are left holding the multipliers. Growth of the
+/// entries would show in the magnitudes m of the characteristic polynomial (and make the
+/// Routh-Hurwitz verdict inconclusive), so the verdict does not rely on it being small.
+template <int N>
+void elimination_hessenberg(Eigen::Matrix<double, N, N>& a) {
+  for (int m = 1; m < N - 1; ++m) {
+    double x = 0.0;
+    int piv = m;
+    for (int j = m; j < N; ++j)
+      if (std::abs(a(j, m - 1)) > std::abs(x)) {
+        x = a(j, m - 1);
+        piv = j;
+      }
+    if (piv != m) {
+      for (int j = m - 1; j < N; ++j) std::swap(a(piv, j), a(m, j));
+      for (int j = 0; j < N; ++j) std::swap(a(j, piv), a(j, m));
+    }
+    if (x != 0.0) {
+      for (int i = m + 1; i < N; ++i) {
+        double y = a(i, m - 1);
+        if (y != 0.0) {
+          y /= x;
+          a(i, m - 1) = y;
+          for (int j = m; j < N; ++j) a(i, j) -= y * a(m, j);
+          for (int j = 0; j < N; ++j) a(j, m) += y * a(j, i);
+        }
+      }
+    }
+  }
+}
+
 /// Characteristic polynomial of a general real matrix via its Hessenberg form (no scaling).
 template <int N>
 CharacteristicPolynomial<N> characteristic_polynomial(const Eigen::Matrix<double, N, N>& A) {
   if constexpr (N <= 2) {
     return hessenberg_characteristic_polynomial<N>(A);
   } else {
-    Eigen::HessenbergDecomposition<Eigen::Matrix<double, N, N>> hd(A);
-    const Eigen::Matrix<double, N, N> H = hd.matrixH();
+    Eigen::Matrix<double, N, N> H = A;
+    elimination_hessenberg<N>(H);
     return hessenberg_characteristic_polynomial<N>(H);
   }
 }
