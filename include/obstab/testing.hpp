@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "obstab/core/stability.hpp"
 #include "obstab/im/motor.hpp"
 #include "obstab/im/observer_gains.hpp"
 #include "obstab/im/transfer.hpp"
@@ -55,12 +56,20 @@ struct Range {
 
 // ---- PMSM (paper 001) -------------------------------------------------------------------------
 
+/// The bisection / marginal-band options of pmsm_loop_stable by default: core::StabilityOptions
+/// with the boundary tolerance 1e-6 p.u. (the CLI's `check` passes the analysis.* keys instead).
+core::StabilityOptions default_check_stability_options();
+
 /// Every eigenvalue of (38) (setup.loop = flux) or (39) (resistance) has Re <= -sigma_min (1/s)
 /// over speeds_pu. Failure message: the speed intervals where the spectral abscissa exceeds
-/// -sigma_min (ends refined to 1e-6 p.u.), and the worst eigenvalue with its speed.
-CheckResult pmsm_loop_stable(const pmsm::AnalysisSetup& setup, const Range& speeds_pu, double sigma_min = 0.0);
+/// -sigma_min (ends refined to options.tolerance p.u.; eigenvalues within the relative band
+/// options.marginal_tolerance of -sigma_min are marginal, which also fails), and the worst
+/// eigenvalue with its speed.
+CheckResult pmsm_loop_stable(const pmsm::AnalysisSetup& setup, const Range& speeds_pu, double sigma_min = 0.0,
+                             const core::StabilityOptions& options = default_check_stability_options());
 /// Same as pmsm_loop_stable with setup.loop forced to Loop::flux: "the flux loop (38) is stable".
-CheckResult flux_loop_stable(pmsm::AnalysisSetup setup, const Range& speeds_pu, double sigma_min = 0.0);
+CheckResult flux_loop_stable(pmsm::AnalysisSetup setup, const Range& speeds_pu, double sigma_min = 0.0,
+                             const core::StabilityOptions& options = default_check_stability_options());
 /// Every eigenvalue of (38)/(39) has damping >= zeta_min at every grid speed. Failure message:
 /// the grid speed intervals where it does not, and the least damped eigenvalue.
 CheckResult pmsm_damping_at_least(const pmsm::AnalysisSetup& setup, const Range& speeds_pu, double zeta_min);
@@ -93,7 +102,9 @@ CheckResult im_critical_frequency_zero(const ImSetup& setup, const Range& speeds
 /// No point of the speed (r/min) x slip (electrical rad/s) grid where the closed speed loop (10)
 /// is unstable or marginal. Failure message: the number of such points, the range of speeds and
 /// slips they cover, the speed intervals per slip sign, and the worst point.
-CheckResult im_map_stable(const ImSetup& setup, const Range& speeds_rpm, const Range& slips);
+/// A pole with |Re| <= marginal_tolerance max(1, |p|) is marginal (core::classify), which fails.
+CheckResult im_map_stable(const ImSetup& setup, const Range& speeds_rpm, const Range& slips,
+                          double marginal_tolerance = 1e-9);
 
 /// Short one-line descriptions of the setups (for failure output).
 std::string describe(const pmsm::AnalysisSetup& setup);

@@ -12,8 +12,11 @@
 // optional modifiers, any order: points N (speed grid), slip-points M (map), current C pu and
 // torque-sign 1|-1 (PMSM operating point).
 //
-// The motor and tuning come from the effective configuration (pmsm.*, im.* keys of --config /
-// --set) when the modules register those keys, else from the modules' defaults.
+// The motor and tuning come from the effective configuration (the pmsm.* and im.* keys of
+// --config / --set, read by pmsm::read_motor / read_observer_tuning and im::read_motor /
+// read_observer / read_speed_loop / read_rotor_flux), the stability options from analysis.*
+// (boundary_tolerance, marginal_tolerance, max_bisections; analysis.threads does not apply:
+// the checks run on one thread, and a non-default value gets a warning).
 #include <cmath>
 #include <memory>
 #include <sstream>
@@ -24,81 +27,28 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
+#include "obstab/im/config.hpp"
+#include "obstab/pmsm/config.hpp"
 #include "obstab/testing.hpp"
 
 namespace obstab::cli {
 namespace {
 
-// ---- configuration readers (only keys the schema knows; defaults otherwise) -------------------
-
-void read(const io::Config& c, const std::string& key, double& v) {
-  if (c.has(key)) v = c.get_double(key);
-}
-void read(const io::Config& c, const std::string& key, int& v) {
-  if (c.has(key)) v = static_cast<int>(c.get_int(key));
-}
+// ---- configuration: the modules' own readers (pmsm/config.hpp, im/config.hpp) ------------------
 
 pmsm::AnalysisSetup read_pmsm(const io::Config& c) {
   pmsm::AnalysisSetup s;
-  auto& m = s.motor;
-  read(c, "pmsm.R_s", m.R_s);
-  read(c, "pmsm.L_d", m.L_d);
-  read(c, "pmsm.L_q", m.L_q);
-  read(c, "pmsm.psi_pm", m.psi_pm);
-  read(c, "pmsm.pole_pairs", m.pole_pairs);
-  read(c, "pmsm.J", m.J);
-  read(c, "pmsm.U_N", m.U_N);
-  read(c, "pmsm.I_N", m.I_N);
-  read(c, "pmsm.f_N", m.f_N);
-  read(c, "pmsm.T_N", m.T_N);
-  auto& t = s.tuning;
-  read(c, "pmsm.observer.alpha_fo_pu", t.alpha_fo_pu);
-  read(c, "pmsm.observer.k_psi_pu", t.k_psi_pu);
-  if (c.has("pmsm.observer.psi_schedule")) t.psi_schedule = pmsm::parse_psi_schedule(c.get_string("pmsm.observer.psi_schedule"));
-  read(c, "pmsm.observer.alpha_R_pu", t.alpha_R_pu);
-  read(c, "pmsm.observer.alpha_i_pu", t.alpha_i_pu);
-  read(c, "pmsm.observer.omega_delta_pu", t.omega_delta_pu);
-  read(c, "pmsm.observer.omega_psi_pu", t.omega_psi_pu);
-  read(c, "pmsm.observer.u_c", t.u_c);
-  read(c, "pmsm.observer.f_c", t.f_c);
+  s.motor = pmsm::read_motor(c);
+  s.tuning = pmsm::read_observer_tuning(c);
   return s;
 }
 
 testing::ImSetup read_im(const io::Config& c) {
   testing::ImSetup s;
-  auto& m = s.motor;
-  read(c, "im.R_s", m.R_s);
-  read(c, "im.R_r", m.R_r);
-  read(c, "im.L_m", m.L_m);
-  if (c.has("im.L_s") && c.has("im.L_r")) {
-    m.L_s = c.get_double("im.L_s");
-    m.L_r = c.get_double("im.L_r");
-  } else if (c.has("im.L_sigma")) {
-    const auto split = im::split_leakage(m.L_m, c.get_double("im.L_sigma"), im::LeakageSplit::equal);
-    m.L_s = split.L_s;
-    m.L_r = split.L_r;
-  }
-  read(c, "im.poles", m.poles);
-  read(c, "im.f_N", m.f_N);
-  read(c, "im.U_N", m.U_N);
-  read(c, "im.I_N", m.I_N);
-  read(c, "im.rated_rpm", m.rated_rpm);
-  read(c, "im.P_N", m.P_N);
-  read(c, "im.rotor_flux", s.rotor_flux);
-  auto& o = s.observer;
-  if (c.has("im.observer.method")) o.method = im::parse_observer_method(c.get_string("im.observer.method"));
-  read(c, "im.observer.k", o.k);
-  read(c, "im.observer.zeta", o.zeta);
-  read(c, "im.observer.wn_min", o.wn_min);
-  double re1 = o.pole1.real(), im1 = o.pole1.imag(), re2 = o.pole2.real(), im2 = o.pole2.imag();
-  read(c, "im.observer.pole1_re", re1);
-  read(c, "im.observer.pole1_im", im1);
-  read(c, "im.observer.pole2_re", re2);
-  read(c, "im.observer.pole2_im", im2);
-  o.pole1 = {re1, im1};
-  o.pole2 = {re2, im2};
-  read(c, "im.speed.K_P", s.speed_loop.K_P);
-  read(c, "im.speed.K_I", s.speed_loop.K_I);
+  s.motor = im::read_motor(c);
+  s.observer = im::read_observer(c);
+  s.speed_loop = im::read_speed_loop(c);
+  s.rotor_flux = im::read_rotor_flux(c);
   return s;
 }
 
@@ -260,7 +210,9 @@ Requirement parse_requirement(const std::string& text, const io::Config& config)
       if (threshold < -1 || threshold > 1) p.fail(fmt::format("damping = {}: must be in [-1, 1]", threshold));
       r.run = [=] { return testing::pmsm_damping_at_least(setup, speeds, threshold); };
     } else {
-      r.run = [=] { return testing::pmsm_loop_stable(setup, speeds, margin); };
+      core::StabilityOptions options = stability_options(config);  // analysis.* keys
+      throw_if_invalid(options.validate());
+      r.run = [=] { return testing::pmsm_loop_stable(setup, speeds, margin, options); };
     }
     return r;
   }
@@ -272,7 +224,8 @@ Requirement parse_requirement(const std::string& text, const io::Config& config)
   } else if (subject == "critical-frequency") {
     r.run = [=] { return testing::im_critical_frequency_zero(setup, speeds, tolerance); };
   } else {
-    r.run = [=] { return testing::im_map_stable(setup, speeds, slips); };
+    const double marginal_tolerance = config.get_double("analysis.marginal_tolerance");
+    r.run = [=] { return testing::im_map_stable(setup, speeds, slips, marginal_tolerance); };
   }
   return r;
 }
@@ -288,6 +241,10 @@ void register_check_command(Cli& cli) {
         // Parse every requirement first: a typo in the third is bad input, not a failure.
         std::vector<Requirement> list;
         for (const auto& text : *requires_) list.push_back(parse_requirement(text, ctx.config()));
+        // After parsing: on bad input stderr is the one error line.
+        if (ctx.config().origin("analysis.threads") != "default")
+          ctx.warn(fmt::format("analysis.threads = {} ({}): does not apply to check (its grids run on one thread)",
+                               ctx.config().get_int("analysis.threads"), ctx.config().origin("analysis.threads")));
         std::string report;
         int failed = 0;
         for (const auto& r : list) {

@@ -182,7 +182,8 @@ void register_im_commands(Cli& cli) {
           core::FrequencyResponse fr;
           im::SpeedLoopAnalysis a;
           if (o->loop) {
-            a = im::analyze_speed_loop(motor, obs, im::read_speed_loop(ctx.config()), op, w);
+            a = im::analyze_speed_loop(motor, obs, im::read_speed_loop(ctx.config()), op, w,
+                                       stability_map_options(ctx.config()).marginal_tolerance);
             fr = a.loop;
           } else {
             fr = im::bode_G22(motor, obs, op, w);
@@ -281,6 +282,9 @@ void register_im_commands(Cli& cli) {
           grid.slip_min = o->slip_min;
           grid.slip_max = o->slip_max;
           grid.slip_points = static_cast<int>(o->slip_points);
+          const core::StabilityMapOptions mo = stability_map_options(ctx.config());  // analysis.* keys
+          grid.marginal_tolerance = mo.marginal_tolerance;
+          grid.threads = mo.threads;
           ctx.progress() << "im map: " << grid.speed_points * grid.slip_points << " points\n";
           const im::StabilityMapResult r = im::stability_map(motor, obs, im::read_speed_loop(ctx.config()),
                                                              im::read_rotor_flux(ctx.config()), grid);
@@ -322,8 +326,8 @@ void register_im_commands(Cli& cli) {
     const double flux = im::read_rotor_flux(ctx.config());
     out << fmt::format("  motor: L_s = {:.4f} mH, L_r = {:.4f} mH, sigma = {:.4f}, tau_r = {:.4f} s, rotor flux {:.4f} Vs\n",
                        motor.L_s * 1e3, motor.L_r * 1e3, motor.sigma(), motor.tau_r(), flux);
-    out << fmt::format("  observer: {} (k = {}, zeta = {}, wn_min = {:.2f} rad/s), K_P = {}, K_I = {}\n",
-                       im::to_string(obs.method), obs.k, obs.zeta, obs.wn_min, pi.K_P, pi.K_I);
+    out << fmt::format("  observer: {} (k = {}, zeta = {}, wn_min = {:.2f} rad/s, wn_factor = {}), K_P = {}, K_I = {}\n",
+                       im::to_string(obs.method), obs.k, obs.zeta, obs.wn_min, obs.wn_factor, pi.K_P, pi.K_I);
     // critical frequency and the unstable band at 100 r/min for the configured and the proposed gains
     im::ObserverOptions conv = obs;
     conv.method = im::ObserverMethod::conventional;
@@ -344,6 +348,9 @@ void register_im_commands(Cli& cli) {
     im::MapOptions grid;
     grid.speed_points = 37;
     grid.slip_points = 31;
+    const core::StabilityMapOptions mo = stability_map_options(ctx.config());  // analysis.* keys
+    grid.marginal_tolerance = mo.marginal_tolerance;
+    grid.threads = mo.threads;
     for (const im::ObserverOptions* o : {&conv, &prop}) {
       const auto r = im::stability_map(motor, *o, pi, flux, grid);
       out << fmt::format("  {:<12} map 37 x 31 (+-1800 r/min, +-30 rad/s): {} of {} unstable, agreement with (13) {:.4f}\n",
@@ -353,7 +360,7 @@ void register_im_commands(Cli& cli) {
     op.omega_r = motor.rated_omega_r();
     op.omega_slip = motor.rated_slip();
     op.rotor_flux = flux;
-    const auto a = im::analyze_speed_loop(motor, obs, pi, op, core::logspace(0.01, 1e5, 400));
+    const auto a = im::analyze_speed_loop(motor, obs, pi, op, core::logspace(0.01, 1e5, 400), mo.marginal_tolerance);
     out << fmt::format("  speed loop at rated speed and slip ({}): PM = {:.2f} deg at {:.2f} rad/s, GM = {:.2f} dB, closed loop {}\n",
                        im::to_string(obs.method), a.margins.phase_margin_deg, a.margins.gain_crossover_w,
                        a.margins.gain_margin_db, a.closed_loop_stable ? "stable" : "unstable");

@@ -106,10 +106,9 @@ std::optional<std::string> no_load_note(const AnalysisSetup& s) {
   return std::nullopt;
 }
 
+// analysis.boundary_tolerance, marginal_tolerance and max_bisections (cli.cpp).
 core::StabilityOptions stability_options(const Context& ctx) {
-  core::StabilityOptions opt;
-  opt.tolerance = ctx.config().get_double("analysis.boundary_tolerance");
-  opt.marginal_tolerance = ctx.config().get_double("analysis.marginal_tolerance");
+  core::StabilityOptions opt = obstab::cli::stability_options(ctx.config());
   throw_if_invalid(opt.validate());
   return opt;
 }
@@ -280,9 +279,7 @@ void register_pmsm_commands(Cli& cli) {
           require_grid_product("--speed-points", opt.points, "--current-points", c->points);
           const auto speeds = core::linspace(*opt.speed_min, *opt.speed_max, static_cast<int>(opt.points));
           const auto currents = core::linspace(c->min, c->max, static_cast<int>(c->points));
-          core::StabilityMapOptions mo;
-          mo.marginal_tolerance = ctx.config().get_double("analysis.marginal_tolerance");
-          mo.threads = static_cast<int>(ctx.config().get_int("analysis.threads"));
+          const core::StabilityMapOptions mo = stability_map_options(ctx.config());  // analysis.* keys
           ctx.progress() << "pmsm map: " << speeds.size() * currents.size() << " operating points\n";
           const core::StabilityMap map = pmsm::speed_current_map(s, speeds, currents, mo, model);
           if (s.loop == Loop::resistance && c->min == 0.0)

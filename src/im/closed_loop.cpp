@@ -2,8 +2,12 @@
 #include "obstab/im/closed_loop.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <exception>
 #include <sstream>
+#include <thread>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 
@@ -72,14 +76,14 @@ ClosedLoopLinear closed_loop_linear(const ClosedLoopModel& model) {
 
 Eigen::Matrix<double, 5, 5> closed_loop_matrix(const ClosedLoopModel& model) { return closed_loop_linear(model).A; }
 
-ClosedLoopVerdict closed_loop_verdict(const ClosedLoopModel& model) {
+ClosedLoopVerdict closed_loop_verdict(const ClosedLoopModel& model, double marginal_tolerance) {
   Eigen::EigenSolver<Eigen::Matrix<double, 5, 5>> es(closed_loop_matrix(model), false);
   const auto& ev = es.eigenvalues();
   Eigen::Index k = 0;
   for (Eigen::Index i = 1; i < ev.size(); ++i)
     if (ev(i).real() > ev(k).real()) k = i;
   const double alpha = ev(k).real();
-  const double threshold = 1e-9 * std::max(1.0, std::abs(ev(k)));
+  const double threshold = marginal_tolerance * std::max(1.0, std::abs(ev(k)));
   return {alpha, alpha < -threshold};
 }
 
@@ -90,6 +94,10 @@ std::string MapOptions::validate() const {
   for (const std::string& s : {finite("--speed-rpm-min", speed_rpm_min), finite("--speed-rpm-max", speed_rpm_max),
                                finite("--slip-min", slip_min), finite("--slip-max", slip_max)})
     if (!s.empty()) return s;
+  if (!(marginal_tolerance >= 0) || !std::isfinite(marginal_tolerance))
+    return "analysis.marginal_tolerance = " + fmt_value(marginal_tolerance) + ": must be >= 0 and finite (relative)";
+  if (threads < 0 || threads > 256)
+    return "analysis.threads = " + std::to_string(threads) + ": must be >= 0 and <= 256";
   if (speed_points < 1) return "--speed-points = " + std::to_string(speed_points) + ": must be >= 1";
   if (slip_points < 1) return "--slip-points = " + std::to_string(slip_points) + ": must be >= 1";
   if (speed_points == 1 ? speed_rpm_max != speed_rpm_min : !(speed_rpm_max > speed_rpm_min))
@@ -112,24 +120,53 @@ std::vector<double> even_grid(double lo, double hi, int n) {
 StabilityMapResult stability_map(const MotorParameters& motor, const ObserverOptions& observer,
                                  const SpeedLoopOptions& speed, double rotor_flux, const MapOptions& grid) {
   throw_if_invalid(grid.validate());
-  ClosedLoopModel model{motor, observer, speed, OperatingPoint{}};
-  model.op.rotor_flux = rotor_flux;
-  throw_if_invalid(model.validate());
+  ClosedLoopModel base{motor, observer, speed, OperatingPoint{}};
+  base.op.rotor_flux = rotor_flux;
+  throw_if_invalid(base.validate());
+  const std::vector<double> speeds = even_grid(grid.speed_rpm_min, grid.speed_rpm_max, grid.speed_points);
+  const std::vector<double> slips = even_grid(grid.slip_min, grid.slip_max, grid.slip_points);
   StabilityMapResult res;
-  int agree = 0;
-  for (double rpm : even_grid(grid.speed_rpm_min, grid.speed_rpm_max, grid.speed_points)) {
+  res.points.resize(speeds.size() * slips.size());
+  // One speed row per task; rows are independent and each writes only its own points.
+  auto row = [&](std::size_t i) {
+    ClosedLoopModel model = base;
+    const double rpm = speeds[i];
     const double w_r = motor.rpm_to_electrical(rpm);
     const double w_c = critical_frequency(motor, w_r, observer);
-    for (double slip : even_grid(grid.slip_min, grid.slip_max, grid.slip_points)) {
+    for (std::size_t j = 0; j < slips.size(); ++j) {
       model.op.omega_r = w_r;
-      model.op.omega_slip = slip;
-      const ClosedLoopVerdict v = closed_loop_verdict(model);
-      MapPoint p{rpm, w_r, slip, model.op.omega_e(), v.max_real_part, v.stable,
-                 condition_13(model.op.omega_e(), w_c)};
-      if (!p.stable) ++res.unstable_points;
-      if (p.stable == p.critical_condition) ++agree;
-      res.points.push_back(p);
+      model.op.omega_slip = slips[j];
+      const ClosedLoopVerdict v = closed_loop_verdict(model, grid.marginal_tolerance);
+      res.points[i * slips.size() + j] = MapPoint{rpm, w_r, slips[j], model.op.omega_e(), v.max_real_part, v.stable,
+                                                  condition_13(model.op.omega_e(), w_c)};
     }
+  };
+  std::size_t threads = grid.threads == 0 ? std::max(1u, std::thread::hardware_concurrency())
+                                          : static_cast<std::size_t>(grid.threads);
+  threads = std::min(threads, speeds.size());
+  if (threads <= 1) {
+    for (std::size_t i = 0; i < speeds.size(); ++i) row(i);
+  } else {
+    std::atomic<std::size_t> next{0};
+    std::vector<std::exception_ptr> errors(threads);
+    std::vector<std::thread> pool;
+    for (std::size_t t = 0; t < threads; ++t)
+      pool.emplace_back([&, t] {
+        try {
+          for (std::size_t i; (i = next++) < speeds.size();) row(i);
+        } catch (...) {
+          errors[t] = std::current_exception();
+          next = speeds.size();
+        }
+      });
+    for (auto& th : pool) th.join();
+    for (const auto& e : errors)
+      if (e) std::rethrow_exception(e);
+  }
+  int agree = 0;
+  for (const MapPoint& p : res.points) {
+    if (!p.stable) ++res.unstable_points;
+    if (p.stable == p.critical_condition) ++agree;
   }
   res.total_points = static_cast<int>(res.points.size());
   res.critical_condition_agreement = res.total_points ? double(agree) / res.total_points : 0.0;

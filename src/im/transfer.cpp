@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <sstream>
 
 #include <Eigen/Eigenvalues>
@@ -228,8 +229,11 @@ std::vector<cd> speed_loop_closed_loop_poles(const MotorParameters& mo, const Tr
 
 SpeedLoopAnalysis analyze_speed_loop(const MotorParameters& mo, const ObserverOptions& observer,
                                      const SpeedLoopOptions& pi, const OperatingPoint& op,
-                                     const std::vector<double>& w) {
+                                     const std::vector<double>& w, double marginal_tolerance) {
   throw_if_invalid(mo.validate());
+  if (!(marginal_tolerance >= 0) || !std::isfinite(marginal_tolerance))
+    throw InputError("analysis.marginal_tolerance = " + std::to_string(marginal_tolerance) +
+                     ": must be >= 0 and finite (relative)");
   throw_if_invalid(observer.validate());
   throw_if_invalid(pi.validate());
   throw_if_invalid(op.validate());
@@ -246,7 +250,7 @@ SpeedLoopAnalysis analyze_speed_loop(const MotorParameters& mo, const ObserverOp
   const cd* worst = &a.closed_loop_poles.front();
   for (const cd& p : a.closed_loop_poles)
     if (p.real() > worst->real()) worst = &p;
-  a.closed_loop_stable = worst->real() < -1e-9 * std::max(1.0, std::abs(*worst));
+  a.closed_loop_stable = worst->real() < -marginal_tolerance * std::max(1.0, std::abs(*worst));
   return a;
 }
 

@@ -99,7 +99,7 @@ std::string describe(const ImSetup& s) {
   std::string obs = im::to_string(s.observer.method);
   if (s.observer.method == im::ObserverMethod::conventional) obs += " k=" + num(s.observer.k);
   if (s.observer.method == im::ObserverMethod::proposed)
-    obs += " zeta=" + num(s.observer.zeta) + " wn_min=" + num(s.observer.wn_min);
+    obs += " zeta=" + num(s.observer.zeta) + " wn_min=" + num(s.observer.wn_min) + " wn_factor=" + num(s.observer.wn_factor);
   if (s.observer.method == im::ObserverMethod::poles)
     obs += " poles " + eig(s.observer.pole1) + ", " + eig(s.observer.pole2);
   return fmt::format("IM R_s={} R_r={} L_m={} L_s={} L_r={}, observer {}, K_P={} K_I={}, |lambda_r|={} Vs",
@@ -118,8 +118,16 @@ std::string ImSetup::validate() const {
 
 // ---- PMSM --------------------------------------------------------------------------------------
 
-CheckResult pmsm_loop_stable(const pmsm::AnalysisSetup& setup, const Range& speeds_pu, double sigma_min) {
+core::StabilityOptions default_check_stability_options() {
+  core::StabilityOptions options;
+  options.tolerance = kBoundaryTolerancePu;
+  return options;
+}
+
+CheckResult pmsm_loop_stable(const pmsm::AnalysisSetup& setup, const Range& speeds_pu, double sigma_min,
+                             const core::StabilityOptions& options) {
   require_valid(speeds_pu, "speed");
+  throw_if_invalid(options.validate());
   require_non_negative("margin", sigma_min, "rad/s");
   const pmsm::ClosedLoopBuilder builder(setup);  // throws InputError when invalid
   const int n = builder.size();
@@ -127,8 +135,6 @@ CheckResult pmsm_loop_stable(const pmsm::AnalysisSetup& setup, const Range& spee
   const core::MatrixBuilder shifted = [&](double w) -> Eigen::MatrixXd {
     return builder(w) + sigma_min * Eigen::MatrixXd::Identity(n, n);
   };
-  core::StabilityOptions options;
-  options.tolerance = kBoundaryTolerancePu;
   const auto report = core::stability_intervals(shifted, speeds_pu.grid(), options);
   const auto worst = rightmost(core::eigenvalues(builder(report.parameter_at_max)));
 
@@ -155,9 +161,10 @@ CheckResult pmsm_loop_stable(const pmsm::AnalysisSetup& setup, const Range& spee
   return r;
 }
 
-CheckResult flux_loop_stable(pmsm::AnalysisSetup setup, const Range& speeds_pu, double sigma_min) {
+CheckResult flux_loop_stable(pmsm::AnalysisSetup setup, const Range& speeds_pu, double sigma_min,
+                             const core::StabilityOptions& options) {
   setup.loop = pmsm::Loop::flux;
-  return pmsm_loop_stable(setup, speeds_pu, sigma_min);
+  return pmsm_loop_stable(setup, speeds_pu, sigma_min, options);
 }
 
 CheckResult pmsm_damping_at_least(const pmsm::AnalysisSetup& setup, const Range& speeds_pu, double zeta_min) {
@@ -289,8 +296,11 @@ CheckResult im_critical_frequency_zero(const ImSetup& setup, const Range& speeds
   return r;
 }
 
-CheckResult im_map_stable(const ImSetup& setup, const Range& speeds_rpm, const Range& slips) {
+CheckResult im_map_stable(const ImSetup& setup, const Range& speeds_rpm, const Range& slips,
+                          double marginal_tolerance) {
   require_im(setup);
+  if (!(marginal_tolerance >= 0) || !std::isfinite(marginal_tolerance))
+    throw InputError(fmt::format("marginal tolerance = {}: must be >= 0 and finite (relative)", marginal_tolerance));
   require_valid(speeds_rpm, "speed");
   require_valid(slips, "slip");
   if (static_cast<long long>(speeds_rpm.points) * slips.points > kMaxPoints)
@@ -311,7 +321,7 @@ CheckResult im_map_stable(const ImSetup& setup, const Range& speeds_rpm, const R
           im::speed_loop_closed_loop_poles(setup.motor, p.t, p.omega_e, setup.rotor_flux, setup.speed_loop);
       Eigen::VectorXcd lambda(static_cast<Eigen::Index>(poles.size()));
       for (std::size_t k = 0; k < poles.size(); ++k) lambda(static_cast<Eigen::Index>(k)) = poles[k];
-      const auto v = core::classify(lambda);
+      const auto v = core::classify(lambda, marginal_tolerance);
       if (v.max_real_part > worst) {
         worst = v.max_real_part;
         worst_speed = speeds[i];

@@ -70,7 +70,9 @@ struct ClosedLoopVerdict {
   double max_real_part;  // 1/s
   bool stable;
 };
-ClosedLoopVerdict closed_loop_verdict(const ClosedLoopModel& model);
+// stable: alpha < -marginal_tolerance max(1, |lambda_max|) (the band of core::classify; a point
+// inside the band is marginal and counts as not stable), marginal_tolerance >= 0.
+ClosedLoopVerdict closed_loop_verdict(const ClosedLoopModel& model, double marginal_tolerance = 1e-9);
 
 // ---- stability map over rotor speed x slip frequency ----
 struct MapOptions {
@@ -80,6 +82,8 @@ struct MapOptions {
   double slip_min = -30.0;         // electrical rad/s, finite
   double slip_max = 30.0;          // > slip_min
   int slip_points = 61;            // >= 2 (or 1 with min == max)
+  double marginal_tolerance = 1e-9;  // relative band of closed_loop_verdict, >= 0 (CLI: analysis.marginal_tolerance)
+  int threads = 1;  // worker threads over speed rows, >= 0 and <= 256; 0 = hardware threads (CLI: analysis.threads)
   std::string validate() const;    // keys named as the CLI options: "--speed-rpm-min = ..."
 };
 struct MapPoint {

@@ -114,11 +114,12 @@ struct SpeedLoopAnalysis {
   core::FrequencyResponse loop;               // L(j w)
   core::Margins margins;
   std::vector<std::complex<double>> closed_loop_poles;  // 5, sorted by (re, im)
-  bool closed_loop_stable;                    // max Re < -1e-9 max(1, |p|)
+  bool closed_loop_stable;                    // max Re < -marginal_tolerance max(1, |p|)
 };
+// marginal_tolerance >= 0: the relative band of core::classify (CLI: analysis.marginal_tolerance).
 SpeedLoopAnalysis analyze_speed_loop(const MotorParameters& motor, const ObserverOptions& observer,
                                      const SpeedLoopOptions& pi, const OperatingPoint& op,
-                                     const std::vector<double>& w);
+                                     const std::vector<double>& w, double marginal_tolerance = 1e-9);
 
 // Critical frequency and condition (13) over a speed grid (r/min), at the observer's gains.
 struct CriticalPoint {
