@@ -181,3 +181,38 @@ TEST_CASE("Catch2 matchers pass on a holding requirement and describe a failing 
   CHECK(Catch::StringMaker<CheckResult>::convert(CheckResult{false, "x"}) == "FAILS: x");
   CHECK_THAT(Catch::StringMaker<pmsm::AnalysisSetup>::convert(s), Contains("PMSM"));
 }
+
+TEST_CASE("pmsm_loop_stable refines the boundary to the tolerance it is given", "[testing][pmsm][options]") {
+  // The same Fig. 5(a) crossing as above, with a coarse bisection tolerance (the CLI passes
+  // analysis.boundary_tolerance): the reported end moves by at most the coarse tolerance and the
+  // fine end lies within it.
+  pmsm::AnalysisSetup s;
+  auto end_of = [&](const core::StabilityOptions& o) {
+    const CheckResult r = flux_loop_stable(s, {0.05, 1.0, 101}, 1.0, o);
+    REQUIRE_FALSE(r.ok);
+    const auto at = r.message.find("for speed in [0.05, ");
+    REQUIRE(at != std::string::npos);
+    return std::stod(r.message.substr(at + 20));
+  };
+  const double fine = end_of(default_check_stability_options());
+  core::StabilityOptions coarse = default_check_stability_options();
+  coarse.tolerance = 1e-3;
+  const double b = end_of(coarse);
+  CHECK(b != fine);                            // the option has an effect
+  CHECK(std::abs(b - fine) <= 1e-3 + 1e-6);   // both within their tolerance of the crossing
+  core::StabilityOptions bad;
+  bad.tolerance = 0;
+  CHECK_THROWS_AS(flux_loop_stable(s, {0.05, 1.0, 11}, 1.0, bad), InputError);
+}
+
+TEST_CASE("im_map_stable counts poles inside the marginal band as not stable", "[testing][im][options]") {
+  // Proposed gains away from w_e = 0: stable with the default band 1e-9; a band as wide as 1
+  // (|Re| <= max(1, |p|)) contains every pole, so every point fails.
+  ImSetup s;
+  const Range speeds{60, 600, 5}, slips{1, 5, 3};
+  CHECK(im_map_stable(s, speeds, slips).ok);
+  const CheckResult wide = im_map_stable(s, speeds, slips, 1.0);
+  REQUIRE_FALSE(wide.ok);
+  CHECK_THAT(wide.message, Contains("15 of 15 points not stable"));
+  CHECK_THROWS_AS(im_map_stable(s, speeds, slips, -1.0), InputError);
+}
