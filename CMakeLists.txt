@@ -15,6 +15,7 @@ option(OBSTAB_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(OBSTAB_BUILD_EXAMPLES "Build the examples" ON)
 option(OBSTAB_BUILD_BENCH "Build the Google Benchmark programs under tests/bench" OFF)
 option(OBSTAB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(OBSTAB_FUZZ "With OBSTAB_SANITIZE and clang: build the libFuzzer targets of tests/fuzz" OFF)
 option(BUILD_SHARED_LIBS "Build libobstab as a shared library (default: static)" OFF)
 
 include(GNUInstallDirs)
@@ -32,7 +33,19 @@ add_library(obstab_warnings INTERFACE)
 target_compile_options(obstab_warnings INTERFACE -Wall -Wextra -Wpedantic
                        $<$<BOOL:${OBSTAB_WERROR}>:-Werror>)
 if(OBSTAB_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # OBSTAB_SANITIZE_FLAGS is also given to the package test's consumer project (tests/package),
+  # which links the instrumented static libobstab.
+  set(OBSTAB_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  if(OBSTAB_FUZZ)
+    if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+      message(FATAL_ERROR "OBSTAB_FUZZ=ON needs clang (libFuzzer); CMAKE_CXX_COMPILER is ${CMAKE_CXX_COMPILER}")
+    endif()
+    # Coverage instrumentation for libFuzzer in every object; only the fuzz targets link
+    # libFuzzer itself (-fsanitize=fuzzer). The other programs get the sanitizer runtime's no-op
+    # coverage callbacks.
+    list(APPEND OBSTAB_SANITIZE_FLAGS -fsanitize=fuzzer-no-link)
+  endif()
+  add_compile_options(${OBSTAB_SANITIZE_FLAGS})
   add_link_options(-fsanitize=address,undefined)
   # GCC 12 reports false -Wmaybe-uninitialized inside libstdc++ (std::regex, std::function) when
   # the sanitizers are on (GCC documents that -fsanitize can cause such false positives); it made
@@ -40,6 +53,8 @@ if(OBSTAB_SANITIZE)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     add_compile_options(-Wno-maybe-uninitialized)
   endif()
+elseif(OBSTAB_FUZZ)
+  message(FATAL_ERROR "OBSTAB_FUZZ=ON needs OBSTAB_SANITIZE=ON (use the asan preset)")
 endif()
 
 # The library: every .cpp under src/ except the command-line front end in src/cli/.

@@ -4,7 +4,7 @@ file(GLOB_RECURSE OBSTAB_TEST_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/pmsm/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/im/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/tune/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/testing/*.cpp)
+     ${CMAKE_CURRENT_SOURCE_DIR}/testing/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/property/*.cpp)
 add_executable(obstab_tests test_main.cpp ${OBSTAB_TEST_SOURCES})
 target_link_libraries(obstab_tests PRIVATE obstab obstab_warnings Catch2::Catch2 fmt::fmt
                       nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
@@ -30,3 +30,8 @@ endforeach()
 
 # The installed package, consumed by a tiny find_package(obstab) project.
 add_subdirectory(package)
+
+# libFuzzer targets (asan preset: clang + OBSTAB_FUZZ); their corpora replayed as ctest tests.
+if(OBSTAB_FUZZ)
+  add_subdirectory(fuzz)
+endif()

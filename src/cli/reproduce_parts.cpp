@@ -321,7 +321,8 @@ void im_critical(Reproduction& r) {
                                      "--speed-rpm-max", "1800", "--points", "361", "--format", "csv", "--out", r.data(name)};
     if (m == 0) args.insert(args.begin() + 4, {"--k", "1.3"});
     r.run(args);
-    for (double wc : r.read_csv(name).at("omega_c")) max_abs[m] = std::max(max_abs[m], std::abs(wc));
+    const auto table = r.read_csv(name);  // a named table: .at() of a temporary would dangle in the loop
+    for (double wc : table.at("omega_c")) max_abs[m] = std::max(max_abs[m], std::abs(wc));
   }
   r.figure({"im_critical", "Critical frequency w_c (14), (19) against rotor speed", "im_critical.gp",
             {{"files", "im_critical_conventional.csv im_critical_proposed.csv"}, {"titles", "conventional_k=1.3 proposed"}}});

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 #include <Eigen/Eigenvalues>
 
@@ -11,17 +10,6 @@
 #include "obstab/error.hpp"
 
 namespace obstab::im {
-namespace {
-
-std::string fmt_value(double v) {
-  std::ostringstream os;
-  os.precision(12);
-  os << v;
-  return os.str();
-}
-
-}  // namespace
-
 std::string ClosedLoopModel::validate() const {
   for (const std::string& s : {motor.validate(), observer.validate(), speed.validate(), op.validate()})
     if (!s.empty()) return s;
@@ -85,7 +73,7 @@ ClosedLoopVerdict closed_loop_verdict(const ClosedLoopModel& model) {
 
 std::string MapOptions::validate() const {
   auto finite = [](const char* key, double v) -> std::string {
-    return std::isfinite(v) ? "" : std::string(key) + " = " + fmt_value(v) + ": must be finite";
+    return std::isfinite(v) ? "" : std::string(key) + " = " + format_value(v) + ": must be finite";
   };
   for (const std::string& s : {finite("--speed-rpm-min", speed_rpm_min), finite("--speed-rpm-max", speed_rpm_max),
                                finite("--slip-min", slip_min), finite("--slip-max", slip_max)})
@@ -93,10 +81,10 @@ std::string MapOptions::validate() const {
   if (speed_points < 1) return "--speed-points = " + std::to_string(speed_points) + ": must be >= 1";
   if (slip_points < 1) return "--slip-points = " + std::to_string(slip_points) + ": must be >= 1";
   if (speed_points == 1 ? speed_rpm_max != speed_rpm_min : !(speed_rpm_max > speed_rpm_min))
-    return "--speed-rpm-max = " + fmt_value(speed_rpm_max) + ": must be > --speed-rpm-min = " +
-           fmt_value(speed_rpm_min) + " (equal only with --speed-points 1) (r/min)";
+    return "--speed-rpm-max = " + format_value(speed_rpm_max) + ": must be > --speed-rpm-min = " +
+           format_value(speed_rpm_min) + " (equal only with --speed-points 1) (r/min)";
   if (slip_points == 1 ? slip_max != slip_min : !(slip_max > slip_min))
-    return "--slip-max = " + fmt_value(slip_max) + ": must be > --slip-min = " + fmt_value(slip_min) +
+    return "--slip-max = " + format_value(slip_max) + ": must be > --slip-min = " + format_value(slip_min) +
            " (equal only with --slip-points 1) (rad/s)";
   return "";
 }

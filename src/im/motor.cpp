@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 #include "obstab/error.hpp"
 
@@ -11,17 +10,6 @@ namespace obstab::im {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-std::string fmt_value(double v) {
-  std::ostringstream os;
-  os.precision(12);
-  os << v;
-  return os.str();
-}
-
-std::string rule(const std::string& key, double value, const std::string& text) {
-  return key + " = " + fmt_value(value) + ": " + text;
-}
 
 bool less_by_re_im(const std::complex<double>& a, const std::complex<double>& b) {
   if (a.real() != b.real()) return a.real() < b.real();
@@ -43,9 +31,9 @@ std::string to_string(LeakageSplit split) {
 }
 
 StatorRotorInductances split_leakage(double L_m, double L_sigma, LeakageSplit split) {
-  if (!(std::isfinite(L_m) && L_m > 0.0)) throw InputError(rule("im.L_m", L_m, "must be finite and > 0 (H)"));
+  if (!(std::isfinite(L_m) && L_m > 0.0)) throw InputError(rule_message("im.L_m", L_m, "must be finite and > 0 (H)"));
   if (!(std::isfinite(L_sigma) && L_sigma > 0.0))
-    throw InputError(rule("im.L_sigma", L_sigma, "must be finite and > 0 (H)"));
+    throw InputError(rule_message("im.L_sigma", L_sigma, "must be finite and > 0 (H)"));
   switch (split) {
     case LeakageSplit::equal: {
       // L - L_m^2/L = L_sigma  ->  L^2 - L_sigma L - L_m^2 = 0 (positive root)
@@ -70,7 +58,7 @@ MotorParameters MotorParameters::from_transient_inductance(double R_s, double R_
 
 std::string MotorParameters::validate() const {
   auto positive = [](const char* key, double v, const char* unit) -> std::string {
-    if (!std::isfinite(v) || !(v > 0.0)) return rule(key, v, std::string("must be finite and > 0 (") + unit + ")");
+    if (!std::isfinite(v) || !(v > 0.0)) return rule_message(key, v, std::string("must be finite and > 0 (") + unit + ")");
     return "";
   };
   for (const auto& msg : {positive("im.R_s", R_s, "Ohm"), positive("im.R_r", R_r, "Ohm"),
@@ -81,14 +69,14 @@ std::string MotorParameters::validate() const {
     if (!msg.empty()) return msg;
   }
   if (!(L_m < std::min(L_s, L_r)))
-    return rule("im.L_m", L_m, "must be < min(im.L_s, im.L_r) = " + fmt_value(std::min(L_s, L_r)) +
+    return rule_message("im.L_m", L_m, "must be < min(im.L_s, im.L_r) = " + format_value(std::min(L_s, L_r)) +
                                    " so that sigma = 1 - L_m^2/(L_s L_r) > 0 (H)");
   if (poles < 2 || poles % 2 != 0)
     return "im.poles = " + std::to_string(poles) + ": must be an even integer >= 2";
   const double sync_rpm = 60.0 * f_N / pole_pairs();
   if (!(rated_rpm < sync_rpm))
-    return rule("im.rated_rpm", rated_rpm, "must be < the synchronous speed 60 f_N/(poles/2) = " +
-                                               fmt_value(sync_rpm) + " (r/min)");
+    return rule_message("im.rated_rpm", rated_rpm, "must be < the synchronous speed 60 f_N/(poles/2) = " +
+                                               format_value(sync_rpm) + " (r/min)");
   return "";
 }
 
@@ -133,10 +121,10 @@ double rated_rotor_flux(const MotorParameters& m) {
 }
 
 std::string OperatingPoint::validate() const {
-  if (!std::isfinite(omega_r)) return rule("omega_r", omega_r, "must be finite (rad/s)");
-  if (!std::isfinite(omega_slip)) return rule("omega_slip", omega_slip, "must be finite (rad/s)");
+  if (!std::isfinite(omega_r)) return rule_message("omega_r", omega_r, "must be finite (rad/s)");
+  if (!std::isfinite(omega_slip)) return rule_message("omega_slip", omega_slip, "must be finite (rad/s)");
   if (!(std::isfinite(rotor_flux) && rotor_flux > 0.0))
-    return rule("im.rotor_flux", rotor_flux, "must be finite and > 0 (Vs)");
+    return rule_message("im.rotor_flux", rotor_flux, "must be finite and > 0 (Vs)");
   return "";
 }
 
@@ -147,7 +135,7 @@ OperatingPoint operating_point_from_torque(const MotorParameters& m, double omeg
   op.rotor_flux = rotor_flux;
   op.omega_slip = 0.0;
   throw_if_invalid(op.validate());
-  if (!std::isfinite(torque)) throw InputError(rule("torque", torque, "must be finite (N m)"));
+  if (!std::isfinite(torque)) throw InputError(rule_message("torque", torque, "must be finite (N m)"));
   op.omega_slip = torque * m.R_r / (1.5 * m.pole_pairs() * rotor_flux * rotor_flux);
   return op;
 }

@@ -12,13 +12,6 @@
 namespace obstab::im {
 namespace {
 
-std::string fmt_value(double v) {
-  std::ostringstream os;
-  os.precision(12);
-  os << v;
-  return os.str();
-}
-
 std::string fmt_complex(std::complex<double> z) {
   std::ostringstream os;
   os.precision(12);
@@ -50,11 +43,11 @@ std::string to_string(ObserverMethod method) {
 }
 
 std::string ObserverOptions::validate() const {
-  if (!(std::isfinite(k) && k > 0.0)) return "im.observer.k = " + fmt_value(k) + ": must be finite and > 0";
+  if (!(std::isfinite(k) && k > 0.0)) return "im.observer.k = " + format_value(k) + ": must be finite and > 0";
   if (!(std::isfinite(zeta) && zeta > 0.0))
-    return "im.observer.zeta = " + fmt_value(zeta) + ": must be finite and > 0";
+    return "im.observer.zeta = " + format_value(zeta) + ": must be finite and > 0";
   if (!(std::isfinite(wn_min) && wn_min > 0.0))
-    return "im.observer.wn_min = " + fmt_value(wn_min) + ": must be finite and > 0 (rad/s)";
+    return "im.observer.wn_min = " + format_value(wn_min) + ": must be finite and > 0 (rad/s)";
   if (!(std::isfinite(pole1.real()) && std::isfinite(pole1.imag())))
     return "im.observer.pole1 = " + fmt_complex(pole1) + ": must be finite (rad/s)";
   if (!(std::isfinite(pole2.real()) && std::isfinite(pole2.imag())))

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 #include <Eigen/Eigenvalues>
 
@@ -39,13 +38,6 @@ std::vector<double> poly_add(std::vector<double> a, std::vector<double> b) {
 bool less_by_re_im(const cd& a, const cd& b) {
   if (a.real() != b.real()) return a.real() < b.real();
   return a.imag() < b.imag();
-}
-
-std::string fmt_value(double v) {
-  std::ostringstream os;
-  os.precision(12);
-  os << v;
-  return os.str();
 }
 
 // Numerator N(s) and denominator D(s) of (9) without the 1/c factor.
@@ -203,9 +195,9 @@ double critical_frequency(const MotorParameters& mo, double omega_r, const Obser
 bool condition_13(double omega_e, double omega_c) { return omega_e * (omega_e - omega_c) > 0.0; }  // (13)
 
 std::string SpeedLoopOptions::validate() const {
-  if (!(std::isfinite(K_P) && K_P >= 0.0)) return "im.speed.K_P = " + fmt_value(K_P) + ": must be finite and >= 0";
-  if (!(std::isfinite(K_I) && K_I >= 0.0)) return "im.speed.K_I = " + fmt_value(K_I) + ": must be finite and >= 0";
-  if (!(K_P + K_I > 0.0)) return "im.speed.K_P = " + fmt_value(K_P) + ": K_P and K_I must not both be 0";
+  if (!(std::isfinite(K_P) && K_P >= 0.0)) return "im.speed.K_P = " + format_value(K_P) + ": must be finite and >= 0";
+  if (!(std::isfinite(K_I) && K_I >= 0.0)) return "im.speed.K_I = " + format_value(K_I) + ": must be finite and >= 0";
+  if (!(K_P + K_I > 0.0)) return "im.speed.K_P = " + format_value(K_P) + ": K_P and K_I must not both be 0";
   return "";
 }
 

@@ -3,15 +3,16 @@
 #include <cmath>
 #include <string>
 
-#include <fmt/format.h>
+#include "obstab/error.hpp"
 
 namespace obstab::pmsm::detail {
 
+// The shared "key = value: rule" form of obstab/error.hpp.
 inline std::string rule(const std::string& key, double value, const std::string& text) {
-  return fmt::format("{} = {}: {}", key, value, text);
+  return rule_message(key, value, text);
 }
 inline std::string rule(const std::string& key, int value, const std::string& text) {
-  return fmt::format("{} = {}: {}", key, value, text);
+  return rule_message(key, value, text);
 }
 // "" when value is finite and > 0, else the message.
 inline std::string positive(const std::string& key, double value, const std::string& unit) {

@@ -4,6 +4,8 @@
 
 #include <Eigen/LU>
 
+#include <fmt/format.h>
+
 #include "format_rule.hpp"
 #include "obstab/error.hpp"
 

@@ -1,5 +1,7 @@
 #include "obstab/pmsm/observer.hpp"
 
+#include <fmt/format.h>
+
 #include "format_rule.hpp"
 #include "obstab/error.hpp"
 

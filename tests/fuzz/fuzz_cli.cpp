@@ -1,30 +1,33 @@
 // libFuzzer target: the obstab command-line path (parsing, configuration, every command's option
 // checks). The input is split into arguments at NUL and newline bytes. Exit codes 0/1/2 are all
 // fine; a crash, a sanitizer report or an uncaught exception is a finding (Cli::run never throws).
-// Inputs asking for very large grids ("points", "--points") are skipped: they are valid requests
-// for long computations, not bugs, and would only report libFuzzer timeouts.
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include "cli/cli.hpp"
+#include "cli.hpp"
 
 namespace obstab::cli {
-void register_all_commands(Cli& cli);
-}
+void register_all_commands(Cli& cli);  // src/cli/commands.cpp (in obstab_cli_core)
+}  // namespace obstab::cli
 
-// src/cli/main.cpp without its main(): register_all_commands is defined there.
-#define main obstab_cli_main_unused
-#include "cli/main.cpp"
-#undef main
+namespace {
+// Commands that start long computations (time-domain simulations, tuning runs, reproduce) or
+// write files are skipped: they are valid requests, not bugs, and under the sanitizers would only
+// report libFuzzer timeouts. Their option checks are covered by the table-driven CLI cases.
+bool skipped(const std::string& text) {
+  for (const char* word : {"points", "reproduce", "--out", "simulate", "validate", "tune", "map",
+                           "t-end"})
+    if (text.find(word) != std::string::npos) return true;
+  return false;
+}
+}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size > 4096) return 0;
   const std::string text(reinterpret_cast<const char*>(data), size);
-  if (text.find("points") != std::string::npos || text.find("reproduce") != std::string::npos ||
-      text.find("--out") != std::string::npos)
-    return 0;  // long computations / file output (see the file comment)
+  if (skipped(text)) return 0;
   std::vector<std::string> args{"obstab"};
   std::string cur;
   for (char ch : text) {

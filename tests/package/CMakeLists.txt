@@ -15,7 +15,7 @@ set_tests_properties(package.install PROPERTIES FIXTURES_SETUP obstab_staging)
 # which a static instrumented libobstab needs at link time).
 set(_consumer_flags "")
 if(OBSTAB_SANITIZE)
-  set(_consumer_flags "-fsanitize=address,undefined -fno-omit-frame-pointer")
+  list(JOIN OBSTAB_SANITIZE_FLAGS " " _consumer_flags)
 endif()
 set(_consumer_build_type ${CMAKE_BUILD_TYPE})
 if(NOT _consumer_build_type)
@@ -29,6 +29,7 @@ add_test(NAME package.consumer
                                  -DOBSTAB_EXPECTED_PREFIX=${OBSTAB_STAGING}
                                  -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
                                  -DCMAKE_BUILD_TYPE=${_consumer_build_type}
+                                 "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=${CMAKE_CXX_FLAGS_RELWITHDEBINFO}"
                                  "-DCMAKE_CXX_FLAGS=${_consumer_flags}"
                                  "-DCMAKE_EXE_LINKER_FLAGS=${_consumer_flags}"
                  --test-command ${CMAKE_CTEST_COMMAND} --output-on-failure)
@@ -48,6 +49,7 @@ add_test(NAME package.consumer_tests
                  --build-options -DCMAKE_PREFIX_PATH=${OBSTAB_STAGING}
                                  -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
                                  -DCMAKE_BUILD_TYPE=${_consumer_build_type}
+                                 "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=${CMAKE_CXX_FLAGS_RELWITHDEBINFO}"
                                  "-DCMAKE_CXX_FLAGS=${_consumer_flags}"
                                  "-DCMAKE_EXE_LINKER_FLAGS=${_consumer_flags}"
                  --test-command ${CMAKE_CTEST_COMMAND} --output-on-failure)

@@ -1,0 +1,237 @@
+// Property tests (issue 10): over randomly drawn, physically valid motors and tunings (fixed
+// seeds, so every run draws the same cases), the identities that the module tests check on the
+// papers' Table I motors:
+//   - IM: AutoDiff linearization of the nonlinear 5-state closed loop = the closed form;
+//   - IM: pole placement (17, corrected) and the proposed gains (22, corrected) place the poles;
+//   - IM: G'22 from the closed form (9) = G'22 by rotating G of (7);
+//   - PMSM (38) and IM observer pole loci are continuous: halving the grid step shrinks the
+//     largest branch jump (by 1/2 for a smooth locus, 1/sqrt(2) at a square-root branch point);
+//   - PMSM (38): the unstable intervals refined by bisection agree with a dense pole-locus sweep.
+// The PMSM AutoDiff-versus-closed-form property over random motors is in tests/pmsm
+// (test_linear_models.cpp) and is not repeated here.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "../pmsm/pmsm_test_util.hpp"
+#include "obstab/core/linearize.hpp"
+#include "obstab/core/sweep.hpp"
+#include "obstab/im/closed_loop.hpp"
+#include "obstab/im/observer_gains.hpp"
+#include "obstab/im/transfer.hpp"
+#include "obstab/pmsm/analysis.hpp"
+
+namespace {
+
+using cd = std::complex<double>;
+
+/// Table I motor of paper 002 with R_s, R_r, L_m and the transient inductance scaled by factors
+/// in [0.5, 2] (so sigma, tau_r and c all vary); always passes MotorParameters::validate().
+obstab::im::MotorParameters random_im_motor(std::mt19937& rng) {
+  std::uniform_real_distribution<double> scale(0.5, 2.0);
+  const obstab::im::MotorParameters table1;
+  obstab::im::MotorParameters m = obstab::im::MotorParameters::from_transient_inductance(
+      table1.R_s * scale(rng), table1.R_r * scale(rng), table1.L_m * scale(rng),
+      table1.L_sigma() * scale(rng));
+  return m;
+}
+
+/// A random observer tuning of one of the three methods, physically sensible ranges.
+obstab::im::ObserverOptions random_im_observer(std::mt19937& rng, int which) {
+  std::uniform_real_distribution<double> k(0.5, 2.5), zeta(0.4, 1.5), wn(10.0, 150.0),
+      re(-600.0, -20.0), im(-200.0, 200.0);
+  obstab::im::ObserverOptions o;
+  if (which == 0) {
+    o.method = obstab::im::ObserverMethod::conventional;
+    o.k = k(rng);
+  } else if (which == 1) {
+    o.method = obstab::im::ObserverMethod::proposed;
+    o.zeta = zeta(rng);
+    o.wn_min = wn(rng);
+  } else {
+    o.method = obstab::im::ObserverMethod::poles;
+    o.pole1 = cd(re(rng), im(rng));
+    o.pole2 = cd(re(rng), im(rng));
+  }
+  return o;
+}
+
+/// Sorted copies for comparing eigenvalue sets.
+template <class Container>
+std::vector<cd> sorted(const Container& c) {
+  std::vector<cd> v(c.begin(), c.end());
+  std::sort(v.begin(), v.end(), [](cd a, cd b) { return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag(); });
+  return v;
+}
+
+/// Largest |lambda_k(p_{i+1}) - lambda_k(p_i)| over branches k and grid steps i.
+double largest_jump(const Eigen::MatrixXcd& loci) {
+  double jump = 0.0;
+  for (Eigen::Index i = 0; i + 1 < loci.rows(); ++i)
+    for (Eigen::Index k = 0; k < loci.cols(); ++k) jump = std::max(jump, std::abs(loci(i + 1, k) - loci(i, k)));
+  return jump;
+}
+
+}  // namespace
+
+TEST_CASE("property: IM AutoDiff closed loop equals the closed form for random motors and gains",
+          "[property][im]") {
+  std::mt19937 rng{42};
+  std::uniform_real_distribution<double> speed_pu(-1.2, 1.2), slip(-40.0, 40.0), flux_scale(0.3, 1.2);
+  int n = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    obstab::im::ClosedLoopModel model;
+    model.motor = random_im_motor(rng);
+    model.observer = random_im_observer(rng, trial % 3);
+    model.op.omega_r = speed_pu(rng) * model.motor.rated_omega_r();
+    model.op.omega_slip = slip(rng);
+    model.op.rotor_flux = flux_scale(rng) * obstab::im::rated_rotor_flux(model.motor);
+    INFO("trial " << trial << ": " << model.validate());
+    REQUIRE(model.validate().empty());
+    const auto lin = obstab::core::linearize(model, model.equilibrium_state(), model.equilibrium_input());
+    const obstab::im::ClosedLoopLinear cf = obstab::im::closed_loop_linear(model);
+    // Same arithmetic up to reassociation (~1e-15 relative to the matrix norm): 1e-12.
+    CHECK((lin.A - cf.A).norm() <= 1e-12 * cf.A.norm());
+    CHECK((lin.B - cf.B).norm() <= 1e-12 * cf.B.norm());
+    CHECK((lin.C.transpose() - cf.C).norm() <= 1e-12 * cf.C.norm());
+    ++n;
+  }
+  CHECK(n == 60);
+}
+
+TEST_CASE("property: IM pole placement and proposed gains place the poles for random motors",
+          "[property][im]") {
+  std::mt19937 rng{7};
+  std::uniform_real_distribution<double> speed_pu(-2.0, 2.0);
+  for (int trial = 0; trial < 90; ++trial) {
+    const obstab::im::MotorParameters motor = random_im_motor(rng);
+    const obstab::im::ObserverOptions o = random_im_observer(rng, trial % 3);
+    const double w = speed_pu(rng) * motor.rated_omega_r();
+    const auto gains = obstab::im::observer_gains(motor, w, o);
+    const std::vector<cd> got = sorted(obstab::im::observer_poles(motor, w, gains));
+    const std::vector<cd> want = sorted(obstab::im::requested_poles(motor, w, o));
+    double scale = 1.0;
+    for (cd p : want) scale = std::max(scale, std::abs(p));
+    // Eigenvalues of a 4x4 with entries ~1e3: roundoff ~1e-13 scale; a double pole (proposed,
+    // zeta = 1 is not drawn, but zeta near 1 gives close poles) loses half the digits: 1e-6 scale.
+    for (int i = 0; i < 4; ++i) {
+      INFO("trial " << trial << ", method " << obstab::im::to_string(o.method) << ", w " << w << ", pole " << i
+                    << ": got " << got[i] << ", want " << want[i]);
+      CHECK(std::abs(got[i] - want[i]) <= 1e-6 * scale);
+    }
+  }
+}
+
+TEST_CASE("property: IM G'22 closed form (9) equals the rotation of G (7) for random motors",
+          "[property][im]") {
+  std::mt19937 rng{11};
+  std::uniform_real_distribution<double> speed_pu(-1.5, 1.5), slip(-40.0, 40.0), logw(-1.0, 4.0);
+  for (int trial = 0; trial < 60; ++trial) {
+    const obstab::im::MotorParameters motor = random_im_motor(rng);
+    const obstab::im::ObserverOptions o = random_im_observer(rng, trial % 3);
+    const double w_r = speed_pu(rng) * motor.rated_omega_r();
+    const double w_e = w_r + slip(rng);
+    const auto gains = obstab::im::observer_gains(motor, w_r, o);
+    const auto t = obstab::im::transfer_coefficients(motor, w_r, gains);
+    const auto G22 = obstab::im::transfer_G22(motor, t, w_e);
+    const auto G = obstab::im::transfer_G(motor, t);
+    for (int k = 0; k < 5; ++k) {
+      const cd s(0.0, std::pow(10.0, logw(rng)));
+      const cd a = G22(s), b = obstab::im::G22_by_rotation(G, w_e, s);
+      // Two evaluations of one rational (expanded polynomials vs two quadratics): relative
+      // roundoff grows with the cancellation in the expanded quartic, ~1e-12 here; 1e-9.
+      INFO("trial " << trial << ", s " << s << ": " << a << " vs " << b);
+      CHECK(std::abs(a - b) <= 1e-9 * std::abs(b));
+    }
+  }
+}
+
+TEST_CASE("property: PMSM (38) pole loci are continuous for random motors", "[property][pmsm]") {
+  std::mt19937 rng{5};
+  for (int trial = 0; trial < 6; ++trial) {
+    obstab::pmsm::AnalysisSetup setup;
+    setup.motor = obstab::pmsm::testing::random_motor(rng, trial % 3 != 2);
+    setup.current_pu = std::uniform_real_distribution<double>(0.1, 1.5)(rng);
+    setup.torque_sign = trial % 2 == 0 ? 1 : -1;
+    // Grids of N and 2N - 1 points over [-1, 1] p.u. (the finer one halves the step).
+    const std::vector<double> coarse = obstab::im::even_grid(-1.0, 1.0, 401);
+    const std::vector<double> fine = obstab::im::even_grid(-1.0, 1.0, 801);
+    const double j1 = largest_jump(obstab::pmsm::speed_pole_locus(setup, coarse).eigenvalues);
+    const double j2 = largest_jump(obstab::pmsm::speed_pole_locus(setup, fine).eigenvalues);
+    INFO("trial " << trial << ": largest jump " << j1 << " (step 0.005 p.u.) -> " << j2 << " (0.0025 p.u.)");
+    // A branch swap would keep the jump at the size of the gap between two branches; a continuous
+    // locus has jumps O(h) (O(sqrt(h)) at a double eigenvalue): at most 1/sqrt(2) + 5 % slack.
+    CHECK(j2 <= 0.75 * j1);
+    CHECK(j1 > 0.0);
+  }
+}
+
+TEST_CASE("property: IM observer pole loci are continuous for random motors and gains",
+          "[property][im]") {
+  std::mt19937 rng{9};
+  for (int trial = 0; trial < 9; ++trial) {
+    const obstab::im::MotorParameters motor = random_im_motor(rng);
+    const obstab::im::ObserverOptions o = random_im_observer(rng, trial % 3);
+    const auto coarse = obstab::im::observer_pole_loci(motor, o, obstab::im::even_grid(-1800.0, 1800.0, 301));
+    const auto fine = obstab::im::observer_pole_loci(motor, o, obstab::im::even_grid(-1800.0, 1800.0, 601));
+    for (bool observer : {false, true}) {
+      const double j1 = largest_jump(observer ? coarse.observer : coarse.motor);
+      const double j2 = largest_jump(observer ? fine.observer : fine.motor);
+      INFO("trial " << trial << ", method " << obstab::im::to_string(o.method) << (observer ? ", observer" : ", motor")
+                    << ": largest jump " << j1 << " -> " << j2);
+      // Fixed poles (method poles) do not move: both jumps ~0.
+      if (j1 <= 1e-9) {
+        CHECK(j2 <= 1e-9);
+      } else {
+        CHECK(j2 <= 0.75 * j1);
+      }
+    }
+  }
+}
+
+TEST_CASE("property: PMSM (38) bisected unstable intervals agree with a dense sweep", "[property][pmsm]") {
+  std::mt19937 rng{3};
+  int with_intervals = 0;
+  for (int trial = 0; trial < 8; ++trial) {
+    obstab::pmsm::AnalysisSetup setup;
+    setup.motor = obstab::pmsm::testing::random_motor(rng, true);
+    setup.current_pu = std::uniform_real_distribution<double>(0.3, 1.5)(rng);
+    setup.torque_sign = trial % 2 == 0 ? 1 : -1;
+    const double lo = -0.3, hi = 0.3;
+    obstab::core::StabilityOptions options;
+    options.tolerance = 1e-10;
+    const auto report = obstab::pmsm::unstable_speed_intervals(setup, lo, hi, 61, options);
+    if (!report.unstable.empty()) ++with_intervals;
+    // Dense sweep: 6001 points, step 1e-4 p.u.; every point farther than 2 steps from a refined
+    // boundary must have the verdict of the intervals (max Re > 0 inside, < 0 outside; marginal
+    // stretches are excluded since their sign is roundoff).
+    const std::vector<double> dense = obstab::im::even_grid(lo, hi, 6001);
+    const auto locus = obstab::pmsm::speed_pole_locus(setup, dense);
+    const double h = (hi - lo) / 6000.0;
+    int checked = 0;
+    for (size_t i = 0; i < dense.size(); ++i) {
+      const double p = dense[i];
+      bool near = false, inside = false, marginal = false;
+      for (const auto& iv : report.unstable) {
+        near = near || std::abs(p - iv.lo) < 2 * h || std::abs(p - iv.hi) < 2 * h;
+        inside = inside || (p > iv.lo && p < iv.hi);
+      }
+      for (const auto& iv : report.marginal) marginal = marginal || (p >= iv.lo - 2 * h && p <= iv.hi + 2 * h);
+      if (near || marginal) continue;
+      const double abscissa = locus.eigenvalues.row(static_cast<Eigen::Index>(i)).real().maxCoeff();
+      INFO("trial " << trial << ", speed " << p << " p.u., max Re " << abscissa << ", inside an unstable interval "
+                    << inside);
+      CHECK((abscissa > 0.0) == inside);
+      ++checked;
+    }
+    CHECK(checked > 5000);
+  }
+  // The draws must exercise the boundaries, not only stable ranges (the low-speed unstable region
+  // of Section IV-D exists for most motors).
+  CHECK(with_intervals >= 3);
+}
