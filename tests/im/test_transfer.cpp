@@ -50,7 +50,6 @@ TEST_CASE("G(s) of (7) equals the transfer function of the error dynamics (6)", 
   // (6) in complex form, stationary frame: s e = M e + b u with u = j Delta_omega lambda_est and
   // b = [-1/c, 1]; (7) states e_i = G(s) (-u).
   const MotorParameters mo;
-  const cd j(0.0, 1.0);
   for (const ObserverOptions& o : sample_methods()) {
     for (double w : {-700.0, -120.0, 0.0, 35.0, 377.0, 731.0}) {
       const auto g = observer_gains(mo, w, o);
