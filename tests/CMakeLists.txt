@@ -4,7 +4,7 @@ file(GLOB_RECURSE OBSTAB_TEST_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/pmsm/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/im/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/tune/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/testing/*.cpp)
+     ${CMAKE_CURRENT_SOURCE_DIR}/testing/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/property/*.cpp)
 add_executable(obstab_tests test_main.cpp ${OBSTAB_TEST_SOURCES})
 target_link_libraries(obstab_tests PRIVATE obstab obstab_warnings Catch2::Catch2 fmt::fmt
                       nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
@@ -34,3 +34,8 @@ add_subdirectory(package)
 # Benchmarks (tests/bench): the Google Benchmark programs only with OBSTAB_BUILD_BENCH=ON and never
 # run by ctest; the ~1 s correctness check of their numpy reference is a test in every build.
 add_subdirectory(bench)
+
+# libFuzzer targets (asan preset: clang + OBSTAB_FUZZ); their corpora replayed as ctest tests.
+if(OBSTAB_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -15,17 +15,6 @@
 #include "obstab/error.hpp"
 
 namespace obstab::im {
-namespace {
-
-std::string fmt_value(double v) {
-  std::ostringstream os;
-  os.precision(12);
-  os << v;
-  return os.str();
-}
-
-}  // namespace
-
 std::string ClosedLoopModel::validate() const {
   for (const std::string& s : {motor.validate(), observer.validate(), speed.validate(), op.validate()})
     if (!s.empty()) return s;
@@ -89,22 +78,22 @@ ClosedLoopVerdict closed_loop_verdict(const ClosedLoopModel& model, double margi
 
 std::string MapOptions::validate() const {
   auto finite = [](const char* key, double v) -> std::string {
-    return std::isfinite(v) ? "" : std::string(key) + " = " + fmt_value(v) + ": must be finite";
+    return std::isfinite(v) ? "" : std::string(key) + " = " + format_value(v) + ": must be finite";
   };
   for (const std::string& s : {finite("--speed-rpm-min", speed_rpm_min), finite("--speed-rpm-max", speed_rpm_max),
                                finite("--slip-min", slip_min), finite("--slip-max", slip_max)})
     if (!s.empty()) return s;
   if (!(marginal_tolerance >= 0) || !std::isfinite(marginal_tolerance))
-    return "analysis.marginal_tolerance = " + fmt_value(marginal_tolerance) + ": must be >= 0 and finite (relative)";
+    return "analysis.marginal_tolerance = " + format_value(marginal_tolerance) + ": must be >= 0 and finite (relative)";
   if (threads < 0 || threads > 256)
     return "analysis.threads = " + std::to_string(threads) + ": must be >= 0 and <= 256";
   if (speed_points < 1) return "--speed-points = " + std::to_string(speed_points) + ": must be >= 1";
   if (slip_points < 1) return "--slip-points = " + std::to_string(slip_points) + ": must be >= 1";
   if (speed_points == 1 ? speed_rpm_max != speed_rpm_min : !(speed_rpm_max > speed_rpm_min))
-    return "--speed-rpm-max = " + fmt_value(speed_rpm_max) + ": must be > --speed-rpm-min = " +
-           fmt_value(speed_rpm_min) + " (equal only with --speed-points 1) (r/min)";
+    return "--speed-rpm-max = " + format_value(speed_rpm_max) + ": must be > --speed-rpm-min = " +
+           format_value(speed_rpm_min) + " (equal only with --speed-points 1) (r/min)";
   if (slip_points == 1 ? slip_max != slip_min : !(slip_max > slip_min))
-    return "--slip-max = " + fmt_value(slip_max) + ": must be > --slip-min = " + fmt_value(slip_min) +
+    return "--slip-max = " + format_value(slip_max) + ": must be > --slip-min = " + format_value(slip_min) +
            " (equal only with --slip-points 1) (rad/s)";
   return "";
 }

@@ -42,13 +42,6 @@ bool less_by_re_im(const cd& a, const cd& b) {
   return a.imag() < b.imag();
 }
 
-std::string fmt_value(double v) {
-  std::ostringstream os;
-  os.precision(12);
-  os << v;
-  return os.str();
-}
-
 // Numerator N(s) and denominator D(s) of (9) without the 1/c factor.
 void g22_polynomials(const TransferCoefficients& t, double we, std::vector<double>& N, std::vector<double>& D) {
   N = {1.0, t.x, we * we + t.m, t.x * we * we + t.n * we};
@@ -204,9 +197,9 @@ double critical_frequency(const MotorParameters& mo, double omega_r, const Obser
 bool condition_13(double omega_e, double omega_c) { return omega_e * (omega_e - omega_c) > 0.0; }  // (13)
 
 std::string SpeedLoopOptions::validate() const {
-  if (!(std::isfinite(K_P) && K_P >= 0.0)) return "im.speed.K_P = " + fmt_value(K_P) + ": must be finite and >= 0";
-  if (!(std::isfinite(K_I) && K_I >= 0.0)) return "im.speed.K_I = " + fmt_value(K_I) + ": must be finite and >= 0";
-  if (!(K_P + K_I > 0.0)) return "im.speed.K_P = " + fmt_value(K_P) + ": K_P and K_I must not both be 0";
+  if (!(std::isfinite(K_P) && K_P >= 0.0)) return "im.speed.K_P = " + format_value(K_P) + ": must be finite and >= 0";
+  if (!(std::isfinite(K_I) && K_I >= 0.0)) return "im.speed.K_I = " + format_value(K_I) + ": must be finite and >= 0";
+  if (!(K_P + K_I > 0.0)) return "im.speed.K_P = " + format_value(K_P) + ": K_P and K_I must not both be 0";
   return "";
 }
 

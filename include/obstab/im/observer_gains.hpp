@@ -117,7 +117,11 @@ ObserverGains<T> pole_placement_gains(const MotorParameters& m, const T& omega_r
 template <class T>
 T proposed_natural_frequency(const T& omega_r_est, double wn_min, double wn_factor = 1.0) {
   const T abs_w = wn_factor * (omega_r_est < 0.0 ? T(-omega_r_est) : T(omega_r_est));
-  return abs_w > wn_min ? abs_w : T(wn_min);
+  // The floor as 0 * abs_w + wn_min, not T(wn_min): with Eigen's AutoDiffScalar of dynamic size a
+  // constant has an empty derivative vector, and an expression mixing it with a differentiated
+  // value (c w_n^2 tau_r / den in (22)) has operands of different sizes (Eigen asserts; without
+  // assertions the derivatives are read out of bounds). This keeps the derivative size.
+  return abs_w > wn_min ? abs_w : T(0.0 * abs_w + wn_min);
 }
 
 // ---- (21)-(22), corrected (see ERRATA above) ----
