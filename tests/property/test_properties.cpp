@@ -211,11 +211,19 @@ TEST_CASE("property: PMSM (38) bisected unstable intervals agree with the pole-l
     // thinner than a grid step between two stable points is invisible to both: sampling limit).
     const std::vector<double> grid = obstab::im::even_grid(lo, hi, n);
     const auto locus = obstab::pmsm::speed_pole_locus(setup, grid);
+    // Verdict per grid point with the documented marginal band of core::classify:
+    // |max Re| <= 1e-9 max(1, |lambda|) is marginal (e.g. speed 0, where an eigenvalue sits at the
+    // origin and the computed real part is roundoff of either sign); marginal points are skipped.
     std::vector<double> abscissa(grid.size());
-    for (size_t k = 0; k < grid.size(); ++k)
-      abscissa[k] = locus.eigenvalues.row(static_cast<Eigen::Index>(k)).real().maxCoeff();
+    std::vector<bool> marginal_point(grid.size());
     for (size_t k = 0; k < grid.size(); ++k) {
-      bool inside = false, marginal = false;
+      const auto row = locus.eigenvalues.row(static_cast<Eigen::Index>(k));
+      Eigen::Index at = 0;
+      abscissa[k] = row.real().maxCoeff(&at);
+      marginal_point[k] = std::abs(abscissa[k]) <= 1e-9 * std::max(1.0, std::abs(row(at)));
+    }
+    for (size_t k = 0; k < grid.size(); ++k) {
+      bool inside = false, marginal = marginal_point[k];
       for (const auto& iv : report.unstable) inside = inside || (grid[k] >= iv.lo && grid[k] <= iv.hi);
       for (const auto& iv : report.marginal) marginal = marginal || (grid[k] >= iv.lo && grid[k] <= iv.hi);
       if (marginal) continue;
@@ -231,7 +239,7 @@ TEST_CASE("property: PMSM (38) bisected unstable intervals agree with the pole-l
         ++boundaries;
         const auto k = static_cast<size_t>(std::min<double>(n - 2, std::floor((e - lo) / (hi - lo) * (n - 1))));
         INFO("trial " << trial << ", boundary " << e << " p.u. between grid speeds " << grid[k] << " and " << grid[k + 1]);
-        CHECK(((abscissa[k] > 0.0) != (abscissa[k + 1] > 0.0)));
+        if (!marginal_point[k] && !marginal_point[k + 1]) CHECK(((abscissa[k] > 0.0) != (abscissa[k + 1] > 0.0)));
         const double delta = 1e-7;  // >> the 1e-10 tolerance, << the grid step 1e-3
         const double left = obstab::core::spectral_abscissa(Eigen::MatrixXd(builder(e - delta)));
         const double right = obstab::core::spectral_abscissa(Eigen::MatrixXd(builder(e + delta)));
