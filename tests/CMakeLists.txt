@@ -5,15 +5,21 @@ file(GLOB_RECURSE OBSTAB_TEST_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/pmsm/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/im/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/tune/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/testing/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/property/*.cpp)
-add_executable(obstab_tests test_main.cpp ${OBSTAB_TEST_SOURCES})
+# Catch2's main (tests/test_main.cpp, ~25 s of -O3 compile time) compiled once for both executables.
+add_library(obstab_catch_main OBJECT test_main.cpp)
+target_link_libraries(obstab_catch_main PRIVATE Catch2::Catch2 obstab_warnings)
+add_executable(obstab_tests $<TARGET_OBJECTS:obstab_catch_main> ${OBSTAB_TEST_SOURCES})
 target_link_libraries(obstab_tests PRIVATE obstab obstab_warnings Catch2::Catch2 fmt::fmt
                       nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+# Every test source includes catch.hpp and Eigen: parsed once into a precompiled header instead of
+# once per source (about 1.5 s each of the ~45 sources, in both the release and the asan build).
+target_precompile_headers(obstab_tests PRIVATE <catch2/catch.hpp> <Eigen/Core> <Eigen/Eigenvalues>)
 include(Catch)
 catch_discover_tests(obstab_tests)
 
 # In-process tests of the CLI machinery (src/cli/cli.hpp): tests/cli/*.cpp.
 file(GLOB OBSTAB_CLI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
-add_executable(obstab_cli_tests test_main.cpp ${OBSTAB_CLI_TEST_SOURCES})
+add_executable(obstab_cli_tests $<TARGET_OBJECTS:obstab_catch_main> ${OBSTAB_CLI_TEST_SOURCES})
 target_link_libraries(obstab_cli_tests PRIVATE obstab_cli_core obstab_warnings Catch2::Catch2)
 catch_discover_tests(obstab_cli_tests TEST_PREFIX "cli: ")
 

@@ -162,7 +162,7 @@ Eigen::VectorXcd checked_eigenvalues(const Builder& A_of_p, double p) {
 PoleLocus pole_locus(const MatrixBuilder& A_of_p, const std::vector<double>& grid,
                      const LocusOptions& options) {
   return detail::pole_locus_impl(
-      [&](double p) { return checked_eigenvalues<Eigen::MatrixXd>(A_of_p, p); }, grid, options);
+      [&](double p, const Eigen::VectorXcd*) { return checked_eigenvalues<Eigen::MatrixXd>(A_of_p, p); }, grid, options);
 }
 
 PoleLocus pole_locus(const MatrixBuilder& A_of_p, const std::vector<double>& grid) {
@@ -172,7 +172,7 @@ PoleLocus pole_locus(const MatrixBuilder& A_of_p, const std::vector<double>& gri
 PoleLocus pole_locus_complex(const ComplexMatrixBuilder& A_of_p, const std::vector<double>& grid,
                              const LocusOptions& options) {
   return detail::pole_locus_impl(
-      [&](double p) { return checked_eigenvalues<Eigen::MatrixXcd>(A_of_p, p); }, grid, options);
+      [&](double p, const Eigen::VectorXcd*) { return checked_eigenvalues<Eigen::MatrixXcd>(A_of_p, p); }, grid, options);
 }
 
 }  // namespace obstab::core

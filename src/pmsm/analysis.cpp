@@ -7,7 +7,6 @@
 #include "obstab/core/eigen.hpp"
 
 #include "obstab/core/frequency_response.hpp"
-#include "obstab/core/small_eigen.hpp"
 #include "obstab/error.hpp"
 
 namespace obstab::pmsm {
@@ -61,12 +60,8 @@ core::PoleLocus speed_pole_locus(const AnalysisSetup& setup, const std::vector<d
     constexpr int N = decltype(n)::value;
     Eigen::VectorXcd lambda(N);
     return core::detail::pole_locus_impl(
-        [&](double w) -> const Eigen::VectorXcd& {
-          const Eigen::Matrix<double, N, N> A = build(w);
-          if (!A.allFinite())
-            throw InputError("pole_locus: A(p) at p = " + std::to_string(w) +
-                             " has a non-finite entry: every entry must be finite");
-          lambda = core::eigenvalues_hqr<N>(A);  // core/small_eigen.hpp
+        [&](double w, const Eigen::VectorXcd* hint) -> const Eigen::VectorXcd& {
+          core::detail::locus_eigenvalues<N>(build(w), w, hint, lambda);  // warm-started hqr
           return lambda;
         },
         speeds_pu, core::LocusOptions{});

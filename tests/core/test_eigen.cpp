@@ -83,8 +83,16 @@ TEST_CASE("fixed-size eigenvalues agree with the dynamic path", "[core][eigen]")
     for (int i = 0; i < 16; ++i) A.data()[i] = g(rng);
     const Eigen::Vector4cd lf = eigenvalues<4>(A);
     const Eigen::VectorXcd ld = eigenvalues(Eigen::MatrixXd(A));
-    // Same algorithm on the same data: identical up to rounding (1e-12 absolute, |A| ~ 1).
-    for (int i = 0; i < 4; ++i) CHECK(std::abs(lf(i) - ld(i)) < 1e-12);
+    // hqr (fixed size) and Eigen::EigenSolver (dynamic size): the same Francis QR iteration,
+    // the same eigenvalues up to rounding (1e-12 absolute, |A| ~ 1), possibly in another order.
+    for (int i = 0; i < 4; ++i) {
+      double nearest = INFINITY;
+      for (int j = 0; j < 4; ++j) nearest = std::min(nearest, std::abs(lf(i) - ld(j)));
+      CHECK(nearest < 1e-12);
+      nearest = INFINITY;
+      for (int j = 0; j < 4; ++j) nearest = std::min(nearest, std::abs(ld(i) - lf(j)));
+      CHECK(nearest < 1e-12);
+    }
     CHECK(spectral_abscissa<4>(A) == Approx(spectral_abscissa(Eigen::MatrixXd(A))).margin(1e-12));
   }
   Eigen::Matrix<double, 1, 1> one;

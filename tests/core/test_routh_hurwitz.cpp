@@ -64,7 +64,7 @@ void check_random_verdicts(std::mt19937& rng, int samples, std::size_t& by_rh, s
     for (int i = 0; i < N * N; ++i) A.data()[i] = g(rng);
     A -= Eigen::Matrix<double, N, N>::Identity() * (1.2 * std::sqrt(double(N)) * std::abs(g(rng)));
     A *= std::pow(10.0, scale_exp(rng));  // 1e-3 .. 1e4: the scales of the drive models
-    const Verdict expected = classify_values(eigenvalues<N>(A)).verdict;
+    const Verdict expected = classify_values(eigenvalues(Eigen::MatrixXd(A))).verdict;  // Eigen::EigenSolver
     const FastVerdict fast = stability_verdict<N>(A);
     INFO("N = " << N << ", sample " << s << "\n" << A);
     REQUIRE(fast.verdict == expected);
@@ -104,7 +104,7 @@ void check_near_marginal(std::mt19937& rng, std::size_t& fallbacks, std::size_t&
         }
       }
       const Eigen::Matrix<double, N, N> A = with_spectrum<N>(rng, spec);
-      const Verdict expected = classify_values(eigenvalues<N>(A)).verdict;
+      const Verdict expected = classify_values(eigenvalues(Eigen::MatrixXd(A))).verdict;  // Eigen::EigenSolver
       const FastVerdict fast = stability_verdict<N>(A);
       INFO("N = " << N << ", delta = " << delta << ", pair = " << pair << ", sign = " << sign);
       REQUIRE(fast.verdict == expected);
@@ -123,7 +123,7 @@ TEST_CASE("the Hessenberg characteristic polynomial has the eigenvalues as roots
     Eigen::Matrix<double, 6, 6> A;
     for (int i = 0; i < 36; ++i) A.data()[i] = g(rng);
     const CharacteristicPolynomial<6> p = characteristic_polynomial<6>(A);
-    const auto ref = poly_from_roots<6>(eigenvalues<6>(A));
+    const auto ref = poly_from_roots<6>(Eigen::Matrix<std::complex<double>, 6, 1>(eigenvalues(Eigen::MatrixXd(A))));
     for (int k = 0; k <= 6; ++k) {
       // 1e-12 of the term magnitude m[k]: backward-stable Hessenberg + eigenvalue errors ~ eps ||A||
       CHECK(std::abs(p.a[k] - ref[k]) <= 1e-12 * p.m[k] + 1e-12);

@@ -115,7 +115,9 @@ TEST_CASE("the IM problem's objective and constraint equal the im module's margi
       CHECK(problem.margins(v).p_at_worst_phase_margin == a.worst_pm_speed);
       REQUIRE(problem.problem.constraints.size() == 1);
       CHECK(problem.problem.constraints[0].name == "map_stability");
-      CHECK(problem.problem.constraints[0].function(v) == Approx(a.map_max_real + o.sigma_min).epsilon(1e-12));
+      // The map: the problem's fixed-size hqr (core::eigenvalues<5>) against im::stability_map's
+      // solver: equal to ~eps ||A|| cond(lambda) / |lambda|, 1e-10 relative.
+      CHECK(problem.problem.constraints[0].function(v) == Approx(a.map_max_real + o.sigma_min).epsilon(1e-10));
       CHECK(problem.map(v).points == a.map_points);
     }
   }

@@ -204,8 +204,10 @@ TEST_CASE("a custom sweep with fixed-size matrices gives the same statistics as 
   for (const double k : {0.3, 2.0, 3.7}) {
     const auto& a = generic({{"k", k}});
     const auto& b = custom({{"k", k}});
-    CHECK(a.max_real_part == b.max_real_part);  // same eigen solver, bit-identical
-    CHECK(a.min_damping == b.min_damping);
+    // different eigen solvers (Eigen::EigenSolver on the dynamic matrix, hqr on the fixed-size
+    // one): the same to rounding
+    CHECK(a.max_real_part == Approx(b.max_real_part).epsilon(1e-13).margin(1e-14));
+    CHECK(a.min_damping == Approx(b.min_damping).epsilon(1e-13).margin(1e-14));
     CHECK(a.p1_at_max_real == b.p1_at_max_real);
     CHECK(a.points == b.points);
   }

@@ -77,18 +77,19 @@ TEST_CASE("the flux-loop objective equals the analysis layer's worst abscissa, p
   INFO(r.summary.FullReport());
   // The paper's gains (the start point and the baseline).
   const Worst base = analysis_worst(paper, o);
-  // Same eigen solver on the same entries (fixed vs dynamic size): agreement to round-off,
-  // 1e-12 relative allows for the two code paths of the QR iteration.
-  CHECK(r.baseline_objective == Approx(base.abscissa).epsilon(1e-12));
+  // The same matrices through two eigen solvers (the objective's fixed-size hqr, the analysis
+  // layer's warm-started hqr on the loci): agreement to round-off, ~eps ||A|| cond(lambda) / |lambda|
+  // with ||A|| ~ 1e4 1/s here: 1e-10 relative.
+  CHECK(r.baseline_objective == Approx(base.abscissa).epsilon(1e-10));
   CHECK(r.summary.start_objective == r.baseline_objective);
   CHECK(r.baseline.at("alpha_fo_pu") == 0.667);
   CHECK(r.baseline.at("k_psi_pu") == 0.2);
-  CHECK(r.baseline_constraints.at("damping") == Approx(0.2 - base.damping).epsilon(1e-12));
+  CHECK(r.baseline_constraints.at("damping") == Approx(0.2 - base.damping).epsilon(1e-10));
   CHECK(base.abscissa < 0);  // paper 001: (38) stable above 0.05 p.u.
   // The tuned point: the reported objective and constraint are what the analysis computes.
   const Worst tuned = analysis_worst(r.tuned, o);
-  CHECK(r.summary.objective == Approx(tuned.abscissa).epsilon(1e-12));
-  CHECK(r.summary.constraints.at("damping") == Approx(0.2 - tuned.damping).epsilon(1e-12));
+  CHECK(r.summary.objective == Approx(tuned.abscissa).epsilon(1e-10));
+  CHECK(r.summary.constraints.at("damping") == Approx(0.2 - tuned.damping).epsilon(1e-10));
   CHECK(r.tuned.alpha_fo_pu == r.summary.params.at("alpha_fo_pu"));
   CHECK(r.tuned.k_psi_pu == r.summary.params.at("k_psi_pu"));
   CHECK(r.tuned.alpha_i_pu == paper.alpha_i_pu);  // untouched
@@ -115,8 +116,8 @@ TEST_CASE("the resistance-loop objective equals the analysis layer's worst absci
   CHECK(r.summary.algorithm == "LN_SBPLX");
   CHECK(r.summary.constraints.empty());
   CHECK(r.grid.speeds_pu.size() == 7);
-  CHECK(r.baseline_objective == Approx(analysis_worst(paper, o).abscissa).epsilon(1e-12));
-  CHECK(r.summary.objective == Approx(analysis_worst(r.tuned, o).abscissa).epsilon(1e-12));
+  CHECK(r.baseline_objective == Approx(analysis_worst(paper, o).abscissa).epsilon(1e-10));
+  CHECK(r.summary.objective == Approx(analysis_worst(r.tuned, o).abscissa).epsilon(1e-10));
   CHECK(r.baseline_feasible);
   CHECK(r.summary.objective <= r.baseline_objective);  // the start is feasible: never worse
   CHECK(r.tuned.alpha_R_pu == r.summary.params.at("alpha_R_pu"));

@@ -2,8 +2,10 @@
 // Eigenvalues, poles with damping ratio and natural frequency, spectral abscissa.
 //
 // Poles are the eigenvalues of the state matrix A of x' = A x (continuous time, 1/s = rad/s).
-// Real matrices use Eigen::EigenSolver (real Schur form, LAPACK dhseqr-style QR iteration);
-// complex matrices use Eigen::ComplexEigenSolver. Eigenvectors are never computed here.
+// Dynamic-size real matrices use Eigen::EigenSolver (real Schur form, LAPACK dhseqr-style QR
+// iteration); fixed-size real matrices (eigenvalues<N>) the small-matrix Francis QR of
+// small_eigen.hpp (hqr), with an optional warm start from shift hints; complex matrices use
+// Eigen::ComplexEigenSolver. Eigenvectors are never computed here.
 // Accuracy: backward stable, so a simple eigenvalue is accurate to ~eps*||A||*cond(lambda);
 // a defective (Jordan) eigenvalue of multiplicity k only to ~(eps*||A||)^(1/k).
 #include <complex>
@@ -12,6 +14,7 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
+#include "obstab/core/small_eigen.hpp"
 #include "obstab/error.hpp"
 
 namespace obstab::core {
@@ -44,17 +47,28 @@ double spectral_abscissa(const Eigen::MatrixXcd& A);
 /// Spectral abscissa of a list of eigenvalues (throws InputError when empty).
 double spectral_abscissa(const Eigen::VectorXcd& lambda);
 
-/// Fixed-size fast path: no heap allocation for N known at compile time (N >= 1).
-/// No input checks beyond Eigen's own (the caller owns the matrix).
+/// Fixed-size fast path: no heap allocation for N known at compile time (N >= 1): Hessenberg
+/// reduction + hqr (small_eigen.hpp), falling back to the dynamic-size Eigen::EigenSolver above
+/// when hqr does not converge (never seen on the drive models). No input checks beyond that
+/// fallback's (the caller owns the matrix and checks it is finite).
 template <int N>
 Eigen::Matrix<std::complex<double>, N, 1> eigenvalues(const Eigen::Matrix<double, N, N>& A) {
   static_assert(N > 0, "eigenvalues<N>: N must be a positive compile-time size");
-  if constexpr (N == 1) {
-    return Eigen::Matrix<std::complex<double>, 1, 1>(std::complex<double>(A(0, 0), 0.0));
-  } else {
-    Eigen::EigenSolver<Eigen::Matrix<double, N, N>> solver(A, /*computeEigenvectors=*/false);
-    return solver.eigenvalues();
-  }
+  Eigen::Matrix<std::complex<double>, N, 1> out;
+  if (detail::small_eigenvalues<N>(A, out)) return out;
+  return eigenvalues(Eigen::MatrixXd(A));
+}
+
+/// As above, warm-started from N shift hints (predicted eigenvalues, e.g. extrapolated along a
+/// sweep; small_eigen.hpp, warm start): the same eigenvalues to rounding, in fewer QR steps when
+/// the hints are close. Non-finite hints are ignored.
+template <int N>
+Eigen::Matrix<std::complex<double>, N, 1> eigenvalues(const Eigen::Matrix<double, N, N>& A,
+                                                      const Eigen::Matrix<std::complex<double>, N, 1>& hint) {
+  static_assert(N > 0, "eigenvalues<N>: N must be a positive compile-time size");
+  Eigen::Matrix<std::complex<double>, N, 1> out;
+  if (detail::small_eigenvalues<N>(A, out, hint.data())) return out;
+  return eigenvalues(Eigen::MatrixXd(A));
 }
 
 /// Fixed-size spectral abscissa (max real part, 1/s).

@@ -1,32 +1,68 @@
 #pragma once
-// Eigenvalues of small fixed-size real matrices, specialised: Householder reduction to Hessenberg
-// form (Eigen::HessenbergDecomposition, fixed size) followed by the Francis double-shift QR
-// iteration on the active window only (eigenvalues only: the EISPACK hqr algorithm, Wilkinson &
-// Reinsch, "Handbook for Automatic Computation II", contribution II/14; the form of Press et al.,
-// "Numerical Recipes", 2nd ed., Section 11.6). Eigen::EigenSolver (eigen.hpp) runs the same
-// iteration but keeps the whole Schur form T up to date (updates of full rows and columns outside
-// the active window); for N <= 8 and eigenvalues only, hqr is measurably faster
-// (tests/bench, BM_EigenvaluesOnly38 vs BM_EigenvaluesHqr38).
+// Eigenvalues of small fixed-size real matrices: Householder reduction to Hessenberg form
+// (Eigen::HessenbergDecomposition, fixed size) followed by the Francis double-shift QR iteration
+// on the active window only (eigenvalues only: the EISPACK hqr algorithm, Wilkinson & Reinsch,
+// "Handbook for Automatic Computation II", contribution II/14; the form of Press et al., "Numerical
+// Recipes", 2nd ed., Section 11.6). This is what core::eigenvalues<N>() (eigen.hpp) runs; the
+// dynamic-size core::eigenvalues(MatrixXd) runs Eigen::EigenSolver, which keeps the whole Schur
+// form T up to date (updates of full rows and columns outside the active window): for N <= 8 and
+// eigenvalues only, hqr is measurably faster (tests/bench) and much cheaper to compile (a
+// fixed-size Eigen::EigenSolver instantiation costs about 15 s of -O3 compile time per size).
 //
-// Same backward stability (both are the Francis QR iteration on the same Hessenberg matrix); the
-// eigenvalues agree with eigenvalues<N>() to ~eps ||A|| cond(lambda) (tested:
-// tests/core/test_small_eigen.cpp). When the iteration does not converge in 30 iterations per
-// eigenvalue (never seen on the drive models), the result of eigenvalues<N>() is returned.
+// Same backward stability as Eigen::EigenSolver (both are the Francis QR iteration on the same
+// Hessenberg matrix); the eigenvalues agree with it to ~eps ||A|| cond(lambda) (tested:
+// tests/core/test_small_eigen.cpp).
+//
+// Warm start (shift hints): along a sweep the eigenvalues at the next point are close to the
+// prediction from the previous points. With hints, the first QR step on every new active window
+// uses as its double shift the hint(s) nearest to the eigenvalues of the trailing 2x2 block (a
+// complex hint with its conjugate, or the two nearest real hints) instead of the trailing block's
+// own eigenvalues (the Francis shift); the later steps use the Francis shift as usual. Shifts only
+// decide how fast the iteration converges, never what it converges to (every step is an exact
+// orthogonal similarity in exact arithmetic, backward stable in floating point), so a bad hint
+// costs iterations, not accuracy. On the (38) locus of paper 001 (2001 speeds) hints extrapolated
+// from the two previous points cut the QR steps from 7.9 to 4.9 per point.
 #include <cmath>
 #include <complex>
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
-#include "obstab/core/eigen.hpp"
-
 namespace obstab::core {
 
 namespace detail {
-/// hqr on the upper Hessenberg matrix h (overwritten); false when it did not converge.
+/// The hint nearest to z among those not yet used (-1 when none is left); real_only: real hints only.
 template <int N>
-bool hqr_eigenvalues(Eigen::Matrix<double, N, N>& a, Eigen::Matrix<std::complex<double>, N, 1>& out) {
+int nearest_hint(const std::complex<double>* hint, const bool* used, std::complex<double> z,
+                 bool real_only = false, int skip = -1) {
+  int best = -1;
+  double best_d = INFINITY;
+  for (int k = 0; k < N; ++k) {
+    if (used[k] || k == skip || (real_only && hint[k].imag() != 0.0)) continue;
+    const double d = std::abs(hint[k] - z);
+    if (d < best_d) {
+      best_d = d;
+      best = k;
+    }
+  }
+  return best;
+}
+
+/// hqr on the upper Hessenberg matrix a (overwritten); false when it did not converge.
+/// hint: nullptr, or N shift hints (file comment: warm start); non-finite hints are ignored.
+template <int N>
+bool hqr_eigenvalues(Eigen::Matrix<double, N, N>& a, Eigen::Matrix<std::complex<double>, N, 1>& out,
+                     const std::complex<double>* hint = nullptr) {
   double wr[N], wi[N];
+  bool used[N] = {};
+  if (hint)
+    for (int k = 0; k < N; ++k) used[k] = !(std::isfinite(hint[k].real()) && std::isfinite(hint[k].imag()));
+  // a deflated eigenvalue uses up its nearest hint
+  const auto use_hint = [&](double re, double im) {
+    if (!hint) return;
+    const int k = nearest_hint<N>(hint, used, std::complex<double>(re, im));
+    if (k >= 0) used[k] = true;
+  };
   double anorm = 0.0;
   for (int i = 0; i < N; ++i)
     for (int j = std::max(i - 1, 0); j < N; ++j) anorm += std::abs(a(i, j));
@@ -47,6 +83,7 @@ bool hqr_eigenvalues(Eigen::Matrix<double, N, N>& a, Eigen::Matrix<std::complex<
       if (l == nn) {  // one root found
         wr[nn] = x + t;
         wi[nn] = 0.0;
+        use_hint(wr[nn], 0.0);
         --nn;
       } else {
         double y = a(nn - 1, nn - 1);
@@ -66,6 +103,8 @@ bool hqr_eigenvalues(Eigen::Matrix<double, N, N>& a, Eigen::Matrix<std::complex<
             wi[nn - 1] = -z;
             wi[nn] = z;
           }
+          use_hint(wr[nn - 1], wi[nn - 1]);
+          use_hint(wr[nn], wi[nn]);
           nn -= 2;
         } else {  // no roots found yet: a double-shift QR step on rows/columns l..nn
           if (its == 30) return false;
@@ -75,6 +114,33 @@ bool hqr_eigenvalues(Eigen::Matrix<double, N, N>& a, Eigen::Matrix<std::complex<
             const double s = std::abs(a(nn, nn - 1)) + std::abs(a(nn - 1, nn - 2));
             y = x = 0.75 * s;
             w = -0.4375 * s * s;
+          }
+          if (hint && its == 0) {
+            // warm start: snap the Francis shift (eigenvalues mu1, mu2 of the trailing 2x2 block,
+            // sum x + y, product x y - w) to the nearest unused hints; hints are in the units of
+            // the input, the window is shifted by t (t = 0 unless an exceptional shift was taken).
+            const double hp = 0.5 * (y - x), hq = hp * hp + w;
+            const double hr = std::sqrt(std::abs(hq));
+            const std::complex<double> mu1 = hq >= 0.0 ? std::complex<double>(x + hp + hr, 0.0)
+                                                       : std::complex<double>(x + hp, hr);
+            const std::complex<double> mu2 = hq >= 0.0 ? std::complex<double>(x + hp - hr, 0.0) : std::conj(mu1);
+            const int k1 = nearest_hint<N>(hint, used, mu1 + t);
+            if (k1 >= 0) {
+              double S = 0.0, P = 0.0;  // sum and product of the two shifts
+              if (hint[k1].imag() != 0.0) {
+                S = 2.0 * hint[k1].real();
+                P = std::norm(hint[k1]);
+              } else {
+                const int k2 = nearest_hint<N>(hint, used, mu2 + t, /*real_only=*/true, k1);
+                const double h1 = hint[k1].real(), h2 = k2 >= 0 ? hint[k2].real() : h1;
+                S = h1 + h2;
+                P = h1 * h2;
+              }
+              S -= 2.0 * t;          // shifts of the t-shifted window
+              P -= t * (S + t);      // (h1 - t)(h2 - t) = P - t (h1 + h2) + t^2
+              x = y = 0.5 * S;
+              w = 0.25 * S * S - P;  // x + y = S, x y - w = P
+            }
           }
           ++its;
           int m = nn - 2;
@@ -152,22 +218,24 @@ bool hqr_eigenvalues(Eigen::Matrix<double, N, N>& a, Eigen::Matrix<std::complex<
   for (int i = 0; i < N; ++i) out(i) = std::complex<double>(wr[i], wi[i]);
   return true;
 }
-}  // namespace detail
-
-/// Eigenvalues of a small real matrix by Hessenberg reduction + hqr (file comment), unsorted.
-/// No input checks beyond Eigen's own (the caller owns the matrix; it must be finite).
+/// Hessenberg reduction + hqr of a small real matrix (file comment), unsorted, into out; false
+/// when the iteration did not converge in 30 steps per eigenvalue (never seen on the drive models;
+/// core::eigenvalues<N>() then falls back to Eigen::EigenSolver). hint: nullptr or N shift hints.
+/// No input checks (the caller owns the matrix; a non-finite entry makes it return false).
 template <int N>
-Eigen::Matrix<std::complex<double>, N, 1> eigenvalues_hqr(const Eigen::Matrix<double, N, N>& A) {
-  static_assert(N > 0, "eigenvalues_hqr<N>: N must be a positive compile-time size");
+bool small_eigenvalues(const Eigen::Matrix<double, N, N>& A, Eigen::Matrix<std::complex<double>, N, 1>& out,
+                       const std::complex<double>* hint = nullptr) {
+  static_assert(N > 0, "small_eigenvalues<N>: N must be a positive compile-time size");
   if constexpr (N <= 2) {
-    return eigenvalues<N>(A);
+    Eigen::Matrix<double, N, N> H = A;  // already Hessenberg
+    return hqr_eigenvalues<N>(H, out, hint);
   } else {
     Eigen::HessenbergDecomposition<Eigen::Matrix<double, N, N>> hd(A);
     Eigen::Matrix<double, N, N> H = hd.matrixH();
-    Eigen::Matrix<std::complex<double>, N, 1> out;
-    if (detail::hqr_eigenvalues<N>(H, out)) return out;
-    return eigenvalues<N>(A);
+    return hqr_eigenvalues<N>(H, out, hint);
   }
 }
+
+}  // namespace detail
 
 }  // namespace obstab::core

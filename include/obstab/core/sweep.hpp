@@ -85,7 +85,10 @@ struct MatchWorkspace {
 void match_branches(const Eigen::VectorXcd& predicted, Eigen::VectorXcd& current,
                     MatchWorkspace& ws);
 
-/// Shared implementation: eig_at(p) returns the eigenvalues at p as a VectorXcd-compatible vector.
+/// Shared implementation: eig_at(p, hint) returns the eigenvalues at p as a VectorXcd-compatible
+/// vector; hint is nullptr at the first point, otherwise the prediction of every branch at p (the
+/// previous point, from the third point on its linear extrapolation), which a fixed-size eig_at
+/// passes on as shift hints (eigen.hpp, warm start) and a dynamic one ignores.
 template <class EigAt>
 PoleLocus pole_locus_impl(EigAt&& eig_at, const std::vector<double>& grid,
                           const LocusOptions& options) {
@@ -93,7 +96,7 @@ PoleLocus pole_locus_impl(EigAt&& eig_at, const std::vector<double>& grid,
   PoleLocus out;
   out.parameter = grid;
   const Eigen::Index m = static_cast<Eigen::Index>(grid.size());
-  Eigen::VectorXcd current = eig_at(grid[0]);
+  Eigen::VectorXcd current = eig_at(grid[0], static_cast<const Eigen::VectorXcd*>(nullptr));
   const Eigen::Index n = current.size();
   // Sort the first point by (Re, Im) so branch ids are reproducible.
   std::sort(current.data(), current.data() + n,
@@ -106,11 +109,6 @@ PoleLocus pole_locus_impl(EigAt&& eig_at, const std::vector<double>& grid,
   MatchWorkspace ws;
   for (Eigen::Index i = 1; i < m; ++i) {
     const double p = grid[static_cast<std::size_t>(i)];
-    current = eig_at(p);
-    if (current.size() != n)
-      throw InputError("pole_locus: A(p) at p = " + std::to_string(p) + " has " +
-                       std::to_string(current.size()) + " eigenvalues: must have " +
-                       std::to_string(n) + " at every grid point (same size)");
     if (options.extrapolate && i >= 2) {
       const double r = (p - grid[static_cast<std::size_t>(i - 1)]) /
                        (grid[static_cast<std::size_t>(i - 1)] - grid[static_cast<std::size_t>(i - 2)]);
@@ -119,10 +117,29 @@ PoleLocus pole_locus_impl(EigAt&& eig_at, const std::vector<double>& grid,
     } else {
       predicted = out.eigenvalues.row(i - 1).transpose();
     }
+    current = eig_at(p, static_cast<const Eigen::VectorXcd*>(&predicted));
+    if (current.size() != n)
+      throw InputError("pole_locus: A(p) at p = " + std::to_string(p) + " has " +
+                       std::to_string(current.size()) + " eigenvalues: must have " +
+                       std::to_string(n) + " at every grid point (same size)");
     match_branches(predicted, current, ws);
     out.eigenvalues.row(i) = current.transpose();
   }
   return out;
+}
+
+/// Eigenvalues of the fixed-size A at p for pole_locus_impl: checks A is finite (naming p) and
+/// warm-starts from the branch predictions when there are N of them.
+template <int N>
+void locus_eigenvalues(const Eigen::Matrix<double, N, N>& A, double p, const Eigen::VectorXcd* hint,
+                       Eigen::VectorXcd& lambda) {
+  if (!A.allFinite())
+    throw InputError("pole_locus: A(p) at p = " + std::to_string(p) +
+                     " has a non-finite entry: every entry must be finite");
+  if (hint && hint->size() == N)
+    lambda = eigenvalues<N>(A, Eigen::Matrix<std::complex<double>, N, 1>(*hint));
+  else
+    lambda = eigenvalues<N>(A);
 }
 
 }  // namespace detail
@@ -134,12 +151,8 @@ PoleLocus pole_locus_fixed(Builder&& A_of_p, const std::vector<double>& grid,
                            const LocusOptions& options = {}) {
   Eigen::VectorXcd lambda(N);
   return detail::pole_locus_impl(
-      [&](double p) -> const Eigen::VectorXcd& {
-        const Eigen::Matrix<double, N, N> A = A_of_p(p);
-        if (!A.allFinite())
-          throw InputError("pole_locus: A(p) at p = " + std::to_string(p) +
-                           " has a non-finite entry: every entry must be finite");
-        lambda = eigenvalues<N>(A);
+      [&](double p, const Eigen::VectorXcd* hint) -> const Eigen::VectorXcd& {
+        detail::locus_eigenvalues<N>(A_of_p(p), p, hint, lambda);
         return lambda;
       },
       grid, options);

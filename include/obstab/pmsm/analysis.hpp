@@ -5,10 +5,10 @@
 //
 // Performance (issue 9): every sweep below assembles the fixed-size matrices of
 // ClosedLoopBuilder (flux / resistance / speed_only: 5x5, 6x6, 4x4; the MTPA current, flux and
-// observer constants computed once per sweep): no heap allocation per operating point. Pole loci
-// use the small-matrix QR of core/small_eigen.hpp (eigenvalues_hqr<N>), stability intervals and
-// maps the fixed-size Eigen solver (core::eigenvalues<N>, the same algorithm as the dynamic-size
-// one), stability-only scans Routh-Hurwitz (core/routh_hurwitz.hpp). The eigenvalues agree with
+// observer constants computed once per sweep): no heap allocation per operating point. Pole loci,
+// stability intervals and maps use the small-matrix QR of core/small_eigen.hpp
+// (core::eigenvalues<N>; the loci warm-started from the branch predictions), stability-only scans
+// Routh-Hurwitz (core/routh_hurwitz.hpp). The eigenvalues agree with
 // the dynamic-size solver on the same matrix to round-off (1e-9 of the largest |lambda| at the
 // double zero eigenvalue of (38) at zero speed, ~1e-13 elsewhere; tests/pmsm/test_analysis_fast.cpp).
 #include <cstddef>
