@@ -5,9 +5,13 @@ file(GLOB_RECURSE OBSTAB_TEST_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/pmsm/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/im/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/tune/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/testing/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/property/*.cpp)
-# Catch2's main (tests/test_main.cpp, ~25 s of -O3 compile time) compiled once for both executables.
+# Catch2's main (tests/test_main.cpp: Catch2's own implementation, no obstab code) compiled once
+# for both executables, without optimisation and without sanitizer instrumentation: 25 s of -O3
+# (46 s of clang -O1 with ASan + UBSan + fuzzer coverage) become about 10 s. The test sources
+# themselves and everything they call stay optimised and instrumented.
 add_library(obstab_catch_main OBJECT test_main.cpp)
 target_link_libraries(obstab_catch_main PRIVATE Catch2::Catch2 obstab_warnings)
+target_compile_options(obstab_catch_main PRIVATE -O0 $<$<BOOL:${OBSTAB_SANITIZE}>:-fno-sanitize=all>)
 add_executable(obstab_tests $<TARGET_OBJECTS:obstab_catch_main> ${OBSTAB_TEST_SOURCES})
 target_link_libraries(obstab_tests PRIVATE obstab obstab_warnings Catch2::Catch2 fmt::fmt
                       nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)

@@ -43,7 +43,9 @@ Pole make_pole(std::complex<double> p) {
 Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& A) {
   check_square_finite(A, "eigenvalues");
   if (A.rows() == 1) return Eigen::VectorXcd::Constant(1, std::complex<double>(A(0, 0), 0.0));
-  Eigen::EigenSolver<Eigen::MatrixXd> solver(A, /*computeEigenvectors=*/false);
+  Eigen::MatrixXd balanced = A;  // same eigenvalues, smaller rounding errors (small_eigen.hpp)
+  detail::balance(balanced);
+  Eigen::EigenSolver<Eigen::MatrixXd> solver(balanced, /*computeEigenvectors=*/false);
   if (solver.info() != Eigen::Success)
     throw InputError("eigenvalues: the QR iteration did not converge for this matrix");
   return solver.eigenvalues();

@@ -59,9 +59,10 @@ core::PoleLocus speed_pole_locus(const AnalysisSetup& setup, const std::vector<d
   return with_fixed_builder(b, model, [&](auto n, const auto& build) {
     constexpr int N = decltype(n)::value;
     Eigen::VectorXcd lambda(N);
+    core::detail::LocusWarmStart<N> warm;
     return core::detail::pole_locus_impl(
         [&](double w, const Eigen::VectorXcd* hint) -> const Eigen::VectorXcd& {
-          core::detail::locus_eigenvalues<N>(build(w), w, hint, lambda);  // warm-started hqr
+          core::detail::locus_eigenvalues<N>(build(w), w, hint, warm, lambda);  // warm-started hqr
           return lambda;
         },
         speeds_pu, core::LocusOptions{});

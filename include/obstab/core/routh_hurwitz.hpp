@@ -118,10 +118,11 @@ void elimination_hessenberg(Eigen::Matrix<double, N, N>& a) {
       for (int j = 0; j < N; ++j) std::swap(a(j, piv), a(j, m));
     }
     if (x != 0.0) {
+      const double inv_x = 1.0 / x;  // one division per column
       for (int i = m + 1; i < N; ++i) {
         double y = a(i, m - 1);
         if (y != 0.0) {
-          y /= x;
+          y *= inv_x;
           a(i, m - 1) = y;
           for (int j = m; j < N; ++j) a(i, j) -= y * a(m, j);
           for (int j = 0; j < N; ++j) a(j, m) += y * a(j, i);
@@ -184,13 +185,12 @@ RouthHurwitzResult routh_hurwitz(const CharacteristicPolynomial<N>& poly, double
     if (k == N) break;
     // next row from r0 (row k-1) and r1 (row k)
     std::array<double, W> r2{}, m2{};
-    const double piv = r1[0], apiv = std::abs(piv);
+    const double piv = r1[0], inv = 1.0 / piv, ainv = std::abs(inv);  // one division per row
     for (int j = 0; j + 1 < W; ++j) {
-      const double v = (piv * r0[j + 1] - r0[0] * r1[j + 1]) / piv;
+      const double v = (piv * r0[j + 1] - r0[0] * r1[j + 1]) * inv;
       r2[j] = v;
-      m2[j] = (apiv * m0[j + 1] + m1[0] * std::abs(r0[j + 1]) + std::abs(r0[0]) * m1[j + 1] +
-               m0[0] * std::abs(r1[j + 1])) / apiv +
-              std::abs(v) * m1[0] / apiv;
+      m2[j] = (std::abs(piv) * m0[j + 1] + m1[0] * std::abs(r0[j + 1]) + std::abs(r0[0]) * m1[j + 1] +
+               m0[0] * std::abs(r1[j + 1]) + std::abs(v) * m1[0]) * ainv;
     }
     r0 = r1;
     m0 = m1;

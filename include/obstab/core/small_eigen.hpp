@@ -1,6 +1,6 @@
 #pragma once
-// Eigenvalues of small fixed-size real matrices: Householder reduction to Hessenberg form
-// (Eigen::HessenbergDecomposition, fixed size) followed by the Francis double-shift QR iteration
+// Eigenvalues of small fixed-size real matrices: balancing, Householder reduction to Hessenberg
+// form (written out for fixed N) and the Francis double-shift QR iteration
 // on the active window only (eigenvalues only: the EISPACK hqr algorithm, Wilkinson & Reinsch,
 // "Handbook for Automatic Computation II", contribution II/14; the form of Press et al., "Numerical
 // Recipes", 2nd ed., Section 11.6). This is what core::eigenvalues<N>() (eigen.hpp) runs; the
@@ -26,7 +26,6 @@
 #include <complex>
 
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 
 namespace obstab::core {
 
@@ -39,7 +38,7 @@ int nearest_hint(const std::complex<double>* hint, const bool* used, std::comple
   double best_d = INFINITY;
   for (int k = 0; k < N; ++k) {
     if (used[k] || k == skip || (real_only && hint[k].imag() != 0.0)) continue;
-    const double d = std::abs(hint[k] - z);
+    const double d = std::norm(hint[k] - z);  // squared distance: no hypot
     if (d < best_d) {
       best_d = d;
       best = k;
@@ -218,22 +217,105 @@ bool hqr_eigenvalues(Eigen::Matrix<double, N, N>& a, Eigen::Matrix<std::complex<
   for (int i = 0; i < N; ++i) out(i) = std::complex<double>(wr[i], wi[i]);
   return true;
 }
-/// Hessenberg reduction + hqr of a small real matrix (file comment), unsorted, into out; false
-/// when the iteration did not converge in 30 steps per eigenvalue (never seen on the drive models;
-/// core::eigenvalues<N>() then falls back to Eigen::EigenSolver). hint: nullptr or N shift hints.
-/// No input checks (the caller owns the matrix; a non-finite entry makes it return false).
+/// Balances a in place (EISPACK balanc without the permutation step; Parlett & Reinsch, Numer.
+/// Math. 13 (1969); Press et al., Section 11.5): a diagonal similarity D^-1 a D with powers of 2
+/// (exact in floating point) until every row and column have comparable off-diagonal 1-norms.
+/// The eigenvalues are unchanged; their rounding errors, ~eps ||D^-1 A D|| cond(lambda), shrink
+/// for the badly scaled drive models (entries from 1e-3 to 4e5 in (38)); LAPACK's dgeev (numpy's
+/// eigvals) balances the same way. Works for fixed and dynamic sizes. scaling: nullptr, or the n
+/// diagonal entries of D (powers of 2, all 1 at first), applied first and updated: along a sweep
+/// the previous point's D leaves one confirming sweep instead of several.
+template <class Derived>
+void balance(Eigen::MatrixBase<Derived>& a, double* scaling = nullptr) {
+  const Eigen::Index n = a.rows();
+  constexpr double radix = 2.0, radix2 = radix * radix;
+  if (scaling) {  // warm start: apply the scaling D of a previous, similar matrix first (exact)
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (Eigen::Index j = 0; j < n; ++j)
+        if (i != j) a(i, j) *= scaling[j] / scaling[i];
+  }
+  for (int sweep = 0; sweep < 100; ++sweep) {  // converges in a few sweeps; 100 only bounds it
+    bool done = true;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double c = 0.0, r = 0.0;
+      for (Eigen::Index j = 0; j < n; ++j)
+        if (j != i) {
+          c += std::abs(a(j, i));
+          r += std::abs(a(i, j));
+        }
+      if (c == 0.0 || r == 0.0 || !std::isfinite(c + r)) continue;
+      const double sum = c + r;
+      double f = 1.0, g = r / radix;
+      while (c < g) {
+        f *= radix;
+        c *= radix2;
+      }
+      g = r * radix;
+      while (c > g) {
+        f /= radix;
+        c /= radix2;
+      }
+      if ((c + r) / f < 0.95 * sum) {
+        done = false;
+        a.row(i) *= 1.0 / f;
+        a.col(i) *= f;
+        if (scaling) scaling[i] *= f;
+      }
+    }
+    if (done) break;
+  }
+}
+
+/// Reduces a to upper Hessenberg form in place by Householder reflections (Golub & Van Loan,
+/// "Matrix Computations", 4th ed., Algorithms 5.1.1 and 7.4.2), written out for fixed N: the same
+/// orthogonal similarity as Eigen::HessenbergDecomposition without its general blocked machinery
+/// (about twice as fast at N = 5). Entries below the subdiagonal are set to zero.
+template <int N>
+void householder_hessenberg(Eigen::Matrix<double, N, N>& a) {
+  for (int k = 0; k + 2 < N; ++k) {
+    double sigma = 0.0;
+    for (int i = k + 2; i < N; ++i) sigma += a(i, k) * a(i, k);
+    if (sigma == 0.0) continue;  // column already reduced
+    const double x0 = a(k + 1, k);
+    const double mu = std::sqrt(x0 * x0 + sigma);
+    const double v0 = x0 <= 0.0 ? x0 - mu : -sigma / (x0 + mu);  // cancellation-free
+    const double tau = 2.0 * v0 * v0 / (sigma + v0 * v0);
+    double v[N] = {};
+    v[k + 1] = 1.0;
+    const double inv_v0 = 1.0 / v0;
+    for (int i = k + 2; i < N; ++i) v[i] = a(i, k) * inv_v0;
+    // P = I - tau v v^T maps column k below the diagonal to mu e_1.
+    a(k + 1, k) = mu;
+    for (int i = k + 2; i < N; ++i) a(i, k) = 0.0;
+    for (int j = k + 1; j < N; ++j) {  // from the left: rows k+1.., columns k+1..
+      double t = 0.0;
+      for (int i = k + 1; i < N; ++i) t += v[i] * a(i, j);
+      t *= tau;
+      for (int i = k + 1; i < N; ++i) a(i, j) -= t * v[i];
+    }
+    for (int i = 0; i < N; ++i) {  // from the right: every row, columns k+1..
+      double t = 0.0;
+      for (int j = k + 1; j < N; ++j) t += a(i, j) * v[j];
+      t *= tau;
+      for (int j = k + 1; j < N; ++j) a(i, j) -= t * v[j];
+    }
+  }
+}
+
+/// Balancing, Householder Hessenberg reduction and hqr of a small real matrix (file comment),
+/// unsorted, into out; false when the iteration did not converge in 30 steps per eigenvalue (never
+/// seen on the drive models; core::eigenvalues<N>() then falls back to Eigen::EigenSolver).
+/// hint: nullptr or N shift hints. No input checks (the caller owns the matrix; a non-finite
+/// entry makes it return false).
+/// scaling: nullptr or the balancing scaling of a previous, similar matrix (balance()), updated.
 template <int N>
 bool small_eigenvalues(const Eigen::Matrix<double, N, N>& A, Eigen::Matrix<std::complex<double>, N, 1>& out,
-                       const std::complex<double>* hint = nullptr) {
+                       const std::complex<double>* hint = nullptr, double* scaling = nullptr) {
   static_assert(N > 0, "small_eigenvalues<N>: N must be a positive compile-time size");
-  if constexpr (N <= 2) {
-    Eigen::Matrix<double, N, N> H = A;  // already Hessenberg
-    return hqr_eigenvalues<N>(H, out, hint);
-  } else {
-    Eigen::HessenbergDecomposition<Eigen::Matrix<double, N, N>> hd(A);
-    Eigen::Matrix<double, N, N> H = hd.matrixH();
-    return hqr_eigenvalues<N>(H, out, hint);
-  }
+  Eigen::Matrix<double, N, N> H = A;
+  if constexpr (N >= 2) balance(H, scaling);
+  if constexpr (N >= 3) householder_hessenberg<N>(H);
+  return hqr_eigenvalues<N>(H, out, hint);
 }
 
 }  // namespace detail

@@ -18,6 +18,7 @@
 //     always matches against the previous point.
 //  3. Columns of the first grid point are sorted by (Re, Im) ascending; column j is branch id j.
 #include <algorithm>
+#include <array>
 #include <complex>
 #include <functional>
 #include <string>
@@ -86,9 +87,10 @@ void match_branches(const Eigen::VectorXcd& predicted, Eigen::VectorXcd& current
                     MatchWorkspace& ws);
 
 /// Shared implementation: eig_at(p, hint) returns the eigenvalues at p as a VectorXcd-compatible
-/// vector; hint is nullptr at the first point, otherwise the prediction of every branch at p (the
-/// previous point, from the third point on its linear extrapolation), which a fixed-size eig_at
-/// passes on as shift hints (eigen.hpp, warm start) and a dynamic one ignores.
+/// vector; hint is nullptr at the first point, otherwise a prediction of every branch at p (the
+/// previous point, then the linear and from the fourth point on the quadratic extrapolation of
+/// the previous points), which a fixed-size eig_at passes on as shift hints (eigen.hpp, warm
+/// start) and a dynamic one ignores. Hints only save QR steps; matching uses `predicted` above.
 template <class EigAt>
 PoleLocus pole_locus_impl(EigAt&& eig_at, const std::vector<double>& grid,
                           const LocusOptions& options) {
@@ -105,7 +107,7 @@ PoleLocus pole_locus_impl(EigAt&& eig_at, const std::vector<double>& grid,
             });
   out.eigenvalues.resize(m, n);
   out.eigenvalues.row(0) = current.transpose();
-  Eigen::VectorXcd predicted(n);
+  Eigen::VectorXcd predicted(n), hint(n);
   MatchWorkspace ws;
   for (Eigen::Index i = 1; i < m; ++i) {
     const double p = grid[static_cast<std::size_t>(i)];
@@ -117,7 +119,18 @@ PoleLocus pole_locus_impl(EigAt&& eig_at, const std::vector<double>& grid,
     } else {
       predicted = out.eigenvalues.row(i - 1).transpose();
     }
-    current = eig_at(p, static_cast<const Eigen::VectorXcd*>(&predicted));
+    if (i >= 3) {  // quadratic (Lagrange) extrapolation from the three previous points
+      const double p1 = grid[static_cast<std::size_t>(i - 1)], p2 = grid[static_cast<std::size_t>(i - 2)],
+                   p3 = grid[static_cast<std::size_t>(i - 3)];
+      const double l1 = (p - p2) * (p - p3) / ((p1 - p2) * (p1 - p3));
+      const double l2 = (p - p1) * (p - p3) / ((p2 - p1) * (p2 - p3));
+      const double l3 = (p - p1) * (p - p2) / ((p3 - p1) * (p3 - p2));
+      hint = l1 * out.eigenvalues.row(i - 1).transpose() + l2 * out.eigenvalues.row(i - 2).transpose() +
+             l3 * out.eigenvalues.row(i - 3).transpose();
+    } else {
+      hint = predicted;
+    }
+    current = eig_at(p, static_cast<const Eigen::VectorXcd*>(&hint));
     if (current.size() != n)
       throw InputError("pole_locus: A(p) at p = " + std::to_string(p) + " has " +
                        std::to_string(current.size()) + " eigenvalues: must have " +
@@ -128,18 +141,27 @@ PoleLocus pole_locus_impl(EigAt&& eig_at, const std::vector<double>& grid,
   return out;
 }
 
+/// Warm-start state of a fixed-size locus: the balancing scaling of the previous point.
+template <int N>
+struct LocusWarmStart {
+  std::array<double, N> scaling;
+  LocusWarmStart() { scaling.fill(1.0); }
+};
+
 /// Eigenvalues of the fixed-size A at p for pole_locus_impl: checks A is finite (naming p) and
-/// warm-starts from the branch predictions when there are N of them.
+/// warm-starts from the branch predictions (shift hints) and the previous balancing.
 template <int N>
 void locus_eigenvalues(const Eigen::Matrix<double, N, N>& A, double p, const Eigen::VectorXcd* hint,
-                       Eigen::VectorXcd& lambda) {
+                       LocusWarmStart<N>& warm, Eigen::VectorXcd& lambda) {
   if (!A.allFinite())
     throw InputError("pole_locus: A(p) at p = " + std::to_string(p) +
                      " has a non-finite entry: every entry must be finite");
-  if (hint && hint->size() == N)
-    lambda = eigenvalues<N>(A, Eigen::Matrix<std::complex<double>, N, 1>(*hint));
+  Eigen::Matrix<std::complex<double>, N, 1> out;
+  const bool use_hint = hint && hint->size() == N;
+  if (detail::small_eigenvalues<N>(A, out, use_hint ? hint->data() : nullptr, warm.scaling.data()))
+    lambda = out;
   else
-    lambda = eigenvalues<N>(A);
+    lambda = eigenvalues(Eigen::MatrixXd(A));  // eigen.hpp: the fallback of eigenvalues<N>
 }
 
 }  // namespace detail
@@ -150,9 +172,10 @@ template <int N, class Builder>
 PoleLocus pole_locus_fixed(Builder&& A_of_p, const std::vector<double>& grid,
                            const LocusOptions& options = {}) {
   Eigen::VectorXcd lambda(N);
+  detail::LocusWarmStart<N> warm;
   return detail::pole_locus_impl(
       [&](double p, const Eigen::VectorXcd* hint) -> const Eigen::VectorXcd& {
-        detail::locus_eigenvalues<N>(A_of_p(p), p, hint, lambda);
+        detail::locus_eigenvalues<N>(A_of_p(p), p, hint, warm, lambda);
         return lambda;
       },
       grid, options);
