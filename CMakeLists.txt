@@ -76,6 +76,10 @@ target_link_libraries(obstab
           $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> ${OBSTAB_NLOPT_TARGET})
 set_target_properties(obstab PROPERTIES POSITION_INDEPENDENT_CODE ON
                       VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+# Headers (nearly) every library source includes, parsed once into a precompiled header instead of
+# once per source (build only, not exported; saves about 1-2 s of CPU per source, twice in CI).
+target_precompile_headers(obstab PRIVATE <complex> <string> <vector> <Eigen/Core> <Eigen/Eigenvalues>
+                          <fmt/format.h>)
 get_target_property(_obstab_type obstab TYPE)
 if(_obstab_type STREQUAL "STATIC_LIBRARY")
   set(OBSTAB_STATIC ON)
@@ -102,6 +106,9 @@ target_include_directories(obstab_cli_core PUBLIC ${PROJECT_SOURCE_DIR}/src/cli
                            PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(obstab_cli_core PUBLIC obstab CLI11::CLI11 nlohmann_json::nlohmann_json
                       fmt::fmt tomlplusplus::tomlplusplus PRIVATE obstab_warnings)
+# CLI11 and nlohmann_json (src/cli/cli.hpp) in every command source: one precompiled header.
+target_precompile_headers(obstab_cli_core PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <fmt/format.h>
+                          <Eigen/Core> <Eigen/Eigenvalues> <string> <vector>)
 add_executable(obstab_cli src/cli/main.cpp)
 set_target_properties(obstab_cli PROPERTIES OUTPUT_NAME obstab
                       INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")

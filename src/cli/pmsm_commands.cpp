@@ -98,6 +98,27 @@ void resolve_speed_range(PmsmOptions& o, const AnalysisSetup& s, const std::stri
   require_grid("--speed-min", *o.speed_min, "--speed-max", *o.speed_max, points_name, o.points);
 }
 
+// What every speed sweep (poles, stability, map) reads first: the options with the speed range
+// resolved, the analysis setup and the model.
+struct SpeedSweep {
+  PmsmOptions opt;
+  AnalysisSetup setup;
+  pmsm::SweepModel model;
+};
+SpeedSweep read_speed_sweep(const Context& ctx, const PmsmOptions& options, const std::string& points_name) {
+  SpeedSweep w{options, read_setup(ctx, options), pmsm::SweepModel::closed_loop};
+  w.model = read_model(w.opt, w.setup);
+  resolve_speed_range(w.opt, w.setup, points_name);
+  return w;
+}
+// The options of a one-axis speed sweep (poles, stability), in --help order.
+void add_speed_sweep_options(CLI::App& cmd, PmsmOptions& o) {
+  add_loop_option(cmd, o);
+  add_model_option(cmd, o);
+  add_speed_range_options(cmd, o, "--points");
+  add_operating_point_options(cmd, o);
+}
+
 // The no-load notice of the issue: at zero current R_s is unobservable.
 std::optional<std::string> no_load_note(const AnalysisSetup& s) {
   if (s.loop == Loop::resistance && s.current_pu == 0.0)
@@ -186,10 +207,10 @@ void register_pmsm_commands(Cli& cli) {
     CLI::App& cmd = cli.add_command(
         group, "poles", "eigenvalue loci of (38) or (39) against speed (Fig. 5)", Output::Data,
         [o](Context& ctx) {
-          PmsmOptions opt = *o;
-          const AnalysisSetup s = read_setup(ctx, opt);
-          const pmsm::SweepModel model = read_model(opt, s);
-          resolve_speed_range(opt, s, "--points");
+          const SpeedSweep sweep = read_speed_sweep(ctx, *o, "--points");
+          const PmsmOptions& opt = sweep.opt;
+          const AnalysisSetup& s = sweep.setup;
+          const pmsm::SweepModel model = sweep.model;
           const std::vector<double> grid = core::linspace(*opt.speed_min, *opt.speed_max, static_cast<int>(opt.points));
           const core::PoleLocus locus = pmsm::speed_pole_locus(s, grid, model);
           if (auto note = no_load_note(s)) ctx.warn(*note);
@@ -222,10 +243,7 @@ void register_pmsm_commands(Cli& cli) {
           doc["branch"] = br;
           ctx.write(doc);
         });
-    add_loop_option(cmd, *o);
-    add_model_option(cmd, *o);
-    add_speed_range_options(cmd, *o, "--points");
-    add_operating_point_options(cmd, *o);
+    add_speed_sweep_options(cmd, *o);
   }
 
   // ---- stability ----
@@ -235,10 +253,10 @@ void register_pmsm_commands(Cli& cli) {
     CLI::App& cmd = cli.add_command(
         group, "stability", "unstable and marginal speed intervals of (38) or (39)", Output::Json,
         [o](Context& ctx) {
-          PmsmOptions opt = *o;
-          const AnalysisSetup s = read_setup(ctx, opt);
-          const pmsm::SweepModel model = read_model(opt, s);
-          resolve_speed_range(opt, s, "--points");
+          const SpeedSweep sweep = read_speed_sweep(ctx, *o, "--points");
+          const PmsmOptions& opt = sweep.opt;
+          const AnalysisSetup& s = sweep.setup;
+          const pmsm::SweepModel model = sweep.model;
           const core::StabilityReport r = pmsm::unstable_speed_intervals(
               s, *opt.speed_min, *opt.speed_max, static_cast<int>(opt.points), stability_options(ctx), model);
           Json doc;
@@ -252,10 +270,7 @@ void register_pmsm_commands(Cli& cli) {
           }
           ctx.write(doc);
         });
-    add_loop_option(cmd, *o);
-    add_model_option(cmd, *o);
-    add_speed_range_options(cmd, *o, "--points");
-    add_operating_point_options(cmd, *o);
+    add_speed_sweep_options(cmd, *o);
   }
 
   // ---- map ----
@@ -270,10 +285,10 @@ void register_pmsm_commands(Cli& cli) {
     CLI::App& cmd = cli.add_command(
         group, "map", "spectral abscissa of (38) or (39) over a speed x current grid", Output::Data,
         [o, c](Context& ctx) {
-          PmsmOptions opt = *o;
-          const AnalysisSetup s = read_setup(ctx, opt);
-          const pmsm::SweepModel model = read_model(opt, s);
-          resolve_speed_range(opt, s, "--speed-points");
+          const SpeedSweep sweep = read_speed_sweep(ctx, *o, "--speed-points");
+          const PmsmOptions& opt = sweep.opt;
+          const AnalysisSetup& s = sweep.setup;
+          const pmsm::SweepModel model = sweep.model;
           require_grid("--current-min", c->min, "--current-max", c->max, "--current-points", c->points);
           if (c->min < 0) throw InputError(fmt::format("--current-min = {}: must be >= 0 (p.u.)", c->min));
           require_grid_product("--speed-points", opt.points, "--current-points", c->points);

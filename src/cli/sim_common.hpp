@@ -36,9 +36,23 @@ struct ValidationSummary {
   double min_error_order = 0, max_error_order = 0, max_relative_error = 0;
 };
 void add_validation_summary(Json& doc, const ValidationSummary& summary);
-
 // An error order as JSON: the number, or null when it is not finite (the trajectory error is at
 // the integration floor: the trajectories agree to roundoff).
 Json error_order_json(double order);
+/// The fields every `validate` case has, from a case struct of sim::validate_im_small_signal or
+/// sim::validate_pmsm_small_signal: state, size, error, relative_error, error_order (null at the
+/// integration floor), growth_linear, growth_nonlinear. Callers add their own fields.
+template <class Case>
+Json validation_case_json(const Case& c) {
+  Json j;
+  j["state"] = c.state;
+  j["size"] = c.size;
+  j["error"] = c.error;
+  j["relative_error"] = c.relative_error;
+  j["error_order"] = error_order_json(c.error_order);
+  j["growth_linear"] = c.growth_linear;
+  j["growth_nonlinear"] = c.growth_nonlinear;
+  return j;
+}
 
 }  // namespace obstab::cli

@@ -111,17 +111,7 @@ void register_sim_im_commands(Cli& cli) {
         doc["all_grow_nonlinear"] = r.all_grow_nonlinear;
         doc["all_decay_nonlinear"] = r.all_decay_nonlinear;
         Json cases = Json::array();
-        for (const auto& c : r.cases) {
-          Json j;
-          j["state"] = c.state;
-          j["size"] = c.size;
-          j["error"] = c.error;
-          j["relative_error"] = c.relative_error;
-          j["error_order"] = error_order_json(c.error_order);
-          j["growth_linear"] = c.growth_linear;
-          j["growth_nonlinear"] = c.growth_nonlinear;
-          cases.push_back(j);
-        }
+        for (const auto& c : r.cases) cases.push_back(validation_case_json(c));
         doc["cases"] = cases;
         ctx.write(doc);
       });

@@ -103,14 +103,7 @@ void register_sim_pmsm_commands(Cli& cli) {
         doc["all_grow_nonlinear"] = r.all_grow_nonlinear;
         Json cases = Json::array();
         for (const auto& c : r.cases) {
-          Json j;
-          j["state"] = c.state;
-          j["size"] = c.size;
-          j["error"] = c.error;
-          j["relative_error"] = c.relative_error;
-          j["error_order"] = error_order_json(c.error_order);  // null: error at the integration floor
-          j["growth_nonlinear"] = c.growth_nonlinear;
-          j["growth_linear"] = c.growth_linear;
+          Json j = validation_case_json(c);
           j["final_norm_nonlinear"] = c.final_norm_nonlinear;
           j["final_norm_linear"] = c.final_norm_linear;
           cases.push_back(j);

@@ -18,15 +18,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::string fmt_value(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
-std::string rule(const std::string& field, double value, const std::string& text) {
-  return field + " = " + fmt_value(value) + ": " + text;
-}
 bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
 
 double rpm_to_rad_s(double rpm) { return rpm * 2.0 * kPi / 60.0; }
@@ -61,22 +52,22 @@ ImCoefficients im_coefficients(const im::MotorParameters& m) {
 // ---- options ------------------------------------------------------------------------------------
 
 std::string ImMechanics::validate() const {
-  if (!finite_positive(J)) return rule("sim.im.J", J, "must be > 0 (kg m^2)");
-  if (!std::isfinite(B) || B < 0.0) return rule("sim.im.B", B, "must be >= 0 (N m s)");
+  if (!finite_positive(J)) return rule_message("sim.im.J", J, "must be > 0 (kg m^2)");
+  if (!std::isfinite(B) || B < 0.0) return rule_message("sim.im.B", B, "must be >= 0 (N m s)");
   return "";
 }
 
 std::string ImControlOptions::validate() const {
   if (!finite_positive(speed_bandwidth_hz))
-    return rule("sim.im.speed_bandwidth_hz", speed_bandwidth_hz, "must be > 0 (Hz)");
+    return rule_message("sim.im.speed_bandwidth_hz", speed_bandwidth_hz, "must be > 0 (Hz)");
   if (!finite_positive(current_bandwidth_hz))
-    return rule("sim.im.current_bandwidth_hz", current_bandwidth_hz, "must be > 0 (Hz)");
+    return rule_message("sim.im.current_bandwidth_hz", current_bandwidth_hz, "must be > 0 (Hz)");
   if (!finite_positive(rotor_flux_ref))
-    return rule("sim.im.rotor_flux_ref", rotor_flux_ref, "must be > 0 (Vs)");
+    return rule_message("sim.im.rotor_flux_ref", rotor_flux_ref, "must be > 0 (Vs)");
   if (!finite_positive(torque_max_pu))
-    return rule("sim.im.torque_max_pu", torque_max_pu, "must be > 0 (p.u.)");
-  if (!finite_positive(current_max)) return rule("sim.im.current_max", current_max, "must be > 0 (A)");
-  if (!finite_positive(U_dc)) return rule("sim.im.U_dc", U_dc, "must be > 0 (V)");
+    return rule_message("sim.im.torque_max_pu", torque_max_pu, "must be > 0 (p.u.)");
+  if (!finite_positive(current_max)) return rule_message("sim.im.current_max", current_max, "must be > 0 (A)");
+  if (!finite_positive(U_dc)) return rule_message("sim.im.U_dc", U_dc, "must be > 0 (V)");
   return "";
 }
 
@@ -88,15 +79,15 @@ std::string ImDriveOptions::validate() const {
   for (const std::string& w :
        {mechanics.validate(), observer.validate(), speed.validate(), control.validate()})
     if (!w.empty()) return w;
-  if (!finite_positive(T_s) || T_s > 1e-2) return rule("sim.im.T_s", T_s, "must be in (0, 0.01] (s)");
-  if (plant_substeps < 1) return rule("sim.im.plant_substeps", plant_substeps, "must be >= 1");
-  if (record_every < 1) return rule("sim.im.record_every", record_every, "must be >= 1");
+  if (!finite_positive(T_s) || T_s > 1e-2) return rule_message("sim.im.T_s", T_s, "must be in (0, 0.01] (s)");
+  if (plant_substeps < 1) return rule_message("sim.im.plant_substeps", plant_substeps, "must be >= 1");
+  if (record_every < 1) return rule_message("sim.im.record_every", record_every, "must be >= 1");
   if (!finite_positive(switching_period))
-    return rule("sim.im.switching_period", switching_period, "must be > 0 (s)");
+    return rule_message("sim.im.switching_period", switching_period, "must be > 0 (s)");
   if (!std::isfinite(dead_time) || dead_time < 0.0 || dead_time >= switching_period)
-    return rule("sim.im.dead_time", dead_time, "must be in [0, switching_period) (s)");
+    return rule_message("sim.im.dead_time", dead_time, "must be in [0, switching_period) (s)");
   if (!finite_positive(divergence_speed_error))
-    return rule("sim.im.divergence_speed_error", divergence_speed_error, "must be > 0 (rad/s)");
+    return rule_message("sim.im.divergence_speed_error", divergence_speed_error, "must be > 0 (rad/s)");
   return "";
 }
 
@@ -109,7 +100,7 @@ ImAdaptiveObserver::ImAdaptiveObserver(const im::MotorParameters& model,
   throw_if_invalid(model.validate());
   throw_if_invalid(observer.validate());
   throw_if_invalid(speed.validate());
-  if (!finite_positive(T_s)) throw InputError(rule("T_s", T_s, "must be > 0 (s)"));
+  if (!finite_positive(T_s)) throw InputError(rule_message("T_s", T_s, "must be > 0 (s)"));
   coefficients_ = im_coefficients(model_);
   gains_ = im::observer_gains(model_, 0.0, options_);
 }
@@ -230,9 +221,9 @@ Eigen::Matrix<double, 5, 5> im_held_linear_model(const ImHeldObserver& held) {
 
 ImHeldTrajectory simulate_im_held(const ImHeldObserver& held, const Eigen::Matrix<double, 5, 1>& e0,
                                   double t_end, double dt, int record_every) {
-  if (!finite_positive(t_end)) throw InputError(rule("t_end", t_end, "must be > 0 (s)"));
-  if (!finite_positive(dt)) throw InputError(rule("dt", dt, "must be > 0 (s)"));
-  if (record_every < 1) throw InputError(rule("record_every", record_every, "must be >= 1"));
+  if (!finite_positive(t_end)) throw InputError(rule_message("t_end", t_end, "must be > 0 (s)"));
+  if (!finite_positive(dt)) throw InputError(rule_message("dt", dt, "must be > 0 (s)"));
+  if (record_every < 1) throw InputError(rule_message("record_every", record_every, "must be >= 1"));
   ImHeldTrajectory out;
   Eigen::Matrix<double, 5, 1> e = e0;
   const long n = static_cast<long>(std::ceil(t_end / dt - 1e-9));
@@ -257,13 +248,13 @@ ImHeldTrajectory simulate_im_held(const ImHeldObserver& held, const Eigen::Matri
 // ---- small-signal validation -----------------------------------------------------------------
 
 std::string ImValidationOptions::validate() const {
-  if (!std::isfinite(speed_rpm)) return rule("--speed-rpm", speed_rpm, "must be finite (r/min)");
-  if (!std::isfinite(slip)) return rule("--slip", slip, "must be finite (rad/s)");
+  if (!std::isfinite(speed_rpm)) return rule_message("--speed-rpm", speed_rpm, "must be finite (r/min)");
+  if (!std::isfinite(slip)) return rule_message("--slip", slip, "must be finite (rad/s)");
   if (!std::isfinite(rotor_flux) || rotor_flux < 0.0)
-    return rule("--rotor-flux", rotor_flux, "must be >= 0 (Vs; 0 = rated)");
-  if (!finite_positive(size)) return rule("--size", size, "must be > 0");
-  if (!finite_positive(t_end)) return rule("--t-end", t_end, "must be > 0 (s)");
-  if (!finite_positive(dt) || dt > t_end) return rule("--dt", dt, "must be > 0 and <= t_end (s)");
+    return rule_message("--rotor-flux", rotor_flux, "must be >= 0 (Vs; 0 = rated)");
+  if (!finite_positive(size)) return rule_message("--size", size, "must be > 0");
+  if (!finite_positive(t_end)) return rule_message("--t-end", t_end, "must be > 0 (s)");
+  if (!finite_positive(dt) || dt > t_end) return rule_message("--dt", dt, "must be > 0 and <= t_end (s)");
   return "";
 }
 
@@ -360,9 +351,9 @@ std::string ImScenario::validate() const {
   if (!why.empty()) return why;
   why = load_torque.validate("load_torque");
   if (!why.empty()) return why;
-  if (!finite_positive(t_end)) return rule("t_end", t_end, "must be > 0 (s)");
+  if (!finite_positive(t_end)) return rule_message("t_end", t_end, "must be > 0 (s)");
   if (!finite_positive(initial_flux_estimate_scale))
-    return rule("initial_flux_estimate_scale", initial_flux_estimate_scale, "must be > 0");
+    return rule_message("initial_flux_estimate_scale", initial_flux_estimate_scale, "must be > 0");
   return "";
 }
 
@@ -392,7 +383,7 @@ ImScenario im_scenario(const std::string& name, const ImDriveOptions& options) {
   if (name == "steady-100" || name == "steady-1800") {
     const double rpm = name == "steady-100" ? 100.0 : 1800.0;
     s.name = name;
-    s.description = "steady state at " + fmt_value(rpm) + " r/min, no load (Figs. 8, 9)";
+    s.description = "steady state at " + format_value(rpm) + " r/min, no load (Figs. 8, 9)";
     s.speed_ref_rpm = StepProfile(rpm);
     s.load_torque = StepProfile(0.0);
     s.t_end = 0.5;
@@ -425,8 +416,8 @@ ImScenario im_scenario(const std::string& name, const ImDriveOptions& options) {
     const ImMapChoice point = im_unstable_regen_point(options);
     s.name = name;
     s.description = "regenerating point of the conventional gains' unstable region chosen from the "
-                    "stability map: " + fmt_value(point.speed_rpm) + " r/min, " +
-                    fmt_value(100.0 * point.load_pu) + " % load";
+                    "stability map: " + format_value(point.speed_rpm) + " r/min, " +
+                    format_value(100.0 * point.load_pu) + " % load";
     s.speed_ref_rpm = StepProfile(point.speed_rpm);
     s.load_torque = StepProfile(point.load_pu * T_N);
     s.t_end = 2.0;
@@ -464,7 +455,7 @@ ImMapChoice im_unstable_regen_point(const ImDriveOptions& options) {
   for (const im::MapPoint& p : map.points)
     if (!p.stable && (best == nullptr || p.max_real_part > best->max_real_part)) best = &p;
   if (best == nullptr)
-    throw InputError(rule("im.observer.k", conventional.k,
+    throw InputError(rule_message("im.observer.k", conventional.k,
                           "scenario unstable-regen: the conventional gains have no unstable point in the "
                           "regenerating region 25-400 r/min x 25-175 % load of this drive"));
   const int j = static_cast<int>((best - map.points.data()) % grid.slip_points);

@@ -8,10 +8,14 @@
 #include "obstab/core/eigen.hpp"
 #include "obstab/core/frequency_response.hpp"
 #include "obstab/error.hpp"
+#include "problem_helpers.hpp"
 #include "obstab/im/closed_loop.hpp"
 
 namespace obstab::tune {
 namespace {
+
+using detail::grid_of;
+using detail::join;
 
 double* field(im::ObserverOptions& o, const std::string& name) {
   if (name == "zeta") return &o.zeta;
@@ -21,20 +25,10 @@ double* field(im::ObserverOptions& o, const std::string& name) {
   return nullptr;
 }
 
-std::string join(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out;
-}
-
 std::vector<std::string> all_names() { return {"zeta", "wn_min", "wn_factor", "k"}; }
 
 std::vector<std::string> tuned_names(const ImTuningOptions& o) {
   return o.params.empty() ? im_parameter_names(o.method) : o.params;
-}
-
-std::vector<double> grid_of(double lo, double hi, int n) {
-  return n == 1 ? std::vector<double>{lo} : core::linspace(lo, hi, n);
 }
 
 // omega_e = 0 within round-off of the grids (rad/s): unobservable, left out.

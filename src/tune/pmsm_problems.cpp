@@ -8,9 +8,13 @@
 #include "obstab/core/eigen.hpp"
 #include "obstab/core/frequency_response.hpp"
 #include "obstab/error.hpp"
+#include "problem_helpers.hpp"
 
 namespace obstab::tune {
 namespace {
+
+using detail::grid_of;
+using detail::join;
 
 double* field(pmsm::ObserverTuning& t, const std::string& name) {
   if (name == "alpha_fo_pu") return &t.alpha_fo_pu;
@@ -20,20 +24,10 @@ double* field(pmsm::ObserverTuning& t, const std::string& name) {
   return nullptr;
 }
 
-std::string join(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out;
-}
-
 std::vector<std::string> tuned_names(const PmsmTuningOptions& o) {
   if (!o.params.empty()) return o.params;
   if (o.loop == pmsm::Loop::flux) return {"alpha_fo_pu", "k_psi_pu"};
   return {"alpha_i_pu", "alpha_R_pu"};
-}
-
-std::vector<double> grid_of(double lo, double hi, int n) {
-  return n == 1 ? std::vector<double>{lo} : core::linspace(lo, hi, n);
 }
 
 }  // namespace

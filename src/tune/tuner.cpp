@@ -13,17 +13,14 @@
 #include <sstream>
 
 #include "obstab/error.hpp"
+#include "problem_helpers.hpp"
 
 namespace obstab::tune {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::string join(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out;
-}
+using detail::join;
 
 bool compiled(nlopt_algorithm a) {
   const char* description = nlopt_algorithm_name(a);

@@ -432,7 +432,7 @@ TEST_CASE("bad drive options and scenarios throw InputError naming the field", "
   ImDriveOptions o;
   o.T_s = -1e-4;
   const ImScenario s = im_scenario("steady-100", ImDriveOptions{});
-  CHECK_THROWS_WITH(simulate_im_drive(o, s), Catch::Contains("sim.im.T_s = -0.0001"));
+  CHECK_THROWS_WITH(simulate_im_drive(o, s), Catch::Contains("sim.im.T_s = -1e-04"));
   o = ImDriveOptions{};
   o.plant.R_s = 0.0;
   CHECK_THROWS_WITH(simulate_im_drive(o, s), Catch::Contains("im.R_s = 0: must be finite and > 0 (Ohm)"));

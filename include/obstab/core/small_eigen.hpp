@@ -287,17 +287,19 @@ void householder_hessenberg(Eigen::Matrix<double, N, N>& a) {
     // P = I - tau v v^T maps column k below the diagonal to mu e_1.
     a(k + 1, k) = mu;
     for (int i = k + 2; i < N; ++i) a(i, k) = 0.0;
+    // Loops ordered for the column-major storage (inner loops run down a column).
     for (int j = k + 1; j < N; ++j) {  // from the left: rows k+1.., columns k+1..
       double t = 0.0;
       for (int i = k + 1; i < N; ++i) t += v[i] * a(i, j);
       t *= tau;
       for (int i = k + 1; i < N; ++i) a(i, j) -= t * v[i];
     }
-    for (int i = 0; i < N; ++i) {  // from the right: every row, columns k+1..
-      double t = 0.0;
-      for (int j = k + 1; j < N; ++j) t += a(i, j) * v[j];
-      t *= tau;
-      for (int j = k + 1; j < N; ++j) a(i, j) -= t * v[j];
+    double w[N] = {};  // from the right: every row, columns k+1..: w = tau a v, a -= w v^T
+    for (int j = k + 1; j < N; ++j)
+      for (int i = 0; i < N; ++i) w[i] += a(i, j) * v[j];
+    for (int j = k + 1; j < N; ++j) {
+      const double vj = tau * v[j];
+      for (int i = 0; i < N; ++i) a(i, j) -= w[i] * vj;
     }
   }
 }
