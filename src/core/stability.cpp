@@ -244,6 +244,7 @@ void parallel_for(std::size_t n, int threads_requested, const std::function<void
     for (std::size_t i = 0; i < n; ++i) body(i);
     return;
   }
+  const std::size_t block = std::max<std::size_t>(1, n / (16 * threads));
   std::atomic<std::size_t> next{0};
   std::vector<std::exception_ptr> errors(threads);
   std::vector<std::thread> pool;
@@ -251,7 +252,10 @@ void parallel_for(std::size_t n, int threads_requested, const std::function<void
   for (std::size_t t = 0; t < threads; ++t) {
     pool.emplace_back([&, t] {
       try {
-        for (std::size_t i = next++; i < n; i = next++) body(i);
+        for (std::size_t a = next.fetch_add(block); a < n; a = next.fetch_add(block)) {
+          const std::size_t b = std::min(n, a + block);
+          for (std::size_t i = a; i < b; ++i) body(i);
+        }
       } catch (...) {
         errors[t] = std::current_exception();
         next = n;  // stop the other workers early

@@ -5,9 +5,10 @@
 // Dynamic-size real matrices use Eigen::EigenSolver (real Schur form, LAPACK dhseqr-style QR
 // iteration); fixed-size real matrices (eigenvalues<N>) the small-matrix Francis QR of
 // small_eigen.hpp (hqr), with an optional warm start from shift hints; complex matrices use
-// Eigen::ComplexEigenSolver. Eigenvectors are never computed here.
-// Accuracy: backward stable, so a simple eigenvalue is accurate to ~eps*||A||*cond(lambda);
-// a defective (Jordan) eigenvalue of multiplicity k only to ~(eps*||A||)^(1/k).
+// Eigen::ComplexEigenSolver. Eigenvectors are never computed here. Real matrices are balanced
+// first (small_eigen.hpp, balance(): an exact diagonal similarity by powers of 2, as LAPACK's dgeev).
+// Accuracy: backward stable, so a simple eigenvalue is accurate to ~eps*||D^-1 A D||*cond(lambda)
+// (D the balancing); a defective (Jordan) eigenvalue of multiplicity k only to ~(eps*||A||)^(1/k).
 #include <complex>
 #include <vector>
 

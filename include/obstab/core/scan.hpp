@@ -21,6 +21,7 @@
 #include <cstddef>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "obstab/core/routh_hurwitz.hpp"
@@ -90,7 +91,8 @@ ScanSummary stability_scan(VerdictAt&& verdict_at, double lo, double hi, std::si
   };
   std::vector<ChunkResult> results(chunks);
   detail::parallel_for(chunks, options.threads, [&](std::size_t c) {
-    ChunkResult& r = results[c];
+    // accumulated locally, stored once: the results of neighbouring chunks share cache lines
+    ChunkResult r;
     const std::size_t a = c * chunk, b = std::min(points, a + chunk);
     for (std::size_t i = a; i < b; ++i) {
       const FastVerdict v = verdict_at(detail::linspace_point(lo, hi, points, i));
@@ -101,6 +103,7 @@ ScanSummary stability_scan(VerdictAt&& verdict_at, double lo, double hi, std::si
       else
         r.runs.push_back(detail::VerdictRun{v.verdict, i, i});
     }
+    results[c] = std::move(r);
   });
   std::vector<detail::VerdictRun> runs;
   for (const ChunkResult& r : results) {

@@ -20,8 +20,10 @@
 // own eigenvalues (the Francis shift); the later steps use the Francis shift as usual. Shifts only
 // decide how fast the iteration converges, never what it converges to (every step is an exact
 // orthogonal similarity in exact arithmetic, backward stable in floating point), so a bad hint
-// costs iterations, not accuracy. On the (38) locus of paper 001 (2001 speeds) hints extrapolated
-// from the two previous points cut the QR steps from 7.9 to 4.9 per point.
+// costs iterations, not accuracy. On the (38) locus of paper 001 (2001 speeds), counted with an
+// instrumented copy of hqr: 7.9 QR steps per point cold, 4.9 with hints linearly extrapolated
+// from the two previous points, 4.4 with balancing and quadratic extrapolation from three
+// (core/sweep.hpp, pole_locus_impl).
 #include <cmath>
 #include <complex>
 

@@ -114,7 +114,9 @@ StabilityMap stability_map(const std::function<Eigen::MatrixXd(double, double)>&
 
 namespace detail {
 /// Runs body(i) for i = 0 .. n-1 on `threads` std::threads (0 = hardware_concurrency, at most n),
-/// handing out indices dynamically; the first exception thrown by a body is rethrown after all
+/// handing out blocks of consecutive indices dynamically (about 16 blocks per thread: balanced,
+/// and neighbouring items, whose results usually share cache lines, stay on one thread instead
+/// of bouncing lines between cores); the first exception thrown by a body is rethrown after all
 /// workers stopped. threads <= 1 or n <= 1: a plain loop on the calling thread.
 void parallel_for(std::size_t n, int threads, const std::function<void(std::size_t)>& body);
 /// The analysis of stability_intervals() on verdicts supplied by the caller (e.g. classify_values

@@ -23,7 +23,7 @@ namespace obstab::im {
 // How the total leakage given as the transient inductance sigma*L_s (Table I gives only L_m and
 // sigma*L_s) is split between stator and rotor. With L_sigma = sigma*L_s = L_s - L_m^2/L_r:
 //  equal   L_s = L_r = L,  L^2 - L_sigma L - L_m^2 = 0  ->  L = (L_sigma + sqrt(L_sigma^2 + 4 L_m^2))/2
-//          (the only split; Table I motor: L = 69.556 mH, sigma = 0.0848). Any other split: give
+//          (the only split; Table I motor: L = 69.562 mH, sigma = 0.0848). Any other split: give
 //          L_s and L_r explicitly (im.L_s, im.L_r). The Gamma / inverse-Gamma splits (L_s = L_m or
 //          L_r = L_m) are excluded because the module requires L_m < min(L_s, L_r).
 enum class LeakageSplit { equal };
