@@ -1,7 +1,9 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "obstab/core/stability.hpp"
 
@@ -205,4 +207,21 @@ TEST_CASE("complex and spectrum variants find the same boundaries", "[core][stab
   CHECK(std::abs(rc.unstable[1].lo - 0.5) < 1e-9);
   const SpectrumFunction empty = [](double) { return Eigen::VectorXcd(); };
   CHECK_THROWS_AS(stability_intervals_spectrum(empty, grid), obstab::InputError);
+}
+
+TEST_CASE("parallel_for runs every index exactly once in blocks and rethrows a body exception",
+          "[core][stability]") {
+  for (const std::size_t n : {std::size_t{1}, std::size_t{5}, std::size_t{33}, std::size_t{1000}, std::size_t{100003}}) {
+    for (const int threads : {1, 2, 3, 0}) {
+      std::vector<int> visits(n, 0);  // each index written by exactly one worker
+      obstab::core::detail::parallel_for(n, threads, [&](std::size_t i) { ++visits[i]; });
+      INFO("n = " << n << ", threads = " << threads);
+      CHECK(std::count(visits.begin(), visits.end(), 1) == static_cast<std::ptrdiff_t>(n));
+    }
+  }
+  CHECK_THROWS_AS(obstab::core::detail::parallel_for(1000, 2,
+                                                     [](std::size_t i) {
+                                                       if (i == 777) throw obstab::InputError("at 777");
+                                                     }),
+                  obstab::InputError);
 }
