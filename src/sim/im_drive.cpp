@@ -19,6 +19,15 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
+// A number in a scenario description, rounded to 10 significant digits for reading ("-175", not
+// the round trip of 100 * -1.7499999999999998); error messages use obstab::format_value instead,
+// which quotes the value exactly as given.
+std::string describe_number(double v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v;
+  return os.str();
+}
 
 double rpm_to_rad_s(double rpm) { return rpm * 2.0 * kPi / 60.0; }
 double rad_s_to_rpm(double w) { return w * 60.0 / (2.0 * kPi); }
@@ -383,7 +392,7 @@ ImScenario im_scenario(const std::string& name, const ImDriveOptions& options) {
   if (name == "steady-100" || name == "steady-1800") {
     const double rpm = name == "steady-100" ? 100.0 : 1800.0;
     s.name = name;
-    s.description = "steady state at " + format_value(rpm) + " r/min, no load (Figs. 8, 9)";
+    s.description = "steady state at " + describe_number(rpm) + " r/min, no load (Figs. 8, 9)";
     s.speed_ref_rpm = StepProfile(rpm);
     s.load_torque = StepProfile(0.0);
     s.t_end = 0.5;
@@ -416,8 +425,8 @@ ImScenario im_scenario(const std::string& name, const ImDriveOptions& options) {
     const ImMapChoice point = im_unstable_regen_point(options);
     s.name = name;
     s.description = "regenerating point of the conventional gains' unstable region chosen from the "
-                    "stability map: " + format_value(point.speed_rpm) + " r/min, " +
-                    format_value(100.0 * point.load_pu) + " % load";
+                    "stability map: " + describe_number(point.speed_rpm) + " r/min, " +
+                    describe_number(100.0 * point.load_pu) + " % load";
     s.speed_ref_rpm = StepProfile(point.speed_rpm);
     s.load_torque = StepProfile(point.load_pu * T_N);
     s.t_end = 2.0;
