@@ -3,7 +3,7 @@
 // fallback to the eigenvalue verdict (stability.hpp, classify) where that is ill-conditioned.
 //
 // Method (fixed size N, no heap allocation):
-//  1. A is scaled by a power of two, s = 2^k ~ max |a_ij| (exact: the verdict and every relative
+//  1. A is scaled by a power of two, s = 2^k in (max |a_ij|, 2 max |a_ij|] (exact: the verdict and every relative
 //     quantity are unchanged), and reduced to upper Hessenberg form H (elimination with pivoting,
 //     elimination_hessenberg below; Householder reduction gave the same verdicts at twice the cost).
 //  2. det(s I - H) by the Hessenberg recurrence (Wilkinson, "The algebraic eigenvalue problem",
@@ -14,7 +14,9 @@
 //  3. Routh array of a_0 s^N + a_1 s^(N-1) + ... + a_N (a_0 = 1): rows r_0 = [a_0 a_2 ...],
 //     r_1 = [a_1 a_3 ...], r_{k+1}[j] = (r_k[0] r_{k-1}[j+1] - r_{k-1}[0] r_k[j+1]) / r_k[0]. The number
 //     of sign changes in the first column is the number of roots in the open right half plane
-//     (Routh's theorem, regular case: no zero in the first column).
+//     (Routh's theorem, regular case: no zero in the first column). Computed with each row
+//     multiplied by a power of two instead of divided by the pivot (routh_first_column): the same
+//     signs and ratios, and no division on the chain from row to row.
 //  4. Conditioning: alongside each entry a magnitude m (the q_k for rows 0 and 1; then the same
 //     formula on magnitudes, m_{k+1}[j] = (|r_k[0]| m_{k-1}[j+1] + m_k[0] |r_{k-1}[j+1]| +
 //     |r_{k-1}[0]| m_k[j+1] + m_{k-1}[0] |r_k[j+1]|) / |r_k[0]| + |r_{k+1}[j]| m_k[0] / |r_k[0]|, a
@@ -38,9 +40,11 @@
 //  (tests/core/test_routh_hurwitz.cpp).
 #include <algorithm>
 #include <array>
-#include <utility>
 #include <cmath>
 #include <complex>
+#include <cstdint>
+#include <cstring>
+#include <utility>
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
@@ -58,42 +62,189 @@ struct CharacteristicPolynomial {
   std::array<double, N + 1> m{};
 };
 
-/// Characteristic polynomial of an upper Hessenberg matrix H (entries below the subdiagonal are
-/// ignored), by the recurrence of the file comment.
+namespace detail {
+
+// The kernels work on plain row-major arrays with every loop bound a compile-time constant, so
+// that the compiler unrolls them completely for the sizes here (N <= 8); about twice as fast as
+// the same loops on Eigen matrices (measured on (38) and (39), tests/bench).
 template <int N>
-CharacteristicPolynomial<N> hessenberg_characteristic_polynomial(const Eigen::Matrix<double, N, N>& H) {
-  // p[k][j]: coefficient of s^j of p_k (ascending); q likewise for |H|.
-  std::array<std::array<double, N + 1>, N + 1> p{}, q{};
+using Square = double[N][N];
+
+/// Elimination Hessenberg reduction (see elimination_hessenberg) of h in place; the entries below
+/// the subdiagonal are left holding the multipliers.
+template <int N>
+inline void elimination_hessenberg_rows(Square<N>& h) {
+#pragma GCC unroll 8
+  for (int m = 1; m < N - 1; ++m) {
+    int piv = m;
+    double x = std::abs(h[m][m - 1]);
+#pragma GCC unroll 8
+    for (int j = m + 1; j < N; ++j) {
+      const double v = std::abs(h[j][m - 1]);
+      if (v > x) {
+        x = v;
+        piv = j;
+      }
+    }
+    if (piv != m) {
+#pragma GCC unroll 8
+      for (int j = m - 1; j < N; ++j) std::swap(h[piv][j], h[m][j]);
+#pragma GCC unroll 8
+      for (int j = 0; j < N; ++j) std::swap(h[j][piv], h[j][m]);
+    }
+    if (x != 0.0) {
+      const double inv_x = 1.0 / h[m][m - 1];  // one division per column
+#pragma GCC unroll 8
+      for (int i = m + 1; i < N; ++i) {
+        const double y = h[i][m - 1] * inv_x;  // y = 0: the updates below change nothing
+        h[i][m - 1] = y;
+#pragma GCC unroll 8
+        for (int j = m; j < N; ++j) h[i][j] -= y * h[m][j];
+#pragma GCC unroll 8
+        for (int j = 0; j < N; ++j) h[j][m] += y * h[j][i];
+      }
+    }
+  }
+}
+
+/// The recurrence of the file comment on the upper Hessenberg part of h.
+template <int N>
+inline void hessenberg_characteristic_polynomial_rows(const Square<N>& h, std::array<double, N + 1>& a,
+                                                      std::array<double, N + 1>& mag) {
+  // p[k][j]: coefficient of s^j of p_k (ascending, p_k monic); q likewise for |H|. Only the
+  // entries j <= k are written and read.
+  double p[N + 1][N + 1], q[N + 1][N + 1];
   p[0][0] = 1.0;
   q[0][0] = 1.0;
+#pragma GCC unroll 8
   for (int k = 1; k <= N; ++k) {
-    const double hkk = H(k - 1, k - 1);
     // (s - h_kk) p_{k-1}
-    for (int j = 0; j <= k; ++j) {
-      const double shift = j >= 1 ? p[k - 1][j - 1] : 0.0;
-      const double own = j <= k - 1 ? p[k - 1][j] : 0.0;
-      p[k][j] = shift - hkk * own;
-      const double qs = j >= 1 ? q[k - 1][j - 1] : 0.0;
-      const double qo = j <= k - 1 ? q[k - 1][j] : 0.0;
-      q[k][j] = qs + std::abs(hkk) * qo;
+    const double hkk = h[k - 1][k - 1], ahkk = std::abs(hkk);
+    p[k][0] = -hkk * p[k - 1][0];
+    q[k][0] = ahkk * q[k - 1][0];
+#pragma GCC unroll 8
+    for (int j = 1; j < k; ++j) {
+      p[k][j] = p[k - 1][j - 1] - hkk * p[k - 1][j];
+      q[k][j] = q[k - 1][j - 1] + ahkk * q[k - 1][j];
     }
+    p[k][k] = 1.0;
+    q[k][k] = 1.0;
     // - sum_{i<k} h_ik (prod_{j=i+1..k} h_{j,j-1}) p_{i-1}
     double prod = 1.0;
+#pragma GCC unroll 8
     for (int i = k - 1; i >= 1; --i) {
-      prod *= H(i, i - 1);  // h_{i+1,i} in 1-based indices
-      const double c = H(i - 1, k - 1) * prod;
-      const double ca = std::abs(c);
+      prod *= h[i][i - 1];  // h_{i+1,i} in 1-based indices
+      const double c = h[i - 1][k - 1] * prod, ca = std::abs(c);
+#pragma GCC unroll 8
       for (int j = 0; j <= i - 1; ++j) {
         p[k][j] -= c * p[i - 1][j];
         q[k][j] += ca * q[i - 1][j];
       }
     }
   }
-  CharacteristicPolynomial<N> out;
+#pragma GCC unroll 8
   for (int k = 0; k <= N; ++k) {
-    out.a[k] = p[N][N - k];
-    out.m[k] = q[N][N - k];
+    a[k] = p[N][N - k];
+    mag[k] = q[N][N - k];
   }
+}
+
+/// 2^-e for |x| in [2^e, 2^(e+1)), x normal (so x 2^-e in [1, 2)): read off the exponent bits, no
+/// library call. Zero and subnormal x give 2^1023 (the callers test such entries inconclusive).
+inline double inverse_binade(double x) {
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &x, sizeof bits);
+  const std::uint64_t biased = (bits >> 52) & 0x7ffu;  // 1..2046 for normal x, 0 for 0/subnormal
+  const std::uint64_t out_bits = (2046u - std::min<std::uint64_t>(biased, 2046u)) << 52;
+  double out = 0.0;
+  std::memcpy(&out, &out_bits, sizeof out);
+  return out;
+}
+
+/// 2^e for |x| in [2^e, 2^(e+1)), x finite and normal.
+inline double binade(double x) {
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &x, sizeof bits);
+  const std::uint64_t out_bits = bits & (std::uint64_t{0x7ff} << 52);
+  double out = 0.0;
+  std::memcpy(&out, &out_bits, sizeof out);
+  return out;
+}
+
+/// First column of the Routh array of poly (file comment, steps 3-4) with its magnitudes: r[k] and
+/// m[k] for rows k = 0..N. Instead of dividing row k+1 by the pivot r_k[0], it is multiplied by the
+/// power of two s_k = inverse_binade(r_k[0]), a positive factor in (1/(2|r_k[0]|), 1/|r_k[0]|]:
+/// signs and every ratio |r| / m within a row are those of the divided array (the magnitudes carry
+/// the same factor), and no division sits on the chain from row to row. A zero pivot makes the
+/// later rows meaningless (inf or NaN); such a column is inconclusive for every eta.
+template <int N>
+inline void routh_first_column(const CharacteristicPolynomial<N>& poly, std::array<double, N + 1>& r,
+                               std::array<double, N + 1>& m) {
+  constexpr int W = N / 2 + 1;  // row width
+  double r0[W], r1[W], m0[W], m1[W];
+#pragma GCC unroll 8
+  for (int j = 0; j < W; ++j) {
+    r0[j] = 2 * j <= N ? poly.a[2 * j] : 0.0;
+    m0[j] = 2 * j <= N ? poly.m[2 * j] : 0.0;
+    r1[j] = 2 * j + 1 <= N ? poly.a[2 * j + 1] : 0.0;
+    m1[j] = 2 * j + 1 <= N ? poly.m[2 * j + 1] : 0.0;
+  }
+  r[0] = r0[0];
+  m[0] = m0[0];
+#pragma GCC unroll 8
+  for (int k = 1; k <= N; ++k) {
+    r[k] = r1[0];
+    m[k] = m1[0];
+    if (k == N) break;
+    // row k+1 from rows k-1 (r0) and k (r1), times s; the magnitude formula of the file comment
+    // times |r_k[0]| s (its last term keeps the exact 1 / |r_k[0]|: off the critical path)
+    const double piv = r1[0], apiv = std::abs(piv), s = inverse_binade(piv), ainv = 1.0 / apiv;
+    double r2[W], m2[W];
+#pragma GCC unroll 8
+    for (int j = 0; j + 1 < W; ++j) {
+      const double num = piv * r0[j + 1] - r0[0] * r1[j + 1];
+      r2[j] = num * s;
+      m2[j] = s * (apiv * m0[j + 1] + m1[0] * std::abs(r0[j + 1]) + std::abs(r0[0]) * m1[j + 1] +
+                   m0[0] * std::abs(r1[j + 1]) + std::abs(num) * ainv * m1[0]);
+    }
+    r2[W - 1] = 0.0;
+    m2[W - 1] = 0.0;
+#pragma GCC unroll 8
+    for (int j = 0; j < W; ++j) {
+      r0[j] = r1[j];
+      m0[j] = m1[j];
+      r1[j] = r2[j];
+      m1[j] = m2[j];
+    }
+  }
+}
+
+/// Sign changes of the first column when every entry passes |r| > eta m (and r_0 > 0), else -1.
+template <int N>
+inline int routh_sign_changes(const CharacteristicPolynomial<N>& poly, double eta) {
+  std::array<double, N + 1> r, m;
+  routh_first_column<N>(poly, r, m);
+  bool conclusive = r[0] > 0.0;
+  int changes = 0;
+#pragma GCC unroll 8
+  for (int k = 0; k <= N; ++k) {
+    conclusive &= std::abs(r[k]) > eta * m[k];  // false for NaN
+    if (k > 0) changes += (r[k] > 0.0) != (r[k - 1] > 0.0);
+  }
+  return conclusive ? changes : -1;
+}
+
+}  // namespace detail
+
+/// Characteristic polynomial of an upper Hessenberg matrix H (entries below the subdiagonal are
+/// ignored), by the recurrence of the file comment.
+template <int N>
+CharacteristicPolynomial<N> hessenberg_characteristic_polynomial(const Eigen::Matrix<double, N, N>& H) {
+  double h[N][N];
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j < N; ++j) h[i][j] = H(i, j);
+  CharacteristicPolynomial<N> out;
+  detail::hessenberg_characteristic_polynomial_rows<N>(h, out.a, out.m);
   return out;
 }
 
@@ -105,43 +256,28 @@ CharacteristicPolynomial<N> hessenberg_characteristic_polynomial(const Eigen::Ma
 /// Routh-Hurwitz verdict inconclusive), so the verdict does not rely on it being small.
 template <int N>
 void elimination_hessenberg(Eigen::Matrix<double, N, N>& a) {
-  for (int m = 1; m < N - 1; ++m) {
-    double x = 0.0;
-    int piv = m;
-    for (int j = m; j < N; ++j)
-      if (std::abs(a(j, m - 1)) > std::abs(x)) {
-        x = a(j, m - 1);
-        piv = j;
-      }
-    if (piv != m) {
-      for (int j = m - 1; j < N; ++j) std::swap(a(piv, j), a(m, j));
-      for (int j = 0; j < N; ++j) std::swap(a(j, piv), a(j, m));
-    }
-    if (x != 0.0) {
-      const double inv_x = 1.0 / x;  // one division per column
-      for (int i = m + 1; i < N; ++i) {
-        double y = a(i, m - 1);
-        if (y != 0.0) {
-          y *= inv_x;
-          a(i, m - 1) = y;
-          for (int j = m; j < N; ++j) a(i, j) -= y * a(m, j);
-          for (int j = 0; j < N; ++j) a(j, m) += y * a(j, i);
-        }
-      }
-    }
-  }
+  double h[N][N];
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j < N; ++j) h[i][j] = a(i, j);
+  detail::elimination_hessenberg_rows<N>(h);
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j < N; ++j) a(i, j) = h[i][j];
 }
 
-/// Characteristic polynomial of a general real matrix via its Hessenberg form (no scaling).
+/// Characteristic polynomial of scale_inv A via its Hessenberg form (scale_inv a power of two
+/// keeps it exact).
 template <int N>
-CharacteristicPolynomial<N> characteristic_polynomial(const Eigen::Matrix<double, N, N>& A) {
-  if constexpr (N <= 2) {
-    return hessenberg_characteristic_polynomial<N>(A);
-  } else {
-    Eigen::Matrix<double, N, N> H = A;
-    elimination_hessenberg<N>(H);
-    return hessenberg_characteristic_polynomial<N>(H);
-  }
+CharacteristicPolynomial<N> characteristic_polynomial(const Eigen::Matrix<double, N, N>& A,
+                                                      double scale_inv = 1.0) {
+  double h[N][N];
+#pragma GCC unroll 8
+  for (int i = 0; i < N; ++i)
+#pragma GCC unroll 8
+    for (int j = 0; j < N; ++j) h[i][j] = A(i, j) * scale_inv;
+  if constexpr (N > 2) detail::elimination_hessenberg_rows<N>(h);
+  CharacteristicPolynomial<N> out;
+  detail::hessenberg_characteristic_polynomial_rows<N>(h, out.a, out.m);
+  return out;
 }
 
 struct RouthHurwitzResult {
@@ -154,51 +290,19 @@ struct RouthHurwitzResult {
 /// the conditioning threshold eta (> 0). Allocation-free.
 template <int N>
 RouthHurwitzResult routh_hurwitz(const CharacteristicPolynomial<N>& poly, double eta) {
-  constexpr int W = N / 2 + 1;  // row width
-  std::array<double, W> r0{}, r1{}, m0{}, m1{};
-  for (int j = 0; j < W; ++j) {
-    if (2 * j <= N) {
-      r0[j] = poly.a[2 * j];
-      m0[j] = poly.m[2 * j];
-    }
-    if (2 * j + 1 <= N) {
-      r1[j] = poly.a[2 * j + 1];
-      m1[j] = poly.m[2 * j + 1];
-    }
-  }
+  std::array<double, N + 1> r, m;
+  detail::routh_first_column<N>(poly, r, m);
   RouthHurwitzResult res;
   res.min_relative_entry = INFINITY;
-  const auto check = [&](double r, double m) {
-    const double rel = m > 0.0 ? std::abs(r) / m : 0.0;
-    res.min_relative_entry = std::min(res.min_relative_entry, rel);
-    return rel > eta;
-  };
-  if (!(r0[0] > 0.0) || !check(r0[0], m0[0])) return res;
-  int changes = 0;
-  double prev_sign = 1.0;
-  for (int k = 1; k <= N; ++k) {
-    // r1 is row k; check its first entry
-    if (!check(r1[0], m1[0])) return res;
-    const double sgn = r1[0] > 0.0 ? 1.0 : -1.0;
-    if (sgn != prev_sign) ++changes;
-    prev_sign = sgn;
-    if (k == N) break;
-    // next row from r0 (row k-1) and r1 (row k)
-    std::array<double, W> r2{}, m2{};
-    const double piv = r1[0], inv = 1.0 / piv, ainv = std::abs(inv);  // one division per row
-    for (int j = 0; j + 1 < W; ++j) {
-      const double v = (piv * r0[j + 1] - r0[0] * r1[j + 1]) * inv;
-      r2[j] = v;
-      m2[j] = (std::abs(piv) * m0[j + 1] + m1[0] * std::abs(r0[j + 1]) + std::abs(r0[0]) * m1[j + 1] +
-               m0[0] * std::abs(r1[j + 1]) + std::abs(v) * m1[0]) * ainv;
-    }
-    r0 = r1;
-    m0 = m1;
-    r1 = r2;
-    m1 = m2;
+  bool conclusive = r[0] > 0.0;
+  for (int k = 0; k <= N; ++k) {
+    const double rel = m[k] > 0.0 ? std::abs(r[k]) / m[k] : 0.0;
+    res.min_relative_entry = std::isnan(rel) ? 0.0 : std::min(res.min_relative_entry, rel);
+    conclusive = conclusive && rel > eta;
+    if (k > 0) res.right_half_plane_roots += (r[k] > 0.0) != (r[k - 1] > 0.0);
   }
-  res.conclusive = true;
-  res.right_half_plane_roots = changes;
+  res.conclusive = conclusive;
+  if (!conclusive) res.right_half_plane_roots = 0;
   return res;
 }
 
@@ -229,13 +333,11 @@ bool roots_at_least(const CharacteristicPolynomial<N>& poly, double r) {
 template <int N>
 FastVerdict stability_verdict(const Eigen::Matrix<double, N, N>& A, double marginal_tolerance = 1e-9) {
   FastVerdict out;
-  const double amax = A.cwiseAbs().maxCoeff();
-  if (amax > 0.0) {
-    int e = 0;
-    std::frexp(amax, &e);
-    const double scale = std::ldexp(1.0, e);
-    const Eigen::Matrix<double, N, N> As = A * (1.0 / scale);  // exact power-of-two scaling
-    const CharacteristicPolynomial<N> poly = characteristic_polynomial<N>(As);
+  double amax = 0.0;
+  for (int i = 0; i < N * N; ++i) amax = std::max(amax, std::abs(A.data()[i]));
+  if (amax >= 0x1p-1000 && amax <= 0x1p+1000) {  // else (0, tiny, huge or not finite): eigenvalues
+    const double scale = 2.0 * detail::binade(amax);  // power of two > max |a_ij|
+    const CharacteristicPolynomial<N> poly = characteristic_polynomial<N>(A, 1.0 / scale);
     // Root-magnitude bound r (original units) -> conditioning threshold eta (file comment, 5).
     const double r1 = 1e3 * marginal_tolerance / 1e-6;
     double eta = 0.0;
@@ -246,9 +348,9 @@ FastVerdict stability_verdict(const Eigen::Matrix<double, N, N>& A, double margi
       }
     }
     if (eta > 0.0) {
-      const RouthHurwitzResult rh = routh_hurwitz<N>(poly, eta);
-      if (rh.conclusive) {
-        out.verdict = rh.right_half_plane_roots > 0 ? Verdict::unstable : Verdict::stable;
+      const int changes = detail::routh_sign_changes<N>(poly, eta);
+      if (changes >= 0) {
+        out.verdict = changes > 0 ? Verdict::unstable : Verdict::stable;
         out.by_routh_hurwitz = true;
         return out;
       }
