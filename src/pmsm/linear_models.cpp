@@ -11,27 +11,30 @@
 
 namespace obstab::pmsm {
 
-namespace {
-const Eigen::Matrix2d kJ = (Eigen::Matrix2d() << 0, -1, 1, 0).finished();
-}
-
+// Written out in scalars (J = [0 -1; 1 0], L = diag(L_d, L_q)): the 2x2 products through Eigen
+// expressions cost about twice as much, and this runs once per operating point of every sweep.
 OpenLoopBlocks open_loop_blocks(const ErrorDynamicsModel& m) {
   const MotorParameters& mo = m.motor;
   OpenLoopBlocks b;
-  const Eigen::Matrix2d L = Eigen::Vector2d(mo.L_d, mo.L_q).asDiagonal();
-  const Eigen::Matrix2d Linv = Eigen::Vector2d(1.0 / mo.L_d, 1.0 / mo.L_q).asDiagonal();
-  b.lambda_0 = observer_gain(m.op.omega_m0, mo.R_s, m.observer.omega_B);  // (7)
-  const Eigen::Matrix2d M = mo.R_s * Eigen::Matrix2d::Identity() + b.lambda_0;
-  const Eigen::Vector2d v_theta = kJ * m.op.psi_s0 - L * kJ * m.op.i_s0;
-  const Eigen::Vector2d e_d(1.0, 0.0);
-  b.A = -(M + m.op.omega_m0 * kJ * L) * Linv;  // (37a)
-  b.b_theta = M * Linv * v_theta;
-  b.b_psi = M * Linv * e_d;
-  b.b_R = -m.op.i_s0;
-  b.b_eps = -kJ * m.op.psi_s0;
-  b.C = Linv;  // (37b)
-  b.d_theta = -Linv * v_theta;
-  b.d_psi = -Linv * e_d;
+  const double L_d = mo.L_d, L_q = mo.L_q, iL_d = 1.0 / L_d, iL_q = 1.0 / L_q, w = m.op.omega_m0;
+  b.lambda_0 = observer_gain(w, mo.R_s, m.observer.omega_B);  // (7)
+  // M = R_s I + lambda_0
+  const double M00 = mo.R_s + b.lambda_0(0, 0), M01 = b.lambda_0(0, 1);
+  const double M10 = b.lambda_0(1, 0), M11 = mo.R_s + b.lambda_0(1, 1);
+  const double psi_d = m.op.psi_s0(0), psi_q = m.op.psi_s0(1), i_d = m.op.i_s0(0), i_q = m.op.i_s0(1);
+  // v_theta = J psi_s0 - L J i_s0
+  const double v_d = -psi_q + L_d * i_q, v_q = psi_d - L_q * i_d;
+  // A = -(M + omega_m0 J L) L^-1   (37a); J L = [0 -L_q; L_d 0]
+  b.A << -M00 * iL_d, -(M01 - w * L_q) * iL_q, -(M10 + w * L_d) * iL_d, -M11 * iL_q;
+  // M L^-1 v_theta, M L^-1 e_d
+  const double ML00 = M00 * iL_d, ML01 = M01 * iL_q, ML10 = M10 * iL_d, ML11 = M11 * iL_q;
+  b.b_theta << ML00 * v_d + ML01 * v_q, ML10 * v_d + ML11 * v_q;
+  b.b_psi << ML00, ML10;
+  b.b_R << -i_d, -i_q;
+  b.b_eps << psi_q, -psi_d;  // -J psi_s0
+  b.C << iL_d, 0.0, 0.0, iL_q;  // (37b): L^-1
+  b.d_theta << -iL_d * v_d, -iL_q * v_q;
+  b.d_psi << -iL_d, 0.0;
   return b;
 }
 
@@ -79,7 +82,8 @@ template <int N>
 void fill_speed_rows(Eigen::Matrix<double, N, N>& A, const OpenLoopBlocks& b, const OperatingGains& g,
                      const Eigen::Matrix<double, 2, N - 4>& extra,
                      const Eigen::Matrix<double, 2, N - 4>& extra_d) {
-  const Eigen::RowVector2d k_p(0.0, g.k_p0), k_i(0.0, g.k_i0);
+  // k_p = [0 k_p0], k_i = [0 k_i0] act on the q row only; u = k_p C (scalars, see open_loop_blocks)
+  const double u0 = g.k_p0 * b.C(1, 0), u1 = g.k_p0 * b.C(1, 1);
   A.setZero();
   // rows psi_s_err: (22a) with (22b) substituted, i.e. (37a)
   A.template block<2, 2>(0, 0) = b.A;
@@ -88,10 +92,12 @@ void fill_speed_rows(Eigen::Matrix<double, N, N>& A, const OpenLoopBlocks& b, co
   // row theta_m_err: (10)
   A(2, 3) = 1.0;
   // row omega_m_err: (33), omega_m_err' = k_p0 i_s_err' + k_i0 i_s_err
-  A.template block<1, 2>(3, 0) = k_p * b.C * b.A + k_i * b.C;
-  A(3, 2) = (k_p * b.C * b.b_theta + k_i * b.d_theta).value();
-  A(3, 3) = k_p.dot(b.d_theta.transpose());  // derived: not legible in the extracted (38), (39)
-  A.template block<1, N - 4>(3, 4) = k_p * b.C * extra + k_i * extra_d;
+  A(3, 0) = u0 * b.A(0, 0) + u1 * b.A(1, 0) + g.k_i0 * b.C(1, 0);  // k_p C A + k_i C
+  A(3, 1) = u0 * b.A(0, 1) + u1 * b.A(1, 1) + g.k_i0 * b.C(1, 1);
+  A(3, 2) = u0 * b.b_theta(0) + u1 * b.b_theta(1) + g.k_i0 * b.d_theta(1);  // k_p C b_theta + k_i d_theta
+  A(3, 3) = g.k_p0 * b.d_theta(1);  // k_p d_theta; derived: not legible in the extracted (38), (39)
+  for (int j = 0; j < N - 4; ++j)  // k_p C extra + k_i extra_d
+    A(3, 4 + j) = u0 * extra(0, j) + u1 * extra(1, j) + g.k_i0 * extra_d(1, j);
 }
 }  // namespace
 
@@ -100,12 +106,12 @@ FluxLoopMatrix flux_loop_matrix(const ErrorDynamicsModel& m) {
   const OperatingGains g = operating_gains(m);
   FluxLoopMatrix A;
   fill_speed_rows<5>(A, b, g, b.b_psi, b.d_psi);  // k_p0 d_psi = k_i0 d_psi = 0 (no d component)
-  // row psi_pm_err: (26) with (22b)
-  const Eigen::RowVector2d k_psi(g.k_psi0, 0.0);
-  A.block<1, 2>(4, 0) = k_psi * b.C;
-  A(4, 2) = k_psi.dot(b.d_theta.transpose());
+  // row psi_pm_err: (26) with (22b): k_psi = [k_psi0 0] acts on the d row
+  A(4, 0) = g.k_psi0 * b.C(0, 0);
+  A(4, 1) = g.k_psi0 * b.C(0, 1);
+  A(4, 2) = g.k_psi0 * b.d_theta(0);
   A(4, 3) = 0.0;
-  A(4, 4) = k_psi.dot(b.d_psi.transpose());
+  A(4, 4) = g.k_psi0 * b.d_psi(0);
   return A;
 }
 
@@ -167,6 +173,7 @@ ClosedLoopBuilder::ClosedLoopBuilder(const AnalysisSetup& setup) : setup_(setup)
   observer_ = observer_constants(setup.motor, setup.tuning);
   i_s0_ = mtpa_current(setup.motor, setup.current_pu * base_.I_B, setup.torque_sign);
   psi_s0_ = stator_flux(setup.motor, i_s0_);
+  T_e0_ = electromagnetic_torque(setup.motor, psi_s0_, i_s0_);
 }
 
 ErrorDynamicsModel ClosedLoopBuilder::model(double speed_pu) const {
@@ -178,7 +185,7 @@ ErrorDynamicsModel ClosedLoopBuilder::model(double speed_pu) const {
   m.op.omega_m0 = speed_pu * base_.omega_B;
   m.op.i_s0 = i_s0_;
   m.op.psi_s0 = psi_s0_;
-  m.op.T_e0 = electromagnetic_torque(setup_.motor, psi_s0_, i_s0_);
+  m.op.T_e0 = T_e0_;
   m.op.speed_pu = speed_pu;
   m.op.current_pu = setup_.current_pu;
   return m;

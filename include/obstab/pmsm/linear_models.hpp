@@ -134,6 +134,7 @@ class ClosedLoopBuilder {
   BaseValues base_;
   ObserverConstants observer_;
   Eigen::Vector2d i_s0_, psi_s0_;
+  double T_e0_ = 0;  ///< electromagnetic torque at i_s0_ (speed-invariant)
 };
 
 /// Quasi-steady-state bandwidths of Section IV-C at the operating point of m (rad/s).
