@@ -1,5 +1,6 @@
 #include "obstab/core/scan.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace obstab::core {
@@ -24,14 +25,47 @@ void finish_scan(const ScanVerdictFunction& verdict_at, double lo, double hi, st
     const FastVerdict v = verdict_at(p);
     ++out.evaluations;
     out.routh_hurwitz += v.by_routh_hurwitz;
-    return v.verdict;
+    return v;
   };
-  // Bisection between a (verdict == inside) and b (verdict != inside), either order on the axis.
-  const auto edge = [&](double a, double b, Verdict inside) {
+  // Boundary search between a (verdict == inside) and b (verdict outside != inside), either order
+  // on the axis; the bracket [a, b] keeps that property and shrinks to o.tolerance. Bisection,
+  // with secant steps on f = alpha - m (edge of an unstable run, or of a marginal run next to an
+  // unstable point) or f = alpha + m (the other edges) once both ends carry alpha and m, i.e. were
+  // decided by eigenvalues, which is what happens near an edge, where Routh-Hurwitz is
+  // inconclusive. A secant point is kept at least min(w/4, tolerance/2) inside the bracket of
+  // width w, so that a good estimate closes the bracket on the next step; after two secant steps
+  // in a row that did not halve the bracket, one bisection step follows (Dekker's safeguard). A
+  // smooth crossing takes a few evaluations instead of log2(grid step / tolerance) bisections.
+  const auto edge = [&](double a, double b, Verdict inside, Verdict outside) {
+    double alpha_a = NAN, band_a = NAN, alpha_b = NAN, band_b = NAN;
+    int slow_secants = 0;
     for (int it = 0; it < o.max_bisections && std::abs(b - a) > o.tolerance; ++it) {
-      const double mid = 0.5 * (a + b);
-      if (mid == a || mid == b) break;
-      if (eval(mid) == inside) a = mid; else b = mid;
+      const double w = std::abs(b - a);
+      double x = 0.5 * (a + b);
+      bool secant = false;
+      if (slow_secants < 2 && std::isfinite(alpha_a + band_a + alpha_b + band_b)) {
+        const bool upper = inside == Verdict::unstable || (inside == Verdict::marginal && outside == Verdict::unstable);
+        const double fa = upper ? alpha_a - band_a : alpha_a + band_a;
+        const double fb = upper ? alpha_b - band_b : alpha_b + band_b;
+        if ((fa > 0.0 && fb <= 0.0) || (fa < 0.0 && fb >= 0.0) || (fa == 0.0 && fb != 0.0)) {
+          const double d = std::min(0.25 * w, 0.5 * o.tolerance);
+          x = std::clamp(a + (b - a) * (fa / (fa - fb)), std::min(a, b) + d, std::max(a, b) - d);
+          secant = true;
+        }
+      }
+      if (x == a || x == b) break;
+      const FastVerdict v = eval(x);
+      if (v.verdict == inside) {
+        a = x;
+        alpha_a = v.alpha;
+        band_a = v.band;
+      } else {
+        b = x;
+        outside = v.verdict;
+        alpha_b = v.alpha;
+        band_b = v.band;
+      }
+      slow_secants = secant && std::abs(b - a) > 0.5 * w ? slow_secants + 1 : 0;
     }
     return 0.5 * (a + b);
   };
@@ -48,15 +82,15 @@ void finish_scan(const ScanVerdictFunction& verdict_at, double lo, double hi, st
     const VerdictRun& x = runs[r];
     if (x.first == 0) return lo;
     if (x.verdict == Verdict::unstable && transversal(r - 1))
-      return edge(grid(x.first), grid(x.first - 2), x.verdict);
-    return edge(grid(x.first), grid(x.first - 1), x.verdict);
+      return edge(grid(x.first), grid(x.first - 2), x.verdict, runs[r - 2].verdict);
+    return edge(grid(x.first), grid(x.first - 1), x.verdict, runs[r - 1].verdict);
   };
   const auto right_end = [&](std::size_t r) {
     const VerdictRun& x = runs[r];
     if (x.last + 1 == n) return hi;
     if (x.verdict == Verdict::unstable && transversal(r + 1))
-      return edge(grid(x.last), grid(x.last + 2), x.verdict);
-    return edge(grid(x.last), grid(x.last + 1), x.verdict);
+      return edge(grid(x.last), grid(x.last + 2), x.verdict, runs[r + 2].verdict);
+    return edge(grid(x.last), grid(x.last + 1), x.verdict, runs[r + 1].verdict);
   };
   for (std::size_t r = 0; r < R; ++r) {
     if (runs[r].verdict == Verdict::unstable)

@@ -227,6 +227,12 @@ TEST_CASE("the streaming scan finds the intervals of stability_intervals, with a
   CHECK(s2.unstable == s1.unstable);
   CHECK(s1.marginal_intervals.empty());
   CHECK(s1.routh_hurwitz > s1.evaluations / 2);
+  // The 7 ends inside the grid, each from one grid step (1e-3) to 1e-9: bisection alone takes
+  // 20 evaluations per end; the secant steps on alpha -+ m of the eigenvalue verdicts near the
+  // edge take a few (measured: INFO below).
+  INFO("refinement evaluations: " << s1.evaluations - n);
+  CHECK(s1.evaluations - n <= 7 * 10);
+  CHECK(s2.evaluations == s1.evaluations);
 }
 
 TEST_CASE("the streaming scan treats a marginal grid point on a transversal crossing like stability_intervals",

@@ -310,6 +310,10 @@ RouthHurwitzResult routh_hurwitz(const CharacteristicPolynomial<N>& poly, double
 struct FastVerdict {
   Verdict verdict = Verdict::stable;
   bool by_routh_hurwitz = false;  ///< false: eigenvalue fallback (classify of eigenvalues<N>)
+  /// From the eigenvalue fallback: classify()'s alpha (largest real part) and band m (the
+  /// verdict is unstable for alpha > m, stable for alpha < -m); NaN for a Routh-Hurwitz verdict.
+  /// stability_scan steers its boundary search with them.
+  double alpha = NAN, band = NAN;
 };
 
 /// true when every root of poly has |lambda| >= r (Fujiwara's bound on the reversed polynomial,
@@ -356,7 +360,10 @@ FastVerdict stability_verdict(const Eigen::Matrix<double, N, N>& A, double margi
       }
     }
   }
-  out.verdict = classify_values(eigenvalues<N>(A), marginal_tolerance).verdict;
+  const SpectrumVerdict sv = classify_values(eigenvalues<N>(A), marginal_tolerance);
+  out.verdict = sv.verdict;
+  out.alpha = sv.max_real_part;
+  out.band = sv.threshold;
   return out;
 }
 
