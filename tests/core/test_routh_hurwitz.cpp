@@ -141,6 +141,37 @@ TEST_CASE("the Hessenberg characteristic polynomial has the eigenvalues as roots
   CHECK(p2.a[2] == Approx(-2.0).epsilon(1e-15));
 }
 
+TEST_CASE("Cauchy's root bound never claims a bound above the smallest root", "[core][routh]") {
+  // (s + 0.5)(s + 2)(s + 3) = s^3 + 5.5 s^2 + 8.5 s + 3: 3 - 8.5 r - 5.5 r^2 - r^3 > 0 up to r ~ 0.29
+  CharacteristicPolynomial<3> p;
+  p.a = {1.0, 5.5, 8.5, 3.0};
+  CHECK(roots_at_least<3>(p, 0.0));
+  CHECK(roots_at_least<3>(p, 0.25));
+  CHECK_FALSE(roots_at_least<3>(p, 0.3));
+  CHECK_FALSE(roots_at_least<3>(p, 0.5));
+  p.a[3] = 0.0;  // a zero root
+  CHECK_FALSE(roots_at_least<3>(p, 0.0));
+  std::mt19937 rng{99};
+  std::uniform_real_distribution<double> mag(-4.0, 2.0), ang(0.0, 3.141592653589793);
+  int held = 0;
+  for (int s = 0; s < 2000; ++s) {
+    Eigen::Matrix<std::complex<double>, 6, 1> l;
+    for (int k = 0; k < 6; k += 2) {
+      l(k) = std::polar(std::pow(10.0, mag(rng)), ang(rng));
+      l(k + 1) = std::conj(l(k));
+    }
+    double rmin = INFINITY;
+    for (int k = 0; k < 6; ++k) rmin = std::min(rmin, std::abs(l(k)));
+    CharacteristicPolynomial<6> q;
+    q.a = poly_from_roots<6>(l);
+    INFO("sample " << s << ", smallest root " << rmin);
+    CHECK_FALSE(roots_at_least<6>(q, rmin * (1 + 1e-9)));
+    held += roots_at_least<6>(q, rmin / 20);
+  }
+  // and it is useful: a bound within a factor of 20 of the smallest root for most spectra
+  CHECK(held >= 1500);
+}
+
 TEST_CASE("the Routh-Hurwitz verdict equals the eigenvalue verdict on random matrices", "[core][routh]") {
   std::mt19937 rng{7};
   std::size_t by_rh = 0, total = 0;
@@ -151,7 +182,8 @@ TEST_CASE("the Routh-Hurwitz verdict equals the eigenvalue verdict on random mat
   check_random_verdicts<6>(rng, 1000, by_rh, total);
   INFO(by_rh << " of " << total << " by Routh-Hurwitz");
   // The fast path must actually be taken on generic matrices (the fallback is for the rare
-  // ill-conditioned ones): measured 97 % with this seed; require 80 %.
+  // ill-conditioned ones): measured 95 % with this seed (4773 of 5000; 4536 with Fujiwara's
+  // root bound and f = 1, 1e-2, 1e-4 before); require 80 %.
   CHECK(by_rh >= total * 8 / 10);
 }
 

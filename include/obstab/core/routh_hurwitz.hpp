@@ -30,11 +30,15 @@
 //     relative band tau / |lambda| for small eigenvalues. Small roots can be small structurally
 //     (products of small gains, no cancellation, so step 4 does not see them: the double zero
 //     eigenvalue of (39) at |omega| -> omega_Delta is an example), so a lower bound r on the root
-//     magnitudes is needed: Fujiwara's bound on the reversed polynomial, |lambda| >= r holds when
-//     |a_{N-k} / a_N| <= (2 r)^-k for k = 1..N-1 and |a_0 / a_N| / 2 <= (2 r)^-N. Tested for
-//     r = r_1 = 1e3 tau / 1e-6, r_1 1e-2, r_1 1e-4 (first that holds), with
-//     eta = 1e3 tau max(1, 1/r) (>= 1e-6; 1e-6, 1e-4, 1e-2): a conclusive verdict stays three
-//     orders of magnitude away from the band. None holds (a root near zero, a_N ~ 0): eigenvalues.
+//     magnitudes is needed: Cauchy's bound on the reversed polynomial, every root has |lambda| > r
+//     when |a_N| > sum_{k=1..N} |a_{N-k}| r^k (a root with |lambda| <= r would give
+//     |a_N| = |sum_k a_{N-k} lambda^k| <= sum_k |a_{N-k}| r^k; the sharpest bound from the moduli
+//     alone, and implied by Fujiwara's, which this header used before). Tested for
+//     r = r_1 f, r_1 = 1e3 tau / 1e-6, f = 1, 1e-1, 1e-2, 1e-3, 1e-4 (first that holds), with
+//     eta = 1e3 tau max(1, 1/r) (>= 1e-6; 1e-6 ... 1e-2): a conclusive verdict stays three orders
+//     of magnitude away from the band. None holds (a root near zero, a_N ~ 0): eigenvalues. (On
+//     the 2001-point default grids, Cauchy and the steps of 10 leave 7 instead of 45 (39) points
+//     and 5 instead of 13 (38) points to eigenvalues than Fujiwara with f = 1, 1e-2, 1e-4.)
 //  Inconclusive -> eigenvalues<N>() and classify() (identical to the eigenvalue verdict). Tested
 //  against the eigenvalue verdict on random and on near-marginal matrices with fixed seeds
 //  (tests/core/test_routh_hurwitz.cpp).
@@ -316,20 +320,17 @@ struct FastVerdict {
   double alpha = NAN, band = NAN;
 };
 
-/// true when every root of poly has |lambda| >= r (Fujiwara's bound on the reversed polynomial,
-/// file comment, step 5); r >= 0.
+/// true when every root of poly has |lambda| > r (Cauchy's bound on the reversed polynomial, file
+/// comment, step 5); r >= 0. A margin of 1e-12 covers the rounding of the sum.
 template <int N>
 bool roots_at_least(const CharacteristicPolynomial<N>& poly, double r) {
-  const double aN = std::abs(poly.a[N]);
-  if (!(aN > 0.0)) return false;
-  const double q = 1.0 / (2.0 * r);  // (2 r)^-1, inf for r = 0
-  double bound = aN;
+  double sum = 0.0, rk = 1.0;
+#pragma GCC unroll 8
   for (int k = 1; k <= N; ++k) {
-    bound *= q;
-    const double c = k < N ? std::abs(poly.a[N - k]) : 0.5 * std::abs(poly.a[0]);
-    if (!(c <= bound)) return false;
+    rk *= r;
+    sum += std::abs(poly.a[N - k]) * rk;
   }
-  return true;
+  return std::abs(poly.a[N]) > (1.0 + 1e-12) * sum;  // false for NaN
 }
 
 /// The verdict of classify(eigenvalues(A), marginal_tolerance), by Routh-Hurwitz where that is
@@ -345,7 +346,7 @@ FastVerdict stability_verdict(const Eigen::Matrix<double, N, N>& A, double margi
     // Root-magnitude bound r (original units) -> conditioning threshold eta (file comment, 5).
     const double r1 = 1e3 * marginal_tolerance / 1e-6;
     double eta = 0.0;
-    for (const double f : {1.0, 1e-2, 1e-4}) {
+    for (const double f : {1.0, 1e-1, 1e-2, 1e-3, 1e-4}) {
       if (roots_at_least<N>(poly, r1 * f / scale)) {
         eta = r1 > 0.0 ? std::max(1e-6, 1e3 * marginal_tolerance * std::max(1.0, 1.0 / (r1 * f))) : 1e-6;
         break;
