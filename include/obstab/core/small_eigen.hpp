@@ -154,9 +154,10 @@ bool hqr_eigenvalues(Eigen::Matrix<double, N, N>& a, Eigen::Matrix<std::complex<
             q = a(m + 1, m + 1) - z - r - s;
             r = a(m + 2, m + 1);
             s = std::abs(p) + std::abs(q) + std::abs(r);
-            p /= s;
-            q /= s;
-            r /= s;
+            const double inv_s = 1.0 / s;  // reciprocals: one division where there were three
+            p *= inv_s;
+            q *= inv_s;
+            r *= inv_s;
             if (m == l) break;
             const double u = std::abs(a(m, m - 1)) * (std::abs(q) + std::abs(r));
             const double v = std::abs(p) * (std::abs(a(m - 1, m - 1)) + std::abs(z) + std::abs(a(m + 1, m + 1)));
@@ -173,9 +174,10 @@ bool hqr_eigenvalues(Eigen::Matrix<double, N, N>& a, Eigen::Matrix<std::complex<
               r = k != nn - 1 ? a(k + 2, k - 1) : 0.0;
               x = std::abs(p) + std::abs(q) + std::abs(r);
               if (x != 0.0) {
-                p /= x;
-                q /= x;
-                r /= x;
+                const double inv_x = 1.0 / x;
+                p *= inv_x;
+                q *= inv_x;
+                r *= inv_x;
               }
             }
             const double s = std::copysign(std::sqrt(p * p + q * q + r * r), p);
@@ -186,11 +188,12 @@ bool hqr_eigenvalues(Eigen::Matrix<double, N, N>& a, Eigen::Matrix<std::complex<
                 a(k, k - 1) = -s * x;
               }
               p += s;
-              x = p / s;
-              y = q / s;
-              z = r / s;
-              q /= p;
-              r /= p;
+              const double inv_s = 1.0 / s, inv_p = 1.0 / p;
+              x = p * inv_s;
+              y = q * inv_s;
+              z = r * inv_s;
+              q *= inv_p;
+              r *= inv_p;
               for (int j = k; j <= nn; ++j) {  // row modification
                 p = a(k, j) + q * a(k + 1, j);
                 if (k != nn - 1) {
