@@ -16,7 +16,11 @@ is the same matrix: numpy's A equals `obstab pmsm matrix` (1e-12 relative) and n
 equal `obstab pmsm poles --format csv` (1e-9 relative) at several speeds.
 
 The machines are shared: absolute numbers are noisy; only ratios from one invocation count. The
-numpy timings are taken before and after the obstab run and the median is used.
+ratios to numpy come from 7 rounds of [numpy loop, numpy batched, obstab's (38) locus and
+eigenvalues-only benchmarks] back to back (median of the per-round ratios), all pinned to the CPU
+on which numpy runs fastest (probed first: the CPUs of a VM need not be alike); the obstab benchmarks
+run with 5 repetitions in random interleaving (medians), so that the ratios between them are not
+skewed by a slow spell that hits only some of them.
 """
 import argparse
 import json
@@ -197,12 +201,55 @@ def numpy_timings(cfg, points, repeats):
     return loop, batched
 
 
+def paired_numpy_rounds(bench, cfg, points, rounds, quick):
+    """Rounds of [numpy loop, numpy batched, obstab's (38) locus and eigenvalues-only benchmarks],
+    back to back, and the median over the rounds of each round's ratios: the two sides of every
+    ratio are timed within about a second of each other, so that a slow spell of the shared
+    machine hits both (numpy before and after one long obstab run gave 36x-45x for the same code)."""
+    keys = ("BM_PoleLocus/flux38/2001/real_time", "BM_EigenvaluesOnly38/2001/real_time")
+    loop, batched, r_loop, r_batched, r_eig = [], [], [], [], []
+    # Both sides on one CPU, the one where numpy runs fastest: on the 2-CPU VMs here numpy ran 1.6x
+    # slower on one CPU than on the other while obstab ran alike on both (taskset probes), so an
+    # unpinned run compared whatever CPUs the scheduler picked.
+    cpus = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else []
+    best_cpu, probe = None, {}
+    for cpu in cpus:
+        os.sched_setaffinity(0, {cpu})
+        probe[cpu] = statistics.median(numpy_timings(cfg, points, 3)[0])
+    if probe:
+        best_cpu = max(probe, key=probe.get)
+        os.sched_setaffinity(0, {best_cpu})
+    for _ in range(rounds):
+        # 3 repeats each, median: the first pass after the obstab run is up to 1.5x slower
+        # (cold caches), which would flatter obstab
+        rl, rb = numpy_timings(cfg, points, 3)
+        nl, nb = statistics.median(rl), statistics.median(rb)
+        args = [bench, "--benchmark_format=json", "--benchmark_filter=^(BM_PoleLocus/flux38|BM_EigenvaluesOnly38)/",
+                f"--benchmark_min_time={0.05 if quick else 0.3}"]
+        got = {b["name"]: b["points_per_s"] for b in json.loads(run(args))["benchmarks"]}
+        pl, eig = (got[k] for k in keys)
+        loop.append(nl)
+        batched.append(nb)
+        r_loop.append(pl / nl)
+        r_batched.append(pl / nb)
+        r_eig.append(eig / nb)
+    if cpus:
+        os.sched_setaffinity(0, set(cpus))
+    med = statistics.median
+    return {"cpu": best_cpu, "numpy_loop_by_cpu": probe, "numpy_loop": loop, "numpy_batched": batched, "vs_loop": med(r_loop), "vs_batched": med(r_batched),
+            "eig_vs_batched": med(r_eig), "rounds": rounds}
+
+
 def run_obstab_bench(bench, quick):
     args = [bench, "--benchmark_format=json"]
     if quick:
         args.append("--benchmark_min_time=0.05")
     else:
-        args += ["--benchmark_repetitions=3", "--benchmark_report_aggregates_only=true"]
+        # repetitions of all benchmarks in random order, medians: on a shared machine a slow
+        # minute then hits every benchmark alike instead of the few that ran in it (the ratios
+        # between obstab's own benchmarks moved by 15 % between runs without interleaving)
+        args += ["--benchmark_repetitions=5", "--benchmark_enable_random_interleaving=true",
+                 "--benchmark_report_aggregates_only=true"]
     doc = json.loads(run(args))
     res = {}
     for b in doc["benchmarks"]:
@@ -259,13 +306,13 @@ def main():
             ap.error(f"{p} not found: configure with OBSTAB_BUILD_BENCH=ON (cmake --preset bench) and build it")
     load_before = uptime()
     print(f"machine: {os.cpu_count()} CPUs; {load_before}")
-    repeats = 2 if a.quick else 5
-    np_loop, np_batched = numpy_timings(cfg, a.points, repeats)
+    paired = paired_numpy_rounds(bench, cfg, a.points, 2 if a.quick else 7, a.quick)
+    if paired["cpu"] is not None:
+        by_cpu = ", ".join(f"CPU {c} {r:,.0f}" for c, r in sorted(paired["numpy_loop_by_cpu"].items()))
+        print(f"numpy ratios: numpy and obstab pinned to CPU {paired['cpu']} (numpy loop points/s: {by_cpu})")
     res = run_obstab_bench(bench, a.quick)
-    l2, b2 = numpy_timings(cfg, a.points, repeats)
-    np_loop += l2
-    np_batched += b2
     load_after = uptime()
+    np_loop, np_batched = paired["numpy_loop"], paired["numpy_batched"]
     nl, nb = statistics.median(np_loop), statistics.median(np_batched)
 
     def rate(name, counter="points_per_s"):
@@ -278,7 +325,6 @@ def main():
     pl38 = rate("BM_PoleLocus/flux38/2001/real_time")
     pl39 = rate("BM_PoleLocus/resistance39/2001/real_time")
     dyn38 = rate("BM_PoleLocusDynamic/flux38/2001/real_time")
-    eig38 = rate("BM_EigenvaluesOnly38/2001/real_time")
     scan38 = rate("BM_StabilityScan/flux38/2001/1/real_time")
     scan39 = rate("BM_StabilityScan/resistance39/2001/1/real_time")
     long1 = rate("BM_StabilityScan/flux38/200001/1/real_time")
@@ -297,9 +343,11 @@ def main():
 
     rows = [
         ("(38) pole locus, 2001 points, 1 thread", f"{pl38:,.0f} points/s", "", ""),
-        ("  vs numpy loop (assemble + eigvals)", f"{pl38 / nl:.1f}x", ">= 40x", pl38 / nl >= 40),
-        ("  vs numpy batched eigvals (no assembly)", f"{pl38 / nb:.2f}x", ">= 3x", pl38 / nb >= 3),
-        ("  obstab eigenvalues only vs numpy batched", f"{eig38 / nb:.2f}x", "", ""),
+        ("  vs numpy loop (assemble + eigvals), paired rounds", f"{paired['vs_loop']:.1f}x", ">= 40x",
+         paired["vs_loop"] >= 40),
+        ("  vs numpy batched eigvals (no assembly), paired", f"{paired['vs_batched']:.2f}x", ">= 3x",
+         paired["vs_batched"] >= 3),
+        ("  obstab eigenvalues only vs numpy batched, paired", f"{paired['eig_vs_batched']:.2f}x", "", ""),
         ("  fixed-size path vs dynamic-size std::function path", f"{pl38 / dyn38:.2f}x", "", ""),
         ("(39) pole locus, 2001 points, 1 thread", f"{pl39:,.0f} points/s", "", ""),
         ("(38) stability-only scan (Routh-Hurwitz), 2001 points", f"{scan38:,.0f} points/s", "", ""),
