@@ -45,6 +45,13 @@ decltype(auto) with_fixed_builder(const ClosedLoopBuilder& b, SweepModel model, 
   return f(std::integral_constant<int, 6>{}, [&b](double w) { return b.resistance(w); });
 }
 
+template <class... F>
+struct Overloaded : F... {
+  using F::operator()...;
+};
+template <class... F>
+Overloaded(F...) -> Overloaded<F...>;
+
 template <class Matrix>
 void check_finite(const Matrix& A, double speed_pu) {
   // x * 0 is 0 for finite x and NaN for inf or NaN: one vectorised sum instead of allFinite()'s
@@ -104,13 +111,19 @@ core::ScanSummary speed_stability_scan(const AnalysisSetup& setup, double speed_
   const double mt = options.marginal_tolerance;
   return with_fixed_builder(b, model, [&](auto n, const auto& build) {
     constexpr int N = decltype(n)::value;
-    return core::stability_scan(
-        [&](double w) {
-          const Eigen::Matrix<double, N, N> A = build(w);
-          check_finite(A, w);
-          return core::stability_verdict<N>(A, mt);
-        },
-        speed_min, speed_max, points, options);
+    const auto one = [&](double w) {
+      const Eigen::Matrix<double, N, N> A = build(w);
+      check_finite(A, w);
+      return core::stability_verdict<N>(A, mt);
+    };
+    const auto two = [&](double w0, double w1) {  // the grid in pairs (core::stability_verdict_pair)
+      const Eigen::Matrix<double, N, N> A0 = build(w0);
+      check_finite(A0, w0);
+      const Eigen::Matrix<double, N, N> A1 = build(w1);
+      check_finite(A1, w1);
+      return core::stability_verdict_pair<N>(A0, A1, mt);
+    };
+    return core::stability_scan(Overloaded{one, two}, speed_min, speed_max, points, options);
   });
 }
 

@@ -187,6 +187,53 @@ TEST_CASE("the Routh-Hurwitz verdict equals the eigenvalue verdict on random mat
   CHECK(by_rh >= total * 8 / 10);
 }
 
+namespace {
+bool same(const FastVerdict& x, const FastVerdict& y) {
+  const auto eq = [](double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); };
+  return x.verdict == y.verdict && x.by_routh_hurwitz == y.by_routh_hurwitz && eq(x.alpha, y.alpha) &&
+         eq(x.band, y.band);
+}
+template <int N>
+void check_pairs(std::mt19937& rng, int samples, int& fallbacks) {
+  std::normal_distribution<double> g;
+  std::uniform_real_distribution<double> scale_exp(-3.0, 4.0);
+  std::uniform_int_distribution<int> kind(0, 9);
+  for (int s = 0; s < samples; ++s) {
+    Eigen::Matrix<double, N, N> A[2];
+    for (auto& M : A) {
+      const int k = kind(rng);
+      if (k == 0) {
+        M.setZero();  // only eigenvalues decide
+      } else if (k == 1) {  // a zero eigenvalue: Routh-Hurwitz falls back
+        for (int i = 0; i < N * N; ++i) M.data()[i] = g(rng);
+        M.col(0) = M.col(1);
+      } else {
+        for (int i = 0; i < N * N; ++i) M.data()[i] = g(rng);
+        M -= Eigen::Matrix<double, N, N>::Identity() * (1.2 * std::sqrt(double(N)) * std::abs(g(rng)));
+        M *= std::pow(10.0, scale_exp(rng));
+      }
+    }
+    const std::array<FastVerdict, 2> p = stability_verdict_pair<N>(A[0], A[1]);
+    INFO("N = " << N << ", sample " << s);
+    for (int l = 0; l < 2; ++l) {
+      const FastVerdict one = stability_verdict<N>(A[l]);
+      CHECK(same(p[l], one));
+      fallbacks += !one.by_routh_hurwitz;
+    }
+  }
+}
+}  // namespace
+
+TEST_CASE("pair verdicts equal the single verdicts, fallbacks included", "[core][routh]") {
+  std::mt19937 rng{11};
+  int fallbacks = 0;
+  check_pairs<2>(rng, 300, fallbacks);
+  check_pairs<3>(rng, 300, fallbacks);
+  check_pairs<5>(rng, 300, fallbacks);
+  check_pairs<6>(rng, 300, fallbacks);
+  CHECK(fallbacks > 100);  // the fallback lanes were exercised (a fifth of the matrices are made so)
+}
+
 TEST_CASE("near-marginal matrices get the eigenvalue verdict (Routh-Hurwitz falls back)", "[core][routh]") {
   std::mt19937 rng{2024};
   std::size_t fallbacks = 0, total = 0;
@@ -265,6 +312,28 @@ TEST_CASE("the streaming scan finds the intervals of stability_intervals, with a
   INFO("refinement evaluations: " << s1.evaluations - n);
   CHECK(s1.evaluations - n <= 7 * 10);
   CHECK(s2.evaluations == s1.evaluations);
+  // a verdict function that also takes pairs gets the grid in pairs, with the same summary
+  struct Pairs {
+    int* pair_calls;
+    FastVerdict operator()(double p) const { return stability_verdict<3>(family(p)); }
+    std::array<FastVerdict, 2> operator()(double p0, double p1) const {
+      ++*pair_calls;
+      return stability_verdict_pair<3>(family(p0), family(p1));
+    }
+  };
+  int pair_calls = 0;
+  const ScanSummary sp = stability_scan(Pairs{&pair_calls}, lo, hi, n, ScanOptions{});
+  CHECK(pair_calls >= static_cast<int>(n / 2) - 16);  // odd-sized chunk ends go one by one
+  REQUIRE(sp.unstable_intervals.size() == s1.unstable_intervals.size());
+  for (std::size_t k = 0; k < sp.unstable_intervals.size(); ++k) {
+    CHECK(sp.unstable_intervals[k].lo == s1.unstable_intervals[k].lo);
+    CHECK(sp.unstable_intervals[k].hi == s1.unstable_intervals[k].hi);
+  }
+  CHECK(sp.stable == s1.stable);
+  CHECK(sp.unstable == s1.unstable);
+  CHECK(sp.marginal == s1.marginal);
+  CHECK(sp.routh_hurwitz == s1.routh_hurwitz);
+  CHECK(sp.evaluations == s1.evaluations);
 }
 
 TEST_CASE("the streaming scan treats a marginal grid point on a transversal crossing like stability_intervals",

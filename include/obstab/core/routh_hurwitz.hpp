@@ -111,19 +111,51 @@ inline void elimination_hessenberg_rows(Square<N>& h) {
   }
 }
 
-/// The recurrence of the file comment on the upper Hessenberg part of h.
-template <int N>
-inline void hessenberg_characteristic_polynomial_rows(const Square<N>& h, std::array<double, N + 1>& a,
-                                                      std::array<double, N + 1>& mag) {
+// Lanes: the recurrence and the Routh array below run on one matrix (V = double) or on two at
+// once (V = Pair, two doubles in one SSE2 register, a GCC/Clang vector extension): two grid points
+// of a scan share every instruction (measured: 6x6 verdicts about 20 % faster per point).
+typedef double Pair __attribute__((vector_size(16)));
+
+template <class V>
+struct LaneOps;
+template <>
+struct LaneOps<double> {
+  static constexpr int lanes = 1;
+  static double splat(double x) { return x; }
+  static double abs(double x) { return std::abs(x); }
+  static double get(double x, int) { return x; }
+  template <int N>
+  static double load(const Square<N>* h, int i, int j) { return h[0][i][j]; }
+};
+template <>
+struct LaneOps<Pair> {
+  static constexpr int lanes = 2;
+  static Pair splat(double x) { return Pair{x, x}; }
+  static Pair abs(Pair x) {  // clear the sign bits
+    typedef long long Bits __attribute__((vector_size(16)));
+    const Bits mask = {0x7fffffffffffffffLL, 0x7fffffffffffffffLL};
+    return reinterpret_cast<Pair>(reinterpret_cast<Bits>(x) & mask);
+  }
+  static double get(Pair x, int l) { return x[l]; }
+  template <int N>
+  static Pair load(const Square<N>* h, int i, int j) { return Pair{h[0][i][j], h[1][i][j]}; }
+};
+
+/// The recurrence of the file comment on the upper Hessenberg parts of h[0..lanes): coefficients
+/// a[k] and magnitudes mag[k], descending (a[0] = 1).
+template <int N, class V>
+inline void hessenberg_characteristic_polynomial_lanes(const Square<N>* h, V (&a)[N + 1], V (&mag)[N + 1]) {
+  using L = LaneOps<V>;
   // p[k][j]: coefficient of s^j of p_k (ascending, p_k monic); q likewise for |H|. Only the
   // entries j <= k are written and read.
-  double p[N + 1][N + 1], q[N + 1][N + 1];
-  p[0][0] = 1.0;
-  q[0][0] = 1.0;
+  V p[N + 1][N + 1], q[N + 1][N + 1];
+  const V one = L::splat(1.0);
+  p[0][0] = one;
+  q[0][0] = one;
 #pragma GCC unroll 8
   for (int k = 1; k <= N; ++k) {
     // (s - h_kk) p_{k-1}
-    const double hkk = h[k - 1][k - 1], ahkk = std::abs(hkk);
+    const V hkk = L::template load<N>(h, k - 1, k - 1), ahkk = L::abs(hkk);
     p[k][0] = -hkk * p[k - 1][0];
     q[k][0] = ahkk * q[k - 1][0];
 #pragma GCC unroll 8
@@ -131,14 +163,14 @@ inline void hessenberg_characteristic_polynomial_rows(const Square<N>& h, std::a
       p[k][j] = p[k - 1][j - 1] - hkk * p[k - 1][j];
       q[k][j] = q[k - 1][j - 1] + ahkk * q[k - 1][j];
     }
-    p[k][k] = 1.0;
-    q[k][k] = 1.0;
+    p[k][k] = one;
+    q[k][k] = one;
     // - sum_{i<k} h_ik (prod_{j=i+1..k} h_{j,j-1}) p_{i-1}
-    double prod = 1.0;
+    V prod = one;
 #pragma GCC unroll 8
     for (int i = k - 1; i >= 1; --i) {
-      prod *= h[i][i - 1];  // h_{i+1,i} in 1-based indices
-      const double c = h[i - 1][k - 1] * prod, ca = std::abs(c);
+      prod *= L::template load<N>(h, i, i - 1);  // h_{i+1,i} in 1-based indices
+      const V c = L::template load<N>(h, i - 1, k - 1) * prod, ca = L::abs(c);
 #pragma GCC unroll 8
       for (int j = 0; j <= i - 1; ++j) {
         p[k][j] -= c * p[i - 1][j];
@@ -150,6 +182,18 @@ inline void hessenberg_characteristic_polynomial_rows(const Square<N>& h, std::a
   for (int k = 0; k <= N; ++k) {
     a[k] = p[N][N - k];
     mag[k] = q[N][N - k];
+  }
+}
+
+/// One matrix: the recurrence into arrays.
+template <int N>
+inline void hessenberg_characteristic_polynomial_rows(const Square<N>& h, std::array<double, N + 1>& a,
+                                                      std::array<double, N + 1>& mag) {
+  double av[N + 1], mv[N + 1];
+  hessenberg_characteristic_polynomial_lanes<N, double>(&h, av, mv);
+  for (int k = 0; k <= N; ++k) {
+    a[k] = av[k];
+    mag[k] = mv[k];
   }
 }
 
@@ -175,23 +219,25 @@ inline double binade(double x) {
   return out;
 }
 
-/// First column of the Routh array of poly (file comment, steps 3-4) with its magnitudes: r[k] and
-/// m[k] for rows k = 0..N. Instead of dividing row k+1 by the pivot r_k[0], it is multiplied by the
-/// power of two s_k = inverse_binade(r_k[0]), a positive factor in (1/(2|r_k[0]|), 1/|r_k[0]|]:
-/// signs and every ratio |r| / m within a row are those of the divided array (the magnitudes carry
-/// the same factor), and no division sits on the chain from row to row. A zero pivot makes the
-/// later rows meaningless (inf or NaN); such a column is inconclusive for every eta.
-template <int N>
-inline void routh_first_column(const CharacteristicPolynomial<N>& poly, std::array<double, N + 1>& r,
-                               std::array<double, N + 1>& m) {
+/// First column of the Routh array of a (coefficients) with magnitudes mag (file comment, steps
+/// 3-4): r[k] and m[k] for rows k = 0..N, in lanes. Instead of dividing row k+1 by the pivot
+/// r_k[0], it is multiplied by the power of two s_k = inverse_binade(r_k[0]), a positive factor in
+/// (1/(2|r_k[0]|), 1/|r_k[0]|]: signs and every ratio |r| / m within a row are those of the
+/// divided array (the magnitudes carry the same factor), and no division sits on the chain from
+/// row to row. A zero pivot makes the later rows meaningless (inf or NaN); such a column is
+/// inconclusive for every eta.
+template <int N, class V>
+inline void routh_first_column_lanes(const V (&a)[N + 1], const V (&mag)[N + 1], V (&r)[N + 1], V (&m)[N + 1]) {
+  using L = LaneOps<V>;
   constexpr int W = N / 2 + 1;  // row width
-  double r0[W], r1[W], m0[W], m1[W];
+  const V zero = L::splat(0.0);
+  V r0[W], r1[W], m0[W], m1[W];
 #pragma GCC unroll 8
   for (int j = 0; j < W; ++j) {
-    r0[j] = 2 * j <= N ? poly.a[2 * j] : 0.0;
-    m0[j] = 2 * j <= N ? poly.m[2 * j] : 0.0;
-    r1[j] = 2 * j + 1 <= N ? poly.a[2 * j + 1] : 0.0;
-    m1[j] = 2 * j + 1 <= N ? poly.m[2 * j + 1] : 0.0;
+    r0[j] = 2 * j <= N ? a[2 * j] : zero;
+    m0[j] = 2 * j <= N ? mag[2 * j] : zero;
+    r1[j] = 2 * j + 1 <= N ? a[2 * j + 1] : zero;
+    m1[j] = 2 * j + 1 <= N ? mag[2 * j + 1] : zero;
   }
   r[0] = r0[0];
   m[0] = m0[0];
@@ -202,17 +248,23 @@ inline void routh_first_column(const CharacteristicPolynomial<N>& poly, std::arr
     if (k == N) break;
     // row k+1 from rows k-1 (r0) and k (r1), times s; the magnitude formula of the file comment
     // times |r_k[0]| s (its last term keeps the exact 1 / |r_k[0]|: off the critical path)
-    const double piv = r1[0], apiv = std::abs(piv), s = inverse_binade(piv), ainv = 1.0 / apiv;
-    double r2[W], m2[W];
+    const V piv = r1[0], apiv = L::abs(piv), ainv = L::splat(1.0) / apiv;
+    V s;
+    if constexpr (L::lanes == 1) {
+      s = inverse_binade(piv);
+    } else {
+      s = V{inverse_binade(L::get(piv, 0)), inverse_binade(L::get(piv, 1))};
+    }
+    V r2[W], m2[W];
 #pragma GCC unroll 8
     for (int j = 0; j + 1 < W; ++j) {
-      const double num = piv * r0[j + 1] - r0[0] * r1[j + 1];
+      const V num = piv * r0[j + 1] - r0[0] * r1[j + 1];
       r2[j] = num * s;
-      m2[j] = s * (apiv * m0[j + 1] + m1[0] * std::abs(r0[j + 1]) + std::abs(r0[0]) * m1[j + 1] +
-                   m0[0] * std::abs(r1[j + 1]) + std::abs(num) * ainv * m1[0]);
+      m2[j] = s * (apiv * m0[j + 1] + m1[0] * L::abs(r0[j + 1]) + L::abs(r0[0]) * m1[j + 1] +
+                   m0[0] * L::abs(r1[j + 1]) + L::abs(num) * ainv * m1[0]);
     }
-    r2[W - 1] = 0.0;
-    m2[W - 1] = 0.0;
+    r2[W - 1] = zero;
+    m2[W - 1] = zero;
 #pragma GCC unroll 8
     for (int j = 0; j < W; ++j) {
       r0[j] = r1[j];
@@ -223,11 +275,26 @@ inline void routh_first_column(const CharacteristicPolynomial<N>& poly, std::arr
   }
 }
 
-/// Sign changes of the first column when every entry passes |r| > eta m (and r_0 > 0), else -1.
+/// One polynomial: the first column into arrays.
 template <int N>
-inline int routh_sign_changes(const CharacteristicPolynomial<N>& poly, double eta) {
-  std::array<double, N + 1> r, m;
-  routh_first_column<N>(poly, r, m);
+inline void routh_first_column(const CharacteristicPolynomial<N>& poly, std::array<double, N + 1>& r,
+                               std::array<double, N + 1>& m) {
+  double a[N + 1], mag[N + 1], rv[N + 1], mv[N + 1];
+  for (int k = 0; k <= N; ++k) {
+    a[k] = poly.a[k];
+    mag[k] = poly.m[k];
+  }
+  routh_first_column_lanes<N, double>(a, mag, rv, mv);
+  for (int k = 0; k <= N; ++k) {
+    r[k] = rv[k];
+    m[k] = mv[k];
+  }
+}
+
+/// Sign changes of a first column r (magnitudes m) when every entry passes |r| > eta m (and
+/// r_0 > 0), else -1.
+template <int N>
+inline int column_sign_changes(const double* r, const double* m, double eta) {
   bool conclusive = r[0] > 0.0;
   int changes = 0;
 #pragma GCC unroll 8
@@ -236,6 +303,14 @@ inline int routh_sign_changes(const CharacteristicPolynomial<N>& poly, double et
     if (k > 0) changes += (r[k] > 0.0) != (r[k - 1] > 0.0);
   }
   return conclusive ? changes : -1;
+}
+
+/// Sign changes of the first column of poly when conclusive for eta, else -1.
+template <int N>
+inline int routh_sign_changes(const CharacteristicPolynomial<N>& poly, double eta) {
+  std::array<double, N + 1> r, m;
+  routh_first_column<N>(poly, r, m);
+  return column_sign_changes<N>(r.data(), m.data(), eta);
 }
 
 }  // namespace detail
@@ -333,37 +408,102 @@ bool roots_at_least(const CharacteristicPolynomial<N>& poly, double r) {
   return std::abs(poly.a[N]) > (1.0 + 1e-12) * sum;  // false for NaN
 }
 
+namespace detail {
+
+/// The power of two 2^(e+1) > max |a_ij| >= 2^e by which A is scaled (file comment, step 1), or 0
+/// when max |a_ij| is 0, tiny, huge or not finite (then only eigenvalues decide).
+template <int N>
+double verdict_scale(const Eigen::Matrix<double, N, N>& A) {
+  const double amax = A.cwiseAbs().maxCoeff();  // vectorised; a serial max chain costs ~10 % here
+  return amax >= 0x1p-1000 && amax <= 0x1p+1000 ? 2.0 * binade(amax) : 0.0;
+}
+
+/// The conditioning threshold eta of the file comment (step 5) for poly, the characteristic
+/// polynomial of A / scale; 0 when no root bound of the ladder holds.
+template <int N>
+double conditioning_threshold(const CharacteristicPolynomial<N>& poly, double scale, double marginal_tolerance) {
+  const double r1 = 1e3 * marginal_tolerance / 1e-6;  // original units
+  for (const double f : {1.0, 1e-1, 1e-2, 1e-3, 1e-4})
+    if (roots_at_least<N>(poly, r1 * f / scale))
+      return r1 > 0.0 ? std::max(1e-6, 1e3 * marginal_tolerance * std::max(1.0, 1.0 / (r1 * f))) : 1e-6;
+  return 0.0;
+}
+
+/// The verdict from a conclusive Routh column (sign changes >= 0).
+inline FastVerdict routh_hurwitz_verdict(int changes) {
+  FastVerdict out;
+  out.verdict = changes > 0 ? Verdict::unstable : Verdict::stable;
+  out.by_routh_hurwitz = true;
+  return out;
+}
+
+/// The eigenvalue verdict (classify of eigenvalues<N>) with its alpha and band.
+template <int N>
+FastVerdict eigenvalue_verdict(const Eigen::Matrix<double, N, N>& A, double marginal_tolerance) {
+  const SpectrumVerdict sv = classify_values(eigenvalues<N>(A), marginal_tolerance);
+  FastVerdict out;
+  out.verdict = sv.verdict;
+  out.alpha = sv.max_real_part;
+  out.band = sv.threshold;
+  return out;
+}
+
+}  // namespace detail
+
 /// The verdict of classify(eigenvalues(A), marginal_tolerance), by Routh-Hurwitz where that is
 /// conclusive (file comment) and by eigenvalues otherwise. A must be finite (not checked).
 template <int N>
 FastVerdict stability_verdict(const Eigen::Matrix<double, N, N>& A, double marginal_tolerance = 1e-9) {
-  FastVerdict out;
-  const double amax = A.cwiseAbs().maxCoeff();  // vectorised; a serial max chain costs ~10 % here
-  if (amax >= 0x1p-1000 && amax <= 0x1p+1000) {  // else (0, tiny, huge or not finite): eigenvalues
-    const double scale = 2.0 * detail::binade(amax);  // power of two > max |a_ij|
+  const double scale = detail::verdict_scale<N>(A);
+  if (scale > 0.0) {
     const CharacteristicPolynomial<N> poly = characteristic_polynomial<N>(A, 1.0 / scale);
-    // Root-magnitude bound r (original units) -> conditioning threshold eta (file comment, 5).
-    const double r1 = 1e3 * marginal_tolerance / 1e-6;
-    double eta = 0.0;
-    for (const double f : {1.0, 1e-1, 1e-2, 1e-3, 1e-4}) {
-      if (roots_at_least<N>(poly, r1 * f / scale)) {
-        eta = r1 > 0.0 ? std::max(1e-6, 1e3 * marginal_tolerance * std::max(1.0, 1.0 / (r1 * f))) : 1e-6;
-        break;
-      }
-    }
+    const double eta = detail::conditioning_threshold<N>(poly, scale, marginal_tolerance);
     if (eta > 0.0) {
       const int changes = detail::routh_sign_changes<N>(poly, eta);
-      if (changes >= 0) {
-        out.verdict = changes > 0 ? Verdict::unstable : Verdict::stable;
-        out.by_routh_hurwitz = true;
-        return out;
-      }
+      if (changes >= 0) return detail::routh_hurwitz_verdict(changes);
     }
   }
-  const SpectrumVerdict sv = classify_values(eigenvalues<N>(A), marginal_tolerance);
-  out.verdict = sv.verdict;
-  out.alpha = sv.max_real_part;
-  out.band = sv.threshold;
+  return detail::eigenvalue_verdict<N>(A, marginal_tolerance);
+}
+
+/// stability_verdict of A0 and of A1 (identical results), the recurrence and the Routh array of
+/// both in the two lanes of one SSE2 register (detail::Pair): for scans over neighbouring points.
+template <int N>
+std::array<FastVerdict, 2> stability_verdict_pair(const Eigen::Matrix<double, N, N>& A0,
+                                                  const Eigen::Matrix<double, N, N>& A1,
+                                                  double marginal_tolerance = 1e-9) {
+  const Eigen::Matrix<double, N, N>* A[2] = {&A0, &A1};
+  const double scale[2] = {detail::verdict_scale<N>(A0), detail::verdict_scale<N>(A1)};
+  if (!(scale[0] > 0.0 && scale[1] > 0.0))
+    return {stability_verdict<N>(A0, marginal_tolerance), stability_verdict<N>(A1, marginal_tolerance)};
+  double h[2][N][N];
+  for (int l = 0; l < 2; ++l) {  // as characteristic_polynomial, per matrix
+    const double scale_inv = 1.0 / scale[l];
+#pragma GCC unroll 8
+    for (int i = 0; i < N; ++i)
+#pragma GCC unroll 8
+      for (int j = 0; j < N; ++j) h[l][i][j] = (*A[l])(i, j) * scale_inv;
+    if constexpr (N > 2) detail::elimination_hessenberg_rows<N>(h[l]);
+  }
+  using detail::Pair;
+  Pair a[N + 1], mag[N + 1], r[N + 1], m[N + 1];
+  detail::hessenberg_characteristic_polynomial_lanes<N, Pair>(h, a, mag);
+  detail::routh_first_column_lanes<N, Pair>(a, mag, r, m);
+  std::array<FastVerdict, 2> out;
+  for (int l = 0; l < 2; ++l) {
+    CharacteristicPolynomial<N> poly;
+    double rl[N + 1], ml[N + 1];
+    for (int k = 0; k <= N; ++k) {
+      poly.a[k] = a[k][l];
+      poly.m[k] = mag[k][l];
+      rl[k] = r[k][l];
+      ml[k] = m[k][l];
+    }
+    const double eta = detail::conditioning_threshold<N>(poly, scale[l], marginal_tolerance);
+    const int changes = eta > 0.0 ? detail::column_sign_changes<N>(rl, ml, eta) : -1;
+    out[l] = changes >= 0 ? detail::routh_hurwitz_verdict(changes)
+                          : detail::eigenvalue_verdict<N>(*A[l], marginal_tolerance);
+  }
   return out;
 }
 

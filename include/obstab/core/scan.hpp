@@ -17,10 +17,12 @@
 //    max(1, |lambda|). The two ends differ by at most the bisection tolerance plus the width of
 //    that band in p (tau max(1,|lambda|) / |d alpha / dp|, ~1e-12 p.u. for the PMSM loops).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <functional>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -61,6 +63,16 @@ inline double linspace_point(double lo, double hi, std::size_t n, std::size_t i)
   return lo + (hi - lo) * (static_cast<double>(i) / static_cast<double>(n - 1));
 }
 
+/// true when verdict_at(p0, p1) gives the verdicts of two points at once (as stability_verdict_pair;
+/// the scan then hands out neighbouring grid points in pairs).
+template <class F, class = void>
+struct PairVerdicts : std::false_type {};
+template <class F>
+struct PairVerdicts<F, std::enable_if_t<std::is_invocable_v<F&, double, double>>>
+    : std::is_convertible<std::invoke_result_t<F&, double, double>, std::array<FastVerdict, 2>> {};
+template <class VerdictAt>
+constexpr bool verdicts_in_pairs = PairVerdicts<std::remove_reference_t<VerdictAt>>::value;
+
 /// Refinement and interval assembly from the merged runs (serial; implemented in scan.cpp).
 using ScanVerdictFunction = std::function<FastVerdict(double)>;
 void finish_scan(const ScanVerdictFunction& verdict_at, double lo, double hi, std::size_t n,
@@ -69,8 +81,10 @@ void finish_scan(const ScanVerdictFunction& verdict_at, double lo, double hi, st
 }  // namespace detail
 
 /// Stability-only scan of verdict_at(p) -> FastVerdict (e.g. stability_verdict<N>(A(p))) over
-/// linspace(lo, hi, points), lo < hi finite, points >= 2 (file comment). Throws InputError for bad
-/// arguments; rethrows the first exception of verdict_at.
+/// linspace(lo, hi, points), lo < hi finite, points >= 2 (file comment). A verdict_at that also
+/// takes two points, verdict_at(p0, p1) -> std::array<FastVerdict, 2> (e.g. stability_verdict_pair
+/// of A(p0), A(p1)), gets the grid in pairs; its verdicts must be those of the one-point call.
+/// Throws InputError for bad arguments; rethrows the first exception of verdict_at.
 template <class VerdictAt>
 ScanSummary stability_scan(VerdictAt&& verdict_at, double lo, double hi, std::size_t points,
                            const ScanOptions& options = {}) {
@@ -93,16 +107,25 @@ ScanSummary stability_scan(VerdictAt&& verdict_at, double lo, double hi, std::si
   detail::parallel_for(chunks, options.threads, [&](std::size_t c) {
     // accumulated locally, stored once: the results of neighbouring chunks share cache lines
     ChunkResult r;
-    const std::size_t a = c * chunk, b = std::min(points, a + chunk);
-    for (std::size_t i = a; i < b; ++i) {
-      const FastVerdict v = verdict_at(detail::linspace_point(lo, hi, points, i));
+    const auto record = [&r](const FastVerdict& v, std::size_t i) {
       ++r.count[static_cast<int>(v.verdict)];
       r.rh += v.by_routh_hurwitz;
       if (!r.runs.empty() && r.runs.back().verdict == v.verdict)
         r.runs.back().last = i;
       else
         r.runs.push_back(detail::VerdictRun{v.verdict, i, i});
+    };
+    const std::size_t a = c * chunk, b = std::min(points, a + chunk);
+    std::size_t i = a;
+    if constexpr (detail::verdicts_in_pairs<VerdictAt>) {
+      for (; i + 1 < b; i += 2) {
+        const std::array<FastVerdict, 2> v =
+            verdict_at(detail::linspace_point(lo, hi, points, i), detail::linspace_point(lo, hi, points, i + 1));
+        record(v[0], i);
+        record(v[1], i + 1);
+      }
     }
+    for (; i < b; ++i) record(verdict_at(detail::linspace_point(lo, hi, points, i)), i);
     results[c] = std::move(r);
   });
   std::vector<detail::VerdictRun> runs;
