@@ -3,9 +3,10 @@
 // fallback to the eigenvalue verdict (stability.hpp, classify) where that is ill-conditioned.
 //
 // Method (fixed size N, no heap allocation):
-//  1. A is scaled by a power of two, s = 2^k in (max |a_ij|, 2 max |a_ij|] (exact: the verdict and every relative
-//     quantity are unchanged), and reduced to upper Hessenberg form H (elimination with pivoting,
-//     elimination_hessenberg below; Householder reduction gave the same verdicts at twice the cost).
+//  1. A is scaled by a power of two, s = 2^k in (max |a_ij|, 2 max |a_ij|] (exact: the verdict and
+//     every relative quantity are unchanged), and reduced to upper Hessenberg form H (elimination
+//     with pivoting, elimination_hessenberg below; Householder reduction gave the same verdicts at
+//     twice the cost).
 //  2. det(s I - H) by the Hessenberg recurrence (Wilkinson, "The algebraic eigenvalue problem",
 //     Ch. 7; 1-based indices):
 //       p_0 = 1,  p_k(s) = (s - h_kk) p_{k-1}(s) - sum_{i<k} h_ik (prod_{j=i+1..k} h_{j,j-1}) p_{i-1}(s),
@@ -39,6 +40,8 @@
 //     of magnitude away from the band. None holds (a root near zero, a_N ~ 0): eigenvalues. (On
 //     the 2001-point default grids, Cauchy and the steps of 10 leave 7 instead of 45 (39) points
 //     and 5 instead of 13 (38) points to eigenvalues than Fujiwara with f = 1, 1e-2, 1e-4.)
+//  Steps 2-4 run on one matrix or, in stability_verdict_pair, on two at once in the lanes of one
+//  SSE2 register (same operations per lane, so the same verdicts as two single calls).
 //  Inconclusive -> eigenvalues<N>() and classify() (identical to the eigenvalue verdict). Tested
 //  against the eigenvalue verdict on random and on near-marginal matrices with fixed seeds
 //  (tests/core/test_routh_hurwitz.cpp).
@@ -113,7 +116,7 @@ inline void elimination_hessenberg_rows(Square<N>& h) {
 
 // Lanes: the recurrence and the Routh array below run on one matrix (V = double) or on two at
 // once (V = Pair, two doubles in one SSE2 register, a GCC/Clang vector extension): two grid points
-// of a scan share every instruction (measured: 6x6 verdicts about 20 % faster per point).
+// of a scan share every instruction (the (39) scan benchmark went from 4.2 to 5.2M points/s).
 typedef double Pair __attribute__((vector_size(16)));
 
 template <class V>

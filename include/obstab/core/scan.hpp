@@ -1,6 +1,6 @@
 #pragma once
 // Streaming stability-only scans of long one-parameter grids: verdicts only (no eigenvalues kept,
-// no per-point storage), threads over contiguous chunks, boundaries refined by bisection.
+// no per-point storage), threads over contiguous chunks, boundaries refined by a bracketing search.
 //
 // Memory: O(number of verdict runs + chunks), independent of the number of grid points (a
 // 10^7-point scan keeps a few kB when the verdict changes a few times).
@@ -8,13 +8,14 @@
 // Semantics (compared with stability_intervals(), which stores alpha and the verdict per point):
 //  - the grid is linspace(lo, hi, points) (same formula as core::linspace), generated on the fly;
 //  - unstable / marginal intervals are the maximal runs of that verdict; an end strictly inside
-//    the grid is refined by bisection on the predicate "verdict == run's verdict" between the
-//    run's end point and its neighbour (to options.tolerance); a single marginal point between a
-//    stable and an unstable neighbour is a transversal crossing (not reported; the unstable end
-//    is bisected across it), exactly as in stability_intervals();
+//    the grid is refined on the predicate "verdict == run's verdict" between the run's end point
+//    and its neighbour, to a bracket of width options.tolerance (bisection with secant steps on
+//    alpha -+ m where the eigenvalue fallback supplies them, src/core/scan.cpp); a single marginal
+//    point between a stable and an unstable neighbour is a transversal crossing (not reported;
+//    the unstable end is searched across it), exactly as in stability_intervals();
 //  - difference: where stability_intervals() bisects on alpha > 0 (the root of alpha), the scan
-//    bisects on the verdict, whose edge is the edge of the marginal band |alpha| <= tau
-//    max(1, |lambda|). The two ends differ by at most the bisection tolerance plus the width of
+//    searches on the verdict, whose edge is the edge of the marginal band |alpha| <= tau
+//    max(1, |lambda|). The two ends differ by at most the tolerance plus the width of
 //    that band in p (tau max(1,|lambda|) / |d alpha / dp|, ~1e-12 p.u. for the PMSM loops).
 #include <algorithm>
 #include <array>
