@@ -426,8 +426,9 @@ double verdict_scale(const Eigen::Matrix<double, N, N>& A) {
 template <int N>
 double conditioning_threshold(const CharacteristicPolynomial<N>& poly, double scale, double marginal_tolerance) {
   const double r1 = 1e3 * marginal_tolerance / 1e-6;  // original units
+  const double scale_inv = 1.0 / scale;               // a power of two: r1 f / scale exactly
   for (const double f : {1.0, 1e-1, 1e-2, 1e-3, 1e-4})
-    if (roots_at_least<N>(poly, r1 * f / scale))
+    if (roots_at_least<N>(poly, r1 * f * scale_inv))
       return r1 > 0.0 ? std::max(1e-6, 1e3 * marginal_tolerance * std::max(1.0, 1.0 / (r1 * f))) : 1e-6;
   return 0.0;
 }
