@@ -244,11 +244,12 @@ void parallel_for(std::size_t n, int threads_requested, const std::function<void
     for (std::size_t i = 0; i < n; ++i) body(i);
     return;
   }
-  // Guided self-scheduling: each grab takes a quarter of the remaining items per thread, at least
+  // Guided self-scheduling: each grab takes 1/16 of the remaining items per thread, at least
   // min_block. Neighbouring items stay with one thread (blocks of single items let two threads
   // write neighbouring results on the same cache lines: 2 threads gave 1.50x instead of 1.88x on
-  // the long scan), and the last blocks are small, so no thread waits long for the other at the
-  // end (fixed blocks of n / (16 threads) could leave one thread a block, 6 % of its work, alone).
+  // the long scan), no block is larger than the fixed n / (16 threads) blocks used before (a
+  // thread preempted while it holds a block delays the end by up to that block, and these VMs do
+  // preempt), and the last blocks are small, so no thread waits long for the other at the end.
   const std::size_t min_block = std::max<std::size_t>(1, n / (64 * threads));
   std::atomic<std::size_t> next{0};
   std::vector<std::exception_ptr> errors(threads);
@@ -259,7 +260,7 @@ void parallel_for(std::size_t n, int threads_requested, const std::function<void
       try {
         std::size_t a = next.load();
         while (a < n) {
-          const std::size_t size = std::max(min_block, (n - a) / (4 * threads));
+          const std::size_t size = std::max(min_block, (n - a) / (16 * threads));
           if (!next.compare_exchange_weak(a, a + size)) continue;  // a reloaded: retry
           const std::size_t b = std::min(n, a + size);
           for (std::size_t i = a; i < b; ++i) body(i);

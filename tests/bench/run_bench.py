@@ -17,7 +17,8 @@ equal `obstab pmsm poles --format csv` (1e-9 relative) at several speeds.
 
 The machines are shared: absolute numbers are noisy; only ratios from one invocation count. The
 ratios to numpy come from 7 rounds of [numpy loop, numpy batched, obstab's (38) locus and
-eigenvalues-only benchmarks] back to back (median of the per-round ratios), all pinned to the CPU
+eigenvalues-only benchmarks] back to back (numpy: fastest of 3 repeats per round; median of the
+per-round ratios), all pinned to the CPU
 on which numpy runs fastest (probed first: the CPUs of a VM need not be alike); the obstab benchmarks
 run with 5 repetitions in random interleaving (medians), so that the ratios between them are not
 skewed by a slow spell that hits only some of them.
@@ -220,10 +221,10 @@ def paired_numpy_rounds(bench, cfg, points, rounds, quick):
         best_cpu = max(probe, key=probe.get)
         os.sched_setaffinity(0, {best_cpu})
     for _ in range(rounds):
-        # 3 repeats each, median: the first pass after the obstab run is up to 1.5x slower
-        # (cold caches), which would flatter obstab
+        # 3 repeats each, the fastest: numpy's speed on these VMs drops by up to 1.6x at times
+        # while obstab's does not, which would flatter obstab
         rl, rb = numpy_timings(cfg, points, 3)
-        nl, nb = statistics.median(rl), statistics.median(rb)
+        nl, nb = max(rl), max(rb)
         args = [bench, "--benchmark_format=json", "--benchmark_filter=^(BM_PoleLocus/flux38|BM_EigenvaluesOnly38)/",
                 f"--benchmark_min_time={0.05 if quick else 0.3}"]
         got = {b["name"]: b["points_per_s"] for b in json.loads(run(args))["benchmarks"]}
