@@ -18,10 +18,9 @@ equal `obstab pmsm poles --format csv` (1e-9 relative) at several speeds.
 The machines are shared: absolute numbers are noisy; only ratios from one invocation count. The
 ratios to numpy come from 7 rounds of [numpy loop, numpy batched, obstab's (38) locus and
 eigenvalues-only benchmarks] back to back (numpy: fastest of 3 repeats per round; median of the
-per-round ratios), all pinned to the CPU
-on which numpy runs fastest (probed first: the CPUs of a VM need not be alike); the obstab benchmarks
-run with 5 repetitions in random interleaving (medians), so that the ratios between them are not
-skewed by a slow spell that hits only some of them.
+per-round ratios), all pinned to the CPU on which numpy runs fastest (probed first: the CPUs of a
+VM need not be alike); the obstab benchmarks run with 5 repetitions in random interleaving
+(medians), so that the ratios between them are not skewed by a slow spell that hits only some.
 """
 import argparse
 import json
