@@ -52,11 +52,16 @@ struct Overloaded : F... {
 template <class... F>
 Overloaded(F...) -> Overloaded<F...>;
 
+// x * 0 is 0 for finite x and NaN for inf or NaN: one vectorised sum instead of allFinite()'s
+// comparisons per entry (this runs at every point of a scan)
+template <class Matrix>
+bool all_finite(const Matrix& A) {
+  return std::isfinite((A.array() * 0.0).sum());
+}
+
 template <class Matrix>
 void check_finite(const Matrix& A, double speed_pu) {
-  // x * 0 is 0 for finite x and NaN for inf or NaN: one vectorised sum instead of allFinite()'s
-  // comparisons per entry (this runs at every point of a scan)
-  if (!std::isfinite((A.array() * 0.0).sum()))
+  if (!all_finite(A))
     throw InputError("stability: A at p = " + std::to_string(speed_pu) +
                      " has a non-finite entry: every entry must be finite");
 }
@@ -153,7 +158,7 @@ core::StabilityMap speed_current_map(const AnalysisSetup& setup, const std::vect
   const double mt = options.marginal_tolerance;
   const auto classify_at = [&](std::size_t i, std::size_t j, const auto& A) {
     constexpr int N = std::decay_t<decltype(A)>::RowsAtCompileTime;
-    if (!std::isfinite((A.array() * 0.0).sum()))  // all finite (see check_finite)
+    if (!all_finite(A))
       throw InputError("stability: A at (p1, p2) = (" + std::to_string(speeds_pu[i]) + ", " +
                        std::to_string(currents_pu[j]) + ") has a non-finite entry: every entry must be finite");
     const core::SpectrumVerdict v = core::classify_values(core::eigenvalues<N>(A), mt);

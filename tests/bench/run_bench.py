@@ -236,8 +236,8 @@ def paired_numpy_rounds(bench, cfg, points, rounds, quick):
     if cpus:
         os.sched_setaffinity(0, set(cpus))
     med = statistics.median
-    return {"cpu": best_cpu, "numpy_loop_by_cpu": probe, "numpy_loop": loop, "numpy_batched": batched, "vs_loop": med(r_loop), "vs_batched": med(r_batched),
-            "eig_vs_batched": med(r_eig), "rounds": rounds}
+    return {"cpu": best_cpu, "numpy_loop_by_cpu": probe, "numpy_loop": loop, "numpy_batched": batched,
+            "vs_loop": med(r_loop), "vs_batched": med(r_batched), "eig_vs_batched": med(r_eig)}
 
 
 def run_obstab_bench(bench, quick):
