@@ -106,4 +106,25 @@ std::vector<std::string> messages(const std::vector<PlausibilityFinding>& findin
   return out;
 }
 
+ChangedKeys user_set_keys(const io::Config& config) {
+  return [&config](const std::string& key) { return config.has(key) && config.origin(key) != "default"; };
+}
+
+void register_plausibility(io::Schema& schema, const std::string& family, ConfigImpossibility impossibility,
+                           ConfigPlausibility plausibility, ConfigChangedKeys changed_keys) {
+  schema.add_check(family + " motor data physically possible",
+                   [impossibility, changed_keys](const io::Config& c) -> std::string {
+                     PlausibilityFinding f = impossibility(c, changed_keys(c));
+                     if (f.key.empty()) return "";
+                     take_config_value(f, c);
+                     const std::string origin = c.origin(f.key);
+                     return (origin == "default" ? std::string() : origin + ": ") + f.message();
+                   });
+  schema.add_advisory(family + " motor data plausible", [plausibility, changed_keys](const io::Config& c) {
+    std::vector<PlausibilityFinding> findings = plausibility(c, changed_keys(c));
+    for (PlausibilityFinding& f : findings) take_config_value(f, c);
+    return messages(findings);
+  });
+}
+
 }  // namespace obstab::core

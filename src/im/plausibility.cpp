@@ -109,26 +109,19 @@ core::PlausibilityFinding impossibility(const MotorParameters& m, const core::Ch
 }
 
 void register_plausibility(io::Schema& s) {
-  // A key counts as set by the user when its value does not come from the embedded defaults;
-  // im.L_sigma is ignored (so never counts) when im.L_s and im.L_r are given.
+  // im.L_sigma is ignored (so never counts as set) when im.L_s and im.L_r are given.
   const auto changed_keys = [](const io::Config& c) -> core::ChangedKeys {
-    return [&c](const std::string& key) {
+    return [&c, user_set = core::user_set_keys(c)](const std::string& key) {
       if (key == "im.L_sigma" && c.has("im.L_s")) return false;
-      return c.has(key) && c.origin(key) != "default";
+      return user_set(key);
     };
   };
-  s.add_check("im motor data physically possible", [changed_keys](const io::Config& c) -> std::string {
-    core::PlausibilityFinding f = impossibility(read_motor(c), changed_keys(c));
-    if (f.key.empty()) return "";
-    core::take_config_value(f, c);
-    const std::string origin = c.origin(f.key);
-    return (origin == "default" ? std::string() : origin + ": ") + f.message();
-  });
-  s.add_advisory("im motor data plausible", [changed_keys](const io::Config& c) {
-    auto findings = plausibility(read_motor(c), changed_keys(c), read_rotor_flux(c));
-    for (auto& f : findings) core::take_config_value(f, c);
-    return core::messages(findings);
-  });
+  core::register_plausibility(
+      s, "im", [](const io::Config& c, const core::ChangedKeys& changed) { return impossibility(read_motor(c), changed); },
+      [](const io::Config& c, const core::ChangedKeys& changed) {
+        return plausibility(read_motor(c), changed, read_rotor_flux(c));
+      },
+      changed_keys);
 }
 
 }  // namespace obstab::im

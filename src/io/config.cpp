@@ -1,4 +1,5 @@
 #include "obstab/io/config.hpp"
+#include "obstab/io/file.hpp"
 
 #include <fmt/format.h>
 
@@ -6,14 +7,11 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <iterator>
 #include <limits>
 #include <set>
 #include <sstream>
 #include <stdexcept>
-#include <system_error>
 #include <toml++/toml.h>
 
 namespace obstab::io {
@@ -574,37 +572,7 @@ constexpr std::size_t kMaxConfigFileBytes = 16u * 1024u * 1024u;
 }  // namespace
 
 void Config::merge_file(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw InputError("--config " + path + ": is a directory, expected a TOML file");
-  }
-  // Only regular files: a device (/dev/zero) reads without end and a FIFO without a writer blocks
-  // on open. The type is checked without opening the file. A missing file falls through to the
-  // open below, which names the reason.
-  const std::filesystem::file_status status = std::filesystem::status(path, ec);
-  if (!ec && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
-    throw InputError("--config " + path + ": not a regular file (a device, FIFO or socket); expected a TOML file");
-  }
-  errno = 0;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    const int err = errno;
-    throw InputError("--config " + path + ": cannot read the file (" +
-                     (err ? std::generic_category().message(err) : std::string("open failed")) + ")");
-  }
-  // Read in chunks, at most kMaxConfigFileBytes + 1 bytes (also if the file grows meanwhile).
-  std::string text;
-  char chunk[65536];
-  while (in && text.size() <= kMaxConfigFileBytes) {
-    in.read(chunk, sizeof chunk);
-    text.append(chunk, static_cast<std::size_t>(in.gcount()));
-  }
-  if (in.bad()) throw InputError("--config " + path + ": cannot read the file (read error)");
-  if (text.size() > kMaxConfigFileBytes) {
-    throw InputError(fmt::format("--config {}: the file is larger than {} bytes (16 MiB), the limit for a "
-                                 "configuration file",
-                                 path, kMaxConfigFileBytes));
-  }
+  const std::string text = read_capped_regular_file(path, kMaxConfigFileBytes, "--config", "configuration file");
   merge_toml(text, path);
   files_.push_back(path);
 }

@@ -39,29 +39,27 @@ Keys candidates(const MotorParameters& m) {
   return k;
 }
 
-// Voltage magnitude of the steady state at the rated point: rated speed omega_B and rated current
-// I_B on MTPA, u_s = R_s i_s + omega J psi_s (rotor coordinates, d/dt = 0).
-// Data so far out of range that the operating point overflows need an infinite voltage.
-double rated_point_voltage(const MotorParameters& m) {
+// The MTPA steady state at the rated point: rated speed omega_B and rated current I_B.
+//  - voltage: |u_s| with u_s = R_s i_s + omega J psi_s (rotor coordinates, d/dt = 0);
+//  - torque: the MTPA torque at the rated current.
+// Data so far out of range that the operating point overflows give infinite values.
+struct RatedMtpaPoint {
+  double voltage = std::numeric_limits<double>::infinity();
+  double torque = std::numeric_limits<double>::infinity();
+};
+
+RatedMtpaPoint rated_mtpa_point(const MotorParameters& m) {
+  RatedMtpaPoint out;
   try {
     const OperatingPoint op = mtpa_operating_point(m, 1.0, 1.0);
     const double u_d = m.R_s * op.i_s0(0) - op.omega_m0 * op.psi_s0(1);
     const double u_q = m.R_s * op.i_s0(1) + op.omega_m0 * op.psi_s0(0);
     const double u = std::hypot(u_d, u_q);
-    return std::isfinite(u) ? u : std::numeric_limits<double>::infinity();
+    if (std::isfinite(u)) out.voltage = u;
+    if (std::isfinite(op.T_e0)) out.torque = op.T_e0;
   } catch (const std::exception&) {
-    return std::numeric_limits<double>::infinity();
   }
-}
-
-// The MTPA torque at the rated current; infinite when the operating point overflows.
-double rated_mtpa_torque(const MotorParameters& m) {
-  try {
-    const double t = mtpa_operating_point(m, 1.0, 1.0).T_e0;
-    return std::isfinite(t) ? t : std::numeric_limits<double>::infinity();
-  } catch (const std::exception&) {
-    return std::numeric_limits<double>::infinity();
-  }
+  return out;
 }
 
 // The rated mechanical power T_N omega_m,N = T_N omega_B / p (W).
@@ -84,11 +82,11 @@ std::vector<core::PlausibilityFinding> plausibility(const MotorParameters& m, co
   c.range("psi_pm omega_B / U_B", m.psi_pm * b.omega_B / b.U_B, 0.3, 1.5, {k.psi_pm, k.f_N, k.U_N});
   c.range("omega_B L_d / R_s", b.omega_B * m.L_d / m.R_s, 0.3, 500.0, {core::flipped(k.R_s), k.L_d, k.f_N});
   c.range("L_d I_B / psi_pm", m.L_d * b.I_B / m.psi_pm, 0.03, 3.0, {k.L_d, core::flipped(k.psi_pm), k.I_N});
-  const double T_mtpa = rated_mtpa_torque(m);
-  c.range("T_N / T_MTPA(I_B)", m.T_N / T_mtpa, 0.25, 1.3, {k.T_N, core::flipped(k.psi_pm), k.I_N, k.p, k.L_d, k.L_q});
+  const RatedMtpaPoint rated = rated_mtpa_point(m);
+  c.range("T_N / T_MTPA(I_B)", m.T_N / rated.torque, 0.25, 1.3, {k.T_N, core::flipped(k.psi_pm), k.I_N, k.p, k.L_d, k.L_q});
   c.range("T_N omega_B / (p sqrt(3) U_N I_N)", rated_power(m, b) / (std::sqrt(3.0) * m.U_N * m.I_N), 0.1, 1.0,
           {k.T_N, k.f_N, k.p, k.U_N, k.I_N});
-  c.range("|u_s| / U_B at rated speed and current on MTPA", rated_point_voltage(m) / b.U_B, 0.4, 1.5,
+  c.range("|u_s| / U_B at rated speed and current on MTPA", rated.voltage / b.U_B, 0.4, 1.5,
           {k.U_N, k.f_N, k.psi_pm, k.L_q, k.L_d, k.R_s, k.I_N});
   c.range("J omega_B / (p T_N) (s)", m.J * b.omega_B / (m.pole_pairs * m.T_N), 5e-4, 100.0,
           {k.J, k.T_N, k.f_N, k.p});
@@ -109,28 +107,15 @@ core::PlausibilityFinding impossibility(const MotorParameters& m, const core::Ch
         {k.T_N, k.f_N, k.U_N, k.I_N, k.p}, changed);
     if (!f.key.empty()) return f;
   }
-  return core::limit_error("|u_s| / U_B at rated speed and current on MTPA", rated_point_voltage(m) / b.U_B, 1e4,
+  return core::limit_error("|u_s| / U_B at rated speed and current on MTPA", rated_mtpa_point(m).voltage / b.U_B, 1e4,
                            "no motor needs 10^4 times its rated voltage at its rated point",
                            {k.psi_pm, k.L_q, k.L_d, k.R_s, k.I_N, k.U_N, k.f_N}, changed);
 }
 
 void register_plausibility(io::Schema& s) {
-  // A key counts as set by the user when its value does not come from the embedded defaults.
-  const auto changed_keys = [](const io::Config& c) -> core::ChangedKeys {
-    return [&c](const std::string& key) { return c.has(key) && c.origin(key) != "default"; };
-  };
-  s.add_check("pmsm motor data physically possible", [changed_keys](const io::Config& c) -> std::string {
-    core::PlausibilityFinding f = impossibility(read_motor(c), changed_keys(c));
-    if (f.key.empty()) return "";
-    core::take_config_value(f, c);
-    const std::string origin = c.origin(f.key);
-    return (origin == "default" ? std::string() : origin + ": ") + f.message();
-  });
-  s.add_advisory("pmsm motor data plausible", [changed_keys](const io::Config& c) {
-    auto findings = plausibility(read_motor(c), changed_keys(c));
-    for (auto& f : findings) core::take_config_value(f, c);
-    return core::messages(findings);
-  });
+  core::register_plausibility(
+      s, "pmsm", [](const io::Config& c, const core::ChangedKeys& changed) { return impossibility(read_motor(c), changed); },
+      [](const io::Config& c, const core::ChangedKeys& changed) { return plausibility(read_motor(c), changed); });
 }
 
 }  // namespace obstab::pmsm

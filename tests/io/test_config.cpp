@@ -7,6 +7,8 @@
 #include <string>
 
 #include "obstab/io/config.hpp"
+#include "obstab/io/file.hpp"
+#include "obstab/sim/scenario.hpp"
 
 #include <sys/stat.h>
 
@@ -229,6 +231,27 @@ TEST_CASE("non-regular files are refused without being opened", "[io][config]") 
   // A character device that reads without end (only its type is looked at).
   CHECK_THAT(message_of([&] { Config::load(s, "/dev/zero", {}); }),
              Equals("--config /dev/zero: not a regular file (a device, FIFO or socket); expected a TOML file"));
+}
+
+TEST_CASE("read_capped_regular_file: the cap, the label and the kind of file in every message", "[io][config]") {
+  using obstab::io::read_capped_regular_file;
+  const TempFile ten("test_read_capped_10.txt", "0123456789");
+  CHECK(read_capped_regular_file(ten.path, 10, "--in", "list") == "0123456789");  // exactly the cap
+  CHECK(read_capped_regular_file(ten.path, 64, "--in", "list") == "0123456789");
+  // one byte over a cap that is not whole MiB: the size in bytes only
+  CHECK_THAT(message_of([&] { read_capped_regular_file(ten.path, 9, "--in", "list"); }),
+             Equals("--in test_read_capped_10.txt: the file is larger than 9 bytes, the limit for a list"));
+  CHECK_THAT(message_of([&] { read_capped_regular_file(".", 9, "--in", "list"); }),
+             Equals("--in .: is a directory, expected a TOML file"));
+  CHECK_THAT(message_of([&] { read_capped_regular_file("/dev/null", 9, "--in", "list"); }),
+             Equals("--in /dev/null: not a regular file (a device, FIFO or socket); expected a TOML file"));
+  CHECK_THAT(message_of([&] { read_capped_regular_file("no_such_file.txt", 9, "--in", "list"); }),
+             Equals("--in no_such_file.txt: cannot read the file (No such file or directory)"));
+  // The scenario reader goes through it with its option as the label.
+  CHECK_THAT(message_of([&] { obstab::sim::read_scenario_file(".", "pmsm", "--scenario-file"); }),
+             Equals("--scenario-file .: is a directory, expected a TOML file"));
+  CHECK_THAT(message_of([&] { obstab::sim::read_scenario_file("/dev/zero", "pmsm", "--scenario-file"); }),
+             Equals("--scenario-file /dev/zero: not a regular file (a device, FIFO or socket); expected a TOML file"));
 }
 
 TEST_CASE("configuration files are read up to 16 MiB", "[io][config]") {

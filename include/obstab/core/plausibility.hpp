@@ -24,6 +24,7 @@
 
 namespace obstab::io {
 class Config;
+class Schema;
 }
 
 namespace obstab::core {
@@ -94,5 +95,20 @@ void take_config_value(PlausibilityFinding& finding, const io::Config& config);
 
 // The findings' messages, one per finding.
 std::vector<std::string> messages(const std::vector<PlausibilityFinding>& findings);
+
+// The keys the user set in a configuration: a key counts as set when its value does not come from
+// the embedded defaults. The configuration must outlive the returned function.
+ChangedKeys user_set_keys(const io::Config& config);
+
+// How a motor module's checks see a configuration.
+using ConfigChangedKeys = std::function<ChangedKeys(const io::Config&)>;
+using ConfigImpossibility = std::function<PlausibilityFinding(const io::Config&, const ChangedKeys&)>;
+using ConfigPlausibility = std::function<std::vector<PlausibilityFinding>(const io::Config&, const ChangedKeys&)>;
+
+// Registers "<family> motor data physically possible" (a check: the impossibility finding, prefixed
+// with the origin of its key unless that is the defaults) and "<family> motor data plausible" (an
+// advisory: the plausibility findings), both with the configuration's values of the keys they name.
+void register_plausibility(io::Schema& schema, const std::string& family, ConfigImpossibility impossibility,
+                           ConfigPlausibility plausibility, ConfigChangedKeys changed_keys = user_set_keys);
 
 }  // namespace obstab::core
