@@ -1,10 +1,12 @@
 find_package(Catch2 2 REQUIRED)
-# One Catch2 executable for the unit tests of every layer (tests/<layer>/*.cpp).
+# One Catch2 executable for the unit tests of every layer (tests/<layer>/*.cpp), with the shared
+# test utilities of tests/support (its allocation counter replaces malloc in this executable).
 file(GLOB_RECURSE OBSTAB_TEST_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/pmsm/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/im/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/tune/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/testing/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/property/*.cpp)
+     ${CMAKE_CURRENT_SOURCE_DIR}/testing/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/property/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 # Catch2's main (tests/test_main.cpp: Catch2's own implementation, no obstab code) compiled once
 # for both executables, without optimisation and without sanitizer instrumentation: 25 s of -O3
 # (46 s of clang -O1 with ASan + UBSan + fuzzer coverage) become about 10 s. The test sources

@@ -4,6 +4,8 @@
 
 #include "reproduce.hpp"
 
+#include "../support/motors.hpp"
+
 using namespace obstab;
 using namespace obstab::cli;
 
@@ -36,9 +38,8 @@ TEST_CASE("reproduce grades a paper's statement only for that paper's motor, per
   CHECK(paper.claims()[1].verdict == Verdict::Partial);
 
   // the small IPMSM with the paper's induction motor
-  const io::Config ipm = io::Config::load(
-      cli.schema(), "", {"pmsm.R_s=1.2", "pmsm.L_d=0.020", "pmsm.L_q=0.045", "pmsm.psi_pm=0.38", "pmsm.pole_pairs=4",
-                         "pmsm.U_N=400", "pmsm.I_N=5", "pmsm.f_N=100", "pmsm.T_N=16", "pmsm.J=0.005"});
+  const io::Config ipm =
+      io::Config::load(cli.schema(), "", test_support::sets_of(test_support::small_ipmsm()));
   Reproduction own("out", "out/config.toml", ipm, true);
   CHECK_FALSE(own.paper_motor("001"));
   CHECK(own.paper_motor("002"));

@@ -10,6 +10,8 @@
 #include "obstab/pmsm/motor.hpp"
 #include "speeds.hpp"
 
+#include "../support/motors.hpp"
+
 using obstab::cli::Damping;
 using obstab::cli::pole_damping;
 using obstab::cli::SpeedConversion;
@@ -37,21 +39,19 @@ TEST_CASE("speeds: r/min per p.u. is 60 f_N / pole pairs of the configured motor
   CHECK(table1.convert(1800.0, SpeedUnit::rpm, SpeedUnit::pu) == 1.0);
 
   // small IPMSM, 100 Hz, 4 pole pairs: 60 * 100 / 4 = 1500 r/min; 750 r/min = 0.5 p.u.
-  obstab::pmsm::MotorParameters ipmsm;
-  ipmsm.f_N = 100.0;
-  ipmsm.pole_pairs = 4;
+  const obstab::pmsm::MotorParameters ipmsm = obstab::test_support::small_ipmsm();
   CHECK(SpeedConversion::of(ipmsm).convert(750.0, SpeedUnit::rpm, SpeedUnit::pu) == 0.5);
   // large surface PMSM, 50 Hz, 5 pole pairs: 60 * 50 / 5 = 600 r/min; 0.25 p.u. = 150 r/min
-  obstab::pmsm::MotorParameters spmsm;
-  spmsm.f_N = 50.0;
-  spmsm.pole_pairs = 5;
+  const obstab::pmsm::MotorParameters spmsm = obstab::test_support::large_spmsm();
   CHECK(SpeedConversion::of(spmsm).rpm_per_pu() == 600.0);
   CHECK(SpeedConversion::of(spmsm).convert(0.25, SpeedUnit::pu, SpeedUnit::rpm) == 150.0);
-  // 2.2 kW and 30 kW IMs, 50 Hz, 4 poles: 60 * 50 / 2 = 1500 r/min; 1430 r/min = 1430/1500 p.u.
-  obstab::im::MotorParameters im22;
-  im22.f_N = 50.0;
-  im22.poles = 4;
-  CHECK(SpeedConversion::of(im22).convert(1430.0, SpeedUnit::rpm, SpeedUnit::pu) == Approx(0.953333333333333));
+  // 2.2 kW and 30 kW IMs, 50 Hz, 4 poles: 60 * 50 / 2 = 1500 r/min; 1430 r/min = 1430/1500 p.u.,
+  // 1475 r/min = 1475/1500 p.u.
+  const obstab::im::MotorParameters im22 = obstab::test_support::im_2k2();
+  CHECK(SpeedConversion::of(im22).convert(im22.rated_rpm, SpeedUnit::rpm, SpeedUnit::pu) == Approx(0.953333333333333));
+  CHECK(SpeedConversion::of(obstab::test_support::im_30k()).rpm_per_pu() == 1500.0);
+  CHECK(SpeedConversion::of(obstab::test_support::im_30k()).convert(1475.0, SpeedUnit::rpm, SpeedUnit::pu) ==
+        Approx(0.983333333333333));
   // the same p.u. speed is the same electrical angular speed 2 pi f_N p.u. on the motor's own scale
   CHECK(im22.rpm_to_electrical(SpeedConversion::of(im22).convert(0.5, SpeedUnit::pu, SpeedUnit::rpm)) ==
         Approx(0.5 * 2 * obstab::pmsm::pi * 50.0));

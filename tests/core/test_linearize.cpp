@@ -5,7 +5,10 @@
 
 #include "obstab/core/linearize.hpp"
 
+#include "../support/matrix_compare.hpp"
+
 using namespace obstab::core;
+using obstab::test_support::compare_matrices;
 
 namespace {
 
@@ -60,7 +63,7 @@ TEST_CASE("AutoDiff linearisation of the pendulum equals the closed-form Jacobia
     u0 << th(rng);
     const Linearization lin = linearize(p, x0, u0);
     // Closed form: exact up to rounding (1e-13 absolute, entries O(10)).
-    CHECK((lin.A - p.A(x0(0))).cwiseAbs().maxCoeff() < 1e-13);
+    CHECK(compare_matrices(lin.A, p.A(x0(0)), 1e-13));
     CHECK(lin.B(0, 0) == 0.0);  // theta' = omega does not involve u
     CHECK(lin.B(1, 0) == Approx(1.0 / (p.m * p.l * p.l)).epsilon(1e-14));
     CHECK(lin.f0(0) == Approx(x0(1)).epsilon(1e-15));
@@ -79,7 +82,7 @@ TEST_CASE("AutoDiff linearisation of the Lorenz system equals the closed-form Ja
   for (int k = 0; k < 20; ++k) {
     const Eigen::Vector3d x(r(rng), r(rng), r(rng) + 20.0);
     const Linearization lin = linearize(lz, Eigen::VectorXd(x), Eigen::VectorXd::Constant(1, 0.5));
-    CHECK((lin.A - lz.A(x)).cwiseAbs().maxCoeff() < 1e-12);  // exact up to rounding
+    CHECK(compare_matrices(lin.A, lz.A(x), 1e-12));  // exact up to rounding
     CHECK(lin.B(0, 0) == 1.0);
     CHECK(lin.B(1, 0) == 0.0);  // f(1) does not involve u: empty derivative -> zero row entry
     CHECK(lin.B(2, 0) == 0.0);
@@ -104,8 +107,8 @@ TEST_CASE("central differences agree with AutoDiff to about 1e-7 relative", "[co
     const auto fd = linearize_numeric(lz, x, u);
     // Central differences: error ~ eps^(2/3) * |f'''| scale; 1e-7 relative to max(1, |J|).
     const double scale = std::max(1.0, ad.A.cwiseAbs().maxCoeff());
-    CHECK((ad.A - fd.A).cwiseAbs().maxCoeff() < 1e-7 * scale);
-    CHECK((ad.B - fd.B).cwiseAbs().maxCoeff() < 1e-7);
+    CHECK(compare_matrices(ad.A, fd.A, 1e-7 * scale));
+    CHECK(compare_matrices(ad.B, fd.B, 1e-7));
     CHECK((ad.f0 - fd.f0).norm() == 0.0);  // both evaluate f(x0, u0) with doubles
 
     Eigen::VectorXd xp(2), up(1);
@@ -113,8 +116,8 @@ TEST_CASE("central differences agree with AutoDiff to about 1e-7 relative", "[co
     up << r(rng);
     const auto adp = linearize(pd, xp, up);
     const auto fdp = linearize_numeric(pd, xp, up);
-    CHECK((adp.A - fdp.A).cwiseAbs().maxCoeff() < 1e-7 * std::max(1.0, adp.A.cwiseAbs().maxCoeff()));
-    CHECK((adp.B - fdp.B).cwiseAbs().maxCoeff() < 1e-7);
+    CHECK(compare_matrices(adp.A, fdp.A, 1e-7 * std::max(1.0, adp.A.cwiseAbs().maxCoeff())));
+    CHECK(compare_matrices(adp.B, fdp.B, 1e-7));
   }
 }
 
@@ -136,9 +139,9 @@ TEST_CASE("jacobian of a vector function with more outputs than inputs", "[core]
   const Eigen::MatrixXd J = jacobian(f, x);
   Eigen::MatrixXd want(4, 2);
   want << x(1), x(0), std::cos(x(0)), 0, 0, std::exp(x(1)), 2 * x(0), 0;
-  CHECK((J - want).cwiseAbs().maxCoeff() < 1e-15);
+  CHECK(compare_matrices(J, want, 1e-15));
   const Eigen::MatrixXd Jn = jacobian_numeric(f, x);
-  CHECK((J - Jn).cwiseAbs().maxCoeff() < 1e-8);  // central differences, entries O(1)
+  CHECK(compare_matrices(J, Jn, 1e-8));  // central differences, entries O(1)
 }
 
 TEST_CASE("linearize rejects non-finite points and wrong output sizes", "[core][linearize]") {
@@ -163,9 +166,9 @@ TEST_CASE("fixed-size AutoDiff linearisation equals the dynamic one", "[core][li
     u << r(rng);
     const auto a = linearize(lz, x, u);
     const auto b = linearize_fixed<3, 1>(lz, x, u);
-    CHECK((a.A - b.A).cwiseAbs().maxCoeff() == 0.0);  // same operations, same rounding
-    CHECK((a.B - b.B).cwiseAbs().maxCoeff() == 0.0);
-    CHECK((a.f0 - b.f0).cwiseAbs().maxCoeff() == 0.0);
+    CHECK(compare_matrices(a.A, b.A, 0.0));  // same operations, same rounding
+    CHECK(compare_matrices(a.B, b.B, 0.0));
+    CHECK(compare_matrices(a.f0, b.f0, 0.0));
   }
   CHECK_THROWS_AS((linearize_fixed<3, 1>(lz, Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(1))),
                   obstab::InputError);

@@ -7,7 +7,10 @@
 
 #include "obstab/core/sweep.hpp"
 
+#include "../support/matrix_compare.hpp"
+
 using namespace obstab::core;
+using obstab::test_support::compare_matrices;
 using cd = std::complex<double>;
 
 namespace {
@@ -187,7 +190,7 @@ TEST_CASE("fixed-size and complex sweeps agree with the dynamic one", "[core][sw
         return A;
       },
       grid);
-  CHECK((fixed.eigenvalues - dyn.eigenvalues).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK(compare_matrices(fixed.eigenvalues, dyn.eigenvalues, 1e-12));
   // Complex builder j p - 1 (scalar): the locus is the vertical line -1 + j p.
   const PoleLocus c = pole_locus_complex(
       [](double p) { return Eigen::MatrixXcd::Constant(1, 1, cd(-1.0, p)); }, grid);

@@ -3,6 +3,8 @@
 
 #include "obstab/im/config.hpp"
 
+#include "../support/motors.hpp"
+
 using namespace obstab;
 using namespace obstab::im;
 
@@ -28,15 +30,13 @@ TEST_CASE("im is_paper_motor: the motor keys equal Table I of paper 002", "[im][
     CHECK_FALSE(is_paper_motor(io::Config::load(schema, "", {other})));
   }
   // the 2.2 kW and the 30 kW motors of the test motors
-  const io::Config small = io::Config::load(
-      schema, "", {"im.U_N=400", "im.f_N=50", "im.rated_rpm=1430", "im.R_s=3.0", "im.R_r=2.2", "im.L_m=0.40",
-                   "im.L_s=0.412", "im.L_r=0.412", "im.poles=4", "im.I_N=4.8", "im.P_N=2200", "im.rotor_flux=0.94"});
+  std::vector<std::string> small_sets = test_support::sets_of(test_support::im_2k2());
+  small_sets.push_back("im.rotor_flux=0.94");
+  const io::Config small = io::Config::load(schema, "", small_sets);
   CHECK_FALSE(is_paper_motor(small));
   CHECK(motor_identity(small) ==
         "your motor (R_s = 3 Ohm, R_r = 2.2 Ohm, L_m = 400 mH, L_s = 412 mH, L_r = 412 mH, 4 poles, U_N = 400 V, "
         "f_N = 50 Hz, I_N = 4.8 A, 1430 r/min, P_N = 2200 W)");
-  CHECK_FALSE(is_paper_motor(io::Config::load(
-      schema, "", {"im.U_N=400", "im.f_N=50", "im.rated_rpm=1475", "im.R_s=0.10", "im.R_r=0.07", "im.L_m=0.030",
-                   "im.L_s=0.0312", "im.L_r=0.0312", "im.poles=4", "im.I_N=55", "im.P_N=30000"})));
+  CHECK_FALSE(is_paper_motor(io::Config::load(schema, "", test_support::sets_of(test_support::im_30k()))));
   CHECK(motor_identity(io::Config(schema)) == "paper 002, Table I");
 }

@@ -12,69 +12,15 @@
 #include "obstab/im/config.hpp"
 #include "obstab/im/plausibility.hpp"
 
+#include "../support/motors.hpp"
+
 using namespace obstab;
 using namespace obstab::im;
+using namespace obstab::test_support;
 
 namespace {
 
-// The non-paper test motors of the project (2.2 kW and 30 kW, 400 V, 50 Hz, 4 poles).
-MotorParameters im_2k2() {
-  MotorParameters m;
-  m.R_s = 3.0;
-  m.R_r = 2.2;
-  m.L_m = 0.40;
-  m.L_s = m.L_r = 0.412;
-  m.poles = 4;
-  m.f_N = 50;
-  m.U_N = 400;
-  m.I_N = 4.8;
-  m.rated_rpm = 1430;
-  m.P_N = 2200;
-  return m;
-}
-
-MotorParameters im_30k() {
-  MotorParameters m;
-  m.R_s = 0.10;
-  m.R_r = 0.07;
-  m.L_m = 0.030;
-  m.L_s = m.L_r = 0.0312;
-  m.poles = 4;
-  m.f_N = 50;
-  m.U_N = 400;
-  m.I_N = 55;
-  m.rated_rpm = 1475;
-  m.P_N = 30000;
-  return m;
-}
-
-// --set lines giving the motor with explicit L_s, L_r (P_N left out when with_P_N is false).
-std::vector<std::string> sets_of(const MotorParameters& m, bool with_P_N = true) {
-  std::vector<std::string> s = {
-      "im.R_s=" + format_value(m.R_s), "im.R_r=" + format_value(m.R_r),   "im.L_m=" + format_value(m.L_m),
-      "im.L_s=" + format_value(m.L_s), "im.L_r=" + format_value(m.L_r),   "im.poles=" + std::to_string(m.poles),
-      "im.f_N=" + format_value(m.f_N), "im.U_N=" + format_value(m.U_N),   "im.I_N=" + format_value(m.I_N),
-      "im.rated_rpm=" + format_value(m.rated_rpm)};
-  if (with_P_N) s.push_back("im.P_N=" + format_value(m.P_N));
-  return s;
-}
-
-core::ChangedKeys only(std::vector<std::string> keys) {
-  return [keys](const std::string& k) {
-    for (const auto& key : keys)
-      if (key == k) return true;
-    return false;
-  };
-}
-
-io::Config load(const std::vector<std::string>& sets) {
-  static const io::Schema schema = [] {
-    io::Schema s;
-    register_config(s);
-    return s;
-  }();
-  return io::Config::load(schema, "", sets);
-}
+io::Config load(const std::vector<std::string>& sets) { return test_support::load_config<register_config>(sets); }
 
 // Second computational path for the rated-point current: the T-equivalent circuit per phase
 // (stator R_s + j w (L_s - L_m), magnetizing j w L_m, rotor R_r / s + j w (L_r - L_m)) fed with

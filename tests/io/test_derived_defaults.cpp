@@ -13,6 +13,8 @@
 #include "obstab/sim/im_drive.hpp"
 #include "obstab/sim/pmsm_config.hpp"
 
+#include "../support/motors.hpp"
+
 using obstab::InputError;
 using obstab::io::Config;
 using obstab::io::Schema;
@@ -35,19 +37,11 @@ const Schema& schema() {
 
 Config with(const std::vector<std::string>& sets) { return Config::load(schema(), "", sets); }
 
-// The four motors of the common test rules.
-const std::vector<std::string> im_2k2 = {"im.U_N=400", "im.f_N=50", "im.rated_rpm=1430", "im.R_s=3.0",
-                                         "im.R_r=2.2", "im.L_m=0.40", "im.L_s=0.412", "im.L_r=0.412",
-                                         "im.poles=4", "im.I_N=4.8", "im.P_N=2200"};
-const std::vector<std::string> im_30k = {"im.U_N=400", "im.f_N=50", "im.rated_rpm=1475", "im.R_s=0.10",
-                                         "im.R_r=0.07", "im.L_m=0.030", "im.L_s=0.0312", "im.L_r=0.0312",
-                                         "im.poles=4", "im.I_N=55", "im.P_N=30000"};
-const std::vector<std::string> ipmsm_small = {"pmsm.R_s=1.2", "pmsm.L_d=0.020", "pmsm.L_q=0.045",
-                                              "pmsm.psi_pm=0.38", "pmsm.pole_pairs=4", "pmsm.U_N=400",
-                                              "pmsm.I_N=5", "pmsm.f_N=100", "pmsm.T_N=16", "pmsm.J=0.005"};
-const std::vector<std::string> spmsm_large = {"pmsm.R_s=0.05", "pmsm.L_d=0.002", "pmsm.L_q=0.002",
-                                              "pmsm.psi_pm=0.9", "pmsm.pole_pairs=5", "pmsm.U_N=400",
-                                              "pmsm.I_N=90", "pmsm.f_N=50", "pmsm.T_N=300", "pmsm.J=0.5"};
+// The four motors of the common test rules, as configuration lines.
+const std::vector<std::string> im_2k2 = obstab::test_support::sets_of(obstab::test_support::im_2k2());
+const std::vector<std::string> im_30k = obstab::test_support::sets_of(obstab::test_support::im_30k());
+const std::vector<std::string> ipmsm_small = obstab::test_support::sets_of(obstab::test_support::small_ipmsm());
+const std::vector<std::string> spmsm_large = obstab::test_support::sets_of(obstab::test_support::large_spmsm());
 
 }  // namespace
 

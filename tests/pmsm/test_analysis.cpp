@@ -28,13 +28,26 @@ TEST_CASE("(38) at nominal current is stable above 0.05 p.u. (Fig. 5(a), (b))", 
   AnalysisSetup s;  // constant k_psi = 0.2 omega_B L_d, as in Fig. 5
   const core::StabilityReport r = unstable_speed_intervals(s, -1.0, 1.0, 2001);
   INFO("unstable " << r.unstable.size() << " interval(s), upper end " << upper_unstable_end(r));
-  // obstab: one unstable interval (0, 0.04153) p.u. at low positive speed (motoring), refined
-  // to 1e-9 p.u.; zero speed itself is marginal (position unobservable without injection).
+  // One unstable interval (0, 0.04153) p.u. at low positive speed (motoring), refined to 1e-9
+  // p.u.; zero speed itself is marginal (position unobservable without injection).
   REQUIRE(r.unstable.size() == 1);
   CHECK(r.unstable[0].lo >= -1e-9);  // zero speed is the marginal end, located to 1e-9 p.u.
   CHECK(r.unstable[0].lo < 1e-6);
   CHECK(r.unstable[0].hi > 0.03);
   CHECK(r.unstable[0].hi < 0.05);  // the paper's statement
+  // The upper end by a second path (the number `obstab report` prints, 0.0415...): the root
+  // of the largest real part of Eigen's general eigensolver on the same matrices, by plain
+  // bisection on [0.03, 0.05] (no core sweep, no fixed-size solver).
+  const ClosedLoopBuilder b(s);
+  const auto alpha = [&](double speed) {
+    return Eigen::EigenSolver<Eigen::MatrixXd>(b(speed), false).eigenvalues().real().maxCoeff();
+  };
+  double lo = 0.03, hi = 0.05;
+  REQUIRE(alpha(lo) > 0.0);
+  REQUIRE(alpha(hi) < 0.0);
+  for (int k = 0; k < 40; ++k) (alpha(0.5 * (lo + hi)) > 0.0 ? lo : hi) = 0.5 * (lo + hi);
+  CHECK(r.unstable[0].hi == Approx(0.5 * (lo + hi)).margin(1e-8));
+  CHECK(0.5 * (lo + hi) == Approx(0.04153).margin(1e-5));
   for (std::size_t i = 0; i < r.grid_verdict.size(); ++i) {
     const double speed = -1.0 + 0.001 * static_cast<double>(i);
     if (speed >= 0.05 || speed < 0.0) CHECK(r.grid_verdict[i] == core::Verdict::stable);

@@ -10,8 +10,11 @@
 #include "obstab/core/sweep.hpp"
 #include "obstab/pmsm/analysis.hpp"
 
+#include "../support/matrix_compare.hpp"
+
 using namespace obstab;
 using namespace obstab::pmsm;
+using obstab::test_support::compare_matrices;
 
 namespace {
 struct Case {
@@ -131,7 +134,7 @@ TEST_CASE("the fixed-size speed x current map equals the dynamic-size core map; 
   o.threads = 2;
   const core::StabilityMap two = speed_current_map(s, speeds, currents, o);
   CHECK(two.verdict == one.verdict);
-  CHECK((two.max_real_part - one.max_real_part).cwiseAbs().maxCoeff() == 0.0);
+  CHECK(compare_matrices(two.max_real_part, one.max_real_part, 0.0));
   std::vector<ClosedLoopBuilder> b;
   for (double c : currents) {
     AnalysisSetup sc = s;
@@ -147,5 +150,5 @@ TEST_CASE("the fixed-size speed x current map equals the dynamic-size core map; 
       speeds, currents);
   CHECK(one.verdict == ref.verdict);
   // round-off of the two solver instantiations, relative to the eigenvalue scale (~1e3 1/s)
-  CHECK((one.max_real_part - ref.max_real_part).cwiseAbs().maxCoeff() <= 1e-9);
+  CHECK(compare_matrices(one.max_real_part, ref.max_real_part, 1e-9));
 }

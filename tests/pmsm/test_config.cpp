@@ -4,6 +4,8 @@
 #include "obstab/error.hpp"
 #include "obstab/pmsm/config.hpp"
 
+#include "../support/motors.hpp"
+
 using namespace obstab;
 using namespace obstab::pmsm;
 
@@ -79,15 +81,11 @@ TEST_CASE("is_paper_motor: the motor keys equal Table I of paper 001", "[pmsm][c
     CHECK_FALSE(is_paper_motor(io::Config::load(schema, "", {other})));
   }
   // the small IPMSM and the large surface PMSM of the test motors
-  const io::Config small = io::Config::load(
-      schema, "", {"pmsm.R_s=1.2", "pmsm.L_d=0.020", "pmsm.L_q=0.045", "pmsm.psi_pm=0.38", "pmsm.pole_pairs=4",
-                   "pmsm.U_N=400", "pmsm.I_N=5", "pmsm.f_N=100", "pmsm.T_N=16", "pmsm.J=0.005"});
+  const io::Config small = io::Config::load(schema, "", test_support::sets_of(test_support::small_ipmsm()));
   CHECK_FALSE(is_paper_motor(small));
   CHECK(motor_identity(small) ==
         "your motor (R_s = 1.2 Ohm, L_d = 20 mH, L_q = 45 mH, psi_pm = 0.38 Vs, p = 4, J = 0.005 kg m^2, U_N = 400 V, "
         "I_N = 5 A, f_N = 100 Hz, T_N = 16 N m)");
-  CHECK_FALSE(is_paper_motor(io::Config::load(
-      schema, "", {"pmsm.R_s=0.05", "pmsm.L_d=0.002", "pmsm.L_q=0.002", "pmsm.psi_pm=0.9", "pmsm.pole_pairs=5",
-                   "pmsm.U_N=400", "pmsm.I_N=90", "pmsm.f_N=50", "pmsm.T_N=300", "pmsm.J=0.5"})));
+  CHECK_FALSE(is_paper_motor(io::Config::load(schema, "", test_support::sets_of(test_support::large_spmsm()))));
   CHECK(motor_identity(io::Config(schema)) == "paper 001, Table I");
 }

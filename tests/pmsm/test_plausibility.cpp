@@ -11,68 +11,15 @@
 #include "obstab/pmsm/config.hpp"
 #include "obstab/pmsm/plausibility.hpp"
 
+#include "../support/motors.hpp"
+
 using namespace obstab;
 using namespace obstab::pmsm;
+using namespace obstab::test_support;
 
 namespace {
 
-// The non-paper test motors of the project (small interior-magnet and large surface-magnet PMSM).
-MotorParameters small_ipmsm() {
-  MotorParameters m;
-  m.R_s = 1.2;
-  m.L_d = 20e-3;
-  m.L_q = 45e-3;
-  m.psi_pm = 0.38;
-  m.pole_pairs = 4;
-  m.J = 0.005;
-  m.U_N = 400;
-  m.I_N = 5;
-  m.f_N = 100;
-  m.T_N = 16;
-  return m;
-}
-
-MotorParameters large_spmsm() {
-  MotorParameters m;
-  m.R_s = 0.05;
-  m.L_d = m.L_q = 2.0e-3;
-  m.psi_pm = 0.9;
-  m.pole_pairs = 5;
-  m.J = 0.5;
-  m.U_N = 400;
-  m.I_N = 90;
-  m.f_N = 50;
-  m.T_N = 300;
-  return m;
-}
-
-std::vector<std::string> sets_of(const MotorParameters& m, bool with_T_N = true) {
-  std::vector<std::string> s = {
-      "pmsm.R_s=" + format_value(m.R_s),       "pmsm.L_d=" + format_value(m.L_d),
-      "pmsm.L_q=" + format_value(m.L_q),       "pmsm.psi_pm=" + format_value(m.psi_pm),
-      "pmsm.pole_pairs=" + std::to_string(m.pole_pairs), "pmsm.J=" + format_value(m.J),
-      "pmsm.U_N=" + format_value(m.U_N),       "pmsm.I_N=" + format_value(m.I_N),
-      "pmsm.f_N=" + format_value(m.f_N)};
-  if (with_T_N) s.push_back("pmsm.T_N=" + format_value(m.T_N));
-  return s;
-}
-
-core::ChangedKeys only(std::vector<std::string> keys) {
-  return [keys](const std::string& k) {
-    for (const auto& key : keys)
-      if (key == k) return true;
-    return false;
-  };
-}
-
-io::Config load(const std::vector<std::string>& sets) {
-  static const io::Schema schema = [] {
-    io::Schema s;
-    register_config(s);
-    return s;
-  }();
-  return io::Config::load(schema, "", sets);
-}
+io::Config load(const std::vector<std::string>& sets) { return test_support::load_config<register_config>(sets); }
 
 // The plausibility warnings among a configuration's advisories (the paper-value advisory of the
 // pmsm module, which lists values such as pmsm.J left at the paper's, is tested elsewhere).

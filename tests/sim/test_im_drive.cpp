@@ -13,7 +13,10 @@
 #include "obstab/im/closed_loop.hpp"
 #include "obstab/sim/im_drive.hpp"
 
+#include "../support/matrix_compare.hpp"
+
 using namespace obstab::sim;
+using obstab::test_support::compare_matrices;
 
 namespace {
 
@@ -368,7 +371,7 @@ TEST_CASE("the linear model of validate im is the IM analysis' closed loop after
     CHECK(map.offset(4) == op.omega_r);
     const double scale = A_analysis.cwiseAbs().maxCoeff();
     INFO("point " << n << ": " << op.omega_r << " rad/s, slip " << op.omega_slip);
-    CHECK((im_held_jacobian_numeric(h) - A).cwiseAbs().maxCoeff() <= 1e-6 * scale);  // (c)
+    CHECK(compare_matrices(im_held_jacobian_numeric(h), A, 1e-6 * scale));  // (c)
     for (int k = 0; k < 3; ++k) {  // (b), at small and not-so-small errors
       Eigen::Matrix<double, 5, 1> e;
       e << 0.5 * unit(rng), 0.5 * unit(rng), 0.02 * unit(rng), 0.02 * unit(rng), 5.0 * unit(rng);

@@ -3,8 +3,10 @@
 #include <cmath>
 
 #include <catch2/catch.hpp>
+#include <Eigen/Eigenvalues>
 
 #include "obstab/error.hpp"
+#include "obstab/pmsm/linear_models.hpp"
 
 using obstab::pmsm::Loop;
 using namespace obstab::sim;
@@ -63,12 +65,19 @@ TEST_CASE("nonlinear error trajectories match exp(A t) x0 of (39) with an error 
 
 TEST_CASE("at an operating point that (38) calls unstable both trajectories diverge",
           "[sim][pmsm_validation]") {
-  // 0.02 p.u. at nominal current: below the 0.05 p.u. of Section IV-D. Measured spectral
-  // abscissa 0.1985 1/s; over the 5 s horizon every perturbation grows 1.1 to 2.6 times in both.
+  // 0.02 p.u. at nominal current: below the 0.05 p.u. of Section IV-D. Spectral abscissa 0.1985
+  // 1/s: the largest real part of the eigenvalues of the (38) matrix of pmsm::ClosedLoopBuilder
+  // (Table I motor, Section V tuning) at 0.02 p.u., by Eigen's general solver (a second path:
+  // the validation takes its eigenvalues from its own linearization); over the 5 s horizon every
+  // perturbation grows 1.1 to 2.6 times in both.
   const auto r = run(Loop::flux, 0.02);
   REQUIRE(r.integration_ok);
   CHECK(r.linear_unstable);
-  CHECK(r.spectral_abscissa == Approx(0.1985).epsilon(1e-3));
+  const Eigen::VectorXcd lambda =
+      Eigen::EigenSolver<Eigen::MatrixXd>(obstab::pmsm::ClosedLoopBuilder(obstab::pmsm::AnalysisSetup{})(0.02), false)
+          .eigenvalues();
+  CHECK(r.spectral_abscissa == Approx(lambda.real().maxCoeff()).epsilon(1e-9));
+  CHECK(lambda.real().maxCoeff() == Approx(0.1985).epsilon(1e-3));
   CHECK(r.all_grow_linear);
   CHECK(r.all_grow_nonlinear);
   CHECK(r.min_error_order > 1.9);

@@ -10,6 +10,8 @@
 #include "obstab/sim/im_drive.hpp"
 #include "obstab/sim/pmsm_drive.hpp"
 
+#include "../support/motors.hpp"
+
 using namespace obstab::sim;
 
 namespace {
@@ -321,9 +323,7 @@ TEST_CASE("user scenarios on non-paper motors: p.u. of each motor's rated values
       "R_s_factor = 1.5\n",
       "u.toml");
   SECTION("small IPMSM") {
-    obstab::pmsm::MotorParameters m;
-    m.R_s = 1.2, m.L_d = 0.020, m.L_q = 0.045, m.psi_pm = 0.38, m.pole_pairs = 4, m.J = 0.005;
-    m.U_N = 400, m.I_N = 5, m.f_N = 100, m.T_N = 16.0;
+    const obstab::pmsm::MotorParameters m = obstab::test_support::small_ipmsm();
     const PmsmSimulation sim = pmsm_simulation(s, m);
     // 0.5 p.u. = 0.5 x 2 pi x 100 = 314.159 rad/s electrical; 0.5 x 16 = 8 N m; 0.5 x 1.2 = 0.6 Ohm
     CHECK(sim.controller.speed_ref(0.5) == Approx(314.159265));
@@ -332,9 +332,7 @@ TEST_CASE("user scenarios on non-paper motors: p.u. of each motor's rated values
     CHECK(sim.t_end == 1.0);
   }
   SECTION("large surface PMSM") {
-    obstab::pmsm::MotorParameters m;
-    m.R_s = 0.05, m.L_d = 0.002, m.L_q = 0.002, m.psi_pm = 0.9, m.pole_pairs = 5, m.J = 0.5;
-    m.U_N = 400, m.I_N = 90, m.f_N = 50, m.T_N = 300.0;
+    const obstab::pmsm::MotorParameters m = obstab::test_support::large_spmsm();
     const PmsmSimulation sim = pmsm_simulation(s, m);
     // 0.5 x 2 pi x 50 = 157.080 rad/s electrical; 0.5 x 300 = 150 N m; 0.5 x 0.05 = 0.025 Ohm
     CHECK(sim.controller.speed_ref(0.5) == Approx(157.079633));
@@ -347,9 +345,7 @@ TEST_CASE("user scenarios on non-paper motors: p.u. of each motor's rated values
       "u.toml");
   SECTION("2.2 kW induction motor") {
     ImDriveOptions o;
-    o.plant.R_s = 3.0, o.plant.R_r = 2.2, o.plant.L_m = 0.40, o.plant.L_s = 0.412, o.plant.L_r = 0.412;
-    o.plant.poles = 4, o.plant.f_N = 50, o.plant.U_N = 400, o.plant.I_N = 4.8, o.plant.rated_rpm = 1430;
-    o.plant.P_N = 2200;
+    o.plant = obstab::test_support::im_2k2();
     const ImScenario sc = im_scenario(si, o);
     // 1 p.u. = 60 x 50 / 2 = 1500 r/min: 150 r/min, then 750 r/min;
     // T_N = 2200 / (2 pi 1430 / 60) = 2200 / 149.7492 = 14.69123 N m: -0.5 p.u. = -7.345613 N m
@@ -360,9 +356,7 @@ TEST_CASE("user scenarios on non-paper motors: p.u. of each motor's rated values
   }
   SECTION("30 kW induction motor") {
     ImDriveOptions o;
-    o.plant.R_s = 0.10, o.plant.R_r = 0.07, o.plant.L_m = 0.030, o.plant.L_s = 0.0312, o.plant.L_r = 0.0312;
-    o.plant.poles = 4, o.plant.f_N = 50, o.plant.U_N = 400, o.plant.I_N = 55, o.plant.rated_rpm = 1475;
-    o.plant.P_N = 30000;
+    o.plant = obstab::test_support::im_30k();
     const ImScenario sc = im_scenario(si, o);
     // 1500 r/min base; T_N = 30000 / (2 pi 1475 / 60) = 194.22 N m: -0.5 p.u. = -97.11 N m
     CHECK(sc.speed_ref_rpm(0.5) == Approx(750.0));
@@ -373,9 +367,7 @@ TEST_CASE("user scenarios on non-paper motors: p.u. of each motor's rated values
 }
 
 TEST_CASE("a user scenario on the small IPMSM reaches the commanded p.u. speed", "[sim][scenario]") {
-  obstab::pmsm::MotorParameters m;
-  m.R_s = 1.2, m.L_d = 0.020, m.L_q = 0.045, m.psi_pm = 0.38, m.pole_pairs = 4, m.J = 0.005;
-  m.U_N = 400, m.I_N = 5, m.f_N = 100, m.T_N = 16.0;
+  const obstab::pmsm::MotorParameters m = obstab::test_support::small_ipmsm();
   const Scenario s = parse_scenario(
       "drive = \"pmsm\"\nname = \"u\"\nt_end = 1.2\n[[steps]]\nt = 0.1\nspeed_pu = 0.5\nramp = 0.2\n"
       "[[steps]]\nt = 0.6\nload_pu = 0.5\n",
@@ -398,9 +390,7 @@ TEST_CASE("a user scenario on the small IPMSM reaches the commanded p.u. speed",
 
 TEST_CASE("a user scenario on the 2.2 kW IM reaches the commanded p.u. speed", "[sim][scenario]") {
   ImDriveOptions o;
-  o.plant.R_s = 3.0, o.plant.R_r = 2.2, o.plant.L_m = 0.40, o.plant.L_s = 0.412, o.plant.L_r = 0.412;
-  o.plant.poles = 4, o.plant.f_N = 50, o.plant.U_N = 400, o.plant.I_N = 4.8, o.plant.rated_rpm = 1430;
-  o.plant.P_N = 2200;
+  o.plant = obstab::test_support::im_2k2();
   o.observer_model = o.plant;
   o.control.rotor_flux_ref = 0.9;
   o.control.U_dc = 564.0;       // 1.41 U_N

@@ -2,13 +2,17 @@
 // Each verdict is checked against an independent evaluation of the same quantity on the grid.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <complex>
+#include <limits>
 #include <string>
 
 #include <fmt/format.h>
 
 #include "obstab/core/eigen.hpp"
 #include "obstab/error.hpp"
+#include "obstab/im/closed_loop.hpp"
 #include "obstab/testing.hpp"
 
 using obstab::InputError;
@@ -85,6 +89,13 @@ TEST_CASE("the reported unstable interval is the refined boundary of the margin"
   CHECK(b < 1.0);
   CHECK(abscissa(s, b - 1e-4) > -1.0);
   CHECK(abscissa(s, b + 1e-4) < -1.0);
+  // The end the `obstab check` case "flux loop from 0.05 pu fails" expects, [0.05, 0.07...]: the
+  // bracket above places the crossing of abscissa = -1 (a second path: the closed-loop matrix and
+  // core::spectral_abscissa, no bisection of the predicate's) in [0.07, 0.08).
+  CHECK(abscissa(s, 0.07) > -1.0);
+  CHECK(abscissa(s, 0.08) < -1.0);
+  CHECK(b >= 0.07);
+  CHECK(b < 0.08);
 }
 
 TEST_CASE("flux_loop_stable forces (38) and resistance loop uses (39)", "[testing][pmsm]") {
@@ -125,6 +136,54 @@ TEST_CASE("IM critical frequency: zero for the proposed gains, not for the conve
   REQUIRE_FALSE(r.ok);
   // Only omega_r = 0 has w_c = 0: the failing speeds are the two runs on either side of 0.
   CHECK_THAT(r.message, Contains("[-1800, -100], [100, 1800] r/min"));
+}
+
+TEST_CASE("IM phase margin over -1800..1800 r/min at 5 rad/s slip: a second path gives the same 36 deg",
+          "[testing][im]") {
+  // The number the `obstab check` case "IM speed loop phase margin" expects (36.x deg), from a path
+  // that shares neither im::speed_loop nor core::margins: the 5-state closed loop of
+  // im/closed_loop.hpp has C (sI - A)^-1 B = L / (1 + L), so L = T / (1 - T) with T from a complex
+  // solve; gain crossovers |L| = 1 located by a sign change on a log grid and 60 bisections in
+  // log w; PM = 180 + arg L (principal value), the smallest over the crossovers and speeds.
+  const ImSetup s;
+  const Range speeds{-1800, 1800, 61};
+  const double slip = 5.0;
+  const auto L = [&](const obstab::im::ClosedLoopLinear& lin, double w) {
+    const Eigen::Matrix<std::complex<double>, 5, 5> M =
+        std::complex<double>(0, w) * Eigen::Matrix<std::complex<double>, 5, 5>::Identity() -
+        lin.A.cast<std::complex<double>>();
+    const std::complex<double> T =
+        (lin.C.cast<std::complex<double>>() * M.partialPivLu().solve(lin.B.cast<std::complex<double>>()))(0, 0);
+    return T / (1.0 - T);
+  };
+  double pm_min = std::numeric_limits<double>::infinity();
+  for (const double rpm : speeds.grid()) {
+    obstab::im::ClosedLoopModel model{s.motor, s.observer, s.speed_loop, {}};
+    model.op.omega_r = s.motor.rpm_to_electrical(rpm);
+    model.op.omega_slip = slip;
+    model.op.rotor_flux = s.rotor_flux;
+    const obstab::im::ClosedLoopLinear lin = obstab::im::closed_loop_linear(model);
+    const auto excess = [&](double log_w) { return std::abs(L(lin, std::exp(log_w))) - 1.0; };
+    const int n = 4000;
+    const double a = std::log(1e-1), b = std::log(1e5);
+    for (int k = 0; k + 1 < n; ++k) {
+      double lo = a + (b - a) * k / (n - 1), hi = a + (b - a) * (k + 1) / (n - 1);
+      if ((excess(lo) > 0) == (excess(hi) > 0)) continue;
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        ((excess(mid) > 0) == (excess(lo) > 0) ? lo : hi) = mid;
+      }
+      const double pm = 180.0 + std::arg(L(lin, std::exp(0.5 * (lo + hi)))) * 180.0 / 3.14159265358979323846;
+      pm_min = std::min(pm_min, pm > 180.0 ? pm - 360.0 : pm);
+    }
+  }
+  CHECK(pm_min >= 36.0);
+  CHECK(pm_min < 37.0);
+  const CheckResult r = im_phase_margin_at_least(s, speeds, 30.0, slip);
+  CHECK(r.ok);
+  const auto at = r.message.find("smallest phase margin ");
+  REQUIRE(at != std::string::npos);
+  CHECK(std::stod(r.message.substr(at + 22)) == Approx(pm_min).margin(1e-3));
 }
 
 TEST_CASE("IM phase margin predicate agrees with core::margins at the worst speed", "[testing][im]") {
