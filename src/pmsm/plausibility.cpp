@@ -58,6 +58,7 @@ RatedMtpaPoint rated_mtpa_point(const MotorParameters& m) {
     if (std::isfinite(u)) out.voltage = u;
     if (std::isfinite(op.T_e0)) out.torque = op.T_e0;
   } catch (const std::exception&) {
+    // no operating point: both stay infinite
   }
   return out;
 }

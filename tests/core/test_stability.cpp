@@ -7,7 +7,10 @@
 
 #include "obstab/core/stability.hpp"
 
+#include "../support/matrix_compare.hpp"
+
 using namespace obstab::core;
+using obstab::test_support::compare_matrices;
 
 namespace {
 
@@ -170,16 +173,17 @@ TEST_CASE("stability map matches the analytic disc and is thread-count independe
   const StabilityMap m2 = stability_map(f, g1, g2, o);
   REQUIRE(m1.max_real_part.rows() == 22);
   REQUIRE(m1.max_real_part.cols() == 16);
+  Eigen::MatrixXd want(22, 16);
   for (std::size_t i = 0; i < g1.size(); ++i)
     for (std::size_t j = 0; j < g2.size(); ++j) {
       const double a = g1[i] * g1[i] + g2[j] * g2[j] - 0.25;
       REQUIRE(std::abs(a) > 1e-6);  // grid chosen off the boundary
-      const auto ii = static_cast<Eigen::Index>(i), jj = static_cast<Eigen::Index>(j);
-      CHECK(m1.max_real_part(ii, jj) == Approx(a).margin(1e-12));  // similarity rounding
+      want(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = a;
       CHECK(m1.at(i, j) == (a > 0 ? Verdict::unstable : Verdict::stable));
       CHECK(m2.at(i, j) == m1.at(i, j));
-      CHECK(m2.max_real_part(ii, jj) == m1.max_real_part(ii, jj));  // same arithmetic per point
     }
+  CHECK(compare_matrices(m1.max_real_part, want, 1e-12));              // similarity rounding
+  CHECK(compare_matrices(m2.max_real_part, m1.max_real_part, 0.0));  // same arithmetic per point
   CHECK(m1.count(Verdict::stable) + m1.count(Verdict::unstable) == 22u * 16u);
   CHECK(m1.count(Verdict::stable) > 0u);
 }

@@ -8,8 +8,11 @@
 #include "obstab/core/frequency_response.hpp"
 #include "obstab/pmsm/analysis.hpp"
 
+#include "../support/matrix_compare.hpp"
+
 using namespace obstab;
 using namespace obstab::pmsm;
+using obstab::test_support::compare_matrices;
 
 namespace {
 Eigen::Index j_max(const Eigen::VectorXcd& e) {
@@ -141,15 +144,15 @@ TEST_CASE("speed x current map agrees with the one-speed verdicts", "[pmsm][anal
   const std::vector<double> speeds = core::linspace(-0.1, 0.1, 21);
   const std::vector<double> currents = core::linspace(0.0, 1.5, 4);
   const core::StabilityMap map = speed_current_map(s, speeds, currents);
+  Eigen::MatrixXd want(speeds.size(), currents.size());
   for (std::size_t j = 0; j < currents.size(); ++j) {
     AnalysisSetup c = s;
     c.current_pu = currents[j];
     const ClosedLoopBuilder b(c);
-    for (std::size_t i = 0; i < speeds.size(); ++i) {
-      const Eigen::VectorXcd e = Eigen::EigenSolver<Eigen::MatrixXd>(b(speeds[i])).eigenvalues();
-      CHECK(map.max_real_part(i, j) == Approx(e.real().maxCoeff()).margin(1e-9));
-    }
+    for (std::size_t i = 0; i < speeds.size(); ++i)
+      want(i, j) = Eigen::EigenSolver<Eigen::MatrixXd>(b(speeds[i])).eigenvalues().real().maxCoeff();
   }
+  CHECK(compare_matrices(map.max_real_part, want, 1e-9));
   CHECK(map.count(core::Verdict::unstable) > 0);
   CHECK_THROWS_AS(speed_current_map(s, speeds, {-1.0, 1.0}), InputError);
 }
