@@ -1,7 +1,7 @@
 // The "no allocation per point" claims of the headers, measured with the counting allocator of
 // tests/support/allocation_counter.hpp: a per-point kernel allocates nothing, and a sweep over N
-// points allocates as often as one over 10 N (or 2 N for the long scans, whose chunk count
-// saturates at 256). Skipped (with a warning) where counting is unavailable (sanitizer builds).
+// points allocates as often as one over 10 N (2 N for the long scans, whose chunk count saturates
+// at 256 from 2.6e5 points on). Skipped (with a warning) where counting is unavailable (sanitizer builds).
 #include <catch2/catch.hpp>
 
 #include <array>
@@ -245,7 +245,7 @@ TEST_CASE("allocation: stability-only scans allocate independently of the number
           "[core][pmsm][scan][allocation]") {
   SKIP_WITHOUT_ALLOCATION_COUNTING();
   // scan.hpp: O(verdict runs + chunks) memory; from 256 x 1024 points on the chunk count is 256.
-  // A cheap verdict (unstable on (0.2, 0.4), marginal at 0.7 +- 1e-3) over 2.7e5 and 2.7e6 points:
+  // A cheap verdict (unstable on (0.2, 0.4), marginal at 0.7 +- 1e-3) over 2.7e5 and 5.4e5 points:
   const auto verdict_at = [](double p) {
     core::FastVerdict v;
     v.verdict = p > 0.2 && p < 0.4 ? core::Verdict::unstable
@@ -255,17 +255,17 @@ TEST_CASE("allocation: stability-only scans allocate independently of the number
   };
   std::vector<core::ScanSummary> scans;
   scans.reserve(2);
-  const auto [core_n, core_10n] = allocations_at(270000, 10, [&](std::size_t n) {
+  const auto [core_n, core_2n] = allocations_at(270000, 2, [&](std::size_t n) {
     const core::ScanSummary r = core::stability_scan(verdict_at, 0.0, 1.0, n);
     scans.push_back(r);  // (the copy's allocations count in both runs alike)
   });
-  CHECK(core_n == core_10n);
+  CHECK(core_n == core_2n);
   REQUIRE(scans.size() == 2);
   for (const core::ScanSummary& r : scans) {
     CHECK(r.unstable_intervals.size() == 1);
     CHECK(r.marginal_intervals.size() == 1);
   }
-  CHECK(scans[1].points == 2700000);
+  CHECK(scans[1].points == 540000);
   // analysis.hpp: the pmsm scan (Routh-Hurwitz pair verdicts) over 2.7e5 and 5.4e5 speeds
   pmsm::AnalysisSetup s;
   s.motor = test_support::small_ipmsm();

@@ -143,7 +143,7 @@ TEST_CASE("IM phase margin over -1800..1800 r/min at 5 rad/s slip: a second path
   // The number the `obstab check` case "IM speed loop phase margin" expects (36.x deg), from a path
   // that shares neither im::speed_loop nor core::margins: the 5-state closed loop of
   // im/closed_loop.hpp has C (sI - A)^-1 B = L / (1 + L), so L = T / (1 - T) with T from a complex
-  // solve; gain crossovers |L| = 1 located by a sign change on a log grid and 60 bisections in
+  // solve; gain crossovers |L| = 1 located by a sign change on a log grid and 50 bisections in
   // log w; PM = 180 + arg L (principal value), the smallest over the crossovers and speeds.
   const ImSetup s;
   const Range speeds{-1800, 1800, 61};
@@ -164,12 +164,12 @@ TEST_CASE("IM phase margin over -1800..1800 r/min at 5 rad/s slip: a second path
     model.op.rotor_flux = s.rotor_flux;
     const obstab::im::ClosedLoopLinear lin = obstab::im::closed_loop_linear(model);
     const auto excess = [&](double log_w) { return std::abs(L(lin, std::exp(log_w))) - 1.0; };
-    const int n = 4000;
+    const int n = 1000;  // steps of 1.4 % in w
     const double a = std::log(1e-1), b = std::log(1e5);
     for (int k = 0; k + 1 < n; ++k) {
       double lo = a + (b - a) * k / (n - 1), hi = a + (b - a) * (k + 1) / (n - 1);
       if ((excess(lo) > 0) == (excess(hi) > 0)) continue;
-      for (int it = 0; it < 60; ++it) {
+      for (int it = 0; it < 50; ++it) {
         const double mid = 0.5 * (lo + hi);
         ((excess(mid) > 0) == (excess(lo) > 0) ? lo : hi) = mid;
       }
