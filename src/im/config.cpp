@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "obstab/error.hpp"
-#include "motor_fields.hpp"
+#include "fields.hpp"
 
 #include "obstab/im/plausibility.hpp"
 
@@ -29,6 +29,10 @@ MotorParameters valid_motor(const io::Config& c) {
   throw_if_invalid(m.validate());
   return m;
 }
+
+}  // namespace
+
+namespace detail {
 
 double derived_rotor_flux(const io::Config& c) { return rated_rotor_flux(valid_motor(c)); }
 
@@ -52,7 +56,7 @@ double derived_wn_min(const io::Config& c) {
   return ObserverOptions{}.wn_min * (c.get_double("im.f_N") / table_i().f_N);
 }
 
-}  // namespace
+}  // namespace detail
 
 const char* const kRotorFluxRule =
     "rated voltage at rated speed and slip: sqrt(2/3) U_N / |u_s/|lambda_r|| (im::rated_rotor_flux; Table I: 0.43338 Vs)";
@@ -64,48 +68,10 @@ const char* const kSpeedKiRule =
 const char* const kWnMinRule = "1/6 of the rated frequency as for Table I: wn_min = 2 pi 10 Hz x (f_N / 60 Hz)";
 
 void register_config(io::Schema& s) {
-  const MotorParameters m;  // Table I
-  const ObserverOptions o;
-  const SpeedLoopOptions sp;
-  // The positive double fields come from one description (motor_fields.hpp), in two groups to
-  // keep the keys in the order of Table I.
-  const auto add_fields = [&s, &m](bool before_inductances) {
-    for (const detail::MotorField& f : detail::motor_fields()) {
-      if (f.before_inductances == before_inductances) s.add_double(f.key, m.*f.member, f.unit, "> 0", f.doc);
-    }
-  };
-  add_fields(true);
-  s.add_double("im.L_sigma", 5.9e-3, "H", "> 0",
-               "transient inductance sigma L_s; not used (and not to be given) when im.L_s and im.L_r are given");
-  s.add_optional_double("im.L_s", "H", "> 0",
-                        "stator inductance; absent: derived from L_m, L_sigma by im.leakage_split (give with im.L_r, without im.L_sigma)");
-  s.add_optional_double("im.L_r", "H", "> 0",
-                        "rotor inductance; absent: derived from L_m, L_sigma by im.leakage_split (give with im.L_s, without im.L_sigma)");
-  s.add_enum("im.leakage_split", "equal", {"equal"}, "split of L_sigma when L_s, L_r are absent: equal -> L_s = L_r");
-  s.add_int("im.poles", m.poles, "", "> 0", "number of poles (even)");
-  add_fields(false);
-  const std::vector<std::string> motor_keys = {"im.R_s", "im.R_r", "im.L_m", "im.L_sigma", "im.L_s", "im.L_r",
-                                               "im.leakage_split", "im.poles", "im.f_N", "im.U_N", "im.rated_rpm"};
-  s.add_derived_double("im.rotor_flux", rated_rotor_flux(m), "Vs", "> 0", "rotor-flux magnitude |lambda_r|",
-                       {kRotorFluxRule, motor_keys, derived_rotor_flux});
-  s.add_enum("im.observer.method", to_string(o.method), {"conventional", "proposed", "poles"},
-             "observer gains: conventional (12), proposed (21)-(22), poles (15)-(17)");
-  s.add_double("im.observer.k", o.k, "", "> 0", "conventional (12): observer poles = k x motor poles");
-  s.add_double("im.observer.zeta", o.zeta, "", "> 0", "proposed (21): damping");
-  s.add_derived_double("im.observer.wn_min", o.wn_min, "rad/s", "> 0",
-                       "proposed: minimum natural frequency, w_n = max(wn_factor |w_r_est|, wn_min)",
-                       {kWnMinRule, {"im.f_N"}, derived_wn_min});
-  s.add_double("im.observer.wn_factor", o.wn_factor, "", "> 0",
-               "proposed: w_n = max(wn_factor |w_r_est|, wn_min) (paper: 1; obstab extension for tuning)");
-  s.add_double("im.observer.pole1_re", o.pole1.real(), "rad/s", "", "poles (15): real part of the first root of (11)");
-  s.add_double("im.observer.pole1_im", o.pole1.imag(), "rad/s", "", "poles (15): imaginary part of the first root");
-  s.add_double("im.observer.pole2_re", o.pole2.real(), "rad/s", "", "poles (15): real part of the second root of (11)");
-  s.add_double("im.observer.pole2_im", o.pole2.imag(), "rad/s", "", "poles (15): imaginary part of the second root");
-  s.add_derived_double("im.speed.K_P", sp.K_P, "rad/s/(Vs A)", ">= 0", "speed adaptation (8) proportional gain",
-                       {kSpeedKpRule, {"im.rotor_flux", "im.L_m", "im.L_sigma", "im.L_s", "im.L_r", "im.leakage_split", "im.f_N"},
-                        derived_speed_K_P});
-  s.add_derived_double("im.speed.K_I", sp.K_I, "rad/s^2/(Vs A)", ">= 0", "speed adaptation (8) integral gain",
-                       {kSpeedKiRule, {"im.speed.K_P", "im.f_N"}, derived_speed_K_I});
+  // The keys of the three structs, from their field lists (src/im/fields.hpp).
+  io::fields::add_fields(s, detail::motor_fields());
+  io::fields::add_fields(s, detail::observer_fields());
+  io::fields::add_fields(s, detail::speed_loop_fields());
   s.add_exclusion("im.L_sigma", {"im.L_s", "im.L_r"}, "give either im.L_sigma or im.L_s and im.L_r");
   s.set_default_source("im", "paper 002 Table I");
   s.set_default_source("im.leakage_split", "obstab assumption: Table I gives sigma L_s only");
@@ -137,7 +103,7 @@ void register_config(io::Schema& s) {
 
 MotorParameters read_motor(const io::Config& c) {
   MotorParameters m;
-  for (const detail::MotorField& f : detail::motor_fields()) m.*f.member = c.get_double(f.key);
+  io::fields::read_fields(c, detail::motor_fields(), m);  // all but the optional L_s, L_r
   if (c.has("im.L_s") && c.has("im.L_r")) {
     m.L_s = c.get_double("im.L_s");
     m.L_r = c.get_double("im.L_r");
@@ -146,26 +112,18 @@ MotorParameters read_motor(const io::Config& c) {
     m.L_s = l.L_s;
     m.L_r = l.L_r;
   }
-  m.poles = static_cast<int>(c.get_int("im.poles"));
   return m;
 }
 
 ObserverOptions read_observer(const io::Config& c) {
   ObserverOptions o;
-  o.method = parse_observer_method(c.get_string("im.observer.method"));
-  o.k = c.get_double("im.observer.k");
-  o.zeta = c.get_double("im.observer.zeta");
-  o.wn_min = c.get_double("im.observer.wn_min");
-  o.wn_factor = c.get_double("im.observer.wn_factor");
-  o.pole1 = {c.get_double("im.observer.pole1_re"), c.get_double("im.observer.pole1_im")};
-  o.pole2 = {c.get_double("im.observer.pole2_re"), c.get_double("im.observer.pole2_im")};
+  io::fields::read_fields(c, detail::observer_fields(), o);
   return o;
 }
 
 SpeedLoopOptions read_speed_loop(const io::Config& c) {
   SpeedLoopOptions s;
-  s.K_P = c.get_double("im.speed.K_P");
-  s.K_I = c.get_double("im.speed.K_I");
+  io::fields::read_fields(c, detail::speed_loop_fields(), s);
   return s;
 }
 

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "obstab/error.hpp"
-#include "motor_fields.hpp"
+#include "fields.hpp"
 
 namespace obstab::im {
 namespace {
@@ -32,9 +32,10 @@ std::string to_string(LeakageSplit split) {
 }
 
 StatorRotorInductances split_leakage(double L_m, double L_sigma, LeakageSplit split) {
-  if (!(std::isfinite(L_m) && L_m > 0.0)) throw InputError(rule_message("im.L_m", L_m, "must be finite and > 0 (H)"));
-  if (!(std::isfinite(L_sigma) && L_sigma > 0.0))
-    throw InputError(rule_message("im.L_sigma", L_sigma, "must be finite and > 0 (H)"));
+  for (const auto& [key, value] : {std::pair<const char*, double>{"im.L_m", L_m}, {"im.L_sigma", L_sigma}}) {
+    const std::string why = io::fields::find_field(detail::motor_fields(), key)->check(value, detail::kFieldStyle);
+    if (!why.empty()) throw InputError(why);
+  }
   switch (split) {
     case LeakageSplit::equal: {
       // L - L_m^2/L = L_sigma  ->  L^2 - L_sigma L - L_m^2 = 0 (positive root)
@@ -58,24 +59,9 @@ MotorParameters MotorParameters::from_transient_inductance(double R_s, double R_
 }
 
 std::string MotorParameters::validate() const {
-  auto positive = [](const char* key, double v, const char* unit) -> std::string {
-    if (!std::isfinite(v) || !(v > 0.0)) return rule_message(key, v, std::string("must be finite and > 0 (") + unit + ")");
-    return "";
-  };
-  // The fields of motor_fields.hpp (before the inductances: R_s, R_r, L_m), L_s and L_r, the rest.
-  for (const detail::MotorField& f : detail::motor_fields()) {
-    if (!f.before_inductances) continue;
-    const std::string msg = positive(f.key, this->*f.member, f.unit);
-    if (!msg.empty()) return msg;
-  }
-  for (const auto& msg : {positive("im.L_s", L_s, "H"), positive("im.L_r", L_r, "H")}) {
-    if (!msg.empty()) return msg;
-  }
-  for (const detail::MotorField& f : detail::motor_fields()) {
-    if (f.before_inductances) continue;
-    const std::string msg = positive(f.key, this->*f.member, f.unit);
-    if (!msg.empty()) return msg;
-  }
+  // The field rules of src/im/fields.hpp, then the cross-field rules.
+  const std::string why = io::fields::check_fields(detail::motor_fields(), *this, detail::kFieldStyle);
+  if (!why.empty()) return why;
   if (!(L_m < std::min(L_s, L_r)))
     return rule_message("im.L_m", L_m, "must be < min(im.L_s, im.L_r) = " + format_value(std::min(L_s, L_r)) +
                                    " so that sigma = 1 - L_m^2/(L_s L_r) > 0 (H)");
@@ -131,8 +117,9 @@ double rated_rotor_flux(const MotorParameters& m) {
 std::string OperatingPoint::validate() const {
   if (!std::isfinite(omega_r)) return rule_message("omega_r", omega_r, "must be finite (rad/s)");
   if (!std::isfinite(omega_slip)) return rule_message("omega_slip", omega_slip, "must be finite (rad/s)");
-  if (!(std::isfinite(rotor_flux) && rotor_flux > 0.0))
-    return rule_message("im.rotor_flux", rotor_flux, "must be finite and > 0 (Vs)");
+  const std::string why =
+      io::fields::find_field(detail::motor_fields(), "im.rotor_flux")->check(rotor_flux, detail::kFieldStyle);
+  if (!why.empty()) return why;
   return "";
 }
 

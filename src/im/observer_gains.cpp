@@ -7,6 +7,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "fields.hpp"
 #include "obstab/error.hpp"
 
 namespace obstab::im {
@@ -43,13 +44,9 @@ std::string to_string(ObserverMethod method) {
 }
 
 std::string ObserverOptions::validate() const {
-  if (!(std::isfinite(k) && k > 0.0)) return "im.observer.k = " + format_value(k) + ": must be finite and > 0";
-  if (!(std::isfinite(zeta) && zeta > 0.0))
-    return "im.observer.zeta = " + format_value(zeta) + ": must be finite and > 0";
-  if (!(std::isfinite(wn_min) && wn_min > 0.0))
-    return "im.observer.wn_min = " + format_value(wn_min) + ": must be finite and > 0 (rad/s)";
-  if (!(std::isfinite(wn_factor) && wn_factor > 0.0))
-    return "im.observer.wn_factor = " + format_value(wn_factor) + ": must be finite and > 0";
+  // The field rules of src/im/fields.hpp, then the poles (one message per complex pole).
+  const std::string why = io::fields::check_fields(detail::observer_fields(), *this, detail::kFieldStyle);
+  if (!why.empty()) return why;
   if (!(std::isfinite(pole1.real()) && std::isfinite(pole1.imag())))
     return "im.observer.pole1 = " + fmt_complex(pole1) + ": must be finite (rad/s)";
   if (!(std::isfinite(pole2.real()) && std::isfinite(pole2.imag())))

@@ -8,6 +8,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "fields.hpp"
 #include "obstab/error.hpp"
 
 namespace obstab::im {
@@ -197,8 +198,9 @@ double critical_frequency(const MotorParameters& mo, double omega_r, const Obser
 bool condition_13(double omega_e, double omega_c) { return omega_e * (omega_e - omega_c) > 0.0; }  // (13)
 
 std::string SpeedLoopOptions::validate() const {
-  if (!(std::isfinite(K_P) && K_P >= 0.0)) return "im.speed.K_P = " + format_value(K_P) + ": must be finite and >= 0";
-  if (!(std::isfinite(K_I) && K_I >= 0.0)) return "im.speed.K_I = " + format_value(K_I) + ": must be finite and >= 0";
+  // The field rules of src/im/fields.hpp, then the cross-field rule.
+  const std::string why = io::fields::check_fields(detail::speed_loop_fields(), *this, detail::kFieldStyle);
+  if (!why.empty()) return why;
   if (!(K_P + K_I > 0.0)) return "im.speed.K_P = " + format_value(K_P) + ": K_P and K_I must not both be 0";
   return "";
 }

@@ -5,44 +5,16 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fields.hpp"
 #include "obstab/error.hpp"
 #include "obstab/pmsm/plausibility.hpp"
 
 namespace obstab::pmsm {
 
 void register_config(io::Schema& s) {
-  const MotorParameters m;
-  s.add_double("pmsm.R_s", m.R_s, "Ohm", "> 0", "stator resistance R_s");
-  s.add_double("pmsm.L_d", m.L_d, "H", "> 0", "direct-axis inductance L_d");
-  s.add_double("pmsm.L_q", m.L_q, "H", "> 0", "quadrature-axis inductance L_q");
-  s.add_double("pmsm.psi_pm", m.psi_pm, "Vs", "> 0", "permanent-magnet flux psi_pm");
-  s.add_int("pmsm.pole_pairs", m.pole_pairs, "", ">= 1", "number of pole pairs p");
-  s.add_double("pmsm.J", m.J, "kg m^2", "> 0", "total moment of inertia");
-  s.add_double("pmsm.U_N", m.U_N, "V", "> 0", "nominal voltage, rms line-to-line; U_B = sqrt(2/3) U_N");
-  s.add_double("pmsm.I_N", m.I_N, "A", "> 0", "nominal current, rms; I_B = sqrt(2) I_N");
-  s.add_double("pmsm.f_N", m.f_N, "Hz", "> 0", "nominal frequency; omega_B = 2 pi f_N");
-  s.add_double("pmsm.T_N", m.T_N, "N m", "> 0", "nominal torque");
-  const ObserverTuning t;
-  s.add_double("pmsm.observer.alpha_fo_pu", t.alpha_fo_pu, "p.u.", "> 0",
-               "speed-adaptation bandwidth alpha_fo of (9) (Section V)");
-  s.add_double("pmsm.observer.k_psi_pu", t.k_psi_pu, "p.u.", ">= 0",
-               "PM-flux adaptation gain k'_psi / (omega_B L_d) of (35) (Section V: 0.2)");
-  s.add_enum("pmsm.observer.psi_schedule", to_string(t.psi_schedule), {"constant", "scheduled"},
-             "k_psi constant as in Fig. 5, or scheduled by (35)");
-  s.add_double("pmsm.observer.alpha_R_pu", t.alpha_R_pu, "p.u.", ">= 0",
-               "resistance-adaptation bandwidth alpha'_R of (36) (Section V)");
-  s.add_double("pmsm.observer.alpha_i_pu", t.alpha_i_pu, "p.u.", "> 0",
-               "zero-speed bandwidth alpha'_i of the HF-injection PI (15), (17) (Section V)");
-  s.add_double("pmsm.observer.omega_delta_pu", t.omega_delta_pu, "p.u.", "> 0",
-               "transition speed omega_Delta of Fig. 3 (Section V)");
-  s.add_double("pmsm.observer.omega_psi_pu", t.omega_psi_pu, "p.u.", "> 0",
-               "speed omega_psi of Fig. 3 above which k_psi = k'_psi (Section V)");
-  // Section V: u'_c = 40 V for U_B = sqrt(2/3) 370 V = 302.1 V, i.e. 0.1324 U_B; the same per-unit
-  // amplitude for the configured motor (exactly 40 V for Table I).
-  s.add_derived_double("pmsm.observer.u_c", t.u_c, "V", "> 0", "zero-speed HF excitation amplitude u'_c of (17)",
-                       {"paper's 40 V = 0.1324 U_B: u_c = 40 V x (U_N / 370 V)", {"pmsm.U_N"},
-                        [](const io::Config& c) { return ObserverTuning{}.u_c * (c.get_double("pmsm.U_N") / MotorParameters{}.U_N); }});
-  s.add_double("pmsm.observer.f_c", t.f_c, "Hz", "> 0", "HF excitation frequency f_c of (11)");
+  // The keys of the two structs, from their field lists (src/pmsm/fields.hpp).
+  io::fields::add_fields(s, detail::motor_fields());
+  io::fields::add_fields(s, detail::observer_tuning_fields());
   s.set_default_source("pmsm", "paper 001 Table I");
   s.set_default_source("pmsm.observer", "paper 001 Section V");
   s.add_motor_family("pmsm", "paper 001",
@@ -62,34 +34,14 @@ void register_config(io::Schema& s) {
 
 MotorParameters read_motor(const io::Config& c) {
   MotorParameters m;
-  m.R_s = c.get_double("pmsm.R_s");
-  m.L_d = c.get_double("pmsm.L_d");
-  m.L_q = c.get_double("pmsm.L_q");
-  m.psi_pm = c.get_double("pmsm.psi_pm");
-  const auto p = c.get_int("pmsm.pole_pairs");
-  if (p < 1 || p > 1000) throw InputError(fmt::format("pmsm.pole_pairs = {}: must be >= 1 and <= 1000", p));
-  m.pole_pairs = static_cast<int>(p);
-  m.J = c.get_double("pmsm.J");
-  m.U_N = c.get_double("pmsm.U_N");
-  m.I_N = c.get_double("pmsm.I_N");
-  m.f_N = c.get_double("pmsm.f_N");
-  m.T_N = c.get_double("pmsm.T_N");
+  io::fields::read_fields(c, detail::motor_fields(), m);
   throw_if_invalid(m.validate());
   return m;
 }
 
 ObserverTuning read_observer_tuning(const io::Config& c) {
   ObserverTuning t;
-  const std::string k = "pmsm.observer.";
-  t.alpha_fo_pu = c.get_double(k + "alpha_fo_pu");
-  t.k_psi_pu = c.get_double(k + "k_psi_pu");
-  t.psi_schedule = parse_psi_schedule(c.get_string(k + "psi_schedule"));
-  t.alpha_R_pu = c.get_double(k + "alpha_R_pu");
-  t.alpha_i_pu = c.get_double(k + "alpha_i_pu");
-  t.omega_delta_pu = c.get_double(k + "omega_delta_pu");
-  t.omega_psi_pu = c.get_double(k + "omega_psi_pu");
-  t.u_c = c.get_double(k + "u_c");
-  t.f_c = c.get_double(k + "f_c");
+  io::fields::read_fields(c, detail::observer_tuning_fields(), t);
   throw_if_invalid(t.validate());
   return t;
 }

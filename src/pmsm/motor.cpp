@@ -2,23 +2,14 @@
 
 #include <cmath>
 
+#include "fields.hpp"
 #include "format_rule.hpp"
 #include "obstab/error.hpp"
 
 namespace obstab::pmsm {
 
-using detail::positive;
-
 std::string MotorParameters::validate() const {
-  for (const auto& m : {positive("pmsm.R_s", R_s, "Ohm"), positive("pmsm.L_d", L_d, "H"),
-                        positive("pmsm.L_q", L_q, "H"), positive("pmsm.psi_pm", psi_pm, "Vs")})
-    if (!m.empty()) return m;
-  if (pole_pairs < 1) return detail::rule("pmsm.pole_pairs", pole_pairs, "must be >= 1 (integer)");
-  for (const auto& m : {positive("pmsm.J", J, "kg m^2"), positive("pmsm.U_N", U_N, "V"),
-                        positive("pmsm.I_N", I_N, "A"), positive("pmsm.f_N", f_N, "Hz"),
-                        positive("pmsm.T_N", T_N, "N m")})
-    if (!m.empty()) return m;
-  return "";
+  return io::fields::check_fields(detail::motor_fields(), *this, detail::kFieldStyle);  // src/pmsm/fields.hpp
 }
 
 bool MotorParameters::salient() const {

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "fields.hpp"
 #include "format_rule.hpp"
 #include "obstab/error.hpp"
 
@@ -18,18 +19,13 @@ PsiSchedule parse_psi_schedule(const std::string& text) {
 }
 
 std::string ObserverTuning::validate() const {
-  using namespace detail;
+  // The field rules of src/pmsm/fields.hpp, then the cross-field rule.
+  const std::string why = io::fields::check_fields(detail::observer_tuning_fields(), *this, detail::kFieldStyle);
+  if (!why.empty()) return why;
   const std::string k = "pmsm.observer.";
-  for (const auto& m :
-       {positive(k + "alpha_fo_pu", alpha_fo_pu, "p.u."), non_negative(k + "k_psi_pu", k_psi_pu, "p.u."),
-        non_negative(k + "alpha_R_pu", alpha_R_pu, "p.u."), positive(k + "alpha_i_pu", alpha_i_pu, "p.u."),
-        positive(k + "omega_delta_pu", omega_delta_pu, "p.u."),
-        positive(k + "omega_psi_pu", omega_psi_pu, "p.u."), positive(k + "u_c", u_c, "V"),
-        positive(k + "f_c", f_c, "Hz")})
-    if (!m.empty()) return m;
   if (!(omega_delta_pu < omega_psi_pu))
-    return rule(k + "omega_delta_pu", omega_delta_pu,
-                fmt::format("must be < {}omega_psi_pu = {} (p.u.)", k, omega_psi_pu));
+    return detail::rule(k + "omega_delta_pu", omega_delta_pu,
+                        fmt::format("must be < {}omega_psi_pu = {} (p.u.)", k, omega_psi_pu));
   return "";
 }
 

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "obstab/error.hpp"
+#include "pmsm_fields.hpp"
 
 namespace obstab::sim {
 
@@ -117,15 +118,7 @@ double PmsmPlant::omega_m(double t, const State& x) const {
 // ---- controller --------------------------------------------------------------------------------
 
 std::string PmsmControlOptions::validate() const {
-  for (const auto& m : {positive("sim.pmsm.speed_bandwidth_pu", speed_bandwidth_pu, "p.u."),
-                        positive("sim.pmsm.current_bandwidth_pu", current_bandwidth_pu, "p.u."),
-                        positive("sim.pmsm.torque_limit", torque_limit, "N m"),
-                        positive("sim.pmsm.U_dc", U_dc, "V"), positive("sim.pmsm.bpf_quality", bpf_quality, "1")})
-    if (!m.empty()) return m;
-  if (carrier_samples < 4 || carrier_samples > 1000)
-    return fmt::format("sim.pmsm.carrier_samples = {}: must be in 4..1000 (samples per carrier period)",
-                       carrier_samples);
-  return "";
+  return io::fields::check_fields(detail::pmsm_control_fields(), *this, detail::kPmsmFieldStyle);  // src/sim/pmsm_fields.hpp
 }
 
 std::string PmsmControllerParameters::validate() const {

@@ -102,7 +102,7 @@ TEST_CASE("invalid motor data is rejected with key, value and rule", "[pmsm][mot
   CHECK(m.validate() == "pmsm.psi_pm = nan: must be finite (Vs)");
   m = MotorParameters{};
   m.pole_pairs = 0;
-  CHECK(m.validate() == "pmsm.pole_pairs = 0: must be >= 1 (integer)");
+  CHECK(m.validate() == "pmsm.pole_pairs = 0: must be >= 1 and <= 1000 (integer)");
   m = MotorParameters{};
   m.f_N = -75;
   CHECK_THROWS_AS(base_values(m), obstab::InputError);
