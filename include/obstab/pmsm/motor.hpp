@@ -23,7 +23,7 @@ struct MotorParameters {
   double L_d = 36.0e-3;   ///< direct-axis inductance (H), > 0         [config pmsm.L_d]
   double L_q = 51.0e-3;   ///< quadrature-axis inductance (H), > 0     [config pmsm.L_q]
   double psi_pm = 0.545;  ///< permanent-magnet flux (Vs), > 0         [config pmsm.psi_pm]
-  int pole_pairs = 3;     ///< number of pole pairs p, >= 1            [config pmsm.pole_pairs]
+  int pole_pairs = 3;     ///< number of pole pairs p, >= 1 and <= 1000 [config pmsm.pole_pairs]
   double J = 0.015;       ///< total moment of inertia (kg m^2), > 0   [config pmsm.J]
   double U_N = 370.0;     ///< nominal voltage, rms line-to-line (V), > 0 [config pmsm.U_N]
   double I_N = 4.3;       ///< nominal current, rms (A), > 0           [config pmsm.I_N]
