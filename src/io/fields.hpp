@@ -84,26 +84,34 @@ struct Field {
     f.checked = false;
     return f;
   }
+  Field with_rule(std::string text) const {
+    Field f = *this;
+    f.rule = std::move(text);
+    f.parsed_rule = Rule(f.rule);
+    return f;
+  }
   // The message of check_fields for `value` ("" when it satisfies the rule), e.g.
   // "pmsm.L_d = -0.036: must be > 0 (H)".
   std::string check(double value, Style style) const {
+    const bool finite = type == ValueType::Int || std::isfinite(value);
+    if (finite && parsed_rule.check(value).empty()) return "";  // the common case: no string built
     const std::string unit_text = message_unit.empty() ? "" : " (" + message_unit + ")";
-    const Rule& r = parsed_rule;
-    if (type == ValueType::Int) {
-      const std::string why = r.check(value);
-      if (why.empty()) return "";
-      return rule_message(key, static_cast<int>(value), why + unit_text);
-    }
-    if (style == Style::separate) {
-      if (!std::isfinite(value)) return rule_message(key, value, "must be finite" + unit_text);
-      const std::string why = r.check(value);
-      return why.empty() ? "" : rule_message(key, value, why + unit_text);
-    }
-    if (std::isfinite(value) && r.check(value).empty()) return "";
-    if (rule.empty()) return rule_message(key, value, "must be finite" + unit_text);
+    if (type == ValueType::Int) return rule_message(key, static_cast<int>(value), parsed_rule.check(value) + unit_text);
+    if (rule.empty() || (style == Style::separate && !finite))
+      return rule_message(key, value, "must be finite" + unit_text);
+    if (style == Style::separate) return rule_message(key, value, parsed_rule.check(value) + unit_text);
     if (style == Style::trailing) return rule_message(key, value, "must be " + rule + " and finite" + unit_text);
     return rule_message(key, value, "must be finite and " + rule + unit_text);
   }
+  // The member as a double for check_fields (plain members without the std::function call).
+  double numeric_value(const S& s) const {
+    if (double_member) return s.*double_member;
+    if (int_member) return static_cast<double>(s.*int_member);
+    const Value v = get(s);
+    return type == ValueType::Int ? static_cast<double>(std::get<std::int64_t>(v)) : std::get<double>(v);
+  }
+  double S::*double_member = nullptr;  // set by number()
+  int S::*int_member = nullptr;        // set by integer()
 };
 
 template <class S>
@@ -124,6 +132,7 @@ Field<S> number(std::string key, double S::*member, std::string unit, std::strin
   f.doc = std::move(doc);
   f.get = [member](const S& s) -> Value { return s.*member; };
   f.set = [member](S& s, const Value& v) { s.*member = std::get<double>(v); };
+  f.double_member = member;
   return f;
 }
 
@@ -140,6 +149,7 @@ Field<S> integer(std::string key, int S::*member, std::string unit, std::string 
   f.doc = std::move(doc);
   f.get = [member](const S& s) -> Value { return static_cast<std::int64_t>(s.*member); };
   f.set = [member](S& s, const Value& v) { s.*member = static_cast<int>(std::get<std::int64_t>(v)); };
+  f.int_member = member;
   return f;
 }
 
@@ -291,9 +301,7 @@ template <class S>
 std::string check_fields(const FieldList<S>& list, const S& s, Style style) {
   for (const Field<S>& f : list) {
     if (!f.checked || !f.has_member() || !f.numeric()) continue;
-    const Value v = f.get(s);
-    const double x = f.type == ValueType::Int ? static_cast<double>(std::get<std::int64_t>(v)) : std::get<double>(v);
-    std::string why = f.check(x, style);
+    std::string why = f.check(f.numeric_value(s), style);
     if (!why.empty()) return why;
   }
   return "";

@@ -223,10 +223,8 @@ TEST_CASE("field lists: a rule changed in a list changes schema, reader and vali
   using namespace obstab;
   // A copy of the PMSM motor list with R_s limited to < 5 Ohm (and the rest unchanged).
   fields::FieldList<pmsm::MotorParameters> list = pmsm::detail::motor_fields();
-  fields::Field<pmsm::MotorParameters>& r_s = list.front();
-  REQUIRE(r_s.key == "pmsm.R_s");
-  r_s.rule = "> 0 and < 5";
-  r_s.parsed_rule = obstab::io::Rule(r_s.rule);
+  REQUIRE(list.front().key == "pmsm.R_s");
+  list.front() = list.front().with_rule("> 0 and < 5");
   Schema s;
   fields::add_fields(s, list);
   // 1. the schema entry (and so config --list, keys, docs/configuration.md)
