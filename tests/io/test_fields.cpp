@@ -25,7 +25,6 @@
 #include "obstab/sim/pmsm_config.hpp"
 
 namespace fields = obstab::io::fields;
-using obstab::InputError;
 using obstab::io::Config;
 using obstab::io::KeySpec;
 using obstab::io::Schema;
