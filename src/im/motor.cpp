@@ -32,10 +32,10 @@ std::string to_string(LeakageSplit split) {
 }
 
 StatorRotorInductances split_leakage(double L_m, double L_sigma, LeakageSplit split) {
-  for (const auto& [key, value] : {std::pair<const char*, double>{"im.L_m", L_m}, {"im.L_sigma", L_sigma}}) {
-    const std::string why = io::fields::find_field(detail::motor_fields(), key)->check(value, detail::kFieldStyle);
-    if (!why.empty()) throw InputError(why);
-  }
+  static const auto* const L_m_field = io::fields::find_field(detail::motor_fields(), "im.L_m");
+  static const auto* const L_sigma_field = io::fields::find_field(detail::motor_fields(), "im.L_sigma");
+  throw_if_invalid(L_m_field->check(L_m, detail::kFieldStyle));
+  throw_if_invalid(L_sigma_field->check(L_sigma, detail::kFieldStyle));
   switch (split) {
     case LeakageSplit::equal: {
       // L - L_m^2/L = L_sigma  ->  L^2 - L_sigma L - L_m^2 = 0 (positive root)
@@ -117,10 +117,8 @@ double rated_rotor_flux(const MotorParameters& m) {
 std::string OperatingPoint::validate() const {
   if (!std::isfinite(omega_r)) return rule_message("omega_r", omega_r, "must be finite (rad/s)");
   if (!std::isfinite(omega_slip)) return rule_message("omega_slip", omega_slip, "must be finite (rad/s)");
-  const std::string why =
-      io::fields::find_field(detail::motor_fields(), "im.rotor_flux")->check(rotor_flux, detail::kFieldStyle);
-  if (!why.empty()) return why;
-  return "";
+  static const auto* const rotor_flux_field = io::fields::find_field(detail::motor_fields(), "im.rotor_flux");
+  return rotor_flux_field->check(rotor_flux, detail::kFieldStyle);
 }
 
 OperatingPoint operating_point_from_torque(const MotorParameters& m, double omega_r, double torque,
