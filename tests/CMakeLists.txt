@@ -38,6 +38,26 @@ foreach(cases ${OBSTAB_CLI_CASES})
                    $<TARGET_FILE:obstab_cli> ${cases})
 endforeach()
 
+# The adversarial harness (tests/adversarial/run_adversarial.py, data in tests/adversarial/*.json):
+# cases generated from `obstab keys` and every command's --help plus hand-written hostile files,
+# output targets and signals; one ctest test per family so that `ctest -j` spreads them. The
+# sanitizer build runs every 8th case of each family except signals (their timing is that of the
+# Release build), with 4x the CPU limit: about 15 s instead of several minutes.
+set(OBSTAB_ADVERSARIAL_FAMILIES set.analysis set.pmsm set.im set.sim file options.pmsm options.im
+    options.sim options.other toml out signals)
+foreach(family ${OBSTAB_ADVERSARIAL_FAMILIES})
+  if(OBSTAB_SANITIZE AND family STREQUAL "signals")
+    continue()
+  endif()
+  set(subset "")
+  if(OBSTAB_SANITIZE)
+    set(subset --stride 8 --time-scale 4)
+  endif()
+  add_test(NAME adversarial.${family}
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/adversarial/run_adversarial.py
+                   $<TARGET_FILE:obstab_cli> ${CMAKE_CURRENT_SOURCE_DIR}/adversarial --family ${family} ${subset})
+endforeach()
+
 # Documentation: docs/configuration.md is the output of tests/docs/gen_configuration.py (fails
 # with the regeneration command when stale), and the links between the Markdown files resolve.
 add_test(NAME docs.configuration

@@ -61,7 +61,12 @@ CLI::Validator decimal_integer() {
         }
         std::size_t first = start;
         while (first + 1 < text.size() && text[first] == '0') ++first;
-        text = (start == 1 && text[0] == '-' ? "-" : "") + text.substr(first);
+        // Beyond 64 bits CLI11 would saturate silently (and show 9223372036854775807): refuse it
+        // here, quoting the value as typed.
+        const std::string digits = text.substr(first);
+        if (digits.size() > 19 || (digits.size() == 19 && digits > "9223372036854775807"))
+          return "must be a decimal integer of at most 19 digits (64 bits), got '" + text + "'";
+        text = (start == 1 && text[0] == '-' ? "-" : "") + digits;
         return "";
       },
       "", "");
@@ -427,7 +432,9 @@ CLI::Validator finite_number() {
       [](std::string& text) -> std::string {
         char* end = nullptr;
         const double v = std::strtod(text.c_str(), &end);
-        if (text.empty() || end != text.c_str() + text.size()) return "must be a number, got '" + text + "'";
+        // Decimal only, as --set reads numbers: strtod's hexadecimal forms (0x10, 0x1p3) are refused.
+        if (text.empty() || text.find_first_of("xXpP") != std::string::npos || end != text.c_str() + text.size())
+          return "must be a number, got '" + text + "'";
         if (!std::isfinite(v)) return "must be finite, got '" + text + "'";
         return "";
       },

@@ -62,24 +62,41 @@ bool print_scenario(Context& ctx, const std::string& drive, const ScenarioOption
   return true;
 }
 
-void require_t_end(double t_end, double recorded_interval, const std::string& decimation_option) {
-  const double limit = static_cast<double>(kMaxGridPoints) * recorded_interval;
-  if (!std::isfinite(t_end) || t_end < 0.0)
-    throw InputError(fmt::format("--t-end = {}: must be finite and >= 0 (s; 0 = the scenario's)", t_end));
-  if (t_end > limit)
-    throw InputError(fmt::format("--t-end = {}: must be <= {:g} (s; at most {} recorded samples, {:g} s apart; "
-                                 "raise {} to record fewer)",
-                                 t_end, limit, kMaxGridPoints, recorded_interval, decimation_option));
+namespace {
+
+// "" when t_end is within both limits, else "must be <= L (s; <why>)".
+std::string t_end_limit_rule(double t_end, const SimulationWork& w, const std::string& own_t_end_hint) {
+  const double recorded_interval = w.sampling_period * static_cast<double>(w.record_every);
+  const double rows_limit = static_cast<double>(kMaxGridPoints) * recorded_interval;
+  const double steps_limit = kMaxSimulationSteps * w.sampling_period / static_cast<double>(w.substeps);
+  if (t_end > rows_limit && rows_limit <= steps_limit)
+    return fmt::format("must be <= {:g} (s; at most {} recorded samples, {:g} s apart with {}, {} = {}; raise {} "
+                       "to record fewer{})",
+                       rows_limit, kMaxGridPoints, recorded_interval, w.sampling_input, w.decimation_option,
+                       w.record_every, w.decimation_option, own_t_end_hint);
+  if (t_end > steps_limit)
+    return fmt::format("must be <= {:g} (s; at most {:g} plant RK4 steps, {:g} s apart with {}, {} = {}; the step "
+                       "limit is fixed{})",
+                       steps_limit, kMaxSimulationSteps, w.sampling_period / static_cast<double>(w.substeps),
+                       w.sampling_input, w.substeps_key, w.substeps, own_t_end_hint);
+  return "";
 }
 
-void require_scenario_t_end(double t_end, double recorded_interval, const std::string& decimation_option,
-                            const ScenarioOptions& o) {
-  const double limit = static_cast<double>(kMaxGridPoints) * recorded_interval;
-  if (t_end > limit)
-    throw InputError(fmt::format("{}: t_end = {}: must be <= {:g} (s; at most {} recorded samples, {:g} s apart; "
-                                 "raise {} to record fewer, or give --t-end)",
+}  // namespace
+
+void require_t_end(double t_end, const SimulationWork& work) {
+  if (!std::isfinite(t_end) || t_end < 0.0)
+    throw InputError(fmt::format("--t-end = {}: must be finite and >= 0 (s; 0 = the scenario's)", t_end));
+  const std::string rule = t_end_limit_rule(t_end, work, "");
+  if (!rule.empty()) throw InputError(fmt::format("--t-end = {}: {}", t_end, rule));
+}
+
+void require_scenario_t_end(double t_end, const SimulationWork& work, const ScenarioOptions& o) {
+  const std::string rule = t_end_limit_rule(t_end, work, ", or give --t-end");
+  if (!rule.empty())
+    throw InputError(fmt::format("{}: t_end = {}: {}",
                                  o.file.empty() ? "--scenario " + o.name : "--scenario-file " + o.file,
-                                 format_value(t_end), limit, kMaxGridPoints, recorded_interval, decimation_option));
+                                 format_value(t_end), rule));
 }
 
 io::Table to_table(const sim::TimeSeries& series) {

@@ -39,15 +39,30 @@ sim::Scenario selected_scenario(const std::string& drive, const ScenarioOptions&
 // false without --print-scenario. InputError with --scenario-file.
 bool print_scenario(Context& ctx, const std::string& drive, const ScenarioOptions& options);
 
-// --t-end of `simulate`: finite and >= 0 (0 = the scenario's end time), and short enough that
-// the recorded series has at most kMaxGridPoints rows (one row per recorded_interval seconds).
-// Throws InputError "--t-end = <value>: must be ... (s)" naming the option that raises the limit.
-void require_t_end(double t_end, double recorded_interval, const std::string& decimation_option);
+// Most plant RK4 steps one `simulate` run may take (t_end / T_s x substeps): about a minute or
+// two of CPU on a current core. Not configurable.
+constexpr double kMaxSimulationSteps = 1e8;
 
-// The scenario's own t_end (used when --t-end is 0) within the same limit: InputError
+// The inputs that decide how much work a simulated second is, with the keys or options that set
+// them (for the messages).
+struct SimulationWork {
+  double sampling_period = 0;         // T_s (s)
+  std::string sampling_input;         // e.g. "sim.pmsm.f_s = 5000" or "sim.im.T_s = 0.0001"
+  long record_every = 1;              // every n-th sample is recorded
+  std::string decimation_option;      // "--record-every" or "sim.im.record_every"
+  long substeps = 1;                  // plant RK4 steps per sampling period
+  std::string substeps_key;           // "sim.pmsm.substeps" or "sim.im.plant_substeps"
+};
+
+// --t-end of `simulate`: finite and >= 0 (0 = the scenario's end time), short enough that the
+// recorded series has at most kMaxGridPoints rows (one per record_every x T_s seconds) and that
+// the plant takes at most kMaxSimulationSteps RK4 steps. Throws InputError "--t-end = <value>:
+// must be <= ... (s; ...)" naming the inputs that set the limit and the one that raises it.
+void require_t_end(double t_end, const SimulationWork& work);
+
+// The scenario's own t_end (used when --t-end is 0) within the same limits: InputError
 // "--scenario-file FILE: t_end = <value>: must be <= ..." otherwise.
-void require_scenario_t_end(double t_end, double recorded_interval, const std::string& decimation_option,
-                            const ScenarioOptions& options);
+void require_scenario_t_end(double t_end, const SimulationWork& work, const ScenarioOptions& options);
 
 // Every column of the series, in order, under its name.
 io::Table to_table(const sim::TimeSeries& series);

@@ -23,6 +23,10 @@ struct MethodOptions {
 
 void apply_method(Context& ctx, const MethodOptions& m, im::ObserverOptions& o) {
   if (!m.method.empty()) o.method = im::parse_observer_method(m.method, "--method");
+  // The options' own rules first, so that a bad value is reported under the option given.
+  if (std::isfinite(m.k)) require_positive("--k", m.k);
+  if (std::isfinite(m.zeta)) require_positive("--zeta", m.zeta);
+  if (std::isfinite(m.wn_min)) require_positive("--wn-min", m.wn_min);
   if (std::isfinite(m.k)) o.k = m.k;
   if (std::isfinite(m.zeta)) o.zeta = m.zeta;
   if (std::isfinite(m.wn_min)) o.wn_min = m.wn_min;
@@ -71,10 +75,13 @@ void register_sim_im_commands(Cli& cli) {
         const sim::Scenario scenario = selected_scenario("im", s->scenario);
         sim::ImDriveOptions o = sim::read_im_drive_options(ctx.config());
         apply_method(ctx, *ms, o.observer);
-        require_t_end(s->t_end, o.T_s * o.record_every, "sim.im.record_every");
+        const SimulationWork work{o.T_s,        "sim.im.T_s = " + format_value(o.T_s),
+                                  o.record_every, "sim.im.record_every",
+                                  o.plant_substeps, "sim.im.plant_substeps"};
+        require_t_end(s->t_end, work);
         sim::ImScenario sc = sim::im_scenario(scenario, o);
         if (s->t_end > 0) sc.t_end = s->t_end;
-        require_scenario_t_end(sc.t_end, o.T_s * o.record_every, "sim.im.record_every", s->scenario);
+        require_scenario_t_end(sc.t_end, work, s->scenario);
         ctx.progress() << fmt::format("simulate im: {} with {} gains ({} s)\n", sc.name,
                                       im::to_string(o.observer.method), sc.t_end);
         const sim::ImSimulationResult r = sim::simulate_im_drive(o, sc);

@@ -53,10 +53,13 @@ void register_sim_pmsm_commands(Cli& cli) {
           ctx.warn("--resistance-error applies to --scenario resistance-error; ignored with --scenario " +
                    s->scenario.name);
         sim::PmsmSimulation setup = sim::read_pmsm_simulation(ctx.config(), scenario, s->adaptation == "on");
-        require_t_end(s->t_end, setup.sampling.sampling_period * s->record_every, "--record-every");
+        const SimulationWork work{setup.sampling.sampling_period,
+                                  "sim.pmsm.f_s = " + format_value(ctx.config().get_double("sim.pmsm.f_s")),
+                                  s->record_every, "--record-every",
+                                  setup.sampling.substeps, "sim.pmsm.substeps"};
+        require_t_end(s->t_end, work);
         if (s->t_end > 0) setup.t_end = s->t_end;
-        require_scenario_t_end(setup.t_end, setup.sampling.sampling_period * s->record_every, "--record-every",
-                               s->scenario);
+        require_scenario_t_end(setup.t_end, work, s->scenario);
         setup.sampling.record_every = s->record_every;
         ctx.progress() << fmt::format("simulate pmsm: {} ({} s, adaptation {})\n", scenario.name,
                                       setup.t_end, s->adaptation);

@@ -121,6 +121,22 @@ tune::TunerOptions tuner_options(const CommonOptions& o, Context& ctx) {
   return t;
 }
 
+// Most grid points one tuning run may evaluate (--max-evals x the grid's points): about a minute
+// or two of CPU for the PMSM loops, longer for the IM's map. Not configurable.
+constexpr double kMaxTuningWork = 1e8;
+constexpr int kMaxEvaluations = 1'000'000;
+
+void require_tuning_work(const CommonOptions& o, long long grid_points, const std::string& grid_options) {
+  if (o.max_evals > kMaxEvaluations)
+    throw InputError(fmt::format("--max-evals = {}: must be <= {} (the evaluation limit)", o.max_evals,
+                                 kMaxEvaluations));
+  if (static_cast<double>(o.max_evals) * static_cast<double>(grid_points) > kMaxTuningWork)
+    throw InputError(fmt::format("--max-evals = {}: must be <= {} with {} = {} grid points (at most {:g} "
+                                 "grid-point evaluations per run; lower --max-evals or the grid)",
+                                 o.max_evals, static_cast<long long>(kMaxTuningWork / static_cast<double>(grid_points)),
+                                 grid_options, grid_points, kMaxTuningWork));
+}
+
 std::map<std::string, std::pair<double, double>> parse_bounds(const std::vector<std::string>& texts) {
   std::map<std::string, std::pair<double, double>> out;
   for (const auto& text : texts) {
@@ -185,12 +201,14 @@ void register_tune_commands(Cli& cli) {
           p.bounds = parse_bounds(com.bounds);
           const SpeedConversion conversion = SpeedConversion::of(motor);
           const SpeedRange::Resolved speeds = opt.speeds.resolve(conversion, -1.0, 1.0, SpeedUnit::pu);
-          // --speed-min/--speed-max are checked by tune::PmsmTuningOptions (in p.u.); the other forms here,
-          // in the unit given
-          if ((speeds.min.option != "--speed-min" || speeds.max.option != "--speed-max") && opt.points > 1 &&
-              !(speeds.min.value < speeds.max.value))
-            throw InputError(fmt::format("{} = {}: must be < {} = {}", speeds.min.option, speeds.min.value,
-                                         speeds.max.option, speeds.max.value));
+          // The grid, checked here in the options' own terms (the library checks it again in p.u.).
+          if (opt.points < 1 || opt.points > kMaxGridPoints)
+            throw InputError(fmt::format("--points = {}: must be >= 1 and <= {} (grid size limit)", opt.points,
+                                         kMaxGridPoints));
+          if (opt.points > 1 && !(speeds.min.value < speeds.max.value))
+            throw InputError(fmt::format("{} = {}: must be < {} = {}", speeds.min.option,
+                                         format_value(speeds.min.value), speeds.max.option,
+                                         format_value(speeds.max.value)));
           p.speed_min_pu = speeds.min.in(SpeedUnit::pu, conversion);
           p.speed_max_pu = speeds.max.in(SpeedUnit::pu, conversion);
           p.speed_points = opt.points;
@@ -198,7 +216,27 @@ void register_tune_commands(Cli& cli) {
             p.current_min_pu = opt.current_min.value_or(opt.current_max.value_or(1.0));
             p.current_max_pu = opt.current_max.value_or(p.current_min_pu);
             p.current_points = opt.current_points.value_or(p.current_max_pu > p.current_min_pu ? 15 : 1);
+            if (!(p.current_min_pu >= 0))  // the lowest current is --current-max's when --current-min is absent
+              throw InputError(fmt::format("{} = {}: must be >= 0 (p.u. of I_B)",
+                                           opt.current_min ? "--current-min" : "--current-max",
+                                           format_value(p.current_min_pu)));
+            if (p.current_points < 1 || p.current_points > kMaxGridPoints)
+              throw InputError(fmt::format("--current-points = {}: must be >= 1 and <= {} (grid size limit)",
+                                           p.current_points, kMaxGridPoints));
+            if (p.current_points > 1 ? !(p.current_min_pu < p.current_max_pu) : !(p.current_min_pu <= p.current_max_pu))
+              throw InputError(fmt::format("--current-max = {}: must be {} --current-min = {} (p.u. of I_B{})",
+                                           format_value(p.current_max_pu), p.current_points > 1 ? ">" : ">=",
+                                           format_value(p.current_min_pu),
+                                           p.current_points > 1 ? fmt::format("; --current-points = {}",
+                                                                              p.current_points)
+                                                                : ""));
           }
+          // The loop's default current grid (tune/pmsm_problems.hpp): one point for the flux loop, 15 for
+          // the resistance loop.
+          const long currents = p.current_points > 0 ? p.current_points
+                                                     : (p.loop == pmsm::Loop::resistance ? 15 : 1);
+          require_grid_product("--points", opt.points, "--current-points", currents);
+          require_tuning_work(o->c, static_cast<long long>(opt.points) * currents, "--points x --current-points");
           p.torque_sign = opt.torque_sign;
           p.zeta_min = number_or_none("--zeta-min", opt.zeta_min, "must be a number in [-1, 1] or none");
           if (!std::isnan(p.zeta_min) && !(p.zeta_min >= -1.0 && p.zeta_min <= 1.0))
@@ -295,6 +333,7 @@ void register_tune_commands(Cli& cli) {
                        o->speed_points);
           require_grid("--slip-min", o->slip_min, "--slip-max", o->slip_max, "--slip-points", o->slip_points);
           require_grid_product("--speed-points", o->speed_points, "--slip-points", o->slip_points);
+          require_tuning_work(com, o->speed_points * (o->slip_points + 1), "--speed-points x (--slip-points + 1)");
           require_finite("--slip", o->slip);
           require_positive("--w-min", o->w_min);
           require_positive("--w-max", o->w_max);

@@ -16,6 +16,8 @@
 #include <system_error>
 #include <toml++/toml.h>
 
+#include "toml_guard.hpp"
+
 namespace obstab::io {
 namespace {
 
@@ -617,6 +619,7 @@ void Config::merge_toml(const std::string& text, const std::string& source_name)
   if (trim(text).empty()) {
     throw InputError(source + ": empty configuration file (expected TOML such as [pmsm] L_d = 0.036)");
   }
+  detail::require_shallow_toml(text, source);
   toml::table root;
   try {
     root = toml::parse(text, source);
@@ -700,7 +703,9 @@ void Config::set(const std::string& key, const std::string& value_text) {
       char* end = nullptr;
       errno = 0;
       const double d = std::strtod(text.c_str(), &end);
-      if (!text.empty() && end == text.c_str() + text.size()) value = Value{d};
+      // Decimal only, as in a TOML file: strtod's hexadecimal forms (0x10, 0x1p3) are refused.
+      const bool hexadecimal = text.find_first_of("xXpP") != std::string::npos;
+      if (!text.empty() && !hexadecimal && end == text.c_str() + text.size()) value = Value{d};
       break;
     }
     case ValueType::Int: {

@@ -20,8 +20,10 @@ std::string PmsmValidationOptions::validate() const {
     return fmt::format("--current = {}: must be finite and >= 0 (p.u.)", current_pu);
   if (torque_sign != 1 && torque_sign != -1)
     return fmt::format("--torque-sign = {}: must be 1 or -1", torque_sign);
-  if (!(size > 0 && size <= 0.1))
-    return fmt::format("--size = {}: must be in (0, 0.1] (p.u.)", size);
+  // Below 1e-6 the O(size^2) effect measured is at the integrator's tolerance (and the absolute
+  // tolerance, proportional to size, underflows towards zero: steps without end).
+  if (!(size >= 1e-6 && size <= 0.1))
+    return fmt::format("--size = {}: must be in [1e-06, 0.1] (p.u.)", format_value(size));
   if (!(t_end >= 0) || !std::isfinite(t_end))
     return fmt::format("--t-end = {}: must be finite and >= 0, 0 = automatic (s)", t_end);
   if (points < 2 || points > 100000)

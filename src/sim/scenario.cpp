@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "../io/toml_guard.hpp"
 #include "obstab/error.hpp"
 
 namespace obstab::sim {
@@ -122,6 +123,7 @@ bool contains(const std::vector<std::string>& keys, const std::string& key) {
 Scenario parse_scenario(const std::string& text, const std::string& source, const std::string& expected_drive) {
   if (text.find('\0') != std::string::npos)
     throw InputError(source + ": not a TOML file (contains NUL bytes; binary file?)");
+  io::detail::require_shallow_toml(text, source);
   toml::table root;
   try {
     root = toml::parse(text, source);

@@ -131,6 +131,34 @@ TEST_CASE("set() parses each value by the key's type", "[io][config]") {
   CHECK(c.source() == "embedded defaults + 6 --set");
 }
 
+TEST_CASE("set() reads decimal numbers only: hexadecimal forms are refused", "[io][config]") {
+  const Schema s = test_schema();
+  Config c(s);
+  CHECK_THAT(message_of([&] { c.set("pmsm.L_d=0x10"); }), Equals("--set: pmsm.L_d = 0x10: must be a number (H)"));
+  CHECK_THAT(message_of([&] { c.set("pmsm.L_d=0x1p-4"); }), Equals("--set: pmsm.L_d = 0x1p-4: must be a number (H)"));
+  c.set("pmsm.L_d=5e-2");  // an exponent is decimal
+  CHECK(c.get_double("pmsm.L_d") == 0.05);
+}
+
+TEST_CASE("a TOML line of more dots than any key has is refused before parsing", "[io][config]") {
+  const Schema s = test_schema();
+  Config c(s);
+  // 100000 parts overflowed the parser's stack (a crash); now one line naming the line.
+  std::string deep = "x = 1\npmsm";
+  for (int i = 0; i < 100000; ++i) deep += ".a";
+  deep += " = 1\n";
+  CHECK_THAT(message_of([&] { c.merge_toml(deep, "deep.toml"); }),
+             StartsWith("deep.toml:2: invalid TOML: more than 256 dots outside strings on one line"));
+  // 256 dots pass the guard (the key is then unknown); dots in strings and comments do not count.
+  std::string at_limit = "pmsm";
+  for (int i = 0; i < 256; ++i) at_limit += ".a";
+  at_limit += " = 1\n";
+  CHECK_THAT(message_of([&] { c.merge_toml(at_limit, "limit.toml"); }), Contains("unknown key"));
+  const std::string dotted_string = "[pmsm]\nname = \"" + std::string(300, '.') + "\"  # " + std::string(300, '.') + "\n";
+  c.merge_toml(dotted_string, "string.toml");
+  CHECK(c.get_string("pmsm.name") == std::string(300, '.'));
+}
+
 TEST_CASE("bad set() values give one-line messages naming key, value and rule", "[io][config]") {
   const Schema s = test_schema();
   Config c(s);

@@ -82,8 +82,18 @@ TEST_CASE("at an operating point that (38) calls unstable both trajectories dive
 TEST_CASE("validation options are checked with the option named", "[sim][pmsm_validation]") {
   PmsmValidationOptions o;
   o.size = 0.5;
-  CHECK(o.validate() == "--size = 0.5: must be in (0, 0.1] (p.u.)");
+  CHECK(o.validate() == "--size = 0.5: must be in [1e-06, 0.1] (p.u.)");
   CHECK_THROWS_AS(validate_pmsm_small_signal({}, {}, o), obstab::InputError);
+  // A perturbation at the integrator's tolerance is refused (1e-308 used to step until the step
+  // limit); the bounds themselves are accepted.
+  o.size = 1e-308;
+  CHECK(o.validate() == "--size = 1e-308: must be in [1e-06, 0.1] (p.u.)");
+  o.size = 9.9e-7;
+  CHECK(!o.validate().empty());
+  o.size = 1e-6;
+  CHECK(o.validate().empty());
+  o.size = 0.1;
+  CHECK(o.validate().empty());
   o = PmsmValidationOptions{};
   o.torque_sign = 0;
   CHECK(o.validate() == "--torque-sign = 0: must be 1 or -1");

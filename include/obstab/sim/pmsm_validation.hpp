@@ -30,7 +30,7 @@ struct PmsmValidationOptions {
   double speed_pu = 0.5;      // operating-point speed (p.u. of omega_B), finite
   double current_pu = 1.0;    // stator-current magnitude on the MTPA locus (p.u. of I_B), >= 0
   int torque_sign = 1;        // +1 or -1
-  double size = 1e-3;         // perturbation size (p.u. of the state scales), in (0, 0.1]
+  double size = 1e-3;         // perturbation size (p.u. of the state scales), in [1e-6, 0.1]
   double t_end = 0;           // horizon (s), >= 0; 0 = automatic: 5 / |max Re(eig A)| for a
                               // stable A (3 / max Re for an unstable one), within [5 ms, 5 s]
   int points = 201;           // output times on [0, t_end], 2..100000
@@ -39,7 +39,7 @@ struct PmsmValidationOptions {
   // of A; InputError otherwise), and all trajectories together take at most kMaxSteps integrator
   // steps (integration_ok = false otherwise).
   static constexpr double kMaxTimeConstants = 1e4;
-  static constexpr long kMaxSteps = 20'000'000;
+  static constexpr long kMaxSteps = 5'000'000;  // about 1-2 s of CPU
   std::string validate() const;  // "" when valid
 };
 
