@@ -63,6 +63,12 @@ endforeach()
 add_test(NAME docs.configuration
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/gen_configuration.py
                  $<TARGET_FILE:obstab_cli> --check ${PROJECT_SOURCE_DIR}/docs/configuration.md)
+# docs/reliability.md: its limits table is run against the program, its harness counts against
+# tests/adversarial.
+add_test(NAME docs.reliability
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_reliability.py
+                 $<TARGET_FILE:obstab_cli> ${PROJECT_SOURCE_DIR}/docs/reliability.md
+                 ${CMAKE_CURRENT_SOURCE_DIR}/adversarial)
 add_test(NAME docs.links
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_links.py ${PROJECT_SOURCE_DIR})
 

@@ -64,9 +64,10 @@ CLI::Validator decimal_integer() {
         // Beyond 64 bits CLI11 would saturate silently (and show 9223372036854775807): refuse it
         // here, quoting the value as typed.
         const std::string digits = text.substr(first);
-        if (digits.size() > 19 || (digits.size() == 19 && digits > "9223372036854775807"))
-          return "must be a decimal integer of at most 19 digits (64 bits), got '" + text + "'";
-        text = (start == 1 && text[0] == '-' ? "-" : "") + digits;
+        const bool negative = start == 1 && text[0] == '-';
+        if (digits.size() > 19 || (digits.size() == 19 && digits > (negative ? "9223372036854775808" : "9223372036854775807")))
+          return "must be a decimal integer between -9223372036854775808 and 9223372036854775807, got '" + text + "'";
+        text = (negative ? "-" : "") + digits;
         return "";
       },
       "", "");

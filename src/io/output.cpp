@@ -160,11 +160,23 @@ OutputFile::OutputFile(const std::string& path) : path_(path) {
   std::string temp = (dir == "/" ? std::string("/") : dir + "/") + temp_leaf;
   std::vector<char> name(temp.begin(), temp.end());
   name.push_back('\0');
+  // SIGINT, SIGTERM and SIGHUP wait from the creation of the temporary until it is registered:
+  // one arriving in between would leave it behind.
+  sigset_t interrupts, previous;
+  sigemptyset(&interrupts);
+  sigaddset(&interrupts, SIGINT);
+  sigaddset(&interrupts, SIGTERM);
+  sigaddset(&interrupts, SIGHUP);
+  ::pthread_sigmask(SIG_BLOCK, &interrupts, &previous);
   fd_ = ::mkostemp(name.data(), O_CLOEXEC);
-  if (fd_ < 0) throw bad(error_text(errno));
-  temp_ = name.data();
-  owns_fd_ = true;
-  slot_ = register_temporary(temp_);
+  const int create_error = errno;
+  if (fd_ >= 0) {
+    temp_ = name.data();
+    owns_fd_ = true;
+    slot_ = register_temporary(temp_);
+  }
+  ::pthread_sigmask(SIG_SETMASK, &previous, nullptr);
+  if (fd_ < 0) throw bad(error_text(create_error));
   // The replaced file's permission bits, or the usual ones of a new file (0666 & ~umask).
   mode_t mode = 0;
   struct stat st {};

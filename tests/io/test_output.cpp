@@ -243,6 +243,43 @@ TEST_CASE("output: SIGINT, SIGTERM and SIGHUP remove the temporary and end the p
   }
 }
 
+TEST_CASE("output: creating the temporary leaves the signal mask as it was", "[io][output]") {
+  // Interrupts are held back only while the temporary is created and registered (an interrupt in
+  // between left it behind); afterwards the mask is the caller's again, blocked or not.
+  TempDir dir("obstab_test_output_mask");
+  sigset_t before, after;
+  ::pthread_sigmask(SIG_SETMASK, nullptr, &before);
+  {
+    OutputFile out((dir.path / "a.csv").string());
+    ::pthread_sigmask(SIG_SETMASK, nullptr, &after);
+    CHECK(sigismember(&after, SIGINT) == sigismember(&before, SIGINT));
+    CHECK(sigismember(&after, SIGTERM) == sigismember(&before, SIGTERM));
+    CHECK(sigismember(&after, SIGHUP) == sigismember(&before, SIGHUP));
+  }
+  // A SIGINT pending while the temporary is made arrives once it is registered: the temporary
+  // is removed and the process ends by the signal.
+  std::cout.flush();
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    obstab::io::install_output_signal_cleanup();
+    sigset_t interrupt;
+    sigemptyset(&interrupt);
+    sigaddset(&interrupt, SIGINT);
+    ::pthread_sigmask(SIG_BLOCK, &interrupt, nullptr);
+    ::raise(SIGINT);  // pending
+    OutputFile out((dir.path / "b.csv").string());
+    out.write("partial\n");
+    ::pthread_sigmask(SIG_UNBLOCK, &interrupt, nullptr);  // delivered here
+    ::_exit(0);  // not reached
+  }
+  int status = 0;
+  REQUIRE(::waitpid(pid, &status, 0) == pid);
+  CHECK(WIFSIGNALED(status));
+  CHECK(WTERMSIG(status) == SIGINT);
+  CHECK(dir.entries() == 0);
+}
+
 TEST_CASE("output: streamed CSV and JSON equal the printf / JSON-document references, across chunks",
           "[io][output][tables]") {
   // Reference paths independent of the chunked formatter: snprintf("%.17g") for CSV, an
