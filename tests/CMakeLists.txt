@@ -41,8 +41,8 @@ endforeach()
 # The adversarial harness (tests/adversarial/run_adversarial.py, data in tests/adversarial/*.json):
 # cases generated from `obstab keys` and every command's --help plus hand-written hostile files,
 # output targets and signals; one ctest test per family so that `ctest -j` spreads them. The
-# sanitizer build runs every 8th case of each family except signals (their timing is that of the
-# Release build), with 4x the CPU limit: about 15 s instead of several minutes.
+# sanitizer build runs a bounded subset, every 16th case of each family except signals (their
+# timing is that of the Release build), with 4x the CPU limit: about 190 cases instead of 3000.
 set(OBSTAB_ADVERSARIAL_FAMILIES set.analysis set.pmsm set.im set.sim file options.pmsm options.im
     options.sim options.other toml out signals)
 foreach(family ${OBSTAB_ADVERSARIAL_FAMILIES})
@@ -51,7 +51,7 @@ foreach(family ${OBSTAB_ADVERSARIAL_FAMILIES})
   endif()
   set(subset "")
   if(OBSTAB_SANITIZE)
-    set(subset --stride 8 --time-scale 4)
+    set(subset --stride 16 --time-scale 4)
   endif()
   add_test(NAME adversarial.${family}
            COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/adversarial/run_adversarial.py

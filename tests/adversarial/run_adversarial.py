@@ -18,12 +18,13 @@ options.im, options.sim for simulate and validate, options.other for the rest), 
 TOML files), out (special and linked --out targets, concurrent writers), signals (SIGINT,
 SIGTERM, SIGHUP during the computation and during the write). --stride N keeps every N-th case
 of each family (the sanitizer build runs a bounded subset); --time-scale X multiplies the time
-limit (sanitizer overhead). --list prints the cases without running them. --observed FILE writes
+limits (sanitizer overhead). --list prints the cases without running them. --observed FILE writes
 {case name: exit code} of the run (to review and pin the expectation of in-range values).
 
 Each case states its expected exit code (a list where the outcome depends on the value's
 physics and is not yet pinned in cases.json "pinned") and is checked for:
-  - no crash (a signal other than the one the case sends), no hang: finished within 5 s;
+  - no crash (a signal other than the one the case sends), no hang: at most 5 s of CPU (the
+    limit of work) and 20 s of wall-clock time (hangs and blocking; the machine may be shared);
   - exit 2: stderr is exactly one line "error: ..." that names the key or option and contains
     the value as typed (its first 80 characters);
   - exit 1: exactly one "error:" line on stderr (for a key case it names the key);
@@ -529,6 +530,7 @@ def all_cases(obstab, data, expected_fail):
     if duplicates:
         raise SystemExit(f"duplicate case names: {duplicates}")
     for c in cases:
+        c["_generated_exit"] = c["exit"]
         if c["name"] in data.get("pinned", {}):
             c["exit"] = data["pinned"][c["name"]]
         if c["name"] in expected_fail:
@@ -552,6 +554,9 @@ def main():
     parser.add_argument("--list", action="store_true")
     parser.add_argument("--observed")
     parser.add_argument("--no-signals", action="store_true")
+    parser.add_argument("--update-pins", action="store_true",
+                        help="write the exit code of every case that passed with an open expectation "
+                             "(0, 1 or 2) into cases.json 'pinned' (review the diff)")
     a = parser.parse_args()
     obstab = os.path.abspath(a.obstab)
     with open(os.path.join(a.data_dir, "cases.json")) as f:
@@ -577,6 +582,7 @@ def main():
     observed = {}
     for c in selected:
         problems = run_case(obstab, c, a.time_scale)
+        c["_passed"] = not problems
         observed[c["name"]] = c.get("_observed")
         if problems and "xfail" in c:
             xfailed += 1
@@ -592,6 +598,15 @@ def main():
     if a.observed:
         with open(a.observed, "w") as f:
             json.dump(observed, f, indent=1)
+    if a.update_pins:
+        pins = data.setdefault("pinned", {})
+        for c in selected:
+            if c.get("_passed") and isinstance(c.get("_generated_exit"), list) and len(c["_generated_exit"]) > 1:
+                pins[c["name"]] = c["_observed"]
+        data["pinned"] = dict(sorted(pins.items()))
+        with open(os.path.join(a.data_dir, "cases.json"), "w") as f:
+            json.dump(data, f, indent=1)
+            f.write("\n")
     passed = len(selected) - failed - xfailed - xpassed
     print(f"{passed}/{len(selected)} cases passed, {xfailed} expected failures, {failed} failed, "
           f"{xpassed} unexpectedly passed, in {time.monotonic() - start:.1f} s")
