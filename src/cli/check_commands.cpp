@@ -141,7 +141,11 @@ void to_unit(testing::Range& r, SpeedUnit from, SpeedUnit to, const SpeedConvers
 struct Requirement {
   std::string text;
   std::function<testing::CheckResult()> run;
+  long long points = 0;  // grid points evaluated (speeds x slips)
 };
+
+// Most grid points of all requirements of one `check` run together. Not configurable.
+constexpr long long kMaxCheckPoints = 10'000'000;
 
 Requirement parse_requirement(const std::string& text, const io::Config& config) {
   Parser p(text);
@@ -225,7 +229,7 @@ Requirement parse_requirement(const std::string& text, const io::Config& config)
     p.fail(fmt::format("grid of {} x {} points: must have at most {} points", speeds.points, slips.points,
                        kMaxGridPoints));
 
-  Requirement r{text, {}};
+  Requirement r{text, {}, static_cast<long long>(speeds.points) * slips.points};
   if (pmsm_subject) {
     auto setup = read_pmsm(config);
     to_unit(speeds, speed_unit, SpeedUnit::pu, SpeedConversion::of(setup.motor));
@@ -268,7 +272,15 @@ void register_check_command(Cli& cli) {
       Output::Text, [requires_](Context& ctx) {
         // Parse every requirement first: a typo in the third is bad input, not a failure.
         std::vector<Requirement> list;
-        for (const auto& text : *requires_) list.push_back(parse_requirement(text, ctx.config()));
+        long long points = 0;
+        for (const auto& text : *requires_) {
+          list.push_back(parse_requirement(text, ctx.config()));
+          points += list.back().points;
+          if (points > kMaxCheckPoints)
+            throw InputError(fmt::format("--require: {} requirements of {} grid points in all: must be at most {} "
+                                         "points in one run (split them over several runs)",
+                                         list.size(), points, kMaxCheckPoints));
+        }
         // After parsing: on bad input stderr is the one error line.
         if (ctx.config().origin("analysis.threads") != "default")
           ctx.warn(fmt::format("analysis.threads = {} ({}): does not apply to check (its grids run on one thread)",
