@@ -40,11 +40,37 @@ foreach(cases ${OBSTAB_CLI_CASES})
                    $<TARGET_FILE:obstab_cli> ${cases})
 endforeach()
 
+# The adversarial harness (tests/adversarial/run_adversarial.py, data in tests/adversarial/*.json):
+# cases generated from `obstab keys` and every command's --help plus hand-written hostile files,
+# output targets and signals; one ctest test per family so that `ctest -j` spreads them. The
+# sanitizer build runs a bounded subset, every 16th case of each family except signals (their
+# timing is that of the Release build), with 4x the CPU limit: about 190 cases instead of 3000.
+set(OBSTAB_ADVERSARIAL_FAMILIES set.analysis set.pmsm set.im set.sim file options.pmsm options.im
+    options.sim options.other toml out signals)
+foreach(family ${OBSTAB_ADVERSARIAL_FAMILIES})
+  if(OBSTAB_SANITIZE AND family STREQUAL "signals")
+    continue()
+  endif()
+  set(subset "")
+  if(OBSTAB_SANITIZE)
+    set(subset --stride 16 --time-scale 4)
+  endif()
+  add_test(NAME adversarial.${family}
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/adversarial/run_adversarial.py
+                   $<TARGET_FILE:obstab_cli> ${CMAKE_CURRENT_SOURCE_DIR}/adversarial --family ${family} ${subset})
+endforeach()
+
 # Documentation: docs/configuration.md is the output of tests/docs/gen_configuration.py (fails
 # with the regeneration command when stale), and the links between the Markdown files resolve.
 add_test(NAME docs.configuration
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/gen_configuration.py
                  $<TARGET_FILE:obstab_cli> --check ${PROJECT_SOURCE_DIR}/docs/configuration.md)
+# docs/reliability.md: its limits table is run against the program, its harness counts against
+# tests/adversarial.
+add_test(NAME docs.reliability
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_reliability.py
+                 $<TARGET_FILE:obstab_cli> ${PROJECT_SOURCE_DIR}/docs/reliability.md
+                 ${CMAKE_CURRENT_SOURCE_DIR}/adversarial)
 add_test(NAME docs.links
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_links.py ${PROJECT_SOURCE_DIR})
 
