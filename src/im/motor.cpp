@@ -12,11 +12,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-bool less_by_re_im(const std::complex<double>& a, const std::complex<double>& b) {
-  if (a.real() != b.real()) return a.real() < b.real();
-  return a.imag() < b.imag();
-}
-
 }  // namespace
 
 LeakageSplit parse_leakage_split(const std::string& text, const std::string& key) {
@@ -161,24 +156,10 @@ SteadyState steady_state(const MotorParameters& m, const OperatingPoint& op) {
   return s;
 }
 
-ComplexPair quadratic_roots(std::complex<double> p, std::complex<double> q) {
-  // s = (-p -+ sqrt(p^2 - 4q))/2, computed as r1 = (-p - sign * sqrt)/2, r2 = q / r1 (no cancellation)
-  const std::complex<double> disc = std::sqrt(p * p - 4.0 * q);
-  const std::complex<double> big = (std::real(std::conj(p) * disc) >= 0.0) ? -0.5 * (p + disc) : -0.5 * (p - disc);
-  std::complex<double> r1 = big, r2;
-  if (std::abs(big) == 0.0) {
-    r1 = r2 = 0.0;
-  } else {
-    r2 = q / big;
-  }
-  if (less_by_re_im(r2, r1)) std::swap(r1, r2);
-  return {r1, r2};
-}
-
-ComplexPair motor_poles_complex(const MotorParameters& m, double omega_r) {
+core::ComplexPair motor_poles_complex(const MotorParameters& m, double omega_r) {
   const std::complex<double> a11 = m.a_r11(), a12{m.a_r12(), m.a_i12(omega_r)}, a21 = m.a_r21(),
                              a22{m.a_r22(), m.a_i22(omega_r)};
-  return quadratic_roots(-(a11 + a22), a11 * a22 - a12 * a21);
+  return core::quadratic_roots(-(a11 + a22), a11 * a22 - a12 * a21);
 }
 
 }  // namespace obstab::im

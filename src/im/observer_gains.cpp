@@ -19,11 +19,6 @@ std::string fmt_complex(std::complex<double> z) {
   return os.str();
 }
 
-bool less_by_re_im(const std::complex<double>& a, const std::complex<double>& b) {
-  if (a.real() != b.real()) return a.real() < b.real();
-  return a.imag() < b.imag();
-}
-
 }  // namespace
 
 ObserverMethod parse_observer_method(const std::string& text, const std::string& key) {
@@ -69,28 +64,28 @@ std::string ObserverOptions::warnings() const {
   return w;
 }
 
-ComplexPair requested_poles_complex(const MotorParameters& m, double omega_r_est, const ObserverOptions& o) {
+core::ComplexPair requested_poles_complex(const MotorParameters& m, double omega_r_est, const ObserverOptions& o) {
   switch (o.method) {
     case ObserverMethod::conventional: {
-      const ComplexPair mp = motor_poles_complex(m, omega_r_est);
+      const core::ComplexPair mp = motor_poles_complex(m, omega_r_est);
       return {o.k * mp.first, o.k * mp.second};
     }
     case ObserverMethod::proposed: {
       const double wn = proposed_natural_frequency(omega_r_est, o.wn_min, o.wn_factor);
-      return quadratic_roots(2.0 * o.zeta * wn, wn * wn);  // (21)
+      return core::quadratic_roots(2.0 * o.zeta * wn, wn * wn);  // (21)
     }
     case ObserverMethod::poles: break;
   }
-  ComplexPair p{o.pole1, o.pole2};
-  if (less_by_re_im(p.second, p.first)) std::swap(p.first, p.second);
+  core::ComplexPair p{o.pole1, o.pole2};
+  if (core::less_by_re_im(p.second, p.first)) std::swap(p.first, p.second);
   return p;
 }
 
 std::array<std::complex<double>, 4> requested_poles(const MotorParameters& m, double omega_r_est,
                                                     const ObserverOptions& o) {
-  const ComplexPair p = requested_poles_complex(m, omega_r_est, o);
+  const core::ComplexPair p = requested_poles_complex(m, omega_r_est, o);
   std::array<std::complex<double>, 4> r{p.first, p.second, std::conj(p.first), std::conj(p.second)};
-  std::sort(r.begin(), r.end(), less_by_re_im);
+  std::sort(r.begin(), r.end(), core::less_by_re_im);
   return r;
 }
 
@@ -107,7 +102,7 @@ std::array<std::complex<double>, 4> observer_poles(const MotorParameters& m, dou
   Eigen::EigenSolver<Eigen::Matrix4d> es(a, false);
   std::array<std::complex<double>, 4> r;
   for (int i = 0; i < 4; ++i) r[static_cast<std::size_t>(i)] = es.eigenvalues()(i);
-  std::sort(r.begin(), r.end(), less_by_re_im);
+  std::sort(r.begin(), r.end(), core::less_by_re_im);
   return r;
 }
 

@@ -8,6 +8,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "obstab/core/polynomial.hpp"
 #include "obstab/error.hpp"
 
 namespace obstab::im {
@@ -35,11 +36,6 @@ std::vector<double> poly_add(std::vector<double> a, std::vector<double> b) {
   const std::size_t off = a.size() - b.size();
   for (std::size_t i = 0; i < b.size(); ++i) a[off + i] += b[i];
   return a;
-}
-
-bool less_by_re_im(const cd& a, const cd& b) {
-  if (a.real() != b.real()) return a.real() < b.real();
-  return a.imag() < b.imag();
 }
 
 // Numerator N(s) and denominator D(s) of (9) without the 1/c factor.
@@ -127,65 +123,22 @@ std::vector<BodeCurve> bode_G22_speeds(const MotorParameters& mo, const Observer
   return out;
 }
 
-RouthHurwitz numerator_routh_hurwitz(const TransferCoefficients& t, double we) {
-  RouthHurwitz r;
+NumeratorRouthHurwitz numerator_routh_hurwitz(const TransferCoefficients& t, double we) {
+  NumeratorRouthHurwitz r;
   r.a2 = t.x;
   r.a1 = we * we + t.m;
   r.a0 = t.x * we * we + t.n * we;
-  r.a2_positive = r.a2 > 0.0;
-  r.a0_positive = r.a0 > 0.0;
-  r.a2a1_exceeds_a0 = r.a2 * r.a1 > r.a0;
-  return r;
-}
-
-std::vector<cd> polynomial_roots(const std::vector<double>& p) {
-  if (p.empty() || p.front() == 0.0 || !std::isfinite(p.front()))
-    throw InputError("polynomial_roots: leading coefficient must be finite and non-zero");
-  // strip trailing zero coefficients (roots at s = 0)
-  std::size_t n_zero = 0;
-  std::vector<double> q = p;
-  while (q.size() > 1 && q.back() == 0.0) {
-    q.pop_back();
-    ++n_zero;
-  }
-  const int n = static_cast<int>(q.size()) - 1;
-  std::vector<cd> r(n_zero, cd(0.0, 0.0));
-  if (n > 0) {
-    // scale s = alpha t so that the monic polynomial in t has |constant| = 1 (balances the
-    // companion matrix; the coefficients of G'22 loops span ~15 decades)
-    const double alpha = std::pow(std::abs(q.back() / q.front()), 1.0 / n);
-    Eigen::MatrixXd comp = Eigen::MatrixXd::Zero(n, n);
-    for (int i = 0; i < n; ++i)
-      comp(0, i) = -q[static_cast<std::size_t>(i + 1)] / q[0] / std::pow(alpha, i + 1);
-    for (int i = 1; i < n; ++i) comp(i, i - 1) = 1.0;
-    Eigen::EigenSolver<Eigen::MatrixXd> es(comp, false);
-    for (int i = 0; i < n; ++i) {
-      cd z = alpha * es.eigenvalues()(i);
-      // two Newton steps on the unscaled polynomial, kept only when they reduce the residual
-      for (int it = 0; it < 2; ++it) {
-        cd f = 0.0, df = 0.0;
-        for (double c : q) {
-          df = df * z + f;
-          f = f * z + c;
-        }
-        if (df == cd(0.0, 0.0)) break;
-        const cd z_new = z - f / df;
-        cd f_new = 0.0;
-        for (double c : q) f_new = f_new * z_new + c;
-        if (!(std::abs(f_new) < std::abs(f))) break;
-        z = z_new;
-      }
-      r.push_back(z);
-    }
-  }
-  std::sort(r.begin(), r.end(), less_by_re_im);
+  core::CharacteristicPolynomial<3> poly;
+  poly.a = {1.0, r.a2, r.a1, r.a0};
+  poly.m = {1.0, std::abs(r.a2), std::abs(r.a1), std::abs(r.a0)};
+  r.routh = core::routh_hurwitz<3>(poly, 0.0);
   return r;
 }
 
 std::vector<cd> zeros_G22(const TransferCoefficients& t, double omega_e) {
   std::vector<double> N, D;
   g22_polynomials(t, omega_e, N, D);
-  return polynomial_roots(N);
+  return core::polynomial_roots(N);
 }
 
 double critical_frequency(const TransferCoefficients& t) { return -t.n / t.x; }  // (14)
@@ -217,7 +170,7 @@ RealRational speed_loop(const MotorParameters& mo, const TransferCoefficients& t
 std::vector<cd> speed_loop_closed_loop_poles(const MotorParameters& mo, const TransferCoefficients& t, double omega_e,
                                              double rotor_flux, const SpeedLoopOptions& pi) {
   const RealRational L = speed_loop(mo, t, omega_e, rotor_flux, pi);
-  return polynomial_roots(poly_add(L.den, L.num));
+  return core::polynomial_roots(poly_add(L.den, L.num));
 }
 
 SpeedLoopAnalysis analyze_speed_loop(const MotorParameters& mo, const ObserverOptions& observer,

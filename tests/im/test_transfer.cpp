@@ -150,7 +150,7 @@ TEST_CASE("Routh-Hurwitz of the G'22 numerator agrees with the location of its z
       CHECK(rh.hurwitz() == (max_re < 0.0));
       if (max_re >= 0.0) ++unstable;
       // (13) is the a0 condition when x > 0
-      if (rh.a2_positive) CHECK(rh.a0_positive == condition_13(we, critical_frequency(t)));
+      if (rh.a2 > 0.0) CHECK((rh.a0 > 0.0) == condition_13(we, critical_frequency(t)));
     }
   }
   CHECK(checked > 1500);

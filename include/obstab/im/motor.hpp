@@ -18,6 +18,8 @@
 
 #include <Eigen/Dense>
 
+#include "obstab/core/polynomial.hpp"
+
 namespace obstab::im {
 
 // How the total leakage given as the transient inductance sigma*L_s (Table I gives only L_m and
@@ -131,11 +133,7 @@ inline Eigen::Matrix2d complex_block(std::complex<double> z) {
 // The two roots of the complex-coefficient characteristic equation of the motor (the four poles of
 // A(omega_r) are these and their conjugates): s^2 - (a11 + a22) s + a11 a22 - a12 a21 = 0, with
 // a11 = a_r11, a12 = a_r12 + j a_i12, a21 = a_r21, a22 = a_r22 + j a_i22 (the observer equation (11)
-// with H_1 = H_2 = 0). Sorted by real part, then imaginary part.
-struct ComplexPair { std::complex<double> first, second; };
-ComplexPair motor_poles_complex(const MotorParameters& motor, double omega_r);
-
-// Roots of s^2 + p s + q = 0 for complex p, q (numerically stable formula), sorted as above.
-ComplexPair quadratic_roots(std::complex<double> p, std::complex<double> q);
+// with H_1 = H_2 = 0), solved by core::quadratic_roots. Sorted by real part, then imaginary part.
+core::ComplexPair motor_poles_complex(const MotorParameters& motor, double omega_r);
 
 }  // namespace obstab::im

@@ -140,7 +140,7 @@ ObserverGains<T> observer_gains(const MotorParameters& m, const T& omega_r_est, 
 // The two roots of (11) the method asks for at estimated speed omega_r_est (the four real poles are
 // these and their conjugates): conventional k x motor_poles_complex; proposed roots of (21);
 // poles {pole1, pole2}. Sorted by (re, im).
-ComplexPair requested_poles_complex(const MotorParameters& m, double omega_r_est, const ObserverOptions& o);
+core::ComplexPair requested_poles_complex(const MotorParameters& m, double omega_r_est, const ObserverOptions& o);
 // The same as the four poles of the real 4x4 error matrix: {p1, p2, conj(p1), conj(p2)}, sorted by (re, im).
 std::array<std::complex<double>, 4> requested_poles(const MotorParameters& m, double omega_r_est,
                                                     const ObserverOptions& o);

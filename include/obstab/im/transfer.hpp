@@ -29,6 +29,7 @@
 
 #include "obstab/core/frequency_response.hpp"
 #include "obstab/core/margins.hpp"
+#include "obstab/core/routh_hurwitz.hpp"
 #include "obstab/im/motor.hpp"
 #include "obstab/im/observer_gains.hpp"
 
@@ -74,15 +75,16 @@ std::vector<BodeCurve> bode_G22_speeds(const MotorParameters& motor, const Obser
                                        const std::vector<double>& speeds_rpm, double omega_slip, double rotor_flux,
                                        const std::vector<double>& w);
 
-// Routh-Hurwitz conditions of the numerator s^3 + a2 s^2 + a1 s + a0 of G'22 (see header comment).
-struct RouthHurwitz {
-  double a2, a1, a0;
-  bool a2_positive;       // x > 0
-  bool a0_positive;       // x w_e^2 + n w_e > 0   (condition (13) when x > 0)
-  bool a2a1_exceeds_a0;   // a2 a1 > a0            (x m > n w_e)
-  bool hurwitz() const { return a2_positive && a0_positive && a2a1_exceeds_a0; }
+// Routh-Hurwitz test of the numerator s^3 + a2 s^2 + a1 s + a0 of G'22 (see header comment):
+// core::routh_hurwitz of the monic cubic with the coefficient magnitudes |a_k| and conditioning
+// threshold 0, i.e. Hurwitz iff every entry of the Routh first column [1, a2, (a2 a1 - a0)/a2, a0]
+// is positive (x > 0, x m > n w_e, x w_e^2 + n w_e > 0).
+struct NumeratorRouthHurwitz {
+  double a2, a1, a0;                // x, w_e^2 + m, x w_e^2 + n w_e
+  core::RouthHurwitzResult routh;   // conclusive == false: a zero in the first column
+  bool hurwitz() const { return routh.conclusive && routh.right_half_plane_roots == 0; }
 };
-RouthHurwitz numerator_routh_hurwitz(const TransferCoefficients& t, double omega_e);
+NumeratorRouthHurwitz numerator_routh_hurwitz(const TransferCoefficients& t, double omega_e);
 
 // Zeros of G'22 (the three roots of its numerator), sorted by (re, im).
 std::vector<std::complex<double>> zeros_G22(const TransferCoefficients& t, double omega_e);
@@ -126,9 +128,5 @@ struct CriticalPoint {
 };
 std::vector<CriticalPoint> critical_frequency_over_speed(const MotorParameters& motor, const ObserverOptions& observer,
                                                          const std::vector<double>& speeds_rpm);
-
-// Roots of a real polynomial (descending coefficients, leading one non-zero), companion-matrix
-// eigenvalues, sorted by (re, im).
-std::vector<std::complex<double>> polynomial_roots(const std::vector<double>& descending);
 
 }  // namespace obstab::im
