@@ -28,12 +28,13 @@ int main() {
               p.baseline_objective, p.summary.objective, p.tuned.alpha_fo_pu, p.tuned.k_psi_pu);
 
   // 2. IM proposed gains on a coarse grid: 13 speeds (-1800..1800 r/min) at slip 0, map 13 x 7.
-  const tune::ImPlant plant;                 // Table I motor, K_P = 5, K_I = 6000, rated rotor flux
-  const im::ObserverOptions paper_im;        // proposed, zeta = 1, w_n = max(|w_r|, 2 pi 10 Hz)
+  // Table I motor, proposed gains (zeta = 1, w_n = max(|w_r|, 2 pi 10 Hz)), K_P = 5, K_I = 6000,
+  // rated rotor flux
+  const im::AnalysisSetup paper_im;
   tune::ImTuningOptions im_options;
   im_options.speed_points = 13;
   im_options.slip_points = 7;
-  const tune::ImTuningResult q = tune::tune_im(plant, paper_im, im_options, tuner);
+  const tune::ImTuningResult q = tune::tune_im(paper_im, im_options, tuner);
   std::printf("IM proposed gains: %s\n", q.summary.BriefReport().c_str());
   std::printf("  worst phase margin: paper %.2f deg, tuned %.2f deg (zeta = %.3f, wn_min = %.1f rad/s, "
               "wn_factor = %.3f)\n",

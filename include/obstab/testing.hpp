@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "obstab/core/stability.hpp"
+#include "obstab/im/closed_loop.hpp"
 #include "obstab/im/motor.hpp"
 #include "obstab/im/observer_gains.hpp"
 #include "obstab/im/transfer.hpp"
@@ -76,14 +77,9 @@ CheckResult pmsm_damping_at_least(const pmsm::AnalysisSetup& setup, const Range&
 
 // ---- induction motor (paper 002) --------------------------------------------------------------
 
-/// What the IM checks need: motor, observer gain design, speed-adaptation PI and |lambda_r|.
-struct ImSetup {
-  im::MotorParameters motor;
-  im::ObserverOptions observer;
-  im::SpeedLoopOptions speed_loop;
-  double rotor_flux = im::rated_rotor_flux(im::MotorParameters{});  ///< |lambda_r| (Vs), > 0
-  std::string validate() const;
-};
+/// What the IM checks need: motor, observer gain design, speed-adaptation PI and |lambda_r|
+/// (im::AnalysisSetup, im/closed_loop.hpp).
+using ImSetup = im::AnalysisSetup;
 
 /// Frequency band searched for crossovers (rad/s), 0 < w_min < w_max.
 struct FrequencyBand {

@@ -50,7 +50,7 @@ testing::ImSetup read_im(const io::Config& c) {
   testing::ImSetup s;
   s.motor = im::read_motor(c);
   s.observer = im::read_observer(c);
-  s.speed_loop = im::read_speed_loop(c);
+  s.speed = im::read_speed_loop(c);
   s.rotor_flux = im::read_rotor_flux(c);
   return s;
 }

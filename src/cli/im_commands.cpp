@@ -336,20 +336,30 @@ void register_im_commands(Cli& cli) {
           grid.marginal_tolerance = mo.marginal_tolerance;
           grid.threads = mo.threads;
           ctx.progress() << "im map: " << grid.speed_points * grid.slip_points << " points\n";
-          const im::StabilityMapResult r = im::stability_map(motor, obs, im::read_speed_loop(ctx.config()),
-                                                             im::read_rotor_flux(ctx.config()), grid);
+          const core::StabilityMap map = im::stability_map(motor, obs, im::read_speed_loop(ctx.config()),
+                                                           im::read_rotor_flux(ctx.config()), grid);
+          const im::CriticalConditionMap cc = im::critical_condition_map(motor, obs, map);
+          const int unstable_points = im::not_stable_points(map);
+          const int total_points = static_cast<int>(map.verdict.size());
           io::Table t;
           t.add_double_column("speed_rpm").add_double_column("slip").add_double_column("omega_e");
           t.add_double_column("max_real_part").add_int_column("stable").add_int_column("critical_condition");
-          for (const im::MapPoint& p : r.points)
-            t.add_row({p.speed_rpm, p.slip, p.omega_e, p.max_real_part, p.stable ? 1 : 0, p.critical_condition ? 1 : 0});
-          ctx.progress() << "im map: " << r.unstable_points << " of " << r.total_points
-                         << " points unstable; agreement with (13): " << r.critical_condition_agreement << "\n";
+          for (std::size_t i = 0; i < map.p1.size(); ++i) {
+            const double w_r = motor.rpm_to_electrical(map.p1[i]);
+            for (std::size_t j = 0; j < map.p2.size(); ++j) {
+              const std::size_t k = i * map.p2.size() + j;
+              t.add_row({map.p1[i], map.p2[j], w_r + map.p2[j],
+                         map.max_real_part(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)),
+                         map.verdict[k] == core::Verdict::stable ? 1 : 0, cc.holds[k] ? 1 : 0});
+            }
+          }
+          ctx.progress() << "im map: " << unstable_points << " of " << total_points
+                         << " points unstable; agreement with (13): " << cc.agreement << "\n";
           if (ctx.format() == io::Format::Json) {
             Json doc = obstab::cli::to_json(t);
-            doc["summary"] = Json{{"unstable_points", r.unstable_points},
-                                  {"total_points", r.total_points},
-                                  {"critical_condition_agreement", r.critical_condition_agreement}};
+            doc["summary"] = Json{{"unstable_points", unstable_points},
+                                  {"total_points", total_points},
+                                  {"critical_condition_agreement", cc.agreement}};
             ctx.write(doc);
           } else {
             ctx.write(t);
@@ -402,9 +412,10 @@ void register_im_commands(Cli& cli) {
     grid.marginal_tolerance = mo.marginal_tolerance;
     grid.threads = mo.threads;
     for (const im::ObserverOptions* o : {&conv, &prop}) {
-      const auto r = im::stability_map(motor, *o, pi, flux, grid);
+      const core::StabilityMap map = im::stability_map(motor, *o, pi, flux, grid);
       out << fmt::format("  {:<12} map 37 x 31 (+-1800 r/min, +-30 rad/s): {} of {} unstable, agreement with (13) {:.4f}\n",
-                         im::to_string(o->method), r.unstable_points, r.total_points, r.critical_condition_agreement);
+                         im::to_string(o->method), im::not_stable_points(map), map.verdict.size(),
+                         im::critical_condition_map(motor, *o, map).agreement);
     }
     im::OperatingPoint op;
     op.omega_r = motor.rated_omega_r();

@@ -287,7 +287,7 @@ void register_tune_commands(Cli& cli) {
         "subject to a stable speed x slip map",
         Output::Text, [o](Context& ctx) {
           const CommonOptions& com = o->c;
-          tune::ImPlant plant;
+          im::AnalysisSetup plant;
           plant.motor = im::read_motor(ctx.config());
           const SpeedConversion conversion = SpeedConversion::of(plant.motor);
           const SpeedRange::Resolved speeds = o->speeds.resolve(conversion, -1800.0, 1800.0, SpeedUnit::rpm);
@@ -302,7 +302,8 @@ void register_tune_commands(Cli& cli) {
             throw InputError(fmt::format("--w-min = {}: must be < --w-max = {} (rad/s)", o->w_min, o->w_max));
           plant.speed = im::read_speed_loop(ctx.config());
           plant.rotor_flux = im::read_rotor_flux(ctx.config());
-          im::ObserverOptions base = im::read_observer(ctx.config());
+          plant.observer = im::read_observer(ctx.config());
+          const im::ObserverOptions& base = plant.observer;
           tune::ImTuningOptions p;
           const std::string method = o->method_opt->count() ? o->method : im::to_string(base.method);
           if (method != "proposed" && method != "conventional")
@@ -325,7 +326,7 @@ void register_tune_commands(Cli& cli) {
           if (!std::isnan(p.sigma_min) && p.sigma_min < 0)
             throw InputError(fmt::format("--sigma-min = {}: must be a number >= 0 (1/s) or none", o->sigma_min));
           const tune::TunerOptions t = tuner_options(com, ctx);
-          const tune::ImTuningResult r = tune::tune_im(plant, base, p, t);
+          const tune::ImTuningResult r = tune::tune_im(plant, p, t);
           if (!ctx.quiet()) ctx.progress() << "tune im: " << r.summary.BriefReport() << "\n";
 
           std::string content;

@@ -2,36 +2,41 @@
 #include "obstab/im/closed_loop.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <exception>
 #include <sstream>
-#include <thread>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
 
+#include "obstab/core/frequency_response.hpp"
 #include "obstab/core/sweep.hpp"
 #include "obstab/error.hpp"
 
 namespace obstab::im {
-std::string ClosedLoopModel::validate() const {
-  for (const std::string& s : {motor.validate(), observer.validate(), speed.validate(), op.validate()})
+std::string AnalysisSetup::validate() const {
+  for (const std::string& s : {motor.validate(), observer.validate(), speed.validate()})
     if (!s.empty()) return s;
+  if (!(std::isfinite(rotor_flux) && rotor_flux > 0.0))
+    return rule_message("im.rotor_flux", rotor_flux, "must be finite and > 0 (Vs)");
   return "";
+}
+
+std::string ClosedLoopModel::validate() const {
+  const std::string s = AnalysisSetup::validate();
+  return s.empty() ? op().validate() : s;
 }
 
 Eigen::VectorXd ClosedLoopModel::equilibrium_state() const {
   Eigen::VectorXd x = Eigen::VectorXd::Zero(5);
-  x(4) = op.omega_r;
+  x(4) = omega_r;
   return x;
 }
 
-Eigen::VectorXd ClosedLoopModel::equilibrium_input() const { return Eigen::VectorXd::Constant(1, op.omega_r); }
+Eigen::VectorXd ClosedLoopModel::equilibrium_input() const { return Eigen::VectorXd::Constant(1, omega_r); }
 
 Eigen::Matrix4d error_matrix_flux_frame(const ClosedLoopModel& model) {
   const MotorParameters& m = model.motor;
-  const double w_r = model.op.omega_r, w_e = model.op.omega_e();
+  const double w_r = model.omega_r, w_e = model.omega_e();
   const ObserverGains<double> g = observer_gains(m, w_r, model.observer);
   const std::complex<double> j(0.0, 1.0);
   const std::complex<double> H1(g.h1, g.h2), H2(g.h3, g.h4);
@@ -46,7 +51,7 @@ Eigen::Matrix4d error_matrix_flux_frame(const ClosedLoopModel& model) {
 }
 
 ClosedLoopLinear closed_loop_linear(const ClosedLoopModel& model) {
-  const double flux = model.op.rotor_flux, c = model.motor.c();
+  const double flux = model.rotor_flux, c = model.motor.c();
   const Eigen::Vector4d b(0.0, -flux / c, 0.0, flux);          // j Delta_w |lambda| input direction
   const Eigen::RowVector4d r(0.0, flux, 0.0, 0.0);             // eps = |lambda| e_iq
   const Eigen::Matrix4d A4 = error_matrix_flux_frame(model);
@@ -65,15 +70,14 @@ ClosedLoopLinear closed_loop_linear(const ClosedLoopModel& model) {
 
 Eigen::Matrix<double, 5, 5> closed_loop_matrix(const ClosedLoopModel& model) { return closed_loop_linear(model).A; }
 
-ClosedLoopVerdict closed_loop_verdict(const ClosedLoopModel& model, double marginal_tolerance) {
+core::SpectrumVerdict closed_loop_spectrum_verdict(const ClosedLoopModel& model, double marginal_tolerance) {
   Eigen::EigenSolver<Eigen::Matrix<double, 5, 5>> es(closed_loop_matrix(model), false);
-  const auto& ev = es.eigenvalues();
-  Eigen::Index k = 0;
-  for (Eigen::Index i = 1; i < ev.size(); ++i)
-    if (ev(i).real() > ev(k).real()) k = i;
-  const double alpha = ev(k).real();
-  const double threshold = marginal_tolerance * std::max(1.0, std::abs(ev(k)));
-  return {alpha, alpha < -threshold};
+  return core::classify_values(es.eigenvalues(), marginal_tolerance);
+}
+
+ClosedLoopVerdict closed_loop_verdict(const ClosedLoopModel& model, double marginal_tolerance) {
+  const core::SpectrumVerdict v = closed_loop_spectrum_verdict(model, marginal_tolerance);
+  return {v.max_real_part, v.verdict == core::Verdict::stable};
 }
 
 std::string MapOptions::validate() const {
@@ -98,68 +102,60 @@ std::string MapOptions::validate() const {
   return "";
 }
 
-std::vector<double> even_grid(double lo, double hi, int n) {
-  std::vector<double> g;
-  if (n == 1) return {lo};
-  g.reserve(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) g.push_back(i == n - 1 ? hi : lo + (hi - lo) * i / (n - 1));
-  return g;
-}
-
-StabilityMapResult stability_map(const MotorParameters& motor, const ObserverOptions& observer,
+core::StabilityMap stability_map(const MotorParameters& motor, const ObserverOptions& observer,
                                  const SpeedLoopOptions& speed, double rotor_flux, const MapOptions& grid) {
   throw_if_invalid(grid.validate());
-  ClosedLoopModel base{motor, observer, speed, OperatingPoint{}};
-  base.op.rotor_flux = rotor_flux;
+  ClosedLoopModel base;
+  base.motor = motor;
+  base.observer = observer;
+  base.speed = speed;
+  base.rotor_flux = rotor_flux;
   throw_if_invalid(base.validate());
-  const std::vector<double> speeds = even_grid(grid.speed_rpm_min, grid.speed_rpm_max, grid.speed_points);
-  const std::vector<double> slips = even_grid(grid.slip_min, grid.slip_max, grid.slip_points);
-  StabilityMapResult res;
-  res.points.resize(speeds.size() * slips.size());
-  // One speed row per task; rows are independent and each writes only its own points.
-  auto row = [&](std::size_t i) {
+  const double tolerance = grid.marginal_tolerance;
+  core::StabilityMap map;
+  map.p1 = core::linspace(grid.speed_rpm_min, grid.speed_rpm_max, grid.speed_points);
+  map.p2 = core::linspace(grid.slip_min, grid.slip_max, grid.slip_points);
+  const std::size_t n1 = map.p1.size(), n2 = map.p2.size();
+  map.max_real_part.resize(static_cast<Eigen::Index>(n1), static_cast<Eigen::Index>(n2));
+  map.verdict.assign(n1 * n2, core::Verdict::stable);
+  // One speed row per task; rows are independent, each works on its own copy of the model and
+  // writes only its own points.
+  core::detail::parallel_for(n1, grid.threads, [&](std::size_t i) {
     ClosedLoopModel model = base;
-    const double rpm = speeds[i];
-    const double w_r = motor.rpm_to_electrical(rpm);
-    const double w_c = critical_frequency(motor, w_r, observer);
-    for (std::size_t j = 0; j < slips.size(); ++j) {
-      model.op.omega_r = w_r;
-      model.op.omega_slip = slips[j];
-      const ClosedLoopVerdict v = closed_loop_verdict(model, grid.marginal_tolerance);
-      res.points[i * slips.size() + j] = MapPoint{rpm, w_r, slips[j], model.op.omega_e(), v.max_real_part, v.stable,
-                                                  condition_13(model.op.omega_e(), w_c)};
+    model.omega_r = motor.rpm_to_electrical(map.p1[i]);
+    for (std::size_t j = 0; j < n2; ++j) {
+      model.omega_slip = map.p2[j];
+      const core::SpectrumVerdict v = closed_loop_spectrum_verdict(model, tolerance);
+      map.max_real_part(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = v.max_real_part;
+      map.verdict[i * n2 + j] = v.verdict;
     }
-  };
-  std::size_t threads = grid.threads == 0 ? std::max(1u, std::thread::hardware_concurrency())
-                                          : static_cast<std::size_t>(grid.threads);
-  threads = std::min(threads, speeds.size());
-  if (threads <= 1) {
-    for (std::size_t i = 0; i < speeds.size(); ++i) row(i);
-  } else {
-    std::atomic<std::size_t> next{0};
-    std::vector<std::exception_ptr> errors(threads);
-    std::vector<std::thread> pool;
-    for (std::size_t t = 0; t < threads; ++t)
-      pool.emplace_back([&, t] {
-        try {
-          for (std::size_t i; (i = next++) < speeds.size();) row(i);
-        } catch (...) {
-          errors[t] = std::current_exception();
-          next = speeds.size();
-        }
-      });
-    for (auto& th : pool) th.join();
-    for (const auto& e : errors)
-      if (e) std::rethrow_exception(e);
-  }
+  });
+  return map;
+}
+
+CriticalConditionMap critical_condition_map(const MotorParameters& motor, const ObserverOptions& observer,
+                                            const core::StabilityMap& map) {
+  throw_if_invalid(motor.validate());
+  throw_if_invalid(observer.validate());
+  CriticalConditionMap out;
+  out.holds.resize(map.p1.size() * map.p2.size());
   int agree = 0;
-  for (const MapPoint& p : res.points) {
-    if (!p.stable) ++res.unstable_points;
-    if (p.stable == p.critical_condition) ++agree;
+  for (std::size_t i = 0; i < map.p1.size(); ++i) {
+    const double w_r = motor.rpm_to_electrical(map.p1[i]);
+    const double w_c = critical_frequency(motor, w_r, observer);
+    for (std::size_t j = 0; j < map.p2.size(); ++j) {
+      const std::size_t k = i * map.p2.size() + j;
+      out.holds[k] = condition_13(w_r + map.p2[j], w_c);
+      if ((map.verdict[k] == core::Verdict::stable) == out.holds[k]) ++agree;
+    }
   }
-  res.total_points = static_cast<int>(res.points.size());
-  res.critical_condition_agreement = res.total_points ? double(agree) / res.total_points : 0.0;
-  return res;
+  const int total = static_cast<int>(out.holds.size());
+  out.agreement = total ? double(agree) / total : 0.0;
+  return out;
+}
+
+int not_stable_points(const core::StabilityMap& map) {
+  return static_cast<int>(map.verdict.size() - map.count(core::Verdict::stable));
 }
 
 ObserverPoleLoci observer_pole_loci(const MotorParameters& motor, const ObserverOptions& observer,

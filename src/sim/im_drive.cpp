@@ -154,11 +154,13 @@ ImHeldObserver im_held_observer(const im::MotorParameters& motor, const im::Obse
   throw_if_invalid(speed.validate());
   throw_if_invalid(point.validate());
   ImHeldObserver h;
-  h.motor = motor;
-  h.point = point;
+  h.model.motor = motor;
+  h.model.observer = observer;
+  h.model.speed = speed;
+  h.model.rotor_flux = point.rotor_flux;
+  h.model.omega_r = point.omega_r;
+  h.model.omega_slip = point.omega_slip;
   h.a = im_coefficients(motor);
-  h.observer = observer;
-  h.speed = speed;
   h.omega_r = point.omega_r;
   h.omega_e = point.omega_e();
   const im::SteadyState ss = im::steady_state(motor, point);  // flux frame, lambda_r on d
@@ -170,7 +172,7 @@ ImHeldObserver im_held_observer(const im::MotorParameters& motor, const im::Obse
 double im_held_speed_error(const ImHeldObserver& held, const Eigen::Matrix<double, 5, 1>& e) {
   const Eigen::Vector2d lambda_est = held.x0.tail<2>() + e.segment<2>(2);
   const double eps = -lambda_est(1) * e(0) + lambda_est(0) * e(1);  // (J lambda_est)^T e_i
-  return held.speed.K_P * eps + e(4);
+  return held.model.speed.K_P * eps + e(4);
 }
 
 Eigen::Matrix<double, 5, 1> im_held_error_derivative(const ImHeldObserver& held,
@@ -178,8 +180,8 @@ Eigen::Matrix<double, 5, 1> im_held_error_derivative(const ImHeldObserver& held,
   const Eigen::Vector4d x_est = held.x0 + e.head<4>();
   const Eigen::Vector2d e_i = e.head<2>();
   const double eps = -x_est(3) * e_i(0) + x_est(2) * e_i(1);  // (J lambda_est)^T e_i
-  const double omega_r_est = held.omega_r + held.speed.K_P * eps + e(4);  // (8)
-  const im::ObserverGains<double> g = im::observer_gains(held.motor, omega_r_est, held.observer);
+  const double omega_r_est = held.omega_r + held.model.speed.K_P * eps + e(4);  // (8)
+  const im::ObserverGains<double> g = im::observer_gains(held.model.motor, omega_r_est, held.model.observer);
   // (5) in the frame rotating at omega_e: d/dt x = f(x) - omega_e J x; the motor state is constant
   // there, so de/dt = dx_est/dt.
   Eigen::Vector4d dx = im_observer_derivative<double>(held.a, g, omega_r_est, x_est, held.v0, e_i);
@@ -189,7 +191,7 @@ Eigen::Matrix<double, 5, 1> im_held_error_derivative(const ImHeldObserver& held,
   dx(3) -= held.omega_e * x_est(2);
   Eigen::Matrix<double, 5, 1> de;
   de.head<4>() = dx;
-  de(4) = held.speed.K_I * eps;  // (8), integral part
+  de(4) = held.model.speed.K_I * eps;  // (8), integral part
   return de;
 }
 
@@ -214,14 +216,7 @@ ImHeldStateMap im_held_state_map(const ImHeldObserver& held) {
   return map;
 }
 
-im::ClosedLoopModel im_held_closed_loop_model(const ImHeldObserver& held) {
-  im::ClosedLoopModel model;
-  model.motor = held.motor;
-  model.observer = held.observer;
-  model.speed = held.speed;
-  model.op = held.point;
-  return model;
-}
+im::ClosedLoopModel im_held_closed_loop_model(const ImHeldObserver& held) { return held.model; }
 
 Eigen::Matrix<double, 5, 5> im_held_linear_model(const ImHeldObserver& held) {
   const ImHeldStateMap map = im_held_state_map(held);
@@ -424,27 +419,40 @@ ImMapChoice im_unstable_regen_point(const ImDriveOptions& options) {
   grid.slip_points = 7;    // 25 % load steps
   im::ObserverOptions conventional = options.observer;
   conventional.method = im::ObserverMethod::conventional;
-  const im::StabilityMapResult map = im::stability_map(motor, conventional, options.speed, flux, grid);
+  const core::StabilityMap map = im::stability_map(motor, conventional, options.speed, flux, grid);
   ImMapChoice c;
-  c.unstable_points = map.unstable_points;
-  c.total_points = map.total_points;
-  const im::MapPoint* best = nullptr;
-  for (const im::MapPoint& p : map.points)
-    if (!p.stable && (best == nullptr || p.max_real_part > best->max_real_part)) best = &p;
-  if (best == nullptr)
+  c.unstable_points = im::not_stable_points(map);
+  c.total_points = static_cast<int>(map.verdict.size());
+  // the most unstable point: largest spectral abscissa among the points that are not stable
+  std::size_t best_i = 0, best_j = 0;
+  bool found = false;
+  for (std::size_t i = 0; i < map.p1.size(); ++i)
+    for (std::size_t j = 0; j < map.p2.size(); ++j) {
+      const double alpha = map.max_real_part(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
+      if (map.at(i, j) != core::Verdict::stable &&
+          (!found || alpha > map.max_real_part(static_cast<Eigen::Index>(best_i), static_cast<Eigen::Index>(best_j)))) {
+        best_i = i;
+        best_j = j;
+        found = true;
+      }
+    }
+  if (!found)
     throw InputError(rule_message("im.observer.k", conventional.k,
                           "scenario unstable-regen: the conventional gains have no unstable point in the "
                           "regenerating region 25-400 r/min x 25-175 % load of this drive"));
-  const int j = static_cast<int>((best - map.points.data()) % grid.slip_points);
-  c.speed_rpm = best->speed_rpm;
+  const int j = static_cast<int>(best_j);
+  c.speed_rpm = map.p1[best_i];
   c.load_pu = kLoadMin + (kLoadMax - kLoadMin) * j / (grid.slip_points - 1);
-  c.slip = best->slip;
-  c.max_real_part = best->max_real_part;
-  im::ClosedLoopModel proposed{motor, options.observer, options.speed, {}};
+  c.slip = map.p2[best_j];
+  c.max_real_part = map.max_real_part(static_cast<Eigen::Index>(best_i), static_cast<Eigen::Index>(best_j));
+  im::ClosedLoopModel proposed;
+  proposed.motor = motor;
+  proposed.observer = options.observer;
+  proposed.speed = options.speed;
   proposed.observer.method = im::ObserverMethod::proposed;
-  proposed.op.omega_r = best->omega_r;
-  proposed.op.omega_slip = best->slip;
-  proposed.op.rotor_flux = flux;
+  proposed.omega_r = motor.rpm_to_electrical(c.speed_rpm);
+  proposed.omega_slip = c.slip;
+  proposed.rotor_flux = flux;
   c.max_real_part_proposed = im::closed_loop_verdict(proposed).max_real_part;
   return c;
 }

@@ -104,16 +104,7 @@ std::string describe(const ImSetup& s) {
     obs += " poles " + eig(s.observer.pole1) + ", " + eig(s.observer.pole2);
   return fmt::format("IM R_s={} R_r={} L_m={} L_s={} L_r={}, observer {}, K_P={} K_I={}, |lambda_r|={} Vs",
                      num(s.motor.R_s), num(s.motor.R_r), num(s.motor.L_m), num(s.motor.L_s), num(s.motor.L_r), obs,
-                     num(s.speed_loop.K_P), num(s.speed_loop.K_I), num(s.rotor_flux));
-}
-
-std::string ImSetup::validate() const {
-  if (auto s = motor.validate(); !s.empty()) return s;
-  if (auto s = observer.validate(); !s.empty()) return s;
-  if (auto s = speed_loop.validate(); !s.empty()) return s;
-  if (!std::isfinite(rotor_flux) || !(rotor_flux > 0))
-    return fmt::format("im.rotor_flux = {}: must be > 0 (Vs)", rotor_flux);
-  return "";
+                     num(s.speed.K_P), num(s.speed.K_I), num(s.rotor_flux));
 }
 
 // ---- PMSM --------------------------------------------------------------------------------------
@@ -232,7 +223,7 @@ CheckResult im_phase_margin_at_least(const ImSetup& setup, const Range& speeds_r
   double worst_pm = std::numeric_limits<double>::infinity(), worst_speed = grid.front(), worst_w = std::nan("");
   for (std::size_t i = 0; i < grid.size(); ++i) {
     const auto p = im_point(setup, grid[i], omega_slip);
-    const auto L = im::speed_loop(setup.motor, p.t, p.omega_e, setup.rotor_flux, setup.speed_loop);
+    const auto L = im::speed_loop(setup.motor, p.t, p.omega_e, setup.rotor_flux, setup.speed);
     const auto m = core::margins([&](double w) { return L(std::complex<double>(0, w)); }, band.w_min, band.w_max,
                                  band.points);
     for (std::size_t k = 0; k < m.phase_margins_deg.size(); ++k) {
@@ -318,7 +309,7 @@ CheckResult im_map_stable(const ImSetup& setup, const Range& speeds_rpm, const R
     for (std::size_t i = 0; i < speeds.size(); ++i) {
       const auto p = im_point(setup, speeds[i], slip);
       const auto poles =
-          im::speed_loop_closed_loop_poles(setup.motor, p.t, p.omega_e, setup.rotor_flux, setup.speed_loop);
+          im::speed_loop_closed_loop_poles(setup.motor, p.t, p.omega_e, setup.rotor_flux, setup.speed);
       Eigen::VectorXcd lambda(static_cast<Eigen::Index>(poles.size()));
       for (std::size_t k = 0; k < poles.size(); ++k) lambda(static_cast<Eigen::Index>(k)) = poles[k];
       const auto v = core::classify(lambda, marginal_tolerance);

@@ -111,14 +111,6 @@ std::string ImTuningOptions::validate() const {
   return "";
 }
 
-std::string ImPlant::validate() const {
-  for (const std::string& s : {motor.validate(), speed.validate()})
-    if (!s.empty()) return s;
-  if (!(rotor_flux > 0) || !std::isfinite(rotor_flux))
-    return fmt::format("im.rotor_flux = {}: must be finite and > 0 (Vs)", rotor_flux);
-  return "";
-}
-
 ImGrid im_grid(const im::MotorParameters& motor, const ImTuningOptions& options) {
   throw_if_invalid(options.validate());
   ImGrid g;
@@ -152,23 +144,21 @@ namespace {
 
 // L(jw) of (10) at one speed for one observer design (the im module's gains and transfer functions,
 // as im::analyze_speed_loop builds it).
-LoopFunction speed_loop_at(const ImPlant& plant, const im::ObserverOptions& observer, double rpm, double slip) {
+LoopFunction speed_loop_at(const im::AnalysisSetup& plant, const im::ObserverOptions& observer, double rpm, double slip) {
   const double w_r = plant.motor.rpm_to_electrical(rpm);
   const auto t = im::transfer_coefficients(plant.motor, w_r, im::observer_gains(plant.motor, w_r, observer));
   const im::RealRational L = im::speed_loop(plant.motor, t, w_r + slip, plant.rotor_flux, plant.speed);
   return [L](double w) { return L(std::complex<double>(0.0, w)); };
 }
 
-SpectrumStats map_spectrum(const ImPlant& plant, const im::ObserverOptions& observer, const ImGrid& grid) {
+SpectrumStats map_spectrum(const im::AnalysisSetup& plant, const im::ObserverOptions& observer, const ImGrid& grid) {
   im::ClosedLoopModel model;
-  model.motor = plant.motor;
+  static_cast<im::AnalysisSetup&>(model) = plant;
   model.observer = observer;
-  model.speed = plant.speed;
-  model.op.rotor_flux = plant.rotor_flux;
   SpectrumStats st;
   for (const auto& [rpm, slip] : grid.map_points) {
-    model.op.omega_r = plant.motor.rpm_to_electrical(rpm);
-    model.op.omega_slip = slip;
+    model.omega_r = plant.motor.rpm_to_electrical(rpm);
+    model.omega_slip = slip;
     const auto A = im::closed_loop_matrix(model);
     if (!A.allFinite())  // overflow (parameters out of range): a failed computation, not bad input
       throw std::runtime_error(fmt::format("tune im: the linear model at {} r/min, slip {} rad/s is not finite "
@@ -181,28 +171,25 @@ SpectrumStats map_spectrum(const ImPlant& plant, const im::ObserverOptions& obse
 
 }  // namespace
 
-MarginStats im_margins(const ImPlant& plant, const im::ObserverOptions& observer, const ImTuningOptions& options) {
-  throw_if_invalid(plant.validate());
-  throw_if_invalid(observer.validate());
-  const ImGrid g = im_grid(plant.motor, options);
+MarginStats im_margins(const im::AnalysisSetup& setup, const ImTuningOptions& options) {
+  throw_if_invalid(setup.validate());
+  const ImGrid g = im_grid(setup.motor, options);
   const double slip = options.slip;
-  return margin_stats([&](const Values&, double rpm) { return speed_loop_at(plant, observer, rpm, slip); }, {},
+  return margin_stats([&](const Values&, double rpm) { return speed_loop_at(setup, setup.observer, rpm, slip); }, {},
                       g.margin_speeds_rpm, options.w_min, options.w_max, options.frequency_points);
 }
 
-SpectrumStats im_map_spectrum(const ImPlant& plant, const im::ObserverOptions& observer,
-                              const ImTuningOptions& options) {
-  throw_if_invalid(plant.validate());
-  throw_if_invalid(observer.validate());
-  return map_spectrum(plant, observer, im_grid(plant.motor, options));
+SpectrumStats im_map_spectrum(const im::AnalysisSetup& setup, const ImTuningOptions& options) {
+  throw_if_invalid(setup.validate());
+  return map_spectrum(setup, setup.observer, im_grid(setup.motor, options));
 }
 
-ImProblem make_im_problem(const ImPlant& plant, const im::ObserverOptions& base_in, const ImTuningOptions& options) {
+ImProblem make_im_problem(const im::AnalysisSetup& setup, const ImTuningOptions& options) {
   throw_if_invalid(options.validate());
+  im::AnalysisSetup plant = setup;
+  plant.observer.method = options.method;
   throw_if_invalid(plant.validate());
-  im::ObserverOptions base = base_in;
-  base.method = options.method;
-  throw_if_invalid(base.validate());
+  const im::ObserverOptions base = plant.observer;
   ImGrid grid = im_grid(plant.motor, options);
   const auto defaults = default_im_bounds();
   Problem problem;
@@ -230,9 +217,8 @@ ImProblem make_im_problem(const ImPlant& plant, const im::ObserverOptions& base_
   return {std::move(problem), std::move(margins), std::move(map), std::move(grid)};
 }
 
-ImTuningResult tune_im(const ImPlant& plant, const im::ObserverOptions& base, const ImTuningOptions& options,
-                       const TunerOptions& tuner) {
-  ImProblem p = make_im_problem(plant, base, options);
+ImTuningResult tune_im(const im::AnalysisSetup& setup, const ImTuningOptions& options, const TunerOptions& tuner) {
+  ImProblem p = make_im_problem(setup, options);
   ImTuningResult r;
   r.grid = p.grid;
   for (const auto& par : p.problem.parameters) r.baseline[par.name] = par.start;
@@ -246,7 +232,7 @@ ImTuningResult tune_im(const ImPlant& plant, const im::ObserverOptions& base, co
     if (!(value <= tuner.constraint_tolerance)) r.baseline_feasible = false;
   }
   r.summary = solve(p.problem, tuner);
-  im::ObserverOptions b = base;
+  im::ObserverOptions b = setup.observer;
   b.method = options.method;
   r.tuned = apply_im_values(b, r.summary.params);
   r.tuned_margins = p.margins(r.summary.params);

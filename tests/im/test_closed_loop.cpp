@@ -47,9 +47,9 @@ ClosedLoopModel random_model(std::mt19937& rng, const ObserverOptions& o) {
   std::uniform_real_distribution<double> speed(-731.0, 731.0), slip(-30.0, 30.0), flux(0.2, 0.6);
   ClosedLoopModel m;
   m.observer = o;
-  m.op.omega_r = speed(rng);
-  m.op.omega_slip = slip(rng);
-  m.op.rotor_flux = flux(rng);
+  m.omega_r = speed(rng);
+  m.omega_slip = slip(rng);
+  m.rotor_flux = flux(rng);
   return m;
 }
 
@@ -94,9 +94,9 @@ TEST_CASE("5-state closed-loop eigenvalues are the roots of 1 + L(s) of (10)", "
     for (int trial = 0; trial < 20; ++trial) {
       const ClosedLoopModel model = random_model(rng, o);
       Eigen::EigenSolver<Eigen::Matrix<double, 5, 5>> es(closed_loop_matrix(model), false);
-      const auto t = transfer_coefficients(model.motor, model.op.omega_r,
-                                           observer_gains(model.motor, model.op.omega_r, o));
-      const auto roots = speed_loop_closed_loop_poles(model.motor, t, model.op.omega_e(), model.op.rotor_flux,
+      const auto t = transfer_coefficients(model.motor, model.omega_r,
+                                           observer_gains(model.motor, model.omega_r, o));
+      const auto roots = speed_loop_closed_loop_poles(model.motor, t, model.omega_e(), model.rotor_flux,
                                                       model.speed);
       double scale = 0.0;
       for (const cd& r : roots) scale = std::max(scale, std::abs(r));
@@ -117,16 +117,16 @@ TEST_CASE("transfer functions of the 5-state model: G'22 a third way, and (10)",
   for (const ObserverOptions& o : methods()) {
     for (int trial = 0; trial < 5; ++trial) {
       const ClosedLoopModel model = random_model(rng, o);
-      const double flux = model.op.rotor_flux, c = model.motor.c();
+      const double flux = model.rotor_flux, c = model.motor.c();
       // open loop: Delta_omega -> eps = |lambda| e_iq equals -|lambda|^2 G'22 (section (9)-(10))
       Eigen::MatrixXd b(4, 1), r(1, 4);
       b << 0.0, -flux / c, 0.0, flux;
       r << 0.0, flux, 0.0, 0.0;
       const auto open = obstab::core::frequency_response(to_state_space(error_matrix_flux_frame(model), b, r), w);
-      const auto g22 = bode_G22(model.motor, o, model.op, w);
-      const auto t = transfer_coefficients(model.motor, model.op.omega_r,
-                                           observer_gains(model.motor, model.op.omega_r, o));
-      const RealRational L = speed_loop(model.motor, t, model.op.omega_e(), flux, model.speed);
+      const auto g22 = bode_G22(model.motor, o, model.op(), w);
+      const auto t = transfer_coefficients(model.motor, model.omega_r,
+                                           observer_gains(model.motor, model.omega_r, o));
+      const RealRational L = speed_loop(model.motor, t, model.omega_e(), flux, model.speed);
       const ClosedLoopLinear lin = closed_loop_linear(model);
       const auto closed = obstab::core::frequency_response(to_state_space(lin.A, lin.B, lin.C), w);
       for (std::size_t i = 0; i < w.size(); ++i) {
@@ -148,18 +148,18 @@ TEST_CASE("conventional gains (k = 1): unstable regenerating band equals conditi
   ClosedLoopModel model;
   model.observer.method = ObserverMethod::conventional;
   model.observer.k = 1.0;
-  model.op.omega_r = model.motor.rpm_to_electrical(100.0);
-  const double wc = critical_frequency(model.motor, model.op.omega_r, model.observer);
-  const auto grid = even_grid(-40.0, 20.0, 121);
+  model.omega_r = model.motor.rpm_to_electrical(100.0);
+  const double wc = critical_frequency(model.motor, model.omega_r, model.observer);
+  const auto grid = obstab::core::linspace(-40.0, 20.0, 121);
   const auto report = obstab::core::stability_intervals(
       [model](double slip) mutable -> Eigen::MatrixXd {
-        model.op.omega_slip = slip;
+        model.omega_slip = slip;
         return closed_loop_matrix(model);
       },
       grid);
   REQUIRE(report.unstable.size() == 1);
-  CHECK(report.unstable[0].lo == Approx(-model.op.omega_r).margin(1e-6));   // omega_e = 0
-  CHECK(report.unstable[0].hi == Approx(wc - model.op.omega_r).margin(1e-6));  // omega_e = omega_c
+  CHECK(report.unstable[0].lo == Approx(-model.omega_r).margin(1e-6));   // omega_e = 0
+  CHECK(report.unstable[0].hi == Approx(wc - model.omega_r).margin(1e-6));  // omega_e = omega_c
   CHECK(report.unstable[0].hi < 0.0);  // regenerating (slip opposite to speed)
 }
 
@@ -178,21 +178,38 @@ TEST_CASE("stability map: conventional gains have a regenerating unstable region
   conv.method = ObserverMethod::conventional;
   conv.k = 1.0;
   const auto a = stability_map(mo, conv, pi, rated_rotor_flux(mo), grid);
-  CHECK(a.total_points == 37 * 31);
-  CHECK(a.unstable_points > 10);
-  for (const MapPoint& p : a.points) {
-    if (!p.stable && p.omega_e != 0.0) CHECK(p.omega_r * p.slip < 0.0);  // regenerating only (k = 1 < 1.875)
-  }
+  REQUIRE(a.p1.size() == 37);
+  REQUIRE(a.p2.size() == 31);
+  CHECK(a.p1[1] == -1700.0);  // step 3600 / 36 = 100 r/min
+  CHECK(a.p2[1] == -28.0);    // step 60 / 30 = 2 rad/s
+  CHECK(not_stable_points(a) > 10);
+  for (std::size_t i = 0; i < a.p1.size(); ++i)
+    for (std::size_t j = 0; j < a.p2.size(); ++j) {
+      const double w_r = mo.rpm_to_electrical(a.p1[i]), slip = a.p2[j];
+      // the map's verdict is closed_loop_verdict at the same point (one computation, two paths)
+      ClosedLoopModel m;
+      m.motor = mo;
+      m.observer = conv;
+      m.speed = pi;
+      m.rotor_flux = rated_rotor_flux(mo);
+      m.omega_r = w_r;
+      m.omega_slip = slip;
+      const ClosedLoopVerdict v = closed_loop_verdict(m);
+      CHECK(a.max_real_part(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) == v.max_real_part);
+      CHECK((a.at(i, j) == obstab::core::Verdict::stable) == v.stable);
+      if (!v.stable && w_r + slip != 0.0) CHECK(w_r * slip < 0.0);  // regenerating only (k = 1 < 1.875)
+    }
   // every point agrees with (13): real-axis crossings sit exactly on its boundary and the other
   // Routh conditions hold on this grid
-  CHECK(a.critical_condition_agreement == 1.0);
+  CHECK(critical_condition_map(mo, conv, a).agreement == 1.0);
   ObserverOptions prop;  // proposed, zeta = 1, wn_min default
   const auto b = stability_map(mo, prop, pi, rated_rotor_flux(mo), grid);
-  for (const MapPoint& p : b.points) {
-    if (!p.stable) CHECK(std::abs(p.omega_e) < 1e-9);
-  }
-  CHECK(b.unstable_points < a.unstable_points);
-  CHECK(b.critical_condition_agreement == 1.0);
+  for (std::size_t i = 0; i < b.p1.size(); ++i)
+    for (std::size_t j = 0; j < b.p2.size(); ++j)
+      if (b.at(i, j) != obstab::core::Verdict::stable)
+        CHECK(std::abs(mo.rpm_to_electrical(b.p1[i]) + b.p2[j]) < 1e-9);
+  CHECK(not_stable_points(b) < not_stable_points(a));
+  CHECK(critical_condition_map(mo, prop, b).agreement == 1.0);
   MapOptions bad = grid;
   bad.slip_points = 0;
   CHECK_THROWS_WITH(stability_map(mo, prop, pi, 0.4, bad), Catch::StartsWith("--slip-points = 0: must be >= 1"));
@@ -201,7 +218,7 @@ TEST_CASE("stability map: conventional gains have a regenerating unstable region
 
 TEST_CASE("observer pole loci: conventional = k x motor branches, proposed at -w_n", "[im][closed_loop]") {
   const MotorParameters mo;
-  const auto speeds = even_grid(10.0, 1800.0, 60);
+  const auto speeds = obstab::core::linspace(10.0, 1800.0, 60);
   ObserverOptions conv;
   conv.method = ObserverMethod::conventional;
   conv.k = 1.5;
@@ -231,8 +248,8 @@ TEST_CASE("nonlinear closed loop from a small perturbation follows exp(A t) x0, 
   ClosedLoopModel model;
   model.observer.method = ObserverMethod::conventional;
   model.observer.k = 1.3;
-  model.op.omega_r = model.motor.rpm_to_electrical(600.0);
-  model.op.omega_slip = 8.0;
+  model.omega_r = model.motor.rpm_to_electrical(600.0);
+  model.omega_slip = 8.0;
   const Eigen::VectorXd x0 = model.equilibrium_state(), u0 = model.equilibrium_input();
   const Eigen::Matrix<double, 5, 5> A = closed_loop_matrix(model);
   Eigen::VectorXd dir(5);

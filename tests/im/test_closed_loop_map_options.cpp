@@ -27,21 +27,21 @@ TEST_CASE("im stability map: the same points with 1, 3 and hardware threads", "[
   conv.method = ObserverMethod::conventional;  // a map with stable and unstable points
   MapOptions grid = small_grid();
   const auto one = stability_map(mo, conv, SpeedLoopOptions{}, rated_rotor_flux(mo), grid);
-  REQUIRE(one.unstable_points > 0);
-  REQUIRE(one.unstable_points < one.total_points);
+  REQUIRE(not_stable_points(one) > 0);
+  REQUIRE(not_stable_points(one) < static_cast<int>(one.verdict.size()));
   for (int threads : {3, 0}) {
     grid.threads = threads;
     const auto many = stability_map(mo, conv, SpeedLoopOptions{}, rated_rotor_flux(mo), grid);
-    REQUIRE(many.points.size() == one.points.size());
-    CHECK(many.unstable_points == one.unstable_points);
-    CHECK(many.critical_condition_agreement == one.critical_condition_agreement);
-    for (std::size_t k = 0; k < one.points.size(); ++k) {
-      // the same computation on another thread: bit-identical, in the same (speed-major) order
-      CHECK(many.points[k].speed_rpm == one.points[k].speed_rpm);
-      CHECK(many.points[k].slip == one.points[k].slip);
-      CHECK(many.points[k].max_real_part == one.points[k].max_real_part);
-      CHECK(many.points[k].stable == one.points[k].stable);
-    }
+    REQUIRE(many.verdict.size() == one.verdict.size());
+    CHECK(many.p1 == one.p1);
+    CHECK(many.p2 == one.p2);
+    CHECK(not_stable_points(many) == not_stable_points(one));
+    CHECK(critical_condition_map(mo, conv, many).agreement == critical_condition_map(mo, conv, one).agreement);
+    // the same computation on another thread: bit-identical, in the same (speed-major) order
+    CHECK(many.verdict == one.verdict);
+    for (Eigen::Index i = 0; i < one.max_real_part.rows(); ++i)
+      for (Eigen::Index j = 0; j < one.max_real_part.cols(); ++j)
+        CHECK(many.max_real_part(i, j) == one.max_real_part(i, j));
   }
 }
 
@@ -57,14 +57,16 @@ TEST_CASE("im stability map: a wider marginal band turns slow stable points into
   const auto narrow = stability_map(mo, prop, SpeedLoopOptions{}, rated_rotor_flux(mo), grid);
   grid.marginal_tolerance = 0.1;  // im map at -300..300 r/min: 9 of 217 points instead of 1
   const auto wide = stability_map(mo, prop, SpeedLoopOptions{}, rated_rotor_flux(mo), grid);
-  CHECK(narrow.unstable_points == 1);  // w_e = 0
-  CHECK(wide.unstable_points > narrow.unstable_points);
-  for (std::size_t k = 0; k < wide.points.size(); ++k) {
-    const MapPoint& p = wide.points[k];
+  CHECK(not_stable_points(narrow) == 1);  // w_e = 0
+  CHECK(not_stable_points(wide) > not_stable_points(narrow));
+  for (std::size_t k = 0; k < wide.verdict.size(); ++k) {
+    const double alpha = wide.max_real_part(static_cast<Eigen::Index>(k / wide.p2.size()),
+                                            static_cast<Eigen::Index>(k % wide.p2.size()));
+    const bool stable = wide.verdict[k] == obstab::core::Verdict::stable;
     // the rule of closed_loop_verdict: stable iff alpha < -tol max(1, |lambda|) with |lambda| >= |alpha|,
     // so every point with alpha >= -tol is not stable, and every newly not-stable point had alpha < 0
-    if (p.max_real_part >= -0.1) CHECK_FALSE(p.stable);
-    if (narrow.points[k].stable && !p.stable) CHECK(p.max_real_part < 0.0);
+    if (alpha >= -0.1) CHECK_FALSE(stable);
+    if (narrow.verdict[k] == obstab::core::Verdict::stable && !stable) CHECK(alpha < 0.0);
   }
   MapOptions bad = small_grid();
   bad.marginal_tolerance = -1.0;
@@ -74,4 +76,100 @@ TEST_CASE("im stability map: a wider marginal band turns slow stable points into
   bad.threads = -1;
   CHECK_THROWS_WITH(stability_map(mo, prop, SpeedLoopOptions{}, 0.4, bad),
                     Catch::StartsWith("analysis.threads = -1: must be >= 0"));
+}
+
+namespace {
+// Two motors that are not the papers': 2.2 kW and 30 kW, 400 V, 50 Hz, 4 poles.
+MotorParameters motor_2_2kw() {
+  MotorParameters m;
+  m.R_s = 3.0;
+  m.R_r = 2.2;
+  m.L_m = 0.40;
+  m.L_s = m.L_r = 0.412;
+  m.poles = 4;
+  m.f_N = 50.0;
+  m.U_N = 400.0;
+  m.I_N = 4.8;
+  m.rated_rpm = 1430.0;
+  m.P_N = 2200.0;
+  return m;
+}
+MotorParameters motor_30kw() {
+  MotorParameters m;
+  m.R_s = 0.10;
+  m.R_r = 0.07;
+  m.L_m = 0.030;
+  m.L_s = m.L_r = 0.0312;
+  m.poles = 4;
+  m.f_N = 50.0;
+  m.U_N = 400.0;
+  m.I_N = 55.0;
+  m.rated_rpm = 1475.0;
+  m.P_N = 30000.0;
+  return m;
+}
+}  // namespace
+
+TEST_CASE("im stability map of other motors: condition (13) from the closed form of w_c, counts by hand",
+          "[im][closed_loop][map_options]") {
+  for (const MotorParameters& mo : {motor_2_2kw(), motor_30kw()}) {
+    REQUIRE(mo.validate().empty());
+    ObserverOptions conv;
+    conv.method = ObserverMethod::conventional;
+    conv.k = 1.3;
+    MapOptions grid;
+    grid.speed_rpm_min = -150.0;  // 50 r/min steps
+    grid.speed_rpm_max = 150.0;
+    grid.speed_points = 7;
+    grid.slip_min = -20.0;  // 5 rad/s steps
+    grid.slip_max = 20.0;
+    grid.slip_points = 9;
+    const auto map = stability_map(mo, conv, SpeedLoopOptions{}, rated_rotor_flux(mo), grid);
+    REQUIRE(map.p1.size() == 7);
+    REQUIRE(map.p2.size() == 9);
+    CHECK(map.p1[3] == 0.0);   // -150 + 300 * 3/6
+    CHECK(map.p2[5] == 5.0);   // -20 + 40 * 5/8
+    const CriticalConditionMap cc = critical_condition_map(mo, conv, map);
+    REQUIRE(cc.holds.size() == 63);
+    int not_stable = 0, agree = 0;
+    for (std::size_t i = 0; i < 7; ++i)
+      for (std::size_t j = 0; j < 9; ++j) {
+        const std::size_t k = i * 9 + j;
+        // conventional gains (12): w_c = k w_r R_s L_r / (R_s L_r + R_r L_s) (transfer.hpp), w_r electrical
+        const double w_r = map.p1[i] * 2.0 * 3.14159265358979323846 / 60.0 * 2.0;
+        const double w_c = 1.3 * w_r * mo.R_s * mo.L_r / (mo.R_s * mo.L_r + mo.R_r * mo.L_s);
+        const double w_e = w_r + map.p2[j];
+        CHECK(cc.holds[k] == (w_e * (w_e - w_c) > 0.0));
+        const bool stable = map.verdict[k] == obstab::core::Verdict::stable;
+        not_stable += stable ? 0 : 1;
+        agree += stable == cc.holds[k] ? 1 : 0;
+      }
+    CHECK(not_stable_points(map) == not_stable);
+    CHECK(cc.agreement == double(agree) / 63.0);
+    // besides w_e = 0 (speed 0, slip 0): at 100 r/min (w_r = 20.9 rad/s) (13) fails for slips in
+    // (-w_r, w_c - w_r) = (-20.9, -5.2) (2.2 kW: w_c = 1.3 x 0.577 w_r) or (-20.9, -4.9) (30 kW:
+    // w_c = 1.3 x 0.588 w_r), i.e. at least at the grid slips -20, -15, -10: a regenerating band
+    CHECK(not_stable > 1);
+  }
+}
+
+TEST_CASE("im::AnalysisSetup and ClosedLoopModel name the first bad field", "[im][closed_loop]") {
+  AnalysisSetup s;
+  s.motor = motor_30kw();
+  s.rotor_flux = rated_rotor_flux(s.motor);
+  CHECK(s.validate().empty());
+  AnalysisSetup bad = s;
+  bad.rotor_flux = -0.5;
+  CHECK(bad.validate() == "im.rotor_flux = -0.5: must be finite and > 0 (Vs)");
+  bad.speed.K_P = -1.0;  // the speed adaptation is checked before the flux
+  CHECK_THAT(bad.validate(), Catch::StartsWith("im.speed.K_P = -1"));
+  ClosedLoopModel m;
+  static_cast<AnalysisSetup&>(m) = s;
+  m.omega_r = 100.0;
+  m.omega_slip = -3.0;
+  CHECK(m.validate().empty());
+  CHECK(m.op().omega_e() == 97.0);
+  CHECK(m.op().rotor_flux == s.rotor_flux);
+  m.omega_slip = std::nan("");
+  CHECK_THAT(m.validate(), Catch::StartsWith("omega_slip = "));
 }

@@ -100,7 +100,7 @@ TEST_CASE("edge: the proposed IM gains' double pole has damping 1 and continuous
     CHECK(pole.damping == Approx(1.0).margin(1e-6));
     CHECK(pole.natural_frequency == Approx(wn).epsilon(1e-6));
   }
-  const auto loci = obstab::im::observer_pole_loci(motor, o, obstab::im::even_grid(-1800.0, 1800.0, 181));
+  const auto loci = obstab::im::observer_pole_loci(motor, o, obstab::core::linspace(-1800.0, 1800.0, 181));
   REQUIRE(loci.observer.allFinite());
   // Continuous despite the repeated eigenvalue: no branch moves more than the grid's w_n step
   // (20 r/min = 4.2 rad/s electrical) plus the split of the double pole.

@@ -82,9 +82,9 @@ TEST_CASE("property: IM AutoDiff closed loop equals the closed form for random m
     obstab::im::ClosedLoopModel model;
     model.motor = random_im_motor(rng);
     model.observer = random_im_observer(rng, trial % 3);
-    model.op.omega_r = speed_pu(rng) * model.motor.rated_omega_r();
-    model.op.omega_slip = slip(rng);
-    model.op.rotor_flux = flux_scale(rng) * obstab::im::rated_rotor_flux(model.motor);
+    model.omega_r = speed_pu(rng) * model.motor.rated_omega_r();
+    model.omega_slip = slip(rng);
+    model.rotor_flux = flux_scale(rng) * obstab::im::rated_rotor_flux(model.motor);
     INFO("trial " << trial << ": " << model.validate());
     REQUIRE(model.validate().empty());
     const auto lin = obstab::core::linearize(model, model.equilibrium_state(), model.equilibrium_input());
@@ -159,8 +159,8 @@ TEST_CASE("property: PMSM (38) pole loci are continuous for random motors", "[pr
     setup.current_pu = std::uniform_real_distribution<double>(0.1, 1.5)(rng);
     setup.torque_sign = trial % 2 == 0 ? 1 : -1;
     // Grids of N and 2N - 1 points over [-1, 1] p.u. (the finer one halves the step).
-    const std::vector<double> coarse = obstab::im::even_grid(-1.0, 1.0, 401);
-    const std::vector<double> fine = obstab::im::even_grid(-1.0, 1.0, 801);
+    const std::vector<double> coarse = obstab::core::linspace(-1.0, 1.0, 401);
+    const std::vector<double> fine = obstab::core::linspace(-1.0, 1.0, 801);
     const double j1 = largest_jump(obstab::pmsm::speed_pole_locus(setup, coarse).eigenvalues);
     const double j2 = largest_jump(obstab::pmsm::speed_pole_locus(setup, fine).eigenvalues);
     INFO("trial " << trial << ": largest jump " << j1 << " (step 0.005 p.u.) -> " << j2 << " (0.0025 p.u.)");
@@ -177,8 +177,8 @@ TEST_CASE("property: IM observer pole loci are continuous for random motors and 
   for (int trial = 0; trial < 9; ++trial) {
     const obstab::im::MotorParameters motor = random_im_motor(rng);
     const obstab::im::ObserverOptions o = random_im_observer(rng, trial % 3);
-    const auto coarse = obstab::im::observer_pole_loci(motor, o, obstab::im::even_grid(-1800.0, 1800.0, 301));
-    const auto fine = obstab::im::observer_pole_loci(motor, o, obstab::im::even_grid(-1800.0, 1800.0, 601));
+    const auto coarse = obstab::im::observer_pole_loci(motor, o, obstab::core::linspace(-1800.0, 1800.0, 301));
+    const auto fine = obstab::im::observer_pole_loci(motor, o, obstab::core::linspace(-1800.0, 1800.0, 601));
     for (bool observer : {false, true}) {
       const double j1 = largest_jump(observer ? coarse.observer : coarse.motor);
       const double j2 = largest_jump(observer ? fine.observer : fine.motor);
@@ -209,7 +209,7 @@ TEST_CASE("property: PMSM (38) bisected unstable intervals agree with the pole-l
     const auto report = obstab::pmsm::unstable_speed_intervals(setup, lo, hi, n, options);
     // The same grid swept for pole loci: the two must agree at every grid point (an interval
     // thinner than a grid step between two stable points is invisible to both: sampling limit).
-    const std::vector<double> grid = obstab::im::even_grid(lo, hi, n);
+    const std::vector<double> grid = obstab::core::linspace(lo, hi, n);
     const auto locus = obstab::pmsm::speed_pole_locus(setup, grid);
     // Verdict per grid point with the documented marginal band of core::classify:
     // |max Re| <= 1e-9 max(1, |lambda|) is marginal (e.g. speed 0, where an eigenvalue sits at the

@@ -255,19 +255,21 @@ TEST_CASE("unstable-regen is the most unstable regenerating point of the convent
   grid.slip_max = c.slip * 0.25 / 1.75;  // -25 %
   grid.slip_points = 13;
   const auto dense = obstab::im::stability_map(m, conventional, o.speed, flux, grid);
-  const obstab::im::MapPoint* best = &dense.points.front();
-  for (const auto& p : dense.points)
-    if (p.max_real_part > best->max_real_part) best = &p;
-  CHECK(std::abs(best->speed_rpm - c.speed_rpm) <= 25.0);
-  CHECK(std::abs(best->slip - c.slip) <= std::abs(c.slip) * 0.125 / 1.75 + 1e-9);
+  Eigen::Index bi = 0, bj = 0;
+  dense.max_real_part.maxCoeff(&bi, &bj);  // the densest map's most unstable point
+  CHECK(std::abs(dense.p1[static_cast<std::size_t>(bi)] - c.speed_rpm) <= 25.0);
+  CHECK(std::abs(dense.p2[static_cast<std::size_t>(bj)] - c.slip) <= std::abs(c.slip) * 0.125 / 1.75 + 1e-9);
   for (double d_rpm : {-25.0, 25.0}) {
-    obstab::im::ClosedLoopModel model{m, conventional, o.speed, {}};
-    model.op.omega_r = m.rpm_to_electrical(c.speed_rpm + d_rpm);
-    model.op.omega_slip = c.slip;
-    model.op.rotor_flux = flux;
+    obstab::im::ClosedLoopModel model;
+    model.motor = m;
+    model.observer = conventional;
+    model.speed = o.speed;
+    model.omega_r = m.rpm_to_electrical(c.speed_rpm + d_rpm);
+    model.omega_slip = c.slip;
+    model.rotor_flux = flux;
     CHECK_FALSE(obstab::im::closed_loop_verdict(model).stable);
-    model.op.omega_r = m.rpm_to_electrical(c.speed_rpm);
-    model.op.omega_slip = c.slip * 1.5 / 1.75;  // -150 % load
+    model.omega_r = m.rpm_to_electrical(c.speed_rpm);
+    model.omega_slip = c.slip * 1.5 / 1.75;  // -150 % load
     CHECK_FALSE(obstab::im::closed_loop_verdict(model).stable);
   }
   // the scenario uses it

@@ -12,12 +12,18 @@
 
 using obstab::im::ObserverMethod;
 using obstab::im::ObserverOptions;
-using obstab::tune::ImPlant;
+using ImPlant = obstab::im::AnalysisSetup;  // motor, speed adaptation, rotor flux (the observer is set per test)
 using obstab::tune::ImTuningOptions;
 using obstab::tune::TunerOptions;
 using Catch::Matchers::Contains;
 
 namespace {
+
+// The setup with the observer design o.
+ImPlant with(ImPlant plant, const ObserverOptions& o) {
+  plant.observer = o;
+  return plant;
+}
 
 // Independent of tune::im_margins / im_map_spectrum: the im module's own analyses, as the
 // `obstab im bode --loop` and `obstab im map` commands run them.
@@ -54,12 +60,13 @@ Analysis analyse(const ImPlant& plant, const ObserverOptions& obs, const ImTunin
   grid.slip_max = o.slip_max;
   grid.slip_points = o.slip_points;
   const auto map = obstab::im::stability_map(plant.motor, obs, plant.speed, plant.rotor_flux, grid);
-  for (const auto& p : map.points) {
-    if (std::abs(p.omega_e) <= 1e-9) continue;
-    ++a.map_points;
-    a.map_max_real = std::max(a.map_max_real, p.max_real_part);
-    a.map_unstable += p.stable ? 0 : 1;
-  }
+  for (std::size_t i = 0; i < map.p1.size(); ++i)
+    for (std::size_t j = 0; j < map.p2.size(); ++j) {
+      if (std::abs(plant.motor.rpm_to_electrical(map.p1[i]) + map.p2[j]) <= 1e-9) continue;  // omega_e = 0
+      ++a.map_points;
+      a.map_max_real = std::max(a.map_max_real, map.max_real_part(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)));
+      a.map_unstable += map.at(i, j) == obstab::core::Verdict::stable ? 0 : 1;
+    }
   return a;
 }
 
@@ -98,7 +105,7 @@ TEST_CASE("the IM problem's objective and constraint equal the im module's margi
   for (const ObserverMethod method : {ObserverMethod::proposed, ObserverMethod::conventional}) {
     o.method = method;
     ObserverOptions base;
-    const auto problem = obstab::tune::make_im_problem(plant, base, o);
+    const auto problem = obstab::tune::make_im_problem(with(plant, base), o);
     const std::vector<obstab::tune::Values> samples =
         method == ObserverMethod::proposed
             ? std::vector<obstab::tune::Values>{{{"zeta", 1.0}, {"wn_min", 62.83}, {"wn_factor", 1.0}},
@@ -127,7 +134,7 @@ TEST_CASE("tuning the proposed gains raises the worst phase margin and keeps the
   const ImPlant plant;
   const ObserverOptions paper;  // proposed, zeta = 1, wn_min = 2 pi 10 Hz, wn_factor = 1
   const ImTuningOptions o;      // defaults of `obstab tune im`
-  const auto r = obstab::tune::tune_im(plant, paper, o, fast());
+  const auto r = obstab::tune::tune_im(with(plant, paper), o, fast());
   const Analysis tuned = analyse(plant, r.tuned, o);
   const Analysis base = analyse(plant, paper, o);
   INFO(r.summary.FullReport());
@@ -161,7 +168,7 @@ TEST_CASE("tuning the conventional k on a motoring-only map is feasible and no w
   o.slip_min = 0.0;
   o.slip_max = 30.0;
   o.slip_points = 7;
-  const auto r = obstab::tune::tune_im(plant, paper, o, fast());
+  const auto r = obstab::tune::tune_im(with(plant, paper), o, fast());
   INFO(r.summary.FullReport());
   const Analysis tuned = analyse(plant, r.tuned, o);
   CHECK(r.summary.params.size() == 1);
@@ -180,7 +187,7 @@ TEST_CASE("the default map makes every conventional k infeasible and the tuner s
   // is "stable" for k < 0.98.)
   auto t = fast();
   t.max_evaluations = 40;
-  const auto r = obstab::tune::tune_im(plant, paper, o, t);
+  const auto r = obstab::tune::tune_im(with(plant, paper), o, t);
   CHECK_FALSE(r.baseline_feasible);
   CHECK_FALSE(r.summary.feasible);
   CHECK_THAT(r.summary.message, Contains("no feasible point"));
@@ -192,7 +199,7 @@ TEST_CASE("IM tuning input errors name the key, the value and the rule", "[tune]
   const ObserverOptions paper;
   auto message = [&](const ImTuningOptions& o) {
     try {
-      obstab::tune::make_im_problem(plant, paper, o);
+      obstab::tune::make_im_problem(with(plant, paper), o);
     } catch (const obstab::InputError& e) {
       return std::string(e.what());
     }

@@ -29,19 +29,33 @@
 
 #include <Eigen/Dense>
 
+#include "obstab/core/stability.hpp"
 #include "obstab/im/motor.hpp"
 #include "obstab/im/observer_gains.hpp"
 #include "obstab/im/transfer.hpp"
 
 namespace obstab::im {
 
-// Everything that defines one linearization point.
-struct ClosedLoopModel {
+// Everything an IM analysis needs besides the operating point's speed and slip: the motor, the
+// observer gain design, the speed adaptation (8) and the rotor-flux magnitude (as
+// pmsm::AnalysisSetup for the PMSM). Used by the closed loop here, the requirement checks
+// (testing.hpp), the tuner (tune/im_problems.hpp) and the drive's validation (sim).
+struct AnalysisSetup {
   MotorParameters motor;
   ObserverOptions observer;
-  SpeedLoopOptions speed;
-  OperatingPoint op;
-  std::string validate() const;  // first non-empty validate() of the members
+  SpeedLoopOptions speed;                                    // K_P, K_I of (8)
+  double rotor_flux = rated_rotor_flux(MotorParameters{});  // |lambda_r| (Vs), finite, > 0
+  // First non-empty validate() of motor, observer, speed, then "im.rotor_flux = ...".
+  std::string validate() const;
+};
+
+// One linearization point: the setup at rotor speed omega_r and slip frequency omega_slip.
+struct ClosedLoopModel : AnalysisSetup {
+  double omega_r = 0.0;     // electrical rotor speed (rad/s), finite
+  double omega_slip = 0.0;  // slip frequency omega_e - omega_r (electrical rad/s), finite
+  double omega_e() const { return omega_r + omega_slip; }                   // rad/s
+  OperatingPoint op() const { return OperatingPoint{omega_r, omega_slip, rotor_flux}; }
+  std::string validate() const;  // AnalysisSetup::validate(), then op().validate()
 
   // The nonlinear model above, templated on the scalar (AutoDiff, double). x has 5 entries,
   // u = [omega_r]. Follows the core::linearize callable convention.
@@ -73,6 +87,9 @@ struct ClosedLoopVerdict {
 // stable: alpha < -marginal_tolerance max(1, |lambda_max|) (the band of core::classify; a point
 // inside the band is marginal and counts as not stable), marginal_tolerance >= 0.
 ClosedLoopVerdict closed_loop_verdict(const ClosedLoopModel& model, double marginal_tolerance = 1e-9);
+// The same as a core verdict (core::classify_values of the eigenvalues above): stable, marginal
+// (|alpha| <= m) or unstable.
+core::SpectrumVerdict closed_loop_spectrum_verdict(const ClosedLoopModel& model, double marginal_tolerance = 1e-9);
 
 // ---- stability map over rotor speed x slip frequency ----
 struct MapOptions {
@@ -86,20 +103,24 @@ struct MapOptions {
   int threads = 1;  // worker threads over speed rows, >= 0 and <= 256; 0 = hardware threads (CLI: analysis.threads)
   std::string validate() const;    // keys named as the CLI options: "--speed-rpm-min = ..."
 };
-struct MapPoint {
-  double speed_rpm, omega_r, slip, omega_e;  // r/min, rad/s (electrical)
-  double max_real_part;                      // spectral abscissa of the 5-state model (1/s)
-  bool stable;                               // see closed_loop_verdict
-  bool critical_condition;                   // condition (13): w_e (w_e - w_c) > 0
-};
-struct StabilityMapResult {
-  std::vector<MapPoint> points;  // speed-major: index i * slip_points + j
-  int unstable_points = 0;       // points with stable == false
-  int total_points = 0;
-  double critical_condition_agreement = 0.0;  // fraction of points with stable == critical_condition
-};
-StabilityMapResult stability_map(const MotorParameters& motor, const ObserverOptions& observer,
+// Spectral abscissa and verdict of the 5-state model over the grid p1 = speed (r/min,
+// core::linspace(speed_rpm_min, speed_rpm_max, speed_points)) x p2 = slip (electrical rad/s,
+// core::linspace(slip_min, slip_max, slip_points)), with the verdicts of
+// closed_loop_spectrum_verdict (stable iff closed_loop_verdict(...).stable; a marginal point is not
+// stable), grid.threads threads over speed rows (core::detail::parallel_for).
+core::StabilityMap stability_map(const MotorParameters& motor, const ObserverOptions& observer,
                                  const SpeedLoopOptions& speed, double rotor_flux, const MapOptions& grid);
+
+// Condition (13) at every point of such a map, w_e (w_e - w_c) > 0 with w_e = omega_r + slip and
+// w_c of the observer at omega_r, and how often it agrees with the map's verdicts.
+struct CriticalConditionMap {
+  std::vector<bool> holds;  // row-major as map.verdict: index i * map.p2.size() + j
+  double agreement = 0.0;   // fraction of points with (verdict == stable) == holds
+};
+CriticalConditionMap critical_condition_map(const MotorParameters& motor, const ObserverOptions& observer,
+                                            const core::StabilityMap& map);
+// Points of the map that are not stable (marginal or unstable).
+int not_stable_points(const core::StabilityMap& map);
 
 // ---- observer pole loci against speed (Figs. 3 and 6) ----
 // Eigenvalues of the observer error matrix (6) (gains scheduled at omega_r_est = omega_r) and of
@@ -113,9 +134,6 @@ struct ObserverPoleLoci {
 ObserverPoleLoci observer_pole_loci(const MotorParameters& motor, const ObserverOptions& observer,
                                     const std::vector<double>& speeds_rpm);
 
-// Evenly spaced grid lo..hi with n points (n == 1 -> {lo}).
-std::vector<double> even_grid(double lo, double hi, int n);
-
 }  // namespace obstab::im
 
 // ---------------------------------------------------------------------------------------------
@@ -126,9 +144,9 @@ Eigen::Matrix<T, Eigen::Dynamic, 1> ClosedLoopModel::operator()(const Eigen::Mat
                                                                 const Eigen::Matrix<T, Eigen::Dynamic, 1>& u) const {
   const MotorParameters& m = motor;
   const T w_r = u(0);
-  const T w_e = w_r + op.omega_slip;
+  const T w_e = w_r + omega_slip;
   const T eid = x(0), eiq = x(1), eld = x(2), elq = x(3), w_int = x(4);
-  const T lhd = op.rotor_flux + eld, lhq = elq;              // lambda_est in the rotor-flux frame
+  const T lhd = rotor_flux + eld, lhq = elq;              // lambda_est in the rotor-flux frame
   const T eps = lhd * eiq - lhq * eid;                       // (J lambda_est)^T e_i = Im(conj(lambda_est) e_i)
   const T w_est = speed.K_P * eps + w_int;                   // (8)
   const T dw = w_est - w_r;                                  // Delta_omega_r

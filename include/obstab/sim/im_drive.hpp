@@ -292,12 +292,11 @@ ImSimulationResult simulate_im_drive(const ImDriveOptions& options, const ImScen
 //   e = [e_id, e_iq, e_lambda_d, e_lambda_q, omega_I - omega_r]   (flux frame, paper-002 sign)
 // where omega_I is the integral part of (8), so omega_r_est = K_P (J lambda_est)^T e_i + omega_I.
 struct ImHeldObserver {
-  im::MotorParameters motor;   // observer model = motor (no parameter error)
-  im::OperatingPoint point;    // the operating point held (omega_r, omega_slip, |lambda_r|)
-  ImCoefficients a;
-  im::ObserverOptions observer;
-  im::SpeedLoopOptions speed;
-  double omega_r = 0, omega_e = 0;
+  // motor (observer model = motor: no parameter error), gains, speed adaptation and the operating
+  // point held (omega_r, omega_slip, |lambda_r|): the IM analysis' linearization point
+  im::ClosedLoopModel model;
+  ImCoefficients a;                // of model.motor
+  double omega_r = 0, omega_e = 0;  // model.omega_r, model.omega_e() (rad/s)
   Eigen::Vector4d x0;          // [i_d, i_q, lambda_d, lambda_q] of the motor (flux frame)
   Eigen::Vector2d v0;          // stator voltage (flux frame)
 };
@@ -328,7 +327,7 @@ struct ImHeldStateMap {
   Eigen::Matrix<double, 5, 1> offset;   // x_eq: analysis state at e = 0
 };
 ImHeldStateMap im_held_state_map(const ImHeldObserver& held);
-// im::ClosedLoopModel of the held point (motor, gains, speed adaptation, operating point).
+// im::ClosedLoopModel of the held point (motor, gains, speed adaptation, operating point): held.model.
 im::ClosedLoopModel im_held_closed_loop_model(const ImHeldObserver& held);
 // T^-1 A T with A = im::closed_loop_linear(im_held_closed_loop_model(held)).A.
 Eigen::Matrix<double, 5, 5> im_held_linear_model(const ImHeldObserver& held);

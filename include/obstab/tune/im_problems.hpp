@@ -29,6 +29,7 @@
 #include <utility>
 #include <vector>
 
+#include "obstab/im/closed_loop.hpp"
 #include "obstab/im/motor.hpp"
 #include "obstab/im/observer_gains.hpp"
 #include "obstab/im/transfer.hpp"
@@ -86,19 +87,10 @@ struct ImGrid {
 };
 ImGrid im_grid(const im::MotorParameters& motor, const ImTuningOptions& options);
 
-// Everything the problem needs besides the tuned observer options.
-struct ImPlant {
-  im::MotorParameters motor;
-  im::SpeedLoopOptions speed;  // K_P, K_I of (8)
-  double rotor_flux = im::rated_rotor_flux(im::MotorParameters{});  // |lambda_r| (Vs), > 0
-  std::string validate() const;
-};
-
-// Phase and gain margins of (10) over the margin grid for one observer design.
-MarginStats im_margins(const ImPlant& plant, const im::ObserverOptions& observer, const ImTuningOptions& options);
-// Spectrum of the 5-state closed loop over the map grid (p1 = speed_rpm, p2 = slip).
-SpectrumStats im_map_spectrum(const ImPlant& plant, const im::ObserverOptions& observer,
-                              const ImTuningOptions& options);
+// Phase and gain margins of (10) over the margin grid for the observer design setup.observer.
+MarginStats im_margins(const im::AnalysisSetup& setup, const ImTuningOptions& options);
+// Spectrum of the 5-state closed loop over the map grid (p1 = speed_rpm, p2 = slip) for setup.observer.
+SpectrumStats im_map_spectrum(const im::AnalysisSetup& setup, const ImTuningOptions& options);
 
 struct ImProblem {
   Problem problem;           // objective "worst phase margin (deg)", maximise; constraint "map_stability"
@@ -106,13 +98,14 @@ struct ImProblem {
   SpectrumOverGrid map;
   ImGrid grid;
 };
-// Start point = the base observer's values (must lie within the bounds); base.method is replaced
-// by options.method.
-ImProblem make_im_problem(const ImPlant& plant, const im::ObserverOptions& base, const ImTuningOptions& options);
+// The setup's motor, speed adaptation and rotor flux are fixed; its observer is the base design.
+// Start point = the base observer's values (must lie within the bounds); the base's method is
+// replaced by options.method.
+ImProblem make_im_problem(const im::AnalysisSetup& setup, const ImTuningOptions& options);
 
 struct ImTuningResult {
   Summary summary;                  // the tuned point (summary.params) and the run
-  im::ObserverOptions tuned;        // base (with options.method) and the tuned values
+  im::ObserverOptions tuned;        // setup.observer (with options.method) and the tuned values
   Values baseline;                  // the base observer's values of the tuned parameters
   double baseline_objective = 0.0;  // worst phase margin with the base observer (deg)
   std::map<std::string, double> baseline_constraints;
@@ -121,7 +114,6 @@ struct ImTuningResult {
   SpectrumStats tuned_map, baseline_map;
   ImGrid grid;
 };
-ImTuningResult tune_im(const ImPlant& plant, const im::ObserverOptions& base, const ImTuningOptions& options,
-                       const TunerOptions& tuner = {});
+ImTuningResult tune_im(const im::AnalysisSetup& setup, const ImTuningOptions& options, const TunerOptions& tuner = {});
 
 }  // namespace obstab::tune
