@@ -490,3 +490,37 @@ TEST_CASE("validate_im_small_signal: second-order agreement at a stable point, b
   CHECK(c.all_grow_nonlinear);
   for (const auto& k : c.cases) CHECK(k.growth_linear > 1.0);
 }
+
+TEST_CASE("IM inverter part: the dead-time voltage error by hand, none without dead time", "[sim][im]") {
+  ImDriveOptions o;
+  o.control.U_dc = 540.0;  // a 400 V drive's DC link
+  o.dead_time = 3e-6;
+  o.switching_period = 200e-6;
+  const ImInverter inverter(o);
+  const double dV = 540.0 * 3e-6 / 200e-6;  // U_dc t_d / T_sw = 8.1 V per phase
+  // i_s = (1, 0): phase currents (1, -1/2, -1/2), errors -dV sign(i) = (-dV, dV, dV):
+  // alpha = 2/3 (-dV - dV/2 - dV/2) = -4/3 dV, beta = 2/3 (sqrt3/2) (dV - dV) = 0
+  const Eigen::Vector2d a = inverter.voltage_error(Eigen::Vector2d(1.0, 0.0));
+  CHECK(a(0) == Approx(-4.0 / 3.0 * dV).epsilon(1e-14));
+  CHECK(std::abs(a(1)) <= 1e-14 * dV);
+  // i_s = (0, 1): phase currents (0, sqrt3/2, -sqrt3/2), errors (0, -dV, dV):
+  // alpha = 2/3 (0 + dV/2 - dV/2) = 0, beta = 2/3 (sqrt3/2) (-dV - dV) = -2 dV / sqrt3
+  const Eigen::Vector2d b = inverter.voltage_error(Eigen::Vector2d(0.0, 1.0));
+  CHECK(std::abs(b(0)) <= 1e-14 * dV);
+  CHECK(b(1) == Approx(-2.0 * dV / std::sqrt(3.0)).epsilon(1e-14));
+  const Eigen::Vector2d v(100.0, -50.0);
+  CHECK(inverter.applied_voltage(v, Eigen::Vector2d(1.0, 0.0)) == v + a);
+  o.dead_time = 0.0;
+  const ImInverter ideal(o);
+  CHECK(ideal.applied_voltage(v, Eigen::Vector2d(1.0, 0.0)) == v);  // ideal: the command exactly
+  // the plant applies the inverter's voltage: with i_s = (1, 0) and no flux, di/dt = a_r11 i + b_1 (v + e)
+  ImPlant::State x;
+  x << 1.0, 0.0, 0.0, 0.0, 0.0;
+  ImDriveOptions with_dead_time = o;
+  with_dead_time.dead_time = 3e-6;
+  const ImPlant p(with_dead_time, StepProfile{});
+  const ImCoefficients c = im_coefficients(with_dead_time.plant);
+  const ImPlant::State dx = p.derivative(0.0, x, v);
+  CHECK(dx(0) == Approx(c.a_r11 * 1.0 + c.b_1 * (v(0) - 4.0 / 3.0 * dV)).epsilon(1e-12));
+  CHECK(dx(1) == Approx(c.b_1 * v(1)).epsilon(1e-12));
+}
