@@ -258,19 +258,21 @@ TEST_CASE("unstable-regen is the most unstable regenerating point of the convent
   grid.slip_max = c.slip * 0.25 / 1.75;  // -25 %
   grid.slip_points = 13;
   const auto dense = obstab::im::stability_map(m, conventional, o.speed, flux, grid);
-  const obstab::im::MapPoint* best = &dense.points.front();
-  for (const auto& p : dense.points)
-    if (p.max_real_part > best->max_real_part) best = &p;
-  CHECK(std::abs(best->speed_rpm - c.speed_rpm) <= 25.0);
-  CHECK(std::abs(best->slip - c.slip) <= std::abs(c.slip) * 0.125 / 1.75 + 1e-9);
+  Eigen::Index bi = 0, bj = 0;
+  dense.max_real_part.maxCoeff(&bi, &bj);  // the densest map's most unstable point
+  CHECK(std::abs(dense.p1[static_cast<std::size_t>(bi)] - c.speed_rpm) <= 25.0);
+  CHECK(std::abs(dense.p2[static_cast<std::size_t>(bj)] - c.slip) <= std::abs(c.slip) * 0.125 / 1.75 + 1e-9);
   for (double d_rpm : {-25.0, 25.0}) {
-    obstab::im::ClosedLoopModel model{m, conventional, o.speed, {}};
-    model.op.omega_r = m.rpm_to_electrical(c.speed_rpm + d_rpm);
-    model.op.omega_slip = c.slip;
-    model.op.rotor_flux = flux;
+    obstab::im::ClosedLoopModel model;
+    model.motor = m;
+    model.observer = conventional;
+    model.speed = o.speed;
+    model.omega_r = m.rpm_to_electrical(c.speed_rpm + d_rpm);
+    model.omega_slip = c.slip;
+    model.rotor_flux = flux;
     CHECK_FALSE(obstab::im::closed_loop_verdict(model).stable);
-    model.op.omega_r = m.rpm_to_electrical(c.speed_rpm);
-    model.op.omega_slip = c.slip * 1.5 / 1.75;  // -150 % load
+    model.omega_r = m.rpm_to_electrical(c.speed_rpm);
+    model.omega_slip = c.slip * 1.5 / 1.75;  // -150 % load
     CHECK_FALSE(obstab::im::closed_loop_verdict(model).stable);
   }
   // the scenario uses it
@@ -490,4 +492,38 @@ TEST_CASE("validate_im_small_signal: second-order agreement at a stable point, b
   CHECK(c.linear_unstable);
   CHECK(c.all_grow_nonlinear);
   for (const auto& k : c.cases) CHECK(k.growth_linear > 1.0);
+}
+
+TEST_CASE("IM inverter part: the dead-time voltage error by hand, none without dead time", "[sim][im]") {
+  ImDriveOptions o;
+  o.control.U_dc = 540.0;  // a 400 V drive's DC link
+  o.dead_time = 3e-6;
+  o.switching_period = 200e-6;
+  const ImInverter inverter(o);
+  const double dV = 540.0 * 3e-6 / 200e-6;  // U_dc t_d / T_sw = 8.1 V per phase
+  // i_s = (1, 0): phase currents (1, -1/2, -1/2), errors -dV sign(i) = (-dV, dV, dV):
+  // alpha = 2/3 (-dV - dV/2 - dV/2) = -4/3 dV, beta = 2/3 (sqrt3/2) (dV - dV) = 0
+  const Eigen::Vector2d a = inverter.voltage_error(Eigen::Vector2d(1.0, 0.0));
+  CHECK(a(0) == Approx(-4.0 / 3.0 * dV).epsilon(1e-14));
+  CHECK(std::abs(a(1)) <= 1e-14 * dV);
+  // i_s = (0, 1): phase currents (0, sqrt3/2, -sqrt3/2), errors (0, -dV, dV):
+  // alpha = 2/3 (0 + dV/2 - dV/2) = 0, beta = 2/3 (sqrt3/2) (-dV - dV) = -2 dV / sqrt3
+  const Eigen::Vector2d b = inverter.voltage_error(Eigen::Vector2d(0.0, 1.0));
+  CHECK(std::abs(b(0)) <= 1e-14 * dV);
+  CHECK(b(1) == Approx(-2.0 * dV / std::sqrt(3.0)).epsilon(1e-14));
+  const Eigen::Vector2d v(100.0, -50.0);
+  CHECK(inverter.applied_voltage(v, Eigen::Vector2d(1.0, 0.0)) == v + a);
+  o.dead_time = 0.0;
+  const ImInverter ideal(o);
+  CHECK(ideal.applied_voltage(v, Eigen::Vector2d(1.0, 0.0)) == v);  // ideal: the command exactly
+  // the plant applies the inverter's voltage: with i_s = (1, 0) and no flux, di/dt = a_r11 i + b_1 (v + e)
+  ImPlant::State x;
+  x << 1.0, 0.0, 0.0, 0.0, 0.0;
+  ImDriveOptions with_dead_time = o;
+  with_dead_time.dead_time = 3e-6;
+  const ImPlant p(with_dead_time, StepProfile{});
+  const ImCoefficients c = im_coefficients(with_dead_time.plant);
+  const ImPlant::State dx = p.derivative(0.0, x, v);
+  CHECK(dx(0) == Approx(c.a_r11 * 1.0 + c.b_1 * (v(0) - 4.0 / 3.0 * dV)).epsilon(1e-12));
+  CHECK(dx(1) == Approx(c.b_1 * v(1)).epsilon(1e-12));
 }
