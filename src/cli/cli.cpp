@@ -13,6 +13,12 @@
 #include "obstab/version.hpp"
 
 namespace obstab::cli {
+
+std::string fixed_text(double x, int digits) {
+  std::string s = fmt::format("{:.{}f}", x, digits);
+  if (!s.empty() && s[0] == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);
+  return s;
+}
 namespace {
 
 // Keeps an error message on one line, and short: a word (a run without spaces, e.g. an echoed

@@ -8,6 +8,10 @@
 //   #include "cli.hpp"
 //   #include "obstab/pmsm/config.hpp"
 //   namespace obstab::cli {
+
+// x in fixed point with `digits` decimals, without the sign of a value that rounds to zero
+// ("0.000000", not "-0.000000" for -4.8e-10).
+std::string fixed_text(double x, int digits);
 //   void register_pmsm_commands(Cli& cli) {
 //     pmsm::register_config(cli.schema());                  // keys pmsm.*, with their checks
 //     CLI::App& group = cli.add_group("pmsm", "PMSM adaptive observer (paper 001)");

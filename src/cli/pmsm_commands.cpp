@@ -147,7 +147,7 @@ Json intervals_json(const std::vector<core::Interval>& v) {
 std::string intervals_text(const std::vector<core::Interval>& v) {
   if (v.empty()) return "none";
   std::string s;
-  for (const auto& i : v) s += fmt::format("{}[{:.6f}, {:.6f}]", s.empty() ? "" : ", ", i.lo, i.hi);
+  for (const auto& i : v) s += fmt::format("{}[{}, {}]", s.empty() ? "" : ", ", fixed_text(i.lo, 6), fixed_text(i.hi, 6));
   return s;
 }
 

@@ -33,7 +33,7 @@ std::string intervals_text(const json& intervals) {
   if (intervals.empty()) return "none";
   std::string s;
   for (const auto& iv : intervals)
-    s += (s.empty() ? "" : ", ") + fmt::format("[{:.4f}, {:.4f}]", iv[0].get<double>(), iv[1].get<double>());
+    s += (s.empty() ? "" : ", ") + "[" + fixed_text(iv[0].get<double>(), 4) + ", " + fixed_text(iv[1].get<double>(), 4) + "]";
   return s;
 }
 

@@ -127,8 +127,8 @@ std::vector<double> linspace(double lo, double hi, int n) {
     v[0] = lo;
     return v;
   }
-  for (int i = 0; i < n; ++i)
-    v[static_cast<std::size_t>(i)] = lo + (hi - lo) * (static_cast<double>(i) / (n - 1));
+  const double step = (hi - lo) / (n - 1);  // the points of numpy.linspace(lo, hi, n)
+  for (int i = 0; i < n; ++i) v[static_cast<std::size_t>(i)] = static_cast<double>(i) * step + lo;
   v.back() = hi;  // exact end point
   return v;
 }
@@ -137,8 +137,11 @@ std::vector<double> logspace(double lo, double hi, int n) {
   if (!(lo > 0.0) || !(hi > 0.0) || !std::isfinite(lo) || !std::isfinite(hi))
     throw InputError("logspace: lo = " + format_value(lo) + ", hi = " + format_value(hi) +
                      ": must be > 0 and finite (the frequencies, not exponents)");
-  std::vector<double> v = linspace(std::log(lo), std::log(hi), n);
-  for (double& x : v) x = std::exp(x);
+  if (n < 1) throw InputError("logspace: n = " + std::to_string(n) + ": must be >= 1");
+  std::vector<double> v(static_cast<std::size_t>(n));
+  const double a = std::log(lo), b = std::log(hi);
+  for (int i = 0; i < n; ++i)
+    v[static_cast<std::size_t>(i)] = std::exp(n == 1 ? a : a + (b - a) * (static_cast<double>(i) / (n - 1)));
   v.front() = lo;  // exact end points
   if (n > 1) v.back() = hi;
   return v;

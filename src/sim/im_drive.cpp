@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "im_common.hpp"
+#include "im_drive_fields.hpp"
 #include "obstab/error.hpp"
 #include "obstab/sim/sampled_drive.hpp"
 
@@ -19,23 +20,22 @@ using namespace im_detail;
 
 // ---- options ------------------------------------------------------------------------------------
 
+// The field checks come from the sim.im.* field list (src/sim/im_drive_fields.hpp). A part is
+// checked inside default options, whose other fields pass, so the first failure is the part's.
 std::string ImMechanics::validate() const {
-  if (!finite_positive(J)) return rule_message("sim.im.J", J, "must be > 0 (kg m^2)");
-  if (!std::isfinite(B) || B < 0.0) return rule_message("sim.im.B", B, "must be >= 0 (N m s)");
-  return "";
+  ImDriveOptions o;
+  o.mechanics = *this;
+  return io::fields::check_fields(detail::im_drive_fields(), o, detail::kImFieldStyle);
 }
 
 std::string ImControlOptions::validate() const {
-  if (!finite_positive(speed_bandwidth_hz))
-    return rule_message("sim.im.speed_bandwidth_hz", speed_bandwidth_hz, "must be > 0 (Hz)");
-  if (!finite_positive(current_bandwidth_hz))
-    return rule_message("sim.im.current_bandwidth_hz", current_bandwidth_hz, "must be > 0 (Hz)");
+  ImDriveOptions o;
+  o.control = *this;
+  const std::string why = io::fields::check_fields(detail::im_drive_fields(), o, detail::kImFieldStyle);
+  if (!why.empty()) return why;
+  // Not a key of its own: the flux reference is im.rotor_flux (read by the drive's reader).
   if (!finite_positive(rotor_flux_ref))
     return rule_message("sim.im.rotor_flux_ref", rotor_flux_ref, "must be > 0 (Vs)");
-  if (!finite_positive(torque_max_pu))
-    return rule_message("sim.im.torque_max_pu", torque_max_pu, "must be > 0 (p.u.)");
-  if (!finite_positive(current_max)) return rule_message("sim.im.current_max", current_max, "must be > 0 (A)");
-  if (!finite_positive(U_dc)) return rule_message("sim.im.U_dc", U_dc, "must be > 0 (V)");
   return "";
 }
 
@@ -44,18 +44,14 @@ std::string ImDriveOptions::validate() const {
   if (!why.empty()) return "plant: " + why;
   why = observer_model.validate();
   if (!why.empty()) return "observer model: " + why;
-  for (const std::string& w :
-       {mechanics.validate(), observer.validate(), speed.validate(), control.validate()})
+  for (const std::string& w : {observer.validate(), speed.validate()})
     if (!w.empty()) return w;
-  if (!finite_positive(T_s) || T_s > 1e-2) return rule_message("sim.im.T_s", T_s, "must be in (0, 0.01] (s)");
-  if (plant_substeps < 1) return rule_message("sim.im.plant_substeps", plant_substeps, "must be >= 1");
-  if (record_every < 1) return rule_message("sim.im.record_every", record_every, "must be >= 1");
-  if (!finite_positive(switching_period))
-    return rule_message("sim.im.switching_period", switching_period, "must be > 0 (s)");
-  if (!std::isfinite(dead_time) || dead_time < 0.0 || dead_time >= switching_period)
+  why = io::fields::check_fields(detail::im_drive_fields(), *this, detail::kImFieldStyle);
+  if (!why.empty()) return why;
+  if (!finite_positive(control.rotor_flux_ref))
+    return rule_message("sim.im.rotor_flux_ref", control.rotor_flux_ref, "must be > 0 (Vs)");
+  if (dead_time >= switching_period)  // cross-field rule
     return rule_message("sim.im.dead_time", dead_time, "must be in [0, switching_period) (s)");
-  if (!finite_positive(divergence_speed_error))
-    return rule_message("sim.im.divergence_speed_error", divergence_speed_error, "must be > 0 (rad/s)");
   return "";
 }
 

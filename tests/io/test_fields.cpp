@@ -181,18 +181,32 @@ TEST_CASE("field lists: validate() rejects what the list's rule rejects, naming 
   check_rejections(sim::detail::pmsm_drive_fields(), sim::pmsm_scenario(sim::PmsmScenario::flux_adaptation),
                    [](const sim::PmsmSimulation& s) { return s.validate(); }, false, n,
                    {{"sim.pmsm.f_s", "sim.pmsm.sampling_period"}, {"sim.pmsm.substeps", "substeps"}});
-  // ImDriveOptions::validate() (src/sim/im_drive.cpp) is not generated from the list: it checks
-  // plant_substeps >= 1 only; the configuration refuses more than 10000 (the list's rule).
+  // ImDriveOptions::validate() takes its field checks from the list (the fourth argument: the
+  // message quotes the list's rule), so plant_substeps > 10000 is refused there too.
   check_rejections(sim::detail::im_drive_fields(), sim::ImDriveOptions{},
-                   [](const sim::ImDriveOptions& o) { return o.validate(); }, false, n, {},
-                   {{"sim.im.plant_substeps", 10001.0}, {"sim.im.plant_substeps", 1e9}});
-  // and the im drive's list checks itself the same way (check_fields, joined wording).
-  check_rejections(sim::detail::im_drive_fields(), sim::ImDriveOptions{},
-                   [](const sim::ImDriveOptions& o) {
-                     return fields::check_fields(sim::detail::im_drive_fields(), o, sim::detail::kImFieldStyle);
-                   },
-                   true, n);
+                   [](const sim::ImDriveOptions& o) { return o.validate(); }, true, n);
   CHECK(n > 150);  // the candidates reached every field
+}
+
+TEST_CASE("field lists: the IM drive's parts check their fields from the drive's list", "[io][fields]") {
+  using namespace obstab;
+  sim::ImMechanics m;
+  CHECK(m.validate().empty());
+  m.J = 0.0;
+  CHECK(m.validate() == "sim.im.J = 0: must be finite and > 0 (kg m^2)");
+  m = sim::ImMechanics{};
+  m.B = -1.0;
+  CHECK(m.validate() == "sim.im.B = -1: must be finite and >= 0 (N m s)");
+  sim::ImControlOptions c;
+  CHECK(c.validate().empty());
+  c.U_dc = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THAT(c.validate(), Catch::StartsWith("sim.im.U_dc = nan: must be finite and > 0 (V)"));
+  c = sim::ImControlOptions{};
+  c.rotor_flux_ref = 0.0;  // not a key: checked by hand
+  CHECK(c.validate() == "sim.im.rotor_flux_ref = 0: must be > 0 (Vs)");
+  sim::ImDriveOptions o;
+  o.dead_time = o.switching_period;  // the cross-field rule
+  CHECK(o.validate() == "sim.im.dead_time = 2e-04: must be in [0, switching_period) (s)");
 }
 
 TEST_CASE("field lists: the rules that used to disagree are one rule", "[io][fields]") {

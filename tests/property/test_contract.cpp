@@ -111,16 +111,21 @@ struct ImFamily {
     grid.slip_max = 2.0 * m.rated_slip();
     grid.slip_min = -grid.slip_max;
     grid.slip_points = 9;
-    const im::StabilityMapResult map = im::stability_map(m, observer, speed, flux, grid);
+    const core::StabilityMap map = im::stability_map(m, observer, speed, flux, grid);
     Sweep<N> out;
-    for (const im::MapPoint& p : map.points) {
-      im::ClosedLoopModel model{m, observer, speed, im::OperatingPoint{}};
-      model.op.omega_r = p.omega_r;
-      model.op.omega_slip = p.slip;
-      model.op.rotor_flux = flux;
-      out.points.push_back({p.max_real_part, p.stable, im::closed_loop_matrix(model)});
-    }
-    out.summary_stable = static_cast<std::size_t>(map.total_points - map.unstable_points);
+    for (std::size_t i = 0; i < map.p1.size(); ++i)
+      for (std::size_t j = 0; j < map.p2.size(); ++j) {
+        im::ClosedLoopModel model;
+        model.motor = m;
+        model.observer = observer;
+        model.speed = speed;
+        model.rotor_flux = flux;
+        model.omega_r = m.rpm_to_electrical(map.p1[i]);
+        model.omega_slip = map.p2[j];
+        out.points.push_back({map.max_real_part(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)),
+                              map.at(i, j) == core::Verdict::stable, im::closed_loop_matrix(model)});
+      }
+    out.summary_stable = map.verdict.size() - static_cast<std::size_t>(im::not_stable_points(map));
     return out;
   }
 };

@@ -158,10 +158,10 @@ TEST_CASE("IM phase margin over -1800..1800 r/min at 5 rad/s slip: a second path
   };
   double pm_min = std::numeric_limits<double>::infinity();
   for (const double rpm : speeds.grid()) {
-    obstab::im::ClosedLoopModel model{s.motor, s.observer, s.speed_loop, {}};
-    model.op.omega_r = s.motor.rpm_to_electrical(rpm);
-    model.op.omega_slip = slip;
-    model.op.rotor_flux = s.rotor_flux;
+    obstab::im::ClosedLoopModel model;
+    static_cast<obstab::im::AnalysisSetup&>(model) = s;
+    model.omega_r = s.motor.rpm_to_electrical(rpm);
+    model.omega_slip = slip;
     const obstab::im::ClosedLoopLinear lin = obstab::im::closed_loop_linear(model);
     const auto excess = [&](double log_w) { return std::abs(L(lin, std::exp(log_w))) - 1.0; };
     const int n = 1000;  // steps of 1.4 % in w

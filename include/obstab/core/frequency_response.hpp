@@ -21,7 +21,8 @@
 
 namespace obstab::core {
 
-/// n points from lo to hi inclusive, equally spaced (n >= 1; n = 1 gives {lo}); finite ends.
+/// n points from lo to hi inclusive, equally spaced (n >= 1; n = 1 gives {lo}); finite ends. The
+/// points of numpy.linspace(lo, hi, n): i (hi - lo)/(n - 1) + lo, the last exactly hi.
 std::vector<double> linspace(double lo, double hi, int n);
 /// n points from lo to hi inclusive, equally spaced in log w; lo, hi are the frequencies
 /// themselves (not exponents), both > 0 and finite; n >= 1 (n = 1 gives {lo}).

@@ -61,7 +61,7 @@ struct VerdictRun {
 inline double linspace_point(double lo, double hi, std::size_t n, std::size_t i) {
   if (n == 1) return lo;
   if (i + 1 == n) return hi;
-  return lo + (hi - lo) * (static_cast<double>(i) / static_cast<double>(n - 1));
+  return static_cast<double>(i) * ((hi - lo) / static_cast<double>(n - 1)) + lo;
 }
 
 /// true when verdict_at(p0, p1) gives the verdicts of two points at once (as stability_verdict_pair;
