@@ -2,21 +2,31 @@ cmake_minimum_required(VERSION 3.18)
 project(obstab VERSION 0.1.0 LANGUAGES CXX
         DESCRIPTION "Small-signal stability analysis of sensorless motor-drive observers")
 
-set(CMAKE_CXX_STANDARD 17)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
+# The C++ standard is a compile feature of the library targets (cxx_std_17, public: consumers get
+# it too); the targets of this project compile without GNU extensions.
 set(CMAKE_CXX_EXTENSIONS OFF)
-set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
-endif()
 
-option(OBSTAB_WERROR "Treat compiler warnings as errors" OFF)
-option(OBSTAB_BUILD_TESTS "Build the Catch2 test suite" ON)
-option(OBSTAB_BUILD_EXAMPLES "Build the examples" ON)
+# Tests, the command-line tool, the examples and -Werror default to ON only when obstab is the
+# top-level project; a project that adds obstab with add_subdirectory gets the libraries only.
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(OBSTAB_TOP_LEVEL ON)
+else()
+  set(OBSTAB_TOP_LEVEL OFF)
+endif()
+if(OBSTAB_TOP_LEVEL)
+  set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+  endif()
+endif()
+option(OBSTAB_WERROR "Treat compiler warnings as errors" ${OBSTAB_TOP_LEVEL})
+option(OBSTAB_BUILD_CLI "Build the obstab command-line tool (needs CLI11)" ${OBSTAB_TOP_LEVEL})
+option(OBSTAB_BUILD_TESTS "Build the test suite (needs Catch2 and OBSTAB_BUILD_CLI)" ${OBSTAB_TOP_LEVEL})
+option(OBSTAB_BUILD_EXAMPLES "Build the examples" ${OBSTAB_TOP_LEVEL})
 option(OBSTAB_BUILD_BENCH "Build the Google Benchmark programs under tests/bench" OFF)
 option(OBSTAB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(OBSTAB_FUZZ "With OBSTAB_SANITIZE and clang: build the libFuzzer targets of tests/fuzz" OFF)
-option(BUILD_SHARED_LIBS "Build libobstab as a shared library (default: static)" OFF)
+option(BUILD_SHARED_LIBS "Build the obstab libraries as shared libraries (default: static)" OFF)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -25,13 +35,20 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 include(cmake/obstabNLopt.cmake)
 obstab_find_nlopt()  # -> OBSTAB_NLOPT_TARGET (see cmake/obstabNLopt.cmake)
-find_package(CLI11 REQUIRED)
-find_package(tomlplusplus REQUIRED)
-find_package(nlohmann_json 3 REQUIRED)
+find_package(tomlplusplus REQUIRED)       # io (configuration files), sim (scenario files)
+find_package(nlohmann_json 3 REQUIRED)    # io (JSON tables; build only), the CLI
+if(OBSTAB_BUILD_CLI)
+  find_package(CLI11 REQUIRED)
+endif()
+if(OBSTAB_BUILD_TESTS AND NOT OBSTAB_BUILD_CLI)
+  message(FATAL_ERROR "OBSTAB_BUILD_TESTS=ON needs OBSTAB_BUILD_CLI=ON (the end-to-end tests run the obstab program)")
+endif()
 
+# The warnings of every target of this project (the libraries take the flags directly: a
+# link-only dependency on an INTERFACE target would end up in their export sets).
+set(OBSTAB_WARNING_FLAGS -Wall -Wextra -Wpedantic $<$<BOOL:${OBSTAB_WERROR}>:-Werror>)
 add_library(obstab_warnings INTERFACE)
-target_compile_options(obstab_warnings INTERFACE -Wall -Wextra -Wpedantic
-                       $<$<BOOL:${OBSTAB_WERROR}>:-Werror>)
+target_compile_options(obstab_warnings INTERFACE ${OBSTAB_WARNING_FLAGS})
 if(OBSTAB_SANITIZE)
   # OBSTAB_SANITIZE_FLAGS is also given to the package test's consumer project (tests/package),
   # which links the instrumented static libobstab.
@@ -57,10 +74,49 @@ elseif(OBSTAB_FUZZ)
   message(FATAL_ERROR "OBSTAB_FUZZ=ON needs OBSTAB_SANITIZE=ON (use the asan preset)")
 endif()
 
-# The library: every .cpp under src/ except the command-line front end in src/cli/.
-file(GLOB_RECURSE OBSTAB_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
-list(FILTER OBSTAB_LIB_SOURCES EXCLUDE REGEX "/src/cli/")
-# The simulation scenarios of scenarios/pmsm and scenarios/im, embedded in the library for
+# The libraries, one per layer (docs/architecture.md): obstab::core, obstab::io, obstab::pmsm,
+# obstab::im, obstab::sim, obstab::tune, obstab::testing, and the umbrella obstab::obstab that
+# links them all. A layer's sources are the .cpp files of its directory src/<layer>/; it links
+# only the layers below it, so a call into a layer above fails to link (the link_check.<layer>
+# tests link each library whole against its declared dependencies only).
+# Dependencies: Eigen is public (in the headers); fmt, toml++ and NLopt are private (compiled
+# libraries: a static libobstab_<layer> exports them as link-only dependencies, found again by
+# obstabConfig.cmake); nlohmann_json is header-only and used by io's sources only.
+# Keep nlopt.hpp, toml++ and nlohmann out of the public headers; a header that needs one makes it
+# a PUBLIC dependency here and in obstabConfig.cmake.in.
+set(OBSTAB_LAYERS core io pmsm im sim tune testing)
+set(_obstab_layer_pch <complex> <string> <vector> <Eigen/Core> <Eigen/Eigenvalues> <fmt/format.h>)
+function(obstab_add_layer layer)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "NO_PCH" "" "SOURCES;PUBLIC;PRIVATE")
+  file(GLOB _sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${layer}/*.cpp)
+  set(target obstab_${layer})
+  add_library(${target} ${_sources} ${arg_SOURCES})
+  add_library(obstab::${layer} ALIAS ${target})
+  target_compile_features(${target} PUBLIC cxx_std_17)
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${layer}
+                        POSITION_INDEPENDENT_CODE ON
+                        VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+  # Public headers in include/ (and the generated version.hpp); the private headers of every
+  # layer under src/ (e.g. src/core/routh_hurwitz_kernels.hpp) for the library sources only.
+  target_include_directories(${target}
+    PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+           $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+    PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(${target} PUBLIC ${arg_PUBLIC} PRIVATE ${arg_PRIVATE})
+  target_compile_options(${target} PRIVATE ${OBSTAB_WARNING_FLAGS})
+  # A shared library must resolve every symbol from the layers and packages it links.
+  if(BUILD_SHARED_LIBS AND NOT OBSTAB_SANITIZE AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang" AND NOT APPLE)
+    target_link_options(${target} PRIVATE -Wl,--no-undefined)
+  endif()
+  # Headers (nearly) every source of a layer includes, parsed once per layer into a precompiled
+  # header instead of once per source (build only, not exported).
+  if(NOT arg_NO_PCH)
+    target_precompile_headers(${target} PRIVATE ${_obstab_layer_pch})
+  endif()
+endfunction()
+
+# The simulation scenarios of scenarios/pmsm and scenarios/im, embedded in obstab::sim for
 # `obstab simulate --scenario NAME` and sim::embedded_scenario (cmake/embed_files.cmake).
 set(OBSTAB_EMBEDDED_SCENARIOS "")
 foreach(drive pmsm im)
@@ -74,27 +130,29 @@ foreach(drive pmsm im)
     COMMENT "Embedding scenarios/${drive}/*.toml")
   list(APPEND OBSTAB_EMBEDDED_SCENARIOS ${_out})
 endforeach()
-add_library(obstab ${OBSTAB_LIB_SOURCES} ${OBSTAB_EMBEDDED_SCENARIOS})
+
+obstab_add_layer(core SOURCES ${PROJECT_SOURCE_DIR}/src/version.cpp
+                 PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
+obstab_add_layer(io NO_PCH PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
+# nlohmann_json is header-only: its headers for io's sources, nothing to link or export.
+target_include_directories(obstab_io SYSTEM PRIVATE
+                           $<TARGET_PROPERTY:nlohmann_json::nlohmann_json,INTERFACE_INCLUDE_DIRECTORIES>)
+obstab_add_layer(pmsm PUBLIC obstab_core obstab_io PRIVATE fmt::fmt)
+obstab_add_layer(im PUBLIC obstab_core obstab_io PRIVATE fmt::fmt)
+obstab_add_layer(sim SOURCES ${OBSTAB_EMBEDDED_SCENARIOS}
+                 PUBLIC obstab_pmsm obstab_im obstab_io PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
+obstab_add_layer(tune PUBLIC obstab_pmsm obstab_im obstab_core PRIVATE fmt::fmt ${OBSTAB_NLOPT_TARGET})
+obstab_add_layer(testing NO_PCH PUBLIC obstab_pmsm obstab_im obstab_core PRIVATE fmt::fmt)
+
+# The umbrella: every layer.
+add_library(obstab INTERFACE)
 add_library(obstab::obstab ALIAS obstab)
-target_include_directories(obstab PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-# Public: Eigen (in the headers). Private: fmt, toml++, NLopt (compiled libraries: a static
-# libobstab exports them as link-only dependencies, found again by obstabConfig.cmake) and the
-# header-only nlohmann_json (build only). Keep nlopt.hpp, toml++ and nlohmann out of the public
-# headers; a header that needs one makes it a PUBLIC dependency here and in obstabConfig.cmake.in.
-target_link_libraries(obstab
-  PUBLIC Eigen3::Eigen
-  PRIVATE $<BUILD_INTERFACE:obstab_warnings> fmt::fmt tomlplusplus::tomlplusplus
-          $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> ${OBSTAB_NLOPT_TARGET})
-set_target_properties(obstab PROPERTIES POSITION_INDEPENDENT_CODE ON
-                      VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
-# Headers (nearly) every library source includes, parsed once into a precompiled header instead of
-# once per source (build only, not exported; saves about 1-2 s of CPU per source, twice in CI).
-target_precompile_headers(obstab PRIVATE <complex> <string> <vector> <Eigen/Core> <Eigen/Eigenvalues>
-                          <fmt/format.h>)
-get_target_property(_obstab_type obstab TYPE)
+set_target_properties(obstab PROPERTIES EXPORT_NAME obstab)
+foreach(layer ${OBSTAB_LAYERS})
+  target_link_libraries(obstab INTERFACE obstab_${layer})
+endforeach()
+
+get_target_property(_obstab_type obstab_core TYPE)
 if(_obstab_type STREQUAL "STATIC_LIBRARY")
   set(OBSTAB_STATIC ON)
 else()
@@ -102,37 +160,46 @@ else()
 endif()
 configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/obstab/version.hpp @ONLY)
 
-# The command-line tool: src/cli/main.cpp, plus every other src/cli/*.cpp (the shared machinery
-# cli.cpp and the modules' <module>_commands.cpp) in an internal static library that the CLI
-# tests (tests/cli/test_cli.cpp) link as well. Not installed, not exported.
-file(GLOB_RECURSE OBSTAB_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
-# The gnuplot scripts of analysis/, embedded for `obstab reproduce` (cmake/embed_files.cmake).
-file(GLOB OBSTAB_ANALYSIS_SCRIPTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/analysis/*.gp)
-set(OBSTAB_EMBEDDED_SCRIPTS ${PROJECT_BINARY_DIR}/generated/analysis_scripts.cpp)
-add_custom_command(OUTPUT ${OBSTAB_EMBEDDED_SCRIPTS}
-  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${OBSTAB_EMBEDDED_SCRIPTS} -DDIR=${PROJECT_SOURCE_DIR}/analysis
-          -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
-  DEPENDS ${OBSTAB_ANALYSIS_SCRIPTS} ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
-  COMMENT "Embedding analysis/*.gp")
-list(FILTER OBSTAB_CLI_SOURCES EXCLUDE REGEX "/src/cli/main\\.cpp$")
-add_library(obstab_cli_core STATIC ${OBSTAB_CLI_SOURCES} ${OBSTAB_EMBEDDED_SCRIPTS})
-target_include_directories(obstab_cli_core PUBLIC ${PROJECT_SOURCE_DIR}/src/cli
-                           PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(obstab_cli_core PUBLIC obstab CLI11::CLI11 nlohmann_json::nlohmann_json
-                      fmt::fmt tomlplusplus::tomlplusplus PRIVATE obstab_warnings)
-# CLI11 and nlohmann_json (src/cli/cli.hpp) in every command source: one precompiled header.
-target_precompile_headers(obstab_cli_core PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <fmt/format.h>
-                          <Eigen/Core> <Eigen/Eigenvalues> <string> <vector>)
-add_executable(obstab_cli src/cli/main.cpp)
-set_target_properties(obstab_cli PROPERTIES OUTPUT_NAME obstab
-                      INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
-target_link_libraries(obstab_cli PRIVATE obstab_cli_core obstab_warnings)
+# The command-line tool (OBSTAB_BUILD_CLI): src/cli/main.cpp, plus every other src/cli/*.cpp (the
+# shared machinery cli.cpp and the modules' <module>_commands.cpp) in an internal static library
+# that the CLI tests (tests/cli/test_cli.cpp) link as well. Installed, not exported.
+if(OBSTAB_BUILD_CLI)
+  file(GLOB OBSTAB_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
+  # The gnuplot scripts of analysis/, embedded for `obstab reproduce` (cmake/embed_files.cmake).
+  file(GLOB OBSTAB_ANALYSIS_SCRIPTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/analysis/*.gp)
+  set(OBSTAB_EMBEDDED_SCRIPTS ${PROJECT_BINARY_DIR}/generated/analysis_scripts.cpp)
+  add_custom_command(OUTPUT ${OBSTAB_EMBEDDED_SCRIPTS}
+    COMMAND ${CMAKE_COMMAND} -DOUTPUT=${OBSTAB_EMBEDDED_SCRIPTS} -DDIR=${PROJECT_SOURCE_DIR}/analysis
+            -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+    DEPENDS ${OBSTAB_ANALYSIS_SCRIPTS} ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+    COMMENT "Embedding analysis/*.gp")
+  list(FILTER OBSTAB_CLI_SOURCES EXCLUDE REGEX "/src/cli/main\\.cpp$")
+  add_library(obstab_cli_core STATIC ${OBSTAB_CLI_SOURCES} ${OBSTAB_EMBEDDED_SCRIPTS})
+  target_include_directories(obstab_cli_core PUBLIC ${PROJECT_SOURCE_DIR}/src/cli
+                             PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(obstab_cli_core PUBLIC obstab CLI11::CLI11 nlohmann_json::nlohmann_json
+                        fmt::fmt tomlplusplus::tomlplusplus PRIVATE obstab_warnings)
+  # CLI11 and nlohmann_json (src/cli/cli.hpp) in every command source: one precompiled header.
+  target_precompile_headers(obstab_cli_core PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <fmt/format.h>
+                            <Eigen/Core> <Eigen/Eigenvalues> <string> <vector>)
+  add_executable(obstab_cli src/cli/main.cpp)
+  set_target_properties(obstab_cli PROPERTIES OUTPUT_NAME obstab
+                        INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+  target_link_libraries(obstab_cli PRIVATE obstab_cli_core obstab_warnings)
+  install(TARGETS obstab_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
 
-# Installation and the exported CMake package: find_package(obstab) -> obstab::obstab.
-install(TARGETS obstab EXPORT obstabTargets
+# Installation and the exported CMake package: find_package(obstab) -> obstab::obstab and the
+# layers obstab::core, obstab::io, ... The same targets are exported from the build tree
+# (obstabTargets.cmake and obstabConfig.cmake in the build directory): find_package(obstab) with
+# obstab_DIR=<build directory> uses a build without installing it.
+set(_obstab_targets obstab)
+foreach(layer ${OBSTAB_LAYERS})
+  list(APPEND _obstab_targets obstab_${layer})
+endforeach()
+install(TARGETS ${_obstab_targets} EXPORT obstabTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(TARGETS obstab_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/obstab DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${PROJECT_BINARY_DIR}/include/obstab/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/obstab)
 install(EXPORT obstabTargets NAMESPACE obstab:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/obstab)
@@ -143,6 +210,10 @@ install(FILES ${PROJECT_BINARY_DIR}/obstabConfig.cmake ${PROJECT_BINARY_DIR}/obs
               cmake/obstabNLopt.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/obstab)
 install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/obstab)
+# Build tree: the config file above (it finds obstabTargets.cmake and obstabNLopt.cmake next to
+# itself) beside the exported targets.
+export(EXPORT obstabTargets NAMESPACE obstab:: FILE ${PROJECT_BINARY_DIR}/obstabTargets.cmake)
+configure_file(cmake/obstabNLopt.cmake ${PROJECT_BINARY_DIR}/obstabNLopt.cmake COPYONLY)
 
 if(OBSTAB_BUILD_TESTS)
   enable_testing()

@@ -11,10 +11,13 @@ file(GLOB_RECURSE OBSTAB_TEST_SOURCES CONFIGURE_DEPENDS
 # themselves and everything they call stay optimised and instrumented.
 add_library(obstab_catch_main OBJECT test_main.cpp)
 target_link_libraries(obstab_catch_main PRIVATE Catch2::Catch2 obstab_warnings)
+target_compile_features(obstab_catch_main PRIVATE cxx_std_17)
 target_compile_options(obstab_catch_main PRIVATE -O0 $<$<BOOL:${OBSTAB_SANITIZE}>:-fno-sanitize=all>)
 add_executable(obstab_tests $<TARGET_OBJECTS:obstab_catch_main> ${OBSTAB_TEST_SOURCES})
 target_link_libraries(obstab_tests PRIVATE obstab obstab_warnings Catch2::Catch2 fmt::fmt
                       nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+# The unit tests also test the private headers of the layers (src/core/parallel_for.hpp, ...).
+target_include_directories(obstab_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # Every test source includes catch.hpp and Eigen: parsed once into a precompiled header instead of
 # once per source (about 1.5 s each of the ~45 sources, in both the release and the asan build).
 target_precompile_headers(obstab_tests PRIVATE <catch2/catch.hpp> <Eigen/Core> <Eigen/Eigenvalues>)
@@ -46,7 +49,19 @@ add_test(NAME docs.configuration
 add_test(NAME docs.links
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_links.py ${PROJECT_SOURCE_DIR})
 
-# The installed package, consumed by a tiny find_package(obstab) project.
+# The layering (docs/architecture.md) at link time: each static layer library linked whole into an
+# empty program with its declared dependencies only, as part of the build. A call from a layer
+# into one above it (or into one it does not link) is an undefined reference, and the build fails.
+# A shared build checks the same with -Wl,--no-undefined on each library (CMakeLists.txt).
+if(OBSTAB_STATIC AND CMAKE_VERSION VERSION_GREATER_EQUAL 3.24)
+  foreach(layer ${OBSTAB_LAYERS})
+    add_executable(obstab_link_check_${layer} ${CMAKE_CURRENT_SOURCE_DIR}/package/link_check.cpp)
+    target_link_libraries(obstab_link_check_${layer} PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,obstab_${layer}>")
+  endforeach()
+endif()
+
+# The package: installed, consumed by a tiny find_package(obstab) project, from the build tree,
+# as a subproject.
 add_subdirectory(package)
 
 # Benchmarks (tests/bench): the Google Benchmark programs only with OBSTAB_BUILD_BENCH=ON and never

@@ -10,6 +10,7 @@
 #include <limits>
 #include <map>
 
+#include "obstab/constants.hpp"
 #include "obstab/core/eigen.hpp"
 #include "obstab/im/config.hpp"
 #include "obstab/io/tables.hpp"
@@ -65,8 +66,8 @@ std::vector<double> crossing_speeds(const json& stability) {
 
 void pmsm_poles(Reproduction& r) {
   const pmsm::ObserverTuning tuning = pmsm::read_observer_tuning(r.config());
-  const double omega_B = 2 * 3.14159265358979323846 * pmsm::read_motor(r.config()).f_N;
-  const double scale = omega_B / (2 * 3.14159265358979323846 * pmsm::MotorParameters{}.f_N);
+  const double omega_B = 2 * pi<double> * pmsm::read_motor(r.config()).f_N;
+  const double scale = omega_B / (2 * pi<double> * pmsm::MotorParameters{}.f_N);
   const std::string wd = num(tuning.omega_delta_pu);
   r.run({"pmsm", "poles", "--loop", "flux", "--speed-min", "-1", "--speed-max", "1", "--points", "401",
          "--format", "csv", "--out", r.data("pmsm_fig5a_flux_poles.csv")});
@@ -323,7 +324,7 @@ void pmsm_sim(Reproduction& r) {
     const Columns c = r.read_csv("pmsm_resistance_error_28pct_off.csv");
     for (std::size_t i = at(c, 2.0); i < c.at("t").size(); ++i) worst = std::max(worst, std::abs(c.at("theta_m_err")[i]));
   }
-  const bool unstable = lost != 0 || worst > 3.14159265358979323846 / 2;
+  const bool unstable = lost != 0 || worst > pi<double> / 2;
   r.claim({"001", "Sec. V-B: with a 28 % resistance error the drive becomes unstable without the resistance adaptation",
            lost != 0 ? "simulation diverged (non-finite states)"
                      : fmt::format("largest |theta_m_err| after 2 s: {:.3f} rad", worst),

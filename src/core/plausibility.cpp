@@ -8,7 +8,6 @@
 #include <fmt/format.h>
 
 #include "obstab/error.hpp"
-#include "obstab/io/config.hpp"
 
 namespace obstab::core {
 
@@ -93,11 +92,8 @@ PlausibilityFinding limit_error(const std::string& quantity, double value, doubl
   return f;
 }
 
-void take_config_value(PlausibilityFinding& f, const io::Config& c) {
-  const io::KeySpec* spec = c.schema().find(f.key);
-  if (!spec || !c.has(f.key)) return;
-  if (spec->type == io::ValueType::Double) f.key_value = c.get_double(f.key);
-  if (spec->type == io::ValueType::Int) f.key_value = static_cast<double>(c.get_int(f.key));
+void take_config_value(PlausibilityFinding& f, const KeyValue& value_of) {
+  if (const std::optional<double> v = value_of(f.key)) f.key_value = *v;
 }
 
 std::vector<std::string> messages(const std::vector<PlausibilityFinding>& findings) {

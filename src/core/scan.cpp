@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/scan_stream.hpp"
+
 namespace obstab::core {
 
 std::string ScanOptions::validate() const {
@@ -101,5 +103,21 @@ void finish_scan(const ScanVerdictFunction& verdict_at, double lo, double hi, st
 }
 
 }  // namespace detail
+
+ScanSummary stability_scan(const ScanVerdictFunction& verdict_at, double lo, double hi, std::size_t points,
+                           const ScanOptions& options) {
+  return detail::stream_scan(verdict_at, lo, hi, points, options);
+}
+
+ScanSummary stability_scan(const ScanVerdictFunction& verdict_at, const ScanPairVerdictFunction& pair_at,
+                           double lo, double hi, std::size_t points, const ScanOptions& options) {
+  struct Both {
+    const ScanVerdictFunction& one;
+    const ScanPairVerdictFunction& two;
+    FastVerdict operator()(double p) const { return one(p); }
+    std::array<FastVerdict, 2> operator()(double p0, double p1) const { return two(p0, p1); }
+  };
+  return detail::stream_scan(Both{verdict_at, pair_at}, lo, hi, points, options);
+}
 
 }  // namespace obstab::core

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "core/parallel_for.hpp"
 #include "obstab/error.hpp"
 
 namespace obstab::core {

@@ -4,13 +4,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "obstab/constants.hpp"
 #include "obstab/error.hpp"
 #include "motor_fields.hpp"
 
 namespace obstab::im {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 bool less_by_re_im(const std::complex<double>& a, const std::complex<double>& b) {
   if (a.real() != b.real()) return a.real() < b.real();
@@ -88,10 +87,10 @@ std::string MotorParameters::validate() const {
   return "";
 }
 
-double MotorParameters::rpm_to_electrical(double rpm) const { return rpm * 2.0 * kPi / 60.0 * pole_pairs(); }
-double MotorParameters::electrical_to_rpm(double omega) const { return omega / pole_pairs() * 60.0 / (2.0 * kPi); }
-double MotorParameters::rated_omega_e() const { return 2.0 * kPi * f_N; }
-double MotorParameters::rated_torque() const { return P_N / (rated_rpm * 2.0 * kPi / 60.0); }
+double MotorParameters::rpm_to_electrical(double rpm) const { return rpm * 2.0 * pi<double> / 60.0 * pole_pairs(); }
+double MotorParameters::electrical_to_rpm(double omega) const { return omega / pole_pairs() * 60.0 / (2.0 * pi<double>); }
+double MotorParameters::rated_omega_e() const { return 2.0 * pi<double> * f_N; }
+double MotorParameters::rated_torque() const { return P_N / (rated_rpm * 2.0 * pi<double> / 60.0); }
 
 Eigen::Matrix4d MotorParameters::A(double omega_r) const {
   Eigen::Matrix4d a;

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <complex>
+#include <optional>
 #include <string>
 
 #include "obstab/im/config.hpp"
@@ -109,6 +110,16 @@ core::PlausibilityFinding impossibility(const MotorParameters& m, const core::Ch
 }
 
 void register_plausibility(io::Schema& s) {
+  // The value of a numeric key as set (core::take_config_value).
+  const auto key_value = [](const io::Config& c) -> core::KeyValue {
+    return [&c](const std::string& key) -> std::optional<double> {
+      const io::KeySpec* spec = c.schema().find(key);
+      if (!spec || !c.has(key)) return std::nullopt;
+      if (spec->type == io::ValueType::Double) return c.get_double(key);
+      if (spec->type == io::ValueType::Int) return static_cast<double>(c.get_int(key));
+      return std::nullopt;
+    };
+  };
   // A key counts as set by the user when its value does not come from the embedded defaults;
   // im.L_sigma is ignored (so never counts) when im.L_s and im.L_r are given.
   const auto changed_keys = [](const io::Config& c) -> core::ChangedKeys {
@@ -117,16 +128,16 @@ void register_plausibility(io::Schema& s) {
       return c.has(key) && c.origin(key) != "default";
     };
   };
-  s.add_check("im motor data physically possible", [changed_keys](const io::Config& c) -> std::string {
+  s.add_check("im motor data physically possible", [changed_keys, key_value](const io::Config& c) -> std::string {
     core::PlausibilityFinding f = impossibility(read_motor(c), changed_keys(c));
     if (f.key.empty()) return "";
-    core::take_config_value(f, c);
+    core::take_config_value(f, key_value(c));
     const std::string origin = c.origin(f.key);
     return (origin == "default" ? std::string() : origin + ": ") + f.message();
   });
-  s.add_advisory("im motor data plausible", [changed_keys](const io::Config& c) {
+  s.add_advisory("im motor data plausible", [changed_keys, key_value](const io::Config& c) {
     auto findings = plausibility(read_motor(c), changed_keys(c), read_rotor_flux(c));
-    for (auto& f : findings) core::take_config_value(f, c);
+    for (auto& f : findings) core::take_config_value(f, key_value(c));
     return core::messages(findings);
   });
 }

@@ -6,8 +6,10 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "core/parallel_for.hpp"
+#include "core/routh_hurwitz_kernels.hpp"
+#include "core/scan_stream.hpp"
 #include "obstab/core/eigen.hpp"
-
 #include "obstab/core/frequency_response.hpp"
 #include "obstab/error.hpp"
 
@@ -129,7 +131,7 @@ core::ScanSummary speed_stability_scan(const AnalysisSetup& setup, double speed_
       check_finite(A1, w1);
       return core::stability_verdict_pair<N>(A0, A1, mt);
     };
-    return core::stability_scan(Overloaded{one, two}, speed_min, speed_max, points, options);
+    return core::detail::stream_scan(Overloaded{one, two}, speed_min, speed_max, points, options);
   });
 }
 

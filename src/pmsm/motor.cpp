@@ -30,7 +30,7 @@ BaseValues base_values(const MotorParameters& motor) {
   BaseValues b;
   b.U_B = std::sqrt(2.0 / 3.0) * motor.U_N;
   b.I_B = std::sqrt(2.0) * motor.I_N;
-  b.omega_B = 2.0 * pi * motor.f_N;
+  b.omega_B = 2.0 * pi<double> * motor.f_N;
   b.psi_B = b.U_B / b.omega_B;
   b.Z_B = b.U_B / b.I_B;
   b.L_B = b.Z_B / b.omega_B;

@@ -45,7 +45,7 @@ ObserverConstants observer_constants(const MotorParameters& motor, const Observe
   c.omega_delta = tuning.omega_delta_pu * b.omega_B;
   c.omega_psi = tuning.omega_psi_pu * b.omega_B;
   c.u_c_prime = tuning.u_c;
-  c.omega_c = 2.0 * pi * tuning.f_c;
+  c.omega_c = 2.0 * pi<double> * tuning.f_c;
   c.omega_B = b.omega_B;
   c.I_B = b.I_B;
   c.L_d = motor.L_d;

@@ -11,13 +11,12 @@
 #include <Eigen/Eigenvalues>
 #include <fmt/format.h>
 
+#include "obstab/constants.hpp"
 #include "obstab/error.hpp"
 #include "obstab/sim/sampled_drive.hpp"
 
 namespace obstab::sim {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
 // A number in a scenario description, rounded to 10 significant digits for reading ("-175", not
@@ -30,8 +29,8 @@ std::string describe_number(double v) {
   return os.str();
 }
 
-double rpm_to_rad_s(double rpm) { return rpm * 2.0 * kPi / 60.0; }
-double rad_s_to_rpm(double w) { return w * 60.0 / (2.0 * kPi); }
+double rpm_to_rad_s(double rpm) { return rpm * 2.0 * pi<double> / 60.0; }
+double rad_s_to_rpm(double w) { return w * 60.0 / (2.0 * pi<double>); }
 
 // 2-D rotation by angle (stationary <-> rotor-flux frame).
 Eigen::Vector2d rotate(const Eigen::Vector2d& v, double angle) {
@@ -494,10 +493,10 @@ ImSensorlessController::ImSensorlessController(const ImDriveOptions& o, StepProf
       observer_(o.observer_model, o.observer, o.speed, o.T_s),
       speed_ref_rpm_(std::move(speed_ref_rpm)) {
   const double J = o.mechanics.J;  // the controller is tuned for the bench inertia
-  const double ws = 2.0 * kPi * o.control.speed_bandwidth_hz;
+  const double ws = 2.0 * pi<double> * o.control.speed_bandwidth_hz;
   K_p_speed_ = J * ws;  // J s^2 + K_p s + K_i = J (s + ws/2)^2: double pole at ws/2
   K_i_speed_ = J * ws * ws / 4.0;
-  const double wc = 2.0 * kPi * o.control.current_bandwidth_hz;
+  const double wc = 2.0 * pi<double> * o.control.current_bandwidth_hz;
   const double sigma_L_s = 1.0 / a_.b_1;
   const double g = o.observer_model.L_m / o.observer_model.L_r;
   const double R_sigma = o.observer_model.R_s + g * g * o.observer_model.R_r;

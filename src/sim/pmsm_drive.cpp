@@ -5,12 +5,12 @@
 
 #include <fmt/format.h>
 
+#include "obstab/constants.hpp"
 #include "obstab/error.hpp"
 
 namespace obstab::sim {
 
 namespace {
-constexpr double pi = 3.14159265358979323846;
 
 // e^{J a} x (rotation by +a) and e^{-J a} x.
 inline Eigen::Vector2d rotate(double c, double s, const Eigen::Vector2d& x) {
@@ -40,8 +40,8 @@ std::string positive(const char* name, double v, const char* unit) {
 }  // namespace
 
 double wrap_angle(double a) {
-  a = std::remainder(a, 2.0 * pi);  // [-pi, pi]
-  return a <= -pi ? a + 2.0 * pi : a;
+  a = std::remainder(a, 2.0 * pi<double>);  // [-pi, pi]
+  return a <= -pi<double> ? a + 2.0 * pi<double> : a;
 }
 
 // ---- plant -------------------------------------------------------------------------------------
@@ -167,7 +167,7 @@ PmsmController::PmsmController(PmsmControllerParameters parameters) : p_(std::mo
   carrier_cos_.resize(N);
   carrier_sin_.resize(N);
   for (int n = 0; n < N; ++n) {
-    const double a = 2.0 * pi * n / N;
+    const double a = 2.0 * pi<double> * n / N;
     carrier_cos_[n] = std::cos(a);
     carrier_sin_[n] = std::sin(a - demod_phase_);
   }
@@ -175,7 +175,7 @@ PmsmController::PmsmController(PmsmControllerParameters parameters) : p_(std::mo
   omega_buffer_.assign(N, 0.0);
   // Band-pass filter of the HF current: second-order, unity gain and zero phase at omega_c
   // (bilinear transform with prewarping, "constant 0 dB peak gain" biquad).
-  const double w0 = 2.0 * pi / N, alpha = std::sin(w0) / (2.0 * p_.control.bpf_quality);
+  const double w0 = 2.0 * pi<double> / N, alpha = std::sin(w0) / (2.0 * p_.control.bpf_quality);
   const double a0 = 1.0 + alpha;
   for (Biquad* f : {&bpf_d_, &bpf_q_}) {
     f->b0 = alpha / a0;

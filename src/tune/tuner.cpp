@@ -50,6 +50,12 @@ std::string unknown_algorithm_message(const std::string& key, const std::string&
 
 std::string num(double x) { return fmt::format("{:.10g}", x); }
 
+// Ends the run from inside the NLopt callbacks (the evaluation budget, the progress callback);
+// private: the objective and the constraints cannot stop a run, only the progress callback can.
+struct StopRun {
+  std::string reason;
+};
+
 // One evaluated point: objective and every constraint at the same x.
 struct Point {
   std::vector<double> x;
@@ -71,7 +77,7 @@ class Evaluator {
     if (has_last_ && last_.x == x) return last_;
     if (evaluations_ >= limit_) {
       budget_exhausted_ = true;
-      throw StopRequest{"evaluation budget exhausted"};
+      throw StopRun{"evaluation budget exhausted"};
     }
     Point p;
     p.x = x;
@@ -167,7 +173,7 @@ class Evaluator {
       print_progress(t);
     }
     if (options_.callback && !options_.callback(progress())) {
-      throw StopRequest{"stopped by the progress callback"};
+      throw StopRun{"stopped by the progress callback"};
     }
   }
 
@@ -218,7 +224,7 @@ double callback(unsigned n, const double* x, double* grad, void* data) {
                                                           : Evaluator::nlopt_constraint(p, d->constraint);
     if (grad != nullptr) e.gradient(xv, d->constraint, grad);
     return value;
-  } catch (const StopRequest& s) {
+  } catch (const StopRun& s) {
     e.stop_reason = s.reason;
   } catch (...) {
     e.user_error = std::current_exception();
@@ -228,7 +234,7 @@ double callback(unsigned n, const double* x, double* grad, void* data) {
 }
 
 struct PhaseResult {
-  std::string result;   // NLopt result name
+  nlopt_result result = NLOPT_FAILURE;
   std::string message;  // NLopt's own words when it threw
 };
 
@@ -288,43 +294,75 @@ PhaseResult run_phase(Evaluator& e, const std::string& algorithm, const std::str
   double f = 0.0;
   PhaseResult r;
   try {
-    const nlopt::result res = opt.optimize(x, f);
-    r.result = nlopt_result_to_string(static_cast<nlopt_result>(res));
+    r.result = static_cast<nlopt_result>(opt.optimize(x, f));
   } catch (const nlopt::roundoff_limited&) {
-    r.result = "ROUNDOFF_LIMITED";
+    r.result = NLOPT_ROUNDOFF_LIMITED;
     r.message = "NLopt stopped: roundoff limited the progress";
   } catch (const nlopt::forced_stop&) {
-    r.result = "FORCED_STOP";
+    r.result = NLOPT_FORCED_STOP;
   } catch (const std::bad_alloc&) {
-    r.result = "OUT_OF_MEMORY";
+    r.result = NLOPT_OUT_OF_MEMORY;
     r.message = "NLopt ran out of memory";
   } catch (const std::invalid_argument& ex) {
-    r.result = "INVALID_ARGS";
+    r.result = NLOPT_INVALID_ARGS;
     r.message = std::string("NLopt rejected the arguments: ") + ex.what();
   } catch (const std::runtime_error& ex) {
-    r.result = "FAILURE";
+    r.result = NLOPT_FAILURE;
     r.message = std::string("NLopt failed: ") + ex.what();
   }
-  if (r.result == "FORCED_STOP" && e.budget_exhausted_) {
-    r.result = "MAXEVAL_REACHED";  // our budget, enforced in the wrapper
+  if (r.result == NLOPT_FORCED_STOP && e.budget_exhausted_) {
+    r.result = NLOPT_MAXEVAL_REACHED;  // our budget, enforced in the wrapper
     e.stop_reason.clear();
   }
   return r;
 }
 
-std::string describe(const std::string& result) {
-  if (result == "SUCCESS") return "NLopt reported success";
-  if (result == "STOPVAL_REACHED") return "the objective reached the stop value";
-  if (result == "FTOL_REACHED") return "converged: objective change below ftol";
-  if (result == "XTOL_REACHED") return "converged: parameter change below xtol";
-  if (result == "MAXEVAL_REACHED") return "stopped at the evaluation limit (max_evaluations)";
-  if (result == "MAXTIME_REACHED") return "stopped at the time limit (max_seconds)";
-  if (result == "ROUNDOFF_LIMITED") return "NLopt stopped: roundoff limited the progress";
-  if (result == "FORCED_STOP") return "stopped on request";
-  return "NLopt failed (" + result + ")";
+std::string result_name(nlopt_result result) {
+  const char* name = nlopt_result_to_string(result);
+  return name != nullptr ? name : fmt::format("NLOPT_RESULT_{}", static_cast<int>(result));
+}
+
+Termination termination_of(nlopt_result result) {
+  switch (result) {
+    case NLOPT_SUCCESS:
+    case NLOPT_STOPVAL_REACHED:
+    case NLOPT_FTOL_REACHED:
+    case NLOPT_XTOL_REACHED: return Termination::converged;
+    case NLOPT_MAXEVAL_REACHED: return Termination::evaluation_limit;
+    case NLOPT_MAXTIME_REACHED: return Termination::time_limit;
+    case NLOPT_ROUNDOFF_LIMITED: return Termination::roundoff_limited;
+    case NLOPT_FORCED_STOP: return Termination::user_stop;
+    default: return Termination::failure;
+  }
+}
+
+std::string describe(nlopt_result result) {
+  switch (result) {
+    case NLOPT_SUCCESS: return "NLopt reported success";
+    case NLOPT_STOPVAL_REACHED: return "the objective reached the stop value";
+    case NLOPT_FTOL_REACHED: return "converged: objective change below ftol";
+    case NLOPT_XTOL_REACHED: return "converged: parameter change below xtol";
+    case NLOPT_MAXEVAL_REACHED: return "stopped at the evaluation limit (max_evaluations)";
+    case NLOPT_MAXTIME_REACHED: return "stopped at the time limit (max_seconds)";
+    case NLOPT_ROUNDOFF_LIMITED: return "NLopt stopped: roundoff limited the progress";
+    case NLOPT_FORCED_STOP: return "stopped on request";
+    default: return "NLopt failed (" + result_name(result) + ")";
+  }
 }
 
 }  // namespace
+
+std::string to_string(Termination termination) {
+  switch (termination) {
+    case Termination::converged: return "converged";
+    case Termination::evaluation_limit: return "evaluation_limit";
+    case Termination::time_limit: return "time_limit";
+    case Termination::roundoff_limited: return "roundoff_limited";
+    case Termination::user_stop: return "user_stop";
+    case Termination::failure: return "failure";
+  }
+  return "failure";
+}
 
 std::vector<std::string> algorithm_names() {
   std::vector<std::string> names;
@@ -411,10 +449,9 @@ std::string TunerOptions::validate() const {
   return "";
 }
 
-bool Summary::success() const {
-  static const std::set<std::string> ok = {"SUCCESS", "STOPVAL_REACHED", "FTOL_REACHED",
-                                           "XTOL_REACHED", "MAXEVAL_REACHED", "MAXTIME_REACHED"};
-  return feasible && ok.count(nlopt_result) > 0;
+bool Summary::usable() const {
+  return feasible && (termination == Termination::converged || termination == Termination::evaluation_limit ||
+                      termination == Termination::time_limit);
 }
 
 std::string Summary::BriefReport() const {
@@ -470,7 +507,7 @@ Summary solve(const Problem& problem, const TunerOptions& options) {
     const Point& p0 = e.at(x);  // the start point, always evaluated first
     s.start_objective = p0.objective;
     s.start_feasible = p0.finite && p0.violation <= options.constraint_tolerance;
-  } catch (const StopRequest& stop) {
+  } catch (const StopRun& stop) {
     e.stop_reason = stop.reason;
   } catch (...) {
     e.user_error = std::current_exception();
@@ -499,9 +536,9 @@ Summary solve(const Problem& problem, const TunerOptions& options) {
     } catch (const InputError&) {
       throw;
     } catch (const std::exception& ex) {
-      phases.push_back({"FAILURE", std::string("the objective or a constraint threw: ") + ex.what()});
+      phases.push_back({NLOPT_FAILURE, std::string("the objective or a constraint threw: ") + ex.what()});
     } catch (...) {
-      phases.push_back({"FAILURE", "the objective or a constraint threw a non-standard exception"});
+      phases.push_back({NLOPT_FAILURE, "the objective or a constraint threw a non-standard exception"});
     }
   }
   if (!e.has_best_) {
@@ -518,10 +555,11 @@ Summary solve(const Problem& problem, const TunerOptions& options) {
   s.feasible = best.finite && best.violation <= options.constraint_tolerance;
   s.algorithm = ran.empty() ? "none" : ran.front();
   for (std::size_t i = 1; i < ran.size(); ++i) s.algorithm += "+" + ran[i];
-  const PhaseResult last = phases.empty() ? PhaseResult{"MAXEVAL_REACHED", ""} : phases.back();
-  s.nlopt_result = last.result;
+  const PhaseResult last = phases.empty() ? PhaseResult{NLOPT_MAXEVAL_REACHED, ""} : phases.back();
+  s.termination = termination_of(last.result);
+  s.nlopt_result = result_name(last.result);
   s.message = !last.message.empty() ? last.message : describe(last.result);
-  if (last.result == "FORCED_STOP" && !e.stop_reason.empty()) s.message = "stopped: " + e.stop_reason;
+  if (last.result == NLOPT_FORCED_STOP && !e.stop_reason.empty()) s.message = "stopped: " + e.stop_reason;
   if (!s.feasible) {
     s.message += fmt::format("; no feasible point found, returning the least infeasible one "
                              "(max violation {:.3g})", s.max_violation);

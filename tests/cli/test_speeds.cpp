@@ -54,7 +54,7 @@ TEST_CASE("speeds: r/min per p.u. is 60 f_N / pole pairs of the configured motor
   CHECK(SpeedConversion::of(im22).convert(1430.0, SpeedUnit::rpm, SpeedUnit::pu) == Approx(0.953333333333333));
   // the same p.u. speed is the same electrical angular speed 2 pi f_N p.u. on the motor's own scale
   CHECK(im22.rpm_to_electrical(SpeedConversion::of(im22).convert(0.5, SpeedUnit::pu, SpeedUnit::rpm)) ==
-        Approx(0.5 * 2 * obstab::pmsm::pi * 50.0));
+        Approx(0.5 * 2 * obstab::pi<double> * 50.0));
   // 6-pole IM, 60 Hz: 60 * 60 / 3 = 1200 r/min
   obstab::im::MotorParameters im6;
   im6.poles = 6;

@@ -5,13 +5,13 @@
 
 #include <Eigen/LU>
 
+#include "obstab/constants.hpp"
 #include "obstab/core/frequency_response.hpp"
 
 using namespace obstab::core;
 using cd = std::complex<double>;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 RealStateSpace siso(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& C,
                     double D) {
@@ -54,7 +54,7 @@ TEST_CASE("first-order lag: -3.01 dB and -45 deg at the corner", "[core][frequen
   // Closed forms, 1e-12 relative (a few roundings in a 1x1 solve).
   CHECK(r.mag_db[0] == Approx(-10.0 * std::log10(2.0)).epsilon(1e-12));
   CHECK(r.phase_deg[0] == Approx(-45.0).epsilon(1e-12));
-  CHECK(r.phase_deg[1] == Approx(-std::atan(10.0) * 180 / kPi).epsilon(1e-12));
+  CHECK(r.phase_deg[1] == Approx(-std::atan(10.0) * 180 / obstab::pi<double>).epsilon(1e-12));
   const auto rr = frequency_response(ComplexRational{{a}, {1.0, a}}, w);
   const auto rf = frequency_response([a](double x) { return a / (cd(0, x) + a); }, w);
   for (std::size_t k = 0; k < w.size(); ++k) {
@@ -74,7 +74,7 @@ TEST_CASE("second-order resonance: 1/(2 zeta) and -90 deg at wn, phase tends to 
     // Unwrapped: the phase falls monotonically from ~0 to ~-180 and never jumps to +180.
     for (std::size_t k = 1; k < r.w.size(); ++k) CHECK(r.phase_deg[k] <= r.phase_deg[k - 1] + 1e-12);
     // Closed form -atan2(2 zeta wn w, wn^2 - w^2) at both ends (1e-9 relative: unwrapped sum).
-    const auto closed = [&](double x) { return -std::atan2(2 * zeta * wn * x, wn * wn - x * x) * 180 / kPi; };
+    const auto closed = [&](double x) { return -std::atan2(2 * zeta * wn * x, wn * wn - x * x) * 180 / obstab::pi<double>; };
     CHECK(r.phase_deg.front() == Approx(closed(0.1)).epsilon(1e-9));
     CHECK(r.phase_deg.back() == Approx(closed(1e5)).epsilon(1e-9));
     CHECK(r.phase_deg.back() < -179.0);
@@ -88,7 +88,7 @@ TEST_CASE("a pure delay unwraps over many turns", "[core][frequency_response]") 
   const auto w = linspace(0.0, 200.0, 2001);  // phase step 0.1*T rad per point << pi
   const auto r = frequency_response([T](double x) { return std::exp(cd(0, -x * T)); }, w);
   for (std::size_t k = 0; k < w.size(); k += 100)
-    CHECK(r.phase_deg[k] == Approx(-w[k] * T * 180 / kPi).margin(1e-9));  // sum of 2000 steps
+    CHECK(r.phase_deg[k] == Approx(-w[k] * T * 180 / obstab::pi<double>).margin(1e-9));  // sum of 2000 steps
   CHECK(std::abs(r.mag_db[1000]) < 1e-12);
 }
 

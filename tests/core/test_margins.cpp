@@ -2,13 +2,13 @@
 
 #include <cmath>
 
+#include "obstab/constants.hpp"
 #include "obstab/core/margins.hpp"
 
 using namespace obstab::core;
 using cd = std::complex<double>;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 // L = K / (s (s+1) (s+2)) as a callable and as a companion-form state space.
 std::function<cd(double)> type1_loop(double K) {
@@ -46,7 +46,7 @@ TEST_CASE("K/(s(s+1)(s+2)): phase crossover sqrt(2), GM = 6/K", "[core][margins]
       x -= f / df;
     }
     const double wgc = std::sqrt(x);
-    const double pm = 90.0 - (std::atan(wgc) + std::atan(wgc / 2.0)) * 180.0 / kPi;
+    const double pm = 90.0 - (std::atan(wgc) + std::atan(wgc / 2.0)) * 180.0 / obstab::pi<double>;
     CHECK(m.gain_crossover_w == Approx(wgc).epsilon(1e-10));
     CHECK(m.phase_margin_deg == Approx(pm).epsilon(1e-10));
   }
@@ -62,7 +62,7 @@ TEST_CASE("1/(s(s+1)): PM by hand, no phase crossover gives GM = +inf", "[core][
   // |L| = 1 <=> w^2 (w^2 + 1) = 1 <=> w^2 = (sqrt 5 - 1)/2; PM = 90 - atan(w_gc) = 51.827 deg.
   const double wgc = std::sqrt((std::sqrt(5.0) - 1.0) / 2.0);
   CHECK(m.gain_crossover_w == Approx(wgc).epsilon(1e-10));
-  CHECK(m.phase_margin_deg == Approx(90.0 - std::atan(wgc) * 180.0 / kPi).epsilon(1e-10));
+  CHECK(m.phase_margin_deg == Approx(90.0 - std::atan(wgc) * 180.0 / obstab::pi<double>).epsilon(1e-10));
   CHECK(m.phase_margin_deg == Approx(51.827).epsilon(1e-4));  // the textbook rounded value
   CHECK(std::isinf(m.gain_margin_db));
   CHECK(m.gain_margin_db > 0);
@@ -76,15 +76,15 @@ TEST_CASE("integrator with delay: many phase crossovers, the smallest GM is repo
   // phase -90 - w 180/pi = -180 - 360 k at w_k = pi/2 + 2 pi k, GM_k = 20 log10(w_k).
   const Margins m = margins([](double w) { return std::exp(cd(0, -w)) / cd(0, w); }, 0.1, 30.0, 3000);
   CHECK(m.gain_crossover_w == Approx(1.0).epsilon(1e-10));
-  CHECK(m.phase_margin_deg == Approx(90.0 - 180.0 / kPi).epsilon(1e-10));
+  CHECK(m.phase_margin_deg == Approx(90.0 - 180.0 / obstab::pi<double>).epsilon(1e-10));
   REQUIRE(m.phase_crossovers.size() == 5);  // pi/2 + 2 pi k < 30 for k = 0..4
   for (std::size_t k = 0; k < 5; ++k) {
-    const double wk = kPi / 2 + 2 * kPi * static_cast<double>(k);
+    const double wk = obstab::pi<double> / 2 + 2 * obstab::pi<double> * static_cast<double>(k);
     CHECK(m.phase_crossovers[k] == Approx(wk).epsilon(1e-10));
     CHECK(m.gain_margins_db[k] == Approx(20.0 * std::log10(wk)).epsilon(1e-10));
   }
-  CHECK(m.phase_crossover_w == Approx(kPi / 2).epsilon(1e-10));
-  CHECK(m.gain_margin_db == Approx(20.0 * std::log10(kPi / 2)).epsilon(1e-10));
+  CHECK(m.phase_crossover_w == Approx(obstab::pi<double> / 2).epsilon(1e-10));
+  CHECK(m.gain_margin_db == Approx(20.0 * std::log10(obstab::pi<double> / 2)).epsilon(1e-10));
 }
 
 TEST_CASE("closed-loop poles reach the axis exactly when the gain margin is used up",

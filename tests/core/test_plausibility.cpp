@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -71,4 +72,20 @@ TEST_CASE("plausibility: limit errors are never silent", "[core][plausibility]")
   CHECK(e.message() == "m.T = 14: r = 1.5, must be <= 1 (why); T high");
   CHECK(limit_error("r", std::numeric_limits<double>::infinity(), 1.0, "why", kCandidates, only({"m.b"})).key ==
         "m.b");
+}
+
+TEST_CASE("plausibility: take_config_value shows the key's value as the caller has it", "[core][plausibility]") {
+  PlausibilityFinding e = limit_error("r", 1.5, 1.0, "why", kCandidates, only({"m.b"}));
+  REQUIRE(e.key == "m.b");
+  CHECK(e.key_value == 2.0);  // the candidate's value
+  // no value for the key (unknown, absent or not numeric): unchanged
+  take_config_value(e, [](const std::string&) { return std::optional<double>(); });
+  CHECK(e.key_value == 2.0);
+  // a value for another key only: unchanged
+  take_config_value(e, [](const std::string& k) { return k == "m.a" ? std::optional<double>(7.0) : std::nullopt; });
+  CHECK(e.key_value == 2.0);
+  // the key's value as the caller has it (e.g. as typed in the configuration)
+  take_config_value(e, [](const std::string& k) { return k == "m.b" ? std::optional<double>(0.0025) : std::nullopt; });
+  CHECK(e.key_value == 0.0025);
+  CHECK(e.message() == "m.b = 0.0025: r = 1.5, must be <= 1 (why); b high");
 }

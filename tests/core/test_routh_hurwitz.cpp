@@ -9,6 +9,7 @@
 
 #include <Eigen/LU>
 
+#include "obstab/constants.hpp"
 #include "obstab/core/frequency_response.hpp"
 #include "obstab/core/routh_hurwitz.hpp"
 #include "obstab/core/scan.hpp"
@@ -292,13 +293,12 @@ TEST_CASE("the streaming scan finds the intervals of stability_intervals, with a
     CHECK(s2.unstable_intervals[k].hi == s1.unstable_intervals[k].hi);
   }
   // sin(5p) > 0 on [-2, -3 pi/5], [-2 pi/5, -pi/5], [0, pi/5], [2 pi/5, 3 pi/5]
-  const double pi = 3.141592653589793;
   CHECK(s1.unstable_intervals[0].lo == lo);
-  CHECK(std::abs(s1.unstable_intervals[0].hi + 3 * pi / 5) <= 2e-9);
-  CHECK(std::abs(s1.unstable_intervals[1].lo + 2 * pi / 5) <= 2e-9);
+  CHECK(std::abs(s1.unstable_intervals[0].hi + 3 * obstab::pi<double> / 5) <= 2e-9);
+  CHECK(std::abs(s1.unstable_intervals[1].lo + 2 * obstab::pi<double> / 5) <= 2e-9);
   CHECK(std::abs(s1.unstable_intervals[2].lo - 0.0) <= 2e-9);
-  CHECK(std::abs(s1.unstable_intervals[2].hi - pi / 5) <= 2e-9);
-  CHECK(std::abs(s1.unstable_intervals[3].hi - 3 * pi / 5) <= 2e-9);
+  CHECK(std::abs(s1.unstable_intervals[2].hi - obstab::pi<double> / 5) <= 2e-9);
+  CHECK(std::abs(s1.unstable_intervals[3].hi - 3 * obstab::pi<double> / 5) <= 2e-9);
   std::size_t unstable_points = 0;
   for (Verdict v : ref.grid_verdict) unstable_points += v == Verdict::unstable;
   CHECK(s1.unstable == unstable_points);
@@ -312,7 +312,7 @@ TEST_CASE("the streaming scan finds the intervals of stability_intervals, with a
   INFO("refinement evaluations: " << s1.evaluations - n);
   CHECK(s1.evaluations - n <= 7 * 10);
   CHECK(s2.evaluations == s1.evaluations);
-  // a verdict function that also takes pairs gets the grid in pairs, with the same summary
+  // with a pair function the grid goes to it in pairs, with the same summary
   struct Pairs {
     int* pair_calls;
     FastVerdict operator()(double p) const { return stability_verdict<3>(family(p)); }
@@ -322,7 +322,8 @@ TEST_CASE("the streaming scan finds the intervals of stability_intervals, with a
     }
   };
   int pair_calls = 0;
-  const ScanSummary sp = stability_scan(Pairs{&pair_calls}, lo, hi, n, ScanOptions{});
+  const Pairs pairs{&pair_calls};
+  const ScanSummary sp = stability_scan(pairs, pairs, lo, hi, n, ScanOptions{});
   CHECK(pair_calls >= static_cast<int>(n / 2) - 16);  // odd-sized chunk ends go one by one
   REQUIRE(sp.unstable_intervals.size() == s1.unstable_intervals.size());
   for (std::size_t k = 0; k < sp.unstable_intervals.size(); ++k) {
@@ -352,6 +353,9 @@ TEST_CASE("the streaming scan treats a marginal grid point on a transversal cros
   CHECK(s.unstable_intervals[0].hi == 1.0);
   CHECK_THROWS_AS(stability_scan([&](double p) { return stability_verdict<2>(A(p)); }, 1.0, -1.0, 3),
                   obstab::InputError);
+  // the range as given (shortest round-trip decimals), not six fixed decimals ("0.000000")
+  CHECK_THROWS_WITH(stability_scan([&](double p) { return stability_verdict<2>(A(p)); }, 1e-7, -1.0, 3),
+                    "stability_scan: [1e-07, -1] with 3 points: need finite lo < hi and >= 2 points");
   ScanOptions bad;
   bad.threads = -1;
   CHECK_THROWS_WITH(stability_scan([&](double p) { return stability_verdict<2>(A(p)); }, -1.0, 1.0, 3, bad),

@@ -5,6 +5,7 @@
 #include <random>
 #include <vector>
 
+#include "core/parallel_for.hpp"
 #include "obstab/core/stability.hpp"
 
 using namespace obstab::core;

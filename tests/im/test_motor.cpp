@@ -7,13 +7,13 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "obstab/constants.hpp"
 #include "obstab/error.hpp"
 #include "obstab/im/motor.hpp"
 
 using obstab::im::LeakageSplit;
 using obstab::im::MotorParameters;
 using cd = std::complex<double>;
-constexpr double kPi = 3.14159265358979323846;
 
 TEST_CASE("the equal leakage split reproduces the transient inductance sigma L_s", "[im][motor]") {
   for (double L_sigma : {1e-4, 5.9e-3, 0.05, 0.5}) {
@@ -75,7 +75,7 @@ TEST_CASE("motor_poles_complex and their conjugates are the eigenvalues of A(ome
 
 TEST_CASE("speed conversions: 1800 r/min of the 4-pole motor is 2 pi 60 rad/s electrical", "[im][motor]") {
   const MotorParameters m;
-  CHECK(m.rpm_to_electrical(1800.0) == Approx(2.0 * kPi * 60.0).epsilon(1e-14));
+  CHECK(m.rpm_to_electrical(1800.0) == Approx(2.0 * obstab::pi<double> * 60.0).epsilon(1e-14));
   CHECK(m.electrical_to_rpm(m.rpm_to_electrical(-1234.5)) == Approx(-1234.5).epsilon(1e-14));
   CHECK(m.rated_slip() == Approx(m.rpm_to_electrical(55.0)).epsilon(1e-12));  // 1800 - 1745 r/min
 }

@@ -1,7 +1,12 @@
-# The installed package tested the way a user consumes it (docs/architecture.md, "Tests"):
-#   package.install   cmake --install of this build into a fresh staging prefix (fixture setup)
-#   package.consumer  configures, builds and runs tests/package/consumer against that prefix
-#   package.cli       runs the installed obstab binary
+# The package tested the way a user consumes it (docs/architecture.md, "Tests"):
+#   package.install     cmake --install of this build into a fresh staging prefix (fixture setup)
+#   package.consumer    configures, builds and runs tests/package/consumer against that prefix
+#   package.cli         runs the installed obstab binary
+#   package.build_tree  the same consumer against this build tree (export(), no install)
+#   package.public_headers  no kernel code in include/obstab (check_public_headers.py)
+#   package.subproject  tests/package/subproject: obstab added with add_subdirectory (defaults
+#                       of a subproject: no tests, CLI, examples or -Werror; CLI11 and Catch2 not
+#                       searched), building and running a program on obstab::io only
 set(OBSTAB_STAGING ${CMAKE_CURRENT_BINARY_DIR}/staging)
 set(OBSTAB_CONSUMER_BUILD ${CMAKE_CURRENT_BINARY_DIR}/consumer-build)
 
@@ -55,3 +60,38 @@ add_test(NAME package.consumer_tests
                  --test-command ${CMAKE_CTEST_COMMAND} --output-on-failure)
 set_tests_properties(package.consumer_tests PROPERTIES FIXTURES_REQUIRED obstab_staging
                      PASS_REGULAR_EXPRESSION "100% tests passed")
+
+# The build-tree export: find_package(obstab) with obstab_DIR = this build directory.
+add_test(NAME package.build_tree
+         COMMAND ${CMAKE_CTEST_COMMAND}
+                 --build-and-test ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${CMAKE_CURRENT_BINARY_DIR}/build-tree-consumer
+                 --build-generator ${CMAKE_GENERATOR}
+                 --build-options -Dobstab_DIR=${PROJECT_BINARY_DIR}
+                                 -DOBSTAB_EXPECTED_PREFIX=${PROJECT_BINARY_DIR}
+                                 -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
+                                 -DCMAKE_BUILD_TYPE=${_consumer_build_type}
+                                 "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=${CMAKE_CXX_FLAGS_RELWITHDEBINFO}"
+                                 "-DCMAKE_CXX_FLAGS=${_consumer_flags}"
+                                 "-DCMAKE_EXE_LINKER_FLAGS=${_consumer_flags}"
+                 --test-command ${CMAKE_CTEST_COMMAND} --output-on-failure)
+set_tests_properties(package.build_tree PROPERTIES PASS_REGULAR_EXPRESSION "100% tests passed")
+
+# obstab as a subproject (add_subdirectory). It compiles obstab::io (three sources) in its own
+# build directory (with the compiler launcher of the environment, CMAKE_CXX_COMPILER_LAUNCHER).
+add_test(NAME package.subproject
+         COMMAND ${CMAKE_CTEST_COMMAND}
+                 --build-and-test ${CMAKE_CURRENT_SOURCE_DIR}/subproject ${CMAKE_CURRENT_BINARY_DIR}/subproject-build
+                 --build-generator ${CMAKE_GENERATOR}
+                 --build-options -DOBSTAB_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+                                 -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
+                                 -DCMAKE_BUILD_TYPE=${_consumer_build_type}
+                                 "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=${CMAKE_CXX_FLAGS_RELWITHDEBINFO}"
+                                 "-DCMAKE_CXX_FLAGS=${_consumer_flags}"
+                                 "-DCMAKE_EXE_LINKER_FLAGS=${_consumer_flags}"
+                 --test-command ${CMAKE_CTEST_COMMAND} --output-on-failure)
+set_tests_properties(package.subproject PROPERTIES PASS_REGULAR_EXPRESSION "100% tests passed")
+
+# The installed headers hold the API only: no vector extensions, GCC pragmas or the thread loop
+# (those are private headers under src/).
+add_test(NAME package.public_headers
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/check_public_headers.py ${PROJECT_SOURCE_DIR})

@@ -16,7 +16,7 @@ TEST_CASE("base values are those of Section V", "[pmsm][motor]") {
   // Closed forms: 1e-15 relative.
   CHECK(b.U_B == Approx(std::sqrt(2.0 / 3.0) * 370.0).epsilon(1e-15));
   CHECK(b.I_B == Approx(std::sqrt(2.0) * 4.3).epsilon(1e-15));
-  CHECK(b.omega_B == Approx(2.0 * pi * 75.0).epsilon(1e-15));
+  CHECK(b.omega_B == Approx(2.0 * obstab::pi<double> * 75.0).epsilon(1e-15));
   CHECK(b.psi_B == Approx(b.U_B / b.omega_B).epsilon(1e-15));
   CHECK(b.L_B * b.omega_B * b.I_B == Approx(b.U_B).epsilon(1e-14));
   CHECK(b.T_B == Approx(1.5 * 3 * b.psi_B * b.I_B).epsilon(1e-15));
@@ -51,7 +51,7 @@ TEST_CASE("MTPA current maximises the torque for its magnitude", "[pmsm][motor]"
     // optimum is smooth, so the grid optimum is within 1e-9 relative below the true one).
     double best = -1e300;
     for (int j = 0; j <= 20000; ++j) {
-      const double beta = pi * j / 20000.0;  // angle from the d axis
+      const double beta = obstab::pi<double> * j / 20000.0;  // angle from the d axis
       const Eigen::Vector2d v{I * std::cos(beta), I * std::sin(beta)};
       best = std::max(best, electromagnetic_torque(m, stator_flux(m, v), v));
     }
@@ -71,7 +71,7 @@ TEST_CASE("negative torque sign mirrors i_q and the torque", "[pmsm][motor]") {
   CHECK(n.T_e0 == Approx(-p.T_e0).epsilon(1e-15));
   CHECK(p.T_e0 > 0);
   CHECK(p.current_pu == 1.0);
-  CHECK(p.omega_m0 == Approx(0.3 * 2 * pi * 75).epsilon(1e-15));
+  CHECK(p.omega_m0 == Approx(0.3 * 2 * obstab::pi<double> * 75).epsilon(1e-15));
   CHECK(p.psi_s0(0) == Approx(m.L_d * p.i_s0(0) + m.psi_pm).epsilon(1e-15));
 }
 

@@ -82,8 +82,8 @@ TEST_CASE("speed-adaptation gains (9) place the non-salient poles at -alpha_fo (
 TEST_CASE("injection gains (13), (16), (17) of the Section V tuning", "[pmsm][observer]") {
   const MotorParameters m;
   const ObserverConstants c = observer_constants(m, ObserverTuning{});
-  const double K = injection_gain(40.0, 2 * pi * 833, m.L_d, m.L_q);
-  CHECK(K == Approx(40.0 / (2 * pi * 833) * (0.051 - 0.036) / (4 * 0.051 * 0.036)).epsilon(1e-15));
+  const double K = injection_gain(40.0, 2 * obstab::pi<double> * 833, m.L_d, m.L_q);
+  CHECK(K == Approx(40.0 / (2 * obstab::pi<double> * 833) * (0.051 - 0.036) / (4 * 0.051 * 0.036)).epsilon(1e-15));
   CHECK(injection_gain(40.0, 100.0, 0.04, 0.04) == 0.0);
   const double a = c.alpha_i_prime;
   CHECK(2 * K * injection_gamma_p(a, K) == Approx(a).epsilon(1e-15));
@@ -92,8 +92,8 @@ TEST_CASE("injection gains (13), (16), (17) of the Section V tuning", "[pmsm][ob
   CHECK(injection_amplitude(c, w) == Approx(20.0).epsilon(1e-14));
   CHECK(injection_bandwidth(c, -w) == Approx(0.5 * a).epsilon(1e-14));
   CHECK(injection_bandwidth(c, 1.01 * c.omega_delta) == 0.0);
-  CHECK(c.alpha_fo == Approx(0.667 * 2 * pi * 75).epsilon(1e-15));
-  CHECK(c.k_psi_prime == Approx(0.2 * 2 * pi * 75 * 0.036).epsilon(1e-15));
+  CHECK(c.alpha_fo == Approx(0.667 * 2 * obstab::pi<double> * 75).epsilon(1e-15));
+  CHECK(c.k_psi_prime == Approx(0.2 * 2 * obstab::pi<double> * 75 * 0.036).epsilon(1e-15));
 }
 
 TEST_CASE("adaptation gains (35) and (36) follow the schedules", "[pmsm][observer]") {

@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "obstab/constants.hpp"
 #include "obstab/error.hpp"
 #include "obstab/im/closed_loop.hpp"
 #include "obstab/sim/im_drive.hpp"
@@ -17,7 +18,6 @@ using namespace obstab::sim;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 using obstab::im::ObserverMethod;
 
 // RMS of a column over t in [t0, t1).
@@ -213,7 +213,7 @@ TEST_CASE("110 r/min regenerating with a 0 -> 150 % ramp over 15 s stays stable,
   const ImCoefficients a = im_coefficients(m);
   const double w_r = m.rpm_to_electrical(value_at(ts, "speed_rpm", 16.0));
   const double lambda = value_at(ts, "rotor_flux", 16.0);
-  const double f_e = (w_r + a.a_r21 * value_at(ts, "T_e", 16.0) / (a.k_t * lambda * lambda)) / (2 * kPi);
+  const double f_e = (w_r + a.a_r21 * value_at(ts, "T_e", 16.0) / (a.k_t * lambda * lambda)) / (2 * obstab::pi<double>);
   INFO("synchronous frequency at 150 % regenerating: " << f_e << " Hz (paper: 0.9 Hz)");
   // measured 0.785 Hz: the paper's 0.9 Hz is for its (real) motor; obstab's model differs in the
   // assumed leakage split and rated flux, so only the range is checked (0.5 .. 1.3 Hz)

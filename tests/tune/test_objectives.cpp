@@ -1,3 +1,4 @@
+#include "obstab/constants.hpp"
 #include "obstab/tune/objectives.hpp"
 
 #include <catch2/catch.hpp>
@@ -20,8 +21,6 @@ using obstab::tune::TunerOptions;
 using obstab::tune::Values;
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // A(k; p) = [0 1; -p -k]: s^2 + k s + p. Complex poles (k^2 < 4p) at -k/2 +- j..., damping
 // k / (2 sqrt(p)); real poles (k^2 >= 4p) with abscissa (-k + sqrt(k^2 - 4p)) / 2.
@@ -153,7 +152,7 @@ TEST_CASE("worst phase margin over a gain grid equals the closed form", "[tune][
   const double wc = std::sqrt((-1.0 + std::sqrt(1.0 + 4.0 * kp * kp)) / 2.0);
   const auto& st = margins({{"K", K}});
   // core::margins refines the crossover by bisection: 1e-6 deg is well above its tolerance.
-  CHECK(st.worst_phase_margin_deg == Approx(90.0 - std::atan(wc) * 180.0 / kPi).margin(1e-6));
+  CHECK(st.worst_phase_margin_deg == Approx(90.0 - std::atan(wc) * 180.0 / obstab::pi<double>).margin(1e-6));
   CHECK(st.p_at_worst_phase_margin == 2.0);
   CHECK(std::isinf(st.worst_gain_margin_db));  // the phase never reaches -180 deg
 

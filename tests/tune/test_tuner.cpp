@@ -3,10 +3,12 @@
 #include <Eigen/Eigenvalues>
 #include <catch2/catch.hpp>
 
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "obstab/error.hpp"
 
@@ -16,6 +18,7 @@ using obstab::tune::Problem;
 using obstab::tune::Sense;
 using obstab::tune::solve;
 using obstab::tune::Summary;
+using obstab::tune::Termination;
 using obstab::tune::TunerOptions;
 using obstab::tune::Values;
 
@@ -74,7 +77,7 @@ TEST_CASE("the default local search finds the Rosenbrock minimum", "[tune][tuner
   o.xtol_rel = 1e-10;
   const Summary s = solve(rosenbrock(), o);
   CHECK(s.algorithm == "LN_SBPLX");
-  CHECK(s.success());
+  CHECK(s.usable());
   // Subplex on Rosenbrock with xtol 1e-10 reaches the valley floor to ~1e-6 in x (the function
   // is flat along the valley: f ~ 1e-12 there), so 1e-4 leaves a wide margin.
   CHECK(s.params.at("x") == Approx(1.0).margin(1e-4));
@@ -130,7 +133,7 @@ TEST_CASE("the constrained problem reaches its known solution with COBYLA by def
   INFO(s.BriefReport());
   CHECK(s.algorithm == "LN_COBYLA");
   CHECK(s.feasible);
-  CHECK(s.success());
+  CHECK(s.usable());
   // COBYLA converges linearly near the constraint; 1e-5 in x is what xtol 1e-10 delivers here
   // with room to spare.
   CHECK(s.params.at("x") == Approx(0.5).margin(1e-5));
@@ -160,7 +163,7 @@ TEST_CASE("an infeasible problem returns the least infeasible point and says so"
   p.constraints.push_back({"x_at_most_minus_3", [](const Values& v) { return v.at("x") + 3.0; }});
   const Summary s = solve(p, quiet_options());
   CHECK_FALSE(s.feasible);
-  CHECK_FALSE(s.success());
+  CHECK_FALSE(s.usable());
   CHECK(s.max_violation > 0.9);  // x >= -2 by the bounds: the violation is at least 1
   CHECK(s.message.find("no feasible point found") != std::string::npos);
 }
@@ -177,27 +180,62 @@ TEST_CASE("a stop from the progress callback still returns the best point seen",
   o.callback = [](const obstab::tune::Progress& pr) { return pr.evaluations < 25; };
   const Summary s = solve(p, o);
   CHECK(s.nlopt_result == "FORCED_STOP");
-  CHECK(s.message.find("progress callback") != std::string::npos);
+  CHECK(s.termination == Termination::user_stop);
+  CHECK(s.message == "stopped: stopped by the progress callback");
   CHECK(s.evaluations == 25);
   REQUIRE(seen.size() == 25);
   CHECK(s.objective == *std::min_element(seen.begin(), seen.end()));
   CHECK(f(s.params) == s.objective);  // the returned parameters reproduce the reported value
 }
 
-TEST_CASE("a StopRequest thrown by the objective ends the run with the best point", "[tune][tuner]") {
-  Problem p = quadratic();
-  int calls = 0;
-  const auto f = p.objective;
-  p.objective = [&](const Values& v) {
-    if (++calls == 15) throw obstab::tune::StopRequest{"enough"};
+TEST_CASE("the termination says how the run ended and whether the result is usable", "[tune][tuner]") {
+  // converged: the quadratic's minimum found well within the default budget
+  const Summary c = solve(quadratic(), quiet_options());
+  CHECK(c.termination == Termination::converged);
+  CHECK(c.nlopt_result == "XTOL_REACHED");
+  CHECK(c.usable());
+  // the evaluation budget: the start point and one more
+  TunerOptions o = quiet_options();
+  o.max_evaluations = 2;
+  const Summary b = solve(quadratic(), o);
+  CHECK(b.termination == Termination::evaluation_limit);
+  CHECK(b.nlopt_result == "MAXEVAL_REACHED");
+  CHECK(b.usable());
+  // the time limit: every evaluation takes 2 ms, the limit is 1 ms
+  Problem slow = quadratic();
+  const auto f = slow.objective;
+  slow.objective = [f](const Values& v) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
     return f(v);
   };
-  const Summary s = solve(p, quiet_options());
-  CHECK(s.nlopt_result == "FORCED_STOP");
-  CHECK(s.message == "stopped: enough");
-  CHECK(s.evaluations == 15);  // the 15th started but did not finish; it is still counted
-  CHECK(s.objective <= s.start_objective);
-  CHECK(f(s.params) == s.objective);
+  TunerOptions t = quiet_options();
+  t.max_seconds = 1e-3;
+  const Summary ts = solve(slow, t);
+  CHECK(ts.termination == Termination::time_limit);
+  CHECK(ts.nlopt_result == "MAXTIME_REACHED");
+  CHECK(ts.usable());
+  // the progress callback: feasible, but stopped early, so not usable
+  TunerOptions u = quiet_options();
+  u.callback = [](const obstab::tune::Progress& pr) { return pr.evaluations < 5; };
+  const Summary us = solve(quadratic(), u);
+  CHECK(us.termination == Termination::user_stop);
+  CHECK(us.nlopt_result == "FORCED_STOP");
+  CHECK(us.feasible);
+  CHECK_FALSE(us.usable());
+  // an exception from the objective (other than InputError) is a failure, never a stop
+  Problem bad = quadratic();
+  int calls = 0;
+  bad.objective = [&calls, f](const Values& v) {
+    if (++calls == 3) throw std::runtime_error("no convergence");
+    return f(v);
+  };
+  const Summary fs = solve(bad, quiet_options());
+  CHECK(fs.termination == Termination::failure);
+  CHECK(fs.nlopt_result == "FAILURE");
+  CHECK_FALSE(fs.usable());
+  CHECK(obstab::tune::to_string(Termination::converged) == "converged");
+  CHECK(obstab::tune::to_string(Termination::user_stop) == "user_stop");
+  CHECK(obstab::tune::to_string(Termination::roundoff_limited) == "roundoff_limited");
 }
 
 TEST_CASE("an objective failure is reported as FAILURE, an InputError is rethrown", "[tune][tuner]") {

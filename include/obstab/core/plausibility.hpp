@@ -19,12 +19,9 @@
 // (one slip of one value gives one warning, not one per quantity it distorts; the next run shows
 // what remains once it is fixed), so the checks are listed single-key ones first.
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
-
-namespace obstab::io {
-class Config;
-}
 
 namespace obstab::core {
 
@@ -87,10 +84,13 @@ PlausibilityFinding limit_error(const std::string& quantity, double value, doubl
                                 const std::vector<PlausibilityCandidate>& candidates,
                                 const ChangedKeys& changed);
 
-// Replaces the finding's key_value by the configuration's value of the key (when the key is a
-// numeric key of the configuration): a derived field such as im.L_sigma = sigma L_s is then shown
-// exactly as it was set.
-void take_config_value(PlausibilityFinding& finding, const io::Config& config);
+// The value of a numeric configuration key as it was set, or nothing (unknown, absent or not
+// numeric); the motor modules pass one over their io::Config.
+using KeyValue = std::function<std::optional<double>(const std::string& key)>;
+
+// Replaces the finding's key_value by value_of(finding.key) when that gives a value: a derived
+// field such as im.L_sigma = sigma L_s is then shown exactly as it was set.
+void take_config_value(PlausibilityFinding& finding, const KeyValue& value_of);
 
 // The findings' messages, one per finding.
 std::vector<std::string> messages(const std::vector<PlausibilityFinding>& findings);

@@ -24,6 +24,7 @@
 
 #include <Eigen/Dense>
 
+#include "obstab/constants.hpp"
 #include "obstab/im/motor.hpp"
 
 namespace obstab::im {
@@ -45,7 +46,7 @@ struct ObserverOptions {
   ObserverMethod method = ObserverMethod::proposed;
   double k = 1.3;         // conventional (12): pole ratio, > 0 (paper: 1.3 in the experiments, 1 in Fig. 3)
   double zeta = 1.0;      // proposed (21): damping, > 0 (paper: 1, quadruple real pole)
-  double wn_min = 2.0 * 3.14159265358979323846 * 10.0;  // proposed: minimum w_n (rad/s), > 0;
+  double wn_min = 2.0 * pi<double> * 10.0;  // proposed: minimum w_n (rad/s), > 0;
                           // not given in the paper; obstab default 2 pi 10 Hz = 62.83 rad/s
   double wn_factor = 1.0; // proposed: w_n = max(wn_factor |omega_r_est|, wn_min), > 0 (dimensionless);
                           // paper: 1 (w_n = |omega_r|, Sec. III-C); obstab extension for tuning

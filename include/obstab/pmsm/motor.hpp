@@ -11,10 +11,9 @@
 
 #include <Eigen/Core>
 
-namespace obstab::pmsm {
+#include "obstab/constants.hpp"
 
-/// pi (the C++17 standard library has no constant for it).
-inline constexpr double pi = 3.141592653589793238462643383279502884;
+namespace obstab::pmsm {
 
 /// Motor data of Table I of paper 001 (the six-pole 2.2 kW, 1500 r/min interior-magnet PMSM).
 /// Constant inductances (no saturation), as in the paper's analysis and simulations.

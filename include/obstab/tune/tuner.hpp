@@ -92,10 +92,25 @@ struct TunerOptions {
   double progress_after_seconds = 1.0;     // first progress line after this long (s), >= 0
   double progress_interval_seconds = 1.0;  // then one per interval (s), > 0
   std::ostream* progress_stream = nullptr; // nullptr = std::cerr
-  // Called after every evaluation; returning false stops the run (nlopt_result "FORCED_STOP").
+  // Called after every evaluation; returning false stops the run (Termination::user_stop, NLopt
+  // result "FORCED_STOP"). The one way to stop a run early: the objective and the constraints
+  // return values, and any exception they throw is a failure (see solve).
   std::function<bool(const Progress&)> callback;
   std::string validate() const;  // also checks the algorithm names (message lists the valid ones)
 };
+
+// How a run ended (as Ceres' TerminationType). The NLopt result names behind each are listed.
+enum class Termination {
+  converged,         // NLopt's stopping criteria met: SUCCESS, STOPVAL_REACHED, FTOL_REACHED, XTOL_REACHED
+  evaluation_limit,  // max_evaluations used up: MAXEVAL_REACHED
+  time_limit,        // max_seconds passed: MAXTIME_REACHED
+  roundoff_limited,  // rounding errors stopped the progress: ROUNDOFF_LIMITED
+  user_stop,         // the progress callback returned false: FORCED_STOP
+  failure,           // NLopt failed (FAILURE, INVALID_ARGS, OUT_OF_MEMORY) or the objective or a
+                     // constraint threw (FAILURE)
+};
+// "converged", "evaluation_limit", "time_limit", "roundoff_limited", "user_stop", "failure".
+std::string to_string(Termination termination);
 
 struct Summary {
   Values params;                        // best point (feasible if any feasible point was seen)
@@ -107,11 +122,14 @@ struct Summary {
   double start_objective = 0.0;         // objective at the start point
   bool start_feasible = false;
   std::string algorithm;                // what ran, e.g. "LN_SBPLX" or "GN_DIRECT_L+LN_SBPLX"
+  Termination termination = Termination::failure;  // how the last phase ended
   std::string nlopt_result;             // NLopt result name of the last phase, e.g. "XTOL_REACHED"
   std::string message;                  // how it ended, in words
   int evaluations = 0;                  // objective evaluations (start point and gradient steps included)
   double seconds = 0.0;                 // wall-clock time of solve()
-  bool success() const;                 // NLopt finished with a success code (> 0) and feasible
+  // params can be used: feasible, and the run converged or stopped at a limit (evaluations or
+  // time); not after a failure, a roundoff-limited or a stopped run.
+  bool usable() const;
   std::string BriefReport() const;      // one line
   std::string FullReport() const;       // several lines: parameters, constraints, start vs best
 };
@@ -119,13 +137,9 @@ struct Summary {
 // Minimises (or maximises) problem.objective subject to the constraints. Throws InputError for an
 // invalid problem or options, and rethrows an InputError raised by the objective or a constraint.
 // Any other exception from the objective ends the run with nlopt_result "FAILURE" and its
-// message, returning the best point seen. Not thread-safe (nlopt::srand is global state).
+// message (Termination::failure), returning the best point seen. Not thread-safe (nlopt::srand is
+// global state).
 Summary solve(const Problem& problem, const TunerOptions& options = {});
-
-// Thrown by an objective or constraint to stop the run early (nlopt_result "FORCED_STOP").
-struct StopRequest {
-  std::string reason;
-};
 
 // All NLopt algorithm names known to the linked NLopt, e.g. "GN_DIRECT_L", "LN_COBYLA".
 std::vector<std::string> algorithm_names();

@@ -1,16 +1,16 @@
-# A user's project: finds the installed obstab package and links obstab::obstab.
-# Built by the ctest test package.consumer against a staging install (tests/package/CMakeLists.txt).
+# A user's project: finds the obstab package and links obstab::obstab. Built by the ctest tests
+# package.consumer against a staging install and package.build_tree against the build tree
+# (tests/package/CMakeLists.txt).
 cmake_minimum_required(VERSION 3.18)
 project(obstab_consumer LANGUAGES CXX)
-set(CMAKE_CXX_STANDARD 17)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 find_package(obstab 0.1 REQUIRED)
-# The test passes the staging prefix: make sure we found that install, not a build tree.
+# The test passes the staging prefix (or the build tree): make sure we found that one. C++17
+# comes with obstab::obstab (a compile feature of its targets).
 if(DEFINED OBSTAB_EXPECTED_PREFIX)
   file(REAL_PATH "${obstab_DIR}" _found)
   file(REAL_PATH "${OBSTAB_EXPECTED_PREFIX}" _expected)
-  string(FIND "${_found}" "${_expected}/" _at)
+  string(FIND "${_found}/" "${_expected}/" _at)
   if(NOT _at EQUAL 0)
     message(FATAL_ERROR "found obstab in ${obstab_DIR}, expected under ${OBSTAB_EXPECTED_PREFIX}")
   endif()
