@@ -8,7 +8,6 @@
 #include <fmt/format.h>
 
 #include "obstab/error.hpp"
-#include "obstab/io/config.hpp"
 
 namespace obstab::core {
 
@@ -93,38 +92,14 @@ PlausibilityFinding limit_error(const std::string& quantity, double value, doubl
   return f;
 }
 
-void take_config_value(PlausibilityFinding& f, const io::Config& c) {
-  const io::KeySpec* spec = c.schema().find(f.key);
-  if (!spec || !c.has(f.key)) return;
-  if (spec->type == io::ValueType::Double) f.key_value = c.get_double(f.key);
-  if (spec->type == io::ValueType::Int) f.key_value = static_cast<double>(c.get_int(f.key));
+void take_config_value(PlausibilityFinding& f, const KeyValue& value_of) {
+  if (const std::optional<double> v = value_of(f.key)) f.key_value = *v;
 }
 
 std::vector<std::string> messages(const std::vector<PlausibilityFinding>& findings) {
   std::vector<std::string> out;
   for (const auto& f : findings) out.push_back(f.message());
   return out;
-}
-
-ChangedKeys user_set_keys(const io::Config& config) {
-  return [&config](const std::string& key) { return config.has(key) && config.origin(key) != "default"; };
-}
-
-void register_plausibility(io::Schema& schema, const std::string& family, ConfigImpossibility impossibility,
-                           ConfigPlausibility plausibility, ConfigChangedKeys changed_keys) {
-  schema.add_check(family + " motor data physically possible",
-                   [impossibility, changed_keys](const io::Config& c) -> std::string {
-                     PlausibilityFinding f = impossibility(c, changed_keys(c));
-                     if (f.key.empty()) return "";
-                     take_config_value(f, c);
-                     const std::string origin = c.origin(f.key);
-                     return (origin == "default" ? std::string() : origin + ": ") + f.message();
-                   });
-  schema.add_advisory(family + " motor data plausible", [plausibility, changed_keys](const io::Config& c) {
-    std::vector<PlausibilityFinding> findings = plausibility(c, changed_keys(c));
-    for (PlausibilityFinding& f : findings) take_config_value(f, c);
-    return messages(findings);
-  });
 }
 
 }  // namespace obstab::core

@@ -1,4 +1,5 @@
 // Linearized closed loop of paper 002, (6) + (8). See include/obstab/im/closed_loop.hpp.
+#include "core/parallel_for.hpp"
 #include "obstab/im/closed_loop.hpp"
 
 #include <algorithm>

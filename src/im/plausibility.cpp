@@ -3,8 +3,10 @@
 
 #include <cmath>
 #include <complex>
+#include <optional>
 #include <string>
 
+#include "../plausibility_config.hpp"
 #include "obstab/im/config.hpp"
 
 namespace obstab::im {
@@ -111,12 +113,12 @@ core::PlausibilityFinding impossibility(const MotorParameters& m, const core::Ch
 void register_plausibility(io::Schema& s) {
   // im.L_sigma is ignored (so never counts as set) when im.L_s and im.L_r are given.
   const auto changed_keys = [](const io::Config& c) -> core::ChangedKeys {
-    return [&c, user_set = core::user_set_keys(c)](const std::string& key) {
+    return [&c, user_set = obstab::detail::user_set_keys(c)](const std::string& key) {
       if (key == "im.L_sigma" && c.has("im.L_s")) return false;
       return user_set(key);
     };
   };
-  core::register_plausibility(
+  obstab::detail::register_plausibility(
       s, "im", [](const io::Config& c, const core::ChangedKeys& changed) { return impossibility(read_motor(c), changed); },
       [](const io::Config& c, const core::ChangedKeys& changed) {
         return plausibility(read_motor(c), changed, read_rotor_flux(c));

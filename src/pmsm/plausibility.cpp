@@ -3,8 +3,10 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 
+#include "../plausibility_config.hpp"
 #include "obstab/pmsm/config.hpp"
 
 namespace obstab::pmsm {
@@ -114,7 +116,7 @@ core::PlausibilityFinding impossibility(const MotorParameters& m, const core::Ch
 }
 
 void register_plausibility(io::Schema& s) {
-  core::register_plausibility(
+  obstab::detail::register_plausibility(
       s, "pmsm", [](const io::Config& c, const core::ChangedKeys& changed) { return impossibility(read_motor(c), changed); },
       [](const io::Config& c, const core::ChangedKeys& changed) { return plausibility(read_motor(c), changed); });
 }

@@ -19,13 +19,9 @@
 // (one slip of one value gives one warning, not one per quantity it distorts; the next run shows
 // what remains once it is fixed), so the checks are listed single-key ones first.
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
-
-namespace obstab::io {
-class Config;
-class Schema;
-}
 
 namespace obstab::core {
 
@@ -88,27 +84,15 @@ PlausibilityFinding limit_error(const std::string& quantity, double value, doubl
                                 const std::vector<PlausibilityCandidate>& candidates,
                                 const ChangedKeys& changed);
 
-// Replaces the finding's key_value by the configuration's value of the key (when the key is a
-// numeric key of the configuration): a derived field such as im.L_sigma = sigma L_s is then shown
-// exactly as it was set.
-void take_config_value(PlausibilityFinding& finding, const io::Config& config);
+// The value of a numeric configuration key as it was set, or nothing (unknown, absent or not
+// numeric); the motor modules pass one over their io::Config.
+using KeyValue = std::function<std::optional<double>(const std::string& key)>;
+
+// Replaces the finding's key_value by value_of(finding.key) when that gives a value: a derived
+// field such as im.L_sigma = sigma L_s is then shown exactly as it was set.
+void take_config_value(PlausibilityFinding& finding, const KeyValue& value_of);
 
 // The findings' messages, one per finding.
 std::vector<std::string> messages(const std::vector<PlausibilityFinding>& findings);
-
-// The keys the user set in a configuration: a key counts as set when its value does not come from
-// the embedded defaults. The configuration must outlive the returned function.
-ChangedKeys user_set_keys(const io::Config& config);
-
-// How a motor module's checks see a configuration.
-using ConfigChangedKeys = std::function<ChangedKeys(const io::Config&)>;
-using ConfigImpossibility = std::function<PlausibilityFinding(const io::Config&, const ChangedKeys&)>;
-using ConfigPlausibility = std::function<std::vector<PlausibilityFinding>(const io::Config&, const ChangedKeys&)>;
-
-// Registers "<family> motor data physically possible" (a check: the impossibility finding, prefixed
-// with the origin of its key unless that is the defaults) and "<family> motor data plausible" (an
-// advisory: the plausibility findings), both with the configuration's values of the keys they name.
-void register_plausibility(io::Schema& schema, const std::string& family, ConfigImpossibility impossibility,
-                           ConfigPlausibility plausibility, ConfigChangedKeys changed_keys = user_set_keys);
 
 }  // namespace obstab::core
