@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 #include <system_error>
+#include <utility>
 
 namespace obstab {
 
@@ -17,10 +18,39 @@ class InputError : public std::invalid_argument {
   explicit InputError(const std::string& message) : std::invalid_argument(message) {}
 };
 
-// Throws InputError(message) when message is non-empty. Pairs with the validate() members of the
-// options structs, which return "" when valid and the one-line reason otherwise.
+// An InputError about one field of a library struct or one argument of a library function, in
+// the library's own names: field "sim::ImValidationOptions::t_end", value "1e+06" (as shown),
+// rule "must be <= 20 (s; ...)"; what() is "<field> = <value>: <rule>". A front end translates
+// the field (and the fields named in the rule) into its own vocabulary: the CLI shows "--t-end =
+// 1e+06: ..." (src/cli/cli.cpp, the table of field names).
+class FieldError : public InputError {
+ public:
+  FieldError(std::string field, std::string value, std::string rule)
+      : InputError(field + " = " + value + ": " + rule),
+        field_(std::move(field)),
+        value_(std::move(value)),
+        rule_(std::move(rule)) {}
+  const std::string& field() const { return field_; }
+  const std::string& value() const { return value_; }
+  const std::string& rule() const { return rule_; }
+
+ private:
+  std::string field_, value_, rule_;
+};
+
+// Throws when message is non-empty: a FieldError when the message has the one-line form
+// "<field> = <value>: <rule>" (a field without spaces), an InputError(message) otherwise. Pairs
+// with the validate() members of the options structs, which return "" when valid and the
+// one-line reason otherwise.
 inline void throw_if_invalid(const std::string& message) {
-  if (!message.empty()) throw InputError(message);
+  if (message.empty()) return;
+  const std::size_t eq = message.find(" = ");
+  const std::size_t colon = eq == std::string::npos ? eq : message.find(": ", eq + 3);
+  if (eq != std::string::npos && eq > 0 && colon != std::string::npos &&
+      message.find(' ') == eq) {
+    throw FieldError(message.substr(0, eq), message.substr(eq + 3, colon - eq - 3), message.substr(colon + 2));
+  }
+  throw InputError(message);
 }
 
 // The value as the user would write it: the shortest decimal that reads back to the same double

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
@@ -10,6 +11,7 @@
 #include <streambuf>
 
 #include "io/table_json.hpp"
+#include "obstab/io/output.hpp"
 #include "obstab/version.hpp"
 
 namespace obstab::cli {
@@ -49,6 +51,62 @@ std::ostream& null_stream() {
 
 std::string shown(double value) { return fmt::format("{}", value); }
 
+// The library's fields and arguments that a CLI option sets, and how the CLI writes them: a
+// library message "<field> = <value>: <rule>" is shown as "<option><separator><value>: <rule>".
+struct FieldName {
+  const char* field;
+  const char* option;
+  const char* separator;
+};
+constexpr FieldName kFieldNames[] = {
+    {"sim::PmsmValidationOptions::speed_pu", "--speed", " = "},
+    {"sim::PmsmValidationOptions::current_pu", "--current", " = "},
+    {"sim::PmsmValidationOptions::torque_sign", "--torque-sign", " = "},
+    {"sim::PmsmValidationOptions::size", "--size", " = "},
+    {"sim::PmsmValidationOptions::t_end", "--t-end", " = "},
+    {"sim::PmsmValidationOptions::points", "--points", " = "},
+    {"sim::ImValidationOptions::speed_rpm", "--speed-rpm", " = "},
+    {"sim::ImValidationOptions::slip", "--slip", " = "},
+    {"sim::ImValidationOptions::rotor_flux", "--rotor-flux", " = "},
+    {"sim::ImValidationOptions::size", "--size", " = "},
+    {"sim::ImValidationOptions::t_end", "--t-end", " = "},
+    {"sim::ImValidationOptions::dt", "--dt", " = "},
+    {"im::MapOptions::speed_rpm_min", "--speed-rpm-min", " = "},
+    {"im::MapOptions::speed_rpm_max", "--speed-rpm-max", " = "},
+    {"im::MapOptions::slip_min", "--slip-min", " = "},
+    {"im::MapOptions::slip_max", "--slip-max", " = "},
+    {"im::MapOptions::speed_points", "--speed-points", " = "},
+    {"im::MapOptions::slip_points", "--slip-points", " = "},
+    {"io::parse_format::text", "--format", " = "},
+    {"io::OutputFile::path", "--out", " "},
+    {"io::Config::merge_file::path", "--config", " "},
+    {"sim::read_scenario_file::path", "--scenario-file", " "},
+};
+
+const FieldName* cli_name_of(const std::string& field) {
+  for (const FieldName& f : kFieldNames)
+    if (field == f.field) return &f;
+  return nullptr;
+}
+
+// text with every field of the table that occurs in it as a whole name replaced by its option.
+std::string fields_to_options(std::string text) {
+  const auto name_char = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == ':'; };
+  for (const FieldName& f : kFieldNames) {
+    const std::string field = f.field;
+    for (std::size_t at = text.find(field); at != std::string::npos; at = text.find(field, at)) {
+      const std::size_t end = at + field.size();
+      if ((at > 0 && name_char(text[at - 1])) || (end < text.size() && name_char(text[end]))) {
+        at = end;
+        continue;
+      }
+      text.replace(at, field.size(), f.option);
+      at += std::char_traits<char>::length(f.option);
+    }
+  }
+  return text;
+}
+
 // Integer options read decimal only, as --set does: CLI11 alone reads "010" as octal 8 and
 // refuses "08". Leading zeros are dropped ("010" -> 10); anything but [+-]digits is refused.
 CLI::Validator decimal_integer() {
@@ -76,6 +134,15 @@ void require_decimal_integers(CLI::App& app) {
 }
 
 }  // namespace
+
+std::string message_in_cli_terms(const std::exception& e) {
+  if (const auto* f = dynamic_cast<const FieldError*>(&e)) {
+    if (const FieldName* name = cli_name_of(f->field()))
+      return std::string(name->option) + name->separator + f->value() + ": " + fields_to_options(f->rule());
+  }
+  if (const auto* o = dynamic_cast<const io::OutputError*>(&e)) return "--out " + o->path() + ": " + o->detail();
+  return fields_to_options(e.what());
+}
 
 // --------------------------------------------------------------------------------------- Context
 
@@ -286,6 +353,13 @@ void Cli::add_builtin_commands() {
               });
 }
 
+std::string Cli::user_inputs() const {
+  std::string inputs;
+  if (!config_file_.empty()) inputs += "--config " + config_file_;
+  for (const std::string& s : sets_) inputs += (inputs.empty() ? "--set " : ", --set ") + s;
+  return inputs;
+}
+
 int Cli::dispatch() {
   const CLI::App* selected = &app_;
   for (;;) {
@@ -301,6 +375,7 @@ int Cli::dispatch() {
   const io::Config config = io::Config::load(schema_, config_file_, sets_);
   Context ctx;
   ctx.config_ = &config;
+  ctx.inputs_ = user_inputs();
   ctx.quiet_ = quiet_;
   ctx.output_ = command.output;
   ctx.out_ = command.out;
@@ -354,17 +429,16 @@ int Cli::run(int argc, const char* const* argv) {
     }
     return dispatch();
   } catch (const InputError& e) {
-    std::cerr << "error: " << one_line(e.what()) << "\n";
+    std::cerr << "error: " << one_line(message_in_cli_terms(e)) << "\n";
     return kExitBadInput;
   } catch (const CLI::ParseError& e) {
     std::cerr << "error: " << one_line(e.what()) << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
     // A failed computation: name the user's inputs that led there (beyond the defaults).
-    std::string inputs;
-    if (!config_file_.empty()) inputs += "--config " + config_file_;
-    for (const std::string& s : sets_) inputs += (inputs.empty() ? "--set " : ", --set ") + s;
-    std::cerr << "error: " << one_line(e.what() + (inputs.empty() ? "" : " (with " + inputs + ")")) << "\n";
+    const std::string inputs = user_inputs();
+    std::cerr << "error: " << one_line(message_in_cli_terms(e) + (inputs.empty() ? "" : " (with " + inputs + ")"))
+              << "\n";
     return kExitFailure;
   } catch (...) {
     std::cerr << "error: unknown internal error\n";
@@ -440,33 +514,17 @@ CLI::Validator one_of(std::vector<std::string> choices) {
   return CLI::Validator(
       [choices, list](std::string& text) -> std::string {
         if (std::find(choices.begin(), choices.end(), text) != choices.end()) return "";
-        // Closest choice by edit distance (insertions, deletions, substitutions), if close.
-        const auto distance = [](const std::string& a, const std::string& b) {
-          std::vector<std::size_t> row(b.size() + 1);
-          for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-          for (std::size_t i = 1; i <= a.size(); ++i) {
-            std::size_t diagonal = row[0];
-            row[0] = i;
-            for (std::size_t j = 1; j <= b.size(); ++j) {
-              const std::size_t up = row[j];
-              row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-              diagonal = up;
-            }
-          }
-          return row[b.size()];
-        };
-        std::string best;
-        std::size_t best_distance = 0;
-        for (const auto& c : choices) {
-          const std::size_t d = distance(text, c);
-          if (d <= std::max<std::size_t>(2, c.size() / 3) && (best.empty() || d < best_distance)) {
-            best = c;
-            best_distance = d;
-          }
-        }
+        const std::string best = io::closest_match(text, choices);
         return "'" + text + "' is not one of " + list + (best.empty() ? "" : " (did you mean '" + best + "'?)");
       },
       "{" + list + "}");
+}
+
+void require_current_in_range(const std::string& option, double value_pu) {
+  if (value_pu > kMaxCurrentPu)
+    throw InputError(fmt::format("{} = {}: must be <= {} (p.u. of I_B; no drive runs at more, and beyond it the "
+                                 "models lose their precision or overflow)",
+                                 option, shown(value_pu), kMaxCurrentPu));
 }
 
 void require_finite(const std::string& option, double value) {

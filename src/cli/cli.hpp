@@ -98,10 +98,14 @@ class Context {
   void write(const nlohmann::json& document);  // (keys sorted by nlohmann::json itself)
   // Text (Text commands).
   void write_text(const std::string& text);
+  // The user's inputs beyond the defaults, for messages that name what led to a result:
+  // "--config FILE, --set KEY=VALUE, ..." ("" when none).
+  const std::string& inputs() const { return inputs_; }
 
  private:
   friend class Cli;
   const io::Config* config_ = nullptr;
+  std::string inputs_;
   bool quiet_ = false;
   Output output_ = Output::Text;
   io::Format format_ = io::Format::Csv;
@@ -146,6 +150,7 @@ class Cli {
   };
   void add_builtin_commands();
   int dispatch();
+  std::string user_inputs() const;
 
   CLI::App app_;
   io::Schema schema_;
@@ -177,10 +182,18 @@ core::StabilityMapOptions stability_map_options(const io::Config& config);
 
 // A CLI11 validator rejecting NaN, Inf and non-numbers: add_option(...)->check(finite_number()).
 CLI::Validator finite_number();
+// The message of an exception in the CLI's vocabulary: a library FieldError's field (a struct
+// field or function argument, e.g. "sim::ImValidationOptions::t_end") becomes the option that
+// sets it ("--t-end"), also where a rule names other fields; an io::OutputError names --out.
+std::string message_in_cli_terms(const std::exception& e);
 // A CLI11 validator accepting exactly one of `choices`; otherwise "'<text>' is not one of a, b, c
 // (did you mean 'b'?)" with the closest choice by edit distance, when one is close.
 CLI::Validator one_of(std::vector<std::string> choices);
 void require_finite(const std::string& option, double value);
+// Largest stator-current magnitude a command accepts (p.u. of I_B).
+constexpr double kMaxCurrentPu = 1000;
+// InputError "<option> = <value>: must be <= kMaxCurrentPu (p.u. ...)" above it.
+void require_current_in_range(const std::string& option, double value_pu);
 void require_positive(const std::string& option, double value);
 // min <= max (strictly < when points > 1), both finite, 2 <= points <= kMaxGridPoints.
 void require_grid(const std::string& min_option, double min, const std::string& max_option,

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -65,6 +66,7 @@ AnalysisSetup read_setup(const Context& ctx, const PmsmOptions& o) {
   s.tuning = pmsm::read_observer_tuning(ctx.config());
   require_finite("--current", o.current);
   if (o.current < 0) throw InputError(fmt::format("--current = {}: must be >= 0 (p.u.)", o.current));
+  require_current_in_range("--current", o.current);
   s.current_pu = o.current;
   s.torque_sign = o.torque_sign;
   s.loop = pmsm::parse_loop(o.loop);
@@ -137,6 +139,35 @@ core::StabilityOptions stability_options(const Context& ctx) {
   throw_if_invalid(opt.validate());
   return opt;
 }
+
+// Range guard of the verdicts. Where the inputs put the closed-loop matrix beyond what double
+// precision resolves, the sign of its spectral abscissa is rounding noise: such a verdict is
+// "undetermined" (core::verdict_accuracy). Checked only where the verdict is unstable (the rest is
+// not reported as a failure of stability), and in an interval only until one point is resolved.
+struct RangeGuard {
+  int checked = 0, undetermined = 0;
+  double worst_condition = 0, worst_residual = 0, largest_alpha = 0;
+  // Whether the verdict of A is resolved; records the worst case otherwise.
+  bool resolved(const Eigen::MatrixXd& A) {
+    ++checked;
+    const core::VerdictAccuracy a = core::verdict_accuracy(A);
+    if (a.determined()) return true;
+    ++undetermined;
+    worst_condition = std::max(worst_condition, a.condition);
+    worst_residual = std::max(worst_residual, a.residual);
+    largest_alpha = std::max(largest_alpha, a.alpha);
+    return false;
+  }
+  // The warning line: what was undetermined (e.g. "3 of 5 unstable speed intervals") and why.
+  std::string warning(const std::string& what, const std::string& inputs) const {
+    return fmt::format(
+        "{} undetermined: the spectral abscissa there (up to {} 1/s) is within the rounding error of the "
+        "eigenvalues (condition ||A||_F / sigma_min(A - j Im(lambda*) I) up to {}, more than {}; eigenpair "
+        "residual up to {}): the inputs put the model beyond double precision{}",
+        what, format_value(largest_alpha), format_value(worst_condition), format_value(core::kMaxVerdictCondition),
+        format_value(worst_residual), inputs.empty() ? "" : " (with " + inputs + ")");
+  }
+};
 
 Json intervals_json(const std::vector<core::Interval>& v) {
   Json a = Json::array();
@@ -278,9 +309,24 @@ void register_pmsm_commands(Cli& cli) {
           const pmsm::SweepModel model = sweep.model;
           const core::StabilityReport r = pmsm::unstable_speed_intervals(
               s, sweep.speed_min, sweep.speed_max, static_cast<int>(opt.points), stability_options(ctx), model);
+          // An unstable interval none of whose grid points has a resolved verdict is undetermined.
+          const std::vector<double> grid = core::linspace(sweep.speed_min, sweep.speed_max, static_cast<int>(opt.points));
+          const core::MatrixBuilder A_of = pmsm::speed_builder(s, model);
+          RangeGuard guard;
+          std::vector<core::Interval> unstable, undetermined;
+          for (const core::Interval& in : r.unstable) {
+            bool any_point = false, resolved = false;
+            for (std::size_t i = 0; i < grid.size() && !resolved; ++i) {
+              if (grid[i] < in.lo || grid[i] > in.hi || r.grid_verdict[i] != core::Verdict::unstable) continue;
+              any_point = true;
+              resolved = guard.resolved(A_of(grid[i]));
+            }
+            (resolved || !any_point ? unstable : undetermined).push_back(in);
+          }
           Json doc;
-          doc["unstable"] = intervals_json(r.unstable);
+          doc["unstable"] = intervals_json(unstable);
           doc["marginal"] = intervals_json(r.marginal);
+          if (!undetermined.empty()) doc["undetermined"] = intervals_json(undetermined);
           doc["max_real_part"] = r.max_real_part;
           doc["speed_pu_at_max"] = r.parameter_at_max;
           if (auto note = no_load_note(s)) {
@@ -288,6 +334,10 @@ void register_pmsm_commands(Cli& cli) {
             ctx.warn(*note);
           }
           ctx.write(doc);
+          if (!undetermined.empty())
+            ctx.warn(guard.warning(fmt::format("pmsm stability: {} of {} unstable speed intervals are",
+                                               undetermined.size(), r.unstable.size()),
+                                   ctx.inputs()));
         });
     add_speed_sweep_options(cmd, *o);
   }
@@ -310,12 +360,34 @@ void register_pmsm_commands(Cli& cli) {
           const pmsm::SweepModel model = sweep.model;
           require_grid("--current-min", c->min, "--current-max", c->max, "--current-points", c->points);
           if (c->min < 0) throw InputError(fmt::format("--current-min = {}: must be >= 0 (p.u.)", c->min));
+          require_current_in_range("--current-max", c->max);
           require_grid_product("--speed-points", opt.points, "--current-points", c->points);
           const auto speeds = sweep.grid_pu();
           const auto currents = core::linspace(c->min, c->max, static_cast<int>(c->points));
           const core::StabilityMapOptions mo = stability_map_options(ctx.config());  // analysis.* keys
           ctx.progress() << "pmsm map: " << speeds.size() * currents.size() << " operating points\n";
-          const core::StabilityMap map = pmsm::speed_current_map(s, speeds, currents, mo, model);
+          core::StabilityMap map = pmsm::speed_current_map(s, speeds, currents, mo, model);
+          // Range guard (see RangeGuard) on the unstable points.
+          RangeGuard guard;
+          for (std::size_t j = 0; j < currents.size(); ++j) {
+            std::optional<core::MatrixBuilder> A_of;
+            for (std::size_t i = 0; i < speeds.size(); ++i) {
+              core::Verdict& v = map.verdict[i * currents.size() + j];
+              if (v != core::Verdict::unstable) continue;
+              if (!A_of) {
+                AnalysisSetup at = s;
+                at.current_pu = currents[j];
+                A_of = pmsm::speed_builder(at, model);
+              }
+              if (!guard.resolved((*A_of)(speeds[i]))) v = core::Verdict::undetermined;
+            }
+          }
+          const auto warn_undetermined = [&] {
+            if (guard.undetermined > 0)
+              ctx.warn(guard.warning(fmt::format("pmsm map: {} of {} unstable points are", guard.undetermined,
+                                                 guard.checked),
+                                     ctx.inputs()));
+          };
           if (s.loop == Loop::resistance && c->min == 0.0)
             ctx.warn("R_s is unobservable at no load: the current_pu = 0 column of (39) has a zero eigenvalue");
           if (ctx.format() == io::Format::Csv) {
@@ -326,6 +398,7 @@ void register_pmsm_commands(Cli& cli) {
               for (std::size_t j = 0; j < currents.size(); ++j)
                 t.add_row({speeds[i], currents[j], map.max_real_part(i, j), core::to_string(map.at(i, j))});
             ctx.write(t);
+            warn_undetermined();
             return;
           }
           Json doc;
@@ -344,6 +417,7 @@ void register_pmsm_commands(Cli& cli) {
           doc["max_real_part"] = mr;
           doc["verdict"] = vd;
           ctx.write(doc);
+          warn_undetermined();
         });
     add_loop_option(cmd, *o);
     add_model_option(cmd, *o);

@@ -303,8 +303,8 @@ void register_reproduce_command(Cli& cli) {
           try {
             part.run(rep);
           } catch (const std::exception& e) {
-            outcome.error = e.what();
-            ctx.warn(fmt::format("reproduce part {} failed: {}", part.name, e.what()));
+            outcome.error = message_in_cli_terms(e);
+            ctx.warn(fmt::format("reproduce part {} failed: {}", part.name, outcome.error));
           }
           (void)claims_before;
           outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

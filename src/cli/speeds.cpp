@@ -32,6 +32,12 @@ double GivenSpeed::in(SpeedUnit unit_wanted, const SpeedConversion& c) const {
     throw InputError(fmt::format("{} = {}: must be finite in {} too ({} r/min per p.u.)", option,
                                  typed.empty() ? fmt::format("{}", value) : typed, unit_text(unit_wanted),
                                  c.rpm_per_pu()));
+  const double pu = c.convert(value, unit, SpeedUnit::pu);
+  if (!(std::abs(pu) <= kMaxSpeedPu))
+    throw InputError(fmt::format("{} = {}: must be within +-{} p.u. (+-{} r/min for this motor; no drive runs "
+                                 "faster, and beyond it the models lose their precision or overflow)",
+                                 option, typed.empty() ? fmt::format("{}", value) : typed, kMaxSpeedPu,
+                                 kMaxSpeedPu * c.rpm_per_pu()));
   return v;
 }
 

@@ -35,6 +35,8 @@ struct MotorParameters;
 namespace obstab::cli {
 
 enum class SpeedUnit { pu, rpm };
+// Largest speed magnitude a command accepts (electrical p.u.), checked by GivenSpeed::in.
+constexpr double kMaxSpeedPu = 1000;
 
 // "p.u." or "r/min".
 const char* unit_text(SpeedUnit unit);
@@ -59,7 +61,7 @@ struct GivenSpeed {
   SpeedUnit unit = SpeedUnit::pu;
   std::string option;
   std::string typed;  // the value as typed ("" for a default)
-  // The speed in unit_wanted; InputError when the conversion overflows.
+  // The speed in unit_wanted; InputError when the conversion overflows or |speed| > kMaxSpeedPu.
   double in(SpeedUnit unit_wanted, const SpeedConversion& c) const;
 };
 

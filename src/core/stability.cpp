@@ -8,6 +8,9 @@
 #include <stdexcept>
 #include <thread>
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+
 #include "obstab/error.hpp"
 
 namespace obstab::core {
@@ -17,8 +20,45 @@ std::string to_string(Verdict v) {
     case Verdict::stable: return "stable";
     case Verdict::marginal: return "marginal";
     case Verdict::unstable: return "unstable";
+    case Verdict::undetermined: return "undetermined";
   }
   return "unknown";
+}
+
+VerdictAccuracy verdict_accuracy(const Eigen::MatrixXd& A) {
+  if (A.rows() == 0 || A.rows() != A.cols())
+    throw InputError("verdict_accuracy: A = " + std::to_string(A.rows()) + "x" + std::to_string(A.cols()) +
+                     ": must be square and not empty");
+  if (!A.allFinite()) throw InputError("verdict_accuracy: A: every entry must be finite");
+  VerdictAccuracy r;
+  r.matrix_norm = A.norm();
+  const Eigen::EigenSolver<Eigen::MatrixXd> es(A, true);
+  if (es.info() != Eigen::Success) {
+    r.alpha = std::numeric_limits<double>::quiet_NaN();
+    r.eigenvector_condition = r.condition = r.residual = std::numeric_limits<double>::infinity();
+    return r;
+  }
+  const Eigen::VectorXcd lambda = es.eigenvalues();
+  Eigen::MatrixXcd V = es.eigenvectors();
+  for (Eigen::Index j = 0; j < V.cols(); ++j) {
+    const double nv = V.col(j).norm();
+    if (nv > 0) V.col(j) /= nv;
+  }
+  Eigen::Index k = 0;
+  r.alpha = lambda.real().maxCoeff(&k);
+  const Eigen::MatrixXcd Ac = A.cast<std::complex<double>>();
+  const double scale = r.matrix_norm > 0 ? r.matrix_norm : 1.0;
+  for (Eigen::Index j = 0; j < V.cols(); ++j)
+    r.residual = std::max(r.residual, (Ac * V.col(j) - lambda(j) * V.col(j)).norm() / scale);
+  const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXcd>(V).singularValues();
+  r.eigenvector_condition = sv(sv.size() - 1) > 0 ? sv(0) / sv(sv.size() - 1) : std::numeric_limits<double>::infinity();
+  // Distance of A to a matrix with an eigenvalue on the imaginary axis at j Im(lambda*).
+  const Eigen::MatrixXcd shifted =
+      Ac - std::complex<double>(0.0, lambda(k).imag()) * Eigen::MatrixXcd::Identity(A.rows(), A.cols());
+  const Eigen::VectorXd sd = Eigen::JacobiSVD<Eigen::MatrixXcd>(shifted).singularValues();
+  const double d = sd(sd.size() - 1);
+  r.condition = r.matrix_norm == 0 ? 0.0 : (d > 0 ? r.matrix_norm / d : std::numeric_limits<double>::infinity());
+  return r;
 }
 
 SpectrumVerdict classify(const Eigen::VectorXcd& lambda, double marginal_tolerance) {

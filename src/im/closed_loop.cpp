@@ -80,21 +80,24 @@ std::string MapOptions::validate() const {
   auto finite = [](const char* key, double v) -> std::string {
     return std::isfinite(v) ? "" : std::string(key) + " = " + format_value(v) + ": must be finite";
   };
-  for (const std::string& s : {finite("--speed-rpm-min", speed_rpm_min), finite("--speed-rpm-max", speed_rpm_max),
-                               finite("--slip-min", slip_min), finite("--slip-max", slip_max)})
+  for (const std::string& s :
+       {finite("im::MapOptions::speed_rpm_min", speed_rpm_min), finite("im::MapOptions::speed_rpm_max", speed_rpm_max),
+        finite("im::MapOptions::slip_min", slip_min), finite("im::MapOptions::slip_max", slip_max)})
     if (!s.empty()) return s;
   if (!(marginal_tolerance >= 0) || !std::isfinite(marginal_tolerance))
     return "analysis.marginal_tolerance = " + format_value(marginal_tolerance) + ": must be >= 0 and finite (relative)";
   if (threads < 0 || threads > 256)
     return "analysis.threads = " + std::to_string(threads) + ": must be >= 0 and <= 256";
-  if (speed_points < 1) return "--speed-points = " + std::to_string(speed_points) + ": must be >= 1";
-  if (slip_points < 1) return "--slip-points = " + std::to_string(slip_points) + ": must be >= 1";
+  if (speed_points < 1) return rule_message("im::MapOptions::speed_points", speed_points, "must be >= 1");
+  if (slip_points < 1) return rule_message("im::MapOptions::slip_points", slip_points, "must be >= 1");
   if (speed_points == 1 ? speed_rpm_max != speed_rpm_min : !(speed_rpm_max > speed_rpm_min))
-    return "--speed-rpm-max = " + format_value(speed_rpm_max) + ": must be > --speed-rpm-min = " +
-           format_value(speed_rpm_min) + " (equal only with --speed-points 1) (r/min)";
+    return rule_message("im::MapOptions::speed_rpm_max", speed_rpm_max,
+                        "must be > im::MapOptions::speed_rpm_min = " + format_value(speed_rpm_min) +
+                            " (equal only with im::MapOptions::speed_points = 1) (r/min)");
   if (slip_points == 1 ? slip_max != slip_min : !(slip_max > slip_min))
-    return "--slip-max = " + format_value(slip_max) + ": must be > --slip-min = " + format_value(slip_min) +
-           " (equal only with --slip-points 1) (rad/s)";
+    return rule_message("im::MapOptions::slip_max", slip_max,
+                        "must be > im::MapOptions::slip_min = " + format_value(slip_min) +
+                            " (equal only with im::MapOptions::slip_points = 1) (rad/s)");
   return "";
 }
 

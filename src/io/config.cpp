@@ -487,15 +487,22 @@ bool Schema::is_table(const std::string& key) const {
 }
 
 std::string Schema::suggest(const std::string& key) const {
+  std::vector<std::string> keys;
+  keys.reserve(keys_.size());
+  for (const KeySpec& s : keys_) keys.push_back(s.key);
+  return closest_match(key, keys);
+}
+
+std::string closest_match(const std::string& text, const std::vector<std::string>& choices) {
   std::string best;
-  std::size_t best_distance = std::max<std::size_t>(2, key.size() / 4) + 1;
-  for (const KeySpec& s : keys_) {
-    std::size_t d = edit_distance(key, s.key);
+  std::size_t best_distance = std::max<std::size_t>(2, text.size() / 4) + 1;
+  for (const std::string& choice : choices) {
+    std::size_t d = edit_distance(text, choice);
     // The right name in the wrong table ("pmsm.alpha_fo_pu" for "pmsm.observer.alpha_fo_pu").
-    if (leaf_of(s.key) == leaf_of(key) && d > 1) d = 1;
+    if (leaf_of(choice) == leaf_of(text) && d > 1) d = 1;
     // An abbreviation ("analysis.boundary_tol" for "analysis.boundary_tolerance").
-    if (key.size() >= 4 && s.key.rfind(key, 0) == 0 && d > 2) d = 2;
-    if (d < best_distance) best_distance = d, best = s.key;
+    if (text.size() >= 4 && choice.rfind(text, 0) == 0 && d > 2) d = 2;
+    if (d < best_distance) best_distance = d, best = choice;
   }
   return best;
 }
@@ -569,27 +576,28 @@ Config Config::load(const Schema& schema, const std::string& config_file,
 
 namespace {
 // Largest configuration file read (bytes): far above any real configuration, and a bound on the
-// memory a mistaken --config (a log file, a disk image) can take.
+// memory a mistaken configuration file (a log file, a disk image) can take.
 constexpr std::size_t kMaxConfigFileBytes = 16u * 1024u * 1024u;
 }  // namespace
 
 void Config::merge_file(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
-    throw InputError("--config " + path + ": is a directory, expected a TOML file");
+    throw FieldError("io::Config::merge_file::path", path, "is a directory, expected a TOML file");
   }
   // Only regular files: a device (/dev/zero) reads without end and a FIFO without a writer blocks
   // on open. The type is checked without opening the file. A missing file falls through to the
   // open below, which names the reason.
   const std::filesystem::file_status status = std::filesystem::status(path, ec);
   if (!ec && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
-    throw InputError("--config " + path + ": not a regular file (a device, FIFO or socket); expected a TOML file");
+    throw FieldError("io::Config::merge_file::path", path,
+                     "not a regular file (a device, FIFO or socket); expected a TOML file");
   }
   errno = 0;
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     const int err = errno;
-    throw InputError("--config " + path + ": cannot read the file (" +
+    throw FieldError("io::Config::merge_file::path", path, "cannot read the file (" +
                      (err ? std::generic_category().message(err) : std::string("open failed")) + ")");
   }
   // Read in chunks, at most kMaxConfigFileBytes + 1 bytes (also if the file grows meanwhile).
@@ -599,11 +607,11 @@ void Config::merge_file(const std::string& path) {
     in.read(chunk, sizeof chunk);
     text.append(chunk, static_cast<std::size_t>(in.gcount()));
   }
-  if (in.bad()) throw InputError("--config " + path + ": cannot read the file (read error)");
+  if (in.bad()) throw FieldError("io::Config::merge_file::path", path, "cannot read the file (read error)");
   if (text.size() > kMaxConfigFileBytes) {
-    throw InputError(fmt::format("--config {}: the file is larger than {} bytes (16 MiB), the limit for a "
-                                 "configuration file",
-                                 path, kMaxConfigFileBytes));
+    throw FieldError("io::Config::merge_file::path", path,
+                     fmt::format("the file is larger than {} bytes (16 MiB), the limit for a configuration file",
+                                 kMaxConfigFileBytes));
   }
   merge_toml(text, path);
   files_.push_back(path);
@@ -752,6 +760,8 @@ void Config::assign(const KeySpec& spec, Value value, const std::string& origin,
     const auto& s = std::get<std::string>(value);
     if (std::find(spec.choices.begin(), spec.choices.end(), s) == spec.choices.end()) {
       reason = "must be one of " + choices_text(spec.choices);
+      const std::string hint = closest_match(s, spec.choices);
+      if (!hint.empty()) reason += " (did you mean \"" + hint + "\"?)";
     }
   }
   if (!reason.empty()) throw InputError(value_error(origin, spec, shown_value, reason));

@@ -103,8 +103,8 @@ std::string leaf_of(const std::string& path) {
 // ------------------------------------------------------------------------------------ OutputFile
 
 OutputFile::OutputFile(const std::string& path) : path_(path) {
-  const auto bad = [this](const std::string& why) -> InputError {
-    return InputError("--out " + shown_path(path_) + ": cannot write (" + why + ")");
+  const auto bad = [this](const std::string& why) -> FieldError {
+    return FieldError("io::OutputFile::path", shown_path(path_), "cannot write (" + why + ")");
   };
   if (path_.empty() || path_ == "-") {
     to_cout_ = true;  // through std::cout, so that a program that redirects it gets the output
@@ -196,9 +196,10 @@ void OutputFile::discard() noexcept {
 }
 
 void OutputFile::fail(int error_number, const char* what) {
-  const std::string message = "--out " + shown_path(path_) + ": " + what + " (" + error_text(error_number) + ")";
+  const std::string shown = shown_path(path_);
+  const std::string detail = std::string(what) + " (" + error_text(error_number) + ")";
   discard();
-  throw OutputError(message);
+  throw OutputError(shown, detail);
 }
 
 void OutputFile::write(std::string_view data) {
@@ -263,7 +264,7 @@ void install_output_signal_cleanup() {
 // ------------------------------------------------------------------- the whole-content writers
 
 void write_file_atomic(const std::string& path, const std::string& content) {
-  if (path.empty()) throw InputError("--out : cannot write (empty file name)");
+  if (path.empty()) throw FieldError("io::OutputFile::path", "", "cannot write (empty file name)");
   OutputFile out(path);
   out.write(content);
   out.commit();

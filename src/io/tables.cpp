@@ -47,7 +47,7 @@ void check_consistent(const Table& table) {
 Format parse_format(const std::string& text) {
   if (text == "csv") return Format::Csv;
   if (text == "json") return Format::Json;
-  throw InputError("--format = " + text + ": must be csv or json");
+  throw FieldError("io::parse_format::text", text, "must be csv or json");
 }
 
 const char* to_string(Format format) { return format == Format::Csv ? "csv" : "json"; }

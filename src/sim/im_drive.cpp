@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 #include <sstream>
 #include <utility>
 
@@ -258,16 +259,18 @@ ImHeldTrajectory simulate_im_held(const ImHeldObserver& held, const Eigen::Matri
 // ---- small-signal validation -----------------------------------------------------------------
 
 std::string ImValidationOptions::validate() const {
-  if (!std::isfinite(speed_rpm)) return rule_message("--speed-rpm", speed_rpm, "must be finite (r/min)");
-  if (!std::isfinite(slip)) return rule_message("--slip", slip, "must be finite (rad/s)");
+  if (!std::isfinite(speed_rpm))
+    return rule_message("sim::ImValidationOptions::speed_rpm", speed_rpm, "must be finite (r/min)");
+  if (!std::isfinite(slip)) return rule_message("sim::ImValidationOptions::slip", slip, "must be finite (rad/s)");
   if (!std::isfinite(rotor_flux) || rotor_flux < 0.0)
-    return rule_message("--rotor-flux", rotor_flux, "must be >= 0 (Vs; 0 = rated)");
-  if (!finite_positive(size)) return rule_message("--size", size, "must be > 0");
-  if (!finite_positive(t_end)) return rule_message("--t-end", t_end, "must be > 0 (s)");
-  if (!finite_positive(dt) || dt > t_end) return rule_message("--dt", dt, "must be > 0 and <= t_end (s)");
+    return rule_message("sim::ImValidationOptions::rotor_flux", rotor_flux, "must be >= 0 (Vs; 0 = rated)");
+  if (!finite_positive(size)) return rule_message("sim::ImValidationOptions::size", size, "must be > 0");
+  if (!finite_positive(t_end)) return rule_message("sim::ImValidationOptions::t_end", t_end, "must be > 0 (s)");
+  if (!finite_positive(dt) || dt > t_end)
+    return rule_message("sim::ImValidationOptions::dt", dt, "must be > 0 and <= t_end (s)");
   // Work bound: each of the 10 trajectories takes ceil(t_end / dt) RK4 steps.
   if (t_end / dt > static_cast<double>(kMaxSteps))
-    return rule_message("--t-end", t_end,
+    return rule_message("sim::ImValidationOptions::t_end", t_end,
                         fmt::format("must be <= {} (s; at most {} RK4 steps of {} s per trajectory)",
                                     format_value(static_cast<double>(kMaxSteps) * dt), kMaxSteps, format_value(dt)));
   return "";
@@ -589,6 +592,13 @@ ImSimulationResult simulate_im_drive(const ImDriveOptions& options, const ImScen
   const double lambda0 = options.control.rotor_flux_ref;
   const double T_e0 = scenario.load_torque(0.0) + options.mechanics.B * omega_m0;
   const double omega_r0 = p * omega_m0;
+  // A finite T_L(0) and B whose product with the initial speed overflows: a computation failure
+  // of this drive's inputs, not a bad argument of operating_point_from_torque.
+  if (!std::isfinite(T_e0) || !std::isfinite(omega_r0))
+    throw std::runtime_error(fmt::format(
+        "the initial state is not finite: torque T_L(0) + B omega_m(0) = {} N m at omega_m(0) = {} rad/s "
+        "(B = {} N m s)",
+        format_value(T_e0), format_value(omega_m0), format_value(options.mechanics.B)));
   const im::OperatingPoint op0 = im::operating_point_from_torque(options.plant, omega_r0, T_e0, lambda0);
   const im::SteadyState ss0 = im::steady_state(options.plant, op0);
   const double omega_e0 = op0.omega_e();

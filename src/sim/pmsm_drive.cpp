@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -296,7 +297,14 @@ Eigen::Vector2d PmsmController::update(double t_k, const PmsmPlant::Measurement&
     x_speed_ += T_s_ * k_i_speed_ * (e_speed + (T_ref - T_unlimited) / k_p_speed_);
   }
 
-  // MTPA references with the estimated parameters.
+  // MTPA references with the estimated parameters. A non-finite torque reference or PM-flux
+  // estimate means the controller's state overflowed (e.g. gains beyond what double precision
+  // carries): a computation failure, reported as such.
+  if (!std::isfinite(T_ref) || !std::isfinite(psi_pm_est_))
+    throw std::runtime_error(fmt::format(
+        "the drive's controller state is no longer finite at t = {} s: torque reference {} N m, PM-flux "
+        "estimate {} Vs",
+        format_value(t_k), format_value(T_ref), format_value(psi_pm_est_)));
   const Eigen::Vector2d i_ref = mtpa_reference(T_ref);
 
   // Current control in estimated coordinates on the fundamental current.

@@ -15,19 +15,28 @@
 namespace obstab::sim {
 
 std::string PmsmValidationOptions::validate() const {
-  if (!std::isfinite(speed_pu)) return fmt::format("--speed = {}: must be finite (p.u.)", speed_pu);
+  if (!std::isfinite(speed_pu))
+    return rule_message("sim::PmsmValidationOptions::speed_pu", speed_pu, "must be finite (p.u.)");
+  if (!(std::abs(speed_pu) <= kMaxSpeedPu))
+    return rule_message("sim::PmsmValidationOptions::speed_pu", speed_pu,
+                        "must be within +-" + format_value(kMaxSpeedPu) +
+                            " (p.u.; beyond it the models lose their precision or overflow)");
   if (!(current_pu >= 0) || !std::isfinite(current_pu))
-    return fmt::format("--current = {}: must be finite and >= 0 (p.u.)", current_pu);
+    return rule_message("sim::PmsmValidationOptions::current_pu", current_pu, "must be finite and >= 0 (p.u.)");
+  if (current_pu > kMaxCurrentPu)
+    return rule_message("sim::PmsmValidationOptions::current_pu", current_pu,
+                        "must be <= " + format_value(kMaxCurrentPu) +
+                            " (p.u.; beyond it the models lose their precision or overflow)");
   if (torque_sign != 1 && torque_sign != -1)
-    return fmt::format("--torque-sign = {}: must be 1 or -1", torque_sign);
+    return rule_message("sim::PmsmValidationOptions::torque_sign", torque_sign, "must be 1 or -1");
   if (!(size > 0 && size <= 0.1))
-    return fmt::format("--size = {}: must be in (0, 0.1] (p.u.)", size);
+    return rule_message("sim::PmsmValidationOptions::size", size, "must be in (0, 0.1] (p.u.)");
   if (!(t_end >= 0) || !std::isfinite(t_end))
-    return fmt::format("--t-end = {}: must be finite and >= 0, 0 = automatic (s)", t_end);
+    return rule_message("sim::PmsmValidationOptions::t_end", t_end, "must be finite and >= 0, 0 = automatic (s)");
   if (points < 2 || points > 100000)
-    return fmt::format("--points = {}: must be in 2..100000", points);
+    return rule_message("sim::PmsmValidationOptions::points", points, "must be in 2..100000");
   if (!(rel_tol >= 1e-14 && rel_tol <= 1e-4))
-    return fmt::format("rel_tol = {}: must be in [1e-14, 1e-4]", rel_tol);
+    return rule_message("sim::PmsmValidationOptions::rel_tol", rel_tol, "must be in [1e-14, 1e-4]");
   return "";
 }
 
@@ -98,8 +107,8 @@ PmsmValidationResult validate_pmsm_small_signal(const pmsm::MotorParameters& mot
   double fastest = 0;
   for (const auto& e : r.eigenvalues) fastest = std::max(fastest, std::abs(e));
   if (options.t_end > 0 && fastest > 0 && r.t_end * fastest > PmsmValidationOptions::kMaxTimeConstants)
-    throw InputError(rule_message(
-        "--t-end", options.t_end,
+    throw_if_invalid(rule_message(
+        "sim::PmsmValidationOptions::t_end", options.t_end,
         fmt::format("must be <= {} (s; at most {} time constants 1 / |lambda| = {} s of the fastest "
                     "eigenvalue of the linear model; 0 = automatic)",
                     format_value(PmsmValidationOptions::kMaxTimeConstants / fastest),
@@ -131,7 +140,7 @@ PmsmValidationResult validate_pmsm_small_signal(const pmsm::MotorParameters& mot
       if (!step.success) {
         nl.ok = false;
         nl.message = steps_left <= 0 ? fmt::format("the integration took more than {} steps in all (the dynamics "
-                                                   "are too stiff for this horizon; a shorter --t-end runs faster)",
+                                                   "are too stiff for this horizon; a shorter t_end runs faster)",
                                                    PmsmValidationOptions::kMaxSteps)
                                      : step.message;
         return;

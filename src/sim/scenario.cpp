@@ -266,20 +266,21 @@ namespace {
 constexpr std::size_t kMaxScenarioFileBytes = 16u * 1024u * 1024u;
 }  // namespace
 
-Scenario read_scenario_file(const std::string& path, const std::string& drive, const std::string& option) {
+Scenario read_scenario_file(const std::string& path, const std::string& drive) {
+  const char* const field = "sim::read_scenario_file::path";
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
-    throw InputError(option + " " + path + ": is a directory, expected a TOML file");
+    throw FieldError(field, path, "is a directory, expected a TOML file");
   // Only regular files: a device (/dev/zero) reads without end and a FIFO without a writer blocks
   // on open. The type is checked without opening the file; a missing file falls through to the open.
   const std::filesystem::file_status status = std::filesystem::status(path, ec);
   if (!ec && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status))
-    throw InputError(option + " " + path + ": not a regular file (a device, FIFO or socket); expected a TOML file");
+    throw FieldError(field, path, "not a regular file (a device, FIFO or socket); expected a TOML file");
   errno = 0;
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     const int err = errno;
-    throw InputError(option + " " + path + ": cannot read the file (" +
+    throw FieldError(field, path, "cannot read the file (" +
                      (err ? std::generic_category().message(err) : std::string("open failed")) + ")");
   }
   // Read in chunks, at most kMaxScenarioFileBytes + 1 bytes (also if the file grows meanwhile).
@@ -289,10 +290,10 @@ Scenario read_scenario_file(const std::string& path, const std::string& drive, c
     in.read(chunk, sizeof chunk);
     text.append(chunk, static_cast<std::size_t>(in.gcount()));
   }
-  if (in.bad()) throw InputError(option + " " + path + ": cannot read the file (read error)");
+  if (in.bad()) throw FieldError(field, path, "cannot read the file (read error)");
   if (text.size() > kMaxScenarioFileBytes)
-    throw InputError(fmt::format("{} {}: the file is larger than {} bytes (16 MiB), the limit for a scenario file",
-                                 option, path, kMaxScenarioFileBytes));
+    throw FieldError(field, path, fmt::format("the file is larger than {} bytes (16 MiB), the limit for a scenario file",
+                                              kMaxScenarioFileBytes));
   return parse_scenario(text, path, drive);
 }
 

@@ -9,10 +9,12 @@
 #include <limits>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "cli.hpp"
+#include "obstab/io/output.hpp"
 
 using obstab::cli::Cli;
 using obstab::cli::Context;
@@ -190,4 +192,29 @@ TEST_CASE("help works on every level", "[cli]") {
   Cli cli;
   register_demo(cli);
   CHECK_THAT(run(cli, {"demo", "line", "--help"}).out, Contains("--format") && Contains("--x-min"));
+}
+
+TEST_CASE("library field names become the options the user typed", "[cli]") {
+  using obstab::cli::message_in_cli_terms;
+  // A field of the table: "<option> = <value>: <rule>", fields in the rule translated too.
+  CHECK(message_in_cli_terms(obstab::FieldError("sim::ImValidationOptions::t_end", "1e+06", "must be <= 20 (s)")) ==
+        "--t-end = 1e+06: must be <= 20 (s)");
+  CHECK(message_in_cli_terms(obstab::FieldError(
+            "im::MapOptions::slip_max", "1",
+            "must be > im::MapOptions::slip_min = 5 (equal only with im::MapOptions::slip_points = 1) (rad/s)")) ==
+        "--slip-max = 1: must be > --slip-min = 5 (equal only with --slip-points = 1) (rad/s)");
+  // Paths are written after the option with a space, as typed.
+  CHECK(message_in_cli_terms(obstab::FieldError("io::OutputFile::path", "a/b.csv", "cannot write (No such file)")) ==
+        "--out a/b.csv: cannot write (No such file)");
+  CHECK(message_in_cli_terms(obstab::FieldError("io::Config::merge_file::path", ".", "is a directory")) ==
+        "--config .: is a directory");
+  CHECK(message_in_cli_terms(obstab::io::OutputError("full.csv", "write failed (No space left on device)")) ==
+        "--out full.csv: write failed (No space left on device)");
+  // Configuration keys are already the user's names; other messages keep their text, with the
+  // table's fields replaced only as whole names.
+  CHECK(message_in_cli_terms(obstab::FieldError("pmsm.L_d", "-1", "must be > 0 (H)")) == "pmsm.L_d = -1: must be > 0 (H)");
+  CHECK(message_in_cli_terms(std::runtime_error("a shorter sim::PmsmValidationOptions::t_end runs faster")) ==
+        "a shorter --t-end runs faster");
+  CHECK(message_in_cli_terms(std::runtime_error("x::sim::PmsmValidationOptions::t_end_y")) ==
+        "x::sim::PmsmValidationOptions::t_end_y");
 }

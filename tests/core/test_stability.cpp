@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "obstab/core/stability.hpp"
+#include "obstab/error.hpp"
 
 using namespace obstab::core;
 
@@ -235,4 +236,62 @@ TEST_CASE("parallel_for runs every index exactly once in blocks and rethrows a b
                                                        if (i == 777) throw obstab::InputError("at 777");
                                                      }),
                   obstab::InputError);
+}
+
+TEST_CASE("verdict_accuracy: normal, scaled and non-normal matrices", "[core][stability]") {
+  using obstab::core::verdict_accuracy;
+  // Normal matrix diag(-1, -2): the rightmost eigenvalue -1 is real, so d = sigma_min(A) = 1;
+  // ||A||_F = sqrt(1 + 4): condition = sqrt(5) / 1. Orthonormal eigenvectors: kappa(V) = 1.
+  Eigen::MatrixXd A(2, 2);
+  A << -1, 0, 0, -2;
+  auto a = verdict_accuracy(A);
+  CHECK(a.alpha == Approx(-1.0).margin(1e-14));
+  CHECK(a.eigenvector_condition == Approx(1.0).epsilon(1e-12));
+  CHECK(a.matrix_norm == Approx(std::sqrt(5.0)).epsilon(1e-15));
+  CHECK(a.condition == Approx(std::sqrt(5.0)).epsilon(1e-12));
+  CHECK(a.residual < 1e-15);
+  CHECK(a.determined());
+
+  // diag(1e-6, -1e8): alpha = 1e-6 next to an eigenvalue of -1e8; d = sigma_min(A) = 1e-6 and
+  // ||A||_F = sqrt(1e-12 + 1e16) = 1e8 (to 1e-28 relative): condition = 1e8 / 1e-6 = 1e14 > 1e12,
+  // undetermined (a change of A by 1e-6, relative 1e-14, makes it singular).
+  A << 1e-6, 0, 0, -1e8;
+  a = verdict_accuracy(A);
+  CHECK(a.condition == Approx(1e14).epsilon(1e-6));
+  CHECK_FALSE(a.determined());
+
+  // Upper triangular [[-1, M], [0, -2]]: eigenvalues -1, -2 (real, so d = sigma_min(A)).
+  // sigma_1 sigma_2 = |det A| = 2 and sigma_1^2 + sigma_2^2 = ||A||_F^2 = M^2 + 5, so for large M
+  // sigma_1 = M (1 + 2.5 / M^2), sigma_2 = 2 / sigma_1 and condition = ||A||_F / sigma_2 = M^2 / 2
+  // to 1e-11 relative at M = 1e6: 5e11, determined; at M = 1e7: 5e13, undetermined.
+  // Eigenvectors (1, 0) and (M, -1) / sqrt(M^2 + 1): with unit columns V = [[1, c], [0, -e]],
+  // c = M / s, e = 1 / s, s = sqrt(M^2 + 1): |det V| = e and ||V||_F^2 = 2, so sigma_1 sigma_2 = e,
+  // sigma_1^2 + sigma_2^2 = 2 and kappa(V) = sigma_1^2 / e = 2 s (to 1e-12) = 2e6 at M = 1e6.
+  A << -1, 1e6, 0, -2;
+  a = verdict_accuracy(A);
+  CHECK(a.alpha == Approx(-1.0).epsilon(1e-9));
+  CHECK(a.eigenvector_condition == Approx(2e6).epsilon(1e-6));
+  // (sigma_2 = 2e-6 from an SVD of a matrix of norm 1e6: absolute error about eps * 1e6, 1e-4 relative)
+  CHECK(a.condition == Approx(5e11).epsilon(1e-3));
+  CHECK(a.determined());
+  A << -1, 1e7, 0, -2;
+  a = verdict_accuracy(A);
+  CHECK(a.condition == Approx(5e13).epsilon(2e-2));
+  CHECK_FALSE(a.determined());
+  // A complex pair: [[1e-3, 1e3], [-1e3, 1e-3]] is normal, eigenvalues 1e-3 +- 1e3 j; A - 1e3 j I has singular
+  // values |1e-3 + 1e3 j - 1e3 j| = 1e-3 and |1e-3 - 2e3 j| (normal: the moduli of its eigenvalues);
+  // ||A||_F = sqrt(2 (1e-6 + 1e6)) = 1414.2...: condition = 1.4142e6, determined.
+  A << 1e-3, 1e3, -1e3, 1e-3;
+  a = verdict_accuracy(A);
+  CHECK(a.alpha == Approx(1e-3).epsilon(1e-6));
+  CHECK(a.condition == Approx(std::sqrt(2.0 * (1e-6 + 1e6)) / 1e-3).epsilon(1e-6));
+  CHECK(a.determined());
+
+  // A zero eigenvalue: alpha = 0 has no sign to resolve; condition = inf.
+  A << 0, 0, 0, -1;
+  CHECK(std::isinf(verdict_accuracy(A).condition));
+  CHECK(obstab::core::to_string(obstab::core::Verdict::undetermined) == "undetermined");
+  Eigen::MatrixXd bad(2, 3);
+  bad.setZero();
+  CHECK_THROWS_AS(verdict_accuracy(bad), obstab::InputError);
 }

@@ -195,7 +195,7 @@ TEST_CASE("stability map: conventional gains have a regenerating unstable region
   CHECK(b.critical_condition_agreement == 1.0);
   MapOptions bad = grid;
   bad.slip_points = 0;
-  CHECK_THROWS_WITH(stability_map(mo, prop, pi, 0.4, bad), Catch::StartsWith("--slip-points = 0: must be >= 1"));
+  CHECK_THROWS_WITH(stability_map(mo, prop, pi, 0.4, bad), Catch::StartsWith("im::MapOptions::slip_points = 0: must be >= 1"));
   CHECK_THROWS_WITH(stability_map(mo, prop, pi, -0.4, grid), Catch::StartsWith("im.rotor_flux = -0.4"));
 }
 

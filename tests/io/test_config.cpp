@@ -148,6 +148,10 @@ TEST_CASE("bad set() values give one-line messages naming key, value and rule", 
              Equals("--set: pmsm.salient = yes: must be true or false"));
   CHECK_THAT(message_of([&] { c.set("pmsm.observer.psi_schedule=linear"); }),
              Equals("--set: pmsm.observer.psi_schedule = linear: must be one of \"constant\" or \"scheduled\""));
+  // An enum value close to a choice (one transposition: edit distance 2) gets a hint.
+  CHECK_THAT(message_of([&] { c.set("pmsm.observer.psi_schedule=schedlued"); }),
+             Equals("--set: pmsm.observer.psi_schedule = schedlued: must be one of \"constant\" or \"scheduled\" "
+                    "(did you mean \"scheduled\"?)"));
   CHECK_THAT(message_of([&] { c.set("pmsm.L_d"); }), StartsWith("--set pmsm.L_d: expected key=value"));
   CHECK_THAT(message_of([&] { c.set("=3"); }), StartsWith("--set =3: expected key=value"));
   CHECK_THAT(message_of([&] { c.set("pmsm.Ld=1"); }),
@@ -212,8 +216,8 @@ TEST_CASE("bad files give one-line messages naming the file and line", "[io][con
 TEST_CASE("missing and unreadable files are named in the message", "[io][config]") {
   const Schema s = test_schema();
   CHECK_THAT(message_of([&] { Config::load(s, "no_such_file.toml", {}); }),
-             Equals("--config no_such_file.toml: cannot read the file (No such file or directory)"));
-  CHECK_THAT(message_of([&] { Config::load(s, ".", {}); }), Equals("--config .: is a directory, expected a TOML file"));
+             Equals("io::Config::merge_file::path = no_such_file.toml: cannot read the file (No such file or directory)"));
+  CHECK_THAT(message_of([&] { Config::load(s, ".", {}); }), Equals("io::Config::merge_file::path = .: is a directory, expected a TOML file"));
 }
 
 TEST_CASE("non-regular files are refused without being opened", "[io][config]") {
@@ -223,12 +227,12 @@ TEST_CASE("non-regular files are refused without being opened", "[io][config]") 
   std::remove(fifo.c_str());
   REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
   CHECK_THAT(message_of([&] { Config::load(s, fifo, {}); }),
-             Equals("--config test_config_fifo.toml: not a regular file (a device, FIFO or socket); expected a TOML "
+             Equals("io::Config::merge_file::path = test_config_fifo.toml: not a regular file (a device, FIFO or socket); expected a TOML "
                     "file"));
   std::remove(fifo.c_str());
   // A character device that reads without end (only its type is looked at).
   CHECK_THAT(message_of([&] { Config::load(s, "/dev/zero", {}); }),
-             Equals("--config /dev/zero: not a regular file (a device, FIFO or socket); expected a TOML file"));
+             Equals("io::Config::merge_file::path = /dev/zero: not a regular file (a device, FIFO or socket); expected a TOML file"));
 }
 
 TEST_CASE("configuration files are read up to 16 MiB", "[io][config]") {
@@ -244,7 +248,7 @@ TEST_CASE("configuration files are read up to 16 MiB", "[io][config]") {
   text += 'x';  // one byte over
   const TempFile over("test_config_over_limit.toml", text);
   CHECK_THAT(message_of([&] { Config::load(s, over.path, {}); }),
-             Equals("--config test_config_over_limit.toml: the file is larger than 16777216 bytes (16 MiB), the "
+             Equals("io::Config::merge_file::path = test_config_over_limit.toml: the file is larger than 16777216 bytes (16 MiB), the "
                     "limit for a configuration file"));
 }
 
@@ -493,4 +497,21 @@ TEST_CASE("config: integer keys outside the range of int are refused, not narrow
                     StartsWith("f.toml:2: pmsm.pole_pairs = 2147483648: must be between"));
   c.set("pmsm.pole_pairs=42");
   CHECK(c.get_int("pmsm.pole_pairs") == 42);
+}
+
+TEST_CASE("closest_match: the hint of keys, enum values and choice options", "[io][config]") {
+  using obstab::io::closest_match;
+  const std::vector<std::string> methods = {"conventional", "proposed", "poles"};
+  CHECK(closest_match("propsed", methods) == "proposed");  // one deletion
+  CHECK(closest_match("Poles", methods) == "poles");       // one substitution
+  // Too far: "convntnl" is 4 insertions from "conventional" > max(2, 8 / 4) = 2; "" is 5 from
+  // "poles"; "zzzzzzzzzz" is at least 8 from every choice.
+  CHECK(closest_match("convntnl", methods).empty());
+  CHECK(closest_match("", methods).empty());
+  CHECK(closest_match("zzzzzzzzzz", methods).empty());
+  const std::vector<std::string> keys = {"pmsm.L_d", "pmsm.observer.alpha_fo_pu", "analysis.boundary_tolerance"};
+  CHECK(closest_match("pmsm.Ld", keys) == "pmsm.L_d");
+  CHECK(closest_match("pmsm.alpha_fo_pu", keys) == "pmsm.observer.alpha_fo_pu");  // leaf in another table
+  CHECK(closest_match("analysis.boundary_tol", keys) == "analysis.boundary_tolerance");  // abbreviation
+  CHECK(closest_match("im.L_m", keys).empty());
 }

@@ -167,7 +167,7 @@ TEST_CASE("output: write errors name the output (broken pipe)", "[io][output]") 
   const auto old = ::signal(SIGPIPE, SIG_IGN);
   OutputFile out("/dev/fd/" + std::to_string(fds[1]));
   CHECK_THROWS_MATCHES(out.write("x"), OutputError,
-                       Catch::Matchers::Message("--out /dev/fd/" + std::to_string(fds[1]) +
+                       Catch::Matchers::Message("output /dev/fd/" + std::to_string(fds[1]) +
                                                 ": write failed (Broken pipe)"));
   ::signal(SIGPIPE, old);
   ::close(fds[1]);
@@ -192,7 +192,7 @@ TEST_CASE("output: character devices are written in place, never replaced", "[io
   {
     OutputFile out(full_node.string());
     CHECK_THROWS_MATCHES(out.write("x"), OutputError,
-                         Catch::Matchers::Message("--out " + full_node.string() +
+                         Catch::Matchers::Message("output " + full_node.string() +
                                                   ": write failed (No space left on device)"));
   }
   CHECK(fs::is_character_file(full_node));
@@ -214,9 +214,11 @@ TEST_CASE("output: bad targets are input errors and create nothing", "[io][outpu
   TempDir dir("obstab_test_output_bad");
   const std::string missing = (dir.path / "no_such_dir" / "x.csv").string();
   CHECK_THROWS_MATCHES(OutputFile(missing), obstab::InputError,
-                       Catch::Matchers::Message("--out " + missing + ": cannot write (No such file or directory)"));
+                       Catch::Matchers::Message("io::OutputFile::path = " + missing +
+                                                ": cannot write (No such file or directory)"));
   CHECK_THROWS_MATCHES(OutputFile(dir.path.string()), obstab::InputError,
-                       Catch::Matchers::Message("--out " + dir.path.string() + ": cannot write (is a directory)"));
+                       Catch::Matchers::Message("io::OutputFile::path = " + dir.path.string() +
+                                                ": cannot write (is a directory)"));
   CHECK(dir.entries() == 0);
 }
 

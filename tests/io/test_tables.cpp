@@ -108,7 +108,7 @@ TEST_CASE("parse_format accepts csv and json only", "[io][tables]") {
   CHECK(obstab::io::parse_format("csv") == Format::Csv);
   CHECK(obstab::io::parse_format("json") == Format::Json);
   CHECK_THROWS_AS(obstab::io::parse_format("xml"), obstab::InputError);
-  CHECK_THROWS_WITH(obstab::io::parse_format("CSV"), "--format = CSV: must be csv or json");
+  CHECK_THROWS_WITH(obstab::io::parse_format("CSV"), "io::parse_format::text = CSV: must be csv or json");
 }
 
 TEST_CASE("atomic writes replace the target and leave no temporary behind", "[io][tables]") {
@@ -122,12 +122,12 @@ TEST_CASE("atomic writes replace the target and leave no temporary behind", "[io
   CHECK(slurp(target) == "new\n");
   CHECK(std::distance(fs::directory_iterator(dir), fs::directory_iterator()) == 1);
 
-  // A missing directory and a directory as target: InputError naming --out, and no file.
+  // A missing directory and a directory as target: InputError naming the path, and no file.
   const std::string missing = (dir / "no_such_dir" / "x.csv").string();
   CHECK_THROWS_WITH(obstab::io::write_file_atomic(missing, "x"),
-                    "--out " + missing + ": cannot write (No such file or directory)");
+                    "io::OutputFile::path = " + missing + ": cannot write (No such file or directory)");
   CHECK_THROWS_WITH(obstab::io::write_file_atomic(dir.string(), "x"),
-                    "--out " + dir.string() + ": cannot write (is a directory)");
+                    "io::OutputFile::path = " + dir.string() + ": cannot write (is a directory)");
   CHECK(std::distance(fs::directory_iterator(dir), fs::directory_iterator()) == 1);
   fs::remove_all(dir);
 }

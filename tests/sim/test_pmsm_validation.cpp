@@ -79,17 +79,17 @@ TEST_CASE("at an operating point that (38) calls unstable both trajectories dive
   }
 }
 
-TEST_CASE("validation options are checked with the option named", "[sim][pmsm_validation]") {
+TEST_CASE("validation options are checked with the field named", "[sim][pmsm_validation]") {
   PmsmValidationOptions o;
   o.size = 0.5;
-  CHECK(o.validate() == "--size = 0.5: must be in (0, 0.1] (p.u.)");
+  CHECK(o.validate() == "sim::PmsmValidationOptions::size = 0.5: must be in (0, 0.1] (p.u.)");
   CHECK_THROWS_AS(validate_pmsm_small_signal({}, {}, o), obstab::InputError);
   o = PmsmValidationOptions{};
   o.torque_sign = 0;
-  CHECK(o.validate() == "--torque-sign = 0: must be 1 or -1");
+  CHECK(o.validate() == "sim::PmsmValidationOptions::torque_sign = 0: must be 1 or -1");
   o = PmsmValidationOptions{};
   o.current_pu = -1;
-  CHECK(o.validate() == "--current = -1: must be finite and >= 0 (p.u.)");
+  CHECK(o.validate() == "sim::PmsmValidationOptions::current_pu = -1: must be finite and >= 0 (p.u.)");
 }
 
 #include <unsupported/Eigen/MatrixFunctions>

@@ -274,7 +274,7 @@ TEST_CASE("scenario file errors name FILE:LINE, the key, the value as typed and 
       return std::string(e.what());
     }
     return std::string();
-  }(), Catch::StartsWith("--scenario-file /nonexistent/s.toml: cannot read the file ("));
+  }(), Catch::StartsWith("sim::read_scenario_file::path = /nonexistent/s.toml: cannot read the file ("));
 }
 
 TEST_CASE("scenario profiles: p.u. scaled, ramps as slopes over the previous value", "[sim][scenario]") {

@@ -9,6 +9,8 @@
 // The threshold is relative to |lambda*| (absolute below 1 rad/s) because the eigenvalue solver's
 // error grows like eps*||A||: a lossless oscillator at 1e4 rad/s gets Re = O(1e-12), which must
 // not be reported as unstable.
+//   undetermined  the sign of alpha is below what double precision resolves for this A (see
+//                 verdict_accuracy); set by the callers that check it, never by classify()
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -23,9 +25,28 @@
 
 namespace obstab::core {
 
-enum class Verdict { stable = 0, marginal = 1, unstable = 2 };
-/// "stable", "marginal" or "unstable".
+enum class Verdict { stable = 0, marginal = 1, unstable = 2, undetermined = 3 };
+/// "stable", "marginal", "unstable" or "undetermined".
 std::string to_string(Verdict v);
+
+/// How far the sign of the spectral abscissa alpha of A can be trusted in double precision. The
+/// computed eigenvalues are exact for A + E with ||E|| of the order of eps ||A||_F. With lambda* the
+/// rightmost eigenvalue, d = sigma_min(A - j Im(lambda*) I) is the smallest ||E||_2 that puts an
+/// eigenvalue of A + E on the imaginary axis at j Im(lambda*), so condition = ||A||_F / d. The verdict
+/// is determined when condition <= kMaxVerdictCondition (a relative change of A of 1e-12 cannot
+/// flip it) and every eigenpair has a residual ||A v - lambda v|| / (||A||_F ||v||) <= kMaxEigenResidual.
+inline constexpr double kMaxVerdictCondition = 1e12;
+inline constexpr double kMaxEigenResidual = 1e-8;
+struct VerdictAccuracy {
+  double alpha = 0;                  ///< spectral abscissa (1/s), from a general eigensolver
+  double matrix_norm = 0;            ///< ||A||_F (1/s)
+  double eigenvector_condition = 0;  ///< kappa_2(V), unit columns; inf for a defective A (information)
+  double condition = 0;              ///< ||A||_F / sigma_min(A - j Im(lambda*) I); inf at alpha = 0
+  double residual = 0;               ///< largest relative eigenpair residual
+  bool determined() const { return condition <= kMaxVerdictCondition && residual <= kMaxEigenResidual; }
+};
+/// For a finite square A (at least 1x1); eigenpairs by Eigen::EigenSolver, sigma_min by SVD.
+VerdictAccuracy verdict_accuracy(const Eigen::MatrixXd& A);
 
 struct SpectrumVerdict {
   double max_real_part;  ///< spectral abscissa alpha (1/s)

@@ -84,7 +84,7 @@ struct MapOptions {
   int slip_points = 61;            // >= 2 (or 1 with min == max)
   double marginal_tolerance = 1e-9;  // relative band of closed_loop_verdict, >= 0 (CLI: analysis.marginal_tolerance)
   int threads = 1;  // worker threads over speed rows, >= 0 and <= 256; 0 = hardware threads (CLI: analysis.threads)
-  std::string validate() const;    // keys named as the CLI options: "--speed-rpm-min = ..."
+  std::string validate() const;    // fields named "im::MapOptions::speed_rpm_min = ..."
 };
 struct MapPoint {
   double speed_rpm, omega_r, slip, omega_e;  // r/min, rad/s (electrical)

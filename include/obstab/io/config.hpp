@@ -280,4 +280,11 @@ class Config {
 // reads back exactly (always with a '.' or exponent), strings quoted.
 std::string format_value(const Value& value);
 
+// The choice closest to `text`, for "did you mean" hints; "" when none is close. Close: an edit
+// distance (insertions, deletions, substitutions) of at most max(2, text.size() / 4), counting the
+// right name in another table ("pmsm.alpha_fo_pu" for "pmsm.observer.alpha_fo_pu") as 1 and an
+// abbreviation of at least 4 characters ("analysis.boundary_tol") as 2; the first of equally close
+// choices wins. Used for configuration keys, enum values and the CLI's choice options.
+std::string closest_match(const std::string& text, const std::vector<std::string>& choices);
+
 }  // namespace obstab::io

@@ -30,15 +30,22 @@
 
 namespace obstab::io {
 
-// A write to an output failed after it was opened (disk full, broken pipe, I/O error).
+// A write to an output failed after it was opened (disk full, broken pipe, I/O error). what() is
+// "output <path>: <detail>", e.g. "output full.csv: cannot write (No space left on device)".
 class OutputError : public std::runtime_error {
  public:
-  explicit OutputError(const std::string& message) : std::runtime_error(message) {}
+  OutputError(const std::string& path, const std::string& detail)
+      : std::runtime_error("output " + path + ": " + detail), path_(path), detail_(detail) {}
+  const std::string& path() const { return path_; }      // as shown (cut when very long)
+  const std::string& detail() const { return detail_; }  // what failed and why
+
+ private:
+  std::string path_, detail_;
 };
 
 class OutputFile {
  public:
-  // path: as described above. Throws InputError when the target cannot be opened.
+  // path: as described above. Throws a FieldError on "io::OutputFile::path" when the target cannot be opened.
   explicit OutputFile(const std::string& path);
   ~OutputFile();  // removes the temporary of an uncommitted atomic write
   OutputFile(const OutputFile&) = delete;

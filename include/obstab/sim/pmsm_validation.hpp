@@ -27,8 +27,8 @@ namespace obstab::sim {
 
 struct PmsmValidationOptions {
   pmsm::Loop loop = pmsm::Loop::flux;  // (38) or (39)
-  double speed_pu = 0.5;      // operating-point speed (p.u. of omega_B), finite
-  double current_pu = 1.0;    // stator-current magnitude on the MTPA locus (p.u. of I_B), >= 0
+  double speed_pu = 0.5;      // operating-point speed (p.u. of omega_B), |speed_pu| <= kMaxSpeedPu
+  double current_pu = 1.0;    // stator-current magnitude on the MTPA locus (p.u. of I_B), 0..kMaxCurrentPu
   int torque_sign = 1;        // +1 or -1
   double size = 1e-3;         // perturbation size (p.u. of the state scales), in (0, 0.1]
   double t_end = 0;           // horizon (s), >= 0; 0 = automatic: 5 / |max Re(eig A)| for a
@@ -40,6 +40,9 @@ struct PmsmValidationOptions {
   // steps (integration_ok = false otherwise).
   static constexpr double kMaxTimeConstants = 1e4;
   static constexpr long kMaxSteps = 20'000'000;
+  // Range of the operating point: beyond it the models lose their precision or overflow.
+  static constexpr double kMaxSpeedPu = 1000;
+  static constexpr double kMaxCurrentPu = 1000;
   std::string validate() const;  // "" when valid
 };
 

@@ -68,9 +68,9 @@ struct Scenario {
 // "embedded NAME"); drive, when not empty, is the drive the file must be for ("pmsm" or "im").
 // Throws InputError "<source>:<line>: <key> = <value as typed>: <rule>".
 Scenario parse_scenario(const std::string& text, const std::string& source, const std::string& drive = "");
-// Reads and parses the file at path; an unreadable file is an InputError naming option and path.
-Scenario read_scenario_file(const std::string& path, const std::string& drive = "",
-                            const std::string& option = "--scenario-file");
+// Reads and parses the file at path; an unreadable file is a FieldError on
+// "sim::read_scenario_file::path" naming the path.
+Scenario read_scenario_file(const std::string& path, const std::string& drive = "");
 
 // The embedded scenario files of a drive ("pmsm" or "im"): file name (NAME.toml) -> text.
 const std::map<std::string, std::string>& embedded_scenario_files(const std::string& drive);
