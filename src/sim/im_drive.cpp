@@ -7,7 +7,10 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 #include <utility>
+
+#include <fmt/format.h>
 
 #include "im_common.hpp"
 #include "im_drive_fields.hpp"
@@ -82,6 +85,13 @@ ImSimulationResult simulate_im_drive(const ImDriveOptions& options, const ImScen
   const double lambda0 = options.control.rotor_flux_ref;
   const double T_e0 = scenario.load_torque(0.0) + options.mechanics.B * omega_m0;
   const double omega_r0 = p * omega_m0;
+  // A finite T_L(0) and B whose product with the initial speed overflows: a computation failure
+  // of this drive's inputs, not a bad argument of operating_point_from_torque.
+  if (!std::isfinite(T_e0) || !std::isfinite(omega_r0))
+    throw std::runtime_error(fmt::format(
+        "the initial state is not finite: torque T_L(0) + B omega_m(0) = {} N m at omega_m(0) = {} rad/s "
+        "(B = {} N m s)",
+        format_value(T_e0), format_value(omega_m0), format_value(options.mechanics.B)));
   const im::OperatingPoint op0 = im::operating_point_from_torque(options.plant, omega_r0, T_e0, lambda0);
   const im::SteadyState ss0 = im::steady_state(options.plant, op0);
   const double omega_e0 = op0.omega_e();

@@ -125,16 +125,18 @@ ImHeldTrajectory simulate_im_held(const ImHeldObserver& held, const Eigen::Matri
 // ---- small-signal validation -----------------------------------------------------------------
 
 std::string ImValidationOptions::validate() const {
-  if (!std::isfinite(speed_rpm)) return rule_message("--speed-rpm", speed_rpm, "must be finite (r/min)");
-  if (!std::isfinite(slip)) return rule_message("--slip", slip, "must be finite (rad/s)");
+  if (!std::isfinite(speed_rpm))
+    return rule_message("sim::ImValidationOptions::speed_rpm", speed_rpm, "must be finite (r/min)");
+  if (!std::isfinite(slip)) return rule_message("sim::ImValidationOptions::slip", slip, "must be finite (rad/s)");
   if (!std::isfinite(rotor_flux) || rotor_flux < 0.0)
-    return rule_message("--rotor-flux", rotor_flux, "must be >= 0 (Vs; 0 = rated)");
-  if (!finite_positive(size)) return rule_message("--size", size, "must be > 0");
-  if (!finite_positive(t_end)) return rule_message("--t-end", t_end, "must be > 0 (s)");
-  if (!finite_positive(dt) || dt > t_end) return rule_message("--dt", dt, "must be > 0 and <= t_end (s)");
+    return rule_message("sim::ImValidationOptions::rotor_flux", rotor_flux, "must be >= 0 (Vs; 0 = rated)");
+  if (!finite_positive(size)) return rule_message("sim::ImValidationOptions::size", size, "must be > 0");
+  if (!finite_positive(t_end)) return rule_message("sim::ImValidationOptions::t_end", t_end, "must be > 0 (s)");
+  if (!finite_positive(dt) || dt > t_end)
+    return rule_message("sim::ImValidationOptions::dt", dt, "must be > 0 and <= t_end (s)");
   // Work bound: each of the 10 trajectories takes ceil(t_end / dt) RK4 steps.
   if (t_end / dt > static_cast<double>(kMaxSteps))
-    return rule_message("--t-end", t_end,
+    return rule_message("sim::ImValidationOptions::t_end", t_end,
                         fmt::format("must be <= {} (s; at most {} RK4 steps of {} s per trajectory)",
                                     format_value(static_cast<double>(kMaxSteps) * dt), kMaxSteps, format_value(dt)));
   return "";

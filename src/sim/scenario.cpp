@@ -265,8 +265,9 @@ namespace {
 constexpr std::size_t kMaxScenarioFileBytes = 16u * 1024u * 1024u;
 }  // namespace
 
-Scenario read_scenario_file(const std::string& path, const std::string& drive, const std::string& option) {
-  const std::string text = io::read_capped_regular_file(path, kMaxScenarioFileBytes, option, "scenario file");
+Scenario read_scenario_file(const std::string& path, const std::string& drive) {
+  const std::string text =
+      io::read_capped_regular_file(path, kMaxScenarioFileBytes, "sim::read_scenario_file::path", "scenario file");
   return parse_scenario(text, path, drive);
 }
 

@@ -101,7 +101,7 @@ struct MapOptions {
   int slip_points = 61;            // >= 2 (or 1 with min == max)
   double marginal_tolerance = 1e-9;  // relative band of closed_loop_verdict, >= 0 (CLI: analysis.marginal_tolerance)
   int threads = 1;  // worker threads over speed rows, >= 0 and <= 256; 0 = hardware threads (CLI: analysis.threads)
-  std::string validate() const;    // keys named as the CLI options: "--speed-rpm-min = ..."
+  std::string validate() const;    // fields named "im::MapOptions::speed_rpm_min = ..."
 };
 // Spectral abscissa and verdict of the 5-state model over the grid p1 = speed (r/min,
 // core::linspace(speed_rpm_min, speed_rpm_max, speed_points)) x p2 = slip (electrical rad/s,

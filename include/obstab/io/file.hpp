@@ -5,9 +5,9 @@
 
 namespace obstab::io {
 
-/// The contents of the regular file at path, at most cap bytes. label names where the path came
-/// from (an option such as "--config") and what the file is ("configuration file"); every error is
-/// an InputError "<label> <path>: <reason>":
+/// The contents of the regular file at path, at most cap bytes. label is the field that holds the
+/// path (e.g. "io::Config::merge_file::path") and what the file is ("configuration file"); every
+/// error is a FieldError(label, path, reason):
 ///  - a directory, or another file that is not regular (a device reads without end, a FIFO without
 ///    a writer blocks on open; the type is checked without opening the file);
 ///  - a file that cannot be opened or read (the system's reason);
