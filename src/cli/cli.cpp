@@ -95,6 +95,10 @@ void Context::write(const io::Table& table) {
   out.commit();
 }
 
+std::unique_ptr<io::TableWriter> Context::stream(const io::Table& columns) {
+  return std::make_unique<io::TableWriter>(columns, output_ == Output::Text ? io::Format::Csv : format_, out_);
+}
+
 void Context::write(const Json& document) {
   if (output_ == Output::Data && format_ == io::Format::Csv) {
     throw InputError("--format csv: this command writes JSON only (use --format json)");
@@ -479,15 +483,15 @@ void require_positive(const std::string& option, double value) {
 }
 
 void require_grid(const std::string& min_option, double min, const std::string& max_option,
-                  double max, const std::string& points_option, long points) {
+                  double max, const std::string& points_option, long points, long max_points) {
   require_finite(min_option, min);
   require_finite(max_option, max);
   if (points < 2) {
     throw InputError(fmt::format("{} = {}: must be >= 2", points_option, points));
   }
-  if (points > kMaxGridPoints) {
+  if (points > max_points) {
     throw InputError(fmt::format("{} = {}: must be <= {} (grid size limit)", points_option, points,
-                                 kMaxGridPoints));
+                                 max_points));
   }
   if (!(min < max)) {
     throw InputError(fmt::format("{} = {}: must be < {} = {}", min_option, shown(min), max_option,

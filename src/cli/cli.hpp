@@ -40,7 +40,8 @@
 // Handlers run after the whole command line is parsed and the configuration is loaded (defaults
 // + --config + --set, cross-key checks passed). They report bad input by throwing
 // obstab::InputError (exit code 2, "error: <message>" on stderr) and write their result once,
-// at the end, with Context::write, so that a failed run leaves no partial output.
+// at the end, with Context::write, or row by row through Context::stream; either way a failed
+// run leaves no partial file.
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <map>
@@ -76,6 +77,10 @@ constexpr int kExitBadInput = 2;  // bad command line, configuration or input/ou
 // require_grid_product). About 16 MB of doubles per column: fails fast instead of exhausting memory.
 constexpr long kMaxGridPoints = 2'000'000;
 
+// Largest grid of a command whose CSV rows are streamed as they are computed (the memory does
+// not grow with the grid; the limit bounds the run time, about 100 s at 10^6 points/s).
+constexpr long kMaxStreamedPoints = 100'000'000;
+
 // What a running command can use.
 class Context {
  public:
@@ -92,6 +97,9 @@ class Context {
 
   // Writes the result (once, at the end of the command) in --format to --out or stdout.
   void write(const io::Table& table);
+  // A table written while it is computed (io::TableWriter): opens --out (or stdout) now; the
+  // command feeds rows and calls finish() at the end. Without finish() nothing is left behind.
+  std::unique_ptr<io::TableWriter> stream(const io::Table& columns);
   // A JSON document; with --format csv this throws InputError ("--format csv: this command
   // writes JSON only"), so give such commands Output::Json. NaN/Inf anywhere -> NonFiniteError.
   void write(const Json& document);
@@ -182,9 +190,10 @@ CLI::Validator finite_number();
 CLI::Validator one_of(std::vector<std::string> choices);
 void require_finite(const std::string& option, double value);
 void require_positive(const std::string& option, double value);
-// min <= max (strictly < when points > 1), both finite, 2 <= points <= kMaxGridPoints.
+// min <= max (strictly < when points > 1), both finite, 2 <= points <= max_points.
 void require_grid(const std::string& min_option, double min, const std::string& max_option,
-                  double max, const std::string& points_option, long points);
+                  double max, const std::string& points_option, long points,
+                  long max_points = kMaxGridPoints);
 // points1 * points2 <= kMaxGridPoints (for maps).
 void require_grid_product(const std::string& points1_option, long points1,
                           const std::string& points2_option, long points2);

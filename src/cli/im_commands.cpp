@@ -182,20 +182,21 @@ void register_im_commands(Cli& cli) {
           const auto speeds = range.grid(o->points, SpeedUnit::rpm, c);
           const auto speeds_pu = range.grid(o->points, SpeedUnit::pu, c);
           const im::ObserverPoleLoci loci = im::observer_pole_loci(motor, obs, speeds);
-          io::Table t;
-          t.add_double_column("speed_rpm").add_string_column("kind").add_int_column("branch");
-          t.add_double_column("re").add_double_column("im");
-          t.add_double_column("zeta").add_double_column("wn_rad_s").add_double_column("speed_pu");
+          io::Table columns;
+          columns.add_double_column("speed_rpm").add_string_column("kind").add_int_column("branch");
+          columns.add_double_column("re").add_double_column("im");
+          columns.add_double_column("zeta").add_double_column("wn_rad_s").add_double_column("speed_pu");
+          const std::unique_ptr<io::TableWriter> out = ctx.stream(columns);
           auto add = [&](std::size_t i, const char* kind, Eigen::Index b, cd p) {
             const Damping d = pole_damping(p);
-            t.add_row({speeds[i], kind, static_cast<long>(b), p.real(), p.imag(), d.zeta, d.wn, speeds_pu[i]});
+            out->add_row({speeds[i], kind, static_cast<long>(b), p.real(), p.imag(), d.zeta, d.wn, speeds_pu[i]});
           };
           for (std::size_t i = 0; i < speeds.size(); ++i) {
             const auto row = static_cast<Eigen::Index>(i);
             for (Eigen::Index b = 0; b < loci.motor.cols(); ++b) add(i, "motor", b, loci.motor(row, b));
             for (Eigen::Index b = 0; b < loci.observer.cols(); ++b) add(i, "observer", b, loci.observer(row, b));
           }
-          ctx.write(t);
+          out->finish();
         });
     add_method_options(cmd, o->m);
     add_speed_range_options(cmd, o->speeds);
@@ -341,18 +342,23 @@ void register_im_commands(Cli& cli) {
           io::Table t;
           t.add_double_column("speed_rpm").add_double_column("slip").add_double_column("omega_e");
           t.add_double_column("max_real_part").add_int_column("stable").add_int_column("critical_condition");
-          for (const im::MapPoint& p : r.points)
-            t.add_row({p.speed_rpm, p.slip, p.omega_e, p.max_real_part, p.stable ? 1 : 0, p.critical_condition ? 1 : 0});
           ctx.progress() << "im map: " << r.unstable_points << " of " << r.total_points
                          << " points unstable; agreement with (13): " << r.critical_condition_agreement << "\n";
-          if (ctx.format() == io::Format::Json) {
+          const auto rows = [&r](io::RowSink& sink) {
+            for (const im::MapPoint& p : r.points)
+              sink.add_row({p.speed_rpm, p.slip, p.omega_e, p.max_real_part, p.stable ? 1 : 0, p.critical_condition ? 1 : 0});
+          };
+          if (ctx.format() != io::Format::Json) {
+            const std::unique_ptr<io::TableWriter> out = ctx.stream(t);
+            rows(*out);
+            out->finish();
+          } else {
+            rows(t);
             Json doc = obstab::cli::to_json(t);
             doc["summary"] = Json{{"unstable_points", r.unstable_points},
                                   {"total_points", r.total_points},
                                   {"critical_condition_agreement", r.critical_condition_agreement}};
             ctx.write(doc);
-          } else {
-            ctx.write(t);
           }
         });
     add_method_options(cmd, o->m);

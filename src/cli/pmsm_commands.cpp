@@ -102,14 +102,15 @@ struct SpeedSweep {
   std::vector<double> grid_pu() const { return range.grid(opt.points, SpeedUnit::pu, conversion); }
   std::vector<double> grid_rpm() const { return range.grid(opt.points, SpeedUnit::rpm, conversion); }
 };
-SpeedSweep read_speed_sweep(const Context& ctx, const PmsmOptions& options, const std::string& points_name) {
+SpeedSweep read_speed_sweep(const Context& ctx, const PmsmOptions& options, const std::string& points_name,
+                            long max_points = kMaxGridPoints) {
   AnalysisSetup s = read_setup(ctx, options);
   const pmsm::SweepModel model = read_model(options, s);
   const SpeedConversion c = SpeedConversion::of(s.motor);
   const double wd = s.tuning.omega_delta_pu;
   const bool flux = s.loop == Loop::flux;
   const SpeedRange::Resolved r = options.speeds.resolve(c, flux ? -1.0 : -wd, flux ? 1.0 : wd, SpeedUnit::pu);
-  require_grid(r.min.option, r.min.value, r.max.option, r.max.value, points_name, options.points);
+  require_grid(r.min.option, r.min.value, r.max.option, r.max.value, points_name, options.points, max_points);
   SpeedSweep w{options, s, model, c, r};
   w.speed_min = r.min.in(SpeedUnit::pu, c);
   w.speed_max = r.max.in(SpeedUnit::pu, c);
@@ -215,26 +216,41 @@ void register_pmsm_commands(Cli& cli) {
         "(-re/|p|; -1 at p = 0), wn_rad_s (|p|), speed_rpm (mechanical r/min)",
         Output::Data,
         [o](Context& ctx) {
-          const SpeedSweep sweep = read_speed_sweep(ctx, *o, "--points");
+          // CSV rows are streamed as the locus is computed; the JSON document is built whole.
+          const bool csv = ctx.format() == io::Format::Csv;
+          const SpeedSweep sweep = read_speed_sweep(ctx, *o, "--points", csv ? kMaxStreamedPoints : kMaxGridPoints);
           const AnalysisSetup& s = sweep.setup;
           const pmsm::SweepModel model = sweep.model;
+          if (csv) {
+            const SpeedRange::Resolved& r = sweep.range;
+            const SpeedConversion& c = sweep.conversion;
+            r.min.in(SpeedUnit::rpm, c);  // both ends finite in r/min, hence every point between them
+            r.max.in(SpeedUnit::rpm, c);
+            io::Table columns;
+            columns.add_double_column("speed_pu").add_int_column("branch").add_double_column("re").add_double_column("im");
+            columns.add_double_column("zeta").add_double_column("wn_rad_s").add_double_column("speed_rpm");
+            const std::unique_ptr<io::TableWriter> out = ctx.stream(columns);
+            const long points = sweep.opt.points;
+            pmsm::speed_pole_locus_stream(
+                s, static_cast<std::size_t>(points),
+                [&](std::size_t i) { return r.point(points, i, SpeedUnit::pu, c); },
+                [&](std::size_t i, double speed_pu, const Eigen::VectorXcd& poles) {
+                  const double rpm = r.point(points, i, SpeedUnit::rpm, c);
+                  for (Eigen::Index k = 0; k < poles.size(); ++k) {
+                    const std::complex<double> p = poles(k);
+                    const Damping d = pole_damping(p);
+                    out->add_row({speed_pu, static_cast<long>(k), p.real(), p.imag(), d.zeta, d.wn, rpm});
+                  }
+                },
+                model);
+            if (auto note = no_load_note(s)) ctx.warn(*note);
+            out->finish();
+            return;
+          }
           const std::vector<double> grid = sweep.grid_pu(), grid_rpm = sweep.grid_rpm();
           const core::PoleLocus locus = pmsm::speed_pole_locus(s, grid, model);
           if (auto note = no_load_note(s)) ctx.warn(*note);
           const Eigen::Index n = locus.branches();
-          if (ctx.format() == io::Format::Csv) {
-            io::Table t;
-            t.add_double_column("speed_pu").add_int_column("branch").add_double_column("re").add_double_column("im");
-            t.add_double_column("zeta").add_double_column("wn_rad_s").add_double_column("speed_rpm");
-            for (std::size_t i = 0; i < grid.size(); ++i)
-              for (Eigen::Index k = 0; k < n; ++k) {
-                const std::complex<double> p = locus.eigenvalues(i, k);
-                const Damping d = pole_damping(p);
-                t.add_row({grid[i], static_cast<long>(k), p.real(), p.imag(), d.zeta, d.wn, grid_rpm[i]});
-              }
-            ctx.write(t);
-            return;
-          }
           Json doc;
           doc["speed_pu"] = grid;
           Json re = Json::array(), im = Json::array(), br = Json::array(), ze = Json::array(), wn = Json::array();
@@ -319,13 +335,14 @@ void register_pmsm_commands(Cli& cli) {
           if (s.loop == Loop::resistance && c->min == 0.0)
             ctx.warn("R_s is unobservable at no load: the current_pu = 0 column of (39) has a zero eigenvalue");
           if (ctx.format() == io::Format::Csv) {
-            io::Table t;
-            t.add_double_column("speed_pu").add_double_column("current_pu").add_double_column("max_real_part")
+            io::Table columns;
+            columns.add_double_column("speed_pu").add_double_column("current_pu").add_double_column("max_real_part")
                 .add_string_column("verdict");
+            const std::unique_ptr<io::TableWriter> out = ctx.stream(columns);
             for (std::size_t i = 0; i < speeds.size(); ++i)
               for (std::size_t j = 0; j < currents.size(); ++j)
-                t.add_row({speeds[i], currents[j], map.max_real_part(i, j), core::to_string(map.at(i, j))});
-            ctx.write(t);
+                out->add_row({speeds[i], currents[j], map.max_real_part(i, j), core::to_string(map.at(i, j))});
+            out->finish();
             return;
           }
           Json doc;

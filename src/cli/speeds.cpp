@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "obstab/core/frequency_response.hpp"
+#include "obstab/core/scan.hpp"
 #include "obstab/im/motor.hpp"
 #include "obstab/pmsm/motor.hpp"
 
@@ -139,6 +140,12 @@ std::vector<double> SpeedRange::Resolved::grid(long points, SpeedUnit unit_wante
   std::vector<double> v = core::linspace(min.value, max.value, static_cast<int>(points));
   for (double& x : v) x = c.convert(x, unit(), unit_wanted);
   return v;
+}
+
+double SpeedRange::Resolved::point(long points, std::size_t i, SpeedUnit unit_wanted,
+                                   const SpeedConversion& c) const {
+  const double x = core::detail::linspace_point(min.value, max.value, static_cast<std::size_t>(points), i);
+  return c.convert(x, unit(), unit_wanted);
 }
 
 Damping pole_damping(std::complex<double> pole) {

@@ -98,6 +98,8 @@ class SpeedRange {
     SpeedUnit unit() const { return min.unit; }
     // core::linspace(min, max, points) in unit(), each point converted to unit_wanted.
     std::vector<double> grid(long points, SpeedUnit unit_wanted, const SpeedConversion& c) const;
+    // Point i of that grid, without the vector (the same number as grid(...)[i]).
+    double point(long points, std::size_t i, SpeedUnit unit_wanted, const SpeedConversion& c) const;
   };
   // min_what, max_what: e.g. "lowest speed"; min_default, max_default: e.g. "default -1800 r/min".
   void add_options(CLI::App& cmd, const std::string& min_what, const std::string& max_what,

@@ -82,15 +82,13 @@ Table& Table::add_column(const std::string& name, std::vector<std::string> value
   return add({name, std::move(values), false});
 }
 
-void Table::add_row(std::initializer_list<Cell> cells) { add_row(std::vector<Cell>(cells)); }
-
-void Table::add_row(const std::vector<Cell>& cells) {
-  if (cells.size() != columns_.size()) {
+void Table::add_row(const Cell* cells, std::size_t count) {
+  if (count != columns_.size()) {
     throw std::logic_error(fmt::format("obstab::io::Table: row of {} cells for {} columns",
-                                       cells.size(), columns_.size()));
+                                       count, columns_.size()));
   }
   // Check every cell first so that a bad row leaves the table unchanged.
-  for (std::size_t i = 0; i < cells.size(); ++i) {
+  for (std::size_t i = 0; i < count; ++i) {
     const auto& v = cells[i].value();
     const bool ok = std::visit(
         Overload{[&v](const std::vector<double>&) { return !std::holds_alternative<std::string>(v); },
@@ -102,7 +100,7 @@ void Table::add_row(const std::vector<Cell>& cells) {
                              columns_[i].name + "'");
     }
   }
-  for (std::size_t i = 0; i < cells.size(); ++i) {
+  for (std::size_t i = 0; i < count; ++i) {
     const auto& v = cells[i].value();
     std::visit(Overload{[&v](std::vector<double>& d) {
                           d.push_back(std::holds_alternative<double>(v)
@@ -278,6 +276,109 @@ void write_table(const Table& table, Format format, OutputFile& out) {
   } else {
     format_json(table, sink);
   }
+}
+
+// ---------------------------------------------------------------------------------- TableWriter
+
+namespace {
+constexpr std::size_t kWriterChunk = std::size_t{1} << 20;
+
+Table empty_like(const Table& columns) {
+  Table t;
+  for (const Table::Column& c : columns.data()) {
+    std::visit(Overload{[&](const std::vector<double>&) { t.add_double_column(c.name, c.nullable); },
+                        [&](const std::vector<std::int64_t>&) { t.add_int_column(c.name); },
+                        [&](const std::vector<std::string>&) { t.add_string_column(c.name); }},
+               c.data);
+  }
+  return t;
+}
+}  // namespace
+
+TableWriter::TableWriter(const Table& columns, Format format, const std::string& path)
+    : columns_(empty_like(columns)), format_(format), out_(path) {
+  if (format_ != Format::Csv) return;
+  chunk_.reserve(kWriterChunk + 4096);
+  const auto& cols = columns_.data();
+  for (std::size_t j = 0; j < cols.size(); ++j) {
+    if (j) chunk_ += ',';
+    chunk_ += csv_field(cols[j].name);
+  }
+  chunk_ += '\n';
+}
+
+TableWriter::~TableWriter() = default;
+
+void TableWriter::flush_chunk() {
+  if (!chunk_.empty()) out_.write(chunk_);
+  chunk_.clear();
+}
+
+void TableWriter::add_row(const Cell* cells, std::size_t count) {
+  if (format_ == Format::Csv) {
+    put_csv_row(cells, count);
+  } else {
+    columns_.add_row(cells, count);
+  }
+  ++rows_;
+}
+
+void TableWriter::put_csv_row(const Cell* cells, std::size_t count) {
+  const auto& cols = columns_.data();
+  if (count != cols.size()) {
+    throw std::logic_error(fmt::format("obstab::io::TableWriter: row of {} cells for {} columns", count,
+                                       cols.size()));
+  }
+  const std::size_t start = chunk_.size();
+  char number[64];
+  for (std::size_t j = 0; j < count; ++j) {
+    if (j) chunk_ += ',';
+    const auto& v = cells[j].value();
+    const Table::Column& c = cols[j];
+    const bool ok = std::visit(
+        Overload{[&](const std::vector<double>&) {
+                   if (std::holds_alternative<std::string>(v)) return false;
+                   const double d = std::holds_alternative<double>(v) ? std::get<double>(v)
+                                                                       : static_cast<double>(std::get<std::int64_t>(v));
+                   if (std::isfinite(d)) {
+                     const auto r = fmt::format_to_n(number, sizeof number, "{:.17g}", d);
+                     chunk_.append(number, r.size);
+                   } else if (!c.nullable) {
+                     chunk_.resize(start);
+                     throw_non_finite(c, rows_, d);
+                   }  // else: empty field
+                   return true;
+                 },
+                 [&](const std::vector<std::int64_t>&) {
+                   const auto* i = std::get_if<std::int64_t>(&v);
+                   if (!i) return false;
+                   const auto r = fmt::format_to_n(number, sizeof number, "{}", *i);
+                   chunk_.append(number, r.size);
+                   return true;
+                 },
+                 [&](const std::vector<std::string>&) {
+                   const auto* t = std::get_if<std::string>(&v);
+                   if (!t) return false;
+                   chunk_ += csv_field(*t);
+                   return true;
+                 }},
+        c.data);
+    if (!ok) {
+      chunk_.resize(start);
+      throw std::logic_error("obstab::io::TableWriter: cell of the wrong type for column '" + c.name + "'");
+    }
+  }
+  chunk_ += '\n';
+  if (chunk_.size() >= kWriterChunk) flush_chunk();
+}
+
+void TableWriter::finish() {
+  if (format_ == Format::Csv) {
+    flush_chunk();
+  } else {
+    write_table(columns_, format_, out_);
+  }
+  out_.commit();
 }
 
 namespace detail {

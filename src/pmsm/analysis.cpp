@@ -85,6 +85,23 @@ core::PoleLocus speed_pole_locus(const AnalysisSetup& setup, const std::vector<d
   });
 }
 
+void speed_pole_locus_stream(const AnalysisSetup& setup, std::size_t points,
+                             const std::function<double(std::size_t)>& speed_pu,
+                             const LocusPointSink& on_point, SweepModel model) {
+  const ClosedLoopBuilder b(setup);
+  with_fixed_builder(b, model, [&](auto n, const auto& build) {
+    constexpr int N = decltype(n)::value;
+    Eigen::VectorXcd lambda(N);
+    core::detail::LocusWarmStart<N> warm;
+    core::detail::pole_locus_stream(
+        [&](double w, const Eigen::VectorXcd* hint) -> const Eigen::VectorXcd& {
+          core::detail::locus_eigenvalues<N>(build(w), w, hint, warm, lambda);  // warm-started hqr
+          return lambda;
+        },
+        points, speed_pu, core::LocusOptions{}, on_point, "speed grid");
+  });
+}
+
 core::StabilityReport unstable_speed_intervals(const AnalysisSetup& setup, double speed_min,
                                                double speed_max, int points,
                                                const core::StabilityOptions& options,

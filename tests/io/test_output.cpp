@@ -319,3 +319,57 @@ TEST_CASE("output: streamed CSV and JSON equal the printf / JSON-document refere
   CHECK(::read(fds[0], &c, 1) == 0);  // nothing reached the reader
   ::close(fds[0]);
 }
+
+TEST_CASE("output: a TableWriter fed row by row writes the table's CSV and JSON, across chunks",
+          "[io][output][tables]") {
+  // Two paths: the same rows into a whole Table (to_csv / to_json) and one by one into a
+  // TableWriter, whose CSV goes out in 1 MB chunks while the rows arrive.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> mantissa(-1.0, 1.0);
+  std::uniform_int_distribution<int> exponent(-300, 300);
+  Table columns;
+  columns.add_double_column("x").add_double_column("y", /*nullable=*/true).add_int_column("k").add_string_column("s");
+  Table whole = columns;
+  TempDir dir("obstab_test_table_writer");
+  const fs::path csv = dir.path / "t.csv", json = dir.path / "t.json";
+  obstab::io::TableWriter wc(columns, Format::Csv, csv.string()), wj(columns, Format::Json, json.string());
+  const std::size_t n = 50000;  // about 2.5 MB of CSV
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = mantissa(rng) * std::pow(10.0, exponent(rng));
+    const double y = i % 9 == 4 ? std::numeric_limits<double>::infinity() : static_cast<double>(i) / 7.0;
+    const long k = static_cast<long>(i) * 7919 - 100000;
+    const std::string s = i % 4 == 0 ? "a,\"b\"" : "plain";
+    whole.add_row({x, y, k, s});
+    wc.add_row({x, y, k, s});
+    wj.add_row({x, y, k, s});
+    if (i == n / 2) {  // the first chunks are in the temporary; the target appears at finish()
+      CHECK_FALSE(fs::exists(csv));
+      std::uintmax_t written = 0;
+      for (const auto& e : fs::directory_iterator(dir.path))
+        if (e.path().filename().string().rfind(".t.csv.tmp.", 0) == 0) written = fs::file_size(e.path());
+      CHECK(written >= (std::size_t{1} << 20));
+    }
+  }
+  CHECK(wc.rows() == n);
+  wc.finish();
+  wj.finish();
+  CHECK(slurp(csv) == obstab::io::to_csv(whole));
+  CHECK(slurp(json) == obstab::io::to_json(whole));
+  CHECK(dir.entries() == 2);
+
+  // A strict column refuses a non-finite value at its row; the regular file is never created.
+  const fs::path bad = dir.path / "bad.csv";
+  {
+    obstab::io::TableWriter w(columns, Format::Csv, bad.string());
+    for (int i = 0; i < 30000; ++i) w.add_row({1.0 / 3.0 + i, 0.0, i, "row"});  // > 1 MB: chunks written
+    CHECK_THROWS_WITH(w.add_row({std::nan(""), 0.0, 1, "x"}),
+                      Catch::Matchers::Contains("column 'x', row 30000"));
+  }
+  CHECK_FALSE(fs::exists(bad));
+  CHECK(dir.entries() == 2);
+  // Wrong cells are programming errors.
+  obstab::io::TableWriter w(columns, Format::Csv, (dir.path / "w.csv").string());
+  CHECK_THROWS_AS(w.add_row({1.0, 2.0, 3}), std::logic_error);
+  CHECK_THROWS_AS(w.add_row({"text", 2.0, 3, "s"}), std::logic_error);
+  CHECK_THROWS_AS(w.add_row({1.0, 2.0, 3.5, "s"}), std::logic_error);
+}

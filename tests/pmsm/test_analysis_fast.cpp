@@ -149,3 +149,52 @@ TEST_CASE("the fixed-size speed x current map equals the dynamic-size core map; 
   // round-off of the two solver instantiations, relative to the eigenvalue scale (~1e3 1/s)
   CHECK((one.max_real_part - ref.max_real_part).cwiseAbs().maxCoeff() <= 1e-9);
 }
+
+TEST_CASE("streamed pmsm pole loci equal the stored loci bit for bit, for non-paper motors", "[pmsm][analysis][fast]") {
+  // The stream hands out every point as it is matched and keeps three; the stored locus keeps all.
+  // Both must give the same branches and the same bits; the stream's grid is a function of the
+  // index (core::detail::linspace_point), the stored one the vector core::linspace.
+  MotorParameters small_ipmsm;  // R_s 1.2 Ohm, L_d 20 mH, L_q 45 mH, psi_pm 0.38 Vs, p = 4
+  small_ipmsm.R_s = 1.2, small_ipmsm.L_d = 0.020, small_ipmsm.L_q = 0.045, small_ipmsm.psi_pm = 0.38;
+  small_ipmsm.pole_pairs = 4, small_ipmsm.J = 0.005, small_ipmsm.U_N = 400, small_ipmsm.I_N = 5, small_ipmsm.f_N = 100;
+  small_ipmsm.T_N = 16;
+  MotorParameters large_spmsm;  // R_s 0.05 Ohm, L_d = L_q 2 mH, psi_pm 0.9 Vs, p = 5
+  large_spmsm.R_s = 0.05, large_spmsm.L_d = large_spmsm.L_q = 2.0e-3, large_spmsm.psi_pm = 0.9;
+  large_spmsm.pole_pairs = 5, large_spmsm.J = 0.5, large_spmsm.U_N = 400, large_spmsm.I_N = 90, large_spmsm.f_N = 50;
+  large_spmsm.T_N = 300;
+  struct Run {
+    MotorParameters motor;
+    Loop loop;
+    SweepModel model;
+  };
+  for (const Run& run : {Run{small_ipmsm, Loop::flux, SweepModel::closed_loop},
+                         Run{small_ipmsm, Loop::resistance, SweepModel::closed_loop},
+                         Run{large_spmsm, Loop::flux, SweepModel::closed_loop},
+                         Run{large_spmsm, Loop::flux, SweepModel::speed_only}}) {
+    AnalysisSetup s;
+    s.motor = run.motor;
+    s.loop = run.loop;
+    const double lo = -0.8, hi = 0.9;
+    const std::size_t n = 1001;
+    const std::vector<double> grid = core::linspace(lo, hi, static_cast<int>(n));
+    const core::PoleLocus stored = speed_pole_locus(s, grid, run.model);
+    std::size_t seen = 0;
+    speed_pole_locus_stream(
+        s, n, [&](std::size_t i) { return core::detail::linspace_point(lo, hi, n, i); },
+        [&](std::size_t i, double speed, const Eigen::VectorXcd& poles) {
+          REQUIRE(i == seen);
+          CHECK(speed == grid[i]);
+          REQUIRE(poles.size() == stored.branches());
+          for (Eigen::Index k = 0; k < poles.size(); ++k) CHECK(poles(k) == stored.eigenvalues(static_cast<Eigen::Index>(i), k));
+          ++seen;
+        },
+        run.model);
+    CHECK(seen == n);
+  }
+  // A grid that does not increase is refused at the point where it stops.
+  AnalysisSetup s;
+  CHECK_THROWS_WITH(
+      speed_pole_locus_stream(s, 5, [](std::size_t i) { return i == 3 ? 0.1 : 0.1 * static_cast<double>(i); },
+                              [](std::size_t, double, const Eigen::VectorXcd&) {}),
+      Catch::Matchers::Contains("speed grid[3]") && Catch::Matchers::Contains("strictly increasing"));
+}

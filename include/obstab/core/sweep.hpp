@@ -19,6 +19,7 @@
 //  3. Columns of the first grid point are sorted by (Re, Im) ascending; column j is branch id j.
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <complex>
 #include <functional>
 #include <stdexcept>
@@ -92,42 +93,49 @@ void match_branches(const Eigen::VectorXcd& predicted, Eigen::VectorXcd& current
 /// previous point, then the linear and from the fourth point on the quadratic extrapolation of
 /// the previous points), which a fixed-size eig_at passes on as shift hints (eigen.hpp, warm
 /// start) and a dynamic one ignores. Hints only save QR steps; matching uses `predicted` above.
-template <class EigAt>
-PoleLocus pole_locus_impl(EigAt&& eig_at, const std::vector<double>& grid,
-                          const LocusOptions& options) {
-  throw_if_invalid(validate_grid(grid, "pole_locus grid"));
-  PoleLocus out;
-  out.parameter = grid;
-  const Eigen::Index m = static_cast<Eigen::Index>(grid.size());
-  Eigen::VectorXcd current = eig_at(grid[0], static_cast<const Eigen::VectorXcd*>(nullptr));
+/// Streaming form of pole_locus_impl: the grid is point(i) for i = 0 .. m - 1 (finite and strictly
+/// increasing, checked point by point: InputError naming `what`), and every matched point is
+/// handed to on_point(i, p, lambda) as soon as it is computed; only the three previous points
+/// are kept, so the memory does not grow with m. The matching and the hints are those of
+/// pole_locus_impl (which is this function storing every point).
+template <class EigAt, class PointAt, class OnPoint>
+void pole_locus_stream(EigAt&& eig_at, std::size_t m, PointAt&& point, const LocusOptions& options,
+                       OnPoint&& on_point, const std::string& what = "pole_locus grid") {
+  if (m == 0) throw InputError(what + " size = 0: must have at least 1 point");
+  const auto checked = [&](std::size_t i, double previous) {
+    const double p = point(i);
+    if (!std::isfinite(p))
+      throw InputError(what + "[" + std::to_string(i) + "] = " + format_value(p) + ": must be finite");
+    if (i > 0 && !(p > previous))
+      throw InputError(what + "[" + std::to_string(i) + "] = " + format_value(p) +
+                       ": must be strictly increasing (previous " + format_value(previous) + ")");
+    return p;
+  };
+  double p1 = checked(0, 0.0), p2 = 0.0, p3 = 0.0;  // grid points i-1, i-2, i-3
+  Eigen::VectorXcd current = eig_at(p1, static_cast<const Eigen::VectorXcd*>(nullptr));
   const Eigen::Index n = current.size();
   // Sort the first point by (Re, Im) so branch ids are reproducible.
   std::sort(current.data(), current.data() + n,
             [](const std::complex<double>& a, const std::complex<double>& b) {
               return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag();
             });
-  out.eigenvalues.resize(m, n);
-  out.eigenvalues.row(0) = current.transpose();
+  on_point(std::size_t{0}, p1, static_cast<const Eigen::VectorXcd&>(current));
+  Eigen::VectorXcd l1 = current, l2(n), l3(n);  // eigenvalues at i-1, i-2, i-3
   Eigen::VectorXcd predicted(n), hint(n);
   MatchWorkspace ws;
-  for (Eigen::Index i = 1; i < m; ++i) {
-    const double p = grid[static_cast<std::size_t>(i)];
+  for (std::size_t i = 1; i < m; ++i) {
+    const double p = checked(i, p1);
     if (options.extrapolate && i >= 2) {
-      const double r = (p - grid[static_cast<std::size_t>(i - 1)]) /
-                       (grid[static_cast<std::size_t>(i - 1)] - grid[static_cast<std::size_t>(i - 2)]);
-      predicted = out.eigenvalues.row(i - 1).transpose() +
-                  r * (out.eigenvalues.row(i - 1) - out.eigenvalues.row(i - 2)).transpose();
+      const double r = (p - p1) / (p1 - p2);
+      predicted = l1 + r * (l1 - l2);
     } else {
-      predicted = out.eigenvalues.row(i - 1).transpose();
+      predicted = l1;
     }
     if (i >= 3) {  // quadratic (Lagrange) extrapolation from the three previous points
-      const double p1 = grid[static_cast<std::size_t>(i - 1)], p2 = grid[static_cast<std::size_t>(i - 2)],
-                   p3 = grid[static_cast<std::size_t>(i - 3)];
-      const double l1 = (p - p2) * (p - p3) / ((p1 - p2) * (p1 - p3));
-      const double l2 = (p - p1) * (p - p3) / ((p2 - p1) * (p2 - p3));
-      const double l3 = (p - p1) * (p - p2) / ((p3 - p1) * (p3 - p2));
-      hint = l1 * out.eigenvalues.row(i - 1).transpose() + l2 * out.eigenvalues.row(i - 2).transpose() +
-             l3 * out.eigenvalues.row(i - 3).transpose();
+      const double c1 = (p - p2) * (p - p3) / ((p1 - p2) * (p1 - p3));
+      const double c2 = (p - p1) * (p - p3) / ((p2 - p1) * (p2 - p3));
+      const double c3 = (p - p1) * (p - p2) / ((p3 - p1) * (p3 - p2));
+      hint = c1 * l1 + c2 * l2 + c3 * l3;
     } else {
       hint = predicted;
     }
@@ -137,8 +145,28 @@ PoleLocus pole_locus_impl(EigAt&& eig_at, const std::vector<double>& grid,
                        std::to_string(current.size()) + " eigenvalues: must have " +
                        std::to_string(n) + " at every grid point (same size)");
     match_branches(predicted, current, ws);
-    out.eigenvalues.row(i) = current.transpose();
+    on_point(i, p, static_cast<const Eigen::VectorXcd&>(current));
+    l3.swap(l2);
+    l2.swap(l1);
+    l1 = current;
+    p3 = p2;
+    p2 = p1;
+    p1 = p;
   }
+}
+
+template <class EigAt>
+PoleLocus pole_locus_impl(EigAt&& eig_at, const std::vector<double>& grid,
+                          const LocusOptions& options) {
+  throw_if_invalid(validate_grid(grid, "pole_locus grid"));
+  PoleLocus out;
+  out.parameter = grid;
+  pole_locus_stream(
+      eig_at, grid.size(), [&grid](std::size_t i) { return grid[i]; }, options,
+      [&out, &grid](std::size_t i, double, const Eigen::VectorXcd& lambda) {
+        if (i == 0) out.eigenvalues.resize(static_cast<Eigen::Index>(grid.size()), lambda.size());
+        out.eigenvalues.row(static_cast<Eigen::Index>(i)) = lambda.transpose();
+      });
   return out;
 }
 

@@ -56,7 +56,18 @@ class Cell {
   std::variant<double, std::int64_t, std::string> value_;
 };
 
-class Table {
+// Where rows go as they are produced: the sweeps feed a RowSink, one row at a time, and never
+// hold the whole table. One cell per column, in column order; an int cell is accepted by a
+// double column; std::logic_error on a count or type mismatch.
+class RowSink {
+ public:
+  virtual ~RowSink() = default;
+  virtual void add_row(const Cell* cells, std::size_t count) = 0;
+  void add_row(std::initializer_list<Cell> cells) { add_row(cells.begin(), cells.size()); }
+  void add_row(const std::vector<Cell>& cells) { add_row(cells.data(), cells.size()); }
+};
+
+class Table : public RowSink {
  public:
   using Data = std::variant<std::vector<double>, std::vector<std::int64_t>, std::vector<std::string>>;
   struct Column {
@@ -76,9 +87,9 @@ class Table {
   Table& add_column(const std::string& name, std::vector<std::string> values);
 
   // Appends one row: one cell per column, in column order; an int cell is accepted by a double
-  // column. std::logic_error on a count or type mismatch.
-  void add_row(std::initializer_list<Cell> cells);
-  void add_row(const std::vector<Cell>& cells);
+  // column. std::logic_error on a count or type mismatch (the table is then unchanged).
+  using RowSink::add_row;
+  void add_row(const Cell* cells, std::size_t count) override;
 
   std::size_t rows() const;  // length of the first column (0 without columns)
   std::size_t columns() const { return columns_.size(); }
@@ -100,6 +111,46 @@ std::string format_table(const Table& table, Format format);
 // non-finite check runs before the first byte is written, so a refused table writes nothing,
 // also to a pipe. The caller commits out.
 void write_table(const Table& table, Format format, OutputFile& out);
+
+// A table written while its rows are produced:
+//
+//   obstab::io::Table columns;                        // the columns, declared without rows
+//   columns.add_double_column("speed_pu").add_int_column("branch").add_double_column("re");
+//   obstab::io::TableWriter w(columns, obstab::io::Format::Csv, "poles.csv");  // opens the output
+//   w.add_row({0.5, 0, -12.5});                       // ... as many as the sweep produces
+//   w.finish();                                       // the rest, then the file appears whole
+//
+// CSV: every row is formatted at once into a chunk of about 1 MB that goes to the output when it
+// fills, so the memory does not grow with the number of rows; a non-finite value in a strict
+// column throws NonFiniteError at its row. JSON (column arrays): the rows' values are kept (8
+// bytes a number, not their text) and written by finish(), checked before the first byte.
+// Without finish() (an exception, an interrupt) a regular file is neither created nor replaced;
+// standard output, a pipe or a device may already have received the first chunks of a CSV table
+// of more than one chunk.
+class TableWriter : public RowSink {
+ public:
+  // columns: the column names, types and nullability (its rows, if any, are ignored).
+  // path: as for OutputFile ("" or "-" = standard output). Throws InputError when it cannot be
+  // opened.
+  TableWriter(const Table& columns, Format format, const std::string& path);
+  ~TableWriter() override;
+  TableWriter(const TableWriter&) = delete;
+  TableWriter& operator=(const TableWriter&) = delete;
+  using RowSink::add_row;
+  void add_row(const Cell* cells, std::size_t count) override;
+  std::size_t rows() const { return rows_; }
+  // Writes what is left and commits the output (OutputFile::commit). Call once.
+  void finish();
+
+ private:
+  void put_csv_row(const Cell* cells, std::size_t count);
+  void flush_chunk();
+  Table columns_;  // the declared columns; holds the rows too for the formats written at the end
+  Format format_;
+  OutputFile out_;
+  std::string chunk_;
+  std::size_t rows_ = 0;
+};
 
 // Writes content to path through an OutputFile (include/obstab/io/output.hpp): a regular file
 // atomically (no partial file on failure), a device, FIFO or descriptor path in place, a

@@ -12,6 +12,7 @@
 // the dynamic-size solver on the same matrix to round-off (1e-9 of the largest |lambda| at the
 // double zero eigenvalue of (38) at zero speed, ~1e-13 elsewhere; tests/pmsm/test_analysis_fast.cpp).
 #include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,13 @@ core::MatrixBuilder speed_builder(const AnalysisSetup& setup, SweepModel model =
 /// Eigenvalue loci against speed_pu (Fig. 5): branches matched by core::pole_locus.
 core::PoleLocus speed_pole_locus(const AnalysisSetup& setup, const std::vector<double>& speeds_pu,
                                  SweepModel model = SweepModel::closed_loop);
+/// The same loci streamed: speed_pu(i) for i = 0 .. points - 1 (strictly increasing) and
+/// on_point(i, speed_pu, eigenvalues) for every point as soon as it is matched, with the
+/// branches in the order speed_pole_locus gives; memory independent of points.
+using LocusPointSink = std::function<void(std::size_t i, double speed_pu, const Eigen::VectorXcd& poles)>;
+void speed_pole_locus_stream(const AnalysisSetup& setup, std::size_t points,
+                             const std::function<double(std::size_t)>& speed_pu,
+                             const LocusPointSink& on_point, SweepModel model = SweepModel::closed_loop);
 
 /// Unstable (and marginal) speed intervals on [speed_min, speed_max] (p.u.) sampled at `points`
 /// grid points, boundaries refined by bisection to options.tolerance (p.u.).
