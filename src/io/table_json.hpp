@@ -17,7 +17,9 @@ Json table_to_json(const Table& table);
 // Throws NonFiniteError naming the JSON pointer of the first NaN or Inf in j.
 void check_json_finite(const Json& j, const std::string& where);
 void check_json_finite(const nlohmann::json& j, const std::string& where);
-// check_json_finite, then the compact j.dump() followed by a newline.
+// check_json_finite, then the compact form of j.dump() with every double in the shortest form that
+// reads back exactly (fmt's "{}", with ".0" added where that would read as an integer), then a
+// newline.
 std::string dump_json(const Json& j);
 std::string dump_json(const nlohmann::json& j);
 

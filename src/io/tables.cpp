@@ -31,6 +31,21 @@ std::string csv_field(const std::string& s) {
   return out + "\"";
 }
 
+// A finite double in the shortest form that reads back exactly (fmt's "{}").
+void append_double(std::string& out, double value) {
+  char number[32];
+  const auto r = fmt::format_to_n(number, sizeof number, "{}", value);
+  out.append(number, r.size);
+}
+
+// The same in JSON, where a number without '.' or an exponent would read back as an integer:
+// "1" becomes "1.0".
+void append_json_double(std::string& out, double value) {
+  const std::size_t start = out.size();
+  append_double(out, value);
+  if (out.find_first_of(".e", start) == std::string::npos) out += ".0";
+}
+
 [[noreturn]] void throw_non_finite(const Table::Column& column, std::size_t row, double value) {
   throw NonFiniteError(fmt::format(
       "refusing to write a non-finite value ({}) in column '{}', row {} (rows count from 0)",
@@ -160,6 +175,14 @@ class ChunkWriter {
     buffer_.append(s.data(), s.size());
     maybe_flush();
   }
+  void put_double(double v) {
+    append_double(buffer_, v);
+    maybe_flush();
+  }
+  void put_json_double(double v) {
+    append_json_double(buffer_, v);
+    maybe_flush();
+  }
   template <class... Args>
   void put_format(fmt::format_string<Args...> f, Args&&... args) {
     fmt::format_to(std::back_inserter(buffer_), f, std::forward<Args>(args)...);
@@ -195,7 +218,7 @@ void format_csv(const Table& table, Sink& sink) {
     for (std::size_t j = 0; j < cols.size(); ++j) {
       if (j) w.put(',');
       std::visit(Overload{[&](const std::vector<double>& d) {
-                            if (std::isfinite(d[i])) w.put_format("{:.17g}", d[i]);  // else: empty field
+                            if (std::isfinite(d[i])) w.put_double(d[i]);  // else: empty field
                           },
                           [&](const std::vector<std::int64_t>& d) { w.put_format("{}", d[i]); },
                           [&](const std::vector<std::string>& d) { w.put(csv_field(d[i])); }},
@@ -206,14 +229,13 @@ void format_csv(const Table& table, Sink& sink) {
   w.flush();
 }
 
-// The JSON of table_to_json(table).dump() + "\n", byte for byte, without building the document:
-// doubles through nlohmann's own shortest round-trip formatting, strings through its escaping.
+// The JSON of dump_json(table_to_json(table)), byte for byte, without building the document:
+// doubles as append_json_double, strings through nlohmann's escaping.
 template <class Sink>
 void format_json(const Table& table, Sink& sink) {
   check_consistent(table);
   check_strict_columns(table);
   ChunkWriter<Sink> w(sink);
-  char number[64];
   w.put('{');
   bool first_column = true;
   for (const Table::Column& c : table.data()) {
@@ -227,8 +249,7 @@ void format_json(const Table& table, Sink& sink) {
                             if (!std::isfinite(d[i])) {
                               w.put("null");
                             } else {
-                              char* end = nlohmann::detail::to_chars(number, number + sizeof number, d[i]);
-                              w.put(std::string_view(number, static_cast<std::size_t>(end - number)));
+                              w.put_json_double(d[i]);
                             }
                           }
                         },
@@ -341,8 +362,7 @@ void TableWriter::put_csv_row(const Cell* cells, std::size_t count) {
                    const double d = std::holds_alternative<double>(v) ? std::get<double>(v)
                                                                        : static_cast<double>(std::get<std::int64_t>(v));
                    if (std::isfinite(d)) {
-                     const auto r = fmt::format_to_n(number, sizeof number, "{:.17g}", d);
-                     chunk_.append(number, r.size);
+                     append_double(chunk_, d);
                    } else if (!c.nullable) {
                      chunk_.resize(start);
                      throw_non_finite(c, rows_, d);
@@ -431,13 +451,55 @@ void check_finite_impl(const J& j, const std::string& where) {
 void check_json_finite(const Json& j, const std::string& where) { check_finite_impl(j, where); }
 void check_json_finite(const nlohmann::json& j, const std::string& where) { check_finite_impl(j, where); }
 
+namespace {
+// nlohmann's compact dump(), with the doubles as append_json_double.
+template <class J>
+void dump_compact(const J& j, std::string& out) {
+  using Type = nlohmann::json::value_t;
+  switch (j.type()) {
+    case Type::object: {
+      out += '{';
+      bool first = true;
+      for (auto it = j.begin(); it != j.end(); ++it) {
+        if (!first) out += ',';
+        first = false;
+        out += nlohmann::json(it.key()).dump();
+        out += ':';
+        dump_compact(it.value(), out);
+      }
+      out += '}';
+      return;
+    }
+    case Type::array: {
+      out += '[';
+      for (std::size_t i = 0; i < j.size(); ++i) {
+        if (i) out += ',';
+        dump_compact(j[i], out);
+      }
+      out += ']';
+      return;
+    }
+    case Type::number_float:
+      append_json_double(out, j.template get<double>());
+      return;
+    default:  // strings, integers, booleans, null: as nlohmann writes them
+      out += j.dump();
+      return;
+  }
+}
+}  // namespace
+
 std::string dump_json(const Json& j) {
   check_json_finite(j, "");
-  return j.dump() + "\n";
+  std::string out;
+  dump_compact(j, out);
+  return out + "\n";
 }
 std::string dump_json(const nlohmann::json& j) {
   check_json_finite(j, "");
-  return j.dump() + "\n";
+  std::string out;
+  dump_compact(j, out);
+  return out + "\n";
 }
 }  // namespace detail
 

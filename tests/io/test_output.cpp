@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -243,10 +244,71 @@ TEST_CASE("output: SIGINT, SIGTERM and SIGHUP remove the temporary and end the p
   }
 }
 
-TEST_CASE("output: streamed CSV and JSON equal the printf / JSON-document references, across chunks",
+namespace {
+
+// The shortest decimal that reads back as x, laid out as the documented format (fmt's "{}"):
+// the fewest significant digits p for which "%.{p-1}e" reads back exactly; written in fixed
+// notation when the decimal exponent E is in [-4, 16), otherwise as d[.ddd]e+XX / e-XX.
+std::string shortest_reference(double x) {
+  char buffer[64];
+  int p = 1;
+  for (; p <= 17; ++p) {
+    std::snprintf(buffer, sizeof buffer, "%.*e", p - 1, x);
+    if (std::strtod(buffer, nullptr) == x) break;
+  }
+  std::string text(buffer);
+  const bool negative = text[0] == '-';
+  if (negative) text.erase(0, 1);
+  const auto e = text.find('e');
+  const int exponent = std::stoi(text.substr(e + 1));
+  std::string digits = text.substr(0, e);
+  digits.erase(std::remove(digits.begin(), digits.end(), '.'), digits.end());
+  while (digits.size() > 1 && digits.back() == '0') digits.pop_back();  // "%.0e" of 0 is "0e+00"
+  const int n = static_cast<int>(digits.size());
+  std::string out;
+  if (exponent >= -4 && exponent < 16) {
+    if (exponent >= n - 1) {
+      out = digits + std::string(static_cast<std::size_t>(exponent - n + 1), '0');
+    } else if (exponent >= 0) {
+      out = digits.substr(0, static_cast<std::size_t>(exponent + 1)) + "." + digits.substr(static_cast<std::size_t>(exponent + 1));
+    } else {
+      out = "0." + std::string(static_cast<std::size_t>(-exponent - 1), '0') + digits;
+    }
+  } else {
+    out = digits.substr(0, 1) + (n > 1 ? "." + digits.substr(1) : std::string()) + "e" + (exponent < 0 ? "-" : "+") +
+          (std::abs(exponent) < 10 ? "0" : "") + std::to_string(std::abs(exponent));
+  }
+  return (negative ? "-" : "") + out;
+}
+
+std::string json_reference(double x) {
+  std::string s = shortest_reference(x);
+  if (s.find_first_of(".e") == std::string::npos) s += ".0";
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("output: doubles are the shortest text that reads back exactly", "[io][output][tables]") {
+  // Hand-checked: 0.1 is the double 0.1000000000000000055511151231257827; one digit reads it back.
+  CHECK(shortest_reference(0.1) == "0.1");
+  CHECK(shortest_reference(1e-5) == "1e-05");
+  CHECK(shortest_reference(123456789012345678.0) == "1.2345678901234568e+17");
+  CHECK(shortest_reference(1e15) == "1000000000000000");
+  CHECK(shortest_reference(-0.0) == "-0");
+  CHECK(shortest_reference(5e-324) == "5e-324");
+  Table t;
+  t.add_column("x", std::vector<double>{0.1, 1e-5, 123456789012345678.0, 1e15, -0.0, 1.0, 1.0 / 3.0});
+  CHECK(obstab::io::to_csv(t) == "x\n0.1\n1e-05\n1.2345678901234568e+17\n1000000000000000\n-0\n1\n0.3333333333333333\n");
+  CHECK(obstab::io::to_json(t) ==
+        "{\"x\":[0.1,1e-05,1.2345678901234568e+17,1000000000000000.0,-0.0,1.0,0.3333333333333333]}\n");
+}
+
+TEST_CASE("output: streamed CSV and JSON equal the shortest-form references, across chunks",
           "[io][output][tables]") {
-  // Reference paths independent of the chunked formatter: snprintf("%.17g") for CSV, an
-  // nlohmann::ordered_json document dumped whole for JSON.
+  // Reference paths independent of the chunked formatter: shortest_reference (printf digits and
+  // the documented layout) for the doubles, the JSON text assembled here with nlohmann's string
+  // escaping.
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> mantissa(-1.0, 1.0);
   std::uniform_int_distribution<int> exponent(-310, 308);
@@ -267,34 +329,26 @@ TEST_CASE("output: streamed CSV and JSON equal the printf / JSON-document refere
   t.add_column("x", x).add_column("y", y, /*nullable=*/true).add_column("k", k).add_column("s", s);
 
   std::string csv = "x,y,k,s\n";
-  nlohmann::ordered_json doc = nlohmann::ordered_json::object();
-  doc["x"] = nlohmann::ordered_json::array();
-  doc["y"] = nlohmann::ordered_json::array();
-  doc["k"] = nlohmann::ordered_json::array();
-  doc["s"] = nlohmann::ordered_json::array();
-  char buffer[64];
+  std::string jx, jy, jk, js;
   for (std::size_t i = 0; i < n; ++i) {
-    std::snprintf(buffer, sizeof buffer, "%.17g", x[i]);
-    csv += buffer;
+    csv += shortest_reference(x[i]);
     csv += ',';
-    if (std::isfinite(y[i])) {
-      std::snprintf(buffer, sizeof buffer, "%.17g", y[i]);
-      csv += buffer;
-    }
+    if (std::isfinite(y[i])) csv += shortest_reference(y[i]);
     csv += "," + std::to_string(k[i]) + ",";
     csv += i % 5 == 0 ? "\"a,\"\"b\"\"\"" : s[i];
     csv += '\n';
-    doc["x"].push_back(x[i]);
-    if (std::isfinite(y[i])) {
-      doc["y"].push_back(y[i]);
-    } else {
-      doc["y"].push_back(nullptr);
-    }
-    doc["k"].push_back(k[i]);
-    doc["s"].push_back(s[i]);
+    const char* sep = i ? "," : "";
+    jx += sep + json_reference(x[i]);
+    jy += sep + (std::isfinite(y[i]) ? json_reference(y[i]) : std::string("null"));
+    jk += sep + std::to_string(k[i]);
+    js += sep + nlohmann::json(s[i]).dump();
   }
+  const std::string json = "{\"x\":[" + jx + "],\"y\":[" + jy + "],\"k\":[" + jk + "],\"s\":[" + js + "]}\n";
   CHECK(obstab::io::to_csv(t) == csv);
-  CHECK(obstab::io::to_json(t) == doc.dump() + "\n");
+  CHECK(obstab::io::to_json(t) == json);
+  // and every JSON double reads back as itself
+  const auto parsed = nlohmann::json::parse(json);
+  for (std::size_t i = 0; i < n; ++i) REQUIRE(parsed["x"][i].get<double>() == x[i]);
 
   TempDir dir("obstab_test_output_tables");
   for (const Format f : {Format::Csv, Format::Json}) {
@@ -302,7 +356,7 @@ TEST_CASE("output: streamed CSV and JSON equal the printf / JSON-document refere
     OutputFile out(path.string());
     obstab::io::write_table(t, f, out);
     out.commit();
-    CHECK(slurp(path) == (f == Format::Csv ? csv : doc.dump() + "\n"));
+    CHECK(slurp(path) == (f == Format::Csv ? csv : json));
   }
 
   // A strict column with a NaN: refused before the first byte, also on a pipe.

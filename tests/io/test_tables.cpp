@@ -27,14 +27,14 @@ std::string slurp(const std::string& path) {
 }
 }  // namespace
 
-TEST_CASE("CSV has a header row and doubles at 17 significant digits", "[io][tables]") {
+TEST_CASE("CSV has a header row and doubles in the shortest form that reads back", "[io][tables]") {
   Table t;
   t.add_double_column("speed_pu").add_int_column("branch").add_string_column("kind");
   t.add_row({0.1, 0, "motor"});
   t.add_row({-2, 3, "a,b \"q\""});
   CHECK(t.rows() == 2);
   CHECK_THAT(obstab::io::to_csv(t),
-             Equals("speed_pu,branch,kind\n0.10000000000000001,0,motor\n-2,3,\"a,b \"\"q\"\"\"\n"));
+             Equals("speed_pu,branch,kind\n0.1,0,motor\n-2,3,\"a,b \"\"q\"\"\"\n"));
 }
 
 TEST_CASE("CSV and JSON doubles read back exactly", "[io][tables]") {

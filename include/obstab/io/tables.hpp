@@ -7,10 +7,12 @@
 //   t.add_row({0.5, 0, -12.5});
 //   obstab::io::write_output(obstab::io::format_table(t, obstab::io::Format::Csv), "poles.csv");
 //
-// CSV: a header row of the column names, then one line per row; doubles with fmt "{:.17g}"
-// (full precision, reads back exactly); strings quoted only when they contain , " or a newline.
+// CSV: a header row of the column names, then one line per row; doubles in the shortest form that
+// reads back as the same double (fmt's "{}": 0.1, 1e-05, 2.5e+20, 1); strings quoted only when they
+// contain , " or a newline.
 // JSON: one object of column arrays, {"speed_pu": [...], "branch": [...], "re": [...]}, in
-// column order; doubles at full (round-trip) precision.
+// column order; doubles in the same shortest form, with ".0" added where it would otherwise read
+// as an integer (1.0, -0.0).
 //
 // Non-finite values: a double column is either strict (the default: NaN or +-Inf make
 // format_table throw NonFiniteError naming column and row, so nothing is written) or nullable
