@@ -28,6 +28,9 @@ obstab_find_nlopt()  # -> OBSTAB_NLOPT_TARGET (see cmake/obstabNLopt.cmake)
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+# libmatio (Debian libmatio-dev) for --format mat.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED matio)
 
 add_library(obstab_warnings INTERFACE)
 target_compile_options(obstab_warnings INTERFACE -Wall -Wextra -Wpedantic
@@ -80,14 +83,14 @@ target_include_directories(obstab PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-# Public: Eigen (in the headers). Private: fmt, toml++, NLopt (compiled libraries: a static
+# Public: Eigen (in the headers). Private: fmt, toml++, NLopt, libmatio (compiled libraries: a static
 # libobstab exports them as link-only dependencies, found again by obstabConfig.cmake) and the
 # header-only nlohmann_json (build only). Keep nlopt.hpp, toml++ and nlohmann out of the public
 # headers; a header that needs one makes it a PUBLIC dependency here and in obstabConfig.cmake.in.
 target_link_libraries(obstab
   PUBLIC Eigen3::Eigen
   PRIVATE $<BUILD_INTERFACE:obstab_warnings> fmt::fmt tomlplusplus::tomlplusplus
-          $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> ${OBSTAB_NLOPT_TARGET})
+          $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> ${OBSTAB_NLOPT_TARGET} ${MATIO_LINK_LIBRARIES})
 set_target_properties(obstab PROPERTIES POSITION_INDEPENDENT_CODE ON
                       VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 # Headers (nearly) every library source includes, parsed once into a precompiled header instead of

@@ -38,6 +38,11 @@ foreach(cases ${OBSTAB_CLI_CASES})
                    $<TARGET_FILE:obstab_cli> ${cases})
 endforeach()
 
+# The npy and mat outputs read back with numpy and scipy.io against the CSV of the same run, and
+# Ctrl-C during a long streamed sweep (python3-numpy, python3-scipy; about 3 s).
+add_test(NAME cli.data_formats
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/data_formats.py $<TARGET_FILE:obstab_cli>)
+
 # Documentation: docs/configuration.md is the output of tests/docs/gen_configuration.py (fails
 # with the regeneration command when stale), and the links between the Markdown files resolve.
 add_test(NAME docs.configuration

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -100,15 +102,15 @@ std::unique_ptr<io::TableWriter> Context::stream(const io::Table& columns) {
 }
 
 void Context::write(const Json& document) {
-  if (output_ == Output::Data && format_ == io::Format::Csv) {
-    throw InputError("--format csv: this command writes JSON only (use --format json)");
+  if (output_ == Output::Data && format_ != io::Format::Json) {
+    throw InputError(fmt::format("--format {}: this command writes JSON only (use --format json)", io::to_string(format_)));
   }
   io::write_output(io::detail::dump_json(document), out_);
 }
 
 void Context::write(const nlohmann::json& document) {
-  if (output_ == Output::Data && format_ == io::Format::Csv) {
-    throw InputError("--format csv: this command writes JSON only (use --format json)");
+  if (output_ == Output::Data && format_ != io::Format::Json) {
+    throw InputError(fmt::format("--format {}: this command writes JSON only (use --format json)", io::to_string(format_)));
   }
   io::write_output(io::detail::dump_json(document), out_);
 }
@@ -184,8 +186,9 @@ CLI::App& Cli::add_command(CLI::App& parent, const std::string& name,
   command->output = output;
   command->handler = std::move(handler);
   if (output == Output::Data) {
-    sub->add_option("--format", command->format, "output format")
-        ->check(one_of({"csv", "json"}))
+    sub->add_option("--format", command->format,
+                    "output format: csv, json, npy (NumPy .npz of the columns) or mat (MATLAB)")
+        ->check(one_of({"csv", "json", "npy", "mat"}))
         ->capture_default_str();
   } else if (output == Output::Json) {
     command->format = "json";
@@ -309,6 +312,10 @@ int Cli::dispatch() {
   ctx.output_ = command.output;
   ctx.out_ = command.out;
   if (command.output != Output::Text) ctx.format_ = io::parse_format(command.format);
+  if ((ctx.format_ == io::Format::Npy || ctx.format_ == io::Format::Mat) &&
+      (command.out.empty() || command.out == "-" || command.out == "/dev/stdout") && ::isatty(1)) {
+    throw InputError("--format " + command.format + ": binary output is not written to a terminal (give --out FILE)");
+  }
   // The configuration's warnings are printed once the command has run (or failed in its
   // computation): bad input is reported by its one error line alone.
   const std::vector<std::string> warnings = config.advisories();

@@ -216,12 +216,14 @@ void register_pmsm_commands(Cli& cli) {
         "(-re/|p|; -1 at p = 0), wn_rad_s (|p|), speed_rpm (mechanical r/min)",
         Output::Data,
         [o](Context& ctx) {
-          // CSV rows are streamed as the locus is computed; the JSON document is built whole.
-          const bool csv = ctx.format() == io::Format::Csv;
-          const SpeedSweep sweep = read_speed_sweep(ctx, *o, "--points", csv ? kMaxStreamedPoints : kMaxGridPoints);
+          // CSV rows are streamed as the locus is computed; npy and mat keep the columns, and the
+          // JSON document is built whole.
+          const bool table = ctx.format() != io::Format::Json;
+          const SpeedSweep sweep = read_speed_sweep(ctx, *o, "--points",
+                                                    ctx.format() == io::Format::Csv ? kMaxStreamedPoints : kMaxGridPoints);
           const AnalysisSetup& s = sweep.setup;
           const pmsm::SweepModel model = sweep.model;
-          if (csv) {
+          if (table) {
             const SpeedRange::Resolved& r = sweep.range;
             const SpeedConversion& c = sweep.conversion;
             r.min.in(SpeedUnit::rpm, c);  // both ends finite in r/min, hence every point between them
@@ -334,7 +336,7 @@ void register_pmsm_commands(Cli& cli) {
           const core::StabilityMap map = pmsm::speed_current_map(s, speeds, currents, mo, model);
           if (s.loop == Loop::resistance && c->min == 0.0)
             ctx.warn("R_s is unobservable at no load: the current_pu = 0 column of (39) has a zero eigenvalue");
-          if (ctx.format() == io::Format::Csv) {
+          if (ctx.format() != io::Format::Json) {
             io::Table columns;
             columns.add_double_column("speed_pu").add_double_column("current_pu").add_double_column("max_real_part")
                 .add_string_column("verdict");

@@ -245,6 +245,48 @@ void OutputFile::commit() {
   done_ = true;
 }
 
+// ----------------------------------------------------------------------------------- ScratchFile
+
+ScratchFile::ScratchFile() {
+  const char* dir = std::getenv("TMPDIR");
+  std::string name = std::string(dir && *dir ? dir : "/tmp") + "/obstab.scratch.XXXXXX";
+  std::vector<char> buffer(name.begin(), name.end());
+  buffer.push_back('\0');
+  const int fd = ::mkostemp(buffer.data(), O_CLOEXEC);
+  if (fd < 0) throw OutputError("cannot create a temporary file " + name + " (" + error_text(errno) + ")");
+  ::close(fd);
+  path_ = buffer.data();
+  slot_ = register_temporary(path_);
+}
+
+ScratchFile::~ScratchFile() {
+  ::unlink(path_.c_str());
+  unregister_temporary(slot_);
+}
+
+void ScratchFile::copy_to(OutputFile& out) const {
+  const int fd = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw OutputError("cannot read the temporary file " + path_ + " (" + error_text(errno) + ")");
+  std::vector<char> buffer(std::size_t{1} << 20);
+  for (;;) {
+    const ssize_t n = ::read(fd, buffer.data(), buffer.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int err = errno;
+      ::close(fd);
+      throw OutputError("cannot read the temporary file " + path_ + " (" + error_text(err) + ")");
+    }
+    if (n == 0) break;
+    try {
+      out.write(std::string_view(buffer.data(), static_cast<std::size_t>(n)));
+    } catch (...) {
+      ::close(fd);
+      throw;
+    }
+  }
+  ::close(fd);
+}
+
 void install_output_signal_cleanup() {
   static bool installed = false;
   if (installed) return;

@@ -2,13 +2,16 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <iterator>
 #include <string_view>
 #include <utility>
 #include <nlohmann/json.hpp>
 
 #include "obstab/error.hpp"
+#include "binary_formats.hpp"
 #include "table_json.hpp"
 
 namespace obstab::io {
@@ -62,10 +65,20 @@ void check_consistent(const Table& table) {
 Format parse_format(const std::string& text) {
   if (text == "csv") return Format::Csv;
   if (text == "json") return Format::Json;
-  throw InputError("--format = " + text + ": must be csv or json");
+  if (text == "npy") return Format::Npy;
+  if (text == "mat") return Format::Mat;
+  throw InputError("--format = " + text + ": must be csv, json, npy or mat");
 }
 
-const char* to_string(Format format) { return format == Format::Csv ? "csv" : "json"; }
+const char* to_string(Format format) {
+  switch (format) {
+    case Format::Csv: return "csv";
+    case Format::Json: return "json";
+    case Format::Npy: return "npy";
+    case Format::Mat: return "mat";
+  }
+  return "csv";
+}
 
 Table& Table::add(Column column) {
   if (column.name.empty()) throw std::logic_error("obstab::io::Table: empty column name");
@@ -292,10 +305,45 @@ std::string to_csv(const Table& table) {
 
 void write_table(const Table& table, Format format, OutputFile& out) {
   OutputSink sink{out};
-  if (format == Format::Csv) {
-    format_csv(table, sink);
-  } else {
-    format_json(table, sink);
+  switch (format) {
+    case Format::Csv:
+      format_csv(table, sink);
+      return;
+    case Format::Json:
+      format_json(table, sink);
+      return;
+    case Format::Npy:
+    case Format::Mat: {
+      check_consistent(table);
+      check_strict_columns(table);
+      // A missing value of a nullable column (NaN or +-Inf, an empty CSV field) is NaN.
+      const auto missing_inf = [](const Table::Column& c) {
+        const auto* d = std::get_if<std::vector<double>>(&c.data);
+        return c.nullable && d && std::any_of(d->begin(), d->end(), [](double v) { return std::isinf(v); });
+      };
+      const bool copy = std::any_of(table.data().begin(), table.data().end(), missing_inf);
+      Table nan_table;
+      if (copy) {
+        for (const Table::Column& c : table.data()) {
+          std::visit(Overload{[&](const std::vector<double>& d) {
+                                std::vector<double> v = d;
+                                if (c.nullable)
+                                  for (double& x : v)
+                                    if (std::isinf(x)) x = std::numeric_limits<double>::quiet_NaN();
+                                nan_table.add_column(c.name, std::move(v), c.nullable);
+                              },
+                              [&](const auto& d) { nan_table.add_column(c.name, d); }},
+                     c.data);
+        }
+      }
+      const Table& t = copy ? nan_table : table;
+      if (format == Format::Npy) {
+        detail::write_npy(t, out);
+      } else {
+        detail::write_mat(t, out);
+      }
+      return;
+    }
   }
 }
 

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "obstab/error.hpp"
+#include "obstab/io/output.hpp"
 #include "obstab/io/tables.hpp"
 
 using obstab::io::Format;
@@ -104,11 +105,11 @@ TEST_CASE("inconsistent tables and rows are programming errors", "[io][tables]")
   CHECK_THROWS_AS(obstab::io::to_csv(ragged), std::logic_error);
 }
 
-TEST_CASE("parse_format accepts csv and json only", "[io][tables]") {
+TEST_CASE("parse_format accepts csv, json, npy and mat only", "[io][tables]") {
   CHECK(obstab::io::parse_format("csv") == Format::Csv);
   CHECK(obstab::io::parse_format("json") == Format::Json);
   CHECK_THROWS_AS(obstab::io::parse_format("xml"), obstab::InputError);
-  CHECK_THROWS_WITH(obstab::io::parse_format("CSV"), "--format = CSV: must be csv or json");
+  CHECK_THROWS_WITH(obstab::io::parse_format("CSV"), "--format = CSV: must be csv, json, npy or mat");
 }
 
 TEST_CASE("atomic writes replace the target and leave no temporary behind", "[io][tables]") {
@@ -130,4 +131,45 @@ TEST_CASE("atomic writes replace the target and leave no temporary behind", "[io
                     "--out " + dir.string() + ": cannot write (is a directory)");
   CHECK(std::distance(fs::directory_iterator(dir), fs::directory_iterator()) == 1);
   fs::remove_all(dir);
+}
+
+TEST_CASE("npy: a one-column table is one .npy array, header and bytes as the format defines them",
+          "[io][tables][npy]") {
+  // NPY format 1.0: "\x93NUMPY", version 1 0, a 2-byte little-endian header length, the header
+  // dict padded with spaces and ended by '\n' so that the data starts at a multiple of 64; then
+  // the array as little-endian doubles. Here the dict is 57 characters: 10 + 57 + 1 = 68 is padded
+  // to 128, so the header length field is 118 = 0x76 (numpy.save writes this very header).
+  Table t;
+  t.add_column("x", std::vector<double>{1.5, -2.0});
+  const auto path = std::filesystem::temp_directory_path() / "obstab_test_npy_one.npy";
+  {
+    obstab::io::OutputFile out(path.string());
+    obstab::io::write_table(t, Format::Npy, out);
+    out.commit();
+  }
+  const std::string bytes = slurp(path.string());
+  std::filesystem::remove(path);
+  const std::string dict = "{'descr': '<f8', 'fortran_order': False, 'shape': (2,), }";
+  std::string expected = std::string("\x93NUMPY\x01\x00", 8) + std::string("\x76\x00", 2) + dict +
+                         std::string(128 - 10 - dict.size() - 1, ' ') + "\n";
+  REQUIRE(expected.size() == 128);
+  // 1.5 = 0x3FF8000000000000, -2.0 = 0xC000000000000000, little-endian
+  expected += std::string("\x00\x00\x00\x00\x00\x00\xf8\x3f", 8) + std::string("\x00\x00\x00\x00\x00\x00\x00\xc0", 8);
+  CHECK(bytes == expected);
+}
+
+TEST_CASE("npy and mat: strict columns refuse non-finite values before the first byte", "[io][tables][npy]") {
+  Table bad;
+  bad.add_column("v", std::vector<double>{1.0, std::nan("")}).add_column("w", std::vector<double>{1.0, 2.0});
+  for (const Format f : {Format::Npy, Format::Mat}) {
+    const auto path = std::filesystem::temp_directory_path() / "obstab_test_npy_bad";
+    {
+      obstab::io::OutputFile out(path.string());
+      CHECK_THROWS_WITH(obstab::io::write_table(bad, f, out), Contains("column 'v', row 1"));
+    }
+    CHECK_FALSE(std::filesystem::exists(path));
+  }
+  CHECK(obstab::io::parse_format("npy") == Format::Npy);
+  CHECK(obstab::io::parse_format("mat") == Format::Mat);
+  CHECK_THROWS_WITH(obstab::io::parse_format("xml"), Equals("--format = xml: must be csv, json, npy or mat"));
 }

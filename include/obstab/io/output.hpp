@@ -68,6 +68,24 @@ class OutputFile {
   int slot_ = -1;  // index in the signal-cleanup registry
 };
 
+// A private temporary file for a library that writes only to a file name (libmatio): created
+// empty in $TMPDIR (default /tmp) as "obstab.scratch.XXXXXX", removed by the destructor and, like
+// an OutputFile's temporary, by the signal cleanup. Throws OutputError when it cannot be created.
+class ScratchFile {
+ public:
+  ScratchFile();
+  ~ScratchFile();
+  ScratchFile(const ScratchFile&) = delete;
+  ScratchFile& operator=(const ScratchFile&) = delete;
+  const std::string& path() const { return path_; }
+  // Appends the file's content to out in chunks of 1 MB (OutputError when reading fails).
+  void copy_to(OutputFile& out) const;
+
+ private:
+  std::string path_;
+  int slot_ = -1;
+};
+
 // Installs the SIGINT / SIGTERM / SIGHUP handlers described above (idempotent). A library user
 // who installs handlers of their own does not call it.
 void install_output_signal_cleanup();

@@ -10,6 +10,12 @@
 // CSV: a header row of the column names, then one line per row; doubles in the shortest form that
 // reads back as the same double (fmt's "{}": 0.1, 1e-05, 2.5e+20, 1); strings quoted only when they
 // contain , " or a newline.
+// NumPy (Format::Npy): a table of one column is one .npy array, any other an .npz archive of one
+// .npy array per column, named by the column (numpy.load(path)["speed_pu"]); doubles '<f8',
+// integers '<i8', strings '<U<n>'. MATLAB (Format::Mat, through libmatio): one variable per column,
+// n x 1 double, n x 1 int64 or an n x 1 cell array of char; MAT version 5 (7.3 where a variable
+// exceeds 2 GB). In both, a nullable column's missing values are NaN; a strict column refuses
+// NaN and Inf as in CSV; the values are the same doubles the CSV of the table reads back as.
 // JSON: one object of column arrays, {"speed_pu": [...], "branch": [...], "re": [...]}, in
 // column order; doubles in the same shortest form, with ".0" added where it would otherwise read
 // as an integer (1.0, -0.0).
@@ -29,9 +35,10 @@
 
 namespace obstab::io {
 
-enum class Format { Csv, Json };
+enum class Format { Csv, Json, Npy, Mat };
 
-// "csv" -> Csv, "json" -> Json; anything else throws InputError("--format = xml: must be csv or json").
+// "csv", "json", "npy", "mat"; anything else throws InputError("--format = xml: must be csv, json,
+// npy or mat").
 Format parse_format(const std::string& text);
 const char* to_string(Format format);
 
@@ -109,9 +116,9 @@ class Table : public RowSink {
 std::string to_csv(const Table& table);
 std::string to_json(const Table& table);
 std::string format_table(const Table& table, Format format);
-// The same text written to out in chunks of about 1 MB (the text is never held whole). The
-// non-finite check runs before the first byte is written, so a refused table writes nothing,
-// also to a pipe. The caller commits out.
+// The table in any format written to out; CSV and JSON in chunks of about 1 MB (the text is
+// never held whole). The non-finite check runs before the first byte is written, so a refused
+// table writes nothing, also to a pipe. The caller commits out.
 void write_table(const Table& table, Format format, OutputFile& out);
 
 // A table written while its rows are produced:
@@ -125,7 +132,8 @@ void write_table(const Table& table, Format format, OutputFile& out);
 // CSV: every row is formatted at once into a chunk of about 1 MB that goes to the output when it
 // fills, so the memory does not grow with the number of rows; a non-finite value in a strict
 // column throws NonFiniteError at its row. JSON (column arrays): the rows' values are kept (8
-// bytes a number, not their text) and written by finish(), checked before the first byte.
+// bytes a number, not their text) and written by finish(), checked before the first byte; so are
+// the binary formats (npy, mat).
 // Without finish() (an exception, an interrupt) a regular file is neither created nor replaced;
 // standard output, a pipe or a device may already have received the first chunks of a CSV table
 // of more than one chunk.
