@@ -264,6 +264,9 @@ void register_im_commands(Cli& cli) {
             t.add_column("phase_crossover_w", std::vector<double>(n, a.margins.phase_crossover_w), true);
             t.add_column("phase_margin_deg", std::vector<double>(n, a.margins.phase_margin_deg), true);
             t.add_column("gain_crossover_w", std::vector<double>(n, a.margins.gain_crossover_w), true);
+            // the closed-loop verdict from the poles: a normal-looking margin with an unstable
+            // closed loop (an unstable open loop) shows as 0
+            t.add_column("closed_loop_stable", std::vector<std::int64_t>(n, a.closed_loop_stable ? 1 : 0));
             ctx.write(t);
           }
         });
