@@ -43,6 +43,9 @@ endif()
 if(OBSTAB_BUILD_TESTS AND NOT OBSTAB_BUILD_CLI)
   message(FATAL_ERROR "OBSTAB_BUILD_TESTS=ON needs OBSTAB_BUILD_CLI=ON (the end-to-end tests run the obstab program)")
 endif()
+# libmatio (Debian libmatio-dev) for --format mat (io).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED matio)
 
 # The warnings of every target of this project (the libraries take the flags directly: a
 # link-only dependency on an INTERFACE target would end up in their export sets).
@@ -133,7 +136,7 @@ endforeach()
 
 obstab_add_layer(core SOURCES ${PROJECT_SOURCE_DIR}/src/version.cpp
                  PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
-obstab_add_layer(io NO_PCH PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
+obstab_add_layer(io NO_PCH PRIVATE fmt::fmt tomlplusplus::tomlplusplus ${MATIO_LINK_LIBRARIES})
 # nlohmann_json is header-only: its headers for io's sources, nothing to link or export.
 target_include_directories(obstab_io SYSTEM PRIVATE
                            $<TARGET_PROPERTY:nlohmann_json::nlohmann_json,INTERFACE_INCLUDE_DIRECTORIES>)

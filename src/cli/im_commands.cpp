@@ -182,20 +182,21 @@ void register_im_commands(Cli& cli) {
           const auto speeds = range.grid(o->points, SpeedUnit::rpm, c);
           const auto speeds_pu = range.grid(o->points, SpeedUnit::pu, c);
           const im::ObserverPoleLoci loci = im::observer_pole_loci(motor, obs, speeds);
-          io::Table t;
-          t.add_double_column("speed_rpm").add_string_column("kind").add_int_column("branch");
-          t.add_double_column("re").add_double_column("im");
-          t.add_double_column("zeta").add_double_column("wn_rad_s").add_double_column("speed_pu");
+          io::Table columns;
+          columns.add_double_column("speed_rpm").add_string_column("kind").add_int_column("branch");
+          columns.add_double_column("re").add_double_column("im");
+          columns.add_double_column("zeta").add_double_column("wn_rad_s").add_double_column("speed_pu");
+          const std::unique_ptr<io::TableWriter> out = ctx.stream(columns);
           auto add = [&](std::size_t i, const char* kind, Eigen::Index b, cd p) {
             const Damping d = pole_damping(p);
-            t.add_row({speeds[i], kind, static_cast<long>(b), p.real(), p.imag(), d.zeta, d.wn, speeds_pu[i]});
+            out->add_row({speeds[i], kind, static_cast<long>(b), p.real(), p.imag(), d.zeta, d.wn, speeds_pu[i]});
           };
           for (std::size_t i = 0; i < speeds.size(); ++i) {
             const auto row = static_cast<Eigen::Index>(i);
             for (Eigen::Index b = 0; b < loci.motor.cols(); ++b) add(i, "motor", b, loci.motor(row, b));
             for (Eigen::Index b = 0; b < loci.observer.cols(); ++b) add(i, "observer", b, loci.observer(row, b));
           }
-          ctx.write(t);
+          out->finish();
         });
     add_method_options(cmd, o->m);
     add_speed_range_options(cmd, o->speeds);
@@ -263,6 +264,9 @@ void register_im_commands(Cli& cli) {
             t.add_column("phase_crossover_w", std::vector<double>(n, a.margins.phase_crossover_w), true);
             t.add_column("phase_margin_deg", std::vector<double>(n, a.margins.phase_margin_deg), true);
             t.add_column("gain_crossover_w", std::vector<double>(n, a.margins.gain_crossover_w), true);
+            // the closed-loop verdict from the poles: a normal-looking margin with an unstable
+            // closed loop (an unstable open loop) shows as 0
+            t.add_column("closed_loop_stable", std::vector<std::int64_t>(n, a.closed_loop_stable ? 1 : 0));
             ctx.write(t);
           }
         });
@@ -344,25 +348,30 @@ void register_im_commands(Cli& cli) {
           io::Table t;
           t.add_double_column("speed_rpm").add_double_column("slip").add_double_column("omega_e");
           t.add_double_column("max_real_part").add_int_column("stable").add_int_column("critical_condition");
-          for (std::size_t i = 0; i < map.p1.size(); ++i) {
-            const double w_r = motor.rpm_to_electrical(map.p1[i]);
-            for (std::size_t j = 0; j < map.p2.size(); ++j) {
-              const std::size_t k = i * map.p2.size() + j;
-              t.add_row({map.p1[i], map.p2[j], w_r + map.p2[j],
-                         map.max_real_part(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)),
-                         map.verdict[k] == core::Verdict::stable ? 1 : 0, cc.holds[k] ? 1 : 0});
+          const auto rows = [&](io::RowSink& sink) {
+            for (std::size_t i = 0; i < map.p1.size(); ++i) {
+              const double w_r = motor.rpm_to_electrical(map.p1[i]);
+              for (std::size_t j = 0; j < map.p2.size(); ++j) {
+                const std::size_t k = i * map.p2.size() + j;
+                sink.add_row({map.p1[i], map.p2[j], w_r + map.p2[j],
+                              map.max_real_part(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)),
+                              map.verdict[k] == core::Verdict::stable ? 1 : 0, cc.holds[k] ? 1 : 0});
+              }
             }
-          }
+          };
           ctx.progress() << "im map: " << unstable_points << " of " << total_points
                          << " points unstable; agreement with (13): " << cc.agreement << "\n";
-          if (ctx.format() == io::Format::Json) {
+          if (ctx.format() != io::Format::Json) {
+            const std::unique_ptr<io::TableWriter> out = ctx.stream(t);
+            rows(*out);
+            out->finish();
+          } else {
+            rows(t);
             Json doc = obstab::cli::to_json(t);
             doc["summary"] = Json{{"unstable_points", unstable_points},
                                   {"total_points", total_points},
                                   {"critical_condition_agreement", cc.agreement}};
             ctx.write(doc);
-          } else {
-            ctx.write(t);
           }
         });
     add_method_options(cmd, o->m);

@@ -127,8 +127,7 @@ std::vector<double> linspace(double lo, double hi, int n) {
     v[0] = lo;
     return v;
   }
-  const double step = (hi - lo) / (n - 1);  // the points of numpy.linspace(lo, hi, n)
-  for (int i = 0; i < n; ++i) v[static_cast<std::size_t>(i)] = static_cast<double>(i) * step + lo;
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = linspace_point(lo, hi, v.size(), i);
   v.back() = hi;  // exact end point
   return v;
 }

@@ -13,6 +13,7 @@
 
 #include "core/parallel_for.hpp"
 #include "obstab/core/routh_hurwitz.hpp"
+#include "obstab/core/frequency_response.hpp"
 #include "obstab/core/scan.hpp"
 #include "obstab/core/stability.hpp"
 #include "obstab/error.hpp"
@@ -26,12 +27,7 @@ struct VerdictRun {
   std::size_t first, last;  ///< grid indices, inclusive
 };
 
-/// Grid point i of linspace(lo, hi, n) (identical to core::linspace).
-inline double linspace_point(double lo, double hi, std::size_t n, std::size_t i) {
-  if (n == 1) return lo;
-  if (i + 1 == n) return hi;
-  return static_cast<double>(i) * ((hi - lo) / static_cast<double>(n - 1)) + lo;
-}
+using core::linspace_point;  // obstab/core/frequency_response.hpp
 
 /// true when verdict_at(p0, p1) gives the verdicts of two points at once (as stability_verdict_pair;
 /// the scan then hands out neighbouring grid points in pairs).

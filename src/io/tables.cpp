@@ -2,13 +2,16 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <iterator>
 #include <string_view>
 #include <utility>
 #include <nlohmann/json.hpp>
 
 #include "obstab/error.hpp"
+#include "binary_formats.hpp"
 #include "table_json.hpp"
 
 namespace obstab::io {
@@ -31,6 +34,21 @@ std::string csv_field(const std::string& s) {
   return out + "\"";
 }
 
+// A finite double in the shortest form that reads back exactly (fmt's "{}").
+void append_double(std::string& out, double value) {
+  char number[32];
+  const auto r = fmt::format_to_n(number, sizeof number, "{}", value);
+  out.append(number, r.size);
+}
+
+// The same in JSON, where a number without '.' or an exponent would read back as an integer:
+// "1" becomes "1.0".
+void append_json_double(std::string& out, double value) {
+  const std::size_t start = out.size();
+  append_double(out, value);
+  if (out.find_first_of(".e", start) == std::string::npos) out += ".0";
+}
+
 [[noreturn]] void throw_non_finite(const Table::Column& column, std::size_t row, double value) {
   throw NonFiniteError(fmt::format(
       "refusing to write a non-finite value ({}) in column '{}', row {} (rows count from 0)",
@@ -47,10 +65,20 @@ void check_consistent(const Table& table) {
 Format parse_format(const std::string& text) {
   if (text == "csv") return Format::Csv;
   if (text == "json") return Format::Json;
-  throw FieldError("io::parse_format::text", text, "must be csv or json");
+  if (text == "npy") return Format::Npy;
+  if (text == "mat") return Format::Mat;
+  throw FieldError("io::parse_format::text", text, "must be csv, json, npy or mat");
 }
 
-const char* to_string(Format format) { return format == Format::Csv ? "csv" : "json"; }
+const char* to_string(Format format) {
+  switch (format) {
+    case Format::Csv: return "csv";
+    case Format::Json: return "json";
+    case Format::Npy: return "npy";
+    case Format::Mat: return "mat";
+  }
+  return "csv";
+}
 
 Table& Table::add(Column column) {
   if (column.name.empty()) throw std::logic_error("obstab::io::Table: empty column name");
@@ -82,15 +110,13 @@ Table& Table::add_column(const std::string& name, std::vector<std::string> value
   return add({name, std::move(values), false});
 }
 
-void Table::add_row(std::initializer_list<Cell> cells) { add_row(std::vector<Cell>(cells)); }
-
-void Table::add_row(const std::vector<Cell>& cells) {
-  if (cells.size() != columns_.size()) {
+void Table::add_row(const Cell* cells, std::size_t count) {
+  if (count != columns_.size()) {
     throw std::logic_error(fmt::format("obstab::io::Table: row of {} cells for {} columns",
-                                       cells.size(), columns_.size()));
+                                       count, columns_.size()));
   }
   // Check every cell first so that a bad row leaves the table unchanged.
-  for (std::size_t i = 0; i < cells.size(); ++i) {
+  for (std::size_t i = 0; i < count; ++i) {
     const auto& v = cells[i].value();
     const bool ok = std::visit(
         Overload{[&v](const std::vector<double>&) { return !std::holds_alternative<std::string>(v); },
@@ -102,7 +128,7 @@ void Table::add_row(const std::vector<Cell>& cells) {
                              columns_[i].name + "'");
     }
   }
-  for (std::size_t i = 0; i < cells.size(); ++i) {
+  for (std::size_t i = 0; i < count; ++i) {
     const auto& v = cells[i].value();
     std::visit(Overload{[&v](std::vector<double>& d) {
                           d.push_back(std::holds_alternative<double>(v)
@@ -162,6 +188,14 @@ class ChunkWriter {
     buffer_.append(s.data(), s.size());
     maybe_flush();
   }
+  void put_double(double v) {
+    append_double(buffer_, v);
+    maybe_flush();
+  }
+  void put_json_double(double v) {
+    append_json_double(buffer_, v);
+    maybe_flush();
+  }
   template <class... Args>
   void put_format(fmt::format_string<Args...> f, Args&&... args) {
     fmt::format_to(std::back_inserter(buffer_), f, std::forward<Args>(args)...);
@@ -197,7 +231,7 @@ void format_csv(const Table& table, Sink& sink) {
     for (std::size_t j = 0; j < cols.size(); ++j) {
       if (j) w.put(',');
       std::visit(Overload{[&](const std::vector<double>& d) {
-                            if (std::isfinite(d[i])) w.put_format("{:.17g}", d[i]);  // else: empty field
+                            if (std::isfinite(d[i])) w.put_double(d[i]);  // else: empty field
                           },
                           [&](const std::vector<std::int64_t>& d) { w.put_format("{}", d[i]); },
                           [&](const std::vector<std::string>& d) { w.put(csv_field(d[i])); }},
@@ -208,14 +242,13 @@ void format_csv(const Table& table, Sink& sink) {
   w.flush();
 }
 
-// The JSON of table_to_json(table).dump() + "\n", byte for byte, without building the document:
-// doubles through nlohmann's own shortest round-trip formatting, strings through its escaping.
+// The JSON of dump_json(table_to_json(table)), byte for byte, without building the document:
+// doubles as append_json_double, strings through nlohmann's escaping.
 template <class Sink>
 void format_json(const Table& table, Sink& sink) {
   check_consistent(table);
   check_strict_columns(table);
   ChunkWriter<Sink> w(sink);
-  char number[64];
   w.put('{');
   bool first_column = true;
   for (const Table::Column& c : table.data()) {
@@ -229,8 +262,7 @@ void format_json(const Table& table, Sink& sink) {
                             if (!std::isfinite(d[i])) {
                               w.put("null");
                             } else {
-                              char* end = nlohmann::detail::to_chars(number, number + sizeof number, d[i]);
-                              w.put(std::string_view(number, static_cast<std::size_t>(end - number)));
+                              w.put_json_double(d[i]);
                             }
                           }
                         },
@@ -273,11 +305,148 @@ std::string to_csv(const Table& table) {
 
 void write_table(const Table& table, Format format, OutputFile& out) {
   OutputSink sink{out};
-  if (format == Format::Csv) {
-    format_csv(table, sink);
-  } else {
-    format_json(table, sink);
+  switch (format) {
+    case Format::Csv:
+      format_csv(table, sink);
+      return;
+    case Format::Json:
+      format_json(table, sink);
+      return;
+    case Format::Npy:
+    case Format::Mat: {
+      check_consistent(table);
+      check_strict_columns(table);
+      // A missing value of a nullable column (NaN or +-Inf, an empty CSV field) is NaN.
+      const auto missing_inf = [](const Table::Column& c) {
+        const auto* d = std::get_if<std::vector<double>>(&c.data);
+        return c.nullable && d && std::any_of(d->begin(), d->end(), [](double v) { return std::isinf(v); });
+      };
+      const bool copy = std::any_of(table.data().begin(), table.data().end(), missing_inf);
+      Table nan_table;
+      if (copy) {
+        for (const Table::Column& c : table.data()) {
+          std::visit(Overload{[&](const std::vector<double>& d) {
+                                std::vector<double> v = d;
+                                if (c.nullable)
+                                  for (double& x : v)
+                                    if (std::isinf(x)) x = std::numeric_limits<double>::quiet_NaN();
+                                nan_table.add_column(c.name, std::move(v), c.nullable);
+                              },
+                              [&](const auto& d) { nan_table.add_column(c.name, d); }},
+                     c.data);
+        }
+      }
+      const Table& t = copy ? nan_table : table;
+      if (format == Format::Npy) {
+        detail::write_npy(t, out);
+      } else {
+        detail::write_mat(t, out);
+      }
+      return;
+    }
   }
+}
+
+// ---------------------------------------------------------------------------------- TableWriter
+
+namespace {
+constexpr std::size_t kWriterChunk = std::size_t{1} << 20;
+
+Table empty_like(const Table& columns) {
+  Table t;
+  for (const Table::Column& c : columns.data()) {
+    std::visit(Overload{[&](const std::vector<double>&) { t.add_double_column(c.name, c.nullable); },
+                        [&](const std::vector<std::int64_t>&) { t.add_int_column(c.name); },
+                        [&](const std::vector<std::string>&) { t.add_string_column(c.name); }},
+               c.data);
+  }
+  return t;
+}
+}  // namespace
+
+TableWriter::TableWriter(const Table& columns, Format format, const std::string& path)
+    : columns_(empty_like(columns)), format_(format), out_(path) {
+  if (format_ != Format::Csv) return;
+  chunk_.reserve(kWriterChunk + 4096);
+  const auto& cols = columns_.data();
+  for (std::size_t j = 0; j < cols.size(); ++j) {
+    if (j) chunk_ += ',';
+    chunk_ += csv_field(cols[j].name);
+  }
+  chunk_ += '\n';
+}
+
+TableWriter::~TableWriter() = default;
+
+void TableWriter::flush_chunk() {
+  if (!chunk_.empty()) out_.write(chunk_);
+  chunk_.clear();
+}
+
+void TableWriter::add_row(const Cell* cells, std::size_t count) {
+  if (format_ == Format::Csv) {
+    put_csv_row(cells, count);
+  } else {
+    columns_.add_row(cells, count);
+  }
+  ++rows_;
+}
+
+void TableWriter::put_csv_row(const Cell* cells, std::size_t count) {
+  const auto& cols = columns_.data();
+  if (count != cols.size()) {
+    throw std::logic_error(fmt::format("obstab::io::TableWriter: row of {} cells for {} columns", count,
+                                       cols.size()));
+  }
+  const std::size_t start = chunk_.size();
+  char number[64];
+  for (std::size_t j = 0; j < count; ++j) {
+    if (j) chunk_ += ',';
+    const auto& v = cells[j].value();
+    const Table::Column& c = cols[j];
+    const bool ok = std::visit(
+        Overload{[&](const std::vector<double>&) {
+                   if (std::holds_alternative<std::string>(v)) return false;
+                   const double d = std::holds_alternative<double>(v) ? std::get<double>(v)
+                                                                       : static_cast<double>(std::get<std::int64_t>(v));
+                   if (std::isfinite(d)) {
+                     append_double(chunk_, d);
+                   } else if (!c.nullable) {
+                     chunk_.resize(start);
+                     throw_non_finite(c, rows_, d);
+                   }  // else: empty field
+                   return true;
+                 },
+                 [&](const std::vector<std::int64_t>&) {
+                   const auto* i = std::get_if<std::int64_t>(&v);
+                   if (!i) return false;
+                   const auto r = fmt::format_to_n(number, sizeof number, "{}", *i);
+                   chunk_.append(number, r.size);
+                   return true;
+                 },
+                 [&](const std::vector<std::string>&) {
+                   const auto* t = std::get_if<std::string>(&v);
+                   if (!t) return false;
+                   chunk_ += csv_field(*t);
+                   return true;
+                 }},
+        c.data);
+    if (!ok) {
+      chunk_.resize(start);
+      throw std::logic_error("obstab::io::TableWriter: cell of the wrong type for column '" + c.name + "'");
+    }
+  }
+  chunk_ += '\n';
+  if (chunk_.size() >= kWriterChunk) flush_chunk();
+}
+
+void TableWriter::finish() {
+  if (format_ == Format::Csv) {
+    flush_chunk();
+  } else {
+    write_table(columns_, format_, out_);
+  }
+  out_.commit();
 }
 
 namespace detail {
@@ -330,13 +499,55 @@ void check_finite_impl(const J& j, const std::string& where) {
 void check_json_finite(const Json& j, const std::string& where) { check_finite_impl(j, where); }
 void check_json_finite(const nlohmann::json& j, const std::string& where) { check_finite_impl(j, where); }
 
+namespace {
+// nlohmann's compact dump(), with the doubles as append_json_double.
+template <class J>
+void dump_compact(const J& j, std::string& out) {
+  using Type = nlohmann::json::value_t;
+  switch (j.type()) {
+    case Type::object: {
+      out += '{';
+      bool first = true;
+      for (auto it = j.begin(); it != j.end(); ++it) {
+        if (!first) out += ',';
+        first = false;
+        out += nlohmann::json(it.key()).dump();
+        out += ':';
+        dump_compact(it.value(), out);
+      }
+      out += '}';
+      return;
+    }
+    case Type::array: {
+      out += '[';
+      for (std::size_t i = 0; i < j.size(); ++i) {
+        if (i) out += ',';
+        dump_compact(j[i], out);
+      }
+      out += ']';
+      return;
+    }
+    case Type::number_float:
+      append_json_double(out, j.template get<double>());
+      return;
+    default:  // strings, integers, booleans, null: as nlohmann writes them
+      out += j.dump();
+      return;
+  }
+}
+}  // namespace
+
 std::string dump_json(const Json& j) {
   check_json_finite(j, "");
-  return j.dump() + "\n";
+  std::string out;
+  dump_compact(j, out);
+  return out + "\n";
 }
 std::string dump_json(const nlohmann::json& j) {
   check_json_finite(j, "");
-  return j.dump() + "\n";
+  std::string out;
+  dump_compact(j, out);
+  return out + "\n";
 }
 }  // namespace detail
 

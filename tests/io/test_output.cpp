@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -282,10 +283,71 @@ TEST_CASE("output: creating the temporary leaves the signal mask as it was", "[i
   CHECK(dir.entries() == 0);
 }
 
-TEST_CASE("output: streamed CSV and JSON equal the printf / JSON-document references, across chunks",
+namespace {
+
+// The shortest decimal that reads back as x, laid out as the documented format (fmt's "{}"):
+// the fewest significant digits p for which "%.{p-1}e" reads back exactly; written in fixed
+// notation when the decimal exponent E is in [-4, 16), otherwise as d[.ddd]e+XX / e-XX.
+std::string shortest_reference(double x) {
+  char buffer[64];
+  int p = 1;
+  for (; p <= 17; ++p) {
+    std::snprintf(buffer, sizeof buffer, "%.*e", p - 1, x);
+    if (std::strtod(buffer, nullptr) == x) break;
+  }
+  std::string text(buffer);
+  const bool negative = text[0] == '-';
+  if (negative) text.erase(0, 1);
+  const auto e = text.find('e');
+  const int exponent = std::stoi(text.substr(e + 1));
+  std::string digits = text.substr(0, e);
+  digits.erase(std::remove(digits.begin(), digits.end(), '.'), digits.end());
+  while (digits.size() > 1 && digits.back() == '0') digits.pop_back();  // "%.0e" of 0 is "0e+00"
+  const int n = static_cast<int>(digits.size());
+  std::string out;
+  if (exponent >= -4 && exponent < 16) {
+    if (exponent >= n - 1) {
+      out = digits + std::string(static_cast<std::size_t>(exponent - n + 1), '0');
+    } else if (exponent >= 0) {
+      out = digits.substr(0, static_cast<std::size_t>(exponent + 1)) + "." + digits.substr(static_cast<std::size_t>(exponent + 1));
+    } else {
+      out = "0." + std::string(static_cast<std::size_t>(-exponent - 1), '0') + digits;
+    }
+  } else {
+    out = digits.substr(0, 1) + (n > 1 ? "." + digits.substr(1) : std::string()) + "e" + (exponent < 0 ? "-" : "+") +
+          (std::abs(exponent) < 10 ? "0" : "") + std::to_string(std::abs(exponent));
+  }
+  return (negative ? "-" : "") + out;
+}
+
+std::string json_reference(double x) {
+  std::string s = shortest_reference(x);
+  if (s.find_first_of(".e") == std::string::npos) s += ".0";
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("output: doubles are the shortest text that reads back exactly", "[io][output][tables]") {
+  // Hand-checked: 0.1 is the double 0.1000000000000000055511151231257827; one digit reads it back.
+  CHECK(shortest_reference(0.1) == "0.1");
+  CHECK(shortest_reference(1e-5) == "1e-05");
+  CHECK(shortest_reference(123456789012345678.0) == "1.2345678901234568e+17");
+  CHECK(shortest_reference(1e15) == "1000000000000000");
+  CHECK(shortest_reference(-0.0) == "-0");
+  CHECK(shortest_reference(5e-324) == "5e-324");
+  Table t;
+  t.add_column("x", std::vector<double>{0.1, 1e-5, 123456789012345678.0, 1e15, -0.0, 1.0, 1.0 / 3.0});
+  CHECK(obstab::io::to_csv(t) == "x\n0.1\n1e-05\n1.2345678901234568e+17\n1000000000000000\n-0\n1\n0.3333333333333333\n");
+  CHECK(obstab::io::to_json(t) ==
+        "{\"x\":[0.1,1e-05,1.2345678901234568e+17,1000000000000000.0,-0.0,1.0,0.3333333333333333]}\n");
+}
+
+TEST_CASE("output: streamed CSV and JSON equal the shortest-form references, across chunks",
           "[io][output][tables]") {
-  // Reference paths independent of the chunked formatter: snprintf("%.17g") for CSV, an
-  // nlohmann::ordered_json document dumped whole for JSON.
+  // Reference paths independent of the chunked formatter: shortest_reference (printf digits and
+  // the documented layout) for the doubles, the JSON text assembled here with nlohmann's string
+  // escaping.
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> mantissa(-1.0, 1.0);
   std::uniform_int_distribution<int> exponent(-310, 308);
@@ -306,34 +368,26 @@ TEST_CASE("output: streamed CSV and JSON equal the printf / JSON-document refere
   t.add_column("x", x).add_column("y", y, /*nullable=*/true).add_column("k", k).add_column("s", s);
 
   std::string csv = "x,y,k,s\n";
-  nlohmann::ordered_json doc = nlohmann::ordered_json::object();
-  doc["x"] = nlohmann::ordered_json::array();
-  doc["y"] = nlohmann::ordered_json::array();
-  doc["k"] = nlohmann::ordered_json::array();
-  doc["s"] = nlohmann::ordered_json::array();
-  char buffer[64];
+  std::string jx, jy, jk, js;
   for (std::size_t i = 0; i < n; ++i) {
-    std::snprintf(buffer, sizeof buffer, "%.17g", x[i]);
-    csv += buffer;
+    csv += shortest_reference(x[i]);
     csv += ',';
-    if (std::isfinite(y[i])) {
-      std::snprintf(buffer, sizeof buffer, "%.17g", y[i]);
-      csv += buffer;
-    }
+    if (std::isfinite(y[i])) csv += shortest_reference(y[i]);
     csv += "," + std::to_string(k[i]) + ",";
     csv += i % 5 == 0 ? "\"a,\"\"b\"\"\"" : s[i];
     csv += '\n';
-    doc["x"].push_back(x[i]);
-    if (std::isfinite(y[i])) {
-      doc["y"].push_back(y[i]);
-    } else {
-      doc["y"].push_back(nullptr);
-    }
-    doc["k"].push_back(k[i]);
-    doc["s"].push_back(s[i]);
+    const char* sep = i ? "," : "";
+    jx += sep + json_reference(x[i]);
+    jy += sep + (std::isfinite(y[i]) ? json_reference(y[i]) : std::string("null"));
+    jk += sep + std::to_string(k[i]);
+    js += sep + nlohmann::json(s[i]).dump();
   }
+  const std::string json = "{\"x\":[" + jx + "],\"y\":[" + jy + "],\"k\":[" + jk + "],\"s\":[" + js + "]}\n";
   CHECK(obstab::io::to_csv(t) == csv);
-  CHECK(obstab::io::to_json(t) == doc.dump() + "\n");
+  CHECK(obstab::io::to_json(t) == json);
+  // and every JSON double reads back as itself
+  const auto parsed = nlohmann::json::parse(json);
+  for (std::size_t i = 0; i < n; ++i) REQUIRE(parsed["x"][i].get<double>() == x[i]);
 
   TempDir dir("obstab_test_output_tables");
   for (const Format f : {Format::Csv, Format::Json}) {
@@ -341,7 +395,7 @@ TEST_CASE("output: streamed CSV and JSON equal the printf / JSON-document refere
     OutputFile out(path.string());
     obstab::io::write_table(t, f, out);
     out.commit();
-    CHECK(slurp(path) == (f == Format::Csv ? csv : doc.dump() + "\n"));
+    CHECK(slurp(path) == (f == Format::Csv ? csv : json));
   }
 
   // A strict column with a NaN: refused before the first byte, also on a pipe.
@@ -357,4 +411,58 @@ TEST_CASE("output: streamed CSV and JSON equal the printf / JSON-document refere
   char c = 0;
   CHECK(::read(fds[0], &c, 1) == 0);  // nothing reached the reader
   ::close(fds[0]);
+}
+
+TEST_CASE("output: a TableWriter fed row by row writes the table's CSV and JSON, across chunks",
+          "[io][output][tables]") {
+  // Two paths: the same rows into a whole Table (to_csv / to_json) and one by one into a
+  // TableWriter, whose CSV goes out in 1 MB chunks while the rows arrive.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> mantissa(-1.0, 1.0);
+  std::uniform_int_distribution<int> exponent(-300, 300);
+  Table columns;
+  columns.add_double_column("x").add_double_column("y", /*nullable=*/true).add_int_column("k").add_string_column("s");
+  Table whole = columns;
+  TempDir dir("obstab_test_table_writer");
+  const fs::path csv = dir.path / "t.csv", json = dir.path / "t.json";
+  obstab::io::TableWriter wc(columns, Format::Csv, csv.string()), wj(columns, Format::Json, json.string());
+  const std::size_t n = 50000;  // about 2.5 MB of CSV
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = mantissa(rng) * std::pow(10.0, exponent(rng));
+    const double y = i % 9 == 4 ? std::numeric_limits<double>::infinity() : static_cast<double>(i) / 7.0;
+    const long k = static_cast<long>(i) * 7919 - 100000;
+    const std::string s = i % 4 == 0 ? "a,\"b\"" : "plain";
+    whole.add_row({x, y, k, s});
+    wc.add_row({x, y, k, s});
+    wj.add_row({x, y, k, s});
+    if (i == n / 2) {  // the first chunks are in the temporary; the target appears at finish()
+      CHECK_FALSE(fs::exists(csv));
+      std::uintmax_t written = 0;
+      for (const auto& e : fs::directory_iterator(dir.path))
+        if (e.path().filename().string().rfind(".t.csv.tmp.", 0) == 0) written = fs::file_size(e.path());
+      CHECK(written >= (std::size_t{1} << 20));
+    }
+  }
+  CHECK(wc.rows() == n);
+  wc.finish();
+  wj.finish();
+  CHECK(slurp(csv) == obstab::io::to_csv(whole));
+  CHECK(slurp(json) == obstab::io::to_json(whole));
+  CHECK(dir.entries() == 2);
+
+  // A strict column refuses a non-finite value at its row; the regular file is never created.
+  const fs::path bad = dir.path / "bad.csv";
+  {
+    obstab::io::TableWriter w(columns, Format::Csv, bad.string());
+    for (int i = 0; i < 30000; ++i) w.add_row({1.0 / 3.0 + i, 0.0, i, "row"});  // > 1 MB: chunks written
+    CHECK_THROWS_WITH(w.add_row({std::nan(""), 0.0, 1, "x"}),
+                      Catch::Matchers::Contains("column 'x', row 30000"));
+  }
+  CHECK_FALSE(fs::exists(bad));
+  CHECK(dir.entries() == 2);
+  // Wrong cells are programming errors.
+  obstab::io::TableWriter w(columns, Format::Csv, (dir.path / "w.csv").string());
+  CHECK_THROWS_AS(w.add_row({1.0, 2.0, 3}), std::logic_error);
+  CHECK_THROWS_AS(w.add_row({"text", 2.0, 3, "s"}), std::logic_error);
+  CHECK_THROWS_AS(w.add_row({1.0, 2.0, 3.5, "s"}), std::logic_error);
 }

@@ -13,6 +13,7 @@
 // Gaussian elimination with partial pivoting on the Hessenberg matrix (j w I - H) (O(n^2));
 // no inverse is ever formed. Backward stable: relative error ~ eps * cond(j w I - A).
 #include <complex>
+#include <cstddef>
 #include <functional>
 #include <vector>
 
@@ -24,6 +25,13 @@ namespace obstab::core {
 /// n points from lo to hi inclusive, equally spaced (n >= 1; n = 1 gives {lo}); finite ends. The
 /// points of numpy.linspace(lo, hi, n): i (hi - lo)/(n - 1) + lo, the last exactly hi.
 std::vector<double> linspace(double lo, double hi, int n);
+/// Point i of linspace(lo, hi, n), computed alone (a grid too long to hold: streamed sweeps and
+/// scans); equal to linspace(lo, hi, n)[i].
+inline double linspace_point(double lo, double hi, std::size_t n, std::size_t i) {
+  if (n == 1) return lo;
+  if (i + 1 == n) return hi;
+  return static_cast<double>(i) * ((hi - lo) / static_cast<double>(n - 1)) + lo;
+}
 /// n points from lo to hi inclusive, equally spaced in log w; lo, hi are the frequencies
 /// themselves (not exponents), both > 0 and finite; n >= 1 (n = 1 gives {lo}).
 std::vector<double> logspace(double lo, double hi, int n);
