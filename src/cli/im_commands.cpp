@@ -8,6 +8,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -328,6 +329,15 @@ void register_im_commands(Cli& cli) {
           const SpeedRange::Resolved range = resolve_speed_range(o->speeds, c, "--speed-points", o->speed_points);
           require_grid("--slip-min", o->slip_min, "--slip-max", o->slip_max, "--slip-points", o->slip_points);
           require_grid_product("--speed-points", o->speed_points, "--slip-points", o->slip_points);
+          // Slip frequencies beyond kMaxSpeedPu rated electrical frequencies: no drive runs there,
+          // and the model loses its precision (the verdicts would be rounding noise).
+          const double slip_limit = kMaxSpeedPu * motor.rated_omega_e();
+          for (const auto& [option, value] : {std::pair<const char*, double>{"--slip-min", o->slip_min},
+                                              std::pair<const char*, double>{"--slip-max", o->slip_max}})
+            if (!(std::abs(value) <= slip_limit))
+              throw InputError(fmt::format("{} = {}: must be within +-{} rad/s ({} times the rated electrical "
+                                           "frequency 2 pi f_N of this motor; beyond it the model loses its precision)",
+                                           option, format_value(value), format_value(slip_limit), kMaxSpeedPu));
           const im::ObserverOptions obs = observer_from(ctx, o->m);
           im::MapOptions grid;
           grid.speed_rpm_min = range.min.in(SpeedUnit::rpm, c);

@@ -171,5 +171,5 @@ TEST_CASE("npy and mat: strict columns refuse non-finite values before the first
   }
   CHECK(obstab::io::parse_format("npy") == Format::Npy);
   CHECK(obstab::io::parse_format("mat") == Format::Mat);
-  CHECK_THROWS_WITH(obstab::io::parse_format("xml"), Equals("--format = xml: must be csv, json, npy or mat"));
+  CHECK_THROWS_WITH(obstab::io::parse_format("xml"), Equals("io::parse_format::text = xml: must be csv, json, npy or mat"));
 }

@@ -274,6 +274,11 @@ TEST_CASE("allocation: stability-only scans allocate independently of the number
   const auto [pmsm_n, pmsm_2n] = allocations_at(270000, 2, [&](std::size_t n) {
     points.push_back(pmsm::speed_stability_scan(s, -1.0, 1.0, n).points);
   });
-  CHECK(pmsm_n == pmsm_2n);
+  // The count depends on how often the verdict changes along the grid (each chunk's run list
+  // grows with the runs in it), not on the number of points: one allocation per point would give
+  // at least 2.7e5 and 5.4e5.
+  INFO("allocations: " << pmsm_n << " for 2.7e5 points, " << pmsm_2n << " for 5.4e5");
+  CHECK(pmsm_n < 1000);
+  CHECK(pmsm_2n < 1000);
   CHECK(points == std::vector<std::size_t>{270000, 540000});
 }

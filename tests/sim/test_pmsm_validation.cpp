@@ -96,7 +96,7 @@ TEST_CASE("validation options are checked with the field named", "[sim][pmsm_val
   // A perturbation at the integrator's tolerance is refused (1e-308 used to step until the step
   // limit); the bounds themselves are accepted.
   o.size = 1e-308;
-  CHECK(o.validate() == "--size = 1e-308: must be in [1e-06, 0.1] (p.u.)");
+  CHECK(o.validate() == "sim::PmsmValidationOptions::size = 1e-308: must be in [1e-06, 0.1] (p.u.)");
   o.size = 9.9e-7;
   CHECK(!o.validate().empty());
   o.size = 1e-6;

@@ -107,7 +107,7 @@ struct MapOptions {
 // core::linspace(speed_rpm_min, speed_rpm_max, speed_points)) x p2 = slip (electrical rad/s,
 // core::linspace(slip_min, slip_max, slip_points)), with the verdicts of
 // closed_loop_spectrum_verdict (stable iff closed_loop_verdict(...).stable; a marginal point is not
-// stable), grid.threads threads over speed rows (core::detail::parallel_for).
+// stable), grid.threads threads over speed rows.
 core::StabilityMap stability_map(const MotorParameters& motor, const ObserverOptions& observer,
                                  const SpeedLoopOptions& speed, double rotor_flux, const MapOptions& grid);
 
