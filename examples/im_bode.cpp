@@ -28,28 +28,29 @@ int main() {
   im::MotorParameters motor = im::MotorParameters::from_transient_inductance(
       /*R_s=*/0.75, /*R_r=*/0.55, /*L_m=*/0.150, /*L_sigma=*/0.012);
   motor.poles = 4;
-  motor.f_N = 50.0;         // Hz
-  motor.U_N = 400.0;        // V, rms line-to-line
-  motor.I_N = 15.0;         // A, rms
-  motor.rated_rpm = 1450.0; // r/min
-  motor.P_N = 7500.0;       // W
+  motor.f_N = 50.0;          // Hz
+  motor.U_N = 400.0;         // V, rms line-to-line
+  motor.I_N = 15.0;          // A, rms
+  motor.rated_rpm = 1450.0;  // r/min
+  motor.P_N = 7500.0;        // W
   if (const std::string why = motor.validate(); !why.empty()) {
     std::fprintf(stderr, "bad motor: %s\n", why.c_str());
     return 1;
   }
   const double rotor_flux = im::rated_rotor_flux(motor);  // Vs, rated voltage at the rated point
-  std::printf("motor: L_s = L_r = %.2f mH, sigma = %.4f, tau_r = %.4f s, rated slip %.2f rad/s, flux %.3f Vs\n",
-              motor.L_s * 1e3, motor.sigma(), motor.tau_r(), motor.rated_slip(), rotor_flux);
+  std::printf(
+      "motor: L_s = L_r = %.2f mH, sigma = %.4f, tau_r = %.4f s, rated slip %.2f rad/s, flux %.3f Vs\n",
+      motor.L_s * 1e3, motor.sigma(), motor.tau_r(), motor.rated_slip(), rotor_flux);
 
   // ---- the two gain designs (include/obstab/im/observer_gains.hpp) -----------------------------
   im::ObserverOptions conventional;
   conventional.method = im::ObserverMethod::conventional;
-  conventional.k = 1.3;             // observer poles = 1.3 x motor poles (the paper's experiments)
+  conventional.k = 1.3;  // observer poles = 1.3 x motor poles (the paper's experiments)
   im::ObserverOptions proposed;
   proposed.method = im::ObserverMethod::proposed;
-  proposed.zeta = 1.0;              // quadruple real pole at -w_n
-  proposed.wn_min = 31.4;           // rad/s: w_n = max(|omega_r_est|, wn_min), about 2 pi 5 Hz
-  const im::SpeedLoopOptions pi;    // speed adaptation PI (8): K_P = 5, K_I = 6000 (paper)
+  proposed.zeta = 1.0;            // quadruple real pole at -w_n
+  proposed.wn_min = 31.4;         // rad/s: w_n = max(|omega_r_est|, wn_min), about 2 pi 5 Hz
+  const im::SpeedLoopOptions pi;  // speed adaptation PI (8): K_P = 5, K_I = 6000 (paper)
 
   // ---- 2. Bode data of G'22 at a few speeds, zero slip ----------------------------------------
   const std::vector<double> speeds_rpm = {100.0, 500.0, 1450.0};
@@ -57,7 +58,8 @@ int main() {
   for (const im::ObserverOptions* o : {&conventional, &proposed}) {
     const std::vector<im::BodeCurve> curves =
         im::bode_G22_speeds(motor, *o, speeds_rpm, /*omega_slip=*/0.0, rotor_flux, w);
-    std::printf("\nG'22(jw), %s gains: magnitude (dB) / phase (deg)\n       w (rad/s)", im::to_string(o->method).c_str());
+    std::printf("\nG'22(jw), %s gains: magnitude (dB) / phase (deg)\n       w (rad/s)",
+                im::to_string(o->method).c_str());
     for (const im::BodeCurve& c : curves) std::printf("   %6.0f r/min     ", c.speed_rpm);
     std::printf("\n");
     for (std::size_t i = 0; i < w.size(); i += 10) {
@@ -102,7 +104,8 @@ int main() {
   // Read the verdict from the closed-loop poles, not from the phase margin alone: L(s) has a pole at
   // s = 0 whose residue changes sign where (13) fails, so the Nyquist curve encircles -1 through its
   // arc at w -> 0 while the margin at the gain crossover still looks normal (conventional, regen).
-  std::printf("\nspeed loop (10): point, gains, PM (deg) at w_gc (rad/s), GM (dB), largest closed-loop Re (1/s)\n");
+  std::printf(
+      "\nspeed loop (10): point, gains, PM (deg) at w_gc (rad/s), GM (dB), largest closed-loop Re (1/s)\n");
   for (const Row& row : rows) {
     double max_re = -INFINITY;
     for (const auto& p : row.a.closed_loop_poles) max_re = std::max(max_re, p.real());
@@ -135,7 +138,8 @@ int main() {
   // (9) two ways: the closed form and [G(s + j w_e) + G*(s - j w_e)]/2 from G of (7).
   {
     const double w_r = motor.rpm_to_electrical(500.0);
-    const im::TransferCoefficients t = im::transfer_coefficients(motor, w_r, im::observer_gains(motor, w_r, proposed));
+    const im::TransferCoefficients t =
+        im::transfer_coefficients(motor, w_r, im::observer_gains(motor, w_r, proposed));
     const im::RealRational g22 = im::transfer_G22(motor, t, w_r);
     const core::ComplexRational G = im::transfer_G(motor, t);
     for (double wi : w) {
@@ -146,7 +150,8 @@ int main() {
   // Condition (13) decides the speed loop: stable at the rated point for both designs, and at the
   // regenerating point unstable with conventional gains (0 < w_e < w_c), stable with proposed ones.
   expect(rows[0].a.closed_loop_stable, "conventional gains: speed loop stable at the rated point");
-  expect(!rows[1].a.closed_loop_stable, "conventional gains: speed loop unstable at 100 r/min, w_e = 0.3 w_r");
+  expect(!rows[1].a.closed_loop_stable,
+         "conventional gains: speed loop unstable at 100 r/min, w_e = 0.3 w_r");
   expect(rows[2].a.closed_loop_stable, "proposed gains: speed loop stable at the rated point");
   expect(rows[3].a.closed_loop_stable, "proposed gains: speed loop stable at 100 r/min, w_e = 0.3 w_r");
   expect(std::isfinite(rows[2].a.margins.phase_margin_deg) && rows[2].a.margins.phase_margin_deg > 0,

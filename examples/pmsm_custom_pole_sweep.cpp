@@ -25,24 +25,24 @@ int main() {
 
   // ---- the motor: every field is SI (see include/obstab/pmsm/motor.hpp) ----------------------
   pmsm::MotorParameters motor;
-  motor.R_s = 1.2;        // Ohm
-  motor.L_d = 12.0e-3;    // H
-  motor.L_q = 22.0e-3;    // H  (L_q / L_d = 1.83: more salient than Table I's 1.42)
-  motor.psi_pm = 0.25;    // Vs
+  motor.R_s = 1.2;      // Ohm
+  motor.L_d = 12.0e-3;  // H
+  motor.L_q = 22.0e-3;  // H  (L_q / L_d = 1.83: more salient than Table I's 1.42)
+  motor.psi_pm = 0.25;  // Vs
   motor.pole_pairs = 4;
-  motor.J = 0.004;        // kg m^2
-  motor.U_N = 400.0;      // V, rms line-to-line
-  motor.I_N = 6.0;        // A, rms
-  motor.f_N = 100.0;      // Hz -> omega_B = 628.3 rad/s electrical
-  motor.T_N = 9.0;        // N m (informative)
+  motor.J = 0.004;    // kg m^2
+  motor.U_N = 400.0;  // V, rms line-to-line
+  motor.I_N = 6.0;    // A, rms
+  motor.f_N = 100.0;  // Hz -> omega_B = 628.3 rad/s electrical
+  motor.T_N = 9.0;    // N m (informative)
 
   // ---- the observer tuning, in p.u. (include/obstab/pmsm/observer.hpp) ------------------------
-  pmsm::ObserverTuning tuning;    // Section V defaults, then our changes:
-  tuning.alpha_fo_pu = 0.4;       // slower speed adaptation (9) than the paper's 0.667 p.u.
-  tuning.k_psi_pu = 0.1;          // PM-flux adaptation gain k'_psi / (omega_B L_d) (35)
+  pmsm::ObserverTuning tuning;  // Section V defaults, then our changes:
+  tuning.alpha_fo_pu = 0.4;     // slower speed adaptation (9) than the paper's 0.667 p.u.
+  tuning.k_psi_pu = 0.1;        // PM-flux adaptation gain k'_psi / (omega_B L_d) (35)
   tuning.psi_schedule = pmsm::PsiSchedule::constant;  // as in Fig. 5(a)
 
-  pmsm::AnalysisSetup setup;      // motor + tuning + operating point on the MTPA locus
+  pmsm::AnalysisSetup setup;  // motor + tuning + operating point on the MTPA locus
   setup.motor = motor;
   setup.tuning = tuning;
   setup.current_pu = 1.0;         // nominal current
@@ -95,16 +95,18 @@ int main() {
   // open interval (-omega_Delta, omega_Delta): at +-omega_Delta alpha_i0 = k_R0 = 0 and (39)
   // loses two orders (two zero eigenvalues), which is marginal by construction.
   const core::StabilityReport r39 = pmsm::unstable_speed_intervals(low, -0.999 * wd, 0.999 * wd, 401);
-  std::printf("\n(39) on (-%.2f, %.2f) p.u.: %zu unstable, %zu marginal intervals, largest real part %.3g 1/s\n",
-              wd, wd, r39.unstable.size(), r39.marginal.size(), r39.max_real_part);
+  std::printf(
+      "\n(39) on (-%.2f, %.2f) p.u.: %zu unstable, %zu marginal intervals, largest real part %.3g 1/s\n", wd,
+      wd, r39.unstable.size(), r39.marginal.size(), r39.max_real_part);
 
   // ---- 4. speed x current map of (38) ---------------------------------------------------------
   const std::vector<double> map_speeds = core::linspace(0.0, 0.3, 31);
   const std::vector<double> currents = core::linspace(0.0, 1.5, 7);
   const core::StabilityMap map = pmsm::speed_current_map(setup, map_speeds, currents);
-  std::printf("\n(38) map speed 0..0.3 p.u. x current 0..1.5 p.u.: %zu stable, %zu marginal, %zu unstable points\n",
-              map.count(core::Verdict::stable), map.count(core::Verdict::marginal),
-              map.count(core::Verdict::unstable));
+  std::printf(
+      "\n(38) map speed 0..0.3 p.u. x current 0..1.5 p.u.: %zu stable, %zu marginal, %zu unstable points\n",
+      map.count(core::Verdict::stable), map.count(core::Verdict::marginal),
+      map.count(core::Verdict::unstable));
   std::printf("  lowest speed of the stable run up to 0.3 p.u., per current (p.u.):\n   ");
   for (std::size_t j = 0; j < currents.size(); ++j) {
     double lowest = NAN;
@@ -143,7 +145,8 @@ int main() {
     expect(std::abs(u.lo) < 0.2 && std::abs(u.hi) < 0.2, "(38) is unstable only below 0.2 p.u.");
   expect(r39.unstable.empty(), "(39) is stable on (-omega_Delta, omega_Delta)");
   expect(map.count(core::Verdict::unstable) + map.count(core::Verdict::marginal) +
-                 map.count(core::Verdict::stable) == map_speeds.size() * currents.size(),
+                 map.count(core::Verdict::stable) ==
+             map_speeds.size() * currents.size(),
          "every map point has a verdict");
   std::printf("\n%s\n", failures == 0 ? "all checks passed" : "SOME CHECKS FAILED");
   return failures == 0 ? 0 : 1;

@@ -16,7 +16,8 @@ namespace {
 double rms_after(const obstab::sim::TimeSeries& ts, const char* column, double t0) {
   double sum = 0;
   std::size_t n = 0;
-  for (std::size_t r = ts.row_at_time(t0); r < ts.rows(); ++r, ++n) sum += ts.at(r, column) * ts.at(r, column);
+  for (std::size_t r = ts.row_at_time(t0); r < ts.rows(); ++r, ++n)
+    sum += ts.at(r, column) * ts.at(r, column);
   return n ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
 }
 }  // namespace
@@ -51,10 +52,11 @@ int main() {
     const ImScenario scenario = im_scenario("steady-1800", options);
     const ImSimulationResult r = simulate_im_drive(options, scenario);
     rms[m] = rms_after(r.series, "current_error", 0.05);
-    std::printf("IM 1800 r/min, %s gains: RMS current estimation error after 0.05 s %.3g A (%s, %.0f "
-                "simulated s per wall s)\n",
-                obstab::im::to_string(methods[m]).c_str(), rms[m], r.message.c_str(),
-                r.simulated_seconds / r.wall_seconds);
+    std::printf(
+        "IM 1800 r/min, %s gains: RMS current estimation error after 0.05 s %.3g A (%s, %.0f "
+        "simulated s per wall s)\n",
+        obstab::im::to_string(methods[m]).c_str(), rms[m], r.message.c_str(),
+        r.simulated_seconds / r.wall_seconds);
   }
 
   // Paper 001: "close to the actual resistance in less than 1 s" after each event;

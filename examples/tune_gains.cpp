@@ -18,8 +18,8 @@ int main() {
   tuner.xtol_rel = 1e-4;
 
   // 1. PMSM flux loop on a 101-point speed grid (-1..1 p.u.), Table I motor, Section V gains.
-  const pmsm::MotorParameters motor;         // Table I
-  const pmsm::ObserverTuning paper_pmsm;     // Section V (the start point and the baseline)
+  const pmsm::MotorParameters motor;      // Table I
+  const pmsm::ObserverTuning paper_pmsm;  // Section V (the start point and the baseline)
   tune::PmsmTuningOptions flux;
   flux.speed_points = 101;
   const tune::PmsmTuningResult p = tune::tune_pmsm(motor, paper_pmsm, flux, tuner);
@@ -36,9 +36,10 @@ int main() {
   im_options.slip_points = 7;
   const tune::ImTuningResult q = tune::tune_im(paper_im, im_options, tuner);
   std::printf("IM proposed gains: %s\n", q.summary.BriefReport().c_str());
-  std::printf("  worst phase margin: paper %.2f deg, tuned %.2f deg (zeta = %.3f, wn_min = %.1f rad/s, "
-              "wn_factor = %.3f)\n",
-              q.baseline_objective, q.summary.objective, q.tuned.zeta, q.tuned.wn_min, q.tuned.wn_factor);
+  std::printf(
+      "  worst phase margin: paper %.2f deg, tuned %.2f deg (zeta = %.3f, wn_min = %.1f rad/s, "
+      "wn_factor = %.3f)\n",
+      q.baseline_objective, q.summary.objective, q.tuned.zeta, q.tuned.wn_min, q.tuned.wn_factor);
 
   // 3. A problem of your own: the gain k of s^2 + k s + 4 that puts its slowest root furthest left,
   //    within 0.5 <= k <= 10 (answer: k = 4, the double pole -2; minimised by default).
@@ -50,8 +51,8 @@ int main() {
     return core::spectral_abscissa(A);
   };
   const tune::Summary s = tune::solve(own, tuner);
-  std::printf("own problem: k = %.4f, spectral abscissa %.4f 1/s (%d evaluations)\n", s.params.at("k"), s.objective,
-              s.evaluations);
+  std::printf("own problem: k = %.4f, spectral abscissa %.4f 1/s (%d evaluations)\n", s.params.at("k"),
+              s.objective, s.evaluations);
 
   // Smoke test: the tuned gains are no worse than the papers' and feasible; k found near 4 (the
   // abscissa rises like sqrt(k - 4) right of the double pole, so x tolerance 1e-4 relative gives

@@ -21,23 +21,25 @@ inline core::KeyValue config_key_value(const io::Config& c) {
   return [&c](const std::string& key) -> std::optional<double> {
     const io::KeySpec* spec = c.schema().find(key);
     if (!spec || !c.has(key)) return std::nullopt;
-    if (spec->type == io::ValueType::Double) return c.get_double(key);
-    if (spec->type == io::ValueType::Int) return static_cast<double>(c.get_int(key));
+    if (spec->type == io::ValueType::real) return c.get_double(key);
+    if (spec->type == io::ValueType::integer) return static_cast<double>(c.get_int(key));
     return std::nullopt;
   };
 }
 
 // How a motor module's checks see a configuration.
 using ConfigChangedKeys = std::function<core::ChangedKeys(const io::Config&)>;
-using ConfigImpossibility = std::function<core::PlausibilityFinding(const io::Config&, const core::ChangedKeys&)>;
+using ConfigImpossibility =
+    std::function<core::PlausibilityFinding(const io::Config&, const core::ChangedKeys&)>;
 using ConfigPlausibility =
     std::function<std::vector<core::PlausibilityFinding>(const io::Config&, const core::ChangedKeys&)>;
 
 // Registers "<family> motor data physically possible" (a check: the impossibility finding, prefixed
 // with the origin of its key unless that is the defaults) and "<family> motor data plausible" (an
 // advisory: the plausibility findings), both with the configuration's values of the keys they name.
-inline void register_plausibility(io::Schema& schema, const std::string& family, ConfigImpossibility impossibility,
-                                  ConfigPlausibility plausibility, ConfigChangedKeys changed_keys = user_set_keys) {
+inline void register_plausibility(io::Schema& schema, const std::string& family,
+                                  ConfigImpossibility impossibility, ConfigPlausibility plausibility,
+                                  ConfigChangedKeys changed_keys = user_set_keys) {
   schema.add_check(family + " motor data physically possible",
                    [impossibility, changed_keys](const io::Config& c) -> std::string {
                      core::PlausibilityFinding f = impossibility(c, changed_keys(c));

@@ -79,6 +79,17 @@ add_test(NAME docs.reliability
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_reliability.py
                  $<TARGET_FILE:obstab_cli> ${PROJECT_SOURCE_DIR}/docs/reliability.md
                  ${CMAKE_CURRENT_SOURCE_DIR}/adversarial)
+# The C++ sources follow .clang-format (clang-format 14, Debian's; another major version formats
+# some constructs differently, so the check runs only with that one).
+find_program(OBSTAB_CLANG_FORMAT NAMES clang-format-14 clang-format)
+if(OBSTAB_CLANG_FORMAT)
+  execute_process(COMMAND ${OBSTAB_CLANG_FORMAT} --version OUTPUT_VARIABLE obstab_clang_format_version)
+  if(obstab_clang_format_version MATCHES "version 14[.]")
+    add_test(NAME style.clang_format
+             COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/style/check_format.py
+                     ${OBSTAB_CLANG_FORMAT} ${PROJECT_SOURCE_DIR})
+  endif()
+endif()
 add_test(NAME docs.links
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_links.py ${PROJECT_SOURCE_DIR})
 

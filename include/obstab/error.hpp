@@ -46,9 +46,9 @@ inline void throw_if_invalid(const std::string& message) {
   if (message.empty()) return;
   const std::size_t eq = message.find(" = ");
   const std::size_t colon = eq == std::string::npos ? eq : message.find(": ", eq + 3);
-  if (eq != std::string::npos && eq > 0 && colon != std::string::npos &&
-      message.find(' ') == eq) {
-    throw FieldError(message.substr(0, eq), message.substr(eq + 3, colon - eq - 3), message.substr(colon + 2));
+  if (eq != std::string::npos && eq > 0 && colon != std::string::npos && message.find(' ') == eq) {
+    throw FieldError(message.substr(0, eq), message.substr(eq + 3, colon - eq - 3),
+                     message.substr(colon + 2));
   }
   throw InputError(message);
 }

@@ -50,7 +50,7 @@ std::ostream& operator<<(std::ostream& out, const CheckResult& result);
 struct Range {
   double lo = 0;
   double hi = 1;
-  int points = 101;  ///< >= 2 when lo < hi, >= 1 when lo == hi; <= 1000000
+  int points = 101;              ///< >= 2 when lo < hi, >= 1 when lo == hi; <= 1000000
   std::string validate() const;  ///< "" when valid (finite ends, lo <= hi, points as above)
   std::vector<double> grid() const;
 };
@@ -94,7 +94,8 @@ struct FrequencyBand {
 CheckResult im_phase_margin_at_least(const ImSetup& setup, const Range& speeds_rpm, double pm_min_deg,
                                      double omega_slip = 0.0, const FrequencyBand& band = {});
 /// The critical frequency w_c of (14) (rad/s) is zero within tolerance at every grid speed.
-CheckResult im_critical_frequency_zero(const ImSetup& setup, const Range& speeds_rpm, double tolerance = 1e-9);
+CheckResult im_critical_frequency_zero(const ImSetup& setup, const Range& speeds_rpm,
+                                       double tolerance = 1e-9);
 /// No point of the speed (r/min) x slip (electrical rad/s) grid where the closed speed loop (10)
 /// is unstable or marginal. Failure message: the number of such points, the range of speeds and
 /// slips they cover, the speed intervals per slip sign, and the worst point.

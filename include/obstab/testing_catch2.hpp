@@ -80,8 +80,8 @@ inline RequirementMatcher<ImSetup> HasPhaseMarginAtLeast(double pm_min_deg, doub
 }
 
 /// IM critical frequency (14) zero (|w_c| <= tolerance rad/s) over [lo, hi] r/min.
-inline RequirementMatcher<ImSetup> HasZeroCriticalFrequency(double lo_rpm, double hi_rpm, double tolerance = 1e-9,
-                                                            int points = 101) {
+inline RequirementMatcher<ImSetup> HasZeroCriticalFrequency(double lo_rpm, double hi_rpm,
+                                                            double tolerance = 1e-9, int points = 101) {
   const Range range{lo_rpm, hi_rpm, points};
   return RequirementMatcher<ImSetup>(
       [=](const ImSetup& s) { return im_critical_frequency_zero(s, range, tolerance); });

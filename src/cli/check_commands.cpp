@@ -29,10 +29,10 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
-#include "speeds.hpp"
 #include "obstab/im/config.hpp"
 #include "obstab/pmsm/config.hpp"
 #include "obstab/testing.hpp"
+#include "speeds.hpp"
 
 namespace obstab::cli {
 namespace {
@@ -93,7 +93,8 @@ class Parser {
   }
   int count(const char* what) {
     const double v = number(what);
-    if (v != std::floor(v) || v < 1 || v > 1e6) fail(fmt::format("{} = {}: must be an integer in [1, 1000000]", what, v));
+    if (v != std::floor(v) || v < 1 || v > 1e6)
+      fail(fmt::format("{} = {}: must be an integer in [1, 1000000]", what, v));
     return static_cast<int>(v);
   }
   // "A..B" followed by the unit word.
@@ -149,8 +150,9 @@ constexpr long long kMaxCheckPoints = 10'000'000;
 
 Requirement parse_requirement(const std::string& text, const io::Config& config) {
   Parser p(text);
-  const std::string subject = p.next("a subject (flux-loop, resistance-loop, speed-loop, critical-frequency, "
-                                     "speed-slip-map)");
+  const std::string subject = p.next(
+      "a subject (flux-loop, resistance-loop, speed-loop, critical-frequency, "
+      "speed-slip-map)");
   const bool pmsm_subject = subject == "flux-loop" || subject == "resistance-loop";
   std::string property;
   double threshold = 0;
@@ -172,9 +174,10 @@ Requirement parse_requirement(const std::string& text, const io::Config& config)
   } else if (subject == "speed-slip-map") {
     p.expect("stable");
   } else {
-    p.fail(fmt::format("unknown subject '{}' (expected flux-loop, resistance-loop, speed-loop, "
-                       "critical-frequency or speed-slip-map)",
-                       subject));
+    p.fail(
+        fmt::format("unknown subject '{}' (expected flux-loop, resistance-loop, speed-loop, "
+                    "critical-frequency or speed-slip-map)",
+                    subject));
   }
   p.expect("over");
   SpeedUnit speed_unit = SpeedUnit::pu;
@@ -215,7 +218,8 @@ Requirement parse_requirement(const std::string& text, const io::Config& config)
       if (tolerance < 0) p.fail(fmt::format("tolerance = {}: must be >= 0 (rad/s)", tolerance));
     } else {
       p.fail(fmt::format("unexpected '{}' (modifiers of {}: {})", w, subject,
-                         pmsm_subject ? "margin S rad/s (stable only), points N, current C pu, torque-sign 1|-1"
+                         pmsm_subject
+                             ? "margin S rad/s (stable only), points N, current C pu, torque-sign 1|-1"
                          : subject == "speed-loop"         ? "slip S rad/s, points N"
                          : subject == "critical-frequency" ? "tolerance T rad/s, points N"
                                                            : "slip C..D rad/s, points N, slip-points M"));
@@ -251,7 +255,8 @@ Requirement parse_requirement(const std::string& text, const io::Config& config)
   throw_if_invalid(setup.validate());
   to_unit(speeds, speed_unit, SpeedUnit::rpm, SpeedConversion::of(setup.motor));
   if (subject == "speed-loop") {
-    if (threshold < -180 || threshold > 180) p.fail(fmt::format("phase margin = {}: must be in [-180, 180] (deg)", threshold));
+    if (threshold < -180 || threshold > 180)
+      p.fail(fmt::format("phase margin = {}: must be in [-180, 180] (deg)", threshold));
     r.run = [=] { return testing::im_phase_margin_at_least(setup, speeds, threshold, slip); };
   } else if (subject == "critical-frequency") {
     r.run = [=] { return testing::im_critical_frequency_zero(setup, speeds, tolerance); };
@@ -268,8 +273,9 @@ void register_check_command(Cli& cli) {
   auto requires_ = std::make_shared<std::vector<std::string>>();
   CLI::App& check = cli.add_command(
       cli.app(), "check",
-      "check stability requirements (obstab/testing.hpp); exit 0 when all hold, 1 when one fails, 2 on bad input",
-      Output::Text, [requires_](Context& ctx) {
+      "check stability requirements (obstab/testing.hpp); exit 0 when all hold, 1 when one fails, 2 on bad "
+      "input",
+      Output::text, [requires_](Context& ctx) {
         // Parse every requirement first: a typo in the third is bad input, not a failure.
         std::vector<Requirement> list;
         long long points = 0;
@@ -277,14 +283,16 @@ void register_check_command(Cli& cli) {
           list.push_back(parse_requirement(text, ctx.config()));
           points += list.back().points;
           if (points > kMaxCheckPoints)
-            throw InputError(fmt::format("--require: {} requirements of {} grid points in all: must be at most {} "
-                                         "points in one run (split them over several runs)",
-                                         list.size(), points, kMaxCheckPoints));
+            throw InputError(
+                fmt::format("--require: {} requirements of {} grid points in all: must be at most {} "
+                            "points in one run (split them over several runs)",
+                            list.size(), points, kMaxCheckPoints));
         }
         // After parsing: on bad input stderr is the one error line.
         if (ctx.config().origin("analysis.threads") != "default")
-          ctx.warn(fmt::format("analysis.threads = {} ({}): does not apply to check (its grids run on one thread)",
-                               ctx.config().get_int("analysis.threads"), ctx.config().origin("analysis.threads")));
+          ctx.warn(
+              fmt::format("analysis.threads = {} ({}): does not apply to check (its grids run on one thread)",
+                          ctx.config().get_int("analysis.threads"), ctx.config().origin("analysis.threads")));
         std::string report;
         int failed = 0;
         for (const auto& r : list) {
@@ -296,13 +304,15 @@ void register_check_command(Cli& cli) {
                               list.size());
         ctx.write_text(report);
         if (failed > 0)
-          throw std::runtime_error(fmt::format("{} of {} requirements failed (see the report on stdout)", failed,
-                                               list.size()));
+          throw std::runtime_error(
+              fmt::format("{} of {} requirements failed (see the report on stdout)", failed, list.size()));
       });
-  check.add_option("--require", *requires_,
-                   "a requirement, e.g. \"flux-loop stable over 0.05..1 pu margin 1 rad/s\" (repeatable; speed ranges "
-                   "A..B pu or A..B rpm on either machine, 1 p.u. = 60 f_N / pole pairs r/min; syntax in docs/cli.md, "
-                   "'obstab check')")
+  check
+      .add_option(
+          "--require", *requires_,
+          "a requirement, e.g. \"flux-loop stable over 0.05..1 pu margin 1 rad/s\" (repeatable; speed ranges "
+          "A..B pu or A..B rpm on either machine, 1 p.u. = 60 f_N / pole pairs r/min; syntax in docs/cli.md, "
+          "'obstab check')")
       ->required();
 }
 

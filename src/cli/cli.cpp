@@ -100,7 +100,9 @@ const FieldName* cli_name_of(const std::string& field) {
 
 // text with every field of the table that occurs in it as a whole name replaced by its option.
 std::string fields_to_options(std::string text) {
-  const auto name_char = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == ':'; };
+  const auto name_char = [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == ':';
+  };
   for (const FieldName& f : kFieldNames) {
     const std::string field = f.field;
     for (std::size_t at = text.find(field); at != std::string::npos; at = text.find(field, at)) {
@@ -132,8 +134,10 @@ CLI::Validator decimal_integer() {
         // here, quoting the value as typed.
         const std::string digits = text.substr(first);
         const bool negative = start == 1 && text[0] == '-';
-        if (digits.size() > 19 || (digits.size() == 19 && digits > (negative ? "9223372036854775808" : "9223372036854775807")))
-          return "must be a decimal integer between -9223372036854775808 and 9223372036854775807, got '" + text + "'";
+        if (digits.size() > 19 ||
+            (digits.size() == 19 && digits > (negative ? "9223372036854775808" : "9223372036854775807")))
+          return "must be a decimal integer between -9223372036854775808 and 9223372036854775807, got '" +
+                 text + "'";
         text = (negative ? "-" : "") + digits;
         return "";
       },
@@ -155,7 +159,8 @@ std::string message_in_cli_terms(const std::exception& e) {
     if (const FieldName* name = cli_name_of(f->field()))
       return std::string(name->option) + name->separator + f->value() + ": " + fields_to_options(f->rule());
   }
-  if (const auto* o = dynamic_cast<const io::OutputError*>(&e)) return "--out " + o->path() + ": " + o->detail();
+  if (const auto* o = dynamic_cast<const io::OutputError*>(&e))
+    return "--out " + o->path() + ": " + o->detail();
   return fields_to_options(e.what());
 }
 
@@ -163,12 +168,10 @@ std::string message_in_cli_terms(const std::exception& e) {
 
 std::ostream& Context::progress() { return quiet_ ? null_stream() : std::cerr; }
 
-void Context::warn(const std::string& message) {
-  std::cerr << "warning: " << one_line(message) << "\n";
-}
+void Context::warn(const std::string& message) { std::cerr << "warning: " << one_line(message) << "\n"; }
 
 void Context::write(const io::Table& table) {
-  if (output_ == Output::Text) {
+  if (output_ == Output::text) {
     write_text(io::to_csv(table));
     return;
   }
@@ -178,19 +181,22 @@ void Context::write(const io::Table& table) {
 }
 
 std::unique_ptr<io::TableWriter> Context::stream(const io::Table& columns) {
-  return std::make_unique<io::TableWriter>(columns, output_ == Output::Text ? io::Format::Csv : format_, out_);
+  return std::make_unique<io::TableWriter>(columns, output_ == Output::text ? io::Format::csv : format_,
+                                           out_);
 }
 
 void Context::write(const Json& document) {
-  if (output_ == Output::Data && format_ != io::Format::Json) {
-    throw InputError(fmt::format("--format {}: this command writes JSON only (use --format json)", io::to_string(format_)));
+  if (output_ == Output::data && format_ != io::Format::json) {
+    throw InputError(fmt::format("--format {}: this command writes JSON only (use --format json)",
+                                 io::to_string(format_)));
   }
   io::write_output(io::detail::dump_json(document), out_);
 }
 
 void Context::write(const nlohmann::json& document) {
-  if (output_ == Output::Data && format_ != io::Format::Json) {
-    throw InputError(fmt::format("--format {}: this command writes JSON only (use --format json)", io::to_string(format_)));
+  if (output_ == Output::data && format_ != io::Format::json) {
+    throw InputError(fmt::format("--format {}: this command writes JSON only (use --format json)",
+                                 io::to_string(format_)));
   }
   io::write_output(io::detail::dump_json(document), out_);
 }
@@ -199,15 +205,16 @@ void Context::write_text(const std::string& text) { io::write_output(text, out_)
 
 // ------------------------------------------------------------------------------------------- Cli
 
-Cli::Cli() : app_("obstab " OBSTAB_VERSION ": small-signal stability analysis of sensorless motor-drive observers", "obstab") {
+Cli::Cli()
+    : app_("obstab " OBSTAB_VERSION ": small-signal stability analysis of sensorless motor-drive observers",
+           "obstab") {
   app_.set_version_flag("--version", std::string("obstab ") + OBSTAB_VERSION, "print the version and exit");
   app_.require_subcommand(1);
   app_.fallthrough();
   app_.add_option("--config", config_file_,
                   "TOML file merged over the embedded defaults (see `obstab config`)")
       ->type_name("FILE");
-  app_.add_option("--set", sets_,
-                  "override one configuration key, e.g. --set pmsm.L_d=0.036 (repeatable)")
+  app_.add_option("--set", sets_, "override one configuration key, e.g. --set pmsm.L_d=0.036 (repeatable)")
       ->type_name("KEY=VALUE")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
@@ -258,25 +265,25 @@ CLI::App& Cli::add_group(const std::string& name, const std::string& description
   return *group;
 }
 
-CLI::App& Cli::add_command(CLI::App& parent, const std::string& name,
-                           const std::string& description, Output output, Handler handler) {
+CLI::App& Cli::add_command(CLI::App& parent, const std::string& name, const std::string& description,
+                           Output output, Handler handler) {
   CLI::App* sub = parent.add_subcommand(name, description);
   sub->fallthrough();
   auto command = std::make_unique<Command>();
   command->output = output;
   command->handler = std::move(handler);
-  if (output == Output::Data) {
+  if (output == Output::data) {
     sub->add_option("--format", command->format,
                     "output format: csv, json, npy (NumPy .npz of the columns) or mat (MATLAB)")
         ->check(one_of({"csv", "json", "npy", "mat"}))
         ->capture_default_str();
-  } else if (output == Output::Json) {
+  } else if (output == Output::json) {
     command->format = "json";
     sub->add_option("--format", command->format, "output format (this command writes JSON only)")
         ->check(one_of({"json"}))
         ->capture_default_str();
   }
-  if (output != Output::Text) {
+  if (output != Output::text) {
     sub->add_option("--out", command->out,
                     "output file (default: stdout); written atomically, no partial file on failure")
         ->type_name("FILE");
@@ -291,32 +298,35 @@ void Cli::add_report_section(const std::string& title, ReportSection section) {
 
 void Cli::add_builtin_commands() {
   // obstab config [--list | --defaults | --explain KEY]
-  CLI::App& config = add_command(
-      app_, "config", "print the effective configuration (defaults + --config + --set) as TOML",
-      Output::Text, [this](Context& ctx) {
-        const int modes = int(config_list_) + int(config_defaults_) + int(!config_explain_.empty());
-        if (modes > 1) {
-          throw InputError("obstab config: --list, --defaults and --explain exclude each other");
-        }
-        if (config_list_) {
-          ctx.write_text(schema_.markdown());
-        } else if (config_defaults_) {
-          ctx.write_text(schema_.defaults_toml());
-        } else if (!config_explain_.empty()) {
-          ctx.write_text(ctx.config().explain(config_explain_));
-        } else {
-          ctx.write_text(ctx.config().to_toml());
-        }
-      });
+  CLI::App& config =
+      add_command(app_, "config", "print the effective configuration (defaults + --config + --set) as TOML",
+                  Output::text, [this](Context& ctx) {
+                    const int modes =
+                        int(config_list_) + int(config_defaults_) + int(!config_explain_.empty());
+                    if (modes > 1) {
+                      throw InputError("obstab config: --list, --defaults and --explain exclude each other");
+                    }
+                    if (config_list_) {
+                      ctx.write_text(schema_.markdown());
+                    } else if (config_defaults_) {
+                      ctx.write_text(schema_.defaults_toml());
+                    } else if (!config_explain_.empty()) {
+                      ctx.write_text(ctx.config().explain(config_explain_));
+                    } else {
+                      ctx.write_text(ctx.config().to_toml());
+                    }
+                  });
   config.add_flag("--list", config_list_,
                   "list the known keys (type, default, unit, rule) as a Markdown table");
   config.add_flag("--defaults", config_defaults_, "print the embedded defaults only");
-  config.add_option("--explain", config_explain_,
-                    "print one key: value, unit, origin (default, derived, FILE:LINE, --set), the rule of "
-                    "a derived key and its inputs with their values and origins")
+  config
+      .add_option("--explain", config_explain_,
+                  "print one key: value, unit, origin (default, derived, FILE:LINE, --set), the rule of "
+                  "a derived key and its inputs with their values and origins")
       ->type_name("KEY");
-  config.add_option("--out", commands_.at(&config)->out,
-                    "write to FILE instead of stdout (a starting point for --config FILE)")
+  config
+      .add_option("--out", commands_.at(&config)->out,
+                  "write to FILE instead of stdout (a starting point for --config FILE)")
       ->type_name("FILE");
 
   // obstab init pmsm|im: a starter configuration for the user's own motor.
@@ -324,23 +334,24 @@ void Cli::add_builtin_commands() {
       app_, "init",
       "write a commented starter configuration for your own motor (pmsm or im): the motor keys to "
       "fill in and the values that will be derived from them",
-      Output::Text, [this](Context& ctx) { ctx.write_text(init_toml(schema_, init_family_)); });
+      Output::text, [this](Context& ctx) { ctx.write_text(init_toml(schema_, init_family_)); });
   init.add_option("family", init_family_, "motor type: pmsm or im")
       ->required()
       ->check(CLI::IsMember({"pmsm", "im"}));
-  init.add_option("--out", commands_.at(&init)->out, "write to FILE instead of stdout (then use --config FILE)")
+  init.add_option("--out", commands_.at(&init)->out,
+                  "write to FILE instead of stdout (then use --config FILE)")
       ->type_name("FILE");
 
   // obstab keys: the schema as a table, for scripts and documentation.
   add_command(app_, "keys",
               "list the known configuration keys as a table (columns key,type,default,unit,rule,doc)",
-              Output::Data, [this](Context& ctx) {
+              Output::data, [this](Context& ctx) {
                 io::Table t;
                 t.add_string_column("key").add_string_column("type").add_string_column("default");
                 t.add_string_column("unit").add_string_column("rule").add_string_column("doc");
                 for (const io::KeySpec& k : schema_.keys()) {
                   std::string rule = k.rule.text();
-                  if (k.type == io::ValueType::Enum) {
+                  if (k.type == io::ValueType::choice) {
                     for (const auto& c : k.choices) rule += (rule.empty() ? "" : "|") + c;
                   }
                   std::string doc = k.doc;
@@ -350,15 +361,15 @@ void Cli::add_builtin_commands() {
                     doc += "; derived unless set: " + k.derivation->rule + " (from " + inputs + ")";
                   }
                   t.add_row({k.key, io::to_string(k.type),
-                             k.default_value ? io::format_value(*k.default_value) : std::string(),
-                             k.unit, rule, doc});
+                             k.default_value ? io::format_value(*k.default_value) : std::string(), k.unit,
+                             rule, doc});
                 }
                 ctx.write(t);
               });
 
   // obstab report
-  add_command(app_, "report", "print a short stability summary of the configured models",
-              Output::Text, [this](Context& ctx) {
+  add_command(app_, "report", "print a short stability summary of the configured models", Output::text,
+              [this](Context& ctx) {
                 std::ostringstream out;
                 out << "obstab " << OBSTAB_VERSION << " stability report\n";
                 out << "configuration: " << ctx.config().source() << "\n";
@@ -399,10 +410,11 @@ int Cli::dispatch() {
   ctx.quiet_ = quiet_;
   ctx.output_ = command.output;
   ctx.out_ = command.out;
-  if (command.output != Output::Text) ctx.format_ = io::parse_format(command.format);
-  if ((ctx.format_ == io::Format::Npy || ctx.format_ == io::Format::Mat) &&
+  if (command.output != Output::text) ctx.format_ = io::parse_format(command.format);
+  if ((ctx.format_ == io::Format::npy || ctx.format_ == io::Format::mat) &&
       (command.out.empty() || command.out == "-" || command.out == "/dev/stdout") && ::isatty(1)) {
-    throw InputError("--format " + command.format + ": binary output is not written to a terminal (give --out FILE)");
+    throw InputError("--format " + command.format +
+                     ": binary output is not written to a terminal (give --out FILE)");
   }
   // The configuration's warnings are printed once the command has run (or failed in its
   // computation): bad input is reported by its one error line alone.
@@ -442,8 +454,8 @@ int Cli::run(int argc, const char* const* argv) {
       if (extra.empty()) extra = app_.remaining(true);
       std::string help = "obstab";
       for (const CLI::App* a = reached; a != &app_; a = a->get_parent()) help.insert(6, " " + a->get_name());
-      if (!extra.empty() && reached->get_require_subcommand_min() > 0 &&
-          reached->get_subcommands().empty() && extra.front().rfind('-', 0) != 0) {
+      if (!extra.empty() && reached->get_require_subcommand_min() > 0 && reached->get_subcommands().empty() &&
+          extra.front().rfind('-', 0) != 0) {
         std::cerr << "error: unknown command '" << one_line(extra.front()) << "' (run '" << help
                   << " --help' for the list)\n";
       } else {
@@ -461,8 +473,8 @@ int Cli::run(int argc, const char* const* argv) {
   } catch (const std::exception& e) {
     // A failed computation: name the user's inputs that led there (beyond the defaults).
     const std::string inputs = user_inputs();
-    std::cerr << "error: " << one_line(message_in_cli_terms(e) + (inputs.empty() ? "" : " (with " + inputs + ")"))
-              << "\n";
+    std::cerr << "error: "
+              << one_line(message_in_cli_terms(e) + (inputs.empty() ? "" : " (with " + inputs + ")")) << "\n";
     return kExitFailure;
   } catch (...) {
     std::cerr << "error: unknown internal error\n";
@@ -476,9 +488,11 @@ std::string init_toml(const io::Schema& schema, const std::string& family) {
   const io::Config defaults(schema);
   const std::vector<std::string>& motor = schema.motor_keys(family);
   if (motor.empty()) throw InputError("init " + family + ": unknown motor type (expected pmsm or im)");
-  const std::string paper = family == "im" ? "paper 002 (Yoo et al. 2016), Table I" : "paper 001 (Piippo et al. 2009), Table I";
+  const std::string paper =
+      family == "im" ? "paper 002 (Yoo et al. 2016), Table I" : "paper 001 (Piippo et al. 2009), Table I";
   std::string out;
-  out += "# obstab starter configuration for your own " + std::string(family == "im" ? "induction motor" : "PMSM") + ".\n";
+  out += "# obstab starter configuration for your own " +
+         std::string(family == "im" ? "induction motor" : "PMSM") + ".\n";
   out += "# Use it with: obstab --config FILE <command>\n#\n";
   out += "# PLACEHOLDERS: the values below are the motor of " + paper + ",\n";
   out += "# not yours. Replace each of them with your motor's nameplate and equivalent-circuit data.\n";
@@ -502,8 +516,9 @@ std::string init_toml(const io::Schema& schema, const std::string& family) {
            "  # kg m^2; total moment of inertia of motor and load (default: paper 001's); set it\n";
   }
   if (family == "im" && schema.find("sim.im.J")) {
-    out += "\n[sim.im]\n# J = " + io::format_value(*schema.find("sim.im.J")->default_value) +
-           "  # kg m^2; inertia of motor and load for simulations (default assumed, not in paper 002); set it\n";
+    out +=
+        "\n[sim.im]\n# J = " + io::format_value(*schema.find("sim.im.J")->default_value) +
+        "  # kg m^2; inertia of motor and load for simulations (default assumed, not in paper 002); set it\n";
   }
   out += "\n# Derived from the keys above unless you set them (obstab config --explain KEY):\n";
   for (const io::KeySpec* spec : schema.derivation_order()) {
@@ -512,8 +527,9 @@ std::string init_toml(const io::Schema& schema, const std::string& family) {
       if (in.rfind(family + ".", 0) == 0) ours = true;
     }
     if (!ours) continue;
-    out += "#   " + spec->key + " (" + spec->unit + "; Table I motor: " +
-           io::format_value(defaults.get_double(spec->key)) + "): " + spec->derivation->rule + "\n";
+    out += "#   " + spec->key + " (" + spec->unit +
+           "; Table I motor: " + io::format_value(defaults.get_double(spec->key)) +
+           "): " + spec->derivation->rule + "\n";
   }
   return out;
 }
@@ -526,7 +542,8 @@ CLI::Validator finite_number() {
         char* end = nullptr;
         const double v = std::strtod(text.c_str(), &end);
         // Decimal only, as --set reads numbers: strtod's hexadecimal forms (0x10, 0x1p3) are refused.
-        if (text.empty() || text.find_first_of("xXpP") != std::string::npos || end != text.c_str() + text.size())
+        if (text.empty() || text.find_first_of("xXpP") != std::string::npos ||
+            end != text.c_str() + text.size())
           return "must be a number, got '" + text + "'";
         if (!std::isfinite(v)) return "must be finite, got '" + text + "'";
         return "";
@@ -541,16 +558,18 @@ CLI::Validator one_of(std::vector<std::string> choices) {
       [choices, list](std::string& text) -> std::string {
         if (std::find(choices.begin(), choices.end(), text) != choices.end()) return "";
         const std::string best = io::closest_match(text, choices);
-        return "'" + text + "' is not one of " + list + (best.empty() ? "" : " (did you mean '" + best + "'?)");
+        return "'" + text + "' is not one of " + list +
+               (best.empty() ? "" : " (did you mean '" + best + "'?)");
       },
       "{" + list + "}");
 }
 
 void require_current_in_range(const std::string& option, double value_pu) {
   if (value_pu > kMaxCurrentPu)
-    throw InputError(fmt::format("{} = {}: must be <= {} (p.u. of I_B; no drive runs at more, and beyond it the "
-                                 "models lose their precision or overflow)",
-                                 option, shown(value_pu), kMaxCurrentPu));
+    throw InputError(
+        fmt::format("{} = {}: must be <= {} (p.u. of I_B; no drive runs at more, and beyond it the "
+                    "models lose their precision or overflow)",
+                    option, shown(value_pu), kMaxCurrentPu));
 }
 
 void require_finite(const std::string& option, double value) {
@@ -562,28 +581,28 @@ void require_positive(const std::string& option, double value) {
   if (!(value > 0)) throw InputError(option + " = " + shown(value) + ": must be > 0");
 }
 
-void require_grid(const std::string& min_option, double min, const std::string& max_option,
-                  double max, const std::string& points_option, long points, long max_points) {
+void require_grid(const std::string& min_option, double min, const std::string& max_option, double max,
+                  const std::string& points_option, long points, long max_points) {
   require_finite(min_option, min);
   require_finite(max_option, max);
   if (points < 2) {
     throw InputError(fmt::format("{} = {}: must be >= 2", points_option, points));
   }
   if (points > max_points) {
-    throw InputError(fmt::format("{} = {}: must be <= {} (grid size limit)", points_option, points,
-                                 max_points));
+    throw InputError(
+        fmt::format("{} = {}: must be <= {} (grid size limit)", points_option, points, max_points));
   }
   if (!(min < max)) {
-    throw InputError(fmt::format("{} = {}: must be < {} = {}", min_option, shown(min), max_option,
-                                 shown(max)));
+    throw InputError(
+        fmt::format("{} = {}: must be < {} = {}", min_option, shown(min), max_option, shown(max)));
   }
 }
 
-void require_grid_product(const std::string& points1_option, long points1,
-                          const std::string& points2_option, long points2) {
+void require_grid_product(const std::string& points1_option, long points1, const std::string& points2_option,
+                          long points2) {
   if (points1 > 0 && points2 > 0 && points1 > kMaxGridPoints / points2) {
-    throw InputError(fmt::format("{} x {} = {} x {}: must be <= {} points (grid size limit)",
-                                 points1_option, points2_option, points1, points2, kMaxGridPoints));
+    throw InputError(fmt::format("{} x {} = {} x {}: must be <= {} points (grid size limit)", points1_option,
+                                 points2_option, points1, points2, kMaxGridPoints));
   }
 }
 

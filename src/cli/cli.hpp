@@ -16,7 +16,7 @@
 //     struct Poles { std::string loop = "flux"; double speed_min = -1, speed_max = 1; int points = 201; };
 //     auto o = std::make_shared<Poles>();
 //     CLI::App& poles = cli.add_command(group, "poles", "pole loci of (38) or (39) against speed",
-//                                       Output::Data, [o](Context& ctx) {
+//                                       Output::data, [o](Context& ctx) {
 //       require_grid("--speed-min", o->speed_min, "--speed-max", o->speed_max, "--points", o->points);
 //       const auto motor = pmsm::read_motor(ctx.config());   // module's reader of io::Config
 //       io::Table t;
@@ -67,9 +67,9 @@ using Json = nlohmann::ordered_json;
 
 // What a command writes.
 enum class Output {
-  Text,  // human-readable text on stdout; no --format / --out
-  Data,  // a table or JSON document; options --format csv|json (default csv) and --out FILE
-  Json,  // a JSON document only; options --format json (the only choice) and --out FILE
+  text,  // human-readable text on stdout; no --format / --out
+  data,  // a table or JSON document; options --format csv|json (default csv) and --out FILE
+  json,  // a JSON document only; options --format json (the only choice) and --out FILE
 };
 
 // Exit codes of the obstab command.
@@ -96,7 +96,7 @@ class Context {
   void warn(const std::string& message);
 
   Output output() const { return output_; }
-  io::Format format() const { return format_; }  // Data and Json commands
+  io::Format format() const { return format_; }         // Data and Json commands
   const std::string& out_path() const { return out_; }  // "" = stdout
 
   // Writes the result (once, at the end of the command) in --format to --out or stdout.
@@ -105,7 +105,7 @@ class Context {
   // command feeds rows and calls finish() at the end. Without finish() nothing is left behind.
   std::unique_ptr<io::TableWriter> stream(const io::Table& columns);
   // A JSON document; with --format csv this throws InputError ("--format csv: this command
-  // writes JSON only"), so give such commands Output::Json. NaN/Inf anywhere -> NonFiniteError.
+  // writes JSON only"), so give such commands Output::json. NaN/Inf anywhere -> NonFiniteError.
   void write(const Json& document);
   void write(const nlohmann::json& document);  // (keys sorted by nlohmann::json itself)
   // Text (Text commands).
@@ -119,8 +119,8 @@ class Context {
   const io::Config* config_ = nullptr;
   std::string inputs_;
   bool quiet_ = false;
-  Output output_ = Output::Text;
-  io::Format format_ = io::Format::Csv;
+  Output output_ = Output::text;
+  io::Format format_ = io::Format::csv;
   std::string out_;
 };
 
@@ -208,12 +208,11 @@ constexpr double kMaxCurrentPu = 1000;
 void require_current_in_range(const std::string& option, double value_pu);
 void require_positive(const std::string& option, double value);
 // min <= max (strictly < when points > 1), both finite, 2 <= points <= max_points.
-void require_grid(const std::string& min_option, double min, const std::string& max_option,
-                  double max, const std::string& points_option, long points,
-                  long max_points = kMaxGridPoints);
+void require_grid(const std::string& min_option, double min, const std::string& max_option, double max,
+                  const std::string& points_option, long points, long max_points = kMaxGridPoints);
 // points1 * points2 <= kMaxGridPoints (for maps).
-void require_grid_product(const std::string& points1_option, long points1,
-                          const std::string& points2_option, long points2);
+void require_grid_product(const std::string& points1_option, long points1, const std::string& points2_option,
+                          long points2);
 
 // The column-oriented JSON object of a table, to which a command may add fields before
 // Context::write (e.g. a summary). Throws NonFiniteError for a non-finite strict cell.

@@ -13,7 +13,6 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
-#include "speeds.hpp"
 #include "obstab/core/frequency_response.hpp"
 #include "obstab/core/stability.hpp"
 #include "obstab/im/closed_loop.hpp"
@@ -21,6 +20,7 @@
 #include "obstab/im/motor.hpp"
 #include "obstab/im/observer_gains.hpp"
 #include "obstab/im/transfer.hpp"
+#include "speeds.hpp"
 
 namespace obstab::cli {
 namespace {
@@ -39,13 +39,15 @@ void add_method_options(CLI::App& cmd, MethodOptions& m) {
                                 "observer gains: conventional (12), proposed (21)-(22) or poles (15)-(17) "
                                 "(default: im.observer.method)")
                      ->check(one_of({"conventional", "proposed", "poles"}));
-  m.k_opt = cmd.add_option("--k", m.k, "conventional: observer poles = k x motor poles, > 0 (default: im.observer.k)")
+  m.k_opt = cmd.add_option("--k", m.k,
+                           "conventional: observer poles = k x motor poles, > 0 (default: im.observer.k)")
                 ->check(finite_number());
   m.zeta_opt = cmd.add_option("--zeta", m.zeta, "proposed: damping, > 0 (default: im.observer.zeta)")
                    ->check(finite_number());
-  m.wn_min_opt = cmd.add_option("--wn-min", m.wn_min,
-                                "proposed: minimum natural frequency (rad/s), > 0 (default: im.observer.wn_min)")
-                     ->check(finite_number());
+  m.wn_min_opt =
+      cmd.add_option("--wn-min", m.wn_min,
+                     "proposed: minimum natural frequency (rad/s), > 0 (default: im.observer.wn_min)")
+          ->check(finite_number());
 }
 
 im::ObserverOptions observer_from(Context& ctx, const MethodOptions& m) {
@@ -90,10 +92,11 @@ void require_placed_poles(const std::array<cd, 4>& placed, const std::array<cd, 
     for (const cd r : requested)
       if (std::abs(p - r) < std::abs(p - nearest)) nearest = r;
     if (!(std::abs(p - nearest) <= 1e-6 * std::max(std::abs(nearest), 1.0)))
-      throw std::runtime_error(fmt::format(
-          "im gains: an observer pole of the computed gains is {}, the nearest requested {}: the gains lost the "
-          "precision that places the poles (requested poles too far from the motor's?)",
-          text(p), text(nearest)));
+      throw std::runtime_error(
+          fmt::format("im gains: an observer pole of the computed gains is {}, the nearest requested {}: the "
+                      "gains lost the "
+                      "precision that places the poles (requested poles too far from the motor's?)",
+                      text(p), text(nearest)));
   }
 }
 
@@ -134,11 +137,11 @@ void register_im_commands(Cli& cli) {
     auto o = std::make_shared<Opts>();
     CLI::App& cmd = cli.add_command(
         group, "gains", "observer gains h1..h4, observer and motor poles, critical frequency at one speed",
-        Output::Json, [o](Context& ctx) {
+        Output::json, [o](Context& ctx) {
           const im::MotorParameters motor = im::read_motor(ctx.config());
           const im::ObserverOptions obs = observer_from(ctx, o->m);
-          const double rpm =
-              o->speed.resolve(motor.rated_rpm, SpeedUnit::rpm).in(SpeedUnit::rpm, SpeedConversion::of(motor));
+          const double rpm = o->speed.resolve(motor.rated_rpm, SpeedUnit::rpm)
+                                 .in(SpeedUnit::rpm, SpeedConversion::of(motor));
           const double w = motor.rpm_to_electrical(rpm);
           const auto g = im::observer_gains(motor, w, obs);
           const auto mp = im::motor_poles_complex(motor, w);
@@ -172,10 +175,10 @@ void register_im_commands(Cli& cli) {
     auto o = std::make_shared<Opts>();
     CLI::App& cmd = cli.add_command(
         group, "poles",
-        "observer pole loci against speed beside the motor poles (Figs. 3, 6); CSV columns speed_rpm, kind, branch, "
+        "observer pole loci against speed beside the motor poles (Figs. 3, 6); CSV columns speed_rpm, kind, "
+        "branch, "
         "re, im (1/s), zeta (-re/|p|; -1 at p = 0), wn_rad_s (|p|), speed_pu (electrical p.u.)",
-        Output::Data,
-        [o](Context& ctx) {
+        Output::data, [o](Context& ctx) {
           const im::MotorParameters motor = im::read_motor(ctx.config());
           const SpeedConversion c = SpeedConversion::of(motor);
           const SpeedRange::Resolved range = resolve_speed_range(o->speeds, c, "--points", o->points);
@@ -190,12 +193,14 @@ void register_im_commands(Cli& cli) {
           const std::unique_ptr<io::TableWriter> out = ctx.stream(columns);
           auto add = [&](std::size_t i, const char* kind, Eigen::Index b, cd p) {
             const Damping d = pole_damping(p);
-            out->add_row({speeds[i], kind, static_cast<long>(b), p.real(), p.imag(), d.zeta, d.wn, speeds_pu[i]});
+            out->add_row(
+                {speeds[i], kind, static_cast<long>(b), p.real(), p.imag(), d.zeta, d.wn, speeds_pu[i]});
           };
           for (std::size_t i = 0; i < speeds.size(); ++i) {
             const auto row = static_cast<Eigen::Index>(i);
             for (Eigen::Index b = 0; b < loci.motor.cols(); ++b) add(i, "motor", b, loci.motor(row, b));
-            for (Eigen::Index b = 0; b < loci.observer.cols(); ++b) add(i, "observer", b, loci.observer(row, b));
+            for (Eigen::Index b = 0; b < loci.observer.cols(); ++b)
+              add(i, "observer", b, loci.observer(row, b));
           }
           out->finish();
         });
@@ -216,7 +221,7 @@ void register_im_commands(Cli& cli) {
     auto o = std::make_shared<Opts>();
     CLI::App& cmd = cli.add_command(
         group, "bode", "frequency response of G'22 (9) (Figs. 4, 7) or, with --loop, of the speed loop (10)",
-        Output::Data, [o](Context& ctx) {
+        Output::data, [o](Context& ctx) {
           require_finite("--slip", o->slip);
           require_positive("--w-min", o->w_min);
           require_positive("--w-max", o->w_max);
@@ -224,8 +229,8 @@ void register_im_commands(Cli& cli) {
           const im::MotorParameters motor = im::read_motor(ctx.config());
           const im::ObserverOptions obs = observer_from(ctx, o->m);
           im::OperatingPoint op;
-          op.omega_r = motor.rpm_to_electrical(
-              o->speed.resolve(motor.rated_rpm, SpeedUnit::rpm).in(SpeedUnit::rpm, SpeedConversion::of(motor)));
+          op.omega_r = motor.rpm_to_electrical(o->speed.resolve(motor.rated_rpm, SpeedUnit::rpm)
+                                                   .in(SpeedUnit::rpm, SpeedConversion::of(motor)));
           op.omega_slip = o->slip;
           op.rotor_flux = im::read_rotor_flux(ctx.config());
           const auto w = core::logspace(o->w_min, o->w_max, static_cast<int>(o->points));
@@ -247,7 +252,7 @@ void register_im_commands(Cli& cli) {
             ctx.write(t);
             return;
           }
-          if (ctx.format() == io::Format::Json) {
+          if (ctx.format() == io::Format::json) {
             Json doc = obstab::cli::to_json(t);
             doc["margins"] = Json{{"gain_margin_db", finite_or_null(a.margins.gain_margin_db)},
                                   {"phase_crossover_w", finite_or_null(a.margins.phase_crossover_w)},
@@ -276,10 +281,15 @@ void register_im_commands(Cli& cli) {
     cmd.add_option("--slip", o->slip, "slip frequency w_e - w_r (electrical rad/s)")
         ->check(finite_number())
         ->capture_default_str();
-    cmd.add_option("--w-min", o->w_min, "lowest frequency (rad/s), > 0")->check(finite_number())->capture_default_str();
-    cmd.add_option("--w-max", o->w_max, "highest frequency (rad/s)")->check(finite_number())->capture_default_str();
+    cmd.add_option("--w-min", o->w_min, "lowest frequency (rad/s), > 0")
+        ->check(finite_number())
+        ->capture_default_str();
+    cmd.add_option("--w-max", o->w_max, "highest frequency (rad/s)")
+        ->check(finite_number())
+        ->capture_default_str();
     cmd.add_option("--points", o->points, "number of frequencies (log spaced), >= 2")->capture_default_str();
-    cmd.add_flag("--loop", o->loop, "the speed loop L = |lambda_r|^2 G'22 (K_P + K_I/s) of (10), with margins");
+    cmd.add_flag("--loop", o->loop,
+                 "the speed loop L = |lambda_r|^2 G'22 (K_P + K_I/s) of (10), with margins");
   }
 
   // ------------------------------------------------------------------ critical
@@ -294,7 +304,7 @@ void register_im_commands(Cli& cli) {
         group, "critical",
         "critical frequency w_c (14)/(19) over speed; condition (13) is w_e (w_e - w_c) > 0; CSV columns "
         "speed_rpm (mechanical r/min), omega_r, omega_c (electrical rad/s)",
-        Output::Data, [o](Context& ctx) {
+        Output::data, [o](Context& ctx) {
           const im::MotorParameters motor = im::read_motor(ctx.config());
           const SpeedConversion c = SpeedConversion::of(motor);
           const SpeedRange::Resolved range = resolve_speed_range(o->speeds, c, "--points", o->points);
@@ -323,10 +333,11 @@ void register_im_commands(Cli& cli) {
     CLI::App& cmd = cli.add_command(
         group, "map",
         "stability of the 5-state closed loop (6)+(8) over speed x slip, compared with condition (13)",
-        Output::Data, [o](Context& ctx) {
+        Output::data, [o](Context& ctx) {
           const im::MotorParameters motor = im::read_motor(ctx.config());
           const SpeedConversion c = SpeedConversion::of(motor);
-          const SpeedRange::Resolved range = resolve_speed_range(o->speeds, c, "--speed-points", o->speed_points);
+          const SpeedRange::Resolved range =
+              resolve_speed_range(o->speeds, c, "--speed-points", o->speed_points);
           require_grid("--slip-min", o->slip_min, "--slip-max", o->slip_max, "--slip-points", o->slip_points);
           require_grid_product("--speed-points", o->speed_points, "--slip-points", o->slip_points);
           // Slip frequencies beyond kMaxSpeedPu rated electrical frequencies: no drive runs there,
@@ -335,9 +346,10 @@ void register_im_commands(Cli& cli) {
           for (const auto& [option, value] : {std::pair<const char*, double>{"--slip-min", o->slip_min},
                                               std::pair<const char*, double>{"--slip-max", o->slip_max}})
             if (!(std::abs(value) <= slip_limit))
-              throw InputError(fmt::format("{} = {}: must be within +-{} rad/s ({} times the rated electrical "
-                                           "frequency 2 pi f_N of this motor; beyond it the model loses its precision)",
-                                           option, format_value(value), format_value(slip_limit), kMaxSpeedPu));
+              throw InputError(
+                  fmt::format("{} = {}: must be within +-{} rad/s ({} times the rated electrical "
+                              "frequency 2 pi f_N of this motor; beyond it the model loses its precision)",
+                              option, format_value(value), format_value(slip_limit), kMaxSpeedPu));
           const im::ObserverOptions obs = observer_from(ctx, o->m);
           im::MapOptions grid;
           grid.speed_rpm_min = range.min.in(SpeedUnit::rpm, c);
@@ -371,7 +383,7 @@ void register_im_commands(Cli& cli) {
           };
           ctx.progress() << "im map: " << unstable_points << " of " << total_points
                          << " points unstable; agreement with (13): " << cc.agreement << "\n";
-          if (ctx.format() != io::Format::Json) {
+          if (ctx.format() != io::Format::json) {
             const std::unique_ptr<io::TableWriter> out = ctx.stream(t);
             rows(*out);
             out->finish();
@@ -393,7 +405,8 @@ void register_im_commands(Cli& cli) {
     cmd.add_option("--slip-max", o->slip_max, "highest slip frequency (electrical rad/s)")
         ->check(finite_number())
         ->capture_default_str();
-    cmd.add_option("--slip-points", o->slip_points, "number of slip frequencies, >= 2")->capture_default_str();
+    cmd.add_option("--slip-points", o->slip_points, "number of slip frequencies, >= 2")
+        ->capture_default_str();
   }
 
   // ------------------------------------------------------------------ report
@@ -403,10 +416,13 @@ void register_im_commands(Cli& cli) {
     const im::SpeedLoopOptions pi = im::read_speed_loop(ctx.config());
     const double flux = im::read_rotor_flux(ctx.config());
     out << "  motor: " << im::motor_identity(ctx.config()) << "\n";
-    out << fmt::format("  derived: L_s = {:.4f} mH, L_r = {:.4f} mH, sigma = {:.4f}, tau_r = {:.4f} s, rotor flux {:.4f} Vs\n",
-                       motor.L_s * 1e3, motor.L_r * 1e3, motor.sigma(), motor.tau_r(), flux);
-    out << fmt::format("  observer: {} (k = {}, zeta = {}, wn_min = {:.2f} rad/s, wn_factor = {}), K_P = {}, K_I = {}\n",
-                       im::to_string(obs.method), obs.k, obs.zeta, obs.wn_min, obs.wn_factor, pi.K_P, pi.K_I);
+    out << fmt::format(
+        "  derived: L_s = {:.4f} mH, L_r = {:.4f} mH, sigma = {:.4f}, tau_r = {:.4f} s, rotor flux {:.4f} "
+        "Vs\n",
+        motor.L_s * 1e3, motor.L_r * 1e3, motor.sigma(), motor.tau_r(), flux);
+    out << fmt::format(
+        "  observer: {} (k = {}, zeta = {}, wn_min = {:.2f} rad/s, wn_factor = {}), K_P = {}, K_I = {}\n",
+        im::to_string(obs.method), obs.k, obs.zeta, obs.wn_min, obs.wn_factor, pi.K_P, pi.K_I);
     // critical frequency and the unstable band at 100 r/min for the configured and the proposed gains
     im::ObserverOptions conv = obs;
     conv.method = im::ObserverMethod::conventional;
@@ -415,11 +431,11 @@ void register_im_commands(Cli& cli) {
     const double w100 = motor.rpm_to_electrical(100.0);
     for (const im::ObserverOptions* o : {&conv, &prop}) {
       const double wc = im::critical_frequency(motor, w100, *o);
-      out << fmt::format("  {:<12} at 100 r/min: w_c = {:.4f} rad/s (w_c/w_r = {:.4f})", im::to_string(o->method), wc,
-                         wc / w100);
+      out << fmt::format("  {:<12} at 100 r/min: w_c = {:.4f} rad/s (w_c/w_r = {:.4f})",
+                         im::to_string(o->method), wc, wc / w100);
       if (std::abs(wc) > 1e-9 * w100)
-        out << ", (13) violated for slip in " << fmt_interval(std::min(-w100, wc - w100), std::max(-w100, wc - w100))
-            << " rad/s\n";
+        out << ", (13) violated for slip in "
+            << fmt_interval(std::min(-w100, wc - w100), std::max(-w100, wc - w100)) << " rad/s\n";
       else
         out << ", (13) holds for every w_e != 0\n";
     }
@@ -432,18 +448,22 @@ void register_im_commands(Cli& cli) {
     grid.threads = mo.threads;
     for (const im::ObserverOptions* o : {&conv, &prop}) {
       const core::StabilityMap map = im::stability_map(motor, *o, pi, flux, grid);
-      out << fmt::format("  {:<12} map 37 x 31 (+-1800 r/min, +-30 rad/s): {} of {} unstable, agreement with (13) {:.4f}\n",
-                         im::to_string(o->method), im::not_stable_points(map), map.verdict.size(),
-                         im::critical_condition_map(motor, *o, map).agreement);
+      out << fmt::format(
+          "  {:<12} map 37 x 31 (+-1800 r/min, +-30 rad/s): {} of {} unstable, agreement with (13) {:.4f}\n",
+          im::to_string(o->method), im::not_stable_points(map), map.verdict.size(),
+          im::critical_condition_map(motor, *o, map).agreement);
     }
     im::OperatingPoint op;
     op.omega_r = motor.rated_omega_r();
     op.omega_slip = motor.rated_slip();
     op.rotor_flux = flux;
-    const auto a = im::analyze_speed_loop(motor, obs, pi, op, core::logspace(0.01, 1e5, 400), mo.marginal_tolerance);
-    out << fmt::format("  speed loop at rated speed and slip ({}): PM = {:.2f} deg at {:.2f} rad/s, GM = {:.2f} dB, closed loop {}\n",
-                       im::to_string(obs.method), a.margins.phase_margin_deg, a.margins.gain_crossover_w,
-                       a.margins.gain_margin_db, a.closed_loop_stable ? "stable" : "unstable");
+    const auto a =
+        im::analyze_speed_loop(motor, obs, pi, op, core::logspace(0.01, 1e5, 400), mo.marginal_tolerance);
+    out << fmt::format(
+        "  speed loop at rated speed and slip ({}): PM = {:.2f} deg at {:.2f} rad/s, GM = {:.2f} dB, closed "
+        "loop {}\n",
+        im::to_string(obs.method), a.margins.phase_margin_deg, a.margins.gain_crossover_w,
+        a.margins.gain_margin_db, a.closed_loop_stable ? "stable" : "unstable");
   });
 }
 

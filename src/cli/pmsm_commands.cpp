@@ -9,10 +9,10 @@
 #include <sstream>
 
 #include "cli.hpp"
-#include "speeds.hpp"
 #include "obstab/core/frequency_response.hpp"
 #include "obstab/pmsm/analysis.hpp"
 #include "obstab/pmsm/config.hpp"
+#include "speeds.hpp"
 
 namespace obstab::cli {
 
@@ -32,8 +32,9 @@ struct PmsmOptions {
 };
 
 void add_loop_option(CLI::App& cmd, PmsmOptions& o) {
-  cmd.add_option("--loop", o.loop,
-                 "flux: speed + PM-flux adaptation (38); resistance: speed + R_s adaptation with HF injection (39)")
+  cmd.add_option(
+         "--loop", o.loop,
+         "flux: speed + PM-flux adaptation (38); resistance: speed + R_s adaptation with HF injection (39)")
       ->check(one_of({"flux", "resistance"}))
       ->capture_default_str();
 }
@@ -129,8 +130,9 @@ void add_speed_sweep_options(CLI::App& cmd, PmsmOptions& o) {
 // The no-load notice: at zero current R_s is unobservable.
 std::optional<std::string> no_load_note(const AnalysisSetup& s) {
   if (s.loop == Loop::resistance && s.current_pu == 0.0)
-    return std::string("R_s is unobservable at no load: k_R0 = 0 in (36) and the bandwidth (32) is zero "
-                       "(a zero eigenvalue of (39))");
+    return std::string(
+        "R_s is unobservable at no load: k_R0 = 0 in (36) and the bandwidth (32) is zero "
+        "(a zero eigenvalue of (39))");
   return std::nullopt;
 }
 
@@ -165,8 +167,9 @@ struct RangeGuard {
         "{} undetermined: the spectral abscissa there (up to {} 1/s) is within the rounding error of the "
         "eigenvalues (condition ||A||_F / sigma_min(A - j Im(lambda*) I) up to {}, more than {}; eigenpair "
         "residual up to {}): the inputs put the model beyond double precision{}",
-        what, format_value(largest_alpha), format_value(worst_condition), format_value(core::kMaxVerdictCondition),
-        format_value(worst_residual), inputs.empty() ? "" : " (with " + inputs + ")");
+        what, format_value(largest_alpha), format_value(worst_condition),
+        format_value(core::kMaxVerdictCondition), format_value(worst_residual),
+        inputs.empty() ? "" : " (with " + inputs + ")");
   }
 };
 
@@ -179,7 +182,8 @@ Json intervals_json(const std::vector<core::Interval>& v) {
 std::string intervals_text(const std::vector<core::Interval>& v) {
   if (v.empty()) return "none";
   std::string s;
-  for (const auto& i : v) s += fmt::format("{}[{}, {}]", s.empty() ? "" : ", ", fixed_text(i.lo, 6), fixed_text(i.hi, 6));
+  for (const auto& i : v)
+    s += fmt::format("{}[{}, {}]", s.empty() ? "" : ", ", fixed_text(i.lo, 6), fixed_text(i.hi, 6));
   return s;
 }
 
@@ -208,10 +212,11 @@ void register_pmsm_commands(Cli& cli) {
     auto o = std::make_shared<PmsmOptions>();
     auto speed_option = std::make_shared<SpeedOption>();
     CLI::App& cmd = cli.add_command(group, "matrix", "state matrix of (38) or (39) at one operating point",
-                                    Output::Json, [o, speed_option](Context& ctx) {
+                                    Output::json, [o, speed_option](Context& ctx) {
                                       const GivenSpeed given = speed_option->required();
                                       const AnalysisSetup s = read_setup(ctx, *o);
-                                      const double speed = given.in(SpeedUnit::pu, SpeedConversion::of(s.motor));
+                                      const double speed =
+                                          given.in(SpeedUnit::pu, SpeedConversion::of(s.motor));
                                       const pmsm::SweepModel model = read_model(*o, s);
                                       const Eigen::MatrixXd A = pmsm::speed_builder(s, model)(speed);
                                       Json doc;
@@ -243,15 +248,16 @@ void register_pmsm_commands(Cli& cli) {
     auto o = std::make_shared<PmsmOptions>();
     CLI::App& cmd = cli.add_command(
         group, "poles",
-        "eigenvalue loci of (38) or (39) against speed (Fig. 5); CSV columns speed_pu, branch, re, im (1/s), zeta "
+        "eigenvalue loci of (38) or (39) against speed (Fig. 5); CSV columns speed_pu, branch, re, im (1/s), "
+        "zeta "
         "(-re/|p|; -1 at p = 0), wn_rad_s (|p|), speed_rpm (mechanical r/min)",
-        Output::Data,
-        [o](Context& ctx) {
+        Output::data, [o](Context& ctx) {
           // CSV rows are streamed as the locus is computed; npy and mat keep the columns, and the
           // JSON document is built whole.
-          const bool table = ctx.format() != io::Format::Json;
-          const SpeedSweep sweep = read_speed_sweep(ctx, *o, "--points",
-                                                    ctx.format() == io::Format::Csv ? kMaxStreamedPoints : kMaxGridPoints);
+          const bool table = ctx.format() != io::Format::json;
+          const SpeedSweep sweep =
+              read_speed_sweep(ctx, *o, "--points",
+                               ctx.format() == io::Format::csv ? kMaxStreamedPoints : kMaxGridPoints);
           const AnalysisSetup& s = sweep.setup;
           const pmsm::SweepModel model = sweep.model;
           if (table) {
@@ -260,7 +266,10 @@ void register_pmsm_commands(Cli& cli) {
             r.min.in(SpeedUnit::rpm, c);  // both ends finite in r/min, hence every point between them
             r.max.in(SpeedUnit::rpm, c);
             io::Table columns;
-            columns.add_double_column("speed_pu").add_int_column("branch").add_double_column("re").add_double_column("im");
+            columns.add_double_column("speed_pu")
+                .add_int_column("branch")
+                .add_double_column("re")
+                .add_double_column("im");
             columns.add_double_column("zeta").add_double_column("wn_rad_s").add_double_column("speed_rpm");
             const std::unique_ptr<io::TableWriter> out = ctx.stream(columns);
             const long points = sweep.opt.points;
@@ -286,9 +295,11 @@ void register_pmsm_commands(Cli& cli) {
           const Eigen::Index n = locus.branches();
           Json doc;
           doc["speed_pu"] = grid;
-          Json re = Json::array(), im = Json::array(), br = Json::array(), ze = Json::array(), wn = Json::array();
+          Json re = Json::array(), im = Json::array(), br = Json::array(), ze = Json::array(),
+               wn = Json::array();
           for (std::size_t i = 0; i < grid.size(); ++i) {
-            Json r = Json::array(), m = Json::array(), b = Json::array(), z = Json::array(), w = Json::array();
+            Json r = Json::array(), m = Json::array(), b = Json::array(), z = Json::array(),
+                 w = Json::array();
             for (Eigen::Index k = 0; k < n; ++k) {
               const Damping d = pole_damping(locus.eigenvalues(i, k));
               r.push_back(locus.eigenvalues(i, k).real());
@@ -319,23 +330,26 @@ void register_pmsm_commands(Cli& cli) {
     auto o = std::make_shared<PmsmOptions>();
     o->points = 2001;
     CLI::App& cmd = cli.add_command(
-        group, "stability", "unstable and marginal speed intervals of (38) or (39)", Output::Json,
+        group, "stability", "unstable and marginal speed intervals of (38) or (39)", Output::json,
         [o](Context& ctx) {
           const SpeedSweep sweep = read_speed_sweep(ctx, *o, "--points");
           const PmsmOptions& opt = sweep.opt;
           const AnalysisSetup& s = sweep.setup;
           const pmsm::SweepModel model = sweep.model;
-          const core::StabilityReport r = pmsm::unstable_speed_intervals(
-              s, sweep.speed_min, sweep.speed_max, static_cast<int>(opt.points), stability_options(ctx), model);
+          const core::StabilityReport r =
+              pmsm::unstable_speed_intervals(s, sweep.speed_min, sweep.speed_max,
+                                             static_cast<int>(opt.points), stability_options(ctx), model);
           // An unstable interval none of whose grid points has a resolved verdict is undetermined.
-          const std::vector<double> grid = core::linspace(sweep.speed_min, sweep.speed_max, static_cast<int>(opt.points));
+          const std::vector<double> grid =
+              core::linspace(sweep.speed_min, sweep.speed_max, static_cast<int>(opt.points));
           const core::MatrixBuilder A_of = pmsm::speed_builder(s, model);
           RangeGuard guard;
           std::vector<core::Interval> unstable, undetermined;
           for (const core::Interval& in : r.unstable) {
             bool any_point = false, resolved = false;
             for (std::size_t i = 0; i < grid.size() && !resolved; ++i) {
-              if (grid[i] < in.lo || grid[i] > in.hi || r.grid_verdict[i] != core::Verdict::unstable) continue;
+              if (grid[i] < in.lo || grid[i] > in.hi || r.grid_verdict[i] != core::Verdict::unstable)
+                continue;
               any_point = true;
               resolved = guard.resolved(A_of(grid[i]));
             }
@@ -370,7 +384,7 @@ void register_pmsm_commands(Cli& cli) {
     };
     auto c = std::make_shared<Currents>();
     CLI::App& cmd = cli.add_command(
-        group, "map", "spectral abscissa of (38) or (39) over a speed x current grid", Output::Data,
+        group, "map", "spectral abscissa of (38) or (39) over a speed x current grid", Output::data,
         [o, c](Context& ctx) {
           const SpeedSweep sweep = read_speed_sweep(ctx, *o, "--speed-points");
           const PmsmOptions& opt = sweep.opt;
@@ -407,15 +421,19 @@ void register_pmsm_commands(Cli& cli) {
                                      ctx.inputs()));
           };
           if (s.loop == Loop::resistance && c->min == 0.0)
-            ctx.warn("R_s is unobservable at no load: the current_pu = 0 column of (39) has a zero eigenvalue");
-          if (ctx.format() != io::Format::Json) {
+            ctx.warn(
+                "R_s is unobservable at no load: the current_pu = 0 column of (39) has a zero eigenvalue");
+          if (ctx.format() != io::Format::json) {
             io::Table columns;
-            columns.add_double_column("speed_pu").add_double_column("current_pu").add_double_column("max_real_part")
+            columns.add_double_column("speed_pu")
+                .add_double_column("current_pu")
+                .add_double_column("max_real_part")
                 .add_string_column("verdict");
             const std::unique_ptr<io::TableWriter> out = ctx.stream(columns);
             for (std::size_t i = 0; i < speeds.size(); ++i)
               for (std::size_t j = 0; j < currents.size(); ++j)
-                out->add_row({speeds[i], currents[j], map.max_real_part(i, j), core::to_string(map.at(i, j))});
+                out->add_row(
+                    {speeds[i], currents[j], map.max_real_part(i, j), core::to_string(map.at(i, j))});
             out->finish();
             warn_undetermined();
             return;
@@ -447,7 +465,8 @@ void register_pmsm_commands(Cli& cli) {
     cmd.add_option("--current-max", c->max, "highest current magnitude (p.u. of I_B)")
         ->check(finite_number())
         ->capture_default_str();
-    cmd.add_option("--current-points", c->points, "number of current grid points (>= 2)")->capture_default_str();
+    cmd.add_option("--current-points", c->points, "number of current grid points (>= 2)")
+        ->capture_default_str();
     cmd.add_option("--torque-sign", o->torque_sign, "sign of the electromagnetic torque: 1 or -1")
         ->check(CLI::IsMember({1, -1}))
         ->capture_default_str();
@@ -457,46 +476,47 @@ void register_pmsm_commands(Cli& cli) {
   {
     auto o = std::make_shared<PmsmOptions>();
     auto speed_option = std::make_shared<SpeedOption>();
-    CLI::App& cmd = cli.add_command(
-        group, "bandwidth", "quasi-steady bandwidths (27), (32) beside the eigenvalues of (38), (39)",
-        Output::Json, [o, speed_option](Context& ctx) {
-          const GivenSpeed given = speed_option->required();
-          PmsmOptions opt = *o;
-          opt.loop = "flux";
-          AnalysisSetup s = read_setup(ctx, opt);
-          const double speed_pu = given.in(SpeedUnit::pu, SpeedConversion::of(s.motor));
-          const pmsm::ClosedLoopBuilder flux(s);
-          const pmsm::ErrorDynamicsModel m = flux.model(speed_pu);
-          const pmsm::QuasiSteadyBandwidths q = pmsm::quasi_steady_bandwidths(m);
-          const double wB = flux.base().omega_B;
-          Json doc;
-          doc["speed_pu"] = speed_pu;
-          doc["current_pu"] = s.current_pu;
-          doc["omega_B"] = wB;
-          Json f;
-          f["alpha_psi0"] = q.alpha_psi0;
-          f["alpha_psi0_pu"] = q.alpha_psi0 / wB;
-          f["alpha_psi0_dc"] = q.alpha_psi0_dc ? Json(*q.alpha_psi0_dc) : Json(nullptr);
-          f["eigenvalues"] = eigen_json(sorted_eigenvalues(flux.flux(speed_pu)));
-          doc["flux"] = f;
-          Json r;
-          if (s.motor.salient()) {
-            s.loop = Loop::resistance;
-            const pmsm::ClosedLoopBuilder res(s);
-            r["alpha_R0"] = q.alpha_R0;
-            r["alpha_R0_pu"] = q.alpha_R0 / wB;
-            r["alpha_R0_dc"] = q.alpha_R0_dc ? Json(*q.alpha_R0_dc) : Json(nullptr);
-            r["eigenvalues"] = eigen_json(sorted_eigenvalues(res.resistance(speed_pu)));
-            if (auto note = no_load_note(s)) {
-              r["note"] = *note;
-              ctx.warn(*note);
-            }
-          } else {
-            r["note"] = "non-salient motor (L_d = L_q): K_eps = 0, no HF-injection loop (39)";
-          }
-          doc["resistance"] = r;
-          ctx.write(doc);
-        });
+    CLI::App& cmd =
+        cli.add_command(group, "bandwidth",
+                        "quasi-steady bandwidths (27), (32) beside the eigenvalues of (38), (39)",
+                        Output::json, [o, speed_option](Context& ctx) {
+                          const GivenSpeed given = speed_option->required();
+                          PmsmOptions opt = *o;
+                          opt.loop = "flux";
+                          AnalysisSetup s = read_setup(ctx, opt);
+                          const double speed_pu = given.in(SpeedUnit::pu, SpeedConversion::of(s.motor));
+                          const pmsm::ClosedLoopBuilder flux(s);
+                          const pmsm::ErrorDynamicsModel m = flux.model(speed_pu);
+                          const pmsm::QuasiSteadyBandwidths q = pmsm::quasi_steady_bandwidths(m);
+                          const double wB = flux.base().omega_B;
+                          Json doc;
+                          doc["speed_pu"] = speed_pu;
+                          doc["current_pu"] = s.current_pu;
+                          doc["omega_B"] = wB;
+                          Json f;
+                          f["alpha_psi0"] = q.alpha_psi0;
+                          f["alpha_psi0_pu"] = q.alpha_psi0 / wB;
+                          f["alpha_psi0_dc"] = q.alpha_psi0_dc ? Json(*q.alpha_psi0_dc) : Json(nullptr);
+                          f["eigenvalues"] = eigen_json(sorted_eigenvalues(flux.flux(speed_pu)));
+                          doc["flux"] = f;
+                          Json r;
+                          if (s.motor.salient()) {
+                            s.loop = Loop::resistance;
+                            const pmsm::ClosedLoopBuilder res(s);
+                            r["alpha_R0"] = q.alpha_R0;
+                            r["alpha_R0_pu"] = q.alpha_R0 / wB;
+                            r["alpha_R0_dc"] = q.alpha_R0_dc ? Json(*q.alpha_R0_dc) : Json(nullptr);
+                            r["eigenvalues"] = eigen_json(sorted_eigenvalues(res.resistance(speed_pu)));
+                            if (auto note = no_load_note(s)) {
+                              r["note"] = *note;
+                              ctx.warn(*note);
+                            }
+                          } else {
+                            r["note"] = "non-salient motor (L_d = L_q): K_eps = 0, no HF-injection loop (39)";
+                          }
+                          doc["resistance"] = r;
+                          ctx.write(doc);
+                        });
     speed_option->add_options(cmd, "speed", "required, in one of the three forms", "--speed", SpeedUnit::pu);
     add_operating_point_options(cmd, *o);
   }
@@ -520,10 +540,10 @@ void register_pmsm_commands(Cli& cli) {
       const auto r = pmsm::unstable_speed_intervals(s, -wd, wd, 1001, opt);
       const pmsm::ClosedLoopBuilder b(s);
       const int lost = pmsm::zero_eigenvalue_count(b(wd));
-      out << "  (39) on [" << -wd << ", " << wd << "] p.u.: "
-          << (r.unstable.empty() ? "stable" : "UNSTABLE on " + intervals_text(r.unstable))
-          << (r.marginal.empty() ? "" : "; marginal " + intervals_text(r.marginal)) << "; order at |w| = omega_Delta: "
-          << 6 - lost << " of 6\n";
+      out << "  (39) on [" << -wd << ", " << wd
+          << "] p.u.: " << (r.unstable.empty() ? "stable" : "UNSTABLE on " + intervals_text(r.unstable))
+          << (r.marginal.empty() ? "" : "; marginal " + intervals_text(r.marginal))
+          << "; order at |w| = omega_Delta: " << 6 - lost << " of 6\n";
     } else {
       out << "  (39): not applicable to a non-salient motor (K_eps = 0)\n";
     }

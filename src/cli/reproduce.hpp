@@ -25,11 +25,11 @@
 namespace obstab::cli {
 
 // PASS: the statement holds; PARTIAL: it holds only in part (the measured text states where);
-// FAIL: it does not hold; NotGraded: the statement is the paper's, about its motor, and the
+// FAIL: it does not hold; not_graded: the statement is the paper's, about its motor, and the
 // configured motor of that family is another one (the measured text is that motor's value).
-enum class Verdict { Pass, Partial, Fail, NotGraded };
+enum class Verdict { pass, partial, fail, not_graded };
 std::string to_string(Verdict v);  // "PASS", "PARTIAL", "FAIL", "n/a"
-inline Verdict holds(bool pass) { return pass ? Verdict::Pass : Verdict::Fail; }
+inline Verdict holds(bool pass) { return pass ? Verdict::pass : Verdict::fail; }
 // Pass when every one of n cases holds, Partial when some do, Fail when none (n > 0).
 Verdict holds_in(int held, int n);
 
@@ -37,15 +37,15 @@ struct Claim {
   std::string paper;      // "001" or "002"
   std::string statement;  // what the paper says, with its equation or figure number
   std::string measured;   // what obstab computed, with units
-  Verdict verdict = Verdict::Fail;
-  std::string note;       // erratum or departure from the printed paper, with the reason
-  bool of_paper = true;   // false: a check of obstab itself (graded for any motor)
+  Verdict verdict = Verdict::fail;
+  std::string note;      // erratum or departure from the printed paper, with the reason
+  bool of_paper = true;  // false: a check of obstab itself (graded for any motor)
 };
 
 struct Figure {
-  std::string name;     // file name without extension (DIR/<name>.png, .svg)
-  std::string title;    // caption in the report
-  std::string script;   // analysis/<script>
+  std::string name;                              // file name without extension (DIR/<name>.png, .svg)
+  std::string title;                             // caption in the report
+  std::string script;                            // analysis/<script>
   std::map<std::string, std::string> variables;  // gnuplot -e "key='value'" (strings)
 };
 
@@ -76,7 +76,7 @@ class Reproduction {
   std::map<std::string, std::vector<double>> read_csv(const std::string& name) const;
 
   // Adds a claim; a statement of a paper whose family's motor is not the paper's becomes
-  // NotGraded (see Verdict).
+  // not_graded (see Verdict).
   void claim(Claim c);
   void figure(Figure f) { figures_.push_back(std::move(f)); }
   std::ostream& progress() const;

@@ -53,17 +53,21 @@ std::string shorten(const std::string& s, std::size_t n) {
 
 std::string to_string(Verdict v) {
   switch (v) {
-    case Verdict::Pass: return "PASS";
-    case Verdict::Partial: return "PARTIAL";
-    case Verdict::Fail: return "FAIL";
-    case Verdict::NotGraded: return "n/a";
+    case Verdict::pass:
+      return "PASS";
+    case Verdict::partial:
+      return "PARTIAL";
+    case Verdict::fail:
+      return "FAIL";
+    case Verdict::not_graded:
+      return "n/a";
   }
   return "?";
 }
 
 Verdict holds_in(int held, int n) {
-  if (n > 0 && held == n) return Verdict::Pass;
-  return held > 0 ? Verdict::Partial : Verdict::Fail;
+  if (n > 0 && held == n) return Verdict::pass;
+  return held > 0 ? Verdict::partial : Verdict::fail;
 }
 
 Reproduction::Reproduction(std::string out_dir, std::string config_file, const io::Config& config, bool quiet)
@@ -91,7 +95,9 @@ bool Reproduction::paper_motor(const std::string& paper) const {
   return it != paper_motor_.end() && it->second;
 }
 
-const std::string& Reproduction::motor_identity(const std::string& paper) const { return motor_identity_.at(paper); }
+const std::string& Reproduction::motor_identity(const std::string& paper) const {
+  return motor_identity_.at(paper);
+}
 
 std::string Reproduction::figure_source(const std::string& paper, const std::string& figure) const {
   return paper_motor(paper) ? fmt::format("Paper {} {}", paper, figure)
@@ -99,7 +105,7 @@ std::string Reproduction::figure_source(const std::string& paper, const std::str
 }
 
 void Reproduction::claim(Claim c) {
-  if (c.of_paper && !paper_motor(c.paper)) c.verdict = Verdict::NotGraded;
+  if (c.of_paper && !paper_motor(c.paper)) c.verdict = Verdict::not_graded;
   claims_.push_back(std::move(c));
 }
 
@@ -184,8 +190,8 @@ struct PartOutcome {
 std::string claim_summary(const std::vector<Claim>& claims) {
   std::map<Verdict, int> n;
   for (const auto& c : claims) ++n[c.verdict];
-  return fmt::format("{} PASS, {} PARTIAL, {} FAIL, {} n/a of {} claims", n[Verdict::Pass], n[Verdict::Partial],
-                     n[Verdict::Fail], n[Verdict::NotGraded], claims.size());
+  return fmt::format("{} PASS, {} PARTIAL, {} FAIL, {} n/a of {} claims", n[Verdict::pass],
+                     n[Verdict::partial], n[Verdict::fail], n[Verdict::not_graded], claims.size());
 }
 
 std::string render_report(const Reproduction& rep, const std::vector<PartOutcome>& outcomes,
@@ -216,12 +222,12 @@ std::string render_report(const Reproduction& rep, const std::vector<PartOutcome
      << "|---|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < claims.size(); ++i) {
     const auto& c = claims[i];
-    const std::string verdict = c.verdict == Verdict::NotGraded ? "n/a (not the paper's motor)"
-                                : c.verdict == Verdict::Pass    ? "PASS"
-                                                                : "**" + to_string(c.verdict) + "**";
+    const std::string verdict = c.verdict == Verdict::not_graded ? "n/a (not the paper's motor)"
+                                : c.verdict == Verdict::pass     ? "PASS"
+                                                                 : "**" + to_string(c.verdict) + "**";
     md << "| " << i + 1 << " | " << c.paper << " | " << cell(c.statement) << " | "
-       << (c.verdict == Verdict::NotGraded ? "your motor: " : "") << cell(c.measured) << " | " << verdict << " | "
-       << cell(c.note) << " |\n";
+       << (c.verdict == Verdict::not_graded ? "your motor: " : "") << cell(c.measured) << " | " << verdict
+       << " | " << cell(c.note) << " |\n";
   }
   bool any_error = false;
   for (const auto& o : outcomes) any_error = any_error || !o.error.empty();
@@ -260,7 +266,7 @@ void register_reproduce_command(Cli& cli) {
   CLI::App& cmd = cli.add_command(
       cli.app(), "reproduce",
       "rebuild the papers' analyses: figure data, figures (gnuplot) and DIR/report.md with claims",
-      Output::Text, [o](Context& ctx) {
+      Output::text, [o](Context& ctx) {
         const auto& parts = reproduce_parts();
         if (o->list) {
           std::ostringstream s;
@@ -315,11 +321,13 @@ void register_reproduce_command(Cli& cli) {
         std::ostringstream how;
         how << "Figures of `obstab reproduce`, rendered by gnuplot from ../data/*.csv.\n"
                "Re-run one (from this folder):\n";
-        for (const auto& [name, text] : analysis_scripts()) io::write_file_atomic((fs::path(o->out) / "plots" / name).string(), text);
+        for (const auto& [name, text] : analysis_scripts())
+          io::write_file_atomic((fs::path(o->out) / "plots" / name).string(), text);
         std::map<std::string, bool> rendered;
         const bool plotted = !rep.figures().empty() && gnuplot_available();
         if (!rep.figures().empty() && !plotted)
-          ctx.warn("gnuplot not found: figures not rendered (data and report are written; install gnuplot-nox)");
+          ctx.warn(
+              "gnuplot not found: figures not rendered (data and report are written; install gnuplot-nox)");
         for (const auto& f : rep.figures()) {
           std::string vars = "datadir='../data'; outbase='../" + f.name + "'";
           for (const auto& [key, value] : f.variables) vars += "; " + gnuplot_string(key, value);
@@ -329,11 +337,13 @@ void register_reproduce_command(Cli& cli) {
           for (const char* format : {"png", "svg"}) {
             const std::string command = "cd " + shell_quote((fs::path(o->out) / "plots").string()) +
                                         " && gnuplot -e " + shell_quote(vars + "; fmt='" + format + "'") +
-                                        " " + shell_quote(f.script) + " > " + shell_quote(f.name + ".log") + " 2>&1";
+                                        " " + shell_quote(f.script) + " > " + shell_quote(f.name + ".log") +
+                                        " 2>&1";
             ok = ok && std::system(command.c_str()) == 0;
           }
           rendered[f.name] = ok;
-          if (!ok) ctx.warn(fmt::format("figure {} failed to render (see {}/plots/{}.log)", f.name, o->out, f.name));
+          if (!ok)
+            ctx.warn(fmt::format("figure {} failed to render (see {}/plots/{}.log)", f.name, o->out, f.name));
         }
         io::write_file_atomic((fs::path(o->out) / "plots" / "README.txt").string(), how.str());
         io::write_file_atomic((fs::path(o->out) / "report.md").string(),
@@ -351,7 +361,8 @@ void register_reproduce_command(Cli& cli) {
             any_error = true;
             s << fmt::format("ERR  part {}: {}\n", out.name, out.error);
           }
-        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+        const double seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
         s << fmt::format("{}; {} figures; report: {}/report.md ({:.1f} s)\n", claim_summary(rep.claims()),
                          rep.figures().size(), o->out, seconds);
         ctx.write_text(s.str());

@@ -3,10 +3,10 @@
 // declares the figures of its data.
 #include <fmt/format.h>
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <complex>
-#include <Eigen/Dense>
 #include <limits>
 #include <map>
 
@@ -34,7 +34,8 @@ std::string intervals_text(const json& intervals) {
   if (intervals.empty()) return "none";
   std::string s;
   for (const auto& iv : intervals)
-    s += std::string(s.empty() ? "" : ", ") + "[" + fixed_text(iv[0].get<double>(), 4) + ", " + fixed_text(iv[1].get<double>(), 4) + "]";
+    s += std::string(s.empty() ? "" : ", ") + "[" + fixed_text(iv[0].get<double>(), 4) + ", " +
+         fixed_text(iv[1].get<double>(), 4) + "]";
   return s;
 }
 
@@ -42,7 +43,8 @@ Eigen::MatrixXd matrix_from_json(const json& rows) {
   const auto n = static_cast<Eigen::Index>(rows.size());
   Eigen::MatrixXd A(n, n);
   for (Eigen::Index i = 0; i < n; ++i)
-    for (Eigen::Index j = 0; j < n; ++j) A(i, j) = rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)].get<double>();
+    for (Eigen::Index j = 0; j < n; ++j)
+      A(i, j) = rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)].get<double>();
   return A;
 }
 
@@ -71,21 +73,29 @@ void pmsm_poles(Reproduction& r) {
   const std::string wd = num(tuning.omega_delta_pu);
   r.run({"pmsm", "poles", "--loop", "flux", "--speed-min", "-1", "--speed-max", "1", "--points", "401",
          "--format", "csv", "--out", r.data("pmsm_fig5a_flux_poles.csv")});
-  r.run({"--set", "pmsm.observer.psi_schedule=scheduled", "pmsm", "poles", "--loop", "flux", "--speed-min", "-1",
-         "--speed-max", "1", "--points", "401", "--format", "csv", "--out", r.data("pmsm_flux_poles_scheduled.csv")});
+  r.run({"--set", "pmsm.observer.psi_schedule=scheduled", "pmsm", "poles", "--loop", "flux", "--speed-min",
+         "-1", "--speed-max", "1", "--points", "401", "--format", "csv", "--out",
+         r.data("pmsm_flux_poles_scheduled.csv")});
   const bool salient = pmsm::read_motor(r.config()).salient();  // (39) needs the HF injection
   if (salient)
-    r.run({"pmsm", "poles", "--loop", "resistance", "--speed-min", "-" + wd, "--speed-max", wd, "--points", "261",
-           "--format", "csv", "--out", r.data("pmsm_fig5c_resistance_poles.csv")});
+    r.run({"pmsm", "poles", "--loop", "resistance", "--speed-min", "-" + wd, "--speed-max", wd, "--points",
+           "261", "--format", "csv", "--out", r.data("pmsm_fig5c_resistance_poles.csv")});
   r.run({"pmsm", "stability", "--loop", "flux", "--speed-min", "-1", "--speed-max", "1", "--points", "2001",
          "--format", "json", "--out", r.data("pmsm_flux_stability.json")});
   const std::vector<double> crossings = crossing_speeds(r.read_json("pmsm_flux_stability.json"));
-  r.figure({"pmsm_fig5a", r.figure_source("001", "Fig. 5(a)") + ": eigenvalues of (38), speed and PM-flux adaptation, nominal current, k_psi constant",
+  r.figure({"pmsm_fig5a",
+            r.figure_source("001", "Fig. 5(a)") +
+                ": eigenvalues of (38), speed and PM-flux adaptation, nominal current, k_psi constant",
             "pmsm_poles.gp",
-            {{"file", "pmsm_fig5a_flux_poles.csv"}, {"title_text", "(38): speed and PM-flux adaptation, i_s = I_N (MTPA)"}}});
-  r.figure({"pmsm_fig5b", r.figure_source("001", "Fig. 5(b)") + ": the vicinity of the origin of Fig. 5(a)", "pmsm_poles.gp",
-            {{"file", "pmsm_fig5a_flux_poles.csv"}, {"title_text", "(38), vicinity of the origin"},
-             {"xrange", scaled_range(-120, 20, scale)}, {"yrange", scaled_range(0, 120, scale)}}});
+            {{"file", "pmsm_fig5a_flux_poles.csv"},
+             {"title_text", "(38): speed and PM-flux adaptation, i_s = I_N (MTPA)"}}});
+  r.figure({"pmsm_fig5b",
+            r.figure_source("001", "Fig. 5(b)") + ": the vicinity of the origin of Fig. 5(a)",
+            "pmsm_poles.gp",
+            {{"file", "pmsm_fig5a_flux_poles.csv"},
+             {"title_text", "(38), vicinity of the origin"},
+             {"xrange", scaled_range(-120, 20, scale)},
+             {"yrange", scaled_range(0, 120, scale)}}});
   // obstab's own zoom (the extracted paper gives no axis values for Fig. 5(b)) on the eigenvalue
   // that crosses the imaginary axis: at each speed from 0 to 2.5 times the crossing speed (the
   // crossing of largest magnitude, on its side) the eigenvalue of largest real part (upper
@@ -111,20 +121,30 @@ void pmsm_poles(Reproduction& r) {
     const double y_top = std::max(1.0, 1.1 * im_max), x_left = std::min(-0.5, 1.1 * re_min);
     std::string at;
     for (double w : crossings) at += (at.empty() ? "" : ", ") + fmt::format("{:.4f}", w);
-    r.figure({"pmsm_fig5b_origin", "Fig. 5(a) closer still to the origin: the low-speed crossing of the imaginary axis",
+    r.figure({"pmsm_fig5b_origin",
+              "Fig. 5(a) closer still to the origin: the low-speed crossing of the imaginary axis",
               "pmsm_poles.gp",
               {{"file", "pmsm_fig5a_flux_poles.csv"},
                {"title_text", fmt::format("(38), Im(s) < {:.3g} 1/s: the crossing at {} p.u.", y_top, at)},
-               {"xrange", fmt::format("[{:.3g}:{:.3g}]", x_left, -0.25 * x_left)}, {"yrange", fmt::format("[0:{:.3g}]", y_top)},
+               {"xrange", fmt::format("[{:.3g}:{:.3g}]", x_left, -0.25 * x_left)},
+               {"yrange", fmt::format("[0:{:.3g}]", y_top)},
                {"cbmax", fmt::format("{:.3g}", 2.5 * w_cross)}}});
   }
-  r.figure({"pmsm_fig5_scheduled", "Eigenvalues of (38) with k_psi scheduled by (35)", "pmsm_poles.gp",
-            {{"file", "pmsm_flux_poles_scheduled.csv"}, {"title_text", "(38) with k_{/Symbol y} = k_{/Symbol y}^{0} g({/Symbol w}) (35)"}}});
+  r.figure({"pmsm_fig5_scheduled",
+            "Eigenvalues of (38) with k_psi scheduled by (35)",
+            "pmsm_poles.gp",
+            {{"file", "pmsm_flux_poles_scheduled.csv"},
+             {"title_text", "(38) with k_{/Symbol y} = k_{/Symbol y}^{0} g({/Symbol w}) (35)"}}});
   if (salient)
-    r.figure({"pmsm_fig5c", r.figure_source("001", "Fig. 5(c)") + ": eigenvalues of (39), speed and stator-resistance adaptation with HF injection",
+    r.figure({"pmsm_fig5c",
+              r.figure_source("001", "Fig. 5(c)") +
+                  ": eigenvalues of (39), speed and stator-resistance adaptation with HF injection",
               "pmsm_poles.gp",
-              {{"file", "pmsm_fig5c_resistance_poles.csv"}, {"title_text", "(39): speed and R_s adaptation, |{/Symbol w}| < {/Symbol w}_{/Symbol D}"},
-               {"cbmax", wd}, {"xrange", scaled_range(-110, 10, scale)}, {"yrange", scaled_range(0, 60, scale)}}});
+              {{"file", "pmsm_fig5c_resistance_poles.csv"},
+               {"title_text", "(39): speed and R_s adaptation, |{/Symbol w}| < {/Symbol w}_{/Symbol D}"},
+               {"cbmax", wd},
+               {"xrange", scaled_range(-110, 10, scale)},
+               {"yrange", scaled_range(0, 60, scale)}}});
 }
 
 void pmsm_stability(Reproduction& r) {
@@ -134,12 +154,14 @@ void pmsm_stability(Reproduction& r) {
   double widest = 0;
   for (const auto& iv : flux["unstable"])
     widest = std::max({widest, std::abs(iv[0].get<double>()), std::abs(iv[1].get<double>())});
-  r.claim({"001", "Sec. IV-D1, Fig. 5(a): (38) with k_psi = 0.2 w_B L_d at nominal current is stable above 0.05 p.u.",
-           "unstable speeds (p.u.): " + intervals_text(flux["unstable"]), holds(widest <= 0.05 + 1e-9),
-           "boundaries refined to 1e-9 p.u. by bisection"});
+  r.claim(
+      {"001",
+       "Sec. IV-D1, Fig. 5(a): (38) with k_psi = 0.2 w_B L_d at nominal current is stable above 0.05 p.u.",
+       "unstable speeds (p.u.): " + intervals_text(flux["unstable"]), holds(widest <= 0.05 + 1e-9),
+       "boundaries refined to 1e-9 p.u. by bisection"});
 
-  r.run({"pmsm", "stability", "--loop", "flux", "--model", "speed-only", "--speed-min", "-1", "--speed-max", "1",
-         "--points", "2001", "--format", "json", "--out", r.data("pmsm_speed_only_stability.json")});
+  r.run({"pmsm", "stability", "--loop", "flux", "--model", "speed-only", "--speed-min", "-1", "--speed-max",
+         "1", "--points", "2001", "--format", "json", "--out", r.data("pmsm_speed_only_stability.json")});
   const json speed_only = r.read_json("pmsm_speed_only_stability.json");
   auto width = [](const json& intervals) {
     double w = 0;
@@ -147,35 +169,41 @@ void pmsm_stability(Reproduction& r) {
     return w;
   };
   const double w_flux = width(flux["unstable"]), w_speed = width(speed_only["unstable"]);
-  r.claim({"001", "Sec. IV-D1: PM-flux adaptation at low speeds would slightly enlarge the unstable region of the "
-                  "observer without it",
-           fmt::format("unstable width {:.4f} p.u. with, {:.4f} p.u. without PM-flux adaptation ({})", w_flux, w_speed,
-                       intervals_text(speed_only["unstable"])),
-           holds(w_flux > w_speed),
-           w_speed > 0 ? fmt::format("graded on the enlargement, by {:.4f} p.u. ({:.0f} % relative); the paper does not "
-                                     "quantify 'slightly'",
-                                     w_flux - w_speed, 100 * (w_flux - w_speed) / w_speed)
-                       : std::string("no unstable region without PM-flux adaptation")});
+  r.claim(
+      {"001",
+       "Sec. IV-D1: PM-flux adaptation at low speeds would slightly enlarge the unstable region of the "
+       "observer without it",
+       fmt::format("unstable width {:.4f} p.u. with, {:.4f} p.u. without PM-flux adaptation ({})", w_flux,
+                   w_speed, intervals_text(speed_only["unstable"])),
+       holds(w_flux > w_speed),
+       w_speed > 0
+           ? fmt::format("graded on the enlargement, by {:.4f} p.u. ({:.0f} % relative); the paper does not "
+                         "quantify 'slightly'",
+                         w_flux - w_speed, 100 * (w_flux - w_speed) / w_speed)
+           : std::string("no unstable region without PM-flux adaptation")});
 
   // (39) needs magnetic saliency (HF injection): for a non-salient motor its statements are
   // listed, not graded (such a motor is never the paper's).
   if (!pmsm::read_motor(r.config()).salient()) {
-    const std::string na = "not applicable: non-salient motor (L_d = L_q), K_eps = 0, no HF-injection loop (39)";
+    const std::string na =
+        "not applicable: non-salient motor (L_d = L_q), K_eps = 0, no HF-injection loop (39)";
     r.claim({"001", "Sec. IV-D2, Fig. 5(c): (39) at nominal current is stable on (-w_Delta, w_Delta)", na,
-             Verdict::NotGraded, ""});
-    r.claim({"001", "Sec. IV-D2: the order of (39) drops from six to four at |w| = w_Delta", na, Verdict::NotGraded, ""});
+             Verdict::not_graded, ""});
+    r.claim({"001", "Sec. IV-D2: the order of (39) drops from six to four at |w| = w_Delta", na,
+             Verdict::not_graded, ""});
     return;
   }
   // Inside the open interval (-w_Delta, w_Delta): 1e-4 p.u. short of its ends.
   const double wd = pmsm::read_observer_tuning(r.config()).omega_delta_pu;
   const std::string inside = num(wd - 1e-4);
-  r.run({"pmsm", "stability", "--loop", "resistance", "--speed-min", "-" + inside, "--speed-max", inside, "--points",
-         "1001", "--format", "json", "--out", r.data("pmsm_resistance_stability.json")});
+  r.run({"pmsm", "stability", "--loop", "resistance", "--speed-min", "-" + inside, "--speed-max", inside,
+         "--points", "1001", "--format", "json", "--out", r.data("pmsm_resistance_stability.json")});
   const json res = r.read_json("pmsm_resistance_stability.json");
   r.claim({"001", "Sec. IV-D2, Fig. 5(c): (39) at nominal current is stable on (-w_Delta, w_Delta)",
            fmt::format("unstable speeds: {}; largest real part {} rad/s", intervals_text(res["unstable"]),
                        num(res["max_real_part"].get<double>())),
-           holds(res["unstable"].empty() && res["max_real_part"].get<double>() < 0), "grid of 1001 speeds on ±" + inside + " p.u."});
+           holds(res["unstable"].empty() && res["max_real_part"].get<double>() < 0),
+           "grid of 1001 speeds on ±" + inside + " p.u."});
 
   // Order drop at |w| = w_Delta: alpha_i -> 0 and k_R -> 0 by (17), (36).
   r.run({"pmsm", "matrix", "--loop", "resistance", "--speed", num(wd), "--format", "json", "--out",
@@ -183,30 +211,76 @@ void pmsm_stability(Reproduction& r) {
   const Eigen::MatrixXd A = matrix_from_json(r.read_json("pmsm_resistance_matrix_w_delta.json")["A"]);
   const Eigen::VectorXcd eig = core::eigenvalues(A);
   int zeros = 0;
-  for (Eigen::Index i = 0; i < eig.size(); ++i) zeros += std::abs(eig(i)) < 1e-9 * std::max(1.0, A.norm()) ? 1 : 0;
+  for (Eigen::Index i = 0; i < eig.size(); ++i)
+    zeros += std::abs(eig(i)) < 1e-9 * std::max(1.0, A.norm()) ? 1 : 0;
   r.claim({"001", "Sec. IV-D2: the order of (39) drops from six to four at |w| = w_Delta",
-           fmt::format("{} of {} eigenvalues are zero at w = w_Delta", zeros, eig.size()), holds(zeros == 2), ""});
+           fmt::format("{} of {} eigenvalues are zero at w = w_Delta", zeros, eig.size()), holds(zeros == 2),
+           ""});
 }
 
 void pmsm_map(Reproduction& r) {
-  r.run({"pmsm", "map", "--loop", "flux", "--speed-min", "-1", "--speed-max", "1", "--speed-points", "201",
-         "--current-min", "0.05", "--current-max", "1.5", "--current-points", "30", "--format", "csv", "--out",
+  r.run({"pmsm",
+         "map",
+         "--loop",
+         "flux",
+         "--speed-min",
+         "-1",
+         "--speed-max",
+         "1",
+         "--speed-points",
+         "201",
+         "--current-min",
+         "0.05",
+         "--current-max",
+         "1.5",
+         "--current-points",
+         "30",
+         "--format",
+         "csv",
+         "--out",
          r.data("pmsm_flux_map.csv")});
-  r.figure({"pmsm_flux_map", "Stability of (38) over speed and stator-current magnitude (MTPA, positive torque)",
+  r.figure({"pmsm_flux_map",
+            "Stability of (38) over speed and stator-current magnitude (MTPA, positive torque)",
             "stability_map.gp",
-            {{"file", "pmsm_flux_map.csv"}, {"xcol", "speed_pu"}, {"ycol", "current_pu"}, {"verdictcol", "verdict"},
-             {"xlabel_text", "speed {/Symbol w}_{m0} (p.u.)"}, {"ylabel_text", "stator current |i_s| (p.u.)"},
+            {{"file", "pmsm_flux_map.csv"},
+             {"xcol", "speed_pu"},
+             {"ycol", "current_pu"},
+             {"verdictcol", "verdict"},
+             {"xlabel_text", "speed {/Symbol w}_{m0} (p.u.)"},
+             {"ylabel_text", "stator current |i_s| (p.u.)"},
              {"title_text", "(38): speed x current stability map"}}});
   // The low-speed unstable band is a few columns of the full map: a zoom.
-  r.run({"pmsm", "map", "--loop", "flux", "--speed-min", "-0.2", "--speed-max", "0.2", "--speed-points", "201",
-         "--current-min", "0.05", "--current-max", "1.5", "--current-points", "30", "--format", "csv", "--out",
+  r.run({"pmsm",
+         "map",
+         "--loop",
+         "flux",
+         "--speed-min",
+         "-0.2",
+         "--speed-max",
+         "0.2",
+         "--speed-points",
+         "201",
+         "--current-min",
+         "0.05",
+         "--current-max",
+         "1.5",
+         "--current-points",
+         "30",
+         "--format",
+         "csv",
+         "--out",
          r.data("pmsm_flux_map_low_speed.csv")});
-  r.figure({"pmsm_flux_map_low_speed", "The low-speed part of the (38) stability map", "stability_map.gp",
-            {{"file", "pmsm_flux_map_low_speed.csv"}, {"xcol", "speed_pu"}, {"ycol", "current_pu"}, {"verdictcol", "verdict"},
-             {"xlabel_text", "speed {/Symbol w}_{m0} (p.u.)"}, {"ylabel_text", "stator current |i_s| (p.u.)"},
+  r.figure({"pmsm_flux_map_low_speed",
+            "The low-speed part of the (38) stability map",
+            "stability_map.gp",
+            {{"file", "pmsm_flux_map_low_speed.csv"},
+             {"xcol", "speed_pu"},
+             {"ycol", "current_pu"},
+             {"verdictcol", "verdict"},
+             {"xlabel_text", "speed {/Symbol w}_{m0} (p.u.)"},
+             {"ylabel_text", "stator current |i_s| (p.u.)"},
              {"title_text", "(38): speed x current stability map, |{/Symbol w}_{m0}| < 0.2 p.u."}}});
 }
-
 
 // Time-domain PMSM drive (paper 001, Section V).
 
@@ -226,8 +300,10 @@ double settling_time(const Columns& c, const std::string& x, double t0, double t
   const std::size_t i0 = at(c, t0), i1 = std::min(at(c, t1), c.at("t").size());
   double settled = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t i = i0; i < i1; ++i) {
-    if (rel(c, x, i) >= tol) settled = std::numeric_limits<double>::quiet_NaN();
-    else if (std::isnan(settled)) settled = c.at("t")[i];
+    if (rel(c, x, i) >= tol)
+      settled = std::numeric_limits<double>::quiet_NaN();
+    else if (std::isnan(settled))
+      settled = c.at("t")[i];
   }
   return settled;
 }
@@ -238,10 +314,12 @@ double mean_abs(const std::vector<double>& v, std::size_t i0, std::size_t i1) {
   return i1 > i0 ? s / static_cast<double>(i1 - i0) : 0.0;
 }
 
-const std::map<std::string, std::string> kPmsmPanels = {
-    {"p1", "omega_m omega_m_est omega_m_ref"}, {"y1", "speed (rad/s)"},
-    {"p2", "T_L T_e T_e_est"},                 {"y2", "torque (N m)"},
-    {"p3", "theta_m_err"},                     {"y3", "position error (rad)"}};
+const std::map<std::string, std::string> kPmsmPanels = {{"p1", "omega_m omega_m_est omega_m_ref"},
+                                                        {"y1", "speed (rad/s)"},
+                                                        {"p2", "T_L T_e T_e_est"},
+                                                        {"y2", "torque (N m)"},
+                                                        {"p3", "theta_m_err"},
+                                                        {"y3", "position error (rad)"}};
 
 Figure pmsm_sim_figure(const std::string& name, const std::string& title, const std::string& file,
                        std::map<std::string, std::string> extra) {
@@ -259,76 +337,93 @@ void pmsm_sim(Reproduction& r) {
   const std::vector<std::string> injection =
       salient ? std::vector<std::string>{} : std::vector<std::string>{"--set", "sim.pmsm.injection=false"};
   // Fig. 7: PM-flux adaptation.
-  r.run(concat(injection, {"simulate", "pmsm", "--scenario", "flux-adaptation", "--record-every", "5", "--format", "csv",
-                           "--out", r.data("pmsm_fig7_flux_adaptation.csv")}));
+  r.run(concat(injection, {"simulate", "pmsm", "--scenario", "flux-adaptation", "--record-every", "5",
+                           "--format", "csv", "--out", r.data("pmsm_fig7_flux_adaptation.csv")}));
   const Columns f7 = r.read_csv("pmsm_fig7_flux_adaptation.csv");
   const double err_before_load = rel(f7, "psi_pm", at(f7, 0.99));
   double worst_after_load = 0;
-  for (std::size_t i = at(f7, 1.0); i < f7.at("t").size(); ++i) worst_after_load = std::max(worst_after_load, rel(f7, "psi_pm", i));
-  r.claim({"001", "Sec. V-A, Fig. 7: a 15 % PM-flux error is practically removed after the acceleration, and the "
-                  "nominal load step does not disturb the estimate",
+  for (std::size_t i = at(f7, 1.0); i < f7.at("t").size(); ++i)
+    worst_after_load = std::max(worst_after_load, rel(f7, "psi_pm", i));
+  r.claim({"001",
+           "Sec. V-A, Fig. 7: a 15 % PM-flux error is practically removed after the acceleration, and the "
+           "nominal load step does not disturb the estimate",
            fmt::format("|psi_pm error| {:.2f} % at t = 0.99 s, at most {:.2f} % after the load step at 1 s",
                        100 * err_before_load, 100 * worst_after_load),
-           holds(err_before_load < 0.02 && worst_after_load < 0.02), "'practically removed' read as below 2 %"});
-  r.figure(pmsm_sim_figure("pmsm_fig7", r.figure_source("001", "Fig. 7") + ": PM-flux adaptation (simulation)", "pmsm_fig7_flux_adaptation.csv",
+           holds(err_before_load < 0.02 && worst_after_load < 0.02),
+           "'practically removed' read as below 2 %"});
+  r.figure(pmsm_sim_figure("pmsm_fig7",
+                           r.figure_source("001", "Fig. 7") + ": PM-flux adaptation (simulation)",
+                           "pmsm_fig7_flux_adaptation.csv",
                            {{"p4", "psi_pm psi_pm_est"}, {"y4", "PM flux (Vs)"}}));
 
   if (!salient) {
-    const std::string na = "not applicable: non-salient motor (L_d = L_q), no HF injection, no resistance adaptation";
+    const std::string na =
+        "not applicable: non-salient motor (L_d = L_q), no HF injection, no resistance adaptation";
     for (const char* statement :
          {"Sec. V-B, Fig. 10: the R_s estimate converges close to the actual resistance in less than 1 s",
-          "Sec. V-B, Fig. 13: with a 15 % R_s error the position error after the acceleration at 2 s is smaller with the "
+          "Sec. V-B, Fig. 13: with a 15 % R_s error the position error after the acceleration at 2 s is "
+          "smaller with the "
           "resistance adaptation",
-          "Sec. V-B: with a 28 % resistance error the drive becomes unstable without the resistance adaptation"})
-      r.claim({"001", statement, na, Verdict::NotGraded, ""});
+          "Sec. V-B: with a 28 % resistance error the drive becomes unstable without the resistance "
+          "adaptation"})
+      r.claim({"001", statement, na, Verdict::not_graded, ""});
     return;
   }
   // Fig. 10: stator-resistance adaptation.
-  r.run({"simulate", "pmsm", "--scenario", "resistance-adaptation", "--record-every", "5", "--format", "csv", "--out",
-         r.data("pmsm_fig10_resistance_adaptation.csv")});
+  r.run({"simulate", "pmsm", "--scenario", "resistance-adaptation", "--record-every", "5", "--format", "csv",
+         "--out", r.data("pmsm_fig10_resistance_adaptation.csv")});
   const Columns f10 = r.read_csv("pmsm_fig10_resistance_adaptation.csv");
   const double t_end10 = f10.at("t").back();
   const double s1 = settling_time(f10, "R_s", 1.0, 2.0, 0.05) - 1.0;
   const double s2 = settling_time(f10, "R_s", 2.0, t_end10 + 1.0, 0.05) - 2.0;
-  r.claim({"001", "Sec. V-B, Fig. 10: the R_s estimate converges close to the actual resistance in less than 1 s "
-                  "(after the load step at 1 s and after the 1-ohm step of R_s at 2 s)",
+  r.claim({"001",
+           "Sec. V-B, Fig. 10: the R_s estimate converges close to the actual resistance in less than 1 s "
+           "(after the load step at 1 s and after the 1-ohm step of R_s at 2 s)",
            fmt::format("within 5 % after {:.2f} s (load step) and {:.2f} s (R_s step)", s1, s2),
            holds(s1 < 1.0 && s2 < 1.0), "'close' read as within 5 % and staying there; NaN = never"});
-  r.figure(pmsm_sim_figure("pmsm_fig10", r.figure_source("001", "Fig. 10") + ": stator-resistance adaptation (simulation)",
-                           "pmsm_fig10_resistance_adaptation.csv",
-                           {{"p4", "omega_eps"}, {"y4", "w_eps (rad/s)"}, {"p5", "R_s R_s_est"}, {"y5", "R_s (ohm)"}}));
+  r.figure(pmsm_sim_figure(
+      "pmsm_fig10", r.figure_source("001", "Fig. 10") + ": stator-resistance adaptation (simulation)",
+      "pmsm_fig10_resistance_adaptation.csv",
+      {{"p4", "omega_eps"}, {"y4", "w_eps (rad/s)"}, {"p5", "R_s R_s_est"}, {"y5", "R_s (ohm)"}}));
 
   // Fig. 13: 15 % resistance error, with and without adaptation.
   double err[2];
   const char* modes[2] = {"on", "off"};
   for (int k = 0; k < 2; ++k) {
     const std::string name = fmt::format("pmsm_fig13_resistance_error_adaptation_{}.csv", modes[k]);
-    r.run({"simulate", "pmsm", "--scenario", "resistance-error", "--adaptation", modes[k], "--record-every", "5",
-           "--format", "csv", "--out", r.data(name)});
+    r.run({"simulate", "pmsm", "--scenario", "resistance-error", "--adaptation", modes[k], "--record-every",
+           "5", "--format", "csv", "--out", r.data(name)});
     const Columns c = r.read_csv(name);
     err[k] = mean_abs(c.at("theta_m_err"), at(c, 2.5), c.at("t").size());
-    r.figure(pmsm_sim_figure(fmt::format("pmsm_fig13{}", k == 0 ? "b" : "a"),
-                             fmt::format("{}: 15 % R_s error, adaptation {} (simulation)",
-                                         r.figure_source("001", k == 0 ? "Fig. 13(b)" : "Fig. 13(a)"), modes[k]),
-                             name, {{"p4", "R_s R_s_est"}, {"y4", "R_s (ohm)"}}));
+    r.figure(
+        pmsm_sim_figure(fmt::format("pmsm_fig13{}", k == 0 ? "b" : "a"),
+                        fmt::format("{}: 15 % R_s error, adaptation {} (simulation)",
+                                    r.figure_source("001", k == 0 ? "Fig. 13(b)" : "Fig. 13(a)"), modes[k]),
+                        name, {{"p4", "R_s R_s_est"}, {"y4", "R_s (ohm)"}}));
   }
-  r.claim({"001", "Sec. V-B, Fig. 13: with a 15 % R_s error the position error after the acceleration at 2 s is smaller "
-                  "with the resistance adaptation",
-           fmt::format("mean |theta_m_err| on t > 2.5 s: {:.4f} rad with, {:.4f} rad without adaptation", err[0], err[1]),
-           holds(err[0] < err[1]), ""});
+  r.claim(
+      {"001",
+       "Sec. V-B, Fig. 13: with a 15 % R_s error the position error after the acceleration at 2 s is smaller "
+       "with the resistance adaptation",
+       fmt::format("mean |theta_m_err| on t > 2.5 s: {:.4f} rad with, {:.4f} rad without adaptation", err[0],
+                   err[1]),
+       holds(err[0] < err[1]), ""});
   const int lost = r.run_status({"simulate", "pmsm", "--scenario", "resistance-error", "--adaptation", "off",
-                                 "--resistance-error", "1.28", "--record-every", "50", "--format", "csv", "--out",
-                                 r.data("pmsm_resistance_error_28pct_off.csv")});
+                                 "--resistance-error", "1.28", "--record-every", "50", "--format", "csv",
+                                 "--out", r.data("pmsm_resistance_error_28pct_off.csv")});
   double worst = 0;
   if (lost == 0) {
     const Columns c = r.read_csv("pmsm_resistance_error_28pct_off.csv");
-    for (std::size_t i = at(c, 2.0); i < c.at("t").size(); ++i) worst = std::max(worst, std::abs(c.at("theta_m_err")[i]));
+    for (std::size_t i = at(c, 2.0); i < c.at("t").size(); ++i)
+      worst = std::max(worst, std::abs(c.at("theta_m_err")[i]));
   }
   const bool unstable = lost != 0 || worst > pi<double> / 2;
-  r.claim({"001", "Sec. V-B: with a 28 % resistance error the drive becomes unstable without the resistance adaptation",
-           lost != 0 ? "simulation diverged (non-finite states)"
-                     : fmt::format("largest |theta_m_err| after 2 s: {:.3f} rad", worst),
-           holds(unstable), "unstable = diverged or position error beyond pi/2 after the acceleration"});
+  r.claim(
+      {"001",
+       "Sec. V-B: with a 28 % resistance error the drive becomes unstable without the resistance adaptation",
+       lost != 0 ? "simulation diverged (non-finite states)"
+                 : fmt::format("largest |theta_m_err| after 2 s: {:.3f} rad", worst),
+       holds(unstable), "unstable = diverged or position error beyond pi/2 after the acceleration"});
 }
 
 // ---------------------------------------------------------------- paper 002 (induction motor)
@@ -349,30 +444,43 @@ std::string pole_text(std::complex<double> z) {
 
 void im_poles(Reproduction& r) {
   for (const char* k : {"1", "1.3"})
-    r.run({"im", "poles", "--method", "conventional", "--k", k, "--speed-rpm-min", "10", "--speed-rpm-max", "1800",
-           "--points", "180", "--format", "csv", "--out", r.data(fmt::format("im_fig3_poles_conventional_k{}.csv", k))});
-  r.run({"im", "poles", "--method", "proposed", "--speed-rpm-min", "10", "--speed-rpm-max", "1800", "--points", "180",
-         "--format", "csv", "--out", r.data("im_fig6_poles_proposed.csv")});
+    r.run({"im", "poles", "--method", "conventional", "--k", k, "--speed-rpm-min", "10", "--speed-rpm-max",
+           "1800", "--points", "180", "--format", "csv", "--out",
+           r.data(fmt::format("im_fig3_poles_conventional_k{}.csv", k))});
+  r.run({"im", "poles", "--method", "proposed", "--speed-rpm-min", "10", "--speed-rpm-max", "1800",
+         "--points", "180", "--format", "csv", "--out", r.data("im_fig6_poles_proposed.csv")});
   const im::MotorParameters motor = im::read_motor(r.config());
   const std::string zeta = num(im::read_observer(r.config()).zeta);
-  r.run({"im", "gains", "--method", "conventional", "--k", "1", "--speed-rpm", "1800", "--format", "json", "--out",
-         r.data("im_gains_conventional_1800.json")});
+  r.run({"im", "gains", "--method", "conventional", "--k", "1", "--speed-rpm", "1800", "--format", "json",
+         "--out", r.data("im_gains_conventional_1800.json")});
   const json g = r.read_json("im_gains_conventional_1800.json");
   std::string motor_text;
   for (const auto& p : g["motor_poles"])
     if (p["im"].get<double>() >= 0)
-      motor_text += (motor_text.empty() ? "" : ", ") + fmt::format("{:.1f} ± j{:.1f}", p["re"].get<double>(), p["im"].get<double>());
+      motor_text += (motor_text.empty() ? "" : ", ") +
+                    fmt::format("{:.1f} ± j{:.1f}", p["re"].get<double>(), p["im"].get<double>());
   bool near_paper = false;
   for (const auto& p : g["motor_poles"])
-    near_paper = near_paper || (std::abs(p["re"].get<double>() + 160) < 30 && std::abs(std::abs(p["im"].get<double>()) - 10) < 15);
-  r.figure({"im_fig3", r.figure_source("002", "Fig. 3") + ": observer poles with the conventional gains (k = 1) and motor poles, 10 to 1800 r/min (motor poles at 1800 r/min: " +
-                           motor_text + " rad/s)",
-            "im_poles.gp", {{"file", "im_fig3_poles_conventional_k1.csv"}, {"title_text", "conventional gains (12), k = 1"}}});
-  r.figure({"im_fig3_k13", "Observer poles with the conventional gains, k = 1.3 (the experiments' value)", "im_poles.gp",
-            {{"file", "im_fig3_poles_conventional_k1.3.csv"}, {"title_text", "conventional gains (12), k = 1.3"}}});
-  r.figure({"im_fig6", r.figure_source("002", "Fig. 6") + ": observer poles with the proposed gains (22), zeta = " + zeta +
-                           ", w_n = max(|w_r|, w_n,min)",
-            "im_poles.gp", {{"file", "im_fig6_poles_proposed.csv"}, {"title_text", "proposed gains (22), zeta = " + zeta}}});
+    near_paper = near_paper || (std::abs(p["re"].get<double>() + 160) < 30 &&
+                                std::abs(std::abs(p["im"].get<double>()) - 10) < 15);
+  r.figure(
+      {"im_fig3",
+       r.figure_source("002", "Fig. 3") +
+           ": observer poles with the conventional gains (k = 1) and motor poles, 10 to 1800 r/min (motor "
+           "poles at 1800 r/min: " +
+           motor_text + " rad/s)",
+       "im_poles.gp",
+       {{"file", "im_fig3_poles_conventional_k1.csv"}, {"title_text", "conventional gains (12), k = 1"}}});
+  r.figure({"im_fig3_k13",
+            "Observer poles with the conventional gains, k = 1.3 (the experiments' value)",
+            "im_poles.gp",
+            {{"file", "im_fig3_poles_conventional_k1.3.csv"},
+             {"title_text", "conventional gains (12), k = 1.3"}}});
+  r.figure({"im_fig6",
+            r.figure_source("002", "Fig. 6") + ": observer poles with the proposed gains (22), zeta = " +
+                zeta + ", w_n = max(|w_r|, w_n,min)",
+            "im_poles.gp",
+            {{"file", "im_fig6_poles_proposed.csv"}, {"title_text", "proposed gains (22), zeta = " + zeta}}});
 
   const auto observer = dominant_pole(g["observer_poles"]);
   const double w_e = motor.rpm_to_electrical(1800.0);  // electrical rad/s at 1800 r/min (slip 0)
@@ -380,10 +488,12 @@ void im_poles(Reproduction& r) {
   const double re_sum = -(motor.R_s / (motor.sigma() * motor.L_s) + motor.R_r / (motor.sigma() * motor.L_r));
   r.claim({"002", "Sec. III-C: at 1800 r/min the dominant motor pole is about -160 ± j10 rad/s",
            "motor poles " + motor_text + " rad/s", holds(near_paper),
-           fmt::format("tolerance ±30 rad/s on Re, ±15 rad/s on Im. The real parts of the two motor poles add up to "
-                       "-(R_s/(sigma L_s) + R_r/(sigma L_r)) = {:.0f} rad/s at every speed, so -160 ± j10 cannot be a pole "
-                       "of this motor unless the other pole were unstable (the paper's Fig. 3 may use other data)",
-                       re_sum)});
+           fmt::format(
+               "tolerance ±30 rad/s on Re, ±15 rad/s on Im. The real parts of the two motor poles add up to "
+               "-(R_s/(sigma L_s) + R_r/(sigma L_r)) = {:.0f} rad/s at every speed, so -160 ± j10 cannot be "
+               "a pole "
+               "of this motor unless the other pole were unstable (the paper's Fig. 3 may use other data)",
+               re_sum)});
   // Graded by the location: the distance of obstab's dominant observer pole to the claimed one
   // (or its conjugate) relative to the claimed |p|; PASS within 25 %, PARTIAL within 50 %.
   const std::complex<double> claimed(-160, 40);
@@ -392,20 +502,30 @@ void im_poles(Reproduction& r) {
   double nearest_rel = INFINITY;
   for (const auto& p : g["observer_poles"]) {
     const std::complex<double> z(p["re"].get<double>(), p["im"].get<double>());
-    nearest_rel = std::min(nearest_rel, std::min(std::abs(z - claimed), std::abs(z - std::conj(claimed))) / std::abs(claimed));
+    nearest_rel = std::min(nearest_rel, std::min(std::abs(z - claimed), std::abs(z - std::conj(claimed))) /
+                                            std::abs(claimed));
   }
-  r.claim({"002", "Sec. IV, Fig. 3: with k = 1 the dominant observer poles at 1800 r/min (about -160 ± j40, 165 rad/s) "
-                  "are slower than the 377 rad/s operating frequency",
-           fmt::format("dominant observer pole {}, |p| = {:.0f} rad/s vs w = {:.0f} rad/s; its distance to -160 ± j40 is "
-                       "{:.0f} % of 165 rad/s (nearest observer pole: {:.0f} %)",
-                       pole_text(observer), std::abs(observer), w_e, 100 * rel_distance, 100 * nearest_rel),
-           rel_distance <= 0.25 ? holds(std::abs(observer) < w_e) : rel_distance <= 0.5 ? Verdict::Partial : Verdict::Fail,
-           fmt::format("graded by the location (PASS within 25 % of |p|, PARTIAL within 50 %), not by |p| < w alone, "
-                       "which holds ({:.0f} < {:.0f} rad/s) but only by {:.1f} %. Erratum: with k = 1 the observer poles of "
-                       "(12) are the motor poles (the paper says so), whose real parts add up to {:.0f} rad/s; -160 ± j40 "
-                       "cannot be reproduced from (3), (12) and Table I, and contradicts the paper's own -160 ± j10 for the "
-                       "motor at the same speed",
-                       std::abs(observer), w_e, 100 * (1 - std::abs(observer) / w_e), re_sum)});
+  r.claim(
+      {"002",
+       "Sec. IV, Fig. 3: with k = 1 the dominant observer poles at 1800 r/min (about -160 ± j40, 165 rad/s) "
+       "are slower than the 377 rad/s operating frequency",
+       fmt::format(
+           "dominant observer pole {}, |p| = {:.0f} rad/s vs w = {:.0f} rad/s; its distance to -160 ± j40 is "
+           "{:.0f} % of 165 rad/s (nearest observer pole: {:.0f} %)",
+           pole_text(observer), std::abs(observer), w_e, 100 * rel_distance, 100 * nearest_rel),
+       rel_distance <= 0.25  ? holds(std::abs(observer) < w_e)
+       : rel_distance <= 0.5 ? Verdict::partial
+                             : Verdict::fail,
+       fmt::format(
+           "graded by the location (PASS within 25 % of |p|, PARTIAL within 50 %), not by |p| < w alone, "
+           "which holds ({:.0f} < {:.0f} rad/s) but only by {:.1f} %. Erratum: with k = 1 the observer poles "
+           "of "
+           "(12) are the motor poles (the paper says so), whose real parts add up to {:.0f} rad/s; -160 ± "
+           "j40 "
+           "cannot be reproduced from (3), (12) and Table I, and contradicts the paper's own -160 ± j10 for "
+           "the "
+           "motor at the same speed",
+           std::abs(observer), w_e, 100 * (1 - std::abs(observer) / w_e), re_sum)});
 }
 
 void im_bode(Reproduction& r) {
@@ -424,14 +544,16 @@ void im_bode(Reproduction& r) {
     for (std::size_t i = 0; i < speeds.size(); ++i) {
       const std::string& rpm = speeds[i];
       const std::string name = fmt::format("im_fig{}_bode_{}_{}rpm.csv", m == 0 ? 4 : 7, methods[m], rpm);
-      std::vector<std::string> args = {"im", "bode", "--method", methods[m], "--speed-rpm", rpm, "--w-min", "0.1",
-                                       "--w-max", "10000", "--points", "400", "--format", "csv", "--out", r.data(name)};
+      std::vector<std::string> args = {"im",       "bode", "--method", methods[m],  "--speed-rpm", rpm,
+                                       "--w-min",  "0.1",  "--w-max",  "10000",     "--points",    "400",
+                                       "--format", "csv",  "--out",    r.data(name)};
       if (m == 0) args.insert(args.begin() + 4, {"--k", "1.3"});
       r.run(args);
       const std::string loop = fmt::format("im_fig{}_loop_{}_{}rpm.json", m == 0 ? 4 : 7, methods[m], rpm);
-      std::vector<std::string> loop_args = {"im", "bode", "--loop", "--method", methods[m], "--speed-rpm", rpm, "--slip", "0",
-                                            "--w-min", "0.1", "--w-max", "10000", "--points", "2", "--format", "json",
-                                            "--out", r.data(loop)};
+      std::vector<std::string> loop_args = {"im",          "bode",    "--loop", "--method",  methods[m],
+                                            "--speed-rpm", rpm,       "--slip", "0",         "--w-min",
+                                            "0.1",         "--w-max", "10000",  "--points",  "2",
+                                            "--format",    "json",    "--out",  r.data(loop)};
       if (m == 0) loop_args.insert(loop_args.begin() + 5, {"--k", "1.3"});
       r.run(loop_args);
       const json gc = r.read_json(loop)["margins"]["gain_crossover_w"];
@@ -440,28 +562,35 @@ void im_bode(Reproduction& r) {
       for (double ph : bode[m][i].at("phase_deg")) full_phase[m] = std::min(full_phase[m], ph);
       files += (files.empty() ? "" : " ") + name;
       titles += (titles.empty() ? "" : " ") + rpm + "_r/min";
-      marks += (marks.empty() ? "" : " ") + (std::isfinite(w_gc[m][i]) ? fmt::format("{:.6g}", w_gc[m][i]) : std::string("NaN"));
+      marks += (marks.empty() ? "" : " ") +
+               (std::isfinite(w_gc[m][i]) ? fmt::format("{:.6g}", w_gc[m][i]) : std::string("NaN"));
     }
-    r.figure({fmt::format("im_fig{}", m == 0 ? 4 : 7),
-              fmt::format("{}: Bode plot of G'22(s), {} gains{}; dashed: gain crossover of the speed loop (10)",
-                          r.figure_source("002", m == 0 ? "Fig. 4" : "Fig. 7"), methods[m],
-                          m == 0 ? " (k = 1.3)" : " (zeta = " + zeta + ")"),
-              "bode.gp",
-              {{"files", files}, {"titles", titles}, {"marks", marks},
-               {"title_text", fmt::format("G′_{{22}}(s), {} gains (dashed: speed-loop gain crossover)", methods[m])}}});
+    r.figure(
+        {fmt::format("im_fig{}", m == 0 ? 4 : 7),
+         fmt::format("{}: Bode plot of G'22(s), {} gains{}; dashed: gain crossover of the speed loop (10)",
+                     r.figure_source("002", m == 0 ? "Fig. 4" : "Fig. 7"), methods[m],
+                     m == 0 ? " (k = 1.3)" : " (zeta = " + zeta + ")"),
+         "bode.gp",
+         {{"files", files},
+          {"titles", titles},
+          {"marks", marks},
+          {"title_text",
+           fmt::format("G′_{{22}}(s), {} gains (dashed: speed-loop gain crossover)", methods[m])}}});
   }
   for (std::size_t i = 0; i < speeds.size(); ++i) {
     band[i] = std::max(w_gc[0][i], w_gc[1][i]);  // NaN when either loop has no crossover
     for (int m = 0; m < 2; ++m) {
       band_phase[m][i] = 0;
       for (std::size_t k = 0; k < bode[m][i].at("phase_deg").size(); ++k)
-        if (bode[m][i].at("w_rad_s")[k] <= band[i]) band_phase[m][i] = std::min(band_phase[m][i], bode[m][i].at("phase_deg")[k]);
+        if (bode[m][i].at("w_rad_s")[k] <= band[i])
+          band_phase[m][i] = std::min(band_phase[m][i], bode[m][i].at("phase_deg")[k]);
     }
   }
   auto band_text = [&](std::size_t i) {
-    return std::isfinite(band[i]) ? fmt::format("w <= {:.3g} rad/s (w_gc {:.3g} conventional, {:.3g} proposed)", band[i],
-                                                w_gc[0][i], w_gc[1][i])
-                                  : std::string("no gain crossover in 0.1..1e4 rad/s");
+    return std::isfinite(band[i])
+               ? fmt::format("w <= {:.3g} rad/s (w_gc {:.3g} conventional, {:.3g} proposed)", band[i],
+                             w_gc[0][i], w_gc[1][i])
+               : std::string("no gain crossover in 0.1..1e4 rad/s");
   };
   // Fig. 4: 'nearly -90' read as -95 to -70 deg on the speed-loop band.
   std::string held, missed, detail;
@@ -470,7 +599,8 @@ void im_bode(Reproduction& r) {
     const bool ok = std::isfinite(band[i]) && band_phase[0][i] <= -70 && band_phase[0][i] >= -95;
     n_held += ok ? 1 : 0;
     (ok ? held : missed) += ((ok ? held : missed).empty() ? "" : ", ") + speeds[i];
-    detail += (detail.empty() ? "" : "; ") + fmt::format("{} r/min: {:.1f} deg on {}", speeds[i], band_phase[0][i], band_text(i));
+    detail += (detail.empty() ? "" : "; ") +
+              fmt::format("{} r/min: {:.1f} deg on {}", speeds[i], band_phase[0][i], band_text(i));
   }
   auto where = [](const std::string& yes, const std::string& no) {
     return "holds at " + (yes.empty() ? std::string("no speed") : yes + " r/min") + ", not at " +
@@ -480,8 +610,10 @@ void im_bode(Reproduction& r) {
            fmt::format("{}; {} (k = 1.3; on all of 0.1..1e4 rad/s: {:.1f} deg)", where(held, missed), detail,
                        full_phase[0]),
            holds_in(n_held, static_cast<int>(speeds.size())),
-           "'nearly -90' read as -95 to -70 deg on the speed-loop band: 0.1 rad/s up to the larger gain crossover w_gc "
-           "of the speed loops (10) of the two gain sets, slip 0. Above the band the phase of G'22 tends to -90 deg for any gains (see Fig. 7), so the "
+           "'nearly -90' read as -95 to -70 deg on the speed-loop band: 0.1 rad/s up to the larger gain "
+           "crossover w_gc "
+           "of the speed loops (10) of the two gain sets, slip 0. Above the band the phase of G'22 tends to "
+           "-90 deg for any gains (see Fig. 7), so the "
            "whole frequency range would not distinguish the gains"});
   // Fig. 7: on the band of each gain set, proposed >= -50 deg and conventional / proposed > 1.5.
   held.clear();
@@ -493,15 +625,22 @@ void im_bode(Reproduction& r) {
                     band_phase[0][i] / band_phase[1][i] > 1.5;
     n_held += ok ? 1 : 0;
     (ok ? held : missed) += ((ok ? held : missed).empty() ? "" : ", ") + speeds[i];
-    detail += (detail.empty() ? "" : "; ") + fmt::format("{} r/min: {:.1f} deg proposed, {:.1f} deg conventional on {}",
-                                                          speeds[i], band_phase[1][i], band_phase[0][i], band_text(i));
+    detail += (detail.empty() ? "" : "; ") +
+              fmt::format("{} r/min: {:.1f} deg proposed, {:.1f} deg conventional on {}", speeds[i],
+                          band_phase[1][i], band_phase[0][i], band_text(i));
   }
-  r.claim({"002", "Sec. III-C, Fig. 7: with the proposed gains the phase lag is reduced to at most about 45 deg, half the "
-                  "conventional one",
-           fmt::format("{}; {}", where(held, missed), detail), holds_in(n_held, static_cast<int>(speeds.size())),
-           "on the speed-loop band, the same for both gain sets (0.1 rad/s up to the larger gain crossover w_gc of "
-           "their speed loops (10), slip 0): 'up to -45' read as >= -50 deg, 'twice' as a ratio > 1.5. G'22 tends to 1/(c s) at high frequency "
-           "(the numerator of (9) is of degree 3, the denominator of degree 4), so its phase tends to -90 deg for any "
+  r.claim({"002",
+           "Sec. III-C, Fig. 7: with the proposed gains the phase lag is reduced to at most about 45 deg, "
+           "half the "
+           "conventional one",
+           fmt::format("{}; {}", where(held, missed), detail),
+           holds_in(n_held, static_cast<int>(speeds.size())),
+           "on the speed-loop band, the same for both gain sets (0.1 rad/s up to the larger gain crossover "
+           "w_gc of "
+           "their speed loops (10), slip 0): 'up to -45' read as >= -50 deg, 'twice' as a ratio > 1.5. G'22 "
+           "tends to 1/(c s) at high frequency "
+           "(the numerator of (9) is of degree 3, the denominator of degree 4), so its phase tends to -90 "
+           "deg for any "
            "gains: the paper's -45 deg can only hold on a limited frequency range, which it does not give"});
 }
 
@@ -510,50 +649,76 @@ void im_critical(Reproduction& r) {
   const char* methods[2] = {"conventional", "proposed"};
   for (int m = 0; m < 2; ++m) {
     const std::string name = fmt::format("im_critical_{}.csv", methods[m]);
-    std::vector<std::string> args = {"im", "critical", "--method", methods[m], "--speed-rpm-min", "-1800",
-                                     "--speed-rpm-max", "1800", "--points", "361", "--format", "csv", "--out", r.data(name)};
+    std::vector<std::string> args = {"im",
+                                     "critical",
+                                     "--method",
+                                     methods[m],
+                                     "--speed-rpm-min",
+                                     "-1800",
+                                     "--speed-rpm-max",
+                                     "1800",
+                                     "--points",
+                                     "361",
+                                     "--format",
+                                     "csv",
+                                     "--out",
+                                     r.data(name)};
     if (m == 0) args.insert(args.begin() + 4, {"--k", "1.3"});
     r.run(args);
     const auto table = r.read_csv(name);  // a named table: .at() of a temporary would dangle in the loop
     for (double wc : table.at("omega_c")) max_abs[m] = std::max(max_abs[m], std::abs(wc));
   }
-  r.figure({"im_critical", "Critical frequency w_c (14), (19) against rotor speed", "im_critical.gp",
-            {{"files", "im_critical_conventional.csv im_critical_proposed.csv"}, {"titles", "conventional_k=1.3 proposed"}}});
-  r.claim({"002", "Sec. III-B: with the conventional gains the critical frequency (14) is non-zero, so an unstable region exists",
-           fmt::format("max |w_c| = {} rad/s over ±1800 r/min", num(max_abs[0])), holds(max_abs[0] > 1e-3), ""});
+  r.figure({"im_critical",
+            "Critical frequency w_c (14), (19) against rotor speed",
+            "im_critical.gp",
+            {{"files", "im_critical_conventional.csv im_critical_proposed.csv"},
+             {"titles", "conventional_k=1.3 proposed"}}});
+  r.claim({"002",
+           "Sec. III-B: with the conventional gains the critical frequency (14) is non-zero, so an unstable "
+           "region exists",
+           fmt::format("max |w_c| = {} rad/s over ±1800 r/min", num(max_abs[0])), holds(max_abs[0] > 1e-3),
+           ""});
   r.claim({"002", "Sec. III-C, (19)-(22): with the proposed gains the critical frequency is zero",
-           fmt::format("max |w_c| = {} rad/s over ±1800 r/min", num(max_abs[1])), holds(max_abs[1] < 1e-9), ""});
+           fmt::format("max |w_c| = {} rad/s over ±1800 r/min", num(max_abs[1])), holds(max_abs[1] < 1e-9),
+           ""});
 }
 
 void im_map(Reproduction& r) {
   const char* methods[2] = {"conventional", "proposed"};
   for (int m = 0; m < 2; ++m) {
-    std::vector<std::string> grid = {"--speed-rpm-min", "-300", "--speed-rpm-max", "300", "--speed-points", "61",
-                                     "--slip-min", "-30", "--slip-max", "30", "--slip-points", "61"};
+    std::vector<std::string> grid = {"--speed-rpm-min", "-300", "--speed-rpm-max", "300",
+                                     "--speed-points",  "61",   "--slip-min",      "-30",
+                                     "--slip-max",      "30",   "--slip-points",   "61"};
     for (const char* format : {"csv", "json"}) {
       std::vector<std::string> args = {"im", "map", "--method", methods[m]};
       if (m == 0) args.insert(args.end(), {"--k", "1.3"});
       args.insert(args.end(), grid.begin(), grid.end());
-      args.insert(args.end(), {"--format", format, "--out", r.data(fmt::format("im_map_{}.{}", methods[m], format))});
+      args.insert(args.end(),
+                  {"--format", format, "--out", r.data(fmt::format("im_map_{}.{}", methods[m], format))});
       r.run(args);
     }
     r.figure({fmt::format("im_map_{}", methods[m]),
-              fmt::format("Stability of the linearized observer + speed adaptation (5 states), {} gains", methods[m]),
+              fmt::format("Stability of the linearized observer + speed adaptation (5 states), {} gains",
+                          methods[m]),
               "stability_map.gp",
-              {{"file", fmt::format("im_map_{}.csv", methods[m])}, {"xcol", "speed_rpm"}, {"ycol", "slip"},
-               {"xlabel_text", "rotor speed (r/min)"}, {"ylabel_text", "slip frequency (rad/s)"},
+              {{"file", fmt::format("im_map_{}.csv", methods[m])},
+               {"xcol", "speed_rpm"},
+               {"ycol", "slip"},
+               {"xlabel_text", "rotor speed (r/min)"},
+               {"ylabel_text", "slip frequency (rad/s)"},
                {"title_text", fmt::format("speed x slip stability map, {} gains", methods[m])}}});
   }
   const auto conv = r.read_csv("im_map_conventional.csv");
   int unstable = 0, regenerating = 0;
   for (std::size_t i = 0; i < conv.at("stable").size(); ++i)
-    if (conv.at("stable")[i] < 0.5 && std::abs(conv.at("omega_e")[i]) > 1e-9) {  // w_e = 0: unobservable for any gains
+    if (conv.at("stable")[i] < 0.5 &&
+        std::abs(conv.at("omega_e")[i]) > 1e-9) {  // w_e = 0: unobservable for any gains
       ++unstable;
       regenerating += conv.at("speed_rpm")[i] * conv.at("slip")[i] < 0 ? 1 : 0;
     }
   r.claim({"002", "Sec. I, III-B: the conventional gains have an unstable region in regenerating operation",
-           fmt::format("{} unstable points (w_e != 0) of {}, {} of them regenerating (speed x slip < 0)", unstable,
-                       conv.at("stable").size(), regenerating),
+           fmt::format("{} unstable points (w_e != 0) of {}, {} of them regenerating (speed x slip < 0)",
+                       unstable, conv.at("stable").size(), regenerating),
            holds(unstable > 0 && regenerating == unstable), "grid ±300 r/min x ±30 rad/s slip, k = 1.3"});
   const json prop = r.read_json("im_map_proposed.json");
   const json convj = r.read_json("im_map_conventional.json");
@@ -561,14 +726,18 @@ void im_map(Reproduction& r) {
   int prop_unstable = 0;
   for (std::size_t i = 0; i < propc.at("stable").size(); ++i)
     prop_unstable += propc.at("stable")[i] < 0.5 && std::abs(propc.at("omega_e")[i]) > 1e-9 ? 1 : 0;
-  const long n_prop = prop["summary"]["unstable_points"].get<long>(), n_conv = convj["summary"]["unstable_points"].get<long>();
+  const long n_prop = prop["summary"]["unstable_points"].get<long>(),
+             n_conv = convj["summary"]["unstable_points"].get<long>();
   // PASS: no unstable point left where the speed is observable (w_e != 0); PARTIAL: fewer than
   // the conventional gains, but some.
-  r.claim({"002", "Sec. III-C: the proposed gains minimise the unstable region",
-           fmt::format("unstable points: {} (proposed; {} with w_e != 0) vs {} (conventional; {} with w_e != 0)", n_prop,
-                       prop_unstable, n_conv, unstable),
-           prop_unstable == 0 ? Verdict::Pass : prop_unstable < unstable ? Verdict::Partial : Verdict::Fail,
-           "graded on the points with w_e != 0: at w_e = 0 no observer can see the speed"});
+  r.claim(
+      {"002", "Sec. III-C: the proposed gains minimise the unstable region",
+       fmt::format("unstable points: {} (proposed; {} with w_e != 0) vs {} (conventional; {} with w_e != 0)",
+                   n_prop, prop_unstable, n_conv, unstable),
+       prop_unstable == 0         ? Verdict::pass
+       : prop_unstable < unstable ? Verdict::partial
+                                  : Verdict::fail,
+       "graded on the points with w_e != 0: at w_e = 0 no observer can see the speed"});
   const double agree_conv = convj["summary"]["critical_condition_agreement"].get<double>();
   const double agree_prop = prop["summary"]["critical_condition_agreement"].get<double>();
   r.claim({"002", "Sec. III-B: condition (13) predicts the stability of the speed-adaptive observer",
@@ -579,12 +748,17 @@ void im_map(Reproduction& r) {
 }
 
 // Time-domain IM drive (paper 002, Section IV, in simulation).
-const std::map<std::string, std::string> kImPanels = {
-    {"p1", "speed_rpm speed_rpm_est speed_rpm_ref"}, {"y1", "speed (r/min)"},
-    {"p2", "T_L T_e"},                               {"y2", "torque (N m)"},
-    {"p3", "rotor_flux rotor_flux_est"},             {"y3", "rotor flux (Vs)"},
-    {"p4", "i_ds i_ds_est"},                         {"y4", "i_ds, stationary frame (A)"},
-    {"p5", "current_error"},                         {"y5", "|e_i| (A)"},  {"logy5", "1"}};
+const std::map<std::string, std::string> kImPanels = {{"p1", "speed_rpm speed_rpm_est speed_rpm_ref"},
+                                                      {"y1", "speed (r/min)"},
+                                                      {"p2", "T_L T_e"},
+                                                      {"y2", "torque (N m)"},
+                                                      {"p3", "rotor_flux rotor_flux_est"},
+                                                      {"y3", "rotor flux (Vs)"},
+                                                      {"p4", "i_ds i_ds_est"},
+                                                      {"y4", "i_ds, stationary frame (A)"},
+                                                      {"p5", "current_error"},
+                                                      {"y5", "|e_i| (A)"},
+                                                      {"logy5", "1"}};
 
 // NaN for an empty range (a run that stopped before i0).
 double rms(const std::vector<double>& v, std::size_t i0, std::size_t i1) {
@@ -595,23 +769,24 @@ double rms(const std::vector<double>& v, std::size_t i0, std::size_t i1) {
 
 void im_sim(Reproduction& r) {
   const char* methods[2] = {"conventional", "proposed"};
-  const std::vector<std::pair<std::string, std::string>> scenarios = {
-      {"steady-100", "Fig. 8: 100 r/min steady state"},
-      {"steady-1800", "Fig. 9: 1800 r/min steady state"},
-      {"motoring-30", "Fig. 10: 30 r/min motoring, 125 % and 150 % load steps"},
-      {"regenerating-110", "Fig. 11: 110 r/min regenerating, 125 % and 150 % load steps"},
-      {"motoring-1800", "Fig. 12: 1800 r/min motoring, 125 % and 150 % load steps"},
-      {"regenerating-1800", "Fig. 13: 1800 r/min regenerating, 125 % and 150 % load steps"},
-      {"ramp-110", "Fig. 14: 110 r/min regenerating, 0 to 150 % load ramp over 15 s"},
-      {"unstable-regen", "a regenerating point inside the conventional gains' unstable region"}};
+  const std::vector<std::pair<std::string, std::string>> scenarios =
+      {{"steady-100", "Fig. 8: 100 r/min steady state"},
+       {"steady-1800", "Fig. 9: 1800 r/min steady state"},
+       {"motoring-30", "Fig. 10: 30 r/min motoring, 125 % and 150 % load steps"},
+       {"regenerating-110", "Fig. 11: 110 r/min regenerating, 125 % and 150 % load steps"},
+       {"motoring-1800", "Fig. 12: 1800 r/min motoring, 125 % and 150 % load steps"},
+       {"regenerating-1800", "Fig. 13: 1800 r/min regenerating, 125 % and 150 % load steps"},
+       {"ramp-110", "Fig. 14: 110 r/min regenerating, 0 to 150 % load ramp over 15 s"},
+       {"unstable-regen", "a regenerating point inside the conventional gains' unstable region"}};
   std::map<std::string, double> end_time, error_rms;
   // "Fig. 8: 100 r/min steady state" -> "Paper 002 Fig. 8: ..." or "Your motor (as paper 002 Fig. 8): ..."
   auto paper_title = [&](const std::string& title) {
     const auto colon = title.find(':');
     if (title.rfind("Fig.", 0) == 0 && colon != std::string::npos)
       return r.figure_source("002", title.substr(0, colon)) + title.substr(colon);
-    return r.paper_motor("002") ? "Paper 002 Sec. III-B: " + title
-                                : "Your motor: the point 200 r/min, -175 % load (" + title + " of the paper's motor)";
+    return r.paper_motor("002")
+               ? "Paper 002 Sec. III-B: " + title
+               : "Your motor: the point 200 r/min, -175 % load (" + title + " of the paper's motor)";
   };
   for (const auto& [scenario, title] : scenarios) {
     for (int m = 0; m < 2; ++m) {
@@ -627,13 +802,15 @@ void im_sim(Reproduction& r) {
       end_time[name] = c.at("t").back();
       error_rms[name] = rms(c.at("current_error"), at(c, 0.05), c.at("t").size());
       Figure f{"im_sim_" + scenario + "_" + methods[m],
-               fmt::format("{} ({} gains, simulation)", paper_title(title), methods[m]), "timeseries.gp", kImPanels};
+               fmt::format("{} ({} gains, simulation)", paper_title(title), methods[m]), "timeseries.gp",
+               kImPanels};
       f.variables["file"] = name;
       f.variables["title_text"] = fmt::format("{}, {} gains", scenario, methods[m]);
       r.figure(f);
     }
   }
-  const std::string conv_csv = "im_sim_steady-1800_conventional.csv", prop_csv = "im_sim_steady-1800_proposed.csv";
+  const std::string conv_csv = "im_sim_steady-1800_conventional.csv",
+                    prop_csv = "im_sim_steady-1800_proposed.csv";
   const double conv = error_rms[conv_csv], prop = error_rms[prop_csv];
   // A run that lost the speed estimate before 0.05 s has no RMS: its error is the larger one when
   // the other run lasted longer.
@@ -642,12 +819,16 @@ void im_sim(Reproduction& r) {
                                          : fmt::format("none (estimate lost at {:.3f} s)", end_time[csv]);
   };
   const bool conv_lost_first = !std::isfinite(conv) && end_time[conv_csv] < end_time[prop_csv];
-  r.claim({"002", "Sec. IV, Figs. 8, 9: at 1800 r/min the current estimation error is markedly larger with the "
-                  "conventional gains (k = 1.3) than with the proposed gains",
-           fmt::format("RMS |e_i| after 0.05 s: {} conventional, {} proposed{}", rms_text(conv_csv), rms_text(prop_csv),
-                       std::isfinite(conv) && std::isfinite(prop) ? fmt::format(" (ratio {:.0f})", conv / prop) : ""),
-           holds(conv_lost_first || conv > 3 * prop),
-           "'markedly' read as more than 3 times; the observer starts with a 10 % flux error"});
+  r.claim(
+      {"002",
+       "Sec. IV, Figs. 8, 9: at 1800 r/min the current estimation error is markedly larger with the "
+       "conventional gains (k = 1.3) than with the proposed gains",
+       fmt::format("RMS |e_i| after 0.05 s: {} conventional, {} proposed{}", rms_text(conv_csv),
+                   rms_text(prop_csv),
+                   std::isfinite(conv) && std::isfinite(prop) ? fmt::format(" (ratio {:.0f})", conv / prop)
+                                                              : ""),
+       holds(conv_lost_first || conv > 3 * prop),
+       "'markedly' read as more than 3 times; the observer starts with a 10 % flux error"});
   bool all_stable = true;
   std::string lost;
   for (const auto& [scenario, title] : scenarios) {
@@ -660,20 +841,29 @@ void im_sim(Reproduction& r) {
     double worst = 0;
     for (std::size_t i = 0; i < c.at("t").size(); ++i)
       worst = std::max(worst, std::abs(c.at("speed_rpm_est")[i] - c.at("speed_rpm")[i]));
-    if (worst > 100) { all_stable = false; lost += " " + scenario; }
+    if (worst > 100) {
+      all_stable = false;
+      lost += " " + scenario;
+    }
   }
-  r.claim({"002", "Sec. IV, Figs. 10-14: with the proposed gains the drive is stable in all the load tests, up to 150 % "
-                  "load, motoring and regenerating, at 30, 110 and 1800 r/min",
-           all_stable ? "speed estimate within 100 r/min in every scenario" : "estimate lost in:" + lost, holds(all_stable),
-           fmt::format("inertia J = sim.im.J = {} kg m^2 assumed (Table I gives none)", num(r.config().get_double("sim.im.J")))});
+  r.claim(
+      {"002",
+       "Sec. IV, Figs. 10-14: with the proposed gains the drive is stable in all the load tests, up to 150 % "
+       "load, motoring and regenerating, at 30, 110 and 1800 r/min",
+       all_stable ? "speed estimate within 100 r/min in every scenario" : "estimate lost in:" + lost,
+       holds(all_stable),
+       fmt::format("inertia J = sim.im.J = {} kg m^2 assumed (Table I gives none)",
+                   num(r.config().get_double("sim.im.J")))});
   const double t_conv = end_time["im_sim_unstable-regen_conventional.csv"];
   const double t_prop = end_time["im_sim_unstable-regen_proposed.csv"];
-  r.claim({"002", "Sec. III-B: inside the regenerating unstable region of the conventional gains the drive loses the "
-                  "speed estimate; the proposed gains keep it",
-           fmt::format("conventional run ends at {:.2f} s (estimate lost), proposed runs to {:.2f} s", t_conv, t_prop),
-           holds(t_conv < t_prop), "operating point picked from the im map: 200 r/min, -175 % load"});
+  r.claim(
+      {"002",
+       "Sec. III-B: inside the regenerating unstable region of the conventional gains the drive loses the "
+       "speed estimate; the proposed gains keep it",
+       fmt::format("conventional run ends at {:.2f} s (estimate lost), proposed runs to {:.2f} s", t_conv,
+                   t_prop),
+       holds(t_conv < t_prop), "operating point picked from the im map: 200 r/min, -175 % load"});
 }
-
 
 // ---------------------------------------------------------------- tuned against paper gains
 
@@ -685,16 +875,17 @@ std::vector<std::string> tuned_sets(const json& result, const std::string& prefi
   return sets;
 }
 
-
 // NaN (not plotted; gnuplot breaks the line there) outside a curve's domain.
 std::string csv_number(double v) { return std::isfinite(v) ? fmt::format("{:.17g}", v) : "NaN"; }
 
 void tune_part(Reproduction& r) {
   // ---- PMSM flux loop (38): worst spectral abscissa over |w| >= w_Delta, damping >= 0.2
-  r.run({"tune", "pmsm", "--loop", "flux", "--points", "201", "--format", "json", "--out", r.data("tune_pmsm_flux.json")});
+  r.run({"tune", "pmsm", "--loop", "flux", "--points", "201", "--format", "json", "--out",
+         r.data("tune_pmsm_flux.json")});
   const json pm = r.read_json("tune_pmsm_flux.json");
-  const std::vector<std::string> poles = {"pmsm", "poles", "--loop", "flux", "--speed-min", "-1", "--speed-max", "1",
-                                          "--points", "201", "--format", "csv", "--out"};
+  const std::vector<std::string> poles = {"pmsm",     "poles",       "--loop", "flux",     "--speed-min",
+                                          "-1",       "--speed-max", "1",      "--points", "201",
+                                          "--format", "csv",         "--out"};
   r.run(concat(poles, {r.data("tune_pmsm_poles_paper.csv")}));
   r.run(concat(concat(tuned_sets(pm, "pmsm.observer."), poles), {r.data("tune_pmsm_poles_tuned.csv")}));
   // spectral abscissa per speed from the pole loci of `pmsm poles` (an analysis command, not the tuner)
@@ -717,37 +908,50 @@ void tune_part(Reproduction& r) {
       worst_paper = std::max(worst_paper, a);
       worst_tuned = std::max(worst_tuned, tuned.at(w));
     }
-    csv += fmt::format("{:.17g},{},{}\n", w, csv_number(active ? a : NAN), csv_number(active ? tuned.at(w) : NAN));
+    csv += fmt::format("{:.17g},{},{}\n", w, csv_number(active ? a : NAN),
+                       csv_number(active ? tuned.at(w) : NAN));
   }
   io::write_output(csv, r.data("tune_pmsm_abscissa.csv"));
   const double obj = pm["objective"].get<double>(), base = pm["baseline_objective"].get<double>();
   std::string params;
   for (const auto& [name, value] : pm["params"].items())
     params += fmt::format("{}{} = {:.4g}", params.empty() ? "" : ", ", name, value.get<double>());
-  r.figure({"tune_pmsm", "Tuned against paper gains, PMSM flux loop (38): spectral abscissa against speed where the PM-flux adaptation is active",
+  r.figure({"tune_pmsm",
+            "Tuned against paper gains, PMSM flux loop (38): spectral abscissa against speed where the "
+            "PM-flux adaptation is active",
             "tune_compare.gp",
-            {{"file", "tune_pmsm_abscissa.csv"}, {"xcol", "speed_pu"}, {"ycols", "paper tuned"},
+            {{"file", "tune_pmsm_abscissa.csv"},
+             {"xcol", "speed_pu"},
+             {"ycols", "paper tuned"},
              {"titles", "paper_gains_(Sec._V) tuned_(obstab_tune_pmsm)"},
-             {"xlabel_text", "speed {/Symbol w}_{m0} (p.u.)"}, {"ylabel_text", "max Re of the eigenvalues of (38) (1/s)"},
+             {"xlabel_text", "speed {/Symbol w}_{m0} (p.u.)"},
+             {"ylabel_text", "max Re of the eigenvalues of (38) (1/s)"},
              {"title_text", "(38) spectral abscissa, |w| >= w_{/Symbol D}: paper vs tuned gains"},
              {"key_pos", "bottom center"}}});
-  r.claim({"001", "obstab tuning: tuned alpha_fo, k_psi give a worst spectral abscissa of (38) over |w| >= w_Delta "
-                  "no worse than the paper's Sec. V gains, with damping >= 0.2",
-           fmt::format("worst abscissa {:.4f} 1/s tuned ({}) vs {:.4f} 1/s paper; min damping {:.3f} vs {:.3f}; {}",
-                       obj, params, base, pm["min_damping"].get<double>(), pm["baseline_min_damping"].get<double>(),
-                       pm["nlopt_result"].get<std::string>()),
-           holds(obj <= base && pm["feasible"].get<bool>()), "not a claim of the paper: a check of obstab's tuner against the paper's gains", false});
+  r.claim({"001",
+           "obstab tuning: tuned alpha_fo, k_psi give a worst spectral abscissa of (38) over |w| >= w_Delta "
+           "no worse than the paper's Sec. V gains, with damping >= 0.2",
+           fmt::format(
+               "worst abscissa {:.4f} 1/s tuned ({}) vs {:.4f} 1/s paper; min damping {:.3f} vs {:.3f}; {}",
+               obj, params, base, pm["min_damping"].get<double>(), pm["baseline_min_damping"].get<double>(),
+               pm["nlopt_result"].get<std::string>()),
+           holds(obj <= base && pm["feasible"].get<bool>()),
+           "not a claim of the paper: a check of obstab's tuner against the paper's gains", false});
   const double tol = 1e-9 * std::max(1.0, std::abs(obj));
-  r.claim({"001", "obstab tuning: the reported objective equals the worst abscissa of `obstab pmsm poles` for the returned gains",
-           fmt::format("pmsm poles: {:.12g} (tuned), {:.12g} (paper); tune pmsm: {:.12g}, {:.12g}", worst_tuned, worst_paper,
-                       obj, base),
-           holds(std::abs(worst_tuned - obj) <= tol && std::abs(worst_paper - base) <= 1e-9 * std::max(1.0, std::abs(base))),
+  r.claim({"001",
+           "obstab tuning: the reported objective equals the worst abscissa of `obstab pmsm poles` for the "
+           "returned gains",
+           fmt::format("pmsm poles: {:.12g} (tuned), {:.12g} (paper); tune pmsm: {:.12g}, {:.12g}",
+                       worst_tuned, worst_paper, obj, base),
+           holds(std::abs(worst_tuned - obj) <= tol &&
+                 std::abs(worst_paper - base) <= 1e-9 * std::max(1.0, std::abs(base))),
            "same 201-point grid; tolerance 1e-9 relative (fixed-size vs dynamic eigen solver)", false});
 
   // ---- IM proposed gains: worst speed-loop phase margin, speed x slip map stable (w_e != 0)
   r.run({"tune", "im", "--method", "proposed", "--format", "json", "--out", r.data("tune_im_proposed.json")});
   const json im = r.read_json("tune_im_proposed.json");
-  const std::vector<std::string> im_sets = concat({"--set", "im.observer.method=proposed"}, tuned_sets(im, "im.observer."));
+  const std::vector<std::string> im_sets =
+      concat({"--set", "im.observer.method=proposed"}, tuned_sets(im, "im.observer."));
   // phase margin against speed from `obstab im bode --loop` (the tune im defaults: slip 0, 0.1..1e4 rad/s,
   // 2000-point margin search), every 50 r/min (the tuning grid is every 150 r/min)
   std::string pm_csv = "speed_rpm,paper,tuned\n";
@@ -761,9 +965,10 @@ void tune_part(Reproduction& r) {
     double margin[2];
     for (int k = 0; k < 2; ++k) {
       const std::string name = fmt::format("tune_im_loop_{}_{}rpm.json", k == 0 ? "paper" : "tuned", rpm);
-      std::vector<std::string> args = {"im", "bode", "--loop", "--method", "proposed", "--speed-rpm", std::to_string(rpm),
-                                       "--slip", "0", "--w-min", "0.1", "--w-max", "10000", "--points", "2", "--format",
-                                       "json", "--out", r.data(name)};
+      std::vector<std::string> args =
+          {"im",     "bode",     "--loop",  "--method", "proposed",  "--speed-rpm", std::to_string(rpm),
+           "--slip", "0",        "--w-min", "0.1",      "--w-max",   "10000",       "--points",
+           "2",      "--format", "json",    "--out",    r.data(name)};
       r.run(k == 0 ? args : concat(im_sets, args));
       const json m = r.read_json(name)["margins"]["phase_margin_deg"];
       margin[k] = m.is_null() ? INFINITY : m.get<double>();
@@ -776,9 +981,26 @@ void tune_part(Reproduction& r) {
   }
   io::write_output(pm_csv, r.data("tune_im_phase_margin.csv"));
   // the map of `obstab im map` for the tuned gains on the tuning grid (25 x 13)
-  r.run(concat(im_sets, {"im", "map", "--method", "proposed", "--speed-rpm-min", "-1800", "--speed-rpm-max", "1800",
-                         "--speed-points", "25", "--slip-min", "-30", "--slip-max", "30", "--slip-points", "13",
-                         "--format", "csv", "--out", r.data("tune_im_map_tuned.csv")}));
+  r.run(concat(im_sets, {"im",
+                         "map",
+                         "--method",
+                         "proposed",
+                         "--speed-rpm-min",
+                         "-1800",
+                         "--speed-rpm-max",
+                         "1800",
+                         "--speed-points",
+                         "25",
+                         "--slip-min",
+                         "-30",
+                         "--slip-max",
+                         "30",
+                         "--slip-points",
+                         "13",
+                         "--format",
+                         "csv",
+                         "--out",
+                         r.data("tune_im_map_tuned.csv")}));
   const Columns map = r.read_csv("tune_im_map_tuned.csv");
   int map_unstable = 0;
   for (std::size_t i = 0; i < map.at("stable").size(); ++i)
@@ -786,26 +1008,40 @@ void tune_part(Reproduction& r) {
   std::string im_params;
   for (const auto& [name, value] : im["params"].items())
     im_params += fmt::format("{}{} = {:.4g}", im_params.empty() ? "" : ", ", name, value.get<double>());
-  r.figure({"tune_im", "Tuned against paper gains, IM proposed gains: phase margin of the speed loop (10) against speed (slip 0)",
+  r.figure({"tune_im",
+            "Tuned against paper gains, IM proposed gains: phase margin of the speed loop (10) against speed "
+            "(slip 0)",
             "tune_compare.gp",
-            {{"file", "tune_im_phase_margin.csv"}, {"xcol", "speed_rpm"}, {"ycols", "paper tuned"},
-             {"titles", "paper_gains_(Sec._III-C) tuned_(obstab_tune_im)"}, {"xrange", "[-1800:1800]"},
-             {"xlabel_text", "rotor speed (r/min)"}, {"ylabel_text", "phase margin of L(s) (10) (deg)"},
+            {{"file", "tune_im_phase_margin.csv"},
+             {"xcol", "speed_rpm"},
+             {"ycols", "paper tuned"},
+             {"titles", "paper_gains_(Sec._III-C) tuned_(obstab_tune_im)"},
+             {"xrange", "[-1800:1800]"},
+             {"xlabel_text", "rotor speed (r/min)"},
+             {"ylabel_text", "phase margin of L(s) (10) (deg)"},
              {"title_text", "speed-loop (10) phase margin at slip 0, proposed gains: paper vs tuned"},
-             {"yrange", "[0:*]"}, {"key_pos", "bottom center"}}});
+             {"yrange", "[0:*]"},
+             {"key_pos", "bottom center"}}});
   const double iobj = im["objective"].get<double>(), ibase = im["baseline_objective"].get<double>();
-  r.claim({"002", "obstab tuning: tuned zeta, wn_min, wn_factor give a worst speed-loop phase margin no smaller than "
-                  "the paper's proposed gains, with no unstable point of the speed x slip map (w_e != 0)",
-           fmt::format("worst PM {:.2f} deg tuned ({}) vs {:.2f} deg paper; map max Re {:.4g} 1/s, `im map`: {} unstable "
-                       "points with w_e != 0; {}",
-                       iobj, im_params, ibase, im["map_max_real_part"].get<double>(), map_unstable,
-                       im["nlopt_result"].get<std::string>()),
-           holds(iobj >= ibase && im["feasible"].get<bool>() && map_unstable == 0),
-           "not a claim of the paper; w_n = wn_factor |w_r| generalises the paper's w_n = |w_r| (wn_factor = 1)", false});
-  r.claim({"002", "obstab tuning: the reported phase margins equal those of `obstab im bode --loop` for the returned gains",
-           fmt::format("im bode --loop: {:.12g} (tuned), {:.12g} (paper); tune im: {:.12g}, {:.12g}", worst_tuned_pm,
-                       worst_paper_pm, iobj, ibase),
-           holds(std::abs(worst_tuned_pm - iobj) <= 1e-9 * std::abs(iobj) && std::abs(worst_paper_pm - ibase) <= 1e-9 * std::abs(ibase)),
+  r.claim(
+      {"002",
+       "obstab tuning: tuned zeta, wn_min, wn_factor give a worst speed-loop phase margin no smaller than "
+       "the paper's proposed gains, with no unstable point of the speed x slip map (w_e != 0)",
+       fmt::format(
+           "worst PM {:.2f} deg tuned ({}) vs {:.2f} deg paper; map max Re {:.4g} 1/s, `im map`: {} unstable "
+           "points with w_e != 0; {}",
+           iobj, im_params, ibase, im["map_max_real_part"].get<double>(), map_unstable,
+           im["nlopt_result"].get<std::string>()),
+       holds(iobj >= ibase && im["feasible"].get<bool>() && map_unstable == 0),
+       "not a claim of the paper; w_n = wn_factor |w_r| generalises the paper's w_n = |w_r| (wn_factor = 1)",
+       false});
+  r.claim({"002",
+           "obstab tuning: the reported phase margins equal those of `obstab im bode --loop` for the "
+           "returned gains",
+           fmt::format("im bode --loop: {:.12g} (tuned), {:.12g} (paper); tune im: {:.12g}, {:.12g}",
+                       worst_tuned_pm, worst_paper_pm, iobj, ibase),
+           holds(std::abs(worst_tuned_pm - iobj) <= 1e-9 * std::abs(iobj) &&
+                 std::abs(worst_paper_pm - ibase) <= 1e-9 * std::abs(ibase)),
            "speeds every 150 r/min of ±1800 without 0 (the tune im grid); tolerance 1e-9 relative", false});
 }
 }  // namespace

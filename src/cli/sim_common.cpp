@@ -19,22 +19,20 @@ CLI::App& shared_group(Cli& cli, const std::string& name, const std::string& des
 CLI::App& add_simulate_command(Cli& cli, const std::string& machine, const std::string& description,
                                Handler handler) {
   CLI::App& group = shared_group(cli, "simulate", "time-domain drive simulations");
-  return cli.add_command(group, machine, description, Output::Data, std::move(handler));
+  return cli.add_command(group, machine, description, Output::data, std::move(handler));
 }
 
 CLI::App& add_validate_command(Cli& cli, const std::string& machine, const std::string& description,
                                Handler handler) {
   CLI::App& group = shared_group(cli, "validate", "small-signal validation against the nonlinear dynamics");
-  return cli.add_command(group, machine, description, Output::Json, std::move(handler));
+  return cli.add_command(group, machine, description, Output::json, std::move(handler));
 }
 
 void add_scenario_options(CLI::App& command, const std::string& drive, ScenarioOptions& o) {
   std::string help = "embedded scenario (p.u. of the motor's rated values; --print-scenario shows one):";
   const std::vector<std::string> names = sim::embedded_scenario_names(drive);
   for (const auto& n : names) help += "\n  " + n + ": " + sim::embedded_scenario(drive, n).description;
-  o.name_option = command.add_option("--scenario", o.name, help)
-                      ->check(one_of(names))
-                      ->capture_default_str();
+  o.name_option = command.add_option("--scenario", o.name, help)->check(one_of(names))->capture_default_str();
   command.add_option("--scenario-file", o.file,
                      "your scenario: a TOML file (drive = \"" + drive +
                          "\", name, t_end, [[steps]] t = ... speed_pu = ... load_pu = ... ramp = ...; see "
@@ -56,8 +54,8 @@ sim::Scenario selected_scenario(const std::string& drive, const ScenarioOptions&
 bool print_scenario(Context& ctx, const std::string& drive, const ScenarioOptions& o) {
   if (!o.print) return false;
   if (!o.file.empty())
-    throw InputError("--print-scenario: writes an embedded scenario (--scenario NAME), not --scenario-file = " +
-                     o.file);
+    throw InputError(
+        "--print-scenario: writes an embedded scenario (--scenario NAME), not --scenario-file = " + o.file);
   ctx.write_text(sim::embedded_scenario_text(drive, o.name));
   return true;
 }
@@ -70,15 +68,17 @@ std::string t_end_limit_rule(double t_end, const SimulationWork& w, const std::s
   const double rows_limit = static_cast<double>(kMaxGridPoints) * recorded_interval;
   const double steps_limit = kMaxSimulationSteps * w.sampling_period / static_cast<double>(w.substeps);
   if (t_end > rows_limit && rows_limit <= steps_limit)
-    return fmt::format("must be <= {:g} (s; at most {} recorded samples, {:g} s apart with {}, {} = {}; raise {} "
-                       "to record fewer{})",
-                       rows_limit, kMaxGridPoints, recorded_interval, w.sampling_input, w.decimation_option,
-                       w.record_every, w.decimation_option, own_t_end_hint);
+    return fmt::format(
+        "must be <= {:g} (s; at most {} recorded samples, {:g} s apart with {}, {} = {}; raise {} "
+        "to record fewer{})",
+        rows_limit, kMaxGridPoints, recorded_interval, w.sampling_input, w.decimation_option, w.record_every,
+        w.decimation_option, own_t_end_hint);
   if (t_end > steps_limit)
-    return fmt::format("must be <= {:g} (s; at most {:g} plant RK4 steps, {:g} s apart with {}, {} = {}; the step "
-                       "limit is fixed{})",
-                       steps_limit, kMaxSimulationSteps, w.sampling_period / static_cast<double>(w.substeps),
-                       w.sampling_input, w.substeps_key, w.substeps, own_t_end_hint);
+    return fmt::format(
+        "must be <= {:g} (s; at most {:g} plant RK4 steps, {:g} s apart with {}, {} = {}; the step "
+        "limit is fixed{})",
+        steps_limit, kMaxSimulationSteps, w.sampling_period / static_cast<double>(w.substeps),
+        w.sampling_input, w.substeps_key, w.substeps, own_t_end_hint);
   return "";
 }
 

@@ -46,12 +46,12 @@ constexpr double kMaxSimulationSteps = 1e8;
 // The inputs that decide how much work a simulated second is, with the keys or options that set
 // them (for the messages).
 struct SimulationWork {
-  double sampling_period = 0;         // T_s (s)
-  std::string sampling_input;         // e.g. "sim.pmsm.f_s = 5000" or "sim.im.T_s = 0.0001"
-  long record_every = 1;              // every n-th sample is recorded
-  std::string decimation_option;      // "--record-every" or "sim.im.record_every"
-  long substeps = 1;                  // plant RK4 steps per sampling period
-  std::string substeps_key;           // "sim.pmsm.substeps" or "sim.im.plant_substeps"
+  double sampling_period = 0;     // T_s (s)
+  std::string sampling_input;     // e.g. "sim.pmsm.f_s = 5000" or "sim.im.T_s = 0.0001"
+  long record_every = 1;          // every n-th sample is recorded
+  std::string decimation_option;  // "--record-every" or "sim.im.record_every"
+  long substeps = 1;              // plant RK4 steps per sampling period
+  std::string substeps_key;       // "sim.pmsm.substeps" or "sim.im.plant_substeps"
 };
 
 // --t-end of `simulate`: finite and >= 0 (0 = the scenario's end time), short enough that the

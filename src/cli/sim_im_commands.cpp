@@ -8,9 +8,9 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
+#include "obstab/sim/im_drive.hpp"
 #include "sim_common.hpp"
 #include "speeds.hpp"
-#include "obstab/sim/im_drive.hpp"
 
 namespace obstab::cli {
 
@@ -68,16 +68,20 @@ void register_sim_im_commands(Cli& cli) {
   CLI::App& sim_im = add_simulate_command(
       cli, "im",
       "sensorless IM drive of paper 002 (plant (1)-(4), observer (5)-(8), flux-oriented control, "
-      "10 kHz; Section IV scenarios, or your own with --scenario-file); columns t, speed_rpm, speed_rpm_est, speed_rpm_ref, T_L, T_e, i_ds, i_qs, "
+      "10 kHz; Section IV scenarios, or your own with --scenario-file); columns t, speed_rpm, speed_rpm_est, "
+      "speed_rpm_ref, T_L, T_e, i_ds, i_qs, "
       "i_ds_est, i_qs_est, rotor_flux, rotor_flux_est, current_error",
       [s, ms](Context& ctx) {
         if (print_scenario(ctx, "im", s->scenario)) return;
         const sim::Scenario scenario = selected_scenario("im", s->scenario);
         sim::ImDriveOptions o = sim::read_im_drive_options(ctx.config());
         apply_method(ctx, *ms, o.observer);
-        const SimulationWork work{o.T_s,        "sim.im.T_s = " + format_value(o.T_s),
-                                  o.record_every, "sim.im.record_every",
-                                  o.plant_substeps, "sim.im.plant_substeps"};
+        const SimulationWork work{o.T_s,
+                                  "sim.im.T_s = " + format_value(o.T_s),
+                                  o.record_every,
+                                  "sim.im.record_every",
+                                  o.plant_substeps,
+                                  "sim.im.plant_substeps"};
         require_t_end(s->t_end, work);
         sim::ImScenario sc = sim::im_scenario(scenario, o);
         if (s->t_end > 0) sc.t_end = s->t_end;
@@ -134,7 +138,8 @@ void register_sim_im_commands(Cli& cli) {
         ctx.write(doc);
       });
   add_method_options(val_im, mv);
-  speed->add_options(val_im, "rotor speed", fmt::format("default {} r/min", sim::ImValidationOptions{}.speed_rpm));
+  speed->add_options(val_im, "rotor speed",
+                     fmt::format("default {} r/min", sim::ImValidationOptions{}.speed_rpm));
   val_im.add_option("--slip", v->slip, "slip frequency (electrical rad/s; < 0 regenerating)")
       ->check(finite_number())
       ->capture_default_str();

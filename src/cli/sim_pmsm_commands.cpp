@@ -8,12 +8,12 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
-#include "sim_common.hpp"
-#include "speeds.hpp"
 #include "obstab/pmsm/config.hpp"
 #include "obstab/sim/pmsm_config.hpp"
 #include "obstab/sim/pmsm_drive.hpp"
 #include "obstab/sim/pmsm_validation.hpp"
+#include "sim_common.hpp"
+#include "speeds.hpp"
 
 namespace obstab::cli {
 
@@ -32,7 +32,8 @@ void register_sim_pmsm_commands(Cli& cli) {
   auto resistance_error = std::make_shared<CLI::Option*>(nullptr);
   CLI::App& sim_pmsm = add_simulate_command(
       cli, "pmsm",
-      "sensorless PMSM drive of paper 001 (Section V scenarios, or your own with --scenario-file); columns t, omega_m, omega_m_est, "
+      "sensorless PMSM drive of paper 001 (Section V scenarios, or your own with --scenario-file); columns "
+      "t, omega_m, omega_m_est, "
       "omega_m_ref, theta_m_err, T_L, T_e, T_e_est, psi_pm, psi_pm_est, R_s, R_s_est, eps, "
       "omega_eps, i_d, i_q (SI, electrical rad/s and rad)",
       [s, resistance_error](Context& ctx) {
@@ -43,9 +44,10 @@ void register_sim_pmsm_commands(Cli& cli) {
         sim::Scenario scenario = selected_scenario("pmsm", s->scenario);
         if ((*resistance_error)->count() > 0) {
           if (!s->scenario.file.empty())
-            throw InputError(fmt::format("--resistance-error = {}: applies to --scenario resistance-error; "
-                                         "set R_s_est_factor in --scenario-file {}",
-                                         format_value(s->resistance_error), s->scenario.file));
+            throw InputError(
+                fmt::format("--resistance-error = {}: applies to --scenario resistance-error; "
+                            "set R_s_est_factor in --scenario-file {}",
+                            format_value(s->resistance_error), s->scenario.file));
         }
         if (s->scenario.file.empty() && s->scenario.name == "resistance-error")
           scenario.R_s_est_factor = s->resistance_error;
@@ -55,21 +57,22 @@ void register_sim_pmsm_commands(Cli& cli) {
         sim::PmsmSimulation setup = sim::read_pmsm_simulation(ctx.config(), scenario, s->adaptation == "on");
         const SimulationWork work{setup.sampling.sampling_period,
                                   "sim.pmsm.f_s = " + format_value(ctx.config().get_double("sim.pmsm.f_s")),
-                                  s->record_every, "--record-every",
-                                  setup.sampling.substeps, "sim.pmsm.substeps"};
+                                  s->record_every,
+                                  "--record-every",
+                                  setup.sampling.substeps,
+                                  "sim.pmsm.substeps"};
         require_t_end(s->t_end, work);
         if (s->t_end > 0) setup.t_end = s->t_end;
         require_scenario_t_end(setup.t_end, work, s->scenario);
         setup.sampling.record_every = s->record_every;
-        ctx.progress() << fmt::format("simulate pmsm: {} ({} s, adaptation {})\n", scenario.name,
-                                      setup.t_end, s->adaptation);
+        ctx.progress() << fmt::format("simulate pmsm: {} ({} s, adaptation {})\n", scenario.name, setup.t_end,
+                                      s->adaptation);
         const auto start = std::chrono::steady_clock::now();
         const sim::TimeSeries ts = sim::simulate_pmsm(setup);
-        const double wall =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        ctx.progress() << fmt::format(
-            "simulate pmsm: {} s simulated in {:.3f} s wall ({:.0f} simulated s per wall s)\n",
-            setup.t_end, wall, setup.t_end / wall);
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        ctx.progress()
+            << fmt::format("simulate pmsm: {} s simulated in {:.3f} s wall ({:.0f} simulated s per wall s)\n",
+                           setup.t_end, wall, setup.t_end / wall);
         for (const char* c : {"omega_m", "theta_m_err", "R_s_est", "psi_pm_est"})
           for (double v : ts.column(c))
             if (!std::isfinite(v))
@@ -84,8 +87,9 @@ void register_sim_pmsm_commands(Cli& cli) {
   sim_pmsm.add_option("--t-end", s->t_end, "end time (s); 0 = the scenario's t_end")
       ->check(finite_number())
       ->capture_default_str();
-  *resistance_error = sim_pmsm.add_option("--resistance-error", s->resistance_error,
-                                          "resistance-error scenario: R_s_est(0) / R_s (1); Fig. 13: 1.15")
+  *resistance_error = sim_pmsm
+                          .add_option("--resistance-error", s->resistance_error,
+                                      "resistance-error scenario: R_s_est(0) / R_s (1); Fig. 13: 1.15")
                           ->check(finite_number())
                           ->capture_default_str();
   sim_pmsm.add_option("--record-every", s->record_every, "write every n-th sample (1)")
@@ -133,7 +137,8 @@ void register_sim_pmsm_commands(Cli& cli) {
       ->check(one_of({"flux", "resistance"}))
       ->capture_default_str();
   speed->add_options(val_pmsm, "operating-point speed",
-                     fmt::format("default {} p.u.", sim::PmsmValidationOptions{}.speed_pu), "--speed", SpeedUnit::pu);
+                     fmt::format("default {} p.u.", sim::PmsmValidationOptions{}.speed_pu), "--speed",
+                     SpeedUnit::pu);
   val_pmsm.add_option("--current", v->current_pu, "stator-current magnitude, MTPA (p.u. of I_B)")
       ->check(finite_number())
       ->capture_default_str();

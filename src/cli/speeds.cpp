@@ -35,10 +35,11 @@ double GivenSpeed::in(SpeedUnit unit_wanted, const SpeedConversion& c) const {
                                  c.rpm_per_pu()));
   const double pu = c.convert(value, unit, SpeedUnit::pu);
   if (!(std::abs(pu) <= kMaxSpeedPu))
-    throw InputError(fmt::format("{} = {}: must be within +-{} p.u. (+-{} r/min for this motor; no drive runs "
-                                 "faster, and beyond it the models lose their precision or overflow)",
-                                 option, typed.empty() ? fmt::format("{}", value) : typed, kMaxSpeedPu,
-                                 kMaxSpeedPu * c.rpm_per_pu()));
+    throw InputError(
+        fmt::format("{} = {}: must be within +-{} p.u. (+-{} r/min for this motor; no drive runs "
+                    "faster, and beyond it the models lose their precision or overflow)",
+                    option, typed.empty() ? fmt::format("{}", value) : typed, kMaxSpeedPu,
+                    kMaxSpeedPu * c.rpm_per_pu()));
   return v;
 }
 
@@ -107,7 +108,8 @@ GivenSpeed SpeedOption::required() const {
 
 void SpeedRange::add_options(CLI::App& cmd, const std::string& min_what, const std::string& max_what,
                              const std::string& min_default, const std::string& max_default,
-                             const std::string& alias_min, const std::string& alias_max, SpeedUnit alias_unit) {
+                             const std::string& alias_min, const std::string& alias_max,
+                             SpeedUnit alias_unit) {
   min_.add_options(cmd, min_what, min_default, alias_min, alias_unit, "-min");
   max_.add_options(cmd, max_what, max_default, alias_max, alias_unit, "-max");
 }
@@ -118,9 +120,9 @@ SpeedRange::Resolved SpeedRange::resolve(const SpeedConversion& c, double defaul
                                          SpeedUnit default_unit) const {
   const std::optional<GivenSpeed> lo = min_.given(), hi = max_.given();
   if (lo && hi && lo->unit != hi->unit)
-    throw InputError(fmt::format("{} = {}: in {}, but {} = {} is in {} (give both ends of the range in one unit)",
-                                 hi->option, hi->typed, unit_text(hi->unit), lo->option, lo->typed,
-                                 unit_text(lo->unit)));
+    throw InputError(
+        fmt::format("{} = {}: in {}, but {} = {} is in {} (give both ends of the range in one unit)",
+                    hi->option, hi->typed, unit_text(hi->unit), lo->option, lo->typed, unit_text(lo->unit)));
   // The form (alias, --speed-pu..., --speed-rpm...) the user chose names the other end too.
   auto index_of = [](const SpeedOption& o, const std::string& name) {
     for (std::size_t i = 0; i < o.forms_.size(); ++i)
@@ -135,12 +137,15 @@ SpeedRange::Resolved SpeedRange::resolve(const SpeedConversion& c, double defaul
   }
   const GivenSpeed& g = lo ? *lo : *hi;
   const std::size_t form = index_of(lo ? min_ : max_, g.option);
-  r.min = lo ? *lo : GivenSpeed{c.convert(default_min, default_unit, g.unit), g.unit, min_.forms_[form].name, {}};
-  r.max = hi ? *hi : GivenSpeed{c.convert(default_max, default_unit, g.unit), g.unit, max_.forms_[form].name, {}};
+  r.min =
+      lo ? *lo : GivenSpeed{c.convert(default_min, default_unit, g.unit), g.unit, min_.forms_[form].name, {}};
+  r.max =
+      hi ? *hi : GivenSpeed{c.convert(default_max, default_unit, g.unit), g.unit, max_.forms_[form].name, {}};
   return r;
 }
 
-std::vector<double> SpeedRange::Resolved::grid(long points, SpeedUnit unit_wanted, const SpeedConversion& c) const {
+std::vector<double> SpeedRange::Resolved::grid(long points, SpeedUnit unit_wanted,
+                                               const SpeedConversion& c) const {
   min.in(unit_wanted, c);  // both ends finite in unit_wanted, hence every point between them
   max.in(unit_wanted, c);
   std::vector<double> v = core::linspace(min.value, max.value, static_cast<int>(points));

@@ -111,7 +111,8 @@ class SpeedRange {
   // The given ends, a missing end from its default (default_min/max in default_unit, converted to
   // the unit of the given end). InputError for two forms of one end or ends in different units.
   // Call require_grid on the result (min.option, max.option name what the user gave).
-  Resolved resolve(const SpeedConversion& c, double default_min, double default_max, SpeedUnit default_unit) const;
+  Resolved resolve(const SpeedConversion& c, double default_min, double default_max,
+                   SpeedUnit default_unit) const;
   // Whether any end is given.
   bool any_given() const;
 

@@ -28,11 +28,11 @@
 #include <optional>
 
 #include "cli.hpp"
-#include "speeds.hpp"
 #include "obstab/im/config.hpp"
 #include "obstab/pmsm/config.hpp"
 #include "obstab/tune/im_problems.hpp"
 #include "obstab/tune/pmsm_problems.hpp"
+#include "speeds.hpp"
 
 namespace obstab::cli {
 
@@ -58,7 +58,8 @@ std::pair<std::string, std::pair<double, double>> parse_bound(const std::string&
     std::size_t n1 = 0, n2 = 0;
     const std::string lo = text.substr(eq + 1, colon - eq - 1), hi = text.substr(colon + 1);
     const double a = std::stod(lo, &n1), b = std::stod(hi, &n2);
-    if (n1 != lo.size() || n2 != hi.size() || !std::isfinite(a) || !std::isfinite(b) || !(a < b)) throw fail();
+    if (n1 != lo.size() || n2 != hi.size() || !std::isfinite(a) || !std::isfinite(b) || !(a < b))
+      throw fail();
     return {text.substr(0, eq), {a, b}};
   } catch (const std::logic_error&) {
     throw fail();
@@ -92,21 +93,28 @@ void add_common_options(CLI::App& cmd, CommonOptions& o, const std::string& para
   cmd.add_option("--algorithm", o.algorithm, algorithm_help);
   cmd.add_flag("--global", o.global, "global phase first (GN_ISRES / GN_DIRECT_L), then a local polish");
   cmd.add_option("--max-evals", o.max_evals, "maximum objective evaluations (>= 2)")->capture_default_str();
-  cmd.add_option("--seed", o.seed, "seed of NLopt's random numbers (stochastic algorithms), >= 0")->capture_default_str();
-  cmd.add_option("--xtol-rel", o.xtol_rel, "relative parameter tolerance (>= 0)")->check(finite_number())->capture_default_str();
-  cmd.add_option("--ftol-rel", o.ftol_rel, "relative objective tolerance (>= 0, 0 = off)")->check(finite_number())->capture_default_str();
+  cmd.add_option("--seed", o.seed, "seed of NLopt's random numbers (stochastic algorithms), >= 0")
+      ->capture_default_str();
+  cmd.add_option("--xtol-rel", o.xtol_rel, "relative parameter tolerance (>= 0)")
+      ->check(finite_number())
+      ->capture_default_str();
+  cmd.add_option("--ftol-rel", o.ftol_rel, "relative objective tolerance (>= 0, 0 = off)")
+      ->check(finite_number())
+      ->capture_default_str();
 }
 
 void add_output_options(CLI::App& cmd, CommonOptions& o) {
   cmd.add_option("--format", o.format, "json (result) or toml (configuration with the tuned gains)")
-      ->check(one_of({"json", "toml"}))->capture_default_str();
+      ->check(one_of({"json", "toml"}))
+      ->capture_default_str();
   cmd.add_option("--out", o.out, "output file (written atomically); default stdout");
 }
 
 tune::TunerOptions tuner_options(const CommonOptions& o, Context& ctx) {
   if (o.max_evals < 2) throw InputError(fmt::format("--max-evals = {}: must be >= 2", o.max_evals));
   if (!(o.xtol_rel >= 0)) throw InputError(fmt::format("--xtol-rel = {}: must be >= 0", o.xtol_rel));
-  if (!(o.ftol_rel >= 0)) throw InputError(fmt::format("--ftol-rel = {}: must be >= 0 (0 = off)", o.ftol_rel));
+  if (!(o.ftol_rel >= 0))
+    throw InputError(fmt::format("--ftol-rel = {}: must be >= 0 (0 = off)", o.ftol_rel));
   if (o.seed < 0) throw InputError(fmt::format("--seed = {}: must be >= 0", o.seed));
   tune::TunerOptions t;
   t.algorithm = o.algorithm;
@@ -128,13 +136,14 @@ constexpr int kMaxEvaluations = 1'000'000;
 
 void require_tuning_work(const CommonOptions& o, long long grid_points, const std::string& grid_options) {
   if (o.max_evals > kMaxEvaluations)
-    throw InputError(fmt::format("--max-evals = {}: must be <= {} (the evaluation limit)", o.max_evals,
-                                 kMaxEvaluations));
+    throw InputError(
+        fmt::format("--max-evals = {}: must be <= {} (the evaluation limit)", o.max_evals, kMaxEvaluations));
   if (static_cast<double>(o.max_evals) * static_cast<double>(grid_points) > kMaxTuningWork)
-    throw InputError(fmt::format("--max-evals = {}: must be <= {} with {} = {} grid points (at most {:g} "
-                                 "grid-point evaluations per run; lower --max-evals or the grid)",
-                                 o.max_evals, static_cast<long long>(kMaxTuningWork / static_cast<double>(grid_points)),
-                                 grid_options, grid_points, kMaxTuningWork));
+    throw InputError(
+        fmt::format("--max-evals = {}: must be <= {} with {} = {} grid points (at most {:g} "
+                    "grid-point evaluations per run; lower --max-evals or the grid)",
+                    o.max_evals, static_cast<long long>(kMaxTuningWork / static_cast<double>(grid_points)),
+                    grid_options, grid_points, kMaxTuningWork));
 }
 
 std::map<std::string, std::pair<double, double>> parse_bounds(const std::vector<std::string>& texts) {
@@ -189,7 +198,7 @@ void register_tune_commands(Cli& cli) {
     };
     auto o = std::make_shared<Opts>();
     CLI::App& cmd = cli.add_command(
-        group, "pmsm", "tune the PMSM flux-loop (38) or resistance-loop (39) gains", Output::Text,
+        group, "pmsm", "tune the PMSM flux-loop (38) or resistance-loop (39) gains", Output::text,
         [o](Context& ctx) {
           const TuneOptions& opt = o->p;
           const CommonOptions& com = o->c;
@@ -203,8 +212,8 @@ void register_tune_commands(Cli& cli) {
           const SpeedRange::Resolved speeds = opt.speeds.resolve(conversion, -1.0, 1.0, SpeedUnit::pu);
           // The grid, checked here in the options' own terms (the library checks it again in p.u.).
           if (opt.points < 1 || opt.points > kMaxGridPoints)
-            throw InputError(fmt::format("--points = {}: must be >= 1 and <= {} (grid size limit)", opt.points,
-                                         kMaxGridPoints));
+            throw InputError(fmt::format("--points = {}: must be >= 1 and <= {} (grid size limit)",
+                                         opt.points, kMaxGridPoints));
           if (opt.points > 1 && !(speeds.min.value < speeds.max.value))
             throw InputError(fmt::format("{} = {}: must be < {} = {}", speeds.min.option,
                                          format_value(speeds.min.value), speeds.max.option,
@@ -216,31 +225,35 @@ void register_tune_commands(Cli& cli) {
             p.current_min_pu = opt.current_min.value_or(opt.current_max.value_or(1.0));
             p.current_max_pu = opt.current_max.value_or(p.current_min_pu);
             p.current_points = opt.current_points.value_or(p.current_max_pu > p.current_min_pu ? 15 : 1);
-            if (!(p.current_min_pu >= 0))  // the lowest current is --current-max's when --current-min is absent
+            if (!(p.current_min_pu >=
+                  0))  // the lowest current is --current-max's when --current-min is absent
               throw InputError(fmt::format("{} = {}: must be >= 0 (p.u. of I_B)",
                                            opt.current_min ? "--current-min" : "--current-max",
                                            format_value(p.current_min_pu)));
             if (p.current_points < 1 || p.current_points > kMaxGridPoints)
               throw InputError(fmt::format("--current-points = {}: must be >= 1 and <= {} (grid size limit)",
                                            p.current_points, kMaxGridPoints));
-            if (p.current_points > 1 ? !(p.current_min_pu < p.current_max_pu) : !(p.current_min_pu <= p.current_max_pu))
-              throw InputError(fmt::format("--current-max = {}: must be {} --current-min = {} (p.u. of I_B{})",
-                                           format_value(p.current_max_pu), p.current_points > 1 ? ">" : ">=",
-                                           format_value(p.current_min_pu),
-                                           p.current_points > 1 ? fmt::format("; --current-points = {}",
-                                                                              p.current_points)
-                                                                : ""));
+            if (p.current_points > 1 ? !(p.current_min_pu < p.current_max_pu)
+                                     : !(p.current_min_pu <= p.current_max_pu))
+              throw InputError(
+                  fmt::format("--current-max = {}: must be {} --current-min = {} (p.u. of I_B{})",
+                              format_value(p.current_max_pu),
+                              p.current_points > 1 ? ">" : ">=", format_value(p.current_min_pu),
+                              p.current_points > 1 ? fmt::format("; --current-points = {}", p.current_points)
+                                                   : ""));
           }
           // The loop's default current grid (tune/pmsm_problems.hpp): one point for the flux loop, 15 for
           // the resistance loop.
-          const long currents = p.current_points > 0 ? p.current_points
-                                                     : (p.loop == pmsm::Loop::resistance ? 15 : 1);
+          const long currents =
+              p.current_points > 0 ? p.current_points : (p.loop == pmsm::Loop::resistance ? 15 : 1);
           require_grid_product("--points", opt.points, "--current-points", currents);
-          require_tuning_work(o->c, static_cast<long long>(opt.points) * currents, "--points x --current-points");
+          require_tuning_work(o->c, static_cast<long long>(opt.points) * currents,
+                              "--points x --current-points");
           p.torque_sign = opt.torque_sign;
           p.zeta_min = number_or_none("--zeta-min", opt.zeta_min, "must be a number in [-1, 1] or none");
           if (!std::isnan(p.zeta_min) && !(p.zeta_min >= -1.0 && p.zeta_min <= 1.0))
-            throw InputError(fmt::format("--zeta-min = {}: must be a number in [-1, 1] or none", opt.zeta_min));
+            throw InputError(
+                fmt::format("--zeta-min = {}: must be a number in [-1, 1] or none", opt.zeta_min));
           const tune::TunerOptions t = tuner_options(com, ctx);
           const tune::PmsmTuningResult r = tune::tune_pmsm(motor, base, p, t);
           if (!ctx.quiet()) ctx.progress() << "tune pmsm: " << r.summary.BriefReport() << "\n";
@@ -251,9 +264,10 @@ void register_tune_commands(Cli& cli) {
             for (const auto& [name, value] : r.summary.params)
               tuned.set("pmsm.observer." + name, fmt::format("{:.17g}", value));
             tuned.validate();
-            content = fmt::format("# obstab tune pmsm --loop {}: {}\n# worst spectral abscissa {:.17g} 1/s "
-                                  "(configured gains: {:.17g} 1/s)\n",
-                                  opt.loop, r.summary.nlopt_result, r.summary.objective, r.baseline_objective) +
+            content = fmt::format(
+                          "# obstab tune pmsm --loop {}: {}\n# worst spectral abscissa {:.17g} 1/s "
+                          "(configured gains: {:.17g} 1/s)\n",
+                          opt.loop, r.summary.nlopt_result, r.summary.objective, r.baseline_objective) +
                       tuned.to_toml();
           } else {
             nlohmann::json j = run_json(r.summary);
@@ -278,8 +292,9 @@ void register_tune_commands(Cli& cli) {
           }
           io::write_output(content, com.out);
         });
-    cmd.add_option("--loop", o->p.loop, "flux: alpha_fo_pu, k_psi_pu over |w| >= w_Delta (38); resistance: "
-                                        "alpha_i_pu, alpha_R_pu over |w| < w_Delta x currents (39)")
+    cmd.add_option("--loop", o->p.loop,
+                   "flux: alpha_fo_pu, k_psi_pu over |w| >= w_Delta (38); resistance: "
+                   "alpha_i_pu, alpha_R_pu over |w| < w_Delta x currents (39)")
         ->check(one_of({"flux", "resistance"}))
         ->capture_default_str();
     add_common_options(cmd, o->c,
@@ -292,13 +307,21 @@ void register_tune_commands(Cli& cli) {
     TuneOptions& p = o->p;
     p.speeds.add_options(cmd, "lowest grid speed", "highest grid speed", "default -1 p.u.", "default 1 p.u.",
                          "--speed-min", "--speed-max", SpeedUnit::pu);
-    cmd.add_option("--points", p.points, "speed grid points; those in the loop's active range are used")->capture_default_str();
-    cmd.add_option("--current-min", p.current_min, "lowest current (p.u. of I_B); default flux 1, resistance 0.1")->check(finite_number());
-    cmd.add_option("--current-max", p.current_max, "highest current (p.u. of I_B); default flux 1, resistance 1.5")->check(finite_number());
-    cmd.add_option("--current-points", p.current_points, "current grid points; default flux 1, resistance 15");
+    cmd.add_option("--points", p.points, "speed grid points; those in the loop's active range are used")
+        ->capture_default_str();
+    cmd.add_option("--current-min", p.current_min,
+                   "lowest current (p.u. of I_B); default flux 1, resistance 0.1")
+        ->check(finite_number());
+    cmd.add_option("--current-max", p.current_max,
+                   "highest current (p.u. of I_B); default flux 1, resistance 1.5")
+        ->check(finite_number());
+    cmd.add_option("--current-points", p.current_points,
+                   "current grid points; default flux 1, resistance 15");
     cmd.add_option("--torque-sign", p.torque_sign, "sign of the MTPA torque: 1 or -1")
-        ->check(CLI::IsMember({1, -1}))->capture_default_str();
-    cmd.add_option("--zeta-min", p.zeta_min, "damping constraint min zeta >= ZETA over the grid, or none")->capture_default_str();
+        ->check(CLI::IsMember({1, -1}))
+        ->capture_default_str();
+    cmd.add_option("--zeta-min", p.zeta_min, "damping constraint min zeta >= ZETA over the grid, or none")
+        ->capture_default_str();
     add_output_options(cmd, o->c);
   }
 
@@ -323,17 +346,18 @@ void register_tune_commands(Cli& cli) {
         group, "im",
         "tune the IM observer gains (paper 002): maximise the worst speed-loop (10) phase margin over speed "
         "subject to a stable speed x slip map",
-        Output::Text, [o](Context& ctx) {
+        Output::text, [o](Context& ctx) {
           const CommonOptions& com = o->c;
           im::AnalysisSetup plant;
           plant.motor = im::read_motor(ctx.config());
           const SpeedConversion conversion = SpeedConversion::of(plant.motor);
           const SpeedRange::Resolved speeds = o->speeds.resolve(conversion, -1800.0, 1800.0, SpeedUnit::rpm);
-          require_grid(speeds.min.option, speeds.min.value, speeds.max.option, speeds.max.value, "--speed-points",
-                       o->speed_points);
+          require_grid(speeds.min.option, speeds.min.value, speeds.max.option, speeds.max.value,
+                       "--speed-points", o->speed_points);
           require_grid("--slip-min", o->slip_min, "--slip-max", o->slip_max, "--slip-points", o->slip_points);
           require_grid_product("--speed-points", o->speed_points, "--slip-points", o->slip_points);
-          require_tuning_work(com, o->speed_points * (o->slip_points + 1), "--speed-points x (--slip-points + 1)");
+          require_tuning_work(com, o->speed_points * (o->slip_points + 1),
+                              "--speed-points x (--slip-points + 1)");
           require_finite("--slip", o->slip);
           require_positive("--w-min", o->w_min);
           require_positive("--w-max", o->w_max);
@@ -346,9 +370,10 @@ void register_tune_commands(Cli& cli) {
           tune::ImTuningOptions p;
           const std::string method = o->method_opt->count() ? o->method : im::to_string(base.method);
           if (method != "proposed" && method != "conventional")
-            throw InputError(fmt::format("{} = {}: tune im tunes the proposed or the conventional gains; give "
-                                         "--method proposed|conventional",
-                                         o->method_opt->count() ? "--method" : "im.observer.method", method));
+            throw InputError(
+                fmt::format("{} = {}: tune im tunes the proposed or the conventional gains; give "
+                            "--method proposed|conventional",
+                            o->method_opt->count() ? "--method" : "im.observer.method", method));
           p.method = im::parse_observer_method(method, "--method");
           p.params = com.params;
           p.bounds = parse_bounds(com.bounds);
@@ -363,7 +388,8 @@ void register_tune_commands(Cli& cli) {
           p.w_max = o->w_max;
           p.sigma_min = number_or_none("--sigma-min", o->sigma_min, "must be a number >= 0 (1/s) or none");
           if (!std::isnan(p.sigma_min) && p.sigma_min < 0)
-            throw InputError(fmt::format("--sigma-min = {}: must be a number >= 0 (1/s) or none", o->sigma_min));
+            throw InputError(
+                fmt::format("--sigma-min = {}: must be a number >= 0 (1/s) or none", o->sigma_min));
           const tune::TunerOptions t = tuner_options(com, ctx);
           const tune::ImTuningResult r = tune::tune_im(plant, p, t);
           if (!ctx.quiet()) ctx.progress() << "tune im: " << r.summary.BriefReport() << "\n";
@@ -375,9 +401,10 @@ void register_tune_commands(Cli& cli) {
             for (const auto& [name, value] : r.summary.params)
               tuned.set("im.observer." + name, fmt::format("{:.17g}", value));
             tuned.validate();
-            content = fmt::format("# obstab tune im --method {}: {}\n# worst speed-loop phase margin {:.17g} deg "
-                                  "(configured gains: {:.17g} deg)\n",
-                                  method, r.summary.nlopt_result, r.summary.objective, r.baseline_objective) +
+            content = fmt::format(
+                          "# obstab tune im --method {}: {}\n# worst speed-loop phase margin {:.17g} deg "
+                          "(configured gains: {:.17g} deg)\n",
+                          method, r.summary.nlopt_result, r.summary.objective, r.baseline_objective) +
                       tuned.to_toml();
           } else {
             nlohmann::json j = run_json(r.summary);
@@ -415,17 +442,29 @@ void register_tune_commands(Cli& cli) {
                        "NLopt algorithm, e.g. LN_COBYLA, LN_SBPLX, GN_ISRES (default: LN_COBYLA with the map "
                        "constraint, else LN_SBPLX)");
     o->speeds.add_options(cmd, "lowest speed", "highest speed", "default -1800 r/min", "default 1800 r/min");
-    cmd.add_option("--speed-points", o->speed_points, "number of speeds (phase margins and map), >= 2")->capture_default_str();
+    cmd.add_option("--speed-points", o->speed_points, "number of speeds (phase margins and map), >= 2")
+        ->capture_default_str();
     cmd.add_option("--slip", o->slip, "slip frequency of the phase-margin grid (electrical rad/s)")
-        ->check(finite_number())->capture_default_str();
-    cmd.add_option("--slip-min", o->slip_min, "lowest map slip frequency (electrical rad/s)")->check(finite_number())->capture_default_str();
-    cmd.add_option("--slip-max", o->slip_max, "highest map slip frequency (electrical rad/s)")->check(finite_number())->capture_default_str();
-    cmd.add_option("--slip-points", o->slip_points, "number of map slip frequencies, >= 2")->capture_default_str();
-    cmd.add_option("--w-min", o->w_min, "lowest frequency of the margin search (rad/s), > 0")->check(finite_number())->capture_default_str();
-    cmd.add_option("--w-max", o->w_max, "highest frequency of the margin search (rad/s)")->check(finite_number())->capture_default_str();
-    cmd.add_option("--sigma-min", o->sigma_min,
-                   "map constraint: every closed-loop pole at every map point (w_e != 0) has Re <= -SIGMA (1/s), "
-                   "or none")
+        ->check(finite_number())
+        ->capture_default_str();
+    cmd.add_option("--slip-min", o->slip_min, "lowest map slip frequency (electrical rad/s)")
+        ->check(finite_number())
+        ->capture_default_str();
+    cmd.add_option("--slip-max", o->slip_max, "highest map slip frequency (electrical rad/s)")
+        ->check(finite_number())
+        ->capture_default_str();
+    cmd.add_option("--slip-points", o->slip_points, "number of map slip frequencies, >= 2")
+        ->capture_default_str();
+    cmd.add_option("--w-min", o->w_min, "lowest frequency of the margin search (rad/s), > 0")
+        ->check(finite_number())
+        ->capture_default_str();
+    cmd.add_option("--w-max", o->w_max, "highest frequency of the margin search (rad/s)")
+        ->check(finite_number())
+        ->capture_default_str();
+    cmd.add_option(
+           "--sigma-min", o->sigma_min,
+           "map constraint: every closed-loop pole at every map point (w_e != 0) has Re <= -SIGMA (1/s), "
+           "or none")
         ->capture_default_str();
     add_output_options(cmd, o->c);
   }

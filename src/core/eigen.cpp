@@ -16,8 +16,8 @@ void check_square_finite(const Matrix& A, const char* who) {
   if (A.rows() == 0 || A.cols() == 0)
     throw InputError(std::string(who) + ": A is empty: must be a non-empty square matrix");
   if (A.rows() != A.cols())
-    throw InputError(std::string(who) + ": A = " + std::to_string(A.rows()) + "x" +
-                     std::to_string(A.cols()) + ": must be square");
+    throw InputError(std::string(who) + ": A = " + std::to_string(A.rows()) + "x" + std::to_string(A.cols()) +
+                     ": must be square");
   if (!detail::all_finite(A))
     throw InputError(std::string(who) + ": A has a non-finite entry: every entry must be finite");
 }
@@ -49,7 +49,8 @@ Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& A) {
   Eigen::EigenSolver<Eigen::MatrixXd> solver(balanced, /*computeEigenvectors=*/false);
   if (solver.info() != Eigen::Success)
     throw std::runtime_error(
-        "the eigenvalues could not be computed (QR iteration did not converge; are the parameters in range?)");
+        "the eigenvalues could not be computed (QR iteration did not converge; are the parameters in "
+        "range?)");
   return solver.eigenvalues();
 }
 
@@ -58,7 +59,8 @@ Eigen::VectorXcd eigenvalues(const Eigen::MatrixXcd& A) {
   Eigen::ComplexEigenSolver<Eigen::MatrixXcd> solver(A, /*computeEigenvectors=*/false);
   if (solver.info() != Eigen::Success)
     throw std::runtime_error(
-        "the eigenvalues could not be computed (QR iteration did not converge; are the parameters in range?)");
+        "the eigenvalues could not be computed (QR iteration did not converge; are the parameters in "
+        "range?)");
   return solver.eigenvalues();
 }
 

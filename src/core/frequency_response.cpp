@@ -19,8 +19,8 @@ void check_w(const std::vector<double>& w, const char* who) {
   if (w.empty()) throw InputError(std::string(who) + ": w is empty: need at least 1 frequency");
   for (std::size_t k = 0; k < w.size(); ++k)
     if (!std::isfinite(w[k]))
-      throw InputError(std::string(who) + ": w[" + std::to_string(k) + "] = " +
-                       format_value(w[k]) + ": must be finite (rad/s)");
+      throw InputError(std::string(who) + ": w[" + std::to_string(k) + "] = " + format_value(w[k]) +
+                       ": must be finite (rad/s)");
 }
 
 void check_finite_value(cd g, double w, const char* who) {
@@ -58,8 +58,8 @@ bool hessenberg_solve(Eigen::MatrixXcd& M, Eigen::VectorXcd& z) {
 }
 
 template <class Scalar>
-FrequencyResponse state_space_response(const StateSpace<Scalar>& sys, const std::vector<double>& w,
-                                       int input, int output) {
+FrequencyResponse state_space_response(const StateSpace<Scalar>& sys, const std::vector<double>& w, int input,
+                                       int output) {
   const ChannelResponse G(sys, input, output);
   check_w(w, "frequency_response");
   std::vector<cd> value(w.size());
@@ -76,8 +76,8 @@ void ChannelResponse::init(const StateSpace<Scalar>& sys, int input, int output)
     throw InputError("frequency_response: input = " + std::to_string(input) + ": must be in [0, " +
                      std::to_string(sys.n_inputs() - 1) + "]");
   if (output < 0 || output >= sys.n_outputs())
-    throw InputError("frequency_response: output = " + std::to_string(output) +
-                     ": must be in [0, " + std::to_string(sys.n_outputs() - 1) + "]");
+    throw InputError("frequency_response: output = " + std::to_string(output) + ": must be in [0, " +
+                     std::to_string(sys.n_outputs() - 1) + "]");
   using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
   const Eigen::Index n = sys.n_states();
   Eigen::MatrixXcd Q;
@@ -169,8 +169,8 @@ std::string ComplexRational::validate() const {
 
 FrequencyResponse make_frequency_response(std::vector<double> w, std::vector<cd> value) {
   if (w.size() != value.size())
-    throw InputError("make_frequency_response: w has " + std::to_string(w.size()) +
-                     " points and value " + std::to_string(value.size()) + ": sizes must match");
+    throw InputError("make_frequency_response: w has " + std::to_string(w.size()) + " points and value " +
+                     std::to_string(value.size()) + ": sizes must match");
   FrequencyResponse r;
   const std::size_t n = w.size();
   r.mag_db.resize(n);
@@ -192,13 +192,13 @@ FrequencyResponse make_frequency_response(std::vector<double> w, std::vector<cd>
   return r;
 }
 
-FrequencyResponse frequency_response(const RealStateSpace& sys, const std::vector<double>& w,
-                                     int input, int output) {
+FrequencyResponse frequency_response(const RealStateSpace& sys, const std::vector<double>& w, int input,
+                                     int output) {
   return state_space_response(sys, w, input, output);
 }
 
-FrequencyResponse frequency_response(const ComplexStateSpace& sys, const std::vector<double>& w,
-                                     int input, int output) {
+FrequencyResponse frequency_response(const ComplexStateSpace& sys, const std::vector<double>& w, int input,
+                                     int output) {
   return state_space_response(sys, w, input, output);
 }
 
@@ -218,8 +218,7 @@ FrequencyResponse frequency_response(const ComplexRational& G, const std::vector
   return make_frequency_response(w, std::move(value));
 }
 
-FrequencyResponse frequency_response(const std::function<cd(double w)>& G,
-                                     const std::vector<double>& w) {
+FrequencyResponse frequency_response(const std::function<cd(double w)>& G, const std::vector<double>& w) {
   check_w(w, "frequency_response");
   std::vector<cd> value(w.size());
   for (std::size_t k = 0; k < w.size(); ++k) {

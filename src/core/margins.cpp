@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <utility>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "obstab/core/eigen.hpp"
 #include "obstab/core/frequency_response.hpp"
@@ -33,7 +33,10 @@ double bisect_log(double a, double b, G g) {
   for (int it = 0; it < kMaxHalvings && (b - a) > kRelTol * b; ++it) {
     const double mid = std::sqrt(a * b);
     if (mid <= a || mid >= b) break;
-    if ((g(mid) > 0.0) == ga) a = mid; else b = mid;
+    if ((g(mid) > 0.0) == ga)
+      a = mid;
+    else
+      b = mid;
   }
   return std::sqrt(a * b);
 }
@@ -47,8 +50,9 @@ Margins margins(const std::function<cd(double)>& L, double w_min, double w_max, 
     throw InputError("margins: w_max = " + format_value(w_max) +
                      ": must be finite and > w_min = " + format_value(w_min) + " (rad/s)");
   if (points < 2) throw InputError("margins: points = " + std::to_string(points) + ": must be >= 2");
-  const FrequencyResponse fr = frequency_response(
-      std::function<cd(double)>([&](double w) { return eval(L, w); }), logspace(w_min, w_max, points));
+  const FrequencyResponse fr =
+      frequency_response(std::function<cd(double)>([&](double w) { return eval(L, w); }),
+                         logspace(w_min, w_max, points));
   const double inf = std::numeric_limits<double>::infinity();
   const double nan = std::numeric_limits<double>::quiet_NaN();
   Margins m{inf, nan, inf, nan, {}, {}, {}, {}};
@@ -77,13 +81,11 @@ Margins margins(const std::function<cd(double)>& L, double w_min, double w_max, 
     };
     if (k == 0 && std::fmod(std::abs(p0 + 180.0), 360.0) == 0.0) add_phase_crossover(w0);
     if (p1 > p0) {
-      for (double level = 360.0 * std::floor((p0 + 180.0) / 360.0) + 180.0; level <= p1;
-           level += 360.0)
+      for (double level = 360.0 * std::floor((p0 + 180.0) / 360.0) + 180.0; level <= p1; level += 360.0)
         add_phase_crossover(level == p1 ? w1
                                         : bisect_log(w0, w1, [&](double w) { return phase_at(w) - level; }));
     } else if (p1 < p0) {
-      for (double level = 360.0 * std::ceil((p1 + 180.0) / 360.0) - 180.0; level < p0;
-           level += 360.0)
+      for (double level = 360.0 * std::ceil((p1 + 180.0) / 360.0) - 180.0; level < p0; level += 360.0)
         add_phase_crossover(level == p1 ? w1
                                         : bisect_log(w0, w1, [&](double w) { return phase_at(w) - level; }));
     }

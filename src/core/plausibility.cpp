@@ -60,7 +60,8 @@ const PlausibilityCandidate* pick_candidate(const std::vector<PlausibilityCandid
     if (changed(c.key)) set.push_back(&c);
   if (set.empty()) return nullptr;
   if (set.size() == 1) return set.front();
-  const bool new_ratings = std::any_of(set.begin(), set.end(), [](const PlausibilityCandidate* c) { return c->rating; });
+  const bool new_ratings =
+      std::any_of(set.begin(), set.end(), [](const PlausibilityCandidate* c) { return c->rating; });
   if (new_ratings)
     for (const auto& c : candidates)
       if (c.informative && !changed(c.key)) return &c;

@@ -4,16 +4,16 @@
 
 namespace obstab::core {
 
-#define OBSTAB_ROUTH_HURWITZ_INSTANTIATE(N)                                                          \
-  template CharacteristicPolynomial<N> hessenberg_characteristic_polynomial<N>(                       \
-      const Eigen::Matrix<double, N, N>&);                                                             \
-  template void elimination_hessenberg<N>(Eigen::Matrix<double, N, N>&);                               \
+#define OBSTAB_ROUTH_HURWITZ_INSTANTIATE(N)                                                             \
+  template CharacteristicPolynomial<N> hessenberg_characteristic_polynomial<N>(                         \
+      const Eigen::Matrix<double, N, N>&);                                                              \
+  template void elimination_hessenberg<N>(Eigen::Matrix<double, N, N>&);                                \
   template CharacteristicPolynomial<N> characteristic_polynomial<N>(const Eigen::Matrix<double, N, N>&, \
                                                                     double);                            \
-  template RouthHurwitzResult routh_hurwitz<N>(const CharacteristicPolynomial<N>&, double);            \
-  template bool roots_at_least<N>(const CharacteristicPolynomial<N>&, double);                         \
-  template FastVerdict stability_verdict<N>(const Eigen::Matrix<double, N, N>&, double);               \
-  template std::array<FastVerdict, 2> stability_verdict_pair<N>(const Eigen::Matrix<double, N, N>&,    \
+  template RouthHurwitzResult routh_hurwitz<N>(const CharacteristicPolynomial<N>&, double);             \
+  template bool roots_at_least<N>(const CharacteristicPolynomial<N>&, double);                          \
+  template FastVerdict stability_verdict<N>(const Eigen::Matrix<double, N, N>&, double);                \
+  template std::array<FastVerdict, 2> stability_verdict_pair<N>(const Eigen::Matrix<double, N, N>&,     \
                                                                 const Eigen::Matrix<double, N, N>&, double);
 
 OBSTAB_ROUTH_HURWITZ_INSTANTIATE(1)

@@ -83,7 +83,9 @@ struct LaneOps<double> {
   static double abs(double x) { return std::abs(x); }
   static double get(double x, int) { return x; }
   template <int N>
-  static double load(const Square<N>* h, int i, int j) { return h[0][i][j]; }
+  static double load(const Square<N>* h, int i, int j) {
+    return h[0][i][j];
+  }
 };
 template <>
 struct LaneOps<Pair> {
@@ -96,7 +98,9 @@ struct LaneOps<Pair> {
   }
   static double get(Pair x, int l) { return x[l]; }
   template <int N>
-  static Pair load(const Square<N>* h, int i, int j) { return Pair{h[0][i][j], h[1][i][j]}; }
+  static Pair load(const Square<N>* h, int i, int j) {
+    return Pair{h[0][i][j], h[1][i][j]};
+  }
 };
 
 /// The recurrence of routh_hurwitz.hpp's file comment on the upper Hessenberg parts of
@@ -185,7 +189,8 @@ inline double binade(double x) {
 /// row to row. A zero pivot makes the later rows meaningless (inf or NaN); such a column is
 /// inconclusive for every eta.
 template <int N, class V>
-inline void routh_first_column_lanes(const V (&a)[N + 1], const V (&mag)[N + 1], V (&r)[N + 1], V (&m)[N + 1]) {
+inline void routh_first_column_lanes(const V (&a)[N + 1], const V (&mag)[N + 1], V (&r)[N + 1],
+                                     V (&m)[N + 1]) {
   using L = LaneOps<V>;
   constexpr int W = N / 2 + 1;  // row width
   const V zero = L::splat(0.0);
@@ -349,7 +354,8 @@ double verdict_scale(const Eigen::Matrix<double, N, N>& A) {
 /// The conditioning threshold eta of routh_hurwitz.hpp (step 5) for poly, the characteristic
 /// polynomial of A / scale; 0 when no root bound of the ladder holds.
 template <int N>
-double conditioning_threshold(const CharacteristicPolynomial<N>& poly, double scale, double marginal_tolerance) {
+double conditioning_threshold(const CharacteristicPolynomial<N>& poly, double scale,
+                              double marginal_tolerance) {
   const double r1 = 1e3 * marginal_tolerance / 1e-6;  // original units
   const double scale_inv = 1.0 / scale;               // a power of two: r1 f / scale exactly
   for (const double f : {1.0, 1e-1, 1e-2, 1e-3, 1e-4})

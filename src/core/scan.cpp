@@ -46,7 +46,8 @@ void finish_scan(const ScanVerdictFunction& verdict_at, double lo, double hi, st
       double x = 0.5 * (a + b);
       bool secant = false;
       if (slow_secants < 2 && std::isfinite(alpha_a + band_a + alpha_b + band_b)) {
-        const bool upper = inside == Verdict::unstable || (inside == Verdict::marginal && outside == Verdict::unstable);
+        const bool upper =
+            inside == Verdict::unstable || (inside == Verdict::marginal && outside == Verdict::unstable);
         const double fa = upper ? alpha_a - band_a : alpha_a + band_a;
         const double fb = upper ? alpha_b - band_b : alpha_b + band_b;
         if ((fa > 0.0 && fb <= 0.0) || (fa < 0.0 && fb >= 0.0) || (fa == 0.0 && fb != 0.0)) {
@@ -78,7 +79,8 @@ void finish_scan(const ScanVerdictFunction& verdict_at, double lo, double hi, st
     const VerdictRun& x = runs[r];
     if (x.verdict != Verdict::marginal || x.first != x.last) return false;
     const Verdict a = runs[r - 1].verdict, b = runs[r + 1].verdict;
-    return (a == Verdict::stable && b == Verdict::unstable) || (a == Verdict::unstable && b == Verdict::stable);
+    return (a == Verdict::stable && b == Verdict::unstable) ||
+           (a == Verdict::unstable && b == Verdict::stable);
   };
   const auto left_end = [&](std::size_t r) {
     const VerdictRun& x = runs[r];

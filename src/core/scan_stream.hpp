@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "core/parallel_for.hpp"
-#include "obstab/core/routh_hurwitz.hpp"
 #include "obstab/core/frequency_response.hpp"
+#include "obstab/core/routh_hurwitz.hpp"
 #include "obstab/core/scan.hpp"
 #include "obstab/core/stability.hpp"
 #include "obstab/error.hpp"

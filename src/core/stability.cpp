@@ -18,10 +18,14 @@ namespace obstab::core {
 
 std::string to_string(Verdict v) {
   switch (v) {
-    case Verdict::stable: return "stable";
-    case Verdict::marginal: return "marginal";
-    case Verdict::unstable: return "unstable";
-    case Verdict::undetermined: return "undetermined";
+    case Verdict::stable:
+      return "stable";
+    case Verdict::marginal:
+      return "marginal";
+    case Verdict::unstable:
+      return "unstable";
+    case Verdict::undetermined:
+      return "undetermined";
   }
   return "unknown";
 }
@@ -52,13 +56,15 @@ VerdictAccuracy verdict_accuracy(const Eigen::MatrixXd& A) {
   for (Eigen::Index j = 0; j < V.cols(); ++j)
     r.residual = std::max(r.residual, (Ac * V.col(j) - lambda(j) * V.col(j)).norm() / scale);
   const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXcd>(V).singularValues();
-  r.eigenvector_condition = sv(sv.size() - 1) > 0 ? sv(0) / sv(sv.size() - 1) : std::numeric_limits<double>::infinity();
+  r.eigenvector_condition =
+      sv(sv.size() - 1) > 0 ? sv(0) / sv(sv.size() - 1) : std::numeric_limits<double>::infinity();
   // Distance of A to a matrix with an eigenvalue on the imaginary axis at j Im(lambda*).
   const Eigen::MatrixXcd shifted =
       Ac - std::complex<double>(0.0, lambda(k).imag()) * Eigen::MatrixXcd::Identity(A.rows(), A.cols());
   const Eigen::VectorXd sd = Eigen::JacobiSVD<Eigen::MatrixXcd>(shifted).singularValues();
   const double d = sd(sd.size() - 1);
-  r.condition = r.matrix_norm == 0 ? 0.0 : (d > 0 ? r.matrix_norm / d : std::numeric_limits<double>::infinity());
+  r.condition =
+      r.matrix_norm == 0 ? 0.0 : (d > 0 ? r.matrix_norm / d : std::numeric_limits<double>::infinity());
   return r;
 }
 
@@ -94,12 +100,10 @@ namespace {
 
 // `where()` builds the location text only when an error is thrown (no string per point).
 template <class Matrix, class Where>
-SpectrumVerdict classify_matrix(const Matrix& A, const Where& where,
-                                double marginal_tolerance) {
+SpectrumVerdict classify_matrix(const Matrix& A, const Where& where, double marginal_tolerance) {
   if (A.rows() == 0 || A.rows() != A.cols())
-    throw InputError("stability: A at " + where() + " is " +
-                     std::to_string(A.rows()) + "x" + std::to_string(A.cols()) +
-                     ": must be non-empty and square");
+    throw InputError("stability: A at " + where() + " is " + std::to_string(A.rows()) + "x" +
+                     std::to_string(A.cols()) + ": must be non-empty and square");
   if (!A.allFinite())  // a failed computation of A (overflow), not an input
     throw std::runtime_error("stability: the linear model at " + where() +
                              " is not finite (overflow; are the parameters in range?)");
@@ -108,7 +112,8 @@ SpectrumVerdict classify_matrix(const Matrix& A, const Where& where,
 
 template <class Matrix>
 SpectrumVerdict classify_matrix(const Matrix& A, double p, double marginal_tolerance) {
-  return classify_matrix(A, [p] { return "p = " + format_value(p); }, marginal_tolerance);
+  return classify_matrix(
+      A, [p] { return "p = " + format_value(p); }, marginal_tolerance);
 }
 
 using detail::VerdictFunction;
@@ -135,7 +140,10 @@ class Refiner {
     for (int it = 0; it < o_.max_bisections && std::abs(b - a) > o_.tolerance; ++it) {
       const double mid = 0.5 * (a + b);
       if (mid == a || mid == b) break;  // floating-point resolution reached
-      if (pred(eval(mid))) a = mid; else b = mid;
+      if (pred(eval(mid)))
+        a = mid;
+      else
+        b = mid;
     }
     return 0.5 * (a + b);
   }
@@ -154,7 +162,6 @@ class Refiner {
   const StabilityOptions& o_;
   StabilityReport& r_;
 };
-
 
 StabilityReport intervals(const VerdictFunction& verdict_of_p, const std::vector<double>& grid,
                           const StabilityOptions& options) {

@@ -80,8 +80,7 @@ void min_cost_assignment(const Eigen::MatrixXd& cost, AssignmentWorkspace& ws) {
     } while (j0 != 0);
   }
   ws.col.resize(static_cast<std::size_t>(n));
-  for (int j = 1; j <= n; ++j)
-    ws.col[static_cast<std::size_t>(p[static_cast<std::size_t>(j)] - 1)] = j - 1;
+  for (int j = 1; j <= n; ++j) ws.col[static_cast<std::size_t>(p[static_cast<std::size_t>(j)] - 1)] = j - 1;
 }
 
 std::vector<int> min_cost_assignment(const Eigen::MatrixXd& cost) {
@@ -92,8 +91,7 @@ std::vector<int> min_cost_assignment(const Eigen::MatrixXd& cost) {
 
 namespace detail {
 
-void match_branches(const Eigen::VectorXcd& predicted, Eigen::VectorXcd& current,
-                    MatchWorkspace& ws) {
+void match_branches(const Eigen::VectorXcd& predicted, Eigen::VectorXcd& current, MatchWorkspace& ws) {
   const Eigen::Index n = current.size();
   if (n <= 1) return;
   ws.reordered.resize(n);
@@ -150,9 +148,8 @@ template <class Matrix, class Builder>
 Eigen::VectorXcd checked_eigenvalues(const Builder& A_of_p, double p) {
   const Matrix A = A_of_p(p);
   if (A.rows() == 0 || A.rows() != A.cols())
-    throw InputError("pole_locus: A(p) at p = " + format_value(p) + " is " +
-                     std::to_string(A.rows()) + "x" + std::to_string(A.cols()) +
-                     ": must be non-empty and square");
+    throw InputError("pole_locus: A(p) at p = " + format_value(p) + " is " + std::to_string(A.rows()) + "x" +
+                     std::to_string(A.cols()) + ": must be non-empty and square");
   if (!A.allFinite())  // a failed computation of A (overflow), not an input
     throw std::runtime_error("pole_locus: the linear model at p = " + format_value(p) +
                              " is not finite (overflow; are the parameters in range?)");
@@ -163,7 +160,8 @@ Eigen::VectorXcd checked_eigenvalues(const Builder& A_of_p, double p) {
 PoleLocus pole_locus(const MatrixBuilder& A_of_p, const std::vector<double>& grid,
                      const LocusOptions& options) {
   return detail::pole_locus_impl(
-      [&](double p, const Eigen::VectorXcd*) { return checked_eigenvalues<Eigen::MatrixXd>(A_of_p, p); }, grid, options);
+      [&](double p, const Eigen::VectorXcd*) { return checked_eigenvalues<Eigen::MatrixXd>(A_of_p, p); },
+      grid, options);
 }
 
 PoleLocus pole_locus(const MatrixBuilder& A_of_p, const std::vector<double>& grid) {
@@ -173,7 +171,8 @@ PoleLocus pole_locus(const MatrixBuilder& A_of_p, const std::vector<double>& gri
 PoleLocus pole_locus_complex(const ComplexMatrixBuilder& A_of_p, const std::vector<double>& grid,
                              const LocusOptions& options) {
   return detail::pole_locus_impl(
-      [&](double p, const Eigen::VectorXcd*) { return checked_eigenvalues<Eigen::MatrixXcd>(A_of_p, p); }, grid, options);
+      [&](double p, const Eigen::VectorXcd*) { return checked_eigenvalues<Eigen::MatrixXcd>(A_of_p, p); },
+      grid, options);
 }
 
 }  // namespace obstab::core

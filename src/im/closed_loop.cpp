@@ -1,6 +1,6 @@
 // Linearized closed loop of paper 002, (6) + (8). See include/obstab/im/closed_loop.hpp.
-#include "core/parallel_for.hpp"
 #include "obstab/im/closed_loop.hpp"
+#include "core/parallel_for.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -53,8 +53,8 @@ Eigen::Matrix4d error_matrix_flux_frame(const ClosedLoopModel& model) {
 
 ClosedLoopLinear closed_loop_linear(const ClosedLoopModel& model) {
   const double flux = model.rotor_flux, c = model.motor.c();
-  const Eigen::Vector4d b(0.0, -flux / c, 0.0, flux);          // j Delta_w |lambda| input direction
-  const Eigen::RowVector4d r(0.0, flux, 0.0, 0.0);             // eps = |lambda| e_iq
+  const Eigen::Vector4d b(0.0, -flux / c, 0.0, flux);  // j Delta_w |lambda| input direction
+  const Eigen::RowVector4d r(0.0, flux, 0.0, 0.0);     // eps = |lambda| e_iq
   const Eigen::Matrix4d A4 = error_matrix_flux_frame(model);
   ClosedLoopLinear lin;
   lin.A.setZero();
@@ -69,7 +69,9 @@ ClosedLoopLinear closed_loop_linear(const ClosedLoopModel& model) {
   return lin;
 }
 
-Eigen::Matrix<double, 5, 5> closed_loop_matrix(const ClosedLoopModel& model) { return closed_loop_linear(model).A; }
+Eigen::Matrix<double, 5, 5> closed_loop_matrix(const ClosedLoopModel& model) {
+  return closed_loop_linear(model).A;
+}
 
 core::SpectrumVerdict closed_loop_spectrum_verdict(const ClosedLoopModel& model, double marginal_tolerance) {
   Eigen::EigenSolver<Eigen::Matrix<double, 5, 5>> es(closed_loop_matrix(model), false);
@@ -86,11 +88,13 @@ std::string MapOptions::validate() const {
     return std::isfinite(v) ? "" : std::string(key) + " = " + format_value(v) + ": must be finite";
   };
   for (const std::string& s :
-       {finite("im::MapOptions::speed_rpm_min", speed_rpm_min), finite("im::MapOptions::speed_rpm_max", speed_rpm_max),
-        finite("im::MapOptions::slip_min", slip_min), finite("im::MapOptions::slip_max", slip_max)})
+       {finite("im::MapOptions::speed_rpm_min", speed_rpm_min),
+        finite("im::MapOptions::speed_rpm_max", speed_rpm_max), finite("im::MapOptions::slip_min", slip_min),
+        finite("im::MapOptions::slip_max", slip_max)})
     if (!s.empty()) return s;
   if (!(marginal_tolerance >= 0) || !std::isfinite(marginal_tolerance))
-    return "analysis.marginal_tolerance = " + format_value(marginal_tolerance) + ": must be >= 0 and finite (relative)";
+    return "analysis.marginal_tolerance = " + format_value(marginal_tolerance) +
+           ": must be >= 0 and finite (relative)";
   if (threads < 0 || threads > 256)
     return "analysis.threads = " + std::to_string(threads) + ": must be >= 0 and <= 256";
   if (speed_points < 1) return rule_message("im::MapOptions::speed_points", speed_points, "must be >= 1");
@@ -168,8 +172,10 @@ ObserverPoleLoci observer_pole_loci(const MotorParameters& motor, const Observer
   throw_if_invalid(observer.validate());
   ObserverPoleLoci loci;
   loci.speed_rpm = speeds_rpm;
-  const core::PoleLocus m = core::pole_locus(
-      [&motor](double rpm) -> Eigen::MatrixXd { return motor.A(motor.rpm_to_electrical(rpm)); }, speeds_rpm);
+  const core::PoleLocus m =
+      core::pole_locus([&motor](
+                           double rpm) -> Eigen::MatrixXd { return motor.A(motor.rpm_to_electrical(rpm)); },
+                       speeds_rpm);
   const core::PoleLocus o = core::pole_locus(
       [&motor, &observer](double rpm) -> Eigen::MatrixXd {
         const double w = motor.rpm_to_electrical(rpm);

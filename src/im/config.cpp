@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "obstab/error.hpp"
 #include "fields.hpp"
+#include "obstab/error.hpp"
 
 #include "obstab/im/plausibility.hpp"
 
@@ -44,7 +44,8 @@ double derived_rotor_flux(const io::Config& c) { return rated_rotor_flux(valid_m
 double derived_speed_K_P(const io::Config& c) {
   const MotorParameters m = valid_motor(c);
   const double flux_ratio = rated_rotor_flux(table_i()) / c.get_double("im.rotor_flux");
-  return SpeedLoopOptions{}.K_P * ((m.f_N / table_i().f_N) * (m.c() / table_i().c()) * (flux_ratio * flux_ratio));
+  return SpeedLoopOptions{}.K_P *
+         ((m.f_N / table_i().f_N) * (m.c() / table_i().c()) * (flux_ratio * flux_ratio));
 }
 
 double derived_speed_K_I(const io::Config& c) {
@@ -59,13 +60,15 @@ double derived_wn_min(const io::Config& c) {
 }  // namespace detail
 
 const char* const kRotorFluxRule =
-    "rated voltage at rated speed and slip: sqrt(2/3) U_N / |u_s/|lambda_r|| (im::rated_rotor_flux; Table I: 0.43338 Vs)";
+    "rated voltage at rated speed and slip: sqrt(2/3) U_N / |u_s/|lambda_r|| (im::rated_rotor_flux; Table I: "
+    "0.43338 Vs)";
 const char* const kSpeedKpRule =
     "paper's K_P = 5 scaled to keep the loop crossover K_P |lambda_r|^2 / c = 0.404 x 2 pi f_N: "
     "K_P = 5 (f_N / 60 Hz) (c / 6.1673 mH) (0.43338 Vs / |lambda_r|)^2, c = sigma L_s L_r / L_m";
 const char* const kSpeedKiRule =
     "paper's PI zero K_I / K_P = 1200 rad/s scaled to 3.18 x 2 pi f_N: K_I = 1200 K_P (f_N / 60 Hz)";
-const char* const kWnMinRule = "1/6 of the rated frequency as for Table I: wn_min = 2 pi 10 Hz x (f_N / 60 Hz)";
+const char* const kWnMinRule =
+    "1/6 of the rated frequency as for Table I: wn_min = 2 pi 10 Hz x (f_N / 60 Hz)";
 
 void register_config(io::Schema& s) {
   // The keys of the three structs, from their field lists (src/im/fields.hpp).
@@ -81,10 +84,11 @@ void register_config(io::Schema& s) {
   s.set_default_source("im.observer.pole2_re", "obstab example poles");
   s.set_default_source("im.observer.pole2_im", "obstab example poles");
   s.add_motor_family("im", "paper 002",
-                     {"im.R_s", "im.R_r", "im.L_m", "im.L_sigma", "im.L_s", "im.L_r", "im.poles", "im.f_N", "im.U_N",
-                      "im.I_N", "im.rated_rpm", "im.P_N"});
+                     {"im.R_s", "im.R_r", "im.L_m", "im.L_sigma", "im.L_s", "im.L_r", "im.poles", "im.f_N",
+                      "im.U_N", "im.I_N", "im.rated_rpm", "im.P_N"});
   const auto poles_method = [](const io::Config& c) { return c.get_string("im.observer.method") == "poles"; };
-  for (const char* k : {"im.observer.pole1_re", "im.observer.pole1_im", "im.observer.pole2_re", "im.observer.pole2_im"})
+  for (const char* k :
+       {"im.observer.pole1_re", "im.observer.pole1_im", "im.observer.pole2_re", "im.observer.pole2_im"})
     s.mark_paper_value("im", k, poles_method);
   s.add_check("im.L_s and im.L_r given together", [](const io::Config& c) -> std::string {
     if (c.has("im.L_s") != c.has("im.L_r"))
@@ -97,7 +101,8 @@ void register_config(io::Schema& s) {
     if (c.has("im.L_s") != c.has("im.L_r")) return "";  // reported by the check above
     return read_motor(c).validate();
   });
-  s.add_check("im speed loop", [](const io::Config& c) -> std::string { return read_speed_loop(c).validate(); });
+  s.add_check("im speed loop",
+              [](const io::Config& c) -> std::string { return read_speed_loop(c).validate(); });
   register_plausibility(s);
 }
 
@@ -108,7 +113,8 @@ MotorParameters read_motor(const io::Config& c) {
     m.L_s = c.get_double("im.L_s");
     m.L_r = c.get_double("im.L_r");
   } else {
-    const auto l = split_leakage(m.L_m, c.get_double("im.L_sigma"), parse_leakage_split(c.get_string("im.leakage_split")));
+    const auto l = split_leakage(m.L_m, c.get_double("im.L_sigma"),
+                                 parse_leakage_split(c.get_string("im.leakage_split")));
     m.L_s = l.L_s;
     m.L_r = l.L_r;
   }
@@ -136,19 +142,21 @@ bool same(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(std::a
 bool is_paper_motor(const io::Config& config) {
   const MotorParameters m = read_motor(config);
   const MotorParameters t;  // Table I, equal leakage split
-  return same(m.R_s, t.R_s) && same(m.R_r, t.R_r) && same(m.L_m, t.L_m) && same(m.L_s, t.L_s) && same(m.L_r, t.L_r) &&
-         m.poles == t.poles && same(m.f_N, t.f_N) && same(m.U_N, t.U_N) && same(m.I_N, t.I_N) &&
-         same(m.rated_rpm, t.rated_rpm) && same(m.P_N, t.P_N);
+  return same(m.R_s, t.R_s) && same(m.R_r, t.R_r) && same(m.L_m, t.L_m) && same(m.L_s, t.L_s) &&
+         same(m.L_r, t.L_r) && m.poles == t.poles && same(m.f_N, t.f_N) && same(m.U_N, t.U_N) &&
+         same(m.I_N, t.I_N) && same(m.rated_rpm, t.rated_rpm) && same(m.P_N, t.P_N);
 }
 
 std::string motor_summary(const MotorParameters& m) {
-  return fmt::format("R_s = {:.4g} Ohm, R_r = {:.4g} Ohm, L_m = {:.4g} mH, L_s = {:.4g} mH, L_r = {:.4g} mH, {} poles, "
-                     "U_N = {:.4g} V, f_N = {:.4g} Hz, I_N = {:.4g} A, {:.4g} r/min, P_N = {:.4g} W",
-                     m.R_s, m.R_r, m.L_m * 1e3, m.L_s * 1e3, m.L_r * 1e3, m.poles, m.U_N, m.f_N, m.I_N, m.rated_rpm, m.P_N);
+  return fmt::format(
+      "R_s = {:.4g} Ohm, R_r = {:.4g} Ohm, L_m = {:.4g} mH, L_s = {:.4g} mH, L_r = {:.4g} mH, {} poles, "
+      "U_N = {:.4g} V, f_N = {:.4g} Hz, I_N = {:.4g} A, {:.4g} r/min, P_N = {:.4g} W",
+      m.R_s, m.R_r, m.L_m * 1e3, m.L_s * 1e3, m.L_r * 1e3, m.poles, m.U_N, m.f_N, m.I_N, m.rated_rpm, m.P_N);
 }
 
 std::string motor_identity(const io::Config& config) {
-  return is_paper_motor(config) ? "paper 002, Table I" : "your motor (" + motor_summary(read_motor(config)) + ")";
+  return is_paper_motor(config) ? "paper 002, Table I"
+                                : "your motor (" + motor_summary(read_motor(config)) + ")";
 }
 
 }  // namespace obstab::im

@@ -36,18 +36,22 @@ inline const io::fields::FieldList<MotorParameters>& motor_fields() {
       number("im.R_s", &M::R_s, "Ohm", "> 0", "stator resistance"),
       number("im.R_r", &M::R_r, "Ohm", "> 0", "rotor resistance"),
       number("im.L_m", &M::L_m, "H", "> 0", "magnetizing inductance"),
-      key_only<M>("im.L_sigma", io::ValueType::Double, "H", "> 0",
-                  "transient inductance sigma L_s; not used (and not to be given) when im.L_s and im.L_r are given",
-                  kTableIL_sigma),
+      key_only<M>(
+          "im.L_sigma", io::ValueType::real, "H", "> 0",
+          "transient inductance sigma L_s; not used (and not to be given) when im.L_s and im.L_r are given",
+          kTableIL_sigma),
       number("im.L_s", &M::L_s, "H", "> 0",
-             "stator inductance; absent: derived from L_m, L_sigma by im.leakage_split (give with im.L_r, without im.L_sigma)")
+             "stator inductance; absent: derived from L_m, L_sigma by im.leakage_split (give with im.L_r, "
+             "without im.L_sigma)")
           .optional_key(),
       number("im.L_r", &M::L_r, "H", "> 0",
-             "rotor inductance; absent: derived from L_m, L_sigma by im.leakage_split (give with im.L_s, without im.L_sigma)")
+             "rotor inductance; absent: derived from L_m, L_sigma by im.leakage_split (give with im.L_s, "
+             "without im.L_sigma)")
           .optional_key(),
       [] {
-        auto f = key_only<M>("im.leakage_split", io::ValueType::Enum, "", "",
-                             "split of L_sigma when L_s, L_r are absent: equal -> L_s = L_r", std::string("equal"));
+        auto f = key_only<M>("im.leakage_split", io::ValueType::choice, "", "",
+                             "split of L_sigma when L_s, L_r are absent: equal -> L_s = L_r",
+                             std::string("equal"));
         f.choices = {"equal"};
         return f;
       }(),
@@ -57,11 +61,11 @@ inline const io::fields::FieldList<MotorParameters>& motor_fields() {
       number("im.I_N", &M::I_N, "A", "> 0", "rated rms current"),
       number("im.rated_rpm", &M::rated_rpm, "r/min", "> 0", "rated mechanical speed"),
       number("im.P_N", &M::P_N, "W", "> 0", "rated power"),
-      key_only<M>("im.rotor_flux", io::ValueType::Double, "Vs", "> 0", "rotor-flux magnitude |lambda_r|", {})
+      key_only<M>("im.rotor_flux", io::ValueType::real, "Vs", "> 0", "rotor-flux magnitude |lambda_r|", {})
           .with_default_from([]() -> io::Value { return rated_rotor_flux(MotorParameters{}); })
           .derived({kRotorFluxRule,
-                    {"im.R_s", "im.R_r", "im.L_m", "im.L_sigma", "im.L_s", "im.L_r", "im.leakage_split", "im.poles",
-                     "im.f_N", "im.U_N", "im.rated_rpm"},
+                    {"im.R_s", "im.R_r", "im.L_m", "im.L_sigma", "im.L_s", "im.L_r", "im.leakage_split",
+                     "im.poles", "im.f_N", "im.U_N", "im.rated_rpm"},
                     derived_rotor_flux}),
   };
   return list;
@@ -75,7 +79,7 @@ inline const io::fields::FieldList<ObserverOptions>& observer_fields() {
   // message per complex pole).
   const auto pole_part = [](const char* key, std::complex<double> O::*pole, bool imag, const char* doc) {
     return accessor<O>(
-               key, io::ValueType::Double, "rad/s", "", doc,
+               key, io::ValueType::real, "rad/s", "", doc,
                [pole, imag](const O& o) -> V { return imag ? (o.*pole).imag() : (o.*pole).real(); },
                [pole, imag](O& o, const V& v) {
                  if (imag)
@@ -111,9 +115,10 @@ inline const io::fields::FieldList<SpeedLoopOptions>& speed_loop_fields() {
   using P = SpeedLoopOptions;
   static const FieldList<P> list = {
       number("im.speed.K_P", &P::K_P, "rad/s/(Vs A)", ">= 0", "speed adaptation (8) proportional gain")
-          .derived({kSpeedKpRule,
-                    {"im.rotor_flux", "im.L_m", "im.L_sigma", "im.L_s", "im.L_r", "im.leakage_split", "im.f_N"},
-                    derived_speed_K_P})
+          .derived(
+              {kSpeedKpRule,
+               {"im.rotor_flux", "im.L_m", "im.L_sigma", "im.L_s", "im.L_r", "im.leakage_split", "im.f_N"},
+               derived_speed_K_P})
           .with_message_unit(""),
       number("im.speed.K_I", &P::K_I, "rad/s^2/(Vs A)", ">= 0", "speed adaptation (8) integral gain")
           .derived({kSpeedKiRule, {"im.speed.K_P", "im.f_N"}, derived_speed_K_I})

@@ -4,15 +4,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fields.hpp"
 #include "obstab/constants.hpp"
 #include "obstab/error.hpp"
-#include "fields.hpp"
 
 namespace obstab::im {
-namespace {
-
-
-}  // namespace
+namespace {}  // namespace
 
 LeakageSplit parse_leakage_split(const std::string& text, const std::string& key) {
   if (text == "equal") return LeakageSplit::equal;
@@ -21,7 +18,8 @@ LeakageSplit parse_leakage_split(const std::string& text, const std::string& key
 
 std::string to_string(LeakageSplit split) {
   switch (split) {
-    case LeakageSplit::equal: return "equal";
+    case LeakageSplit::equal:
+      return "equal";
   }
   return "equal";
 }
@@ -58,19 +56,25 @@ std::string MotorParameters::validate() const {
   const std::string why = io::fields::check_fields(detail::motor_fields(), *this, detail::kFieldStyle);
   if (!why.empty()) return why;
   if (!(L_m < std::min(L_s, L_r)))
-    return rule_message("im.L_m", L_m, "must be < min(im.L_s, im.L_r) = " + format_value(std::min(L_s, L_r)) +
-                                   " so that sigma = 1 - L_m^2/(L_s L_r) > 0 (H)");
+    return rule_message("im.L_m", L_m,
+                        "must be < min(im.L_s, im.L_r) = " + format_value(std::min(L_s, L_r)) +
+                            " so that sigma = 1 - L_m^2/(L_s L_r) > 0 (H)");
   if (poles < 2 || poles % 2 != 0)
     return "im.poles = " + std::to_string(poles) + ": must be an even integer >= 2";
   const double sync_rpm = 60.0 * f_N / pole_pairs();
   if (!(rated_rpm < sync_rpm))
-    return rule_message("im.rated_rpm", rated_rpm, "must be < the synchronous speed 60 f_N/(poles/2) = " +
-                                               format_value(sync_rpm) + " (r/min)");
+    return rule_message("im.rated_rpm", rated_rpm,
+                        "must be < the synchronous speed 60 f_N/(poles/2) = " + format_value(sync_rpm) +
+                            " (r/min)");
   return "";
 }
 
-double MotorParameters::rpm_to_electrical(double rpm) const { return rpm * 2.0 * pi<double> / 60.0 * pole_pairs(); }
-double MotorParameters::electrical_to_rpm(double omega) const { return omega / pole_pairs() * 60.0 / (2.0 * pi<double>); }
+double MotorParameters::rpm_to_electrical(double rpm) const {
+  return rpm * 2.0 * pi<double> / 60.0 * pole_pairs();
+}
+double MotorParameters::electrical_to_rpm(double omega) const {
+  return omega / pole_pairs() * 60.0 / (2.0 * pi<double>);
+}
 double MotorParameters::rated_omega_e() const { return 2.0 * pi<double> * f_N; }
 double MotorParameters::rated_torque() const { return P_N / (rated_rpm * 2.0 * pi<double> / 60.0); }
 
@@ -105,7 +109,8 @@ double rated_rotor_flux(const MotorParameters& m) {
   const std::complex<double> j(0.0, 1.0);
   // u_s per unit rotor flux in the rotor-flux frame (see header)
   const std::complex<double> i_per_flux = (1.0 + j * w_slip * m.tau_r()) / m.L_m;
-  const std::complex<double> u_per_flux = (m.R_s + j * w_e * m.L_sigma()) * i_per_flux + j * w_e * (m.L_m / m.L_r);
+  const std::complex<double> u_per_flux =
+      (m.R_s + j * w_e * m.L_sigma()) * i_per_flux + j * w_e * (m.L_m / m.L_r);
   return std::sqrt(2.0 / 3.0) * m.U_N / std::abs(u_per_flux);
 }
 
@@ -137,7 +142,8 @@ SteadyState steady_state(const MotorParameters& m, const OperatingPoint& op) {
   SteadyState s;
   s.lambda_r = op.rotor_flux;
   s.i_s = (op.rotor_flux / m.L_m) * (1.0 + j * op.omega_slip * m.tau_r());
-  s.u_s = (m.R_s + j * op.omega_e() * m.L_sigma()) * s.i_s + j * op.omega_e() * (m.L_m / m.L_r) * op.rotor_flux;
+  s.u_s =
+      (m.R_s + j * op.omega_e() * m.L_sigma()) * s.i_s + j * op.omega_e() * (m.L_m / m.L_r) * op.rotor_flux;
   return s;
 }
 

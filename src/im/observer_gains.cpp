@@ -31,9 +31,12 @@ ObserverMethod parse_observer_method(const std::string& text, const std::string&
 
 std::string to_string(ObserverMethod method) {
   switch (method) {
-    case ObserverMethod::conventional: return "conventional";
-    case ObserverMethod::proposed: return "proposed";
-    case ObserverMethod::poles: return "poles";
+    case ObserverMethod::conventional:
+      return "conventional";
+    case ObserverMethod::proposed:
+      return "proposed";
+    case ObserverMethod::poles:
+      return "poles";
   }
   return "proposed";
 }
@@ -53,15 +56,18 @@ std::string ObserverOptions::warnings() const {
   if (method != ObserverMethod::poles) return "";
   std::string w;
   if (pole1.real() >= 0.0)
-    w += "im.observer.pole1 = " + fmt_complex(pole1) + ": not in the open left half-plane (observer unstable)";
+    w +=
+        "im.observer.pole1 = " + fmt_complex(pole1) + ": not in the open left half-plane (observer unstable)";
   if (pole2.real() >= 0.0) {
     if (!w.empty()) w += "; ";
-    w += "im.observer.pole2 = " + fmt_complex(pole2) + ": not in the open left half-plane (observer unstable)";
+    w +=
+        "im.observer.pole2 = " + fmt_complex(pole2) + ": not in the open left half-plane (observer unstable)";
   }
   return w;
 }
 
-core::ComplexPair requested_poles_complex(const MotorParameters& m, double omega_r_est, const ObserverOptions& o) {
+core::ComplexPair requested_poles_complex(const MotorParameters& m, double omega_r_est,
+                                          const ObserverOptions& o) {
   switch (o.method) {
     case ObserverMethod::conventional: {
       const core::ComplexPair mp = motor_poles_complex(m, omega_r_est);
@@ -71,7 +77,8 @@ core::ComplexPair requested_poles_complex(const MotorParameters& m, double omega
       const double wn = proposed_natural_frequency(omega_r_est, o.wn_min, o.wn_factor);
       return core::quadratic_roots(2.0 * o.zeta * wn, wn * wn);  // (21)
     }
-    case ObserverMethod::poles: break;
+    case ObserverMethod::poles:
+      break;
   }
   core::ComplexPair p{o.pole1, o.pole2};
   if (core::less_by_re_im(p.second, p.first)) std::swap(p.first, p.second);
@@ -86,7 +93,8 @@ std::array<std::complex<double>, 4> requested_poles(const MotorParameters& m, do
   return r;
 }
 
-ComplexQuadratic observer_characteristic(const MotorParameters& m, double omega_r, const ObserverGains<double>& g) {
+ComplexQuadratic observer_characteristic(const MotorParameters& m, double omega_r,
+                                         const ObserverGains<double>& g) {
   const std::complex<double> a11 = m.a_r11(), a12{m.a_r12(), m.a_i12(omega_r)}, a21 = m.a_r21(),
                              a22{m.a_r22(), m.a_i22(omega_r)};
   const std::complex<double> H1{g.h1, g.h2}, H2{g.h3, g.h4};

@@ -3,8 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <string>
 #include <sstream>
+#include <string>
 
 #include <Eigen/Eigenvalues>
 
@@ -17,13 +17,11 @@ namespace {
 
 using cd = std::complex<double>;
 
-
 cd eval_real(const std::vector<double>& p, cd s) {
   cd acc = 0.0;
   for (double c : p) acc = acc * s + c;
   return acc;
 }
-
 
 std::vector<double> poly_mul(const std::vector<double>& a, const std::vector<double>& b) {
   std::vector<double> r(a.size() + b.size() - 1, 0.0);
@@ -40,7 +38,8 @@ std::vector<double> poly_add(std::vector<double> a, std::vector<double> b) {
 }
 
 // Numerator N(s) and denominator D(s) of (9) without the 1/c factor.
-void g22_polynomials(const TransferCoefficients& t, double we, std::vector<double>& N, std::vector<double>& D) {
+void g22_polynomials(const TransferCoefficients& t, double we, std::vector<double>& N,
+                     std::vector<double>& D) {
   N = {1.0, t.x, we * we + t.m, t.x * we * we + t.n * we};
   const std::vector<double> R = {1.0, t.x, t.m - we * we - we * t.y};
   const std::vector<double> I = {2.0 * we + t.y, we * t.x + t.n};
@@ -49,10 +48,11 @@ void g22_polynomials(const TransferCoefficients& t, double we, std::vector<doubl
 
 }  // namespace
 
-TransferCoefficients transfer_coefficients(const MotorParameters& mo, double omega_r, const ObserverGains<double>& g) {
+TransferCoefficients transfer_coefficients(const MotorParameters& mo, double omega_r,
+                                           const ObserverGains<double>& g) {
   const double c = mo.c(), tr = mo.tau_r();
   const double P = g.h1 + mo.R_s / (mo.sigma() * mo.L_s) + g.h3 / c;  // h1 + R_s/(sigma L_s) + h3/c
-  const double Q = g.h2 + g.h4 / c;                                    // h2 + h4/c
+  const double Q = g.h2 + g.h4 / c;                                   // h2 + h4/c
   TransferCoefficients t;
   t.x = g.h1 - mo.a_r11() - mo.a_r22();  // = h1 + R_s/(sigma L_s) + R_r/(sigma L_r), (7) (see erratum)
   t.y = g.h2 - omega_r;                  // (7)
@@ -98,8 +98,8 @@ core::FrequencyResponse G22_response_by_rotation(const core::ComplexRational& G,
   return core::make_frequency_response(w, std::move(value));
 }
 
-core::FrequencyResponse bode_G22(const MotorParameters& mo, const ObserverOptions& observer, const OperatingPoint& op,
-                                 const std::vector<double>& w) {
+core::FrequencyResponse bode_G22(const MotorParameters& mo, const ObserverOptions& observer,
+                                 const OperatingPoint& op, const std::vector<double>& w) {
   throw_if_invalid(mo.validate());
   throw_if_invalid(observer.validate());
   throw_if_invalid(op.validate());
@@ -111,8 +111,8 @@ core::FrequencyResponse bode_G22(const MotorParameters& mo, const ObserverOption
 }
 
 std::vector<BodeCurve> bode_G22_speeds(const MotorParameters& mo, const ObserverOptions& observer,
-                                       const std::vector<double>& speeds_rpm, double omega_slip, double rotor_flux,
-                                       const std::vector<double>& w) {
+                                       const std::vector<double>& speeds_rpm, double omega_slip,
+                                       double rotor_flux, const std::vector<double>& w) {
   std::vector<BodeCurve> out;
   for (double rpm : speeds_rpm) {
     OperatingPoint op;
@@ -158,8 +158,8 @@ std::string SpeedLoopOptions::validate() const {
   return "";
 }
 
-RealRational speed_loop(const MotorParameters& mo, const TransferCoefficients& t, double omega_e, double rotor_flux,
-                        const SpeedLoopOptions& pi) {
+RealRational speed_loop(const MotorParameters& mo, const TransferCoefficients& t, double omega_e,
+                        double rotor_flux, const SpeedLoopOptions& pi) {
   std::vector<double> N, D;
   g22_polynomials(t, omega_e, N, D);
   RealRational L;
@@ -169,8 +169,8 @@ RealRational speed_loop(const MotorParameters& mo, const TransferCoefficients& t
   return L;
 }
 
-std::vector<cd> speed_loop_closed_loop_poles(const MotorParameters& mo, const TransferCoefficients& t, double omega_e,
-                                             double rotor_flux, const SpeedLoopOptions& pi) {
+std::vector<cd> speed_loop_closed_loop_poles(const MotorParameters& mo, const TransferCoefficients& t,
+                                             double omega_e, double rotor_flux, const SpeedLoopOptions& pi) {
   const RealRational L = speed_loop(mo, t, omega_e, rotor_flux, pi);
   return core::polynomial_roots(poly_add(L.den, L.num));
 }
@@ -202,7 +202,8 @@ SpeedLoopAnalysis analyze_speed_loop(const MotorParameters& mo, const ObserverOp
   return a;
 }
 
-std::vector<CriticalPoint> critical_frequency_over_speed(const MotorParameters& mo, const ObserverOptions& observer,
+std::vector<CriticalPoint> critical_frequency_over_speed(const MotorParameters& mo,
+                                                         const ObserverOptions& observer,
                                                          const std::vector<double>& speeds_rpm) {
   throw_if_invalid(mo.validate());
   throw_if_invalid(observer.validate());

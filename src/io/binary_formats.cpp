@@ -93,14 +93,15 @@ std::u32string utf32(const std::string& s) {
 }
 
 struct NpyColumn {
-  std::string header;            // magic, version, length, the dict, padding, '\n'
-  const void* data = nullptr;    // little-endian array bytes
-  std::size_t size = 0;          // bytes at data
-  std::vector<char32_t> text;    // a string column's fixed-width code points (data points here)
+  std::string header;          // magic, version, length, the dict, padding, '\n'
+  const void* data = nullptr;  // little-endian array bytes
+  std::size_t size = 0;        // bytes at data
+  std::vector<char32_t> text;  // a string column's fixed-width code points (data points here)
 };
 
 std::string npy_header(const std::string& descr, std::size_t rows) {
-  std::string dict = "{'descr': '" + descr + "', 'fortran_order': False, 'shape': (" + std::to_string(rows) + ",), }";
+  std::string dict =
+      "{'descr': '" + descr + "', 'fortran_order': False, 'shape': (" + std::to_string(rows) + ",), }";
   // Format 1.0: 6 magic bytes, 2 version bytes, a 2-byte little-endian length, then the dict
   // padded with spaces and ended by '\n' so that the data starts at a multiple of 64 bytes.
   const std::size_t unpadded = 10 + dict.size() + 1;
@@ -137,7 +138,8 @@ NpyColumn npy_column(const Table::Column& c) {
                         }
                         n.text.assign(d.size() * width, U'\0');
                         for (std::size_t i = 0; i < d.size(); ++i)
-                          std::copy(points[i].begin(), points[i].end(), n.text.begin() + static_cast<std::ptrdiff_t>(i * width));
+                          std::copy(points[i].begin(), points[i].end(),
+                                    n.text.begin() + static_cast<std::ptrdiff_t>(i * width));
                         n.header = npy_header("<U" + std::to_string(width), d.size());
                         n.data = n.text.data();
                         n.size = n.text.size() * sizeof(char32_t);
@@ -183,7 +185,8 @@ void write_npy(const Table& table, OutputFile& out) {
     const std::string name = c.name + ".npy";
     const std::uint64_t size = n.header.size() + n.size;
     if (size > 0xFFFFFFFEULL || offset > 0xFFFFFFFEULL)
-      throw std::runtime_error(fmt::format("npz: column '{}' does not fit a zip archive without zip64 (4 GiB)", c.name));
+      throw std::runtime_error(
+          fmt::format("npz: column '{}' does not fit a zip archive without zip64 (4 GiB)", c.name));
     Crc32 crc;
     crc.add(n.header.data(), n.header.size());
     crc.add(n.data, n.size);
@@ -244,7 +247,8 @@ bool matlab_name(const std::string& s) {
   if (s.empty() || s.size() > 63) return false;
   if (!((s[0] >= 'A' && s[0] <= 'Z') || (s[0] >= 'a' && s[0] <= 'z'))) return false;
   for (char c : s)
-    if (!((c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_')) return false;
+    if (!((c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_'))
+      return false;
   return true;
 }
 
@@ -269,16 +273,20 @@ void write_mat(const Table& table, OutputFile& out) {
   for (const Table::Column& c : table.data()) {
     if (!matlab_name(c.name))
       throw std::runtime_error("mat: column '" + c.name + "' is not a MATLAB variable name");
-    largest = std::max<std::uint64_t>(largest, std::visit([](const auto& d) {
-                                        std::uint64_t bytes = 0;
-                                        for (const auto& v : d) {
-                                          if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::string>)
-                                            bytes += v.size() + 64;
-                                          else
-                                            bytes += sizeof v;
-                                        }
-                                        return bytes;
-                                      }, c.data));
+    largest =
+        std::max<std::uint64_t>(largest,
+                                std::visit(
+                                    [](const auto& d) {
+                                      std::uint64_t bytes = 0;
+                                      for (const auto& v : d) {
+                                        if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::string>)
+                                          bytes += v.size() + 64;
+                                        else
+                                          bytes += sizeof v;
+                                      }
+                                      return bytes;
+                                    },
+                                    c.data));
   }
   const bool v73 = largest > 0x7FFFFFFFULL - 4096;
   ScratchFile scratch;
@@ -286,8 +294,9 @@ void write_mat(const Table& table, OutputFile& out) {
     MatFile file;
     file.mat = Mat_CreateVer(scratch.path().c_str(), nullptr, v73 ? MAT_FT_MAT73 : MAT_FT_MAT5);
     if (!file.mat) {
-      throw std::runtime_error(v73 ? "mat: a variable exceeds 2 GB and this libmatio cannot write MAT 7.3 (no HDF5)"
-                                   : "mat: libmatio cannot create " + scratch.path());
+      throw std::runtime_error(
+          v73 ? "mat: a variable exceeds 2 GB and this libmatio cannot write MAT 7.3 (no HDF5)"
+              : "mat: libmatio cannot create " + scratch.path());
     }
     for (const Table::Column& c : table.data()) {
       MatVar v;
@@ -310,11 +319,13 @@ void write_mat(const Table& table, OutputFile& out) {
                                                        const_cast<char*>(d[i].data()), 0);  // copied
                               if (!cells[i]) {
                                 for (matvar_t* m : cells) Mat_VarFree(m);
-                                throw std::runtime_error("mat: libmatio cannot create a string of column '" + c.name + "'");
+                                throw std::runtime_error("mat: libmatio cannot create a string of column '" +
+                                                         c.name + "'");
                               }
                             }
                             std::size_t dims[2] = {d.size(), 1};
-                            v.var = Mat_VarCreate(c.name.c_str(), MAT_C_CELL, MAT_T_CELL, 2, dims, cells.data(), 0);
+                            v.var = Mat_VarCreate(c.name.c_str(), MAT_C_CELL, MAT_T_CELL, 2, dims,
+                                                  cells.data(), 0);
                             if (!v.var)
                               for (matvar_t* m : cells) Mat_VarFree(m);
                           }},

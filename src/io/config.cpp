@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <toml++/toml.h>
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -12,7 +13,6 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
-#include <toml++/toml.h>
 
 #include "toml_guard.hpp"
 
@@ -40,8 +40,8 @@ bool valid_key_syntax(const std::string& key) {
   if (key.empty() || key.front() == '.' || key.back() == '.') return false;
   char previous = '\0';
   for (char c : key) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                    c == '_' || c == '.';
+    const bool ok =
+        (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '.';
     if (!ok || (c == '.' && previous == '.')) return false;
     previous = c;
   }
@@ -77,11 +77,21 @@ std::string quote_toml(const std::string& s) {
   std::string out = "\"";
   for (unsigned char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
       default:
         if (c < 0x20 || c == 0x7f) {
           out += fmt::format("\\u{:04X}", static_cast<unsigned>(c));
@@ -104,11 +114,16 @@ std::string choices_text(const std::vector<std::string>& choices) {
 
 std::string type_rule(ValueType type) {
   switch (type) {
-    case ValueType::Double: return "must be a number";
-    case ValueType::Int: return "must be an integer";
-    case ValueType::Bool: return "must be true or false";
-    case ValueType::String: return "must be a string";
-    case ValueType::Enum: return "must be a string";
+    case ValueType::real:
+      return "must be a number";
+    case ValueType::integer:
+      return "must be an integer";
+    case ValueType::boolean:
+      return "must be true or false";
+    case ValueType::string:
+      return "must be a string";
+    case ValueType::choice:
+      return "must be a string";
   }
   return "has the wrong type";
 }
@@ -121,12 +136,10 @@ std::string unit_suffix(const KeySpec& spec) {
 std::string value_error(const std::string& origin, const KeySpec& spec, const std::string& shown,
                         const std::string& reason) {
   std::string prefix = origin.empty() || origin == "default" ? std::string() : origin + ": ";
-  return one_line(prefix + spec.key + " = " + one_line(shown, 60) + ": " + reason + unit_suffix(spec),
-                  400);
+  return one_line(prefix + spec.key + " = " + one_line(shown, 60) + ": " + reason + unit_suffix(spec), 400);
 }
 
-std::string unknown_key_message(const Schema& schema, const std::string& origin,
-                                const std::string& key) {
+std::string unknown_key_message(const Schema& schema, const std::string& origin, const std::string& key) {
   std::string message = origin + ": unknown key '" + one_line(key, 60) + "'";
   const std::string hint = schema.suggest(key);
   if (!hint.empty()) message += " (did you mean '" + hint + "'?)";
@@ -168,11 +181,16 @@ std::string derived_text(const KeySpec& spec) {
 
 const char* to_string(ValueType type) {
   switch (type) {
-    case ValueType::Double: return "double";
-    case ValueType::Int: return "integer";
-    case ValueType::Bool: return "boolean";
-    case ValueType::String: return "string";
-    case ValueType::Enum: return "enum";
+    case ValueType::real:
+      return "double";
+    case ValueType::integer:
+      return "integer";
+    case ValueType::boolean:
+      return "boolean";
+    case ValueType::string:
+      return "string";
+    case ValueType::choice:
+      return "enum";
   }
   return "?";
 }
@@ -197,20 +215,20 @@ Rule::Rule(const std::string& text) : text_(trim(text)) {
   std::size_t start = 0;
   while (start <= text_.size()) {
     std::size_t end = text_.find(" and ", start);
-    const std::string term = trim(text_.substr(start, end == std::string::npos ? std::string::npos
-                                                                               : end - start));
+    const std::string term =
+        trim(text_.substr(start, end == std::string::npos ? std::string::npos : end - start));
     Op op{};
     std::size_t op_length = 1;
     if (term.rfind(">=", 0) == 0) {
-      op = Op::GreaterEqual, op_length = 2;
+      op = Op::greater_equal, op_length = 2;
     } else if (term.rfind("<=", 0) == 0) {
-      op = Op::LessEqual, op_length = 2;
+      op = Op::less_equal, op_length = 2;
     } else if (term.rfind("!=", 0) == 0) {
-      op = Op::NotEqual, op_length = 2;
+      op = Op::not_equal, op_length = 2;
     } else if (term.rfind('>', 0) == 0) {
-      op = Op::Greater;
+      op = Op::greater;
     } else if (term.rfind('<', 0) == 0) {
-      op = Op::Less;
+      op = Op::less;
     } else {
       throw std::logic_error("obstab::io::Rule: malformed rule '" + text_ + "'");
     }
@@ -230,11 +248,21 @@ std::string Rule::check(double value) const {
   for (const Term& t : terms_) {
     bool ok = true;
     switch (t.op) {
-      case Op::Less: ok = value < t.bound; break;
-      case Op::LessEqual: ok = value <= t.bound; break;
-      case Op::Greater: ok = value > t.bound; break;
-      case Op::GreaterEqual: ok = value >= t.bound; break;
-      case Op::NotEqual: ok = value != t.bound; break;
+      case Op::less:
+        ok = value < t.bound;
+        break;
+      case Op::less_equal:
+        ok = value <= t.bound;
+        break;
+      case Op::greater:
+        ok = value > t.bound;
+        break;
+      case Op::greater_equal:
+        ok = value >= t.bound;
+        break;
+      case Op::not_equal:
+        ok = value != t.bound;
+        break;
     }
     if (!ok) return "must be " + text_;
   }
@@ -253,9 +281,9 @@ void Schema::add(KeySpec spec) {
   for (std::string t = table_of(spec.key); !t.empty(); t = table_of(t)) {
     if (index_.count(t)) fail("its table '" + t + "' is already a key");
   }
-  if (spec.type == ValueType::Enum && spec.choices.empty()) fail("enum without choices");
+  if (spec.type == ValueType::choice && spec.choices.empty()) fail("enum without choices");
   if (spec.derivation) {
-    if (spec.type != ValueType::Double) fail("a derivation on a non-double key");
+    if (spec.type != ValueType::real) fail("a derivation on a non-double key");
     if (spec.optional) fail("an optional key cannot be derived");
     if (!spec.derivation->compute) fail("a derivation without a computation");
     if (trim(spec.derivation->rule).empty()) fail("a derivation without a rule text");
@@ -264,7 +292,7 @@ void Schema::add(KeySpec spec) {
       if (input == spec.key) fail("derived from itself");
     }
   }
-  if (!spec.rule.empty() && spec.type != ValueType::Double && spec.type != ValueType::Int) {
+  if (!spec.rule.empty() && spec.type != ValueType::real && spec.type != ValueType::integer) {
     fail("a numeric rule on a non-numeric key");
   }
   if (spec.optional) {
@@ -274,23 +302,27 @@ void Schema::add(KeySpec spec) {
     const Value& v = *spec.default_value;
     bool type_ok = false;
     switch (spec.type) {
-      case ValueType::Double:
+      case ValueType::real:
         type_ok = std::holds_alternative<double>(v);
         if (type_ok && !std::isfinite(std::get<double>(v))) fail("non-finite default");
         if (type_ok && !spec.rule.check(std::get<double>(v)).empty()) fail("default breaks its rule");
         break;
-      case ValueType::Int:
+      case ValueType::integer:
         type_ok = std::holds_alternative<std::int64_t>(v);
         if (type_ok && !spec.rule.check(static_cast<double>(std::get<std::int64_t>(v))).empty()) {
           fail("default breaks its rule");
         }
         break;
-      case ValueType::Bool: type_ok = std::holds_alternative<bool>(v); break;
-      case ValueType::String: type_ok = std::holds_alternative<std::string>(v); break;
-      case ValueType::Enum:
+      case ValueType::boolean:
+        type_ok = std::holds_alternative<bool>(v);
+        break;
+      case ValueType::string:
         type_ok = std::holds_alternative<std::string>(v);
-        if (type_ok && std::find(spec.choices.begin(), spec.choices.end(),
-                                 std::get<std::string>(v)) == spec.choices.end()) {
+        break;
+      case ValueType::choice:
+        type_ok = std::holds_alternative<std::string>(v);
+        if (type_ok && std::find(spec.choices.begin(), spec.choices.end(), std::get<std::string>(v)) ==
+                           spec.choices.end()) {
           fail("default is not one of its choices");
         }
         break;
@@ -304,7 +336,7 @@ void Schema::add(KeySpec spec) {
 void Schema::add_double(const std::string& key, double default_value, const std::string& unit,
                         const std::string& rule, const std::string& doc) {
   KeySpec s;
-  s.key = key, s.type = ValueType::Double, s.default_value = Value{default_value};
+  s.key = key, s.type = ValueType::real, s.default_value = Value{default_value};
   s.unit = unit, s.rule = Rule(rule), s.doc = doc;
   add(std::move(s));
 }
@@ -312,36 +344,35 @@ void Schema::add_double(const std::string& key, double default_value, const std:
 void Schema::add_int(const std::string& key, std::int64_t default_value, const std::string& unit,
                      const std::string& rule, const std::string& doc) {
   KeySpec s;
-  s.key = key, s.type = ValueType::Int, s.default_value = Value{default_value};
+  s.key = key, s.type = ValueType::integer, s.default_value = Value{default_value};
   s.unit = unit, s.rule = Rule(rule), s.doc = doc;
   add(std::move(s));
 }
 
 void Schema::add_bool(const std::string& key, bool default_value, const std::string& doc) {
   KeySpec s;
-  s.key = key, s.type = ValueType::Bool, s.default_value = Value{default_value}, s.doc = doc;
+  s.key = key, s.type = ValueType::boolean, s.default_value = Value{default_value}, s.doc = doc;
   add(std::move(s));
 }
 
-void Schema::add_string(const std::string& key, const std::string& default_value,
-                        const std::string& doc) {
+void Schema::add_string(const std::string& key, const std::string& default_value, const std::string& doc) {
   KeySpec s;
-  s.key = key, s.type = ValueType::String, s.default_value = Value{default_value}, s.doc = doc;
+  s.key = key, s.type = ValueType::string, s.default_value = Value{default_value}, s.doc = doc;
   add(std::move(s));
 }
 
 void Schema::add_enum(const std::string& key, const std::string& default_value,
                       const std::vector<std::string>& choices, const std::string& doc) {
   KeySpec s;
-  s.key = key, s.type = ValueType::Enum, s.default_value = Value{default_value};
+  s.key = key, s.type = ValueType::choice, s.default_value = Value{default_value};
   s.choices = choices, s.doc = doc;
   add(std::move(s));
 }
 
-void Schema::add_optional_double(const std::string& key, const std::string& unit,
-                                 const std::string& rule, const std::string& doc) {
+void Schema::add_optional_double(const std::string& key, const std::string& unit, const std::string& rule,
+                                 const std::string& doc) {
   KeySpec s;
-  s.key = key, s.type = ValueType::Double, s.optional = true;
+  s.key = key, s.type = ValueType::real, s.optional = true;
   s.unit = unit, s.rule = Rule(rule), s.doc = doc;
   add(std::move(s));
 }
@@ -349,7 +380,7 @@ void Schema::add_optional_double(const std::string& key, const std::string& unit
 void Schema::add_derived_double(const std::string& key, double default_value, const std::string& unit,
                                 const std::string& rule, const std::string& doc, Derivation derivation) {
   KeySpec s;
-  s.key = key, s.type = ValueType::Double, s.default_value = Value{default_value};
+  s.key = key, s.type = ValueType::real, s.default_value = Value{default_value};
   s.unit = unit, s.rule = Rule(rule), s.doc = doc, s.derivation = std::move(derivation);
   add(std::move(s));
 }
@@ -389,7 +420,8 @@ void Schema::add_motor_family(const std::string& family, const std::string& pape
     throw std::logic_error("obstab::io::Schema: motor family '" + family + "' registered twice");
   }
   for (const std::string& k : motor_keys) {
-    if (!find(k)) throw std::logic_error("obstab::io::Schema: motor family '" + family + "': unknown key '" + k + "'");
+    if (!find(k))
+      throw std::logic_error("obstab::io::Schema: motor family '" + family + "': unknown key '" + k + "'");
   }
   families_[family] = Family{paper, motor_keys, {}};
   add_advisory("paper values of " + family, [family](const Config& c) -> std::vector<std::string> {
@@ -397,8 +429,8 @@ void Schema::add_motor_family(const std::string& family, const std::string& pape
     std::vector<std::string> changed;
     for (const std::string& k : f.motor_keys) {
       const KeySpec& spec = *c.schema().find(k);
-      const bool differs = spec.optional ? c.has(k)
-                                         : c.has(k) && c.values_.at(k).value != *spec.default_value;
+      const bool differs =
+          spec.optional ? c.has(k) : c.has(k) && c.values_.at(k).value != *spec.default_value;
       if (differs) changed.push_back(k);
     }
     if (changed.empty()) return {};
@@ -421,10 +453,12 @@ void Schema::add_motor_family(const std::string& family, const std::string& pape
 void Schema::mark_paper_value(const std::string& family, const std::string& key,
                               std::function<bool(const Config&)> used) {
   const auto it = families_.find(family);
-  if (it == families_.end()) throw std::logic_error("obstab::io::Schema: unknown motor family '" + family + "'");
+  if (it == families_.end())
+    throw std::logic_error("obstab::io::Schema: unknown motor family '" + family + "'");
   const KeySpec* spec = find(key);
   if (!spec) throw std::logic_error("obstab::io::Schema: paper value of unknown key '" + key + "'");
-  if (spec->derived()) throw std::logic_error("obstab::io::Schema: key '" + key + "' is derived, not a paper value");
+  if (spec->derived())
+    throw std::logic_error("obstab::io::Schema: key '" + key + "' is derived, not a paper value");
   it->second.paper_values.push_back({key, std::move(used)});
 }
 
@@ -443,7 +477,8 @@ std::vector<const KeySpec*> Schema::derivation_order() const {
     if (st == 2) return;
     if (st == 1) {
       std::string cycle;
-      for (auto it = std::find(path.begin(), path.end(), spec.key); it != path.end(); ++it) cycle += *it + " -> ";
+      for (auto it = std::find(path.begin(), path.end(), spec.key); it != path.end(); ++it)
+        cycle += *it + " -> ";
       throw std::logic_error("obstab::io::Schema: derived keys form a cycle: " + cycle + spec.key);
     }
     st = 1;
@@ -451,7 +486,8 @@ std::vector<const KeySpec*> Schema::derivation_order() const {
     for (const std::string& input : spec.derivation->inputs) {
       const KeySpec* in = find(input);
       if (!in) {
-        throw std::logic_error("obstab::io::Schema: derived key '" + spec.key + "': unknown input '" + input + "'");
+        throw std::logic_error("obstab::io::Schema: derived key '" + spec.key + "': unknown input '" + input +
+                               "'");
       }
       if (in->derived()) visit(*in);
     }
@@ -514,7 +550,7 @@ std::string Schema::markdown() const {
   for (const KeySpec& s : keys_) {
     std::string type = to_string(s.type);
     std::string rule = s.rule.text();
-    if (s.type == ValueType::Enum) rule = "one of " + choices_text(s.choices);
+    if (s.type == ValueType::choice) rule = "one of " + choices_text(s.choices);
     const std::string def = s.default_value ? format_value(*s.default_value) : "(unset)";
     const auto cell = [](std::string text) {  // a '|' would end the Markdown cell
       for (std::size_t p = text.find('|'); p != std::string::npos; p = text.find('|', p + 2)) {
@@ -526,8 +562,8 @@ std::string Schema::markdown() const {
     if (s.derived()) doc += "; derived unless set: " + derived_text(s);
     const std::string source = default_source(s.key);
     if (!s.derived() && !source.empty()) doc += "; default: " + source;
-    out += fmt::format("| `{}` | {} | `{}` | {} | {} | {} |\n", s.key, type, def, cell(s.unit),
-                       cell(rule), cell(doc));
+    out += fmt::format("| `{}` | {} | `{}` | {} | {} | {} |\n", s.key, type, def, cell(s.unit), cell(rule),
+                       cell(doc));
   }
   return out;
 }
@@ -581,7 +617,8 @@ constexpr std::size_t kMaxConfigFileBytes = 16u * 1024u * 1024u;
 }  // namespace
 
 void Config::merge_file(const std::string& path) {
-  const std::string text = read_capped_regular_file(path, kMaxConfigFileBytes, "io::Config::merge_file::path", "configuration file");
+  const std::string text = read_capped_regular_file(path, kMaxConfigFileBytes, "io::Config::merge_file::path",
+                                                    "configuration file");
   merge_toml(text, path);
   files_.push_back(path);
 }
@@ -604,49 +641,49 @@ void Config::merge_toml(const std::string& text, const std::string& source_name)
                               400));
   }
 
-  const std::function<void(const toml::table&, const std::string&)> walk =
-      [&](const toml::table& table, const std::string& prefix) {
-        for (const auto& [k, node] : table) {
-          const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
-          const std::string where = fmt::format("{}:{}", source, node.source().begin.line);
-          const KeySpec* spec = schema_->find(key);
-          if (const auto* sub = node.as_table()) {
-            if (spec) {
-              throw InputError(value_error(where, *spec, "{table}", type_rule(spec->type)));
-            }
-            if (!schema_->is_table(key)) throw InputError(unknown_key_message(*schema_, where, key));
-            walk(*sub, key);
-            continue;
-          }
-          if (!spec) {
-            if (schema_->is_table(key)) {
-              throw InputError(where + ": " + key + " = " + one_line(show_node(node), 60) +
-                               ": must be a table ([" + key + "])");
-            }
-            throw InputError(unknown_key_message(*schema_, where, key));
-          }
-          const std::string shown = show_node(node);
-          std::optional<Value> value;
-          switch (spec->type) {
-            case ValueType::Double:
-              if (const auto* d = node.as_floating_point()) value = Value{d->get()};
-              if (const auto* i = node.as_integer()) value = Value{static_cast<double>(i->get())};
-              break;
-            case ValueType::Int:
-              if (const auto* i = node.as_integer()) value = Value{static_cast<std::int64_t>(i->get())};
-              break;
-            case ValueType::Bool:
-              if (const auto* b = node.as_boolean()) value = Value{b->get()};
-              break;
-            case ValueType::String:
-            case ValueType::Enum:
-              if (const auto* s = node.as_string()) value = Value{s->get()};
-              break;
-          }
-          if (!value) throw InputError(value_error(where, *spec, shown, type_rule(spec->type)));
-          assign(*spec, std::move(*value), where, shown);
+  const std::function<void(const toml::table&, const std::string&)> walk = [&](const toml::table& table,
+                                                                               const std::string& prefix) {
+    for (const auto& [k, node] : table) {
+      const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+      const std::string where = fmt::format("{}:{}", source, node.source().begin.line);
+      const KeySpec* spec = schema_->find(key);
+      if (const auto* sub = node.as_table()) {
+        if (spec) {
+          throw InputError(value_error(where, *spec, "{table}", type_rule(spec->type)));
         }
-      };
+        if (!schema_->is_table(key)) throw InputError(unknown_key_message(*schema_, where, key));
+        walk(*sub, key);
+        continue;
+      }
+      if (!spec) {
+        if (schema_->is_table(key)) {
+          throw InputError(where + ": " + key + " = " + one_line(show_node(node), 60) +
+                           ": must be a table ([" + key + "])");
+        }
+        throw InputError(unknown_key_message(*schema_, where, key));
+      }
+      const std::string shown = show_node(node);
+      std::optional<Value> value;
+      switch (spec->type) {
+        case ValueType::real:
+          if (const auto* d = node.as_floating_point()) value = Value{d->get()};
+          if (const auto* i = node.as_integer()) value = Value{static_cast<double>(i->get())};
+          break;
+        case ValueType::integer:
+          if (const auto* i = node.as_integer()) value = Value{static_cast<std::int64_t>(i->get())};
+          break;
+        case ValueType::boolean:
+          if (const auto* b = node.as_boolean()) value = Value{b->get()};
+          break;
+        case ValueType::string:
+        case ValueType::choice:
+          if (const auto* s = node.as_string()) value = Value{s->get()};
+          break;
+      }
+      if (!value) throw InputError(value_error(where, *spec, shown, type_rule(spec->type)));
+      assign(*spec, std::move(*value), where, shown);
+    }
+  };
   walk(root, "");
   derive();
 }
@@ -654,8 +691,7 @@ void Config::merge_toml(const std::string& text, const std::string& source_name)
 void Config::set(const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || trim(assignment.substr(0, eq)).empty()) {
-    throw InputError("--set " + one_line(assignment, 60) +
-                     ": expected key=value, e.g. --set pmsm.L_d=0.036");
+    throw InputError("--set " + one_line(assignment, 60) + ": expected key=value, e.g. --set pmsm.L_d=0.036");
   }
   set(trim(assignment.substr(0, eq)), trim(assignment.substr(eq + 1)));
 }
@@ -665,8 +701,8 @@ void Config::set(const std::string& key, const std::string& value_text) {
   const KeySpec* spec = schema_->find(key);
   if (!spec) {
     if (schema_->is_table(key)) {
-      throw InputError("--set " + key + ": is a table, not a key; set one of its keys, e.g. " +
-                       key + ".<name>=<value>");
+      throw InputError("--set " + key + ": is a table, not a key; set one of its keys, e.g. " + key +
+                       ".<name>=<value>");
     }
     throw InputError(unknown_key_message(*schema_, origin, key));
   }
@@ -674,7 +710,7 @@ void Config::set(const std::string& key, const std::string& value_text) {
   const std::string shown = text.empty() ? "\"\"" : text;
   std::optional<Value> value;
   switch (spec->type) {
-    case ValueType::Double: {
+    case ValueType::real: {
       char* end = nullptr;
       errno = 0;
       const double d = std::strtod(text.c_str(), &end);
@@ -683,7 +719,7 @@ void Config::set(const std::string& key, const std::string& value_text) {
       if (!text.empty() && !hexadecimal && end == text.c_str() + text.size()) value = Value{d};
       break;
     }
-    case ValueType::Int: {
+    case ValueType::integer: {
       char* end = nullptr;
       errno = 0;
       const long long i = std::strtoll(text.c_str(), &end, 10);
@@ -695,12 +731,12 @@ void Config::set(const std::string& key, const std::string& value_text) {
       }
       break;
     }
-    case ValueType::Bool:
+    case ValueType::boolean:
       if (text == "true") value = Value{true};
       if (text == "false") value = Value{false};
       break;
-    case ValueType::String:
-    case ValueType::Enum: {
+    case ValueType::string:
+    case ValueType::choice: {
       std::string s = text;
       if (s.size() >= 2 && (s.front() == '"' || s.front() == '\'') && s.back() == s.front()) {
         s = s.substr(1, s.size() - 2);
@@ -728,7 +764,7 @@ void Config::assign(const KeySpec& spec, Value value, const std::string& origin,
     } else {
       reason = spec.rule.check(static_cast<double>(*i));
     }
-  } else if (spec.type == ValueType::Enum) {
+  } else if (spec.type == ValueType::choice) {
     const auto& s = std::get<std::string>(value);
     if (std::find(spec.choices.begin(), spec.choices.end(), s) == spec.choices.end()) {
       reason = "must be one of " + choices_text(spec.choices);
@@ -794,16 +830,15 @@ const KeySpec& Config::spec_or_throw(const std::string& key) const {
 
 const Config::Entry& Config::entry_or_throw(const std::string& key, ValueType expected) const {
   const KeySpec& spec = spec_or_throw(key);
-  const bool compatible = spec.type == expected ||
-                          (expected == ValueType::String && spec.type == ValueType::Enum);
+  const bool compatible =
+      spec.type == expected || (expected == ValueType::string && spec.type == ValueType::choice);
   if (!compatible) {
     throw std::logic_error("obstab::io::Config: key '" + key + "' is a " + to_string(spec.type) +
                            ", read as a " + to_string(expected));
   }
   const auto it = values_.find(key);
   if (it == values_.end()) {
-    throw std::logic_error("obstab::io::Config: optional key '" + key +
-                           "' is unset (check has() first)");
+    throw std::logic_error("obstab::io::Config: optional key '" + key + "' is unset (check has() first)");
   }
   const auto failed = derive_errors_.find(key);
   if (failed != derive_errors_.end()) throw InputError(failed->second);
@@ -813,24 +848,24 @@ const Config::Entry& Config::entry_or_throw(const std::string& key, ValueType ex
 bool Config::has(const std::string& key) const { return values_.count(key) > 0; }
 
 double Config::get_double(const std::string& key) const {
-  return std::get<double>(entry_or_throw(key, ValueType::Double).value);
+  return std::get<double>(entry_or_throw(key, ValueType::real).value);
 }
 
 std::int64_t Config::get_int(const std::string& key) const {
-  return std::get<std::int64_t>(entry_or_throw(key, ValueType::Int).value);
+  return std::get<std::int64_t>(entry_or_throw(key, ValueType::integer).value);
 }
 
 bool Config::get_bool(const std::string& key) const {
-  return std::get<bool>(entry_or_throw(key, ValueType::Bool).value);
+  return std::get<bool>(entry_or_throw(key, ValueType::boolean).value);
 }
 
 const std::string& Config::get_string(const std::string& key) const {
-  return std::get<std::string>(entry_or_throw(key, ValueType::String).value);
+  return std::get<std::string>(entry_or_throw(key, ValueType::string).value);
 }
 
 std::optional<double> Config::find_double(const std::string& key) const {
   const KeySpec& spec = spec_or_throw(key);
-  if (spec.type != ValueType::Double) {
+  if (spec.type != ValueType::real) {
     throw std::logic_error("obstab::io::Config: key '" + key + "' is not a double");
   }
   if (!has(key)) return std::nullopt;
@@ -864,28 +899,32 @@ std::string Config::explain(const std::string& key) const {
   const KeySpec* spec = schema_->find(key);
   if (!spec) {
     if (schema_->is_table(key)) {
-      throw InputError("--explain " + key + ": is a table, not a key (`obstab config --list` shows its keys)");
+      throw InputError("--explain " + key +
+                       ": is a table, not a key (`obstab config --list` shows its keys)");
     }
     throw InputError(unknown_key_message(*schema_, "--explain", key));
   }
   const auto it = values_.find(key);
   const std::string unit = spec->unit.empty() ? std::string() : " " + spec->unit;
-  std::string out = key + " = " +
-                    (it == values_.end() ? std::string("(unset, optional)") : format_value(it->second.value) + unit) + "\n";
+  std::string out =
+      key + " = " +
+      (it == values_.end() ? std::string("(unset, optional)") : format_value(it->second.value) + unit) + "\n";
   out += "  description: " + spec->doc + "\n";
   out += "  type: " + std::string(to_string(spec->type));
   if (!spec->unit.empty()) out += ", unit: " + spec->unit;
-  if (spec->type == ValueType::Enum) out += ", one of " + choices_text(spec->choices);
+  if (spec->type == ValueType::choice) out += ", one of " + choices_text(spec->choices);
   if (!spec->rule.empty()) out += ", must be " + spec->rule.text();
   out += "\n";
   out += "  origin: " + provenance(key) + "\n";
   if (spec->derived()) {
-    out += "  rule: " + spec->derivation->rule + (origin(key) == "derived" ? "" : " (not applied: the value is set)") + "\n";
+    out += "  rule: " + spec->derivation->rule +
+           (origin(key) == "derived" ? "" : " (not applied: the value is set)") + "\n";
     out += "  inputs:\n";
     for (const std::string& k : spec->derivation->inputs) {
       const auto in = values_.find(k);
-      out += "    " + k + " = " + (in == values_.end() ? std::string("(unset)") : format_value(in->second.value)) +
-             "  (" + provenance(k) + ")\n";
+      out += "    " + k + " = " +
+             (in == values_.end() ? std::string("(unset)") : format_value(in->second.value)) + "  (" +
+             provenance(k) + ")\n";
     }
     if (origin(key) != "derived") {
       out += "  derived value: " + format_value(Value{spec->derivation->compute(*this)}) + unit + "\n";
@@ -932,9 +971,10 @@ std::string Config::to_toml() const {
   std::stable_partition(tables.begin(), tables.end(), [](const std::string& t) { return t.empty(); });
 
   std::string out = "# obstab configuration: " + source() + "\n";
-  out += "# Each comment names the value's origin: an embedded default (and its source), the file and line,\n"
-         "# --set, or 'derived'. Derived values are written as comments (# key = value): they follow edits of\n"
-         "# the keys they are derived from; remove the leading '# ' to fix a value instead.\n";
+  out +=
+      "# Each comment names the value's origin: an embedded default (and its source), the file and line,\n"
+      "# --set, or 'derived'. Derived values are written as comments (# key = value): they follow edits of\n"
+      "# the keys they are derived from; remove the leading '# ' to fix a value instead.\n";
   const auto excluded = [this](const std::string& key) {
     if (user_set(key)) return false;
     for (const Schema::Exclusion& x : schema_->exclusions_) {
@@ -955,12 +995,11 @@ std::string Config::to_toml() const {
         comment += comment.empty() ? part : "; " + part;
       };
       add(s->unit);
-      add(s->type == ValueType::Enum ? "one of " + choices_text(s->choices) : s->rule.text());
+      add(s->type == ValueType::choice ? "one of " + choices_text(s->choices) : s->rule.text());
       add(s->doc);
       const auto it = values_.find(s->key);
-      std::string line = it == values_.end()
-                             ? "# " + leaf_of(s->key) + " = (unset, optional)"
-                             : leaf_of(s->key) + " = " + format_value(it->second.value);
+      std::string line = it == values_.end() ? "# " + leaf_of(s->key) + " = (unset, optional)"
+                                             : leaf_of(s->key) + " = " + format_value(it->second.value);
       if (it != values_.end()) {
         if (it->second.origin == "derived" && derive_errors_.count(s->key)) {
           line = "# " + leaf_of(s->key) + " = (cannot be derived)";

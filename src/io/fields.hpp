@@ -32,26 +32,27 @@ enum class Style { separate, joined, trailing };
 
 template <class S>
 struct Field {
-  std::string key;                      // configuration key, e.g. "pmsm.L_d"
-  ValueType type = ValueType::Double;   // Double, Int, Bool or Enum
-  std::string unit;                     // as shown by `obstab config --list`
-  std::string rule;                     // numeric rule ("> 0", ">= 1 and <= 1000"); "" accepts every finite value
-  Rule parsed_rule;                     // rule, parsed once
-  std::string doc;                      // one line
-  std::vector<std::string> choices;     // Enum
-  std::optional<Value> default_value;   // the key's default when it is not the struct's (or there is no member)
-  std::function<Value()> default_from;  // the same, computed when the key is registered
-  std::optional<Derivation> derivation; // Double: the default is computed from other keys
-  bool optional = false;                // Double without a default (absent unless given)
-  std::string message_unit;             // the unit in check_fields' messages ("" none)
-  bool checked = true;                  // false: the value is checked by code next to the list
+  std::string key;                   // configuration key, e.g. "pmsm.L_d"
+  ValueType type = ValueType::real;  // Double, Int, Bool or Enum
+  std::string unit;                  // as shown by `obstab config --list`
+  std::string rule;  // numeric rule ("> 0", ">= 1 and <= 1000"); "" accepts every finite value
+  Rule parsed_rule;  // rule, parsed once
+  std::string doc;   // one line
+  std::vector<std::string> choices;  // Enum
+  std::optional<Value>
+      default_value;  // the key's default when it is not the struct's (or there is no member)
+  std::function<Value()> default_from;   // the same, computed when the key is registered
+  std::optional<Derivation> derivation;  // Double: the default is computed from other keys
+  bool optional = false;                 // Double without a default (absent unless given)
+  std::string message_unit;              // the unit in check_fields' messages ("" none)
+  bool checked = true;                   // false: the value is checked by code next to the list
   // The member: get reads it from the struct, set stores a configuration value. Both empty for a
   // key that is registered only (the reader's code uses it, e.g. im.L_sigma).
   std::function<Value(const S&)> get;
   std::function<void(S&, const Value&)> set;
 
   bool has_member() const { return static_cast<bool>(get); }
-  bool numeric() const { return type == ValueType::Double || type == ValueType::Int; }
+  bool numeric() const { return type == ValueType::real || type == ValueType::integer; }
 
   // Modifiers for the list's initializer: number(...).derived({...}).
   Field derived(Derivation d) const {
@@ -93,14 +94,16 @@ struct Field {
   // The message of check_fields for `value` ("" when it satisfies the rule), e.g.
   // "pmsm.L_d = -0.036: must be > 0 (H)".
   std::string check(double value, Style style) const {
-    const bool finite = type == ValueType::Int || std::isfinite(value);
+    const bool finite = type == ValueType::integer || std::isfinite(value);
     if (finite && parsed_rule.check(value).empty()) return "";  // the common case: no string built
     const std::string unit_text = message_unit.empty() ? "" : " (" + message_unit + ")";
-    if (type == ValueType::Int) return rule_message(key, static_cast<int>(value), parsed_rule.check(value) + unit_text);
+    if (type == ValueType::integer)
+      return rule_message(key, static_cast<int>(value), parsed_rule.check(value) + unit_text);
     if (rule.empty() || (style == Style::separate && !finite))
       return rule_message(key, value, "must be finite" + unit_text);
     if (style == Style::separate) return rule_message(key, value, parsed_rule.check(value) + unit_text);
-    if (style == Style::trailing) return rule_message(key, value, "must be " + rule + " and finite" + unit_text);
+    if (style == Style::trailing)
+      return rule_message(key, value, "must be " + rule + " and finite" + unit_text);
     return rule_message(key, value, "must be finite and " + rule + unit_text);
   }
   // The member as a double for check_fields (plain members without the std::function call).
@@ -108,7 +111,7 @@ struct Field {
     if (double_member) return s.*double_member;
     if (int_member) return static_cast<double>(s.*int_member);
     const Value v = get(s);
-    return type == ValueType::Int ? static_cast<double>(std::get<std::int64_t>(v)) : std::get<double>(v);
+    return type == ValueType::integer ? static_cast<double>(std::get<std::int64_t>(v)) : std::get<double>(v);
   }
   double S::*double_member = nullptr;  // set by number()
   int S::*int_member = nullptr;        // set by integer()
@@ -124,7 +127,7 @@ template <class S>
 Field<S> number(std::string key, double S::*member, std::string unit, std::string rule, std::string doc) {
   Field<S> f;
   f.key = std::move(key);
-  f.type = ValueType::Double;
+  f.type = ValueType::real;
   f.message_unit = unit;
   f.unit = std::move(unit);
   f.rule = std::move(rule);
@@ -141,7 +144,7 @@ template <class S>
 Field<S> integer(std::string key, int S::*member, std::string unit, std::string rule, std::string doc) {
   Field<S> f;
   f.key = std::move(key);
-  f.type = ValueType::Int;
+  f.type = ValueType::integer;
   f.message_unit = unit;
   f.unit = std::move(unit);
   f.rule = std::move(rule);
@@ -158,7 +161,7 @@ template <class S>
 Field<S> flag(std::string key, bool S::*member, std::string doc) {
   Field<S> f;
   f.key = std::move(key);
-  f.type = ValueType::Bool;
+  f.type = ValueType::boolean;
   f.doc = std::move(doc);
   f.get = [member](const S& s) -> Value { return s.*member; };
   f.set = [member](S& s, const Value& v) { s.*member = std::get<bool>(v); };
@@ -168,10 +171,11 @@ Field<S> flag(std::string key, bool S::*member, std::string doc) {
 // An enum member E with its text form and parser (parse may throw InputError).
 template <class S, class E>
 Field<S> choice(std::string key, E S::*member, std::vector<std::string> choices,
-                std::function<std::string(E)> to_text, std::function<E(const std::string&)> parse, std::string doc) {
+                std::function<std::string(E)> to_text, std::function<E(const std::string&)> parse,
+                std::string doc) {
   Field<S> f;
   f.key = std::move(key);
-  f.type = ValueType::Enum;
+  f.type = ValueType::choice;
   f.choices = std::move(choices);
   f.doc = std::move(doc);
   f.get = [member, to_text](const S& s) -> Value { return to_text(s.*member); };
@@ -254,7 +258,7 @@ void add_field(Schema& schema, const Field<S>& f, const S& defaults) {
     return f.default_value ? *f.default_value : f.get(defaults);
   };
   switch (f.type) {
-    case ValueType::Double:
+    case ValueType::real:
       if (f.optional)
         schema.add_optional_double(f.key, f.unit, f.rule, f.doc);
       else if (f.derivation)
@@ -262,10 +266,18 @@ void add_field(Schema& schema, const Field<S>& f, const S& defaults) {
       else
         schema.add_double(f.key, std::get<double>(value()), f.unit, f.rule, f.doc);
       return;
-    case ValueType::Int: schema.add_int(f.key, std::get<std::int64_t>(value()), f.unit, f.rule, f.doc); return;
-    case ValueType::Bool: schema.add_bool(f.key, std::get<bool>(value()), f.doc); return;
-    case ValueType::Enum: schema.add_enum(f.key, std::get<std::string>(value()), f.choices, f.doc); return;
-    case ValueType::String: schema.add_string(f.key, std::get<std::string>(value()), f.doc); return;
+    case ValueType::integer:
+      schema.add_int(f.key, std::get<std::int64_t>(value()), f.unit, f.rule, f.doc);
+      return;
+    case ValueType::boolean:
+      schema.add_bool(f.key, std::get<bool>(value()), f.doc);
+      return;
+    case ValueType::choice:
+      schema.add_enum(f.key, std::get<std::string>(value()), f.choices, f.doc);
+      return;
+    case ValueType::string:
+      schema.add_string(f.key, std::get<std::string>(value()), f.doc);
+      return;
   }
 }
 
@@ -277,11 +289,15 @@ void add_fields(Schema& schema, const FieldList<S>& list, const S& defaults = S{
 // The configuration's value of one key, as the field stores it.
 inline Value config_value(const Config& c, const std::string& key, ValueType type) {
   switch (type) {
-    case ValueType::Double: return c.get_double(key);
-    case ValueType::Int: return c.get_int(key);
-    case ValueType::Bool: return c.get_bool(key);
-    case ValueType::Enum:
-    case ValueType::String: return c.get_string(key);
+    case ValueType::real:
+      return c.get_double(key);
+    case ValueType::integer:
+      return c.get_int(key);
+    case ValueType::boolean:
+      return c.get_bool(key);
+    case ValueType::choice:
+    case ValueType::string:
+      return c.get_string(key);
   }
   return c.get_double(key);
 }

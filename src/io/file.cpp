@@ -14,7 +14,8 @@ namespace obstab::io {
 std::string read_capped_regular_file(const std::string& path, std::size_t cap, const std::string& label,
                                      const std::string& what) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw FieldError(label, path, "is a directory, expected a TOML file");
+  if (std::filesystem::is_directory(path, ec))
+    throw FieldError(label, path, "is a directory, expected a TOML file");
   // A missing file falls through to the open below, which names the reason.
   const std::filesystem::file_status status = std::filesystem::status(path, ec);
   if (!ec && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status))
@@ -24,7 +25,8 @@ std::string read_capped_regular_file(const std::string& path, std::size_t cap, c
   if (!in) {
     const int err = errno;
     throw FieldError(label, path,
-                     "cannot read the file (" + (err ? std::generic_category().message(err) : std::string("open failed")) + ")");
+                     "cannot read the file (" +
+                         (err ? std::generic_category().message(err) : std::string("open failed")) + ")");
   }
   std::string text;
   char chunk[65536];
@@ -36,7 +38,9 @@ std::string read_capped_regular_file(const std::string& path, std::size_t cap, c
   if (text.size() > cap) {
     const std::size_t mib = 1024u * 1024u;
     const std::string in_mib = cap % mib == 0 ? fmt::format(" ({} MiB)", cap / mib) : std::string();
-    throw FieldError(label, path, fmt::format("the file is larger than {} bytes{}, the limit for a {}", cap, in_mib, what));
+    throw FieldError(label, path,
+                     fmt::format("the file is larger than {} bytes{}, the limit for a {}", cap, in_mib,
+                                 what));
   }
   return text;
 }

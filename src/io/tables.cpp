@@ -4,14 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <iterator>
+#include <limits>
+#include <nlohmann/json.hpp>
 #include <string_view>
 #include <utility>
-#include <nlohmann/json.hpp>
 
-#include "obstab/error.hpp"
 #include "binary_formats.hpp"
+#include "obstab/error.hpp"
 #include "table_json.hpp"
 
 namespace obstab::io {
@@ -50,9 +50,9 @@ void append_json_double(std::string& out, double value) {
 }
 
 [[noreturn]] void throw_non_finite(const Table::Column& column, std::size_t row, double value) {
-  throw NonFiniteError(fmt::format(
-      "refusing to write a non-finite value ({}) in column '{}', row {} (rows count from 0)",
-      std::isnan(value) ? "NaN" : (value > 0 ? "+Inf" : "-Inf"), column.name, row));
+  throw NonFiniteError(
+      fmt::format("refusing to write a non-finite value ({}) in column '{}', row {} (rows count from 0)",
+                  std::isnan(value) ? "NaN" : (value > 0 ? "+Inf" : "-Inf"), column.name, row));
 }
 
 void check_consistent(const Table& table) {
@@ -63,19 +63,23 @@ void check_consistent(const Table& table) {
 }  // namespace
 
 Format parse_format(const std::string& text) {
-  if (text == "csv") return Format::Csv;
-  if (text == "json") return Format::Json;
-  if (text == "npy") return Format::Npy;
-  if (text == "mat") return Format::Mat;
+  if (text == "csv") return Format::csv;
+  if (text == "json") return Format::json;
+  if (text == "npy") return Format::npy;
+  if (text == "mat") return Format::mat;
   throw FieldError("io::parse_format::text", text, "must be csv, json, npy or mat");
 }
 
 const char* to_string(Format format) {
   switch (format) {
-    case Format::Csv: return "csv";
-    case Format::Json: return "json";
-    case Format::Npy: return "npy";
-    case Format::Mat: return "mat";
+    case Format::csv:
+      return "csv";
+    case Format::json:
+      return "json";
+    case Format::npy:
+      return "npy";
+    case Format::mat:
+      return "mat";
   }
   return "csv";
 }
@@ -112,8 +116,8 @@ Table& Table::add_column(const std::string& name, std::vector<std::string> value
 
 void Table::add_row(const Cell* cells, std::size_t count) {
   if (count != columns_.size()) {
-    throw std::logic_error(fmt::format("obstab::io::Table: row of {} cells for {} columns",
-                                       count, columns_.size()));
+    throw std::logic_error(
+        fmt::format("obstab::io::Table: row of {} cells for {} columns", count, columns_.size()));
   }
   // Check every cell first so that a bad row leaves the table unchanged.
   for (std::size_t i = 0; i < count; ++i) {
@@ -124,8 +128,8 @@ void Table::add_row(const Cell* cells, std::size_t count) {
                  [&v](const std::vector<std::string>&) { return std::holds_alternative<std::string>(v); }},
         columns_[i].data);
     if (!ok) {
-      throw std::logic_error("obstab::io::Table: cell of the wrong type for column '" +
-                             columns_[i].name + "'");
+      throw std::logic_error("obstab::io::Table: cell of the wrong type for column '" + columns_[i].name +
+                             "'");
     }
   }
   for (std::size_t i = 0; i < count; ++i) {
@@ -151,8 +155,7 @@ std::string Table::validate() const {
   for (const Column& c : columns_) {
     const std::size_t m = std::visit([](const auto& d) { return d.size(); }, c.data);
     if (m != n) {
-      return fmt::format("column '{}' has {} rows, column '{}' has {}", c.name, m,
-                         columns_.front().name, n);
+      return fmt::format("column '{}' has {} rows, column '{}' has {}", c.name, m, columns_.front().name, n);
     }
   }
   return "";
@@ -306,14 +309,14 @@ std::string to_csv(const Table& table) {
 void write_table(const Table& table, Format format, OutputFile& out) {
   OutputSink sink{out};
   switch (format) {
-    case Format::Csv:
+    case Format::csv:
       format_csv(table, sink);
       return;
-    case Format::Json:
+    case Format::json:
       format_json(table, sink);
       return;
-    case Format::Npy:
-    case Format::Mat: {
+    case Format::npy:
+    case Format::mat: {
       check_consistent(table);
       check_strict_columns(table);
       // A missing value of a nullable column (NaN or +-Inf, an empty CSV field) is NaN.
@@ -337,7 +340,7 @@ void write_table(const Table& table, Format format, OutputFile& out) {
         }
       }
       const Table& t = copy ? nan_table : table;
-      if (format == Format::Npy) {
+      if (format == Format::npy) {
         detail::write_npy(t, out);
       } else {
         detail::write_mat(t, out);
@@ -366,7 +369,7 @@ Table empty_like(const Table& columns) {
 
 TableWriter::TableWriter(const Table& columns, Format format, const std::string& path)
     : columns_(empty_like(columns)), format_(format), out_(path) {
-  if (format_ != Format::Csv) return;
+  if (format_ != Format::csv) return;
   chunk_.reserve(kWriterChunk + 4096);
   const auto& cols = columns_.data();
   for (std::size_t j = 0; j < cols.size(); ++j) {
@@ -384,7 +387,7 @@ void TableWriter::flush_chunk() {
 }
 
 void TableWriter::add_row(const Cell* cells, std::size_t count) {
-  if (format_ == Format::Csv) {
+  if (format_ == Format::csv) {
     put_csv_row(cells, count);
   } else {
     columns_.add_row(cells, count);
@@ -395,8 +398,8 @@ void TableWriter::add_row(const Cell* cells, std::size_t count) {
 void TableWriter::put_csv_row(const Cell* cells, std::size_t count) {
   const auto& cols = columns_.data();
   if (count != cols.size()) {
-    throw std::logic_error(fmt::format("obstab::io::TableWriter: row of {} cells for {} columns", count,
-                                       cols.size()));
+    throw std::logic_error(
+        fmt::format("obstab::io::TableWriter: row of {} cells for {} columns", count, cols.size()));
   }
   const std::size_t start = chunk_.size();
   char number[64];
@@ -404,33 +407,34 @@ void TableWriter::put_csv_row(const Cell* cells, std::size_t count) {
     if (j) chunk_ += ',';
     const auto& v = cells[j].value();
     const Table::Column& c = cols[j];
-    const bool ok = std::visit(
-        Overload{[&](const std::vector<double>&) {
-                   if (std::holds_alternative<std::string>(v)) return false;
-                   const double d = std::holds_alternative<double>(v) ? std::get<double>(v)
-                                                                       : static_cast<double>(std::get<std::int64_t>(v));
-                   if (std::isfinite(d)) {
-                     append_double(chunk_, d);
-                   } else if (!c.nullable) {
-                     chunk_.resize(start);
-                     throw_non_finite(c, rows_, d);
-                   }  // else: empty field
-                   return true;
-                 },
-                 [&](const std::vector<std::int64_t>&) {
-                   const auto* i = std::get_if<std::int64_t>(&v);
-                   if (!i) return false;
-                   const auto r = fmt::format_to_n(number, sizeof number, "{}", *i);
-                   chunk_.append(number, r.size);
-                   return true;
-                 },
-                 [&](const std::vector<std::string>&) {
-                   const auto* t = std::get_if<std::string>(&v);
-                   if (!t) return false;
-                   chunk_ += csv_field(*t);
-                   return true;
-                 }},
-        c.data);
+    const bool ok = std::visit(Overload{[&](const std::vector<double>&) {
+                                          if (std::holds_alternative<std::string>(v)) return false;
+                                          const double d =
+                                              std::holds_alternative<double>(v)
+                                                  ? std::get<double>(v)
+                                                  : static_cast<double>(std::get<std::int64_t>(v));
+                                          if (std::isfinite(d)) {
+                                            append_double(chunk_, d);
+                                          } else if (!c.nullable) {
+                                            chunk_.resize(start);
+                                            throw_non_finite(c, rows_, d);
+                                          }  // else: empty field
+                                          return true;
+                                        },
+                                        [&](const std::vector<std::int64_t>&) {
+                                          const auto* i = std::get_if<std::int64_t>(&v);
+                                          if (!i) return false;
+                                          const auto r = fmt::format_to_n(number, sizeof number, "{}", *i);
+                                          chunk_.append(number, r.size);
+                                          return true;
+                                        },
+                                        [&](const std::vector<std::string>&) {
+                                          const auto* t = std::get_if<std::string>(&v);
+                                          if (!t) return false;
+                                          chunk_ += csv_field(*t);
+                                          return true;
+                                        }},
+                               c.data);
     if (!ok) {
       chunk_.resize(start);
       throw std::logic_error("obstab::io::TableWriter: cell of the wrong type for column '" + c.name + "'");
@@ -441,7 +445,7 @@ void TableWriter::put_csv_row(const Cell* cells, std::size_t count) {
 }
 
 void TableWriter::finish() {
-  if (format_ == Format::Csv) {
+  if (format_ == Format::csv) {
     flush_chunk();
   } else {
     write_table(columns_, format_, out_);
@@ -558,7 +562,7 @@ std::string to_json(const Table& table) {
 }
 
 std::string format_table(const Table& table, Format format) {
-  return format == Format::Csv ? to_csv(table) : to_json(table);
+  return format == Format::csv ? to_csv(table) : to_json(table);
 }
 
 }  // namespace obstab::io

@@ -45,9 +45,10 @@ inline std::size_t first_line_with_too_many_dots(const std::string& text) {
 // Throws InputError "SOURCE:LINE: more than 256 dots ..." for such a line.
 inline void require_shallow_toml(const std::string& text, const std::string& source) {
   if (const std::size_t line = first_line_with_too_many_dots(text)) {
-    throw InputError(fmt::format("{}:{}: invalid TOML: more than {} dots outside strings on one line (a key "
-                                 "of so many parts is no obstab key; keys have at most 4)",
-                                 source, line, kMaxTomlDotsPerLine));
+    throw InputError(
+        fmt::format("{}:{}: invalid TOML: more than {} dots outside strings on one line (a key "
+                    "of so many parts is no obstab key; keys have at most 4)",
+                    source, line, kMaxTomlDotsPerLine));
   }
 }
 

@@ -104,13 +104,12 @@ void speed_pole_locus_stream(const AnalysisSetup& setup, std::size_t points,
   });
 }
 
-core::StabilityReport unstable_speed_intervals(const AnalysisSetup& setup, double speed_min,
-                                               double speed_max, int points,
-                                               const core::StabilityOptions& options,
+core::StabilityReport unstable_speed_intervals(const AnalysisSetup& setup, double speed_min, double speed_max,
+                                               int points, const core::StabilityOptions& options,
                                                SweepModel model) {
   if (!(speed_min < speed_max) || points < 2)
-    throw InputError("speed range [" + format_value(speed_min) + ", " + format_value(speed_max) +
-                     "] with " + std::to_string(points) + " points: need min < max and >= 2 points");
+    throw InputError("speed range [" + format_value(speed_min) + ", " + format_value(speed_max) + "] with " +
+                     std::to_string(points) + " points: need min < max and >= 2 points");
   const ClosedLoopBuilder b(setup);
   const std::vector<double> grid = core::linspace(speed_min, speed_max, points);
   const double mt = options.marginal_tolerance;
@@ -130,8 +129,8 @@ core::ScanSummary speed_stability_scan(const AnalysisSetup& setup, double speed_
                                        std::size_t points, const core::ScanOptions& options,
                                        SweepModel model) {
   if (!(speed_min < speed_max) || points < 2)
-    throw InputError("speed range [" + format_value(speed_min) + ", " + format_value(speed_max) +
-                     "] with " + std::to_string(points) + " points: need min < max and >= 2 points");
+    throw InputError("speed range [" + format_value(speed_min) + ", " + format_value(speed_max) + "] with " +
+                     std::to_string(points) + " points: need min < max and >= 2 points");
   const ClosedLoopBuilder b(setup);
   const double mt = options.marginal_tolerance;
   return with_fixed_builder(b, model, [&](auto n, const auto& build) {
@@ -157,7 +156,8 @@ core::StabilityMap speed_current_map(const AnalysisSetup& setup, const std::vect
                                      const core::StabilityMapOptions& options, SweepModel model) {
   throw_if_invalid(setup.validate());
   for (double c : currents_pu)
-    if (!std::isfinite(c) || c < 0) throw InputError("current = " + format_value(c) + ": must be finite and >= 0 (p.u.)");
+    if (!std::isfinite(c) || c < 0)
+      throw InputError("current = " + format_value(c) + ": must be finite and >= 0 (p.u.)");
   // One builder per current column (the MTPA current is computed once per column).
   std::vector<ClosedLoopBuilder> builders;
   builders.reserve(currents_pu.size());
@@ -190,9 +190,12 @@ core::StabilityMap speed_current_map(const AnalysisSetup& setup, const std::vect
     for (std::size_t j = 0; j < n2; ++j) {
       const ClosedLoopBuilder& b = builders[j];
       const double w = speeds_pu[i];
-      if (model == SweepModel::speed_only) classify_at(i, j, b.speed_only(w));
-      else if (setup.loop == Loop::flux) classify_at(i, j, b.flux(w));
-      else classify_at(i, j, b.resistance(w));
+      if (model == SweepModel::speed_only)
+        classify_at(i, j, b.speed_only(w));
+      else if (setup.loop == Loop::flux)
+        classify_at(i, j, b.flux(w));
+      else
+        classify_at(i, j, b.resistance(w));
     }
   });
   return map;

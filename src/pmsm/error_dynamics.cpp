@@ -21,9 +21,8 @@ const std::array<std::string, 7>& error_state_names() {
   return names;
 }
 
-ErrorDynamicsModel make_error_dynamics_model(const MotorParameters& motor,
-                                             const ObserverTuning& tuning, const OperatingPoint& op,
-                                             Loop loop) {
+ErrorDynamicsModel make_error_dynamics_model(const MotorParameters& motor, const ObserverTuning& tuning,
+                                             const OperatingPoint& op, Loop loop) {
   ErrorDynamicsModel m;
   m.motor = motor;
   m.observer = observer_constants(motor, tuning);  // validates motor and tuning

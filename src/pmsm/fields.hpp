@@ -48,7 +48,8 @@ inline const io::fields::FieldList<ObserverTuning>& observer_tuning_fields() {
              "PM-flux adaptation gain k'_psi / (omega_B L_d) of (35) (Section V: 0.2)"),
       choice<T, PsiSchedule>(
           "pmsm.observer.psi_schedule", &T::psi_schedule, {"constant", "scheduled"},
-          [](PsiSchedule p) { return to_string(p); }, [](const std::string& s) { return parse_psi_schedule(s); },
+          [](PsiSchedule p) { return to_string(p); },
+          [](const std::string& s) { return parse_psi_schedule(s); },
           "k_psi constant as in Fig. 5, or scheduled by (35)"),
       number("pmsm.observer.alpha_R_pu", &T::alpha_R_pu, "p.u.", ">= 0",
              "resistance-adaptation bandwidth alpha'_R of (36) (Section V)"),

@@ -31,7 +31,7 @@ OpenLoopBlocks open_loop_blocks(const ErrorDynamicsModel& m) {
   b.b_theta << ML00 * v_d + ML01 * v_q, ML10 * v_d + ML11 * v_q;
   b.b_psi << ML00, ML10;
   b.b_R << -i_d, -i_q;
-  b.b_eps << psi_q, -psi_d;  // -J psi_s0
+  b.b_eps << psi_q, -psi_d;     // -J psi_s0
   b.C << iL_d, 0.0, 0.0, iL_q;  // (37b): L^-1
   b.d_theta << -iL_d * v_d, -iL_q * v_q;
   b.d_psi << -iL_d, 0.0;
@@ -44,10 +44,10 @@ OperatingGains operating_gains(const ErrorDynamicsModel& m) {
   OperatingGains g;
   g.k_p0 = speed_gain_kp(oc.alpha_fo, m.motor.psi_pm, m.motor.L_q);  // (9)
   g.k_i0 = speed_gain_ki(oc.alpha_fo, m.motor.psi_pm, m.motor.L_q);
-  g.k_psi0 = psi_adaptation_gain(oc, w0);                             // (35)
-  g.alpha_i0 = injection_bandwidth(oc, w0);                           // (17)
+  g.k_psi0 = psi_adaptation_gain(oc, w0);                                                        // (35)
+  g.alpha_i0 = injection_bandwidth(oc, w0);                                                      // (17)
   g.K_eps0 = injection_gain(injection_amplitude(oc, w0), oc.omega_c, m.motor.L_d, m.motor.L_q);  // (13)
-  g.k_R0 = resistance_adaptation_gain(oc, w0, m.motor.psi_pm, m.op.i_s0(1));  // (36)
+  g.k_R0 = resistance_adaptation_gain(oc, w0, m.motor.psi_pm, m.op.i_s0(1));                     // (36)
   return g;
 }
 
@@ -96,7 +96,7 @@ void fill_speed_rows(Eigen::Matrix<double, N, N>& A, const OpenLoopBlocks& b, co
   A(3, 1) = u0 * b.A(0, 1) + u1 * b.A(1, 1) + g.k_i0 * b.C(1, 1);
   A(3, 2) = u0 * b.b_theta(0) + u1 * b.b_theta(1) + g.k_i0 * b.d_theta(1);  // k_p C b_theta + k_i d_theta
   A(3, 3) = g.k_p0 * b.d_theta(1);  // k_p d_theta; derived: not legible in the extracted (38), (39)
-  for (int j = 0; j < N - 4; ++j)  // k_p C extra + k_i extra_d
+  for (int j = 0; j < N - 4; ++j)   // k_p C extra + k_i extra_d
     A(3, 4 + j) = u0 * extra(0, j) + u1 * extra(1, j) + g.k_i0 * extra_d(1, j);
 }
 }  // namespace
@@ -206,8 +206,8 @@ Eigen::MatrixXd ClosedLoopBuilder::operator()(double speed_pu) const {
 QuasiSteadyBandwidths quasi_steady_bandwidths(const ErrorDynamicsModel& m) {
   const OperatingGains g = operating_gains(m);
   QuasiSteadyBandwidths q;
-  q.alpha_psi0 = g.k_psi0 / m.motor.L_d;                   // (27)
-  q.alpha_R0 = m.op.i_s0(1) * g.k_R0 / m.motor.psi_pm;     // (32)
+  q.alpha_psi0 = g.k_psi0 / m.motor.L_d;                // (27)
+  q.alpha_R0 = m.op.i_s0(1) * g.k_R0 / m.motor.psi_pm;  // (32)
   // dc-gain (singular-perturbation) values: G0 = d - c A_f^{-1} b of the fast subsystem A_f
   // (rank-revealing full-pivot LU with its default threshold decides singularity).
   {

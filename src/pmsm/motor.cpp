@@ -12,9 +12,7 @@ std::string MotorParameters::validate() const {
   return io::fields::check_fields(detail::motor_fields(), *this, detail::kFieldStyle);  // src/pmsm/fields.hpp
 }
 
-bool MotorParameters::salient() const {
-  return std::abs(L_d - L_q) > 1e-12 * std::max(L_d, L_q);
-}
+bool MotorParameters::salient() const { return std::abs(L_d - L_q) > 1e-12 * std::max(L_d, L_q); }
 
 BaseValues base_values(const MotorParameters& motor) {
   throw_if_invalid(motor.validate());
@@ -51,8 +49,7 @@ Eigen::Vector2d mtpa_current(const MotorParameters& motor, double current, int t
   return {i_d, i_q};
 }
 
-OperatingPoint operating_point(const MotorParameters& motor, double omega_m0,
-                               const Eigen::Vector2d& i_s0) {
+OperatingPoint operating_point(const MotorParameters& motor, double omega_m0, const Eigen::Vector2d& i_s0) {
   throw_if_invalid(motor.validate());
   if (!std::isfinite(omega_m0))
     throw InputError(detail::rule("omega_m0", omega_m0, "must be finite (rad/s)"));
@@ -75,15 +72,14 @@ OperatingPoint mtpa_operating_point(const MotorParameters& motor, double speed_p
   if (!std::isfinite(current_pu) || current_pu < 0)
     throw InputError(detail::rule("current_pu", current_pu, "must be finite and >= 0 (p.u.)"));
   const BaseValues b = base_values(motor);
-  OperatingPoint op = operating_point(motor, speed_pu * b.omega_B,
-                                      mtpa_current(motor, current_pu * b.I_B, torque_sign));
-  op.speed_pu = speed_pu;      // exact input values, not recomputed
+  OperatingPoint op =
+      operating_point(motor, speed_pu * b.omega_B, mtpa_current(motor, current_pu * b.I_B, torque_sign));
+  op.speed_pu = speed_pu;  // exact input values, not recomputed
   op.current_pu = current_pu;
   return op;
 }
 
-OperatingPoint mtpa_operating_point_for_torque(const MotorParameters& motor, double speed_pu,
-                                               double torque) {
+OperatingPoint mtpa_operating_point_for_torque(const MotorParameters& motor, double speed_pu, double torque) {
   throw_if_invalid(motor.validate());
   if (!std::isfinite(torque)) throw InputError(detail::rule("torque", torque, "must be finite (N m)"));
   const int sign = torque < 0 ? -1 : 1;

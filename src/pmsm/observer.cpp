@@ -20,7 +20,8 @@ PsiSchedule parse_psi_schedule(const std::string& text) {
 
 std::string ObserverTuning::validate() const {
   // The field rules of src/pmsm/fields.hpp, then the cross-field rule.
-  const std::string why = io::fields::check_fields(detail::observer_tuning_fields(), *this, detail::kFieldStyle);
+  const std::string why =
+      io::fields::check_fields(detail::observer_tuning_fields(), *this, detail::kFieldStyle);
   if (!why.empty()) return why;
   const std::string k = "pmsm.observer.";
   if (!(omega_delta_pu < omega_psi_pu))

@@ -30,8 +30,12 @@ Keys candidates(const MotorParameters& m) {
   k.L_d = {"pmsm.L_d", m.L_d, "is it in mH?", "is it in H?"};
   k.L_q = {"pmsm.L_q", m.L_q, "is it in mH?", "is it in H?"};
   k.psi_pm = {"pmsm.psi_pm", m.psi_pm, "is it in mVs?", "is it in Vs?"};
-  k.p = {"pmsm.pole_pairs", static_cast<double>(m.pole_pairs), "is it the number of pole pairs (not poles)?",
-         "is it the number of pole pairs (not poles)?", false, true};
+  k.p = {"pmsm.pole_pairs",
+         static_cast<double>(m.pole_pairs),
+         "is it the number of pole pairs (not poles)?",
+         "is it the number of pole pairs (not poles)?",
+         false,
+         true};
   k.J = {"pmsm.J", m.J, "is it in kg m^2 (not kg cm^2)?", "is it in kg m^2?"};
   k.U_N = {"pmsm.U_N", m.U_N, kUN, kUN, false, true};
   k.I_N = {"pmsm.I_N", m.I_N, kIN, kIN, false, true};
@@ -70,7 +74,8 @@ double rated_power(const MotorParameters& m, const BaseValues& b) { return m.T_N
 
 }  // namespace
 
-std::vector<core::PlausibilityFinding> plausibility(const MotorParameters& m, const core::ChangedKeys& changed) {
+std::vector<core::PlausibilityFinding> plausibility(const MotorParameters& m,
+                                                    const core::ChangedKeys& changed) {
   const BaseValues b = base_values(m);
   const Keys k = candidates(m);
   core::PlausibilityChecker c(changed);
@@ -86,7 +91,8 @@ std::vector<core::PlausibilityFinding> plausibility(const MotorParameters& m, co
   c.range("omega_B L_d / R_s", b.omega_B * m.L_d / m.R_s, 0.3, 500.0, {core::flipped(k.R_s), k.L_d, k.f_N});
   c.range("L_d I_B / psi_pm", m.L_d * b.I_B / m.psi_pm, 0.03, 3.0, {k.L_d, core::flipped(k.psi_pm), k.I_N});
   const RatedMtpaPoint rated = rated_mtpa_point(m);
-  c.range("T_N / T_MTPA(I_B)", m.T_N / rated.torque, 0.25, 1.3, {k.T_N, core::flipped(k.psi_pm), k.I_N, k.p, k.L_d, k.L_q});
+  c.range("T_N / T_MTPA(I_B)", m.T_N / rated.torque, 0.25, 1.3,
+          {k.T_N, core::flipped(k.psi_pm), k.I_N, k.p, k.L_d, k.L_q});
   c.range("T_N omega_B / (p sqrt(3) U_N I_N)", rated_power(m, b) / (std::sqrt(3.0) * m.U_N * m.I_N), 0.1, 1.0,
           {k.T_N, k.f_N, k.p, k.U_N, k.I_N});
   c.range("|u_s| / U_B at rated speed and current on MTPA", rated.voltage / b.U_B, 0.4, 1.5,
@@ -104,21 +110,28 @@ core::PlausibilityFinding impossibility(const MotorParameters& m, const core::Ch
   k.T_N.hint_high = k.T_N.hint_low = "is T_N in N m and f_N in Hz?";
   // An error only when the rated torque is given (with T_N at its default the warning names it).
   if (!changed || changed(k.T_N.key)) {
-    core::PlausibilityFinding f = core::limit_error(
-        "T_N omega_B / (p sqrt(3) U_N I_N)", rated_power(m, b) / (std::sqrt(3.0) * m.U_N * m.I_N), 1.0,
-        "the rated power cannot exceed the apparent power: efficiency x power factor <= 1",
-        {k.T_N, k.f_N, k.U_N, k.I_N, k.p}, changed);
+    core::PlausibilityFinding f =
+        core::limit_error("T_N omega_B / (p sqrt(3) U_N I_N)",
+                          rated_power(m, b) / (std::sqrt(3.0) * m.U_N * m.I_N), 1.0,
+                          "the rated power cannot exceed the apparent power: efficiency x power factor <= 1",
+                          {k.T_N, k.f_N, k.U_N, k.I_N, k.p}, changed);
     if (!f.key.empty()) return f;
   }
-  return core::limit_error("|u_s| / U_B at rated speed and current on MTPA", rated_mtpa_point(m).voltage / b.U_B, 1e4,
+  return core::limit_error("|u_s| / U_B at rated speed and current on MTPA",
+                           rated_mtpa_point(m).voltage / b.U_B, 1e4,
                            "no motor needs 10^4 times its rated voltage at its rated point",
                            {k.psi_pm, k.L_q, k.L_d, k.R_s, k.I_N, k.U_N, k.f_N}, changed);
 }
 
 void register_plausibility(io::Schema& s) {
   obstab::detail::register_plausibility(
-      s, "pmsm", [](const io::Config& c, const core::ChangedKeys& changed) { return impossibility(read_motor(c), changed); },
-      [](const io::Config& c, const core::ChangedKeys& changed) { return plausibility(read_motor(c), changed); });
+      s, "pmsm",
+      [](const io::Config& c, const core::ChangedKeys& changed) {
+        return impossibility(read_motor(c), changed);
+      },
+      [](const io::Config& c, const core::ChangedKeys& changed) {
+        return plausibility(read_motor(c), changed);
+      });
 }
 
 }  // namespace obstab::pmsm

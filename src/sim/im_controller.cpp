@@ -42,9 +42,9 @@ Eigen::Vector2d ImSensorlessController::feedforward(const Eigen::Vector2d& i_dq,
           omega_e * sigma_L_s * i_dq(0) + g * omega_r * lambda};
 }
 
-void ImSensorlessController::initialise(const Eigen::Vector4d& x_est, double omega_r_est,
-                                        double torque_ref, const Eigen::Vector2d& v_dq,
-                                        const Eigen::Vector2d& i_dq, double lambda, double omega_e,
+void ImSensorlessController::initialise(const Eigen::Vector4d& x_est, double omega_r_est, double torque_ref,
+                                        const Eigen::Vector2d& v_dq, const Eigen::Vector2d& i_dq,
+                                        double lambda, double omega_e,
                                         const Eigen::Vector2d& v_applied_initial) {
   observer_.reset(x_est, omega_r_est);
   speed_integral_ = torque_ref;

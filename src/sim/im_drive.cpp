@@ -61,10 +61,9 @@ std::string ImDriveOptions::validate() const {
 // ---- time series --------------------------------------------------------------------------------
 
 const std::vector<std::string>& im_time_series_columns() {
-  static const std::vector<std::string> names = {
-      "t",        "speed_rpm", "speed_rpm_est", "speed_rpm_ref", "T_L",            "T_e",
-      "i_ds",     "i_qs",      "i_ds_est",      "i_qs_est",      "rotor_flux",     "rotor_flux_est",
-      "current_error"};
+  static const std::vector<std::string> names =
+      {"t",        "speed_rpm", "speed_rpm_est", "speed_rpm_ref",  "T_L",          "T_e", "i_ds", "i_qs",
+       "i_ds_est", "i_qs_est",  "rotor_flux",    "rotor_flux_est", "current_error"};
   return names;
 }
 
@@ -105,8 +104,7 @@ ImSimulationResult simulate_im_drive(const ImDriveOptions& options, const ImScen
   x_est0.tail<2>() *= scenario.initial_flux_estimate_scale;
   // the voltage over the first period: the steady voltage at its mid-point angle
   const Eigen::Vector2d v_first = rotate(v0, 0.5 * omega_e0 * T_s);
-  controller.initialise(x_est0, omega_r0, T_e0, v0, Eigen::Vector2d(i_d0, i_q0), lambda0, omega_e0,
-                        v_first);
+  controller.initialise(x_est0, omega_r0, T_e0, v0, Eigen::Vector2d(i_d0, i_q0), lambda0, omega_e0, v_first);
 
   SampledDriveOptions drive_options;
   drive_options.sampling_period = T_s;
@@ -163,8 +161,7 @@ ImSimulationResult simulate_im_drive(const ImDriveOptions& options, const ImScen
     result.message = "completed";
   }
   result.simulated_seconds = drive.time();
-  result.wall_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;
 }
 

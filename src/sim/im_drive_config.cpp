@@ -1,8 +1,8 @@
 // Configuration keys sim.im.* of the IM drive and the reader of ImDriveOptions (with the im.* keys
 // of the im module for the motor, the observer gains, the speed adaptation and the rotor flux).
+#include "im_drive_fields.hpp"
 #include "obstab/im/config.hpp"
 #include "obstab/sim/im_drive.hpp"
-#include "im_drive_fields.hpp"
 
 namespace obstab::sim {
 

@@ -55,11 +55,13 @@ inline const io::fields::FieldList<ImDriveOptions>& im_drive_fields() {
               &D::control),
       lift<D>(number("sim.im.current_max", &C::current_max, "A", "> 0",
                      "IM drive: current reference magnitude limit (peak)")
-                  .derived({"paper drive's 40 A for I_N = 14.1 A: current_max = 40 A x (I_N / 14.1 A) (2.0 x peak I_N)",
+                  .derived({"paper drive's 40 A for I_N = 14.1 A: current_max = 40 A x (I_N / 14.1 A) (2.0 x "
+                            "peak I_N)",
                             {"im.I_N"},
                             derived_im_current_max}),
               &D::control),
-      lift<D>(number("sim.im.U_dc", &C::U_dc, "V", "> 0", "IM drive: DC-link voltage; |v_s| <= U_dc / sqrt(3)")
+      lift<D>(number("sim.im.U_dc", &C::U_dc, "V", "> 0",
+                     "IM drive: DC-link voltage; |v_s| <= U_dc / sqrt(3)")
                   .derived({"paper drive's 311 V for U_N = 220 V: U_dc = 311 V x (U_N / 220 V) (1.414 U_N)",
                             {"im.U_N"},
                             derived_im_U_dc}),
@@ -69,7 +71,8 @@ inline const io::fields::FieldList<ImDriveOptions>& im_drive_fields() {
               &D::control),
       number("sim.im.divergence_speed_error", &D::divergence_speed_error, "rad/s", "> 0",
              "IM drive: stop when |omega_r_est - omega_r| exceeds this (electrical)")
-          .derived({"0.265 x 2 pi f_N as for Table I: 100 rad/s x (f_N / 60 Hz)", {"im.f_N"},
+          .derived({"0.265 x 2 pi f_N as for Table I: 100 rad/s x (f_N / 60 Hz)",
+                    {"im.f_N"},
                     derived_im_divergence_speed_error}),
   };
   return list;

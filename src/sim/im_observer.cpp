@@ -10,8 +10,7 @@ using namespace im_detail;
 
 // ---- observer (5)-(8) ---------------------------------------------------------------------------
 
-ImAdaptiveObserver::ImAdaptiveObserver(const im::MotorParameters& model,
-                                       const im::ObserverOptions& observer,
+ImAdaptiveObserver::ImAdaptiveObserver(const im::MotorParameters& model, const im::ObserverOptions& observer,
                                        const im::SpeedLoopOptions& speed, double T_s)
     : model_(model), coefficients_(), options_(observer), speed_(speed), T_s_(T_s) {
   throw_if_invalid(model.validate());
@@ -31,12 +30,12 @@ void ImAdaptiveObserver::reset(const Eigen::Vector4d& x_est, double omega_r_est)
 }
 
 void ImAdaptiveObserver::correct(const Eigen::Vector2d& i_s) {
-  e_i_ = x_est_.head<2>() - i_s;                                 // e_i = i_est - i (paper 002 sign)
-  const Eigen::Vector2d J_lambda(-x_est_(3), x_est_(2));          // J lambda_est
-  const double eps = J_lambda.dot(e_i_);                          // (J lambda_est)^T e_i
-  omega_r_est_ = speed_.K_P * eps + integral_;                    // (8), proportional + integral
-  integral_ += speed_.K_I * eps * T_s_;                           // (8), forward-Euler integral
-  gains_ = im::observer_gains(model_, omega_r_est_, options_);    // (12)/(22)/(17) at omega_r_est
+  e_i_ = x_est_.head<2>() - i_s;                                // e_i = i_est - i (paper 002 sign)
+  const Eigen::Vector2d J_lambda(-x_est_(3), x_est_(2));        // J lambda_est
+  const double eps = J_lambda.dot(e_i_);                        // (J lambda_est)^T e_i
+  omega_r_est_ = speed_.K_P * eps + integral_;                  // (8), proportional + integral
+  integral_ += speed_.K_I * eps * T_s_;                         // (8), forward-Euler integral
+  gains_ = im::observer_gains(model_, omega_r_est_, options_);  // (12)/(22)/(17) at omega_r_est
 }
 
 void ImAdaptiveObserver::predict(const Eigen::Vector2d& v_s) {

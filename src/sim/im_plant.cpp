@@ -14,12 +14,12 @@ using namespace im_detail;
 
 ImCoefficients im_coefficients(const im::MotorParameters& m) {
   ImCoefficients a{};
-  a.a_r11 = m.a_r11();                    // (3) A11
-  a.a_r12 = m.a_r12();                    // (3) A12, real part
-  a.a_i12_per_speed = m.a_i12(1.0);       // (3) A12, imaginary part per unit speed
-  a.a_r21 = m.a_r21();                    // (3) A21
-  a.a_r22 = m.a_r22();                    // (3) A22, real part (imaginary part: omega_r)
-  a.b_1 = m.b_1();                        // (3) B1
+  a.a_r11 = m.a_r11();               // (3) A11
+  a.a_r12 = m.a_r12();               // (3) A12, real part
+  a.a_i12_per_speed = m.a_i12(1.0);  // (3) A12, imaginary part per unit speed
+  a.a_r21 = m.a_r21();               // (3) A21
+  a.a_r22 = m.a_r22();               // (3) A22, real part (imaginary part: omega_r)
+  a.b_1 = m.b_1();                   // (3) B1
   a.c = m.c();
   a.sigma = m.sigma();
   a.tau_r = m.tau_r();

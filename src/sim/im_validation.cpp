@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include <Eigen/Eigenvalues>
 #include <fmt/format.h>
+#include <Eigen/Eigenvalues>
 
 #include "im_common.hpp"
 #include "obstab/core/stability.hpp"
@@ -51,7 +51,7 @@ Eigen::Matrix<double, 5, 1> im_held_error_derivative(const ImHeldObserver& held,
                                                      const Eigen::Matrix<double, 5, 1>& e) {
   const Eigen::Vector4d x_est = held.x0 + e.head<4>();
   const Eigen::Vector2d e_i = e.head<2>();
-  const double eps = -x_est(3) * e_i(0) + x_est(2) * e_i(1);  // (J lambda_est)^T e_i
+  const double eps = -x_est(3) * e_i(0) + x_est(2) * e_i(1);                    // (J lambda_est)^T e_i
   const double omega_r_est = held.omega_r + held.model.speed.K_P * eps + e(4);  // (8)
   const im::ObserverGains<double> g = im::observer_gains(held.model.motor, omega_r_est, held.model.observer);
   // (5) in the frame rotating at omega_e: d/dt x = f(x) - omega_e J x; the motor state is constant
@@ -127,18 +127,21 @@ ImHeldTrajectory simulate_im_held(const ImHeldObserver& held, const Eigen::Matri
 std::string ImValidationOptions::validate() const {
   if (!std::isfinite(speed_rpm))
     return rule_message("sim::ImValidationOptions::speed_rpm", speed_rpm, "must be finite (r/min)");
-  if (!std::isfinite(slip)) return rule_message("sim::ImValidationOptions::slip", slip, "must be finite (rad/s)");
+  if (!std::isfinite(slip))
+    return rule_message("sim::ImValidationOptions::slip", slip, "must be finite (rad/s)");
   if (!std::isfinite(rotor_flux) || rotor_flux < 0.0)
     return rule_message("sim::ImValidationOptions::rotor_flux", rotor_flux, "must be >= 0 (Vs; 0 = rated)");
   if (!finite_positive(size)) return rule_message("sim::ImValidationOptions::size", size, "must be > 0");
-  if (!finite_positive(t_end)) return rule_message("sim::ImValidationOptions::t_end", t_end, "must be > 0 (s)");
+  if (!finite_positive(t_end))
+    return rule_message("sim::ImValidationOptions::t_end", t_end, "must be > 0 (s)");
   if (!finite_positive(dt) || dt > t_end)
     return rule_message("sim::ImValidationOptions::dt", dt, "must be > 0 and <= t_end (s)");
   // Work bound: each of the 10 trajectories takes ceil(t_end / dt) RK4 steps.
   if (t_end / dt > static_cast<double>(kMaxSteps))
     return rule_message("sim::ImValidationOptions::t_end", t_end,
                         fmt::format("must be <= {} (s; at most {} RK4 steps of {} s per trajectory)",
-                                    format_value(static_cast<double>(kMaxSteps) * dt), kMaxSteps, format_value(dt)));
+                                    format_value(static_cast<double>(kMaxSteps) * dt), kMaxSteps,
+                                    format_value(dt)));
   return "";
 }
 
@@ -172,7 +175,8 @@ ImValidationResult validate_im_small_signal(const im::MotorParameters& motor,
   const Eigen::Matrix<std::complex<double>, 5, 5> V_inv = V.inverse();
   const auto exp_At = [&](double t, const Eigen::Matrix<double, 5, 1>& e0) {
     const Eigen::Matrix<std::complex<double>, 5, 1> z =
-        V * (es.eigenvalues().array() * t).exp().matrix().asDiagonal() * (V_inv * e0.cast<std::complex<double>>());
+        V * (es.eigenvalues().array() * t).exp().matrix().asDiagonal() *
+        (V_inv * e0.cast<std::complex<double>>());
     return Eigen::Matrix<double, 5, 1>(z.real());
   };
   const double scale[5] = {0.5, 0.5, 0.02, 0.02, 5.0};
@@ -247,7 +251,7 @@ ImMapChoice im_unstable_regen_point(const ImDriveOptions& options) {
   grid.speed_points = 16;  // 25 r/min steps
   grid.slip_min = slip_of_load(kLoadMin);
   grid.slip_max = slip_of_load(kLoadMax);
-  grid.slip_points = 7;    // 25 % load steps
+  grid.slip_points = 7;  // 25 % load steps
   im::ObserverOptions conventional = options.observer;
   conventional.method = im::ObserverMethod::conventional;
   const core::StabilityMap map = im::stability_map(motor, conventional, options.speed, flux, grid);
@@ -261,16 +265,18 @@ ImMapChoice im_unstable_regen_point(const ImDriveOptions& options) {
     for (std::size_t j = 0; j < map.p2.size(); ++j) {
       const double alpha = map.max_real_part(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
       if (map.at(i, j) != core::Verdict::stable &&
-          (!found || alpha > map.max_real_part(static_cast<Eigen::Index>(best_i), static_cast<Eigen::Index>(best_j)))) {
+          (!found ||
+           alpha > map.max_real_part(static_cast<Eigen::Index>(best_i), static_cast<Eigen::Index>(best_j)))) {
         best_i = i;
         best_j = j;
         found = true;
       }
     }
   if (!found)
-    throw InputError(rule_message("im.observer.k", conventional.k,
-                          "scenario unstable-regen: the conventional gains have no unstable point in the "
-                          "regenerating region 25-400 r/min x 25-175 % load of this drive"));
+    throw InputError(
+        rule_message("im.observer.k", conventional.k,
+                     "scenario unstable-regen: the conventional gains have no unstable point in the "
+                     "regenerating region 25-400 r/min x 25-175 % load of this drive"));
   const int j = static_cast<int>(best_j);
   c.speed_rpm = map.p1[best_i];
   c.load_pu = kLoadMin + (kLoadMax - kLoadMin) * j / (grid.slip_points - 1);

@@ -31,7 +31,8 @@ PmsmSimulation read_pmsm_simulation(const io::Config& c, PmsmScenario scenario, 
 
 PmsmSimulation read_pmsm_simulation(const io::Config& c, const Scenario& scenario, bool adaptation) {
   // pmsm.* keys: the pmsm module's readers (written once, src/pmsm/config.cpp).
-  PmsmSimulation sim = pmsm_simulation(scenario, pmsm::read_motor(c), pmsm::read_observer_tuning(c), adaptation);
+  PmsmSimulation sim =
+      pmsm_simulation(scenario, pmsm::read_motor(c), pmsm::read_observer_tuning(c), adaptation);
   io::fields::read_fields(c, detail::pmsm_drive_fields(), sim);
   const double f_s = c.get_double("sim.pmsm.f_s");
   const PmsmControlOptions& o = sim.controller.control;
@@ -41,10 +42,11 @@ PmsmSimulation read_pmsm_simulation(const io::Config& c, const Scenario& scenari
   const double f_c_drive = f_s / static_cast<double>(o.carrier_samples);
   const double f_c_key = c.get_double("pmsm.observer.f_c");
   if (c.origin("pmsm.observer.f_c") != "default" && std::abs(f_c_key - f_c_drive) > 0.01 * f_c_drive)
-    throw InputError(fmt::format(
-        "pmsm.observer.f_c = {}: the drive's carrier is f_c = sim.pmsm.f_s / sim.pmsm.carrier_samples = {:.6g} "
-        "(Hz); set those keys to change it",
-        f_c_key, f_c_drive));
+    throw InputError(
+        fmt::format("pmsm.observer.f_c = {}: the drive's carrier is f_c = sim.pmsm.f_s / "
+                    "sim.pmsm.carrier_samples = {:.6g} "
+                    "(Hz); set those keys to change it",
+                    f_c_key, f_c_drive));
   throw_if_invalid(sim.validate());
   return sim;
 }

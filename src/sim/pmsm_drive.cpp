@@ -36,7 +36,8 @@ inline void small_angle_cos_sin(double a, double& c, double& s) {
 }
 
 std::string positive(const char* name, double v, const char* unit) {
-  if (!(v > 0) || !std::isfinite(v)) return fmt::format("{} = {}: must be > 0 and finite ({})", name, v, unit);
+  if (!(v > 0) || !std::isfinite(v))
+    return fmt::format("{} = {}: must be > 0 and finite ({})", name, v, unit);
   return "";
 }
 }  // namespace
@@ -49,9 +50,9 @@ double wrap_angle(double a) {
 // ---- plant -------------------------------------------------------------------------------------
 
 std::string PmsmPlantParameters::validate() const {
-  for (const auto& m : {motor.validate(), R_s_added.validate("sim.pmsm.R_s_added"),
-                        load_torque.validate("sim.pmsm.load_torque"),
-                        imposed_speed.validate("sim.pmsm.imposed_speed")})
+  for (const auto& m :
+       {motor.validate(), R_s_added.validate("sim.pmsm.R_s_added"),
+        load_torque.validate("sim.pmsm.load_torque"), imposed_speed.validate("sim.pmsm.imposed_speed")})
     if (!m.empty()) return m;
   // The resistance must stay positive along the profile.
   double lowest = R_s_added.initial;
@@ -75,7 +76,7 @@ void PmsmPlant::begin_interval(double t_k) {
 PmsmPlant::State PmsmPlant::derivative(double, const State& x, const Input& u_s_stator) const {
   const pmsm::MotorParameters& m = p_.motor;
   const double c = std::cos(x(3)), s = std::sin(x(3));
-  const Eigen::Vector2d u = rotate_back(c, s, u_s_stator);  // rotor coordinates
+  const Eigen::Vector2d u = rotate_back(c, s, u_s_stator);           // rotor coordinates
   const double i_d = (x(0) - m.psi_pm) / m.L_d, i_q = x(1) / m.L_q;  // (2)
   const double R = R_s_held_;
   const double omega = p_.speed_imposed ? omega_imposed_held_ : x(2);
@@ -119,13 +120,13 @@ double PmsmPlant::omega_m(double t, const State& x) const {
 // ---- controller --------------------------------------------------------------------------------
 
 std::string PmsmControlOptions::validate() const {
-  return io::fields::check_fields(detail::pmsm_control_fields(), *this, detail::kPmsmFieldStyle);  // src/sim/pmsm_fields.hpp
+  return io::fields::check_fields(detail::pmsm_control_fields(), *this,
+                                  detail::kPmsmFieldStyle);  // src/sim/pmsm_fields.hpp
 }
 
 std::string PmsmControllerParameters::validate() const {
   for (const auto& m : {motor.validate(), tuning.validate(), control.validate(),
-                        speed_ref.validate("sim.pmsm.speed_ref"),
-                        torque_ref.validate("sim.pmsm.torque_ref"),
+                        speed_ref.validate("sim.pmsm.speed_ref"), torque_ref.validate("sim.pmsm.torque_ref"),
                         positive("sim.pmsm.sampling_period", sampling_period, "s")})
     if (!m.empty()) return m;
   if (control.injection && !motor.salient())
@@ -304,16 +305,15 @@ Eigen::Vector2d PmsmController::update(double t_k, const PmsmPlant::Measurement&
   const Eigen::Vector2d e_i = i_ref - i_f;
   const Eigen::Vector2d feed_forward(-omega_ctrl * m.L_q * i_f(1),
                                      omega_ctrl * (m.L_d * i_f(0) + psi_pm_est_));
-  const Eigen::Vector2d u_unlimited =
-      k_p_current_.cwiseProduct(e_i) + x_current_ + feed_forward;
+  const Eigen::Vector2d u_unlimited = k_p_current_.cwiseProduct(e_i) + x_current_ + feed_forward;
   // (11), (17): carrier on the estimated d axis
   const double u_c = f * c_.u_c_prime * carrier_cos_[n];
   Eigen::Vector2d u_ref = u_unlimited + Eigen::Vector2d(u_c, 0.0);
   const double magnitude = u_ref.norm();
   if (magnitude > u_max_) u_ref *= u_max_ / magnitude;  // inverter: |u_s| <= U_dc / sqrt(3)
   const Eigen::Vector2d u_fundamental = u_ref - Eigen::Vector2d(u_c, 0.0);
-  x_current_ += T_s_ * k_i_current_.cwiseProduct(
-                           e_i + (u_fundamental - u_unlimited).cwiseQuotient(k_p_current_));
+  x_current_ +=
+      T_s_ * k_i_current_.cwiseProduct(e_i + (u_fundamental - u_unlimited).cwiseQuotient(k_p_current_));
 
   // Reference to stationary coordinates at the angle expected in the middle of the interval in
   // which it is applied (delay compensation).
@@ -361,16 +361,19 @@ Eigen::Vector2d PmsmController::update(double t_k, const PmsmPlant::Measurement&
 
 std::string to_string(PmsmScenario scenario) {
   switch (scenario) {
-    case PmsmScenario::flux_adaptation: return "flux-adaptation";
-    case PmsmScenario::resistance_adaptation: return "resistance-adaptation";
-    case PmsmScenario::resistance_error: return "resistance-error";
+    case PmsmScenario::flux_adaptation:
+      return "flux-adaptation";
+    case PmsmScenario::resistance_adaptation:
+      return "resistance-adaptation";
+    case PmsmScenario::resistance_error:
+      return "resistance-error";
   }
   return "";
 }
 
 PmsmScenario parse_pmsm_scenario(const std::string& text) {
-  for (auto s : {PmsmScenario::flux_adaptation, PmsmScenario::resistance_adaptation,
-                 PmsmScenario::resistance_error})
+  for (auto s :
+       {PmsmScenario::flux_adaptation, PmsmScenario::resistance_adaptation, PmsmScenario::resistance_error})
     if (text == to_string(s)) return s;
   throw InputError("scenario = " + text +
                    ": must be flux-adaptation, resistance-adaptation or resistance-error");
@@ -405,7 +408,7 @@ PmsmSimulation pmsm_simulation(const Scenario& scenario, const pmsm::MotorParame
   sim.controller.control.resistance_adaptation = adaptation;
   sim.controller.control.flux_adaptation = adaptation;
   sim.sampling.sampling_period = 200e-6;  // f_s = 5 kHz
-  sim.sampling.substeps = 1;  // one RK4 step per period suffices (test_pmsm_drive.cpp)
+  sim.sampling.substeps = 1;              // one RK4 step per period suffices (test_pmsm_drive.cpp)
   sim.sampling.computational_delay = true;
   sim.controller.sampling_period = sim.sampling.sampling_period;
   sim.controller.computational_delay = sim.sampling.computational_delay;
@@ -427,10 +430,10 @@ PmsmSimulation pmsm_scenario(PmsmScenario scenario, const pmsm::MotorParameters&
 }
 
 const std::vector<std::string>& pmsm_time_series_columns() {
-  static const std::vector<std::string> columns{
-      "t",     "omega_m", "omega_m_est", "omega_m_ref", "theta_m_err", "T_L",       "T_e",
-      "T_e_est", "psi_pm", "psi_pm_est", "R_s",        "R_s_est",     "eps",       "omega_eps",
-      "i_d",   "i_q"};
+  static const std::vector<std::string> columns{"t",           "omega_m",    "omega_m_est", "omega_m_ref",
+                                                "theta_m_err", "T_L",        "T_e",         "T_e_est",
+                                                "psi_pm",      "psi_pm_est", "R_s",         "R_s_est",
+                                                "eps",         "omega_eps",  "i_d",         "i_q"};
   return columns;
 }
 
@@ -438,13 +441,13 @@ TimeSeries simulate_pmsm(const PmsmSimulation& simulation) {
   throw_if_invalid(simulation.validate());
   PmsmPlant plant(simulation.plant);
   PmsmController controller(simulation.controller);
-  SampledDrive<PmsmPlant, PmsmController> drive(plant, controller,
-                                                plant.initial_state(simulation.theta_m0),
+  SampledDrive<PmsmPlant, PmsmController> drive(plant, controller, plant.initial_state(simulation.theta_m0),
                                                 Eigen::Vector2d::Zero(), simulation.sampling);
   TimeSeries ts(pmsm_time_series_columns());
   // Capacity hint only (the CLI bounds the recorded samples); saturated so that a long t_end
   // cannot overflow the conversion.
-  const double samples = simulation.t_end / simulation.sampling.sampling_period / simulation.sampling.record_every;
+  const double samples =
+      simulation.t_end / simulation.sampling.sampling_period / simulation.sampling.record_every;
   ts.reserve(static_cast<std::size_t>(std::min(samples, 2e6)) + 2);
   const double psi_pm = simulation.plant.motor.psi_pm;
   drive.run_until(simulation.t_end, [&](double t, const PmsmPlant::State& x, const Eigen::Vector2d&) {

@@ -32,18 +32,21 @@ inline const io::fields::FieldList<PmsmControlOptions>& pmsm_control_fields() {
                     {"pmsm.U_N"},
                     derived_pmsm_U_dc}),
       number("sim.pmsm.torque_limit", &O::torque_limit, "N m", "> 0", "PMSM drive: torque-reference limit")
-          .derived({"paper drive's 22 N m for T_N = 14 N m: torque_limit = 22 N m x (T_N / 14 N m) (1.571 T_N)",
-                    {"pmsm.T_N"},
-                    derived_pmsm_torque_limit}),
+          .derived(
+              {"paper drive's 22 N m for T_N = 14 N m: torque_limit = 22 N m x (T_N / 14 N m) (1.571 T_N)",
+               {"pmsm.T_N"},
+               derived_pmsm_torque_limit}),
       number("sim.pmsm.speed_bandwidth_pu", &O::speed_bandwidth_pu, "p.u.", "> 0",
              "PMSM drive: speed PI with active damping, bandwidth (p.u. of omega_B)"),
       number("sim.pmsm.current_bandwidth_pu", &O::current_bandwidth_pu, "p.u.", "> 0",
              "PMSM drive: current PI bandwidth (p.u. of omega_B)"),
-      flag("sim.pmsm.injection", &O::injection, "PMSM drive: HF injection (11) and PI (15) below omega_Delta"),
+      flag("sim.pmsm.injection", &O::injection,
+           "PMSM drive: HF injection (11) and PI (15) below omega_Delta"),
       integer("sim.pmsm.carrier_samples", &O::carrier_samples, "", ">= 4 and <= 1000",
               "PMSM drive: samples per carrier period, f_c = f_s / carrier_samples")
           .with_message_unit("samples per carrier period"),
-      number("sim.pmsm.bpf_quality", &O::bpf_quality, "", "> 0", "PMSM drive: quality factor of the band-pass filter")
+      number("sim.pmsm.bpf_quality", &O::bpf_quality, "", "> 0",
+             "PMSM drive: quality factor of the band-pass filter")
           .with_message_unit("1"),
   };
   return list;
@@ -57,7 +60,8 @@ inline const io::fields::FieldList<PmsmSimulation>& pmsm_drive_fields() {
     FieldList<S> l = {
         // f_s = 1 / T_s, the same period for the drive's sampling and the controller.
         accessor<S>(
-            "sim.pmsm.f_s", io::ValueType::Double, "Hz", "> 0", "PMSM drive: sampling frequency f_s (Section V: 5 kHz)",
+            "sim.pmsm.f_s", io::ValueType::real, "Hz", "> 0",
+            "PMSM drive: sampling frequency f_s (Section V: 5 kHz)",
             [](const S& s) -> V { return 1.0 / s.sampling.sampling_period; },
             [](S& s, const V& v) {
               s.sampling.sampling_period = 1.0 / std::get<double>(v);
@@ -65,13 +69,13 @@ inline const io::fields::FieldList<PmsmSimulation>& pmsm_drive_fields() {
             })
             .with_default(5000.0),
         accessor<S>(
-            "sim.pmsm.substeps", io::ValueType::Int, "", ">= 1 and <= 10000",
+            "sim.pmsm.substeps", io::ValueType::integer, "", ">= 1 and <= 10000",
             "PMSM drive: RK4 steps of the plant per sampling period",
             [](const S& s) -> V { return static_cast<std::int64_t>(s.sampling.substeps); },
             [](S& s, const V& v) { s.sampling.substeps = static_cast<int>(std::get<std::int64_t>(v)); })
             .with_default(std::int64_t{1}),
         accessor<S>(
-            "sim.pmsm.computational_delay", io::ValueType::Bool, "", "",
+            "sim.pmsm.computational_delay", io::ValueType::boolean, "", "",
             "PMSM drive: one-sample delay between sampling and actuation",
             [](const S& s) -> V { return s.sampling.computational_delay; },
             [](S& s, const V& v) {
@@ -84,13 +88,16 @@ inline const io::fields::FieldList<PmsmSimulation>& pmsm_drive_fields() {
       l.push_back(lift<S>(f, [](S& s) -> PmsmControlOptions& { return s.controller.control; }));
     // The drive's k_psi law: its own key, whose default (scheduled by (35), Section V) is not the
     // analysis' (pmsm.observer.psi_schedule, Fig. 5: constant).
-    l.push_back(accessor<S>(
-                    "sim.pmsm.psi_schedule", io::ValueType::Enum, "", "",
-                    "PMSM drive: k_psi of the PM-flux adaptation (18), scheduled by (35) (Section V) or constant "
-                    "(pmsm.observer.psi_schedule is the analysis' choice, Fig. 5: constant)",
-                    [](const S& s) -> V { return pmsm::to_string(s.controller.tuning.psi_schedule); },
-                    [](S& s, const V& v) { s.controller.tuning.psi_schedule = pmsm::parse_psi_schedule(std::get<std::string>(v)); })
-                    .with_default(std::string("scheduled")));
+    l.push_back(
+        accessor<S>(
+            "sim.pmsm.psi_schedule", io::ValueType::choice, "", "",
+            "PMSM drive: k_psi of the PM-flux adaptation (18), scheduled by (35) (Section V) or constant "
+            "(pmsm.observer.psi_schedule is the analysis' choice, Fig. 5: constant)",
+            [](const S& s) -> V { return pmsm::to_string(s.controller.tuning.psi_schedule); },
+            [](S& s, const V& v) {
+              s.controller.tuning.psi_schedule = pmsm::parse_psi_schedule(std::get<std::string>(v));
+            })
+            .with_default(std::string("scheduled")));
     l.back().choices = {"constant", "scheduled"};
     return l;
   }();

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <limits>
 
-#include <Eigen/Eigenvalues>
 #include <fmt/format.h>
+#include <Eigen/Eigenvalues>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "obstab/error.hpp"
@@ -22,7 +22,8 @@ std::string PmsmValidationOptions::validate() const {
                         "must be within +-" + format_value(kMaxSpeedPu) +
                             " (p.u.; beyond it the models lose their precision or overflow)");
   if (!(current_pu >= 0) || !std::isfinite(current_pu))
-    return rule_message("sim::PmsmValidationOptions::current_pu", current_pu, "must be finite and >= 0 (p.u.)");
+    return rule_message("sim::PmsmValidationOptions::current_pu", current_pu,
+                        "must be finite and >= 0 (p.u.)");
   if (current_pu > kMaxCurrentPu)
     return rule_message("sim::PmsmValidationOptions::current_pu", current_pu,
                         "must be <= " + format_value(kMaxCurrentPu) +
@@ -34,7 +35,8 @@ std::string PmsmValidationOptions::validate() const {
   if (!(size >= 1e-6 && size <= 0.1))
     return rule_message("sim::PmsmValidationOptions::size", size, "must be in [1e-06, 0.1] (p.u.)");
   if (!(t_end >= 0) || !std::isfinite(t_end))
-    return rule_message("sim::PmsmValidationOptions::t_end", t_end, "must be finite and >= 0, 0 = automatic (s)");
+    return rule_message("sim::PmsmValidationOptions::t_end", t_end,
+                        "must be finite and >= 0, 0 = automatic (s)");
   if (points < 2 || points > 100000)
     return rule_message("sim::PmsmValidationOptions::points", points, "must be in 2..100000");
   if (!(rel_tol >= 1e-14 && rel_tol <= 1e-4))
@@ -84,11 +86,19 @@ PmsmValidationResult validate_pmsm_small_signal(const pmsm::MotorParameters& mot
     switch (i) {
       case pmsm::psi_d_err:
       case pmsm::psi_q_err:
-      case pmsm::psi_pm_err: r.state_scales.push_back(motor.psi_pm); break;
-      case pmsm::theta_m_err: r.state_scales.push_back(1.0); break;
+      case pmsm::psi_pm_err:
+        r.state_scales.push_back(motor.psi_pm);
+        break;
+      case pmsm::theta_m_err:
+        r.state_scales.push_back(1.0);
+        break;
       case pmsm::omega_m_err:
-      case pmsm::omega_eps: r.state_scales.push_back(base.omega_B); break;
-      default: r.state_scales.push_back(motor.R_s); break;  // R_s_err
+      case pmsm::omega_eps:
+        r.state_scales.push_back(base.omega_B);
+        break;
+      default:
+        r.state_scales.push_back(motor.R_s);
+        break;  // R_s_err
     }
   }
   const Eigen::VectorXcd eig = Eigen::EigenSolver<Eigen::MatrixXd>(r.A, false).eigenvalues();
@@ -129,7 +139,8 @@ PmsmValidationResult validate_pmsm_small_signal(const pmsm::MotorParameters& mot
     x7(index[state]) = size * r.state_scales[state];
     // Absolute tolerance per component: a fraction of the perturbation, far below the O(size^2)
     // effect measured (1e-3 rel_tol of the smallest scaled size).
-    ao.abs_tol = options.rel_tol * 1e-3 * size * *std::min_element(r.state_scales.begin(), r.state_scales.end());
+    ao.abs_tol =
+        options.rel_tol * 1e-3 * size * *std::min_element(r.state_scales.begin(), r.state_scales.end());
     ao.initial_step = 0;
     Eigen::VectorXd xl(n);
     for (int i = 0; i < n; ++i) xl(i) = x7(index[i]);
@@ -141,9 +152,10 @@ PmsmValidationResult validate_pmsm_small_signal(const pmsm::MotorParameters& mot
       steps_left -= step.accepted + step.rejected;
       if (!step.success) {
         nl.ok = false;
-        nl.message = steps_left <= 0 ? fmt::format("the integration took more than {} steps in all (the dynamics "
-                                                   "are too stiff for this horizon; a shorter t_end runs faster)",
-                                                   PmsmValidationOptions::kMaxSteps)
+        nl.message = steps_left <= 0 ? fmt::format(
+                                           "the integration took more than {} steps in all (the dynamics "
+                                           "are too stiff for this horizon; a shorter t_end runs faster)",
+                                           PmsmValidationOptions::kMaxSteps)
                                      : step.message;
         return;
       }
@@ -200,7 +212,8 @@ PmsmValidationResult validate_pmsm_small_signal(const pmsm::MotorParameters& mot
     // Errors at the integration-accuracy floor (relative 1e-8, e.g. a mode that has decayed to
     // roundoff) carry no order information: such a state counts as exact.
     const bool at_floor = errors[0] < 1e-8 * options.size;
-    const double order = at_floor ? std::numeric_limits<double>::quiet_NaN() : std::log2(errors[0] / errors[1]);
+    const double order =
+        at_floor ? std::numeric_limits<double>::quiet_NaN() : std::log2(errors[0] / errors[1]);
     r.cases[r.cases.size() - 2].error_order = order;
     r.cases.back().error_order = order;
     if (!at_floor) {

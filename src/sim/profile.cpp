@@ -43,11 +43,11 @@ std::string StepProfile::validate(const std::string& name) const {
                        step_rates.size(), steps.size());
   for (std::size_t i = 0; i < step_rates.size(); ++i)
     if (!(step_rates[i] > 0))
-      return fmt::format("{}.step_rates[{}] = {}: must be > 0 (unit/s; inf = a step)", name, i, step_rates[i]);
+      return fmt::format("{}.step_rates[{}] = {}: must be > 0 (unit/s; inf = a step)", name, i,
+                         step_rates[i]);
   for (std::size_t i = 0; i < steps.size(); ++i) {
     if (!std::isfinite(steps[i].first) || !std::isfinite(steps[i].second))
-      return fmt::format("{}.steps[{}] = ({}, {}): must be finite", name, i, steps[i].first,
-                         steps[i].second);
+      return fmt::format("{}.steps[{}] = ({}, {}): must be finite", name, i, steps[i].first, steps[i].second);
     if (i > 0 && !(steps[i].first > steps[i - 1].first))
       return fmt::format("{}.steps[{}].time = {}: must be > the previous step time {} (s)", name, i,
                          steps[i].first, steps[i - 1].first);

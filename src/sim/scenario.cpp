@@ -117,7 +117,8 @@ bool contains(const std::vector<std::string>& keys, const std::string& key) {
 
 }  // namespace
 
-Scenario parse_scenario(const std::string& text, const std::string& source, const std::string& expected_drive) {
+Scenario parse_scenario(const std::string& text, const std::string& source,
+                        const std::string& expected_drive) {
   if (text.find('\0') != std::string::npos)
     throw InputError(source + ": not a TOML file (contains NUL bytes; binary file?)");
   io::detail::require_shallow_toml(text, source);
@@ -139,7 +140,8 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   s.drive = r.string(*drive, "drive");
   if (s.drive != "pmsm" && s.drive != "im") r.fail(*drive, "drive", "must be \"pmsm\" or \"im\"");
   if (!expected_drive.empty() && s.drive != expected_drive)
-    r.fail(*drive, "drive", "must be \"" + expected_drive + "\" for `obstab simulate " + expected_drive + "`");
+    r.fail(*drive, "drive",
+           "must be \"" + expected_drive + "\" for `obstab simulate " + expected_drive + "`");
   const bool pmsm = s.drive == "pmsm";
 
   std::vector<std::string> top = {"drive", "name", "description", "t_end", "speed_pu", "load_pu", "steps"};
@@ -220,9 +222,10 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
         const std::string key(k.str());
         const std::string name = prefix + key;
         if (!contains(step_keys, key))
-          throw InputError(one_line(fmt::format("{}: unknown key '{}' in [[steps]] (drive = \"{}\" steps know: {})",
-                                                r.where(node), key, s.drive, known_list(step_keys)),
-                                    400));
+          throw InputError(
+              one_line(fmt::format("{}: unknown key '{}' in [[steps]] (drive = \"{}\" steps know: {})",
+                                   r.where(node), key, s.drive, known_list(step_keys)),
+                       400));
         if (key == "t") {
           step.t = r.number(node, name, " (s)");
           t_node = &node;
@@ -266,8 +269,8 @@ constexpr std::size_t kMaxScenarioFileBytes = 16u * 1024u * 1024u;
 }  // namespace
 
 Scenario read_scenario_file(const std::string& path, const std::string& drive) {
-  const std::string text =
-      io::read_capped_regular_file(path, kMaxScenarioFileBytes, "sim::read_scenario_file::path", "scenario file");
+  const std::string text = io::read_capped_regular_file(path, kMaxScenarioFileBytes,
+                                                        "sim::read_scenario_file::path", "scenario file");
   return parse_scenario(text, path, drive);
 }
 
@@ -298,19 +301,23 @@ const std::string& embedded_scenario_text(const std::string& drive, const std::s
 }
 
 Scenario embedded_scenario(const std::string& drive, const std::string& name) {
-  return parse_scenario(embedded_scenario_text(drive, name), "embedded " + drive + "/" + name + ".toml", drive);
+  return parse_scenario(embedded_scenario_text(drive, name), "embedded " + drive + "/" + name + ".toml",
+                        drive);
 }
 
 StepProfile scenario_profile(const Scenario& scenario, ScenarioSignal signal, double scale, double offset) {
   const auto value_of = [&](const ScenarioStep& step) -> std::optional<double> {
     switch (signal) {
-      case ScenarioSignal::speed: return step.speed_pu;
-      case ScenarioSignal::load: return step.load_pu;
-      case ScenarioSignal::R_s_factor: return step.R_s_factor;
+      case ScenarioSignal::speed:
+        return step.speed_pu;
+      case ScenarioSignal::load:
+        return step.load_pu;
+      case ScenarioSignal::R_s_factor:
+        return step.R_s_factor;
     }
     return std::nullopt;
   };
-  const double initial = signal == ScenarioSignal::speed ? scenario.speed_pu
+  const double initial = signal == ScenarioSignal::speed  ? scenario.speed_pu
                          : signal == ScenarioSignal::load ? scenario.load_pu
                                                           : scenario.R_s_factor;
   StepProfile p((initial + offset) * scale);

@@ -28,8 +28,8 @@ void TimeSeries::add_row(const double* values) {
 
 void TimeSeries::add_row(const std::vector<double>& values) {
   if (values.size() != names_.size())
-    throw InputError(fmt::format("row size = {}: must equal the number of columns ({})",
-                                 values.size(), names_.size()));
+    throw InputError(
+        fmt::format("row size = {}: must equal the number of columns ({})", values.size(), names_.size()));
   add_row(values.data());
 }
 

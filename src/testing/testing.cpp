@@ -35,7 +35,8 @@ std::string intervals_text(const std::vector<core::Interval>& intervals, const c
   return s + " " + unit;
 }
 void require_non_negative(const char* what, double v, const char* unit) {
-  if (!std::isfinite(v) || v < 0) throw InputError(fmt::format("{} = {}: must be finite and >= 0 ({})", what, v, unit));
+  if (!std::isfinite(v) || v < 0)
+    throw InputError(fmt::format("{} = {}: must be finite and >= 0 ({})", what, v, unit));
 }
 void require_valid(const Range& r, const char* what) {
   if (auto s = r.validate(); !s.empty()) throw InputError(std::string(what) + " " + s);
@@ -88,7 +89,8 @@ std::vector<double> Range::grid() const {
 
 std::string describe(const pmsm::AnalysisSetup& s) {
   return fmt::format(
-      "PMSM R_s={} L_d={} L_q={} psi_pm={}, alpha_fo={} k_psi={} ({}) alpha_i={} alpha_R={} p.u., current={} p.u., "
+      "PMSM R_s={} L_d={} L_q={} psi_pm={}, alpha_fo={} k_psi={} ({}) alpha_i={} alpha_R={} p.u., current={} "
+      "p.u., "
       "torque sign {:+d}, {}",
       num(s.motor.R_s), num(s.motor.L_d), num(s.motor.L_q), num(s.motor.psi_pm), num(s.tuning.alpha_fo_pu),
       num(s.tuning.k_psi_pu), pmsm::to_string(s.tuning.psi_schedule), num(s.tuning.alpha_i_pu),
@@ -99,12 +101,13 @@ std::string describe(const ImSetup& s) {
   std::string obs = im::to_string(s.observer.method);
   if (s.observer.method == im::ObserverMethod::conventional) obs += " k=" + num(s.observer.k);
   if (s.observer.method == im::ObserverMethod::proposed)
-    obs += " zeta=" + num(s.observer.zeta) + " wn_min=" + num(s.observer.wn_min) + " wn_factor=" + num(s.observer.wn_factor);
+    obs += " zeta=" + num(s.observer.zeta) + " wn_min=" + num(s.observer.wn_min) +
+           " wn_factor=" + num(s.observer.wn_factor);
   if (s.observer.method == im::ObserverMethod::poles)
     obs += " poles " + eig(s.observer.pole1) + ", " + eig(s.observer.pole2);
   return fmt::format("IM R_s={} R_r={} L_m={} L_s={} L_r={}, observer {}, K_P={} K_I={}, |lambda_r|={} Vs",
-                     num(s.motor.R_s), num(s.motor.R_r), num(s.motor.L_m), num(s.motor.L_s), num(s.motor.L_r), obs,
-                     num(s.speed.K_P), num(s.speed.K_I), num(s.rotor_flux));
+                     num(s.motor.R_s), num(s.motor.R_r), num(s.motor.L_m), num(s.motor.L_s), num(s.motor.L_r),
+                     obs, num(s.speed.K_P), num(s.speed.K_I), num(s.rotor_flux));
 }
 
 // ---- PMSM --------------------------------------------------------------------------------------
@@ -135,9 +138,9 @@ CheckResult pmsm_loop_stable(const pmsm::AnalysisSetup& setup, const Range& spee
   CheckResult r;
   r.ok = report.unstable.empty() && report.marginal.empty();
   if (r.ok) {
-    r.message = fmt::format("{}: holds; worst eigenvalue {} 1/s at speed {} p.u. ({} rad/s beyond the margin)",
-                            requirement, eig(worst), num(report.parameter_at_max),
-                            num(-sigma_min - worst.real()));
+    r.message =
+        fmt::format("{}: holds; worst eigenvalue {} 1/s at speed {} p.u. ({} rad/s beyond the margin)",
+                    requirement, eig(worst), num(report.parameter_at_max), num(-sigma_min - worst.real()));
     return r;
   }
   r.message = requirement + ": FAILS: ";
@@ -145,8 +148,9 @@ CheckResult pmsm_loop_stable(const pmsm::AnalysisSetup& setup, const Range& spee
     r.message += fmt::format("Re(lambda) > {} rad/s for speed in {}", num(0.0 - sigma_min),
                              intervals_text(report.unstable, "p.u."));
   if (!report.marginal.empty())
-    r.message += fmt::format("{}Re(lambda) = {} rad/s (marginal) for speed in {}", report.unstable.empty() ? "" : "; ",
-                             num(0.0 - sigma_min), intervals_text(report.marginal, "p.u."));
+    r.message +=
+        fmt::format("{}Re(lambda) = {} rad/s (marginal) for speed in {}", report.unstable.empty() ? "" : "; ",
+                    num(0.0 - sigma_min), intervals_text(report.marginal, "p.u."));
   r.message += fmt::format("; worst eigenvalue {} 1/s at speed {} p.u.; {}", eig(worst),
                            num(report.parameter_at_max), describe(setup));
   return r;
@@ -187,8 +191,8 @@ CheckResult pmsm_damping_at_least(const pmsm::AnalysisSetup& setup, const Range&
   if (r.ok) {
     r.message = requirement + ": holds; " + least;
   } else {
-    r.message = fmt::format("{}: FAILS: damping < {} at grid speeds in {}; {}; {}", requirement, num(zeta_min),
-                            intervals_text(bad, "p.u."), least, describe(setup));
+    r.message = fmt::format("{}: FAILS: damping < {} at grid speeds in {}; {}; {}", requirement,
+                            num(zeta_min), intervals_text(bad, "p.u."), least, describe(setup));
   }
   return r;
 }
@@ -214,18 +218,21 @@ CheckResult im_phase_margin_at_least(const ImSetup& setup, const Range& speeds_r
   require_valid(speeds_rpm, "speed");
   if (!std::isfinite(pm_min_deg) || pm_min_deg < -180 || pm_min_deg > 180)
     throw InputError(fmt::format("phase margin = {}: must be in [-180, 180] (deg)", pm_min_deg));
-  if (!std::isfinite(omega_slip)) throw InputError(fmt::format("slip = {}: must be finite (rad/s)", omega_slip));
+  if (!std::isfinite(omega_slip))
+    throw InputError(fmt::format("slip = {}: must be finite (rad/s)", omega_slip));
   if (!(band.w_min > 0) || !(band.w_max > band.w_min) || !std::isfinite(band.w_max) || band.points < 2)
-    throw InputError(fmt::format("frequency band {}..{} rad/s ({} points): must have 0 < w_min < w_max, points >= 2",
-                                 band.w_min, band.w_max, band.points));
+    throw InputError(
+        fmt::format("frequency band {}..{} rad/s ({} points): must have 0 < w_min < w_max, points >= 2",
+                    band.w_min, band.w_max, band.points));
   const auto grid = speeds_rpm.grid();
   std::vector<bool> low(grid.size(), false);
-  double worst_pm = std::numeric_limits<double>::infinity(), worst_speed = grid.front(), worst_w = std::nan("");
+  double worst_pm = std::numeric_limits<double>::infinity(), worst_speed = grid.front(),
+         worst_w = std::nan("");
   for (std::size_t i = 0; i < grid.size(); ++i) {
     const auto p = im_point(setup, grid[i], omega_slip);
     const auto L = im::speed_loop(setup.motor, p.t, p.omega_e, setup.rotor_flux, setup.speed);
-    const auto m = core::margins([&](double w) { return L(std::complex<double>(0, w)); }, band.w_min, band.w_max,
-                                 band.points);
+    const auto m = core::margins([&](double w) { return L(std::complex<double>(0, w)); }, band.w_min,
+                                 band.w_max, band.points);
     for (std::size_t k = 0; k < m.phase_margins_deg.size(); ++k) {
       const double pm = m.phase_margins_deg[k];
       if (pm < pm_min_deg) low[i] = true;
@@ -241,8 +248,8 @@ CheckResult im_phase_margin_at_least(const ImSetup& setup, const Range& speeds_r
                   range_text(speeds_rpm, "r/min"), num(omega_slip));
   const std::string smallest =
       std::isfinite(worst_pm)
-          ? fmt::format("smallest phase margin {} deg at speed {} r/min (gain crossover {} rad/s)", num(worst_pm),
-                        num(worst_speed), num(worst_w))
+          ? fmt::format("smallest phase margin {} deg at speed {} r/min (gain crossover {} rad/s)",
+                        num(worst_pm), num(worst_speed), num(worst_w))
           : fmt::format("no gain crossover in {}..{} rad/s (infinite phase margin)", num(band.w_min),
                         num(band.w_max));
   const auto bad = runs(grid, low);
@@ -265,7 +272,8 @@ CheckResult im_critical_frequency_zero(const ImSetup& setup, const Range& speeds
   std::vector<bool> nonzero(grid.size(), false);
   double worst = -1, worst_speed = grid.front();
   for (std::size_t i = 0; i < grid.size(); ++i) {
-    const double wc = im::critical_frequency(setup.motor, setup.motor.rpm_to_electrical(grid[i]), setup.observer);
+    const double wc =
+        im::critical_frequency(setup.motor, setup.motor.rpm_to_electrical(grid[i]), setup.observer);
     if (!std::isfinite(wc) || std::abs(wc) > tolerance) nonzero[i] = true;
     if (!(std::abs(wc) <= worst)) {
       worst = std::isfinite(wc) ? std::abs(wc) : std::numeric_limits<double>::infinity();
@@ -277,12 +285,13 @@ CheckResult im_critical_frequency_zero(const ImSetup& setup, const Range& speeds
   const auto bad = runs(grid, nonzero);
   CheckResult r;
   r.ok = bad.empty();
-  const std::string largest = fmt::format("largest |w_c| {} rad/s at speed {} r/min", num(worst), num(worst_speed));
+  const std::string largest =
+      fmt::format("largest |w_c| {} rad/s at speed {} r/min", num(worst), num(worst_speed));
   if (r.ok) {
     r.message = requirement + ": holds; " + largest;
   } else {
-    r.message = fmt::format("{}: FAILS: |w_c| > {} rad/s at grid speeds in {}; {}; {}", requirement, num(tolerance),
-                            intervals_text(bad, "r/min"), largest, describe(setup));
+    r.message = fmt::format("{}: FAILS: |w_c| > {} rad/s at grid speeds in {}; {}; {}", requirement,
+                            num(tolerance), intervals_text(bad, "r/min"), largest, describe(setup));
   }
   return r;
 }
@@ -291,7 +300,8 @@ CheckResult im_map_stable(const ImSetup& setup, const Range& speeds_rpm, const R
                           double marginal_tolerance) {
   require_im(setup);
   if (!(marginal_tolerance >= 0) || !std::isfinite(marginal_tolerance))
-    throw InputError(fmt::format("marginal tolerance = {}: must be >= 0 and finite (relative)", marginal_tolerance));
+    throw InputError(
+        fmt::format("marginal tolerance = {}: must be >= 0 and finite (relative)", marginal_tolerance));
   require_valid(speeds_rpm, "speed");
   require_valid(slips, "slip");
   if (static_cast<long long>(speeds_rpm.points) * slips.points > kMaxPoints)
@@ -300,7 +310,8 @@ CheckResult im_map_stable(const ImSetup& setup, const Range& speeds_rpm, const R
   const auto speeds = speeds_rpm.grid();
   const auto slip_grid = slips.grid();
   std::size_t bad_count = 0;
-  double worst = -std::numeric_limits<double>::infinity(), worst_speed = speeds.front(), worst_slip = slip_grid.front();
+  double worst = -std::numeric_limits<double>::infinity(), worst_speed = speeds.front(),
+         worst_slip = slip_grid.front();
   std::complex<double> worst_pole;
   double s_lo = 0, s_hi = 0, l_lo = 0, l_hi = 0;
   std::vector<std::string> rows;  // per slip: the speed intervals that are not stable
@@ -332,10 +343,12 @@ CheckResult im_map_stable(const ImSetup& setup, const Range& speeds_rpm, const R
       ++bad_count;
     }
     const auto bad = runs(speeds, flag);
-    if (!bad.empty()) rows.push_back(fmt::format("slip {} rad/s: speed {}", num(slip), intervals_text(bad, "r/min")));
+    if (!bad.empty())
+      rows.push_back(fmt::format("slip {} rad/s: speed {}", num(slip), intervals_text(bad, "r/min")));
   }
-  const std::string requirement = fmt::format("IM speed loop (10) stable at every point of speed {} x slip {}",
-                                              range_text(speeds_rpm, "r/min"), range_text(slips, "rad/s"));
+  const std::string requirement =
+      fmt::format("IM speed loop (10) stable at every point of speed {} x slip {}",
+                  range_text(speeds_rpm, "r/min"), range_text(slips, "rad/s"));
   const std::string worst_text = fmt::format("worst point speed {} r/min, slip {} rad/s: pole {} 1/s",
                                              num(worst_speed), num(worst_slip), eig(worst_pole));
   CheckResult r;
@@ -350,8 +363,8 @@ CheckResult im_map_stable(const ImSetup& setup, const Range& speeds_rpm, const R
   if (rows.size() > kRowsShown) detail += fmt::format("; ... ({} more slips)", rows.size() - kRowsShown);
   r.message = fmt::format(
       "{}: FAILS: {} of {} points not stable, within speed [{}, {}] r/min x slip [{}, {}] rad/s ({}); {}; {}",
-      requirement, bad_count, speeds.size() * slip_grid.size(), num(s_lo), num(s_hi), num(l_lo), num(l_hi), detail,
-      worst_text, describe(setup));
+      requirement, bad_count, speeds.size() * slip_grid.size(), num(s_lo), num(s_hi), num(l_lo), num(l_hi),
+      detail, worst_text, describe(setup));
   return r;
 }
 

@@ -9,8 +9,8 @@
 #include "obstab/core/eigen.hpp"
 #include "obstab/core/frequency_response.hpp"
 #include "obstab/error.hpp"
-#include "problem_helpers.hpp"
 #include "obstab/im/closed_loop.hpp"
+#include "problem_helpers.hpp"
 
 namespace obstab::tune {
 namespace {
@@ -60,7 +60,8 @@ im::ObserverOptions apply_im_values(const im::ObserverOptions& observer, const V
   for (const auto& [name, value] : values) {
     double* f = field(o, name);
     if (f == nullptr)
-      throw InputError(fmt::format("tune.params = {}: unknown IM parameter; valid names: {}", name, join(all_names())));
+      throw InputError(
+          fmt::format("tune.params = {}: unknown IM parameter; valid names: {}", name, join(all_names())));
     *f = value;
   }
   return o;
@@ -72,7 +73,8 @@ Values im_values(const im::ObserverOptions& observer, const std::vector<std::str
   for (const auto& name : names) {
     const double* f = field(o, name);
     if (f == nullptr)
-      throw InputError(fmt::format("tune.params = {}: unknown IM parameter; valid names: {}", name, join(all_names())));
+      throw InputError(
+          fmt::format("tune.params = {}: unknown IM parameter; valid names: {}", name, join(all_names())));
     v[name] = *f;
   }
   return v;
@@ -93,19 +95,21 @@ std::string ImTuningOptions::validate() const {
   for (const auto& [name, b] : bounds) {
     const auto tuned = params.empty() ? valid : params;
     if (std::find(tuned.begin(), tuned.end(), name) == tuned.end())
-      return fmt::format("tune.bounds.{} = [{}, {}]: not a tuned parameter; tuned: {}", name, b.first, b.second,
-                         join(tuned));
+      return fmt::format("tune.bounds.{} = [{}, {}]: not a tuned parameter; tuned: {}", name, b.first,
+                         b.second, join(tuned));
     if (!std::isfinite(b.first) || !std::isfinite(b.second) || !(b.first < b.second))
-      return fmt::format("tune.bounds.{} = [{}, {}]: must be finite with lower < upper", name, b.first, b.second);
+      return fmt::format("tune.bounds.{} = [{}, {}]: must be finite with lower < upper", name, b.first,
+                         b.second);
   }
   for (const std::string& s : {check_grid("speed_rpm", "r/min", speed_rpm_min, speed_rpm_max, speed_points),
                                check_grid("slip", "rad/s", slip_min, slip_max, slip_points)})
     if (!s.empty()) return s;
   if (!std::isfinite(slip)) return fmt::format("tune.im.slip = {}: must be finite (rad/s)", slip);
   if (!(w_min > 0) || !(w_max > w_min) || !std::isfinite(w_max))
-    return fmt::format("tune.im.frequency_range = [{}, {}]: must satisfy 0 < w_min < w_max, finite (rad/s)", w_min,
-                       w_max);
-  if (frequency_points < 2) return fmt::format("tune.im.frequency_points = {}: must be >= 2", frequency_points);
+    return fmt::format("tune.im.frequency_range = [{}, {}]: must satisfy 0 < w_min < w_max, finite (rad/s)",
+                       w_min, w_max);
+  if (frequency_points < 2)
+    return fmt::format("tune.im.frequency_points = {}: must be >= 2", frequency_points);
   if (!std::isnan(sigma_min) && !(sigma_min >= 0 && std::isfinite(sigma_min)))
     return fmt::format("tune.im.sigma_min = {}: must be finite and >= 0 (1/s), or NaN to disable", sigma_min);
   return "";
@@ -132,11 +136,12 @@ ImGrid im_grid(const im::MotorParameters& motor, const ImTuningOptions& options)
     }
   }
   if (g.margin_speeds_rpm.empty())
-    throw InputError(fmt::format("tune.im.speed_rpm = [{}, {}] x {}: every speed has omega_e = 0 at slip {} rad/s",
-                                 options.speed_rpm_min, options.speed_rpm_max, options.speed_points, options.slip));
+    throw InputError(
+        fmt::format("tune.im.speed_rpm = [{}, {}] x {}: every speed has omega_e = 0 at slip {} rad/s",
+                    options.speed_rpm_min, options.speed_rpm_max, options.speed_points, options.slip));
   if (g.map_points.empty())
-    throw InputError(fmt::format("tune.im.slip = [{}, {}] x {}: every map point has omega_e = 0", options.slip_min,
-                                 options.slip_max, options.slip_points));
+    throw InputError(fmt::format("tune.im.slip = [{}, {}] x {}: every map point has omega_e = 0",
+                                 options.slip_min, options.slip_max, options.slip_points));
   return g;
 }
 
@@ -144,14 +149,16 @@ namespace {
 
 // L(jw) of (10) at one speed for one observer design (the im module's gains and transfer functions,
 // as im::analyze_speed_loop builds it).
-LoopFunction speed_loop_at(const im::AnalysisSetup& plant, const im::ObserverOptions& observer, double rpm, double slip) {
+LoopFunction speed_loop_at(const im::AnalysisSetup& plant, const im::ObserverOptions& observer, double rpm,
+                           double slip) {
   const double w_r = plant.motor.rpm_to_electrical(rpm);
   const auto t = im::transfer_coefficients(plant.motor, w_r, im::observer_gains(plant.motor, w_r, observer));
   const im::RealRational L = im::speed_loop(plant.motor, t, w_r + slip, plant.rotor_flux, plant.speed);
   return [L](double w) { return L(std::complex<double>(0.0, w)); };
 }
 
-SpectrumStats map_spectrum(const im::AnalysisSetup& plant, const im::ObserverOptions& observer, const ImGrid& grid) {
+SpectrumStats map_spectrum(const im::AnalysisSetup& plant, const im::ObserverOptions& observer,
+                           const ImGrid& grid) {
   im::ClosedLoopModel model;
   static_cast<im::AnalysisSetup&>(model) = plant;
   model.observer = observer;
@@ -161,9 +168,10 @@ SpectrumStats map_spectrum(const im::AnalysisSetup& plant, const im::ObserverOpt
     model.omega_slip = slip;
     const auto A = im::closed_loop_matrix(model);
     if (!A.allFinite())  // overflow (parameters out of range): a failed computation, not bad input
-      throw std::runtime_error(fmt::format("tune im: the linear model at {} r/min, slip {} rad/s is not finite "
-                                           "(overflow; are the im.* parameters in range?)",
-                                           format_value(rpm), format_value(slip)));
+      throw std::runtime_error(
+          fmt::format("tune im: the linear model at {} r/min, slip {} rad/s is not finite "
+                      "(overflow; are the im.* parameters in range?)",
+                      format_value(rpm), format_value(slip)));
     st.add(core::eigenvalues<5>(A), rpm, slip);
   }
   return st;
@@ -175,8 +183,9 @@ MarginStats im_margins(const im::AnalysisSetup& setup, const ImTuningOptions& op
   throw_if_invalid(setup.validate());
   const ImGrid g = im_grid(setup.motor, options);
   const double slip = options.slip;
-  return margin_stats([&](const Values&, double rpm) { return speed_loop_at(setup, setup.observer, rpm, slip); }, {},
-                      g.margin_speeds_rpm, options.w_min, options.w_max, options.frequency_points);
+  return margin_stats([&](const Values&,
+                          double rpm) { return speed_loop_at(setup, setup.observer, rpm, slip); },
+                      {}, g.margin_speeds_rpm, options.w_min, options.w_max, options.frequency_points);
 }
 
 SpectrumStats im_map_spectrum(const im::AnalysisSetup& setup, const ImTuningOptions& options) {
@@ -200,7 +209,8 @@ ImProblem make_im_problem(const im::AnalysisSetup& setup, const ImTuningOptions&
     // Both bounds must give a valid design (e.g. zeta > 0), so that no evaluation fails.
     for (const double edge : {b.first, b.second}) {
       const std::string why = apply_im_values(base, {{name, edge}}).validate();
-      if (!why.empty()) throw InputError(fmt::format("tune.bounds.{} = [{}, {}]: {}", name, b.first, b.second, why));
+      if (!why.empty())
+        throw InputError(fmt::format("tune.bounds.{} = [{}, {}]: {}", name, b.first, b.second, why));
     }
     problem.parameters.push_back({name, b.first, b.second, im_values(base, {name}).at(name)});
   }
@@ -210,14 +220,17 @@ ImProblem make_im_problem(const im::AnalysisSetup& setup, const ImTuningOptions&
         return speed_loop_at(plant, apply_im_values(base, v), rpm, slip);
       },
       grid.margin_speeds_rpm, options.w_min, options.w_max, options.frequency_points);
-  SpectrumOverGrid map([plant, base, grid](const Values& v) { return map_spectrum(plant, apply_im_values(base, v), grid); });
+  SpectrumOverGrid map(
+      [plant, base, grid](const Values& v) { return map_spectrum(plant, apply_im_values(base, v), grid); });
   problem.objective = margins.worst_phase_margin();
-  if (!std::isnan(options.sigma_min)) problem.constraints.push_back(map.abscissa_at_most_minus(options.sigma_min, "map_stability"));
+  if (!std::isnan(options.sigma_min))
+    problem.constraints.push_back(map.abscissa_at_most_minus(options.sigma_min, "map_stability"));
   throw_if_invalid(problem.validate());  // e.g. the start (the base design) outside the bounds
   return {std::move(problem), std::move(margins), std::move(map), std::move(grid)};
 }
 
-ImTuningResult tune_im(const im::AnalysisSetup& setup, const ImTuningOptions& options, const TunerOptions& tuner) {
+ImTuningResult tune_im(const im::AnalysisSetup& setup, const ImTuningOptions& options,
+                       const TunerOptions& tuner) {
   ImProblem p = make_im_problem(setup, options);
   ImTuningResult r;
   r.grid = p.grid;

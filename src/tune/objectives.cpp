@@ -64,8 +64,7 @@ SpectrumOverGrid::SpectrumOverGrid(ParametricMatrix A, std::vector<double> grid)
   };
 }
 
-SpectrumOverGrid::SpectrumOverGrid(ParametricMatrix2 A, std::vector<double> grid1,
-                                   std::vector<double> grid2)
+SpectrumOverGrid::SpectrumOverGrid(ParametricMatrix2 A, std::vector<double> grid1, std::vector<double> grid2)
     : state_(std::make_shared<State>()) {
   if (!A) throw InputError("tune.matrix = <empty>: a state-matrix builder is required");
   if (grid1.empty() || grid2.empty())
@@ -114,8 +113,8 @@ MarginStats margin_stats(const ParametricLoop& L, const Values& params, const st
   if (!L) throw InputError("tune.loop = <empty>: a loop-function builder is required");
   if (grid.empty()) throw InputError("tune.grid = []: the operating-point grid must not be empty");
   if (!(w_min > 0) || !(w_max > w_min) || !std::isfinite(w_max))
-    throw InputError(fmt::format("tune.frequency_range = [{}, {}]: must satisfy 0 < w_min < w_max (rad/s)",
-                                 w_min, w_max));
+    throw InputError(
+        fmt::format("tune.frequency_range = [{}, {}]: must satisfy 0 < w_min < w_max (rad/s)", w_min, w_max));
   MarginStats s;
   s.worst_phase_margin_deg = std::numeric_limits<double>::infinity();
   s.worst_gain_margin_db = std::numeric_limits<double>::infinity();
@@ -124,10 +123,10 @@ MarginStats margin_stats(const ParametricLoop& L, const Values& params, const st
   for (const double p : grid) {
     const core::Margins m = core::margins(L(params, p), w_min, w_max, points);
     // NaN (never expected from core::margins) counts as the worst possible margin.
-    const double pm = std::isnan(m.phase_margin_deg) ? -std::numeric_limits<double>::infinity()
-                                                     : m.phase_margin_deg;
-    const double gm = std::isnan(m.gain_margin_db) ? -std::numeric_limits<double>::infinity()
-                                                   : m.gain_margin_db;
+    const double pm =
+        std::isnan(m.phase_margin_deg) ? -std::numeric_limits<double>::infinity() : m.phase_margin_deg;
+    const double gm =
+        std::isnan(m.gain_margin_db) ? -std::numeric_limits<double>::infinity() : m.gain_margin_db;
     if (pm < s.worst_phase_margin_deg) {
       s.worst_phase_margin_deg = pm;
       s.p_at_worst_phase_margin = p;
@@ -150,8 +149,8 @@ struct MarginsOverGrid::State {
   MarginStats last;
 };
 
-MarginsOverGrid::MarginsOverGrid(ParametricLoop L, std::vector<double> grid, double w_min,
-                                 double w_max, int points)
+MarginsOverGrid::MarginsOverGrid(ParametricLoop L, std::vector<double> grid, double w_min, double w_max,
+                                 int points)
     : state_(std::make_shared<State>()) {
   if (!L) throw InputError("tune.loop = <empty>: a loop-function builder is required");
   if (grid.empty()) throw InputError("tune.grid = []: the operating-point grid must not be empty");

@@ -79,25 +79,27 @@ std::string PmsmTuningOptions::validate() const {
   for (const auto& [name, b] : bounds) {
     pmsm::ObserverTuning t;
     if (field(t, name) == nullptr)
-      return fmt::format("tune.bounds.{} = [{}, {}]: unknown PMSM parameter; valid names: {}", name,
-                         b.first, b.second, join(pmsm_parameter_names()));
+      return fmt::format("tune.bounds.{} = [{}, {}]: unknown PMSM parameter; valid names: {}", name, b.first,
+                         b.second, join(pmsm_parameter_names()));
     const std::vector<std::string> tuned = tuned_names(*this);
     if (std::find(tuned.begin(), tuned.end(), name) == tuned.end())
-      return fmt::format("tune.bounds.{} = [{}, {}]: not a tuned parameter; tuned: {}{}", name, b.first, b.second,
-                         join(tuned), params.empty() ? " (the " + pmsm::to_string(loop) + " loop)" : "");
+      return fmt::format("tune.bounds.{} = [{}, {}]: not a tuned parameter; tuned: {}{}", name, b.first,
+                         b.second, join(tuned),
+                         params.empty() ? " (the " + pmsm::to_string(loop) + " loop)" : "");
   }
   if (!std::isfinite(speed_min_pu) || !std::isfinite(speed_max_pu))
     return fmt::format("tune.pmsm.speed = [{}, {}]: must be finite (p.u.)", speed_min_pu, speed_max_pu);
   if (speed_points < 1) return fmt::format("tune.pmsm.speed_points = {}: must be >= 1", speed_points);
   if (speed_points > 1 ? !(speed_min_pu < speed_max_pu) : speed_min_pu > speed_max_pu)
-    return fmt::format("tune.pmsm.speed = [{}, {}]: speed_min_pu must be < speed_max_pu (p.u.)",
-                       speed_min_pu, speed_max_pu);
+    return fmt::format("tune.pmsm.speed = [{}, {}]: speed_min_pu must be < speed_max_pu (p.u.)", speed_min_pu,
+                       speed_max_pu);
   if (current_points != 0 || current_min_pu >= 0 || current_max_pu >= 0) {
     if (!(current_min_pu >= 0) || !std::isfinite(current_max_pu) || current_points < 1 ||
         (current_points > 1 ? !(current_min_pu < current_max_pu) : current_min_pu > current_max_pu))
-      return fmt::format("tune.pmsm.current = [{}, {}] x {}: must satisfy 0 <= min < max (min <= max "
-                         "for one point), points >= 1 (p.u.)",
-                         current_min_pu, current_max_pu, current_points);
+      return fmt::format(
+          "tune.pmsm.current = [{}, {}] x {}: must satisfy 0 <= min < max (min <= max "
+          "for one point), points >= 1 (p.u.)",
+          current_min_pu, current_max_pu, current_points);
   }
   if (torque_sign != 1 && torque_sign != -1)
     return fmt::format("tune.pmsm.torque_sign = {}: must be +1 or -1", torque_sign);
@@ -140,9 +142,10 @@ SpectrumStats pmsm_spectrum(const pmsm::MotorParameters& motor, const pmsm::Obse
   // A model that overflowed (parameters out of range) is a failed computation, not bad input.
   const auto finite = [](const auto& A, double w, double current) -> decltype(A) {
     if (!A.allFinite())
-      throw std::runtime_error(fmt::format("tune pmsm: the linear model at speed {} p.u., current {} p.u. is not "
-                                           "finite (overflow; are the pmsm.* parameters in range?)",
-                                           format_value(w), format_value(current)));
+      throw std::runtime_error(
+          fmt::format("tune pmsm: the linear model at speed {} p.u., current {} p.u. is not "
+                      "finite (overflow; are the pmsm.* parameters in range?)",
+                      format_value(w), format_value(current)));
     return A;
   };
   for (const double current : g.currents_pu) {
@@ -191,7 +194,8 @@ PmsmProblem make_pmsm_problem(const pmsm::MotorParameters& motor, const pmsm::Ob
     return pmsm_spectrum(motor, apply_pmsm_values(base, v), opts);
   });
   problem.objective = spectrum.worst_spectral_abscissa();
-  if (!std::isnan(options.zeta_min)) problem.constraints.push_back(spectrum.damping_at_least(options.zeta_min));
+  if (!std::isnan(options.zeta_min))
+    problem.constraints.push_back(spectrum.damping_at_least(options.zeta_min));
   throw_if_invalid(problem.validate());  // e.g. the start (the base tuning) outside the bounds
   return {std::move(problem), std::move(spectrum), std::move(grid)};
 }

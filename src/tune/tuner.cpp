@@ -140,8 +140,7 @@ class Evaluator {
     const bool fa = a.finite && a.violation <= tol, fb = b.finite && b.violation <= tol;
     if (fa != fb) return fa;
     if (fa) {
-      return problem_.sense == Sense::maximize ? a.objective > b.objective
-                                               : a.objective < b.objective;
+      return problem_.sense == Sense::maximize ? a.objective > b.objective : a.objective < b.objective;
     }
     if (a.finite != b.finite) return a.finite;
     return a.violation < b.violation;
@@ -180,8 +179,8 @@ class Evaluator {
   void print_progress(double t) {
     std::ostream& os = options_.progress_stream ? *options_.progress_stream : std::cerr;
     const bool feasible = best_.finite && best_.violation <= options_.constraint_tolerance;
-    os << fmt::format("tune: {} evaluations, best {:.6g}{}, {:.1f} s\n", evaluations_,
-                      best_.objective, feasible ? "" : " (infeasible)", t);
+    os << fmt::format("tune: {} evaluations, best {:.6g}{}, {:.1f} s\n", evaluations_, best_.objective,
+                      feasible ? "" : " (infeasible)", t);
     os.flush();
     last_print_ = t;
     ++printed_;
@@ -285,9 +284,9 @@ PhaseResult run_phase(Evaluator& e, const std::string& algorithm, const std::str
     try {
       opt.add_inequality_constraint(callback, &data[k + 1], 0.0);
     } catch (const std::invalid_argument&) {
-      throw InputError(fmt::format(
-          "tune.algorithm = {}: does not accept inequality constraints ({} given); use one of {}",
-          algorithm, problem.constraints.size(), join(constrained_algorithm_names())));
+      throw InputError(
+          fmt::format("tune.algorithm = {}: does not accept inequality constraints ({} given); use one of {}",
+                      algorithm, problem.constraints.size(), join(constrained_algorithm_names())));
     }
   }
 
@@ -327,26 +326,41 @@ Termination termination_of(nlopt_result result) {
     case NLOPT_SUCCESS:
     case NLOPT_STOPVAL_REACHED:
     case NLOPT_FTOL_REACHED:
-    case NLOPT_XTOL_REACHED: return Termination::converged;
-    case NLOPT_MAXEVAL_REACHED: return Termination::evaluation_limit;
-    case NLOPT_MAXTIME_REACHED: return Termination::time_limit;
-    case NLOPT_ROUNDOFF_LIMITED: return Termination::roundoff_limited;
-    case NLOPT_FORCED_STOP: return Termination::user_stop;
-    default: return Termination::failure;
+    case NLOPT_XTOL_REACHED:
+      return Termination::converged;
+    case NLOPT_MAXEVAL_REACHED:
+      return Termination::evaluation_limit;
+    case NLOPT_MAXTIME_REACHED:
+      return Termination::time_limit;
+    case NLOPT_ROUNDOFF_LIMITED:
+      return Termination::roundoff_limited;
+    case NLOPT_FORCED_STOP:
+      return Termination::user_stop;
+    default:
+      return Termination::failure;
   }
 }
 
 std::string describe(nlopt_result result) {
   switch (result) {
-    case NLOPT_SUCCESS: return "NLopt reported success";
-    case NLOPT_STOPVAL_REACHED: return "the objective reached the stop value";
-    case NLOPT_FTOL_REACHED: return "converged: objective change below ftol";
-    case NLOPT_XTOL_REACHED: return "converged: parameter change below xtol";
-    case NLOPT_MAXEVAL_REACHED: return "stopped at the evaluation limit (max_evaluations)";
-    case NLOPT_MAXTIME_REACHED: return "stopped at the time limit (max_seconds)";
-    case NLOPT_ROUNDOFF_LIMITED: return "NLopt stopped: roundoff limited the progress";
-    case NLOPT_FORCED_STOP: return "stopped on request";
-    default: return "NLopt failed (" + result_name(result) + ")";
+    case NLOPT_SUCCESS:
+      return "NLopt reported success";
+    case NLOPT_STOPVAL_REACHED:
+      return "the objective reached the stop value";
+    case NLOPT_FTOL_REACHED:
+      return "converged: objective change below ftol";
+    case NLOPT_XTOL_REACHED:
+      return "converged: parameter change below xtol";
+    case NLOPT_MAXEVAL_REACHED:
+      return "stopped at the evaluation limit (max_evaluations)";
+    case NLOPT_MAXTIME_REACHED:
+      return "stopped at the time limit (max_seconds)";
+    case NLOPT_ROUNDOFF_LIMITED:
+      return "NLopt stopped: roundoff limited the progress";
+    case NLOPT_FORCED_STOP:
+      return "stopped on request";
+    default:
+      return "NLopt failed (" + result_name(result) + ")";
   }
 }
 
@@ -354,12 +368,18 @@ std::string describe(nlopt_result result) {
 
 std::string to_string(Termination termination) {
   switch (termination) {
-    case Termination::converged: return "converged";
-    case Termination::evaluation_limit: return "evaluation_limit";
-    case Termination::time_limit: return "time_limit";
-    case Termination::roundoff_limited: return "roundoff_limited";
-    case Termination::user_stop: return "user_stop";
-    case Termination::failure: return "failure";
+    case Termination::converged:
+      return "converged";
+    case Termination::evaluation_limit:
+      return "evaluation_limit";
+    case Termination::time_limit:
+      return "time_limit";
+    case Termination::roundoff_limited:
+      return "roundoff_limited";
+    case Termination::user_stop:
+      return "user_stop";
+    case Termination::failure:
+      return "failure";
   }
   return "failure";
 }
@@ -394,19 +414,18 @@ std::string Problem::validate() const {
   std::set<std::string> seen;
   for (const auto& p : parameters) {
     if (p.name.empty()) return "tune.params = \"\": parameter names must be non-empty";
-    if (!seen.insert(p.name).second)
-      return fmt::format("tune.params = {}: parameter listed twice", p.name);
+    if (!seen.insert(p.name).second) return fmt::format("tune.params = {}: parameter listed twice", p.name);
     if (!std::isfinite(p.lower) || !std::isfinite(p.upper))
       return fmt::format("tune.bounds.{} = [{}, {}]: bounds must be finite", p.name, num(p.lower),
                          num(p.upper));
     if (!(p.lower < p.upper))
-      return fmt::format("tune.bounds.{} = [{}, {}]: lower bound must be < upper bound", p.name,
-                         num(p.lower), num(p.upper));
+      return fmt::format("tune.bounds.{} = [{}, {}]: lower bound must be < upper bound", p.name, num(p.lower),
+                         num(p.upper));
     if (!std::isfinite(p.start))
       return fmt::format("tune.start.{} = {}: start value must be finite", p.name, num(p.start));
     if (p.start < p.lower || p.start > p.upper)
-      return fmt::format("tune.start.{} = {}: must lie within the bounds [{}, {}]", p.name,
-                         num(p.start), num(p.lower), num(p.upper));
+      return fmt::format("tune.start.{} = {}: must lie within the bounds [{}, {}]", p.name, num(p.start),
+                         num(p.lower), num(p.upper));
   }
   if (!objective) return "tune.objective = <empty>: an objective function is required";
   std::set<std::string> cseen;
@@ -420,10 +439,10 @@ std::string Problem::validate() const {
 }
 
 std::string TunerOptions::validate() const {
-  const std::initializer_list<std::pair<const char*, const std::string*>> names = {
-      {"tune.algorithm", &algorithm},
-      {"tune.global_algorithm", &global_algorithm},
-      {"tune.local_algorithm", &local_algorithm}};
+  const std::initializer_list<std::pair<const char*, const std::string*>> names =
+      {{"tune.algorithm", &algorithm},
+       {"tune.global_algorithm", &global_algorithm},
+       {"tune.local_algorithm", &local_algorithm}};
   for (const auto& [key, value] : names) {
     if (!value->empty() && algorithm_index(*value) < 0) return unknown_algorithm_message(key, *value);
   }
@@ -432,20 +451,21 @@ std::string TunerOptions::validate() const {
     return fmt::format("tune.global_fraction = {}: must be in (0, 1)", num(global_fraction));
   if (!(max_seconds >= 0) || !std::isfinite(max_seconds))
     return fmt::format("tune.max_seconds = {}: must be >= 0 (s)", num(max_seconds));
-  const std::initializer_list<std::pair<const char*, double>> nonnegative = {
-      {"tune.xtol_rel", xtol_rel},
-      {"tune.xtol_abs_fraction", xtol_abs_fraction},
-      {"tune.ftol_rel", ftol_rel},
-      {"tune.ftol_abs", ftol_abs},
-      {"tune.constraint_tolerance", constraint_tolerance},
-      {"tune.progress_after_seconds", progress_after_seconds}};
+  const std::initializer_list<std::pair<const char*, double>> nonnegative =
+      {{"tune.xtol_rel", xtol_rel},
+       {"tune.xtol_abs_fraction", xtol_abs_fraction},
+       {"tune.ftol_rel", ftol_rel},
+       {"tune.ftol_abs", ftol_abs},
+       {"tune.constraint_tolerance", constraint_tolerance},
+       {"tune.progress_after_seconds", progress_after_seconds}};
   for (const auto& [key, value] : nonnegative) {
     if (!(value >= 0) || !std::isfinite(value)) return fmt::format("{} = {}: must be >= 0", key, num(value));
   }
   if (!(initial_step_fraction > 0 && initial_step_fraction <= 1))
     return fmt::format("tune.initial_step_fraction = {}: must be in (0, 1]", num(initial_step_fraction));
   if (!(progress_interval_seconds > 0) || !std::isfinite(progress_interval_seconds))
-    return fmt::format("tune.progress_interval_seconds = {}: must be > 0 (s)", num(progress_interval_seconds));
+    return fmt::format("tune.progress_interval_seconds = {}: must be > 0 (s)",
+                       num(progress_interval_seconds));
   return "";
 }
 
@@ -456,9 +476,10 @@ bool Summary::usable() const {
 
 std::string Summary::BriefReport() const {
   std::string p;
-  for (const auto& [name, value] : params) p += fmt::format("{}{}={:.6g}", p.empty() ? "" : ", ", name, value);
-  return fmt::format("{}: {}, objective {:.6g} (start {:.6g}){}, {} evaluations, {:.3f} s, {}: {}",
-                     algorithm, nlopt_result, objective, start_objective,
+  for (const auto& [name, value] : params)
+    p += fmt::format("{}{}={:.6g}", p.empty() ? "" : ", ", name, value);
+  return fmt::format("{}: {}, objective {:.6g} (start {:.6g}){}, {} evaluations, {:.3f} s, {}: {}", algorithm,
+                     nlopt_result, objective, start_objective,
                      feasible ? "" : fmt::format(", INFEASIBLE (max violation {:.3g})", max_violation),
                      evaluations, seconds, p, message);
 }
@@ -470,7 +491,8 @@ std::string Summary::FullReport() const {
   os << fmt::format("evaluations: {}\nseconds:     {:.3f}\n", evaluations, seconds);
   os << fmt::format("objective:   {:.10g} (start {:.10g}{})\n", objective, start_objective,
                     start_feasible ? "" : ", infeasible");
-  os << fmt::format("feasible:    {}\n", feasible ? "yes" : fmt::format("no (max violation {:.3g})", max_violation));
+  os << fmt::format("feasible:    {}\n",
+                    feasible ? "yes" : fmt::format("no (max violation {:.3g})", max_violation));
   os << "parameters:\n";
   for (const auto& [name, value] : params) {
     const auto s = start.find(name);
@@ -520,8 +542,8 @@ Summary solve(const Problem& problem, const TunerOptions& options) {
     phases.push_back(run_phase(e, algorithm, options.local_algorithm, x, limit, options));
   };
   if (options.global_search) {
-    const int global_limit = std::max(
-        2, static_cast<int>(std::lround(options.global_fraction * options.max_evaluations)));
+    const int global_limit =
+        std::max(2, static_cast<int>(std::lround(options.global_fraction * options.max_evaluations)));
     run(global, std::min(global_limit, options.max_evaluations));
     if (e.has_best_) x = e.best_.x;  // polish from the best point of the global phase
     run(local, options.max_evaluations);
@@ -561,8 +583,10 @@ Summary solve(const Problem& problem, const TunerOptions& options) {
   s.message = !last.message.empty() ? last.message : describe(last.result);
   if (last.result == NLOPT_FORCED_STOP && !e.stop_reason.empty()) s.message = "stopped: " + e.stop_reason;
   if (!s.feasible) {
-    s.message += fmt::format("; no feasible point found, returning the least infeasible one "
-                             "(max violation {:.3g})", s.max_violation);
+    s.message += fmt::format(
+        "; no feasible point found, returning the least infeasible one "
+        "(max violation {:.3g})",
+        s.max_violation);
   }
   s.evaluations = e.evaluations_;
   s.seconds = e.elapsed();

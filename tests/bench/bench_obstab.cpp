@@ -42,8 +42,14 @@ void BM_PoleLocus(benchmark::State& state, pmsm::Loop loop) {
   for (auto _ : state) benchmark::DoNotOptimize(pmsm::speed_pole_locus(s, grid));
   set_points(state, n);
 }
-BENCHMARK_CAPTURE(BM_PoleLocus, flux38, pmsm::Loop::flux)->Arg(2001)->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_PoleLocus, resistance39, pmsm::Loop::resistance)->Arg(2001)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PoleLocus, flux38, pmsm::Loop::flux)
+    ->Arg(2001)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PoleLocus, resistance39, pmsm::Loop::resistance)
+    ->Arg(2001)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 // The general path (dynamic-size std::function builder, one allocation per point), for
 // comparison with the fixed-size path.
@@ -55,7 +61,10 @@ void BM_PoleLocusDynamic(benchmark::State& state, pmsm::Loop loop) {
   for (auto _ : state) benchmark::DoNotOptimize(core::pole_locus(b, grid));
   set_points(state, n);
 }
-BENCHMARK_CAPTURE(BM_PoleLocusDynamic, flux38, pmsm::Loop::flux)->Arg(2001)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PoleLocusDynamic, flux38, pmsm::Loop::flux)
+    ->Arg(2001)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 // Eigenvalues only of pre-assembled (38) matrices: what batched numpy.linalg.eigvals measures.
 void BM_EigenvaluesOnly38(benchmark::State& state) {
@@ -88,9 +97,15 @@ void BM_StabilityScan(benchmark::State& state, pmsm::Loop loop) {
   state.counters["routh_hurwitz_share"] = static_cast<double>(rh) / static_cast<double>(evals);
 }
 BENCHMARK_CAPTURE(BM_StabilityScan, flux38, pmsm::Loop::flux)
-    ->Args({2001, 1})->Args({200001, 1})->Args({200001, 2})->UseRealTime()->Unit(benchmark::kMillisecond);
+    ->Args({2001, 1})
+    ->Args({200001, 1})
+    ->Args({200001, 2})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_StabilityScan, resistance39, pmsm::Loop::resistance)
-    ->Args({2001, 1})->UseRealTime()->Unit(benchmark::kMillisecond);
+    ->Args({2001, 1})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 // Eigenvalue-based boundaries (unstable_speed_intervals: alpha at every point + bisection).
 void BM_UnstableIntervals(benchmark::State& state, pmsm::Loop loop) {
@@ -100,8 +115,14 @@ void BM_UnstableIntervals(benchmark::State& state, pmsm::Loop loop) {
     benchmark::DoNotOptimize(pmsm::unstable_speed_intervals(s, -speed_limit(loop), speed_limit(loop), n));
   set_points(state, n);
 }
-BENCHMARK_CAPTURE(BM_UnstableIntervals, flux38, pmsm::Loop::flux)->Arg(2001)->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_UnstableIntervals, resistance39, pmsm::Loop::resistance)->Arg(2001)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_UnstableIntervals, flux38, pmsm::Loop::flux)
+    ->Arg(2001)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_UnstableIntervals, resistance39, pmsm::Loop::resistance)
+    ->Arg(2001)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 // ---- speed x load maps (spectral abscissa at every point), threads over speed rows ----
 void BM_SpeedCurrentMap(benchmark::State& state) {
@@ -152,7 +173,12 @@ void BM_PmsmResistanceAdaptation(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(sim::simulate_pmsm(s));
   set_points(state, s.t_end, "sim_s_per_wall_s");
 }
-BENCHMARK(BM_PmsmResistanceAdaptation)->Arg(1)->Arg(10)->UseRealTime()->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_PmsmResistanceAdaptation)
+    ->Arg(1)
+    ->Arg(10)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2);
 
 void BM_ImScenario(benchmark::State& state) {
   const sim::ImDriveOptions o;

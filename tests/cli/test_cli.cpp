@@ -16,12 +16,12 @@
 #include "cli.hpp"
 #include "obstab/io/output.hpp"
 
-using obstab::cli::Cli;
-using obstab::cli::Context;
-using obstab::cli::Output;
 using Catch::Matchers::Contains;
 using Catch::Matchers::Equals;
 using Catch::Matchers::StartsWith;
+using obstab::cli::Cli;
+using obstab::cli::Context;
+using obstab::cli::Output;
 
 namespace {
 
@@ -62,7 +62,7 @@ std::shared_ptr<Demo> register_demo(Cli& cli) {
   });
   auto o = std::make_shared<Demo>();
   CLI::App& group = cli.add_group("demo", "a demonstration model");
-  CLI::App& line = cli.add_command(group, "line", "y = gain * x on a grid", Output::Data, [o](Context& ctx) {
+  CLI::App& line = cli.add_command(group, "line", "y = gain * x on a grid", Output::data, [o](Context& ctx) {
     obstab::cli::require_grid("--x-min", o->x_min, "--x-max", o->x_max, "--points", o->points);
     ++o->runs;
     ctx.progress() << "computing\n";
@@ -70,7 +70,8 @@ std::shared_ptr<Demo> register_demo(Cli& cli) {
     obstab::io::Table t;
     t.add_double_column("x").add_double_column("y").add_int_column("i");
     for (long i = 0; i < o->points; ++i) {
-      const double x = o->x_min + (o->x_max - o->x_min) * static_cast<double>(i) / static_cast<double>(o->points - 1);
+      const double x =
+          o->x_min + (o->x_max - o->x_min) * static_cast<double>(i) / static_cast<double>(o->points - 1);
       t.add_row({x, o->make_nan && i == 1 ? std::nan("") : gain * x, i});
     }
     ctx.write(t);
@@ -79,7 +80,7 @@ std::shared_ptr<Demo> register_demo(Cli& cli) {
   line.add_option("--x-max", o->x_max, "highest x")->check(obstab::cli::finite_number());
   line.add_option("--points", o->points, "grid points");
   line.add_flag("--nan", o->make_nan, "produce a NaN (test of the non-finite policy)");
-  cli.add_command(group, "summary", "a JSON document", Output::Json, [](Context& ctx) {
+  cli.add_command(group, "summary", "a JSON document", Output::json, [](Context& ctx) {
     obstab::cli::Json j;
     j["gain"] = ctx.config().get_double("demo.gain");
     j["zeta"] = 0.5;
@@ -151,7 +152,8 @@ TEST_CASE("bad input gives exit code 2, one error line and no output", "[cli]") 
   check({"--set", "demo.gain=-1", "demo", "line"}, "--set: demo.gain = -1: must be > 0 (1/s)");
   check({"--set", "demo.lo=0.5", "demo", "line"}, "demo.lo: must be < demo.hi");
   check({"demo", "line", "--points", "1"}, "--points = 1: must be >= 2");
-  check({"demo", "line", "--points", "100000000"}, "--points = 100000000: must be <= 2000000 (grid size limit)");
+  check({"demo", "line", "--points", "100000000"},
+        "--points = 100000000: must be <= 2000000 (grid size limit)");
   check({"demo", "line", "--x-min", "2"}, "--x-min = 2: must be < --x-max = 1");
   check({"demo"}, "A subcommand is required (run 'obstab demo --help')");
   check({"demo", "nope"}, "unknown command 'nope' (run 'obstab demo --help' for the list)");
@@ -170,7 +172,9 @@ TEST_CASE("a non-finite result fails with exit code 1 and leaves no output file"
   register_demo(cli);
   const Result r = run(cli, {"demo", "line", "--nan", "--quiet", "--out", out.string()});
   CHECK(r.code == 1);
-  CHECK_THAT(r.err, Equals("error: refusing to write a non-finite value (NaN) in column 'y', row 1 (rows count from 0)\n"));
+  CHECK_THAT(
+      r.err,
+      Equals("error: refusing to write a non-finite value (NaN) in column 'y', row 1 (rows count from 0)\n"));
   CHECK_FALSE(fs::exists(out));
   // Without --nan the same command writes the file.
   Cli cli2;
@@ -181,8 +185,10 @@ TEST_CASE("a non-finite result fails with exit code 1 and leaves no output file"
 }
 
 TEST_CASE("help works on every level", "[cli]") {
-  for (const auto& args : std::vector<std::vector<std::string>>{
-           {"--help"}, {"demo", "--help"}, {"demo", "line", "--help"}, {"config", "--help"}}) {
+  for (const auto& args : std::vector<std::vector<std::string>>{{"--help"},
+                                                                {"demo", "--help"},
+                                                                {"demo", "line", "--help"},
+                                                                {"config", "--help"}}) {
     Cli cli;
     register_demo(cli);
     const Result r = run(cli, args);
@@ -197,14 +203,16 @@ TEST_CASE("help works on every level", "[cli]") {
 TEST_CASE("library field names become the options the user typed", "[cli]") {
   using obstab::cli::message_in_cli_terms;
   // A field of the table: "<option> = <value>: <rule>", fields in the rule translated too.
-  CHECK(message_in_cli_terms(obstab::FieldError("sim::ImValidationOptions::t_end", "1e+06", "must be <= 20 (s)")) ==
+  CHECK(message_in_cli_terms(
+            obstab::FieldError("sim::ImValidationOptions::t_end", "1e+06", "must be <= 20 (s)")) ==
         "--t-end = 1e+06: must be <= 20 (s)");
-  CHECK(message_in_cli_terms(obstab::FieldError(
-            "im::MapOptions::slip_max", "1",
-            "must be > im::MapOptions::slip_min = 5 (equal only with im::MapOptions::slip_points = 1) (rad/s)")) ==
+  CHECK(message_in_cli_terms(obstab::FieldError("im::MapOptions::slip_max", "1",
+                                                "must be > im::MapOptions::slip_min = 5 (equal only with "
+                                                "im::MapOptions::slip_points = 1) (rad/s)")) ==
         "--slip-max = 1: must be > --slip-min = 5 (equal only with --slip-points = 1) (rad/s)");
   // Paths are written after the option with a space, as typed.
-  CHECK(message_in_cli_terms(obstab::FieldError("io::OutputFile::path", "a/b.csv", "cannot write (No such file)")) ==
+  CHECK(message_in_cli_terms(
+            obstab::FieldError("io::OutputFile::path", "a/b.csv", "cannot write (No such file)")) ==
         "--out a/b.csv: cannot write (No such file)");
   CHECK(message_in_cli_terms(obstab::FieldError("io::Config::merge_file::path", ".", "is a directory")) ==
         "--config .: is a directory");
@@ -212,7 +220,8 @@ TEST_CASE("library field names become the options the user typed", "[cli]") {
         "--out full.csv: write failed (No space left on device)");
   // Configuration keys are already the user's names; other messages keep their text, with the
   // table's fields replaced only as whole names.
-  CHECK(message_in_cli_terms(obstab::FieldError("pmsm.L_d", "-1", "must be > 0 (H)")) == "pmsm.L_d = -1: must be > 0 (H)");
+  CHECK(message_in_cli_terms(obstab::FieldError("pmsm.L_d", "-1", "must be > 0 (H)")) ==
+        "pmsm.L_d = -1: must be > 0 (H)");
   CHECK(message_in_cli_terms(std::runtime_error("a shorter sim::PmsmValidationOptions::t_end runs faster")) ==
         "a shorter --t-end runs faster");
   CHECK(message_in_cli_terms(std::runtime_error("x::sim::PmsmValidationOptions::t_end_y")) ==

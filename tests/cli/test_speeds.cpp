@@ -12,13 +12,13 @@
 
 #include "../support/motors.hpp"
 
+using Catch::Matchers::Contains;
 using obstab::cli::Damping;
 using obstab::cli::pole_damping;
 using obstab::cli::SpeedConversion;
 using obstab::cli::SpeedOption;
 using obstab::cli::SpeedRange;
 using obstab::cli::SpeedUnit;
-using Catch::Matchers::Contains;
 
 namespace {
 
@@ -48,7 +48,8 @@ TEST_CASE("speeds: r/min per p.u. is 60 f_N / pole pairs of the configured motor
   // 2.2 kW and 30 kW IMs, 50 Hz, 4 poles: 60 * 50 / 2 = 1500 r/min; 1430 r/min = 1430/1500 p.u.,
   // 1475 r/min = 1475/1500 p.u.
   const obstab::im::MotorParameters im22 = obstab::test_support::im_2k2();
-  CHECK(SpeedConversion::of(im22).convert(im22.rated_rpm, SpeedUnit::rpm, SpeedUnit::pu) == Approx(0.953333333333333));
+  CHECK(SpeedConversion::of(im22).convert(im22.rated_rpm, SpeedUnit::rpm, SpeedUnit::pu) ==
+        Approx(0.953333333333333));
   CHECK(SpeedConversion::of(obstab::test_support::im_30k()).rpm_per_pu() == 1500.0);
   CHECK(SpeedConversion::of(obstab::test_support::im_30k()).convert(1475.0, SpeedUnit::rpm, SpeedUnit::pu) ==
         Approx(0.983333333333333));
@@ -63,7 +64,9 @@ TEST_CASE("speeds: r/min per p.u. is 60 f_N / pole pairs of the configured motor
 
 TEST_CASE("speeds: one speed in one of its forms", "[cli][speeds]") {
   const SpeedConversion c(1500.0);
-  auto make = [](CLI::App& app, SpeedOption& s) { s.add_options(app, "speed", "", "--speed", SpeedUnit::pu); };
+  auto make = [](CLI::App& app, SpeedOption& s) {
+    s.add_options(app, "speed", "", "--speed", SpeedUnit::pu);
+  };
   SECTION("the default when none is given, named by the older option") {
     CLI::App app;
     SpeedOption s;
@@ -75,8 +78,9 @@ TEST_CASE("speeds: one speed in one of its forms", "[cli][speeds]") {
     CHECK_THROWS_WITH(s.required(), "--speed: required (or --speed-pu or --speed-rpm)");
   }
   SECTION("--speed-rpm converts, --speed-pu and --speed agree") {
-    for (const auto& args : std::vector<std::vector<std::string>>{
-             {"--speed-rpm", "750"}, {"--speed-pu", "0.5"}, {"--speed", "0.5"}}) {
+    for (const auto& args : std::vector<std::vector<std::string>>{{"--speed-rpm", "750"},
+                                                                  {"--speed-pu", "0.5"},
+                                                                  {"--speed", "0.5"}}) {
       CLI::App app;
       SpeedOption s;
       make(app, s);
@@ -125,9 +129,10 @@ TEST_CASE("speeds: a range keeps the unit the user gave", "[cli][speeds]") {
     SpeedRange r;
     make(app, r);
     parse(app, {"--speed-rpm-min", "0", "--speed-pu-max", "1"});
-    CHECK_THROWS_WITH(r.resolve(c, -1800.0, 1800.0, SpeedUnit::rpm),
-                      "--speed-pu-max = 1: in p.u., but --speed-rpm-min = 0 is in r/min (give both ends of the "
-                      "range in one unit)");
+    CHECK_THROWS_WITH(
+        r.resolve(c, -1800.0, 1800.0, SpeedUnit::rpm),
+        "--speed-pu-max = 1: in p.u., but --speed-rpm-min = 0 is in r/min (give both ends of the "
+        "range in one unit)");
   }
   SECTION("two forms of one end are an error") {
     CLI::App app;

@@ -95,8 +95,9 @@ std::vector<std::string> concat(std::vector<std::string> a, const std::vector<st
 
 // Worst spectral abscissa over |w| >= w_Delta from the pole loci of `obstab pmsm poles`.
 double pmsm_poles_worst(const std::vector<std::string>& set_args, int points, double omega_delta) {
-  const Result r = run_obstab(concat(set_args, {"pmsm", "poles", "--loop", "flux", "--speed-min", "-1", "--speed-max", "1",
-                                            "--points", std::to_string(points), "--format", "csv"}));
+  const Result r =
+      run_obstab(concat(set_args, {"pmsm", "poles", "--loop", "flux", "--speed-min", "-1", "--speed-max", "1",
+                                   "--points", std::to_string(points), "--format", "csv"}));
   REQUIRE(r.code == 0);
   const auto c = csv_columns(r.out);
   double worst = -std::numeric_limits<double>::infinity();
@@ -120,8 +121,10 @@ struct TempDir {
 
 }  // namespace
 
-TEST_CASE("tune pmsm reports the worst abscissa that pmsm poles computes for the returned gains", "[cli][tune]") {
-  const json t = run_json({"--quiet", "tune", "pmsm", "--loop", "flux", "--points", "101", "--format", "json"});
+TEST_CASE("tune pmsm reports the worst abscissa that pmsm poles computes for the returned gains",
+          "[cli][tune]") {
+  const json t =
+      run_json({"--quiet", "tune", "pmsm", "--loop", "flux", "--points", "101", "--format", "json"});
   const double omega_delta = t["grid"]["omega_delta_pu"].get<double>();
   const double tuned = pmsm_poles_worst(sets(t, "pmsm.observer."), 101, omega_delta);
   const double paper = pmsm_poles_worst({}, 101, omega_delta);
@@ -133,16 +136,18 @@ TEST_CASE("tune pmsm reports the worst abscissa that pmsm poles computes for the
   CHECK(t["feasible"].get<bool>());
 }
 
-TEST_CASE("tune pmsm --loop resistance reports the worst abscissa of pmsm poles at the tuned gains", "[cli][tune]") {
+TEST_CASE("tune pmsm --loop resistance reports the worst abscissa of pmsm poles at the tuned gains",
+          "[cli][tune]") {
   // One current (1 p.u.) so that `pmsm poles --current 1` sweeps the same operating points: the
   // speeds of linspace(-1, 1, 101) with |w| < w_Delta = 0.13 are -0.12, -0.10, ..., 0.12.
-  const json t = run_json({"--quiet", "tune", "pmsm", "--loop", "resistance", "--points", "101", "--current-min", "1",
-                           "--current-max", "1", "--current-points", "1", "--format", "json"});
+  const json t =
+      run_json({"--quiet", "tune", "pmsm", "--loop", "resistance", "--points", "101", "--current-min", "1",
+                "--current-max", "1", "--current-points", "1", "--format", "json"});
   REQUIRE(t["grid"]["speeds"].get<int>() == 13);
   auto worst = [](const std::vector<std::string>& set_args) {
-    const Result r = run_obstab(concat(set_args, {"pmsm", "poles", "--loop", "resistance", "--speed-min", "-0.12",
-                                                  "--speed-max", "0.12", "--points", "13", "--current", "1", "--format",
-                                                  "csv"}));
+    const Result r = run_obstab(
+        concat(set_args, {"pmsm", "poles", "--loop", "resistance", "--speed-min", "-0.12", "--speed-max",
+                          "0.12", "--points", "13", "--current", "1", "--format", "csv"}));
     REQUIRE(r.code == 0);
     const auto c = csv_columns(r.out);
     double w = -std::numeric_limits<double>::infinity();
@@ -156,17 +161,21 @@ TEST_CASE("tune pmsm --loop resistance reports the worst abscissa of pmsm poles 
   CHECK(t["objective"].get<double>() <= t["baseline_objective"].get<double>());
 }
 
-TEST_CASE("tune im reports the phase margins of im bode --loop and a map im map finds stable", "[cli][tune]") {
-  const std::vector<std::string> grid = {"--speed-rpm-min", "-1800", "--speed-rpm-max", "1800", "--speed-points", "13",
-                                         "--slip-min", "-30", "--slip-max", "30", "--slip-points", "7"};
-  const json t = run_json(concat({"--quiet", "tune", "im", "--method", "proposed", "--format", "json"}, grid));
+TEST_CASE("tune im reports the phase margins of im bode --loop and a map im map finds stable",
+          "[cli][tune]") {
+  const std::vector<std::string> grid = {"--speed-rpm-min", "-1800", "--speed-rpm-max", "1800",
+                                         "--speed-points",  "13",    "--slip-min",      "-30",
+                                         "--slip-max",      "30",    "--slip-points",   "7"};
+  const json t =
+      run_json(concat({"--quiet", "tune", "im", "--method", "proposed", "--format", "json"}, grid));
   const auto tuned_sets = concat({"--set", "im.observer.method=proposed"}, sets(t, "im.observer."));
   auto worst_pm = [&](const std::vector<std::string>& set_args) {
     double worst = std::numeric_limits<double>::infinity();
     for (int rpm = -1800; rpm <= 1800; rpm += 300) {
       if (rpm == 0) continue;  // w_e = 0 at slip 0, left out by tune im
-      const json b = run_json(concat(set_args, {"im", "bode", "--loop", "--method", "proposed", "--speed-rpm",
-                                                std::to_string(rpm), "--slip", "0", "--points", "2", "--format", "json"}));
+      const json b = run_json(
+          concat(set_args, {"im", "bode", "--loop", "--method", "proposed", "--speed-rpm",
+                            std::to_string(rpm), "--slip", "0", "--points", "2", "--format", "json"}));
       worst = std::min(worst, b["margins"]["phase_margin_deg"].get<double>());
     }
     return worst;
@@ -175,7 +184,8 @@ TEST_CASE("tune im reports the phase margins of im bode --loop and a map im map 
   CHECK(t["objective"].get<double>() == Approx(worst_pm(tuned_sets)).epsilon(1e-12));
   CHECK(t["baseline_objective"].get<double>() == Approx(worst_pm({})).epsilon(1e-12));
   CHECK(t["objective"].get<double>() >= t["baseline_objective"].get<double>());
-  const Result m = run_obstab(concat(concat(tuned_sets, {"--quiet", "im", "map", "--method", "proposed"}), grid));
+  const Result m =
+      run_obstab(concat(concat(tuned_sets, {"--quiet", "im", "map", "--method", "proposed"}), grid));
   REQUIRE(m.code == 0);
   const auto c = csv_columns(m.out);
   int unstable = 0;
@@ -201,7 +211,8 @@ TEST_CASE("tune --format toml read back by --config gives the tuned gains bit fo
     CHECK(again["baseline_objective"].get<double>() == first["objective"].get<double>());
   }
   SECTION("im") {
-    const std::vector<std::string> args = {"--quiet", "tune", "im", "--speed-points", "7", "--slip-points", "5"};
+    const std::vector<std::string> args = {"--quiet", "tune",          "im", "--speed-points",
+                                           "7",       "--slip-points", "5"};
     const json first = run_json(concat(args, {"--format", "json"}));
     REQUIRE(run_obstab(concat(args, {"--format", "toml", "--out", dir.file("t.toml")})).code == 0);
     const json again = run_json(concat({"--config", dir.file("t.toml")}, concat(args, {"--format", "json"})));
@@ -211,13 +222,16 @@ TEST_CASE("tune --format toml read back by --config gives the tuned gains bit fo
     const Result cfg = run_obstab({"--config", dir.file("t.toml"), "config"});
     REQUIRE(cfg.code == 0);
     CHECK_THAT(cfg.out, Catch::Matchers::Contains(
-                            fmt::format("wn_factor = {}", io::format_value(first["params"]["wn_factor"].get<double>()))));
+                            fmt::format("wn_factor = {}",
+                                        io::format_value(first["params"]["wn_factor"].get<double>()))));
   }
 }
 
 TEST_CASE("tune im with a stochastic algorithm is reproducible for a given --seed", "[cli][tune]") {
-  const std::vector<std::string> args = {"--quiet", "tune", "im", "--algorithm", "GN_ISRES", "--max-evals", "40",
-                                         "--speed-points", "7", "--slip-points", "3", "--format", "json"};
+  const std::vector<std::string> args = {"--quiet",  "tune",          "im", "--algorithm",
+                                         "GN_ISRES", "--max-evals",   "40", "--speed-points",
+                                         "7",        "--slip-points", "3",  "--format",
+                                         "json"};
   const json a = run_json(concat(args, {"--seed", "7"}));
   const json b = run_json(concat(args, {"--seed", "7"}));
   const json c = run_json(concat(args, {"--seed", "8"}));

@@ -8,8 +8,7 @@
 using namespace obstab::core;
 using cd = std::complex<double>;
 
-TEST_CASE("second-order system poles carry the textbook damping and natural frequency",
-          "[core][eigen]") {
+TEST_CASE("second-order system poles carry the textbook damping and natural frequency", "[core][eigen]") {
   // x'' + 2 zeta wn x' + wn^2 x = 0 in companion form: poles -zeta wn +- j wn sqrt(1 - zeta^2).
   for (const double zeta : {0.1, 0.5, 0.9}) {
     const double wn = 7.0;
@@ -28,12 +27,11 @@ TEST_CASE("second-order system poles carry the textbook damping and natural freq
   }
 }
 
-TEST_CASE("poles are sorted by real then imaginary part, zero pole has damping 1",
-          "[core][eigen]") {
+TEST_CASE("poles are sorted by real then imaginary part, zero pole has damping 1", "[core][eigen]") {
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(4, 4);
-  A(0, 0) = 3.0;            // unstable real pole
-  A(1, 1) = 0.0;            // integrator
-  A(2, 2) = -1.0;           // pair -1 +- 2j
+  A(0, 0) = 3.0;   // unstable real pole
+  A(1, 1) = 0.0;   // integrator
+  A(2, 2) = -1.0;  // pair -1 +- 2j
   A(2, 3) = 2.0;
   A(3, 2) = -2.0;
   A(3, 3) = -1.0;
@@ -50,8 +48,7 @@ TEST_CASE("poles are sorted by real then imaginary part, zero pole has damping 1
   CHECK(spectral_abscissa(A) == Approx(3.0));
 }
 
-TEST_CASE("eigenvalues of a similarity transform of a known spectrum are recovered",
-          "[core][eigen]") {
+TEST_CASE("eigenvalues of a similarity transform of a known spectrum are recovered", "[core][eigen]") {
   std::mt19937 rng{42};
   std::normal_distribution<double> g(0.0, 1.0);
   for (int trial = 0; trial < 20; ++trial) {

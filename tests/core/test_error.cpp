@@ -16,12 +16,13 @@ TEST_CASE("throw_if_invalid splits a one-line reason into field, value and rule"
     CHECK(e.field() == "sim::ImValidationOptions::t_end");
     CHECK(e.value() == "1e+06");
     CHECK(e.rule() == "must be <= 20 (s; at most 2 steps)");
-    CHECK(std::string(e.what()) == "sim::ImValidationOptions::t_end = 1e+06: must be <= 20 (s; at most 2 steps)");
+    CHECK(std::string(e.what()) ==
+          "sim::ImValidationOptions::t_end = 1e+06: must be <= 20 (s; at most 2 steps)");
   }
   // A message without the "<field> = <value>: <rule>" form (a space in the first word, no rule)
   // stays a plain InputError with the same text.
-  for (const char* message : {"speed range [1, 0] with 3 points: need min < max", "x = 1 without a rule",
-                              "a b = 1: rule"}) {
+  for (const char* message :
+       {"speed range [1, 0] with 3 points: need min < max", "x = 1 without a rule", "a b = 1: rule"}) {
     try {
       obstab::throw_if_invalid(message);
       FAIL("no exception");

@@ -13,8 +13,7 @@ using cd = std::complex<double>;
 
 namespace {
 
-RealStateSpace siso(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& C,
-                    double D) {
+RealStateSpace siso(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& C, double D) {
   return RealStateSpace{A, B, C, Eigen::MatrixXd::Constant(1, 1, D), {}, {}, {}};
 }
 
@@ -38,7 +37,8 @@ TEST_CASE("linspace and logspace hit their ends and spacing", "[core][frequency_
   REQUIRE(g.size() == 5);
   CHECK(g.front() == 0.1);
   CHECK(g.back() == 1000.0);
-  for (int i = 0; i < 5; ++i) CHECK(g[static_cast<std::size_t>(i)] == Approx(std::pow(10.0, i - 1)).epsilon(1e-14));
+  for (int i = 0; i < 5; ++i)
+    CHECK(g[static_cast<std::size_t>(i)] == Approx(std::pow(10.0, i - 1)).epsilon(1e-14));
   CHECK(linspace(2.0, 5.0, 1) == std::vector<double>{2.0});
   CHECK_THROWS_AS(logspace(0.0, 10.0, 3), obstab::InputError);
   CHECK_THROWS_AS(linspace(0.0, 1.0, 0), obstab::InputError);
@@ -74,7 +74,9 @@ TEST_CASE("second-order resonance: 1/(2 zeta) and -90 deg at wn, phase tends to 
     // Unwrapped: the phase falls monotonically from ~0 to ~-180 and never jumps to +180.
     for (std::size_t k = 1; k < r.w.size(); ++k) CHECK(r.phase_deg[k] <= r.phase_deg[k - 1] + 1e-12);
     // Closed form -atan2(2 zeta wn w, wn^2 - w^2) at both ends (1e-9 relative: unwrapped sum).
-    const auto closed = [&](double x) { return -std::atan2(2 * zeta * wn * x, wn * wn - x * x) * 180 / obstab::pi<double>; };
+    const auto closed = [&](double x) {
+      return -std::atan2(2 * zeta * wn * x, wn * wn - x * x) * 180 / obstab::pi<double>;
+    };
     CHECK(r.phase_deg.front() == Approx(closed(0.1)).epsilon(1e-9));
     CHECK(r.phase_deg.back() == Approx(closed(1e5)).epsilon(1e-9));
     CHECK(r.phase_deg.back() < -179.0);
@@ -92,15 +94,19 @@ TEST_CASE("a pure delay unwraps over many turns", "[core][frequency_response]") 
   CHECK(std::abs(r.mag_db[1000]) < 1e-12);
 }
 
-TEST_CASE("Hessenberg path agrees with a dense LU solve on random systems",
-          "[core][frequency_response]") {
+TEST_CASE("Hessenberg path agrees with a dense LU solve on random systems", "[core][frequency_response]") {
   std::mt19937 rng{42};
   std::normal_distribution<double> g(0.0, 1.0);
   const auto w = logspace(0.01, 100.0, 50);
   for (int trial = 0; trial < 10; ++trial) {
     const int n = 6;
-    RealStateSpace s{Eigen::MatrixXd(n, n), Eigen::MatrixXd(n, 2), Eigen::MatrixXd(3, n),
-                     Eigen::MatrixXd(3, 2), {}, {}, {}};
+    RealStateSpace s{Eigen::MatrixXd(n, n),
+                     Eigen::MatrixXd(n, 2),
+                     Eigen::MatrixXd(3, n),
+                     Eigen::MatrixXd(3, 2),
+                     {},
+                     {},
+                     {}};
     for (auto* M : {&s.A, &s.B, &s.C, &s.D})
       for (Eigen::Index i = 0; i < M->size(); ++i) M->data()[i] = g(rng);
     s.A -= 3.0 * Eigen::MatrixXd::Identity(n, n);  // keep poles off the axis
@@ -109,8 +115,8 @@ TEST_CASE("Hessenberg path agrees with a dense LU solve on random systems",
     const auto rc = frequency_response(cs, w, 1, 2);
     for (std::size_t k = 0; k < w.size(); ++k) {
       const Eigen::MatrixXcd M = cd(0, w[k]) * Eigen::MatrixXcd::Identity(n, n) - s.A.cast<cd>();
-      const cd ref = (s.C.row(2).cast<cd>() * M.partialPivLu().solve(s.B.col(1).cast<cd>())).value() +
-                     s.D(2, 1);
+      const cd ref =
+          (s.C.row(2).cast<cd>() * M.partialPivLu().solve(s.B.col(1).cast<cd>())).value() + s.D(2, 1);
       // Both backward stable; cond(jwI - A) is O(10) here, so 1e-12 relative is ample.
       CHECK(std::abs(r.value[k] - ref) < 1e-12 * std::max(1.0, std::abs(ref)));
       CHECK(std::abs(rc.value[k] - r.value[k]) < 1e-12 * std::max(1.0, std::abs(ref)));
@@ -122,8 +128,13 @@ TEST_CASE("complex state space and complex rational agree; no conjugate symmetry
           "[core][frequency_response]") {
   // x' = (-a + j w0) x + u, y = x: G(s) = 1/(s + a - j w0), resonant at w = +w0 only.
   const double a = 0.2, w0 = 5.0;
-  ComplexStateSpace cs{Eigen::MatrixXcd::Constant(1, 1, cd(-a, w0)), Eigen::MatrixXcd::Ones(1, 1),
-                       Eigen::MatrixXcd::Ones(1, 1), Eigen::MatrixXcd::Zero(1, 1), {"x"}, {"u"}, {"y"}};
+  ComplexStateSpace cs{Eigen::MatrixXcd::Constant(1, 1, cd(-a, w0)),
+                       Eigen::MatrixXcd::Ones(1, 1),
+                       Eigen::MatrixXcd::Ones(1, 1),
+                       Eigen::MatrixXcd::Zero(1, 1),
+                       {"x"},
+                       {"u"},
+                       {"y"}};
   const std::vector<double> w{-w0, 0.0, w0};
   const auto r = frequency_response(cs, w);
   const auto rr = frequency_response(ComplexRational{{1.0}, {1.0, cd(a, -w0)}}, w);
@@ -133,8 +144,13 @@ TEST_CASE("complex state space and complex rational agree; no conjugate symmetry
   // A 3-state complex system against the dense solve.
   std::mt19937 rng{42};
   std::normal_distribution<double> g(0.0, 1.0);
-  ComplexStateSpace c3{Eigen::MatrixXcd(3, 3), Eigen::MatrixXcd(3, 1), Eigen::MatrixXcd(1, 3),
-                       Eigen::MatrixXcd::Zero(1, 1), {}, {}, {}};
+  ComplexStateSpace c3{Eigen::MatrixXcd(3, 3),
+                       Eigen::MatrixXcd(3, 1),
+                       Eigen::MatrixXcd(1, 3),
+                       Eigen::MatrixXcd::Zero(1, 1),
+                       {},
+                       {},
+                       {}};
   for (auto* M : {&c3.A, &c3.B, &c3.C})
     for (Eigen::Index i = 0; i < M->size(); ++i) M->data()[i] = cd(g(rng), g(rng));
   c3.A -= 4.0 * Eigen::MatrixXcd::Identity(3, 3);
@@ -155,10 +171,9 @@ TEST_CASE("Horner evaluation of descending coefficients", "[core][frequency_resp
   CHECK(ComplexRational{{1.0}, {0.0}}.validate() == "complex_rational.den = 0: must not be identically zero");
 }
 
-TEST_CASE("frequency_response rejects poles on the grid and bad indices",
-          "[core][frequency_response]") {
-  const RealStateSpace integrator = siso(Eigen::MatrixXd::Zero(1, 1), Eigen::MatrixXd::Ones(1, 1),
-                                         Eigen::MatrixXd::Ones(1, 1), 0.0);
+TEST_CASE("frequency_response rejects poles on the grid and bad indices", "[core][frequency_response]") {
+  const RealStateSpace integrator =
+      siso(Eigen::MatrixXd::Zero(1, 1), Eigen::MatrixXd::Ones(1, 1), Eigen::MatrixXd::Ones(1, 1), 0.0);
   CHECK_THROWS_AS(frequency_response(integrator, std::vector<double>{0.0}), obstab::InputError);
   CHECK_NOTHROW(frequency_response(integrator, std::vector<double>{1.0}));
   CHECK_THROWS_WITH(frequency_response(integrator, std::vector<double>{1.0}, 1, 0),

@@ -52,8 +52,7 @@ struct Lorenz {
 
 }  // namespace
 
-TEST_CASE("AutoDiff linearisation of the pendulum equals the closed-form Jacobian",
-          "[core][linearize]") {
+TEST_CASE("AutoDiff linearisation of the pendulum equals the closed-form Jacobian", "[core][linearize]") {
   const Pendulum p;
   std::mt19937 rng{42};
   std::uniform_real_distribution<double> th(-3.0, 3.0);

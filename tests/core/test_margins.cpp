@@ -70,8 +70,7 @@ TEST_CASE("1/(s(s+1)): PM by hand, no phase crossover gives GM = +inf", "[core][
   CHECK(m.phase_crossovers.empty());
 }
 
-TEST_CASE("integrator with delay: many phase crossovers, the smallest GM is reported",
-          "[core][margins]") {
+TEST_CASE("integrator with delay: many phase crossovers, the smallest GM is reported", "[core][margins]") {
   // L = e^{-s T}/s, T = 1: |L| = 1/w -> w_gc = 1, PM = 90 - 180/pi deg;
   // phase -90 - w 180/pi = -180 - 360 k at w_k = pi/2 + 2 pi k, GM_k = 20 log10(w_k).
   const Margins m = margins([](double w) { return std::exp(cd(0, -w)) / cd(0, w); }, 0.1, 30.0, 3000);
@@ -87,8 +86,7 @@ TEST_CASE("integrator with delay: many phase crossovers, the smallest GM is repo
   CHECK(m.gain_margin_db == Approx(20.0 * std::log10(obstab::pi<double> / 2)).epsilon(1e-10));
 }
 
-TEST_CASE("closed-loop poles reach the axis exactly when the gain margin is used up",
-          "[core][margins]") {
+TEST_CASE("closed-loop poles reach the axis exactly when the gain margin is used up", "[core][margins]") {
   // 1 + L = 0 <=> s^3 + 3 s^2 + 2 s + K = 0; at K = 6 (GM = 0 dB) the poles are -3, +-j sqrt(2).
   const Eigen::VectorXcd p6 = closed_loop_poles(type1_ss(6.0));
   int on_axis = 0;
@@ -109,9 +107,13 @@ TEST_CASE("closed-loop poles reach the axis exactly when the gain margin is used
 TEST_CASE("feedback applies the 1/(1+D) scaling of a direct feedthrough", "[core][margins]") {
   // L = D + b c/(s - a) with a = 1, b = 2, c = 3, D = 0.5: the closed-loop pole is
   // a - b c/(1 + D) = -3, and T(s) must equal L/(1 + L).
-  RealStateSpace L{Eigen::MatrixXd::Constant(1, 1, 1.0), Eigen::MatrixXd::Constant(1, 1, 2.0),
-                   Eigen::MatrixXd::Constant(1, 1, 3.0), Eigen::MatrixXd::Constant(1, 1, 0.5),
-                   {"x"}, {"e"}, {"y"}};
+  RealStateSpace L{Eigen::MatrixXd::Constant(1, 1, 1.0),
+                   Eigen::MatrixXd::Constant(1, 1, 2.0),
+                   Eigen::MatrixXd::Constant(1, 1, 3.0),
+                   Eigen::MatrixXd::Constant(1, 1, 0.5),
+                   {"x"},
+                   {"e"},
+                   {"y"}};
   const RealStateSpace T = feedback(L);
   CHECK(T.validate().empty());
   CHECK(T.A(0, 0) == Approx(1.0 - 2.0 * 3.0 / 1.5));

@@ -34,7 +34,8 @@ std::array<double, N + 1> poly_from_roots(const Eigen::Matrix<std::complex<doubl
 // Random real matrix with prescribed eigenvalues: block diagonal (pairs as [[r, w], [-w, r]])
 // under a random similarity T with condition number kept moderate (T = I + 0.5 G / sqrt(N)).
 template <int N>
-Eigen::Matrix<double, N, N> with_spectrum(std::mt19937& rng, const std::vector<std::complex<double>>& pairs_and_reals) {
+Eigen::Matrix<double, N, N> with_spectrum(std::mt19937& rng,
+                                          const std::vector<std::complex<double>>& pairs_and_reals) {
   Eigen::Matrix<double, N, N> D = Eigen::Matrix<double, N, N>::Zero();
   int k = 0;
   for (const auto& l : pairs_and_reals) {
@@ -105,7 +106,8 @@ void check_near_marginal(std::mt19937& rng, std::size_t& fallbacks, std::size_t&
         }
       }
       const Eigen::Matrix<double, N, N> A = with_spectrum<N>(rng, spec);
-      const Verdict expected = classify_values(eigenvalues(Eigen::MatrixXd(A))).verdict;  // Eigen::EigenSolver
+      const Verdict expected =
+          classify_values(eigenvalues(Eigen::MatrixXd(A))).verdict;  // Eigen::EigenSolver
       const FastVerdict fast = stability_verdict<N>(A);
       INFO("N = " << N << ", delta = " << delta << ", pair = " << pair << ", sign = " << sign);
       REQUIRE(fast.verdict == expected);
@@ -124,7 +126,8 @@ TEST_CASE("the Hessenberg characteristic polynomial has the eigenvalues as roots
     Eigen::Matrix<double, 6, 6> A;
     for (int i = 0; i < 36; ++i) A.data()[i] = g(rng);
     const CharacteristicPolynomial<6> p = characteristic_polynomial<6>(A);
-    const auto ref = poly_from_roots<6>(Eigen::Matrix<std::complex<double>, 6, 1>(eigenvalues(Eigen::MatrixXd(A))));
+    const auto ref =
+        poly_from_roots<6>(Eigen::Matrix<std::complex<double>, 6, 1>(eigenvalues(Eigen::MatrixXd(A))));
     for (int k = 0; k <= 6; ++k) {
       // 1e-12 of the term magnitude m[k]: backward-stable Hessenberg + eigenvalue errors ~ eps ||A||
       CHECK(std::abs(p.a[k] - ref[k]) <= 1e-12 * p.m[k] + 1e-12);
@@ -204,7 +207,7 @@ void check_pairs(std::mt19937& rng, int samples, int& fallbacks) {
     for (auto& M : A) {
       const int k = kind(rng);
       if (k == 0) {
-        M.setZero();  // only eigenvalues decide
+        M.setZero();        // only eigenvalues decide
       } else if (k == 1) {  // a zero eigenvalue: Routh-Hurwitz falls back
         for (int i = 0; i < N * N; ++i) M.data()[i] = g(rng);
         M.col(0) = M.col(1);
@@ -271,7 +274,8 @@ Eigen::Matrix3d family(double p) {
 }
 }  // namespace
 
-TEST_CASE("the streaming scan finds the intervals of stability_intervals, with any thread count", "[core][scan]") {
+TEST_CASE("the streaming scan finds the intervals of stability_intervals, with any thread count",
+          "[core][scan]") {
   const double lo = -2.0, hi = 2.0;
   const std::size_t n = 4001;
   StabilityOptions so;
@@ -337,8 +341,9 @@ TEST_CASE("the streaming scan finds the intervals of stability_intervals, with a
   CHECK(sp.evaluations == s1.evaluations);
 }
 
-TEST_CASE("the streaming scan treats a marginal grid point on a transversal crossing like stability_intervals",
-          "[core][scan]") {
+TEST_CASE(
+    "the streaming scan treats a marginal grid point on a transversal crossing like stability_intervals",
+    "[core][scan]") {
   // alpha(p) = p exactly: the grid -1, 0, 1 lands on the crossing.
   const auto A = [](double p) {
     Eigen::Matrix2d m;

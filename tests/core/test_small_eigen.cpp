@@ -35,21 +35,25 @@ void check_random(std::mt19937& rng) {
     Eigen::Matrix<double, N, N> A;
     for (int i = 0; i < N * N; ++i) A.data()[i] = g(rng);
     if (s % 4 == 0) A.template triangularView<Eigen::StrictlyLower>().setZero();  // real spectrum, deflation
-    if (s % 4 == 1) A.row(N / 2).setZero();                                     // a zero eigenvalue
+    if (s % 4 == 1) A.row(N / 2).setZero();                                       // a zero eigenvalue
     A *= std::pow(10.0, e(rng));
     const double scale = A.cwiseAbs().maxCoeff();
     INFO("N = " << N << ", sample " << s);
     // both backward stable: ~eps ||A|| cond(lambda); 1e-10 ||A|| leaves room for cond ~ 1e5
-    const Eigen::Matrix<std::complex<double>, N, 1> ref = eigenvalues(Eigen::MatrixXd(A));  // Eigen::EigenSolver
+    const Eigen::Matrix<std::complex<double>, N, 1> ref =
+        eigenvalues(Eigen::MatrixXd(A));  // Eigen::EigenSolver
     CHECK(set_distance<N>(eigenvalues<N>(A), ref) <= 1e-10 * scale);
     // warm-started: from near hints (the answer perturbed by 1e-6 relative), from bad hints (the
     // answer negated, all zero, one non-finite) the same set: hints change the steps, not the result
     std::normal_distribution<double> pert;
     Eigen::Matrix<std::complex<double>, N, 1> near = ref;
-    for (int i = 0; i < N; ++i) near(i) += 1e-6 * scale * std::complex<double>(pert(rng), ref(i).imag() != 0.0 ? pert(rng) : 0.0);
+    for (int i = 0; i < N; ++i)
+      near(i) += 1e-6 * scale * std::complex<double>(pert(rng), ref(i).imag() != 0.0 ? pert(rng) : 0.0);
     CHECK(set_distance<N>(eigenvalues<N>(A, near), ref) <= 1e-10 * scale);
-    CHECK(set_distance<N>(eigenvalues<N>(A, Eigen::Matrix<std::complex<double>, N, 1>(-ref)), ref) <= 1e-10 * scale);
-    CHECK(set_distance<N>(eigenvalues<N>(A, Eigen::Matrix<std::complex<double>, N, 1>::Zero()), ref) <= 1e-10 * scale);
+    CHECK(set_distance<N>(eigenvalues<N>(A, Eigen::Matrix<std::complex<double>, N, 1>(-ref)), ref) <=
+          1e-10 * scale);
+    CHECK(set_distance<N>(eigenvalues<N>(A, Eigen::Matrix<std::complex<double>, N, 1>::Zero()), ref) <=
+          1e-10 * scale);
     Eigen::Matrix<std::complex<double>, N, 1> with_nan = near;
     with_nan(0) = std::complex<double>(NAN, 0.0);
     CHECK(set_distance<N>(eigenvalues<N>(A, with_nan), ref) <= 1e-10 * scale);
@@ -57,7 +61,8 @@ void check_random(std::mt19937& rng) {
 }
 }  // namespace
 
-TEST_CASE("hqr eigenvalues of small matrices equal Eigen's real Schur eigenvalues, cold and warm-started", "[core][eigen][fast]") {
+TEST_CASE("hqr eigenvalues of small matrices equal Eigen's real Schur eigenvalues, cold and warm-started",
+          "[core][eigen][fast]") {
   std::mt19937 rng{5};
   check_random<1>(rng);
   check_random<2>(rng);
@@ -70,11 +75,12 @@ TEST_CASE("hqr eigenvalues of small matrices equal Eigen's real Schur eigenvalue
   Eigen::Matrix3d osc;
   osc << 0, 500, 0, -500, 0, 0, 0, 0, -3;
   const Eigen::Vector3cd e = eigenvalues<3>(osc);
-  CHECK(set_distance<3>(e, Eigen::Vector3cd(std::complex<double>(0, 500), std::complex<double>(0, -500), -3.0)) <=
-        1e-12 * 500);
+  CHECK(set_distance<3>(e, Eigen::Vector3cd(std::complex<double>(0, 500), std::complex<double>(0, -500),
+                                            -3.0)) <= 1e-12 * 500);
   CHECK(eigenvalues<4>(Eigen::Matrix4d::Zero()).cwiseAbs().maxCoeff() == 0.0);
   const Eigen::Vector4d d(-1, 2, -3, 4);
-  CHECK(set_distance<4>(eigenvalues<4>(Eigen::Matrix4d(d.asDiagonal())), Eigen::Vector4cd(d.cast<std::complex<double>>())) == 0.0);
+  CHECK(set_distance<4>(eigenvalues<4>(Eigen::Matrix4d(d.asDiagonal())),
+                        Eigen::Vector4cd(d.cast<std::complex<double>>())) == 0.0);
   // a defective (Jordan) triple eigenvalue: both solvers only to ~(eps ||A||)^(1/3) (eigen.hpp)
   Eigen::Matrix3d jordan;
   jordan << -2, 1, 0, 0, -2, 1, 0, 0, -2;

@@ -57,8 +57,7 @@ TEST_CASE("unstable intervals of p^2 - 0.25 end at +-0.5 to 1e-9", "[core][stabi
   CHECK(r.grid_verdict[20] == Verdict::stable);
 }
 
-TEST_CASE("a grid point on the boundary is a crossing, not a marginal interval",
-          "[core][stability]") {
+TEST_CASE("a grid point on the boundary is a crossing, not a marginal interval", "[core][stability]") {
   const MatrixBuilder build = [](double p) { return hidden(p * p - 0.25); };
   const auto grid = uniform(-1.0, 1.0, 41);  // contains +-0.5 exactly
   const StabilityReport r = stability_intervals(build, grid);
@@ -151,8 +150,9 @@ TEST_CASE("stability_intervals rejects bad grids and options", "[core][stability
   CHECK_THROWS_AS(stability_intervals(build, {0.0, 1.0}, o), obstab::InputError);
   // A non-finite A is a failed computation of the model (exit 1 in the CLI), not bad input.
   const MatrixBuilder nan = [](double) { return Eigen::MatrixXd::Constant(2, 2, std::nan("")); };
-  CHECK_THROWS_WITH(stability_intervals(nan, {0.0, 1.0}),
-                    "stability: the linear model at p = 0 is not finite (overflow; are the parameters in range?)");
+  CHECK_THROWS_WITH(
+      stability_intervals(nan, {0.0, 1.0}),
+      "stability: the linear model at p = 0 is not finite (overflow; are the parameters in range?)");
   bool input_error = false;
   try {
     stability_intervals(nan, {0.0, 1.0});
@@ -163,8 +163,7 @@ TEST_CASE("stability_intervals rejects bad grids and options", "[core][stability
   CHECK_FALSE(input_error);
 }
 
-TEST_CASE("stability map matches the analytic disc and is thread-count independent",
-          "[core][stability]") {
+TEST_CASE("stability map matches the analytic disc and is thread-count independent", "[core][stability]") {
   // Eigenvalue p1^2 + p2^2 - 0.25: unstable outside the disc of radius 0.5.
   const auto f = [](double p1, double p2) { return hidden(p1 * p1 + p2 * p2 - 0.25); };
   // Even point counts: 0 is not a grid point, and no point lies on the circle (checked below).
@@ -184,7 +183,7 @@ TEST_CASE("stability map matches the analytic disc and is thread-count independe
       CHECK(m1.at(i, j) == (a > 0 ? Verdict::unstable : Verdict::stable));
       CHECK(m2.at(i, j) == m1.at(i, j));
     }
-  CHECK(compare_matrices(m1.max_real_part, want, 1e-12));              // similarity rounding
+  CHECK(compare_matrices(m1.max_real_part, want, 1e-12));            // similarity rounding
   CHECK(compare_matrices(m2.max_real_part, m1.max_real_part, 0.0));  // same arithmetic per point
   CHECK(m1.count(Verdict::stable) + m1.count(Verdict::unstable) == 22u * 16u);
   CHECK(m1.count(Verdict::stable) > 0u);
@@ -197,11 +196,9 @@ TEST_CASE("stability map propagates a worker's InputError", "[core][stability]")
   };
   StabilityMapOptions o;
   o.threads = 2;
-  CHECK_THROWS_AS(stability_map(f, uniform(0.0, 1.0, 5), uniform(0.0, 1.0, 3), o),
-                  obstab::InputError);
+  CHECK_THROWS_AS(stability_map(f, uniform(0.0, 1.0, 5), uniform(0.0, 1.0, 3), o), obstab::InputError);
   o.threads = -1;
-  CHECK_THROWS_AS(stability_map(f, uniform(0.0, 1.0, 5), uniform(0.0, 1.0, 3), o),
-                  obstab::InputError);
+  CHECK_THROWS_AS(stability_map(f, uniform(0.0, 1.0, 5), uniform(0.0, 1.0, 3), o), obstab::InputError);
 }
 
 TEST_CASE("complex and spectrum variants find the same boundaries", "[core][stability]") {
@@ -228,7 +225,8 @@ TEST_CASE("complex and spectrum variants find the same boundaries", "[core][stab
 
 TEST_CASE("parallel_for runs every index exactly once in blocks and rethrows a body exception",
           "[core][stability]") {
-  for (const std::size_t n : {std::size_t{1}, std::size_t{5}, std::size_t{33}, std::size_t{1000}, std::size_t{100003}}) {
+  for (const std::size_t n :
+       {std::size_t{1}, std::size_t{5}, std::size_t{33}, std::size_t{1000}, std::size_t{100003}}) {
     for (const int threads : {1, 2, 3, 0}) {
       std::vector<int> visits(n, 0);  // each index written by exactly one worker
       obstab::core::detail::parallel_for(n, threads, [&](std::size_t i) { ++visits[i]; });
@@ -283,8 +281,8 @@ TEST_CASE("verdict_accuracy: normal, scaled and non-normal matrices", "[core][st
   a = verdict_accuracy(A);
   CHECK(a.condition == Approx(5e13).epsilon(2e-2));
   CHECK_FALSE(a.determined());
-  // A complex pair: [[1e-3, 1e3], [-1e3, 1e-3]] is normal, eigenvalues 1e-3 +- 1e3 j; A - 1e3 j I has singular
-  // values |1e-3 + 1e3 j - 1e3 j| = 1e-3 and |1e-3 - 2e3 j| (normal: the moduli of its eigenvalues);
+  // A complex pair: [[1e-3, 1e3], [-1e3, 1e-3]] is normal, eigenvalues 1e-3 +- 1e3 j; A - 1e3 j I has
+  // singular values |1e-3 + 1e3 j - 1e3 j| = 1e-3 and |1e-3 - 2e3 j| (normal: the moduli of its eigenvalues);
   // ||A||_F = sqrt(2 (1e-6 + 1e6)) = 1414.2...: condition = 1.4142e6, determined.
   A << 1e-3, 1e3, -1e3, 1e-3;
   a = verdict_accuracy(A);

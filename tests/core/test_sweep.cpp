@@ -192,8 +192,8 @@ TEST_CASE("fixed-size and complex sweeps agree with the dynamic one", "[core][sw
       grid);
   CHECK(compare_matrices(fixed.eigenvalues, dyn.eigenvalues, 1e-12));
   // Complex builder j p - 1 (scalar): the locus is the vertical line -1 + j p.
-  const PoleLocus c = pole_locus_complex(
-      [](double p) { return Eigen::MatrixXcd::Constant(1, 1, cd(-1.0, p)); }, grid);
+  const PoleLocus c =
+      pole_locus_complex([](double p) { return Eigen::MatrixXcd::Constant(1, 1, cd(-1.0, p)); }, grid);
   for (std::size_t i = 0; i < grid.size(); ++i)
     CHECK(c.eigenvalues(static_cast<Eigen::Index>(i), 0) == cd(-1.0, grid[i]));
 }
@@ -209,8 +209,9 @@ TEST_CASE("pole_locus rejects bad grids and size changes", "[core][sweep]") {
                     "pole_locus grid[1] = 1: must be strictly increasing (previous 1.0000000000000002)");
   // A builder whose matrix overflows is a failed computation (exit 1 in the CLI), not bad input.
   const MatrixBuilder overflows = [](double p) { return Eigen::MatrixXd::Constant(1, 1, p * 1e308 * 10); };
-  CHECK_THROWS_WITH(pole_locus(overflows, {0.5, 1.0}),
-                    "pole_locus: the linear model at p = 0.5 is not finite (overflow; are the parameters in range?)");
+  CHECK_THROWS_WITH(
+      pole_locus(overflows, {0.5, 1.0}),
+      "pole_locus: the linear model at p = 0.5 is not finite (overflow; are the parameters in range?)");
   try {
     pole_locus(overflows, {0.5, 1.0});
   } catch (const obstab::InputError&) {

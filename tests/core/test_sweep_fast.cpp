@@ -11,7 +11,8 @@
 
 using namespace obstab::core;
 
-TEST_CASE("branch matching's nearest-neighbour shortcut equals the Hungarian assignment", "[core][sweep][fast]") {
+TEST_CASE("branch matching's nearest-neighbour shortcut equals the Hungarian assignment",
+          "[core][sweep][fast]") {
   std::mt19937 rng{11};
   std::normal_distribution<double> g;
   std::uniform_int_distribution<int> size(2, 7);
@@ -26,7 +27,8 @@ TEST_CASE("branch matching's nearest-neighbour shortcut equals the Hungarian ass
     for (int i = 0; i < n; ++i) perm[static_cast<std::size_t>(i)] = i;
     std::shuffle(perm.begin(), perm.end(), rng);
     for (int i = 0; i < n; ++i)
-      current(perm[static_cast<std::size_t>(i)]) = predicted(i) + spread * std::complex<double>(g(rng), g(rng));
+      current(perm[static_cast<std::size_t>(i)]) =
+          predicted(i) + spread * std::complex<double>(g(rng), g(rng));
     Eigen::MatrixXd cost(n, n);
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j) cost(i, j) = std::abs(predicted(i) - current(j));
@@ -37,7 +39,7 @@ TEST_CASE("branch matching's nearest-neighbour shortcut equals the Hungarian ass
     Eigen::VectorXcd matched = current;
     detail::match_branches(predicted, matched, ws);
     INFO("sample " << s << ", n = " << n << ", spread " << spread);
-    REQUIRE(matched == expected);  // the same permutation, bit for bit
+    REQUIRE(matched == expected);           // the same permutation, bit for bit
     shortcut_cases += ws.cost.size() == 0;  // the Hungarian path sizes the cost matrix
   }
   // Both paths are exercised by these samples.

@@ -17,8 +17,7 @@ namespace {
 // write files are skipped: they are valid requests, not bugs, and under the sanitizers would only
 // report libFuzzer timeouts. Their option checks are covered by the table-driven CLI cases.
 bool skipped(const std::string& text) {
-  for (const char* word : {"points", "reproduce", "--out", "simulate", "validate", "tune", "map",
-                           "t-end"})
+  for (const char* word : {"points", "reproduce", "--out", "simulate", "validate", "tune", "map", "t-end"})
     if (text.find(word) != std::string::npos) return true;
   return false;
 }

@@ -80,9 +80,10 @@ TEST_CASE("AutoDiff linearization of the nonlinear closed loop equals the closed
       CHECK((lin.A - cf.A).norm() <= 1e-12 * scale);
       CHECK((lin.B - cf.B).norm() <= 1e-12 * cf.B.norm());
       // central differences: ~eps^(2/3) relative (core/linearize.hpp), 1e-7
-      const auto num = obstab::core::linearize_numeric(
-          [&model](const Eigen::VectorXd& x, const Eigen::VectorXd& u) -> Eigen::VectorXd { return model(x, u); },
-          model.equilibrium_state(), model.equilibrium_input());
+      const auto num =
+          obstab::core::linearize_numeric([&model](const Eigen::VectorXd& x, const Eigen::VectorXd& u)
+                                              -> Eigen::VectorXd { return model(x, u); },
+                                          model.equilibrium_state(), model.equilibrium_input());
       CHECK((num.A - cf.A).norm() <= 1e-7 * scale);
     }
   }
@@ -94,10 +95,10 @@ TEST_CASE("5-state closed-loop eigenvalues are the roots of 1 + L(s) of (10)", "
     for (int trial = 0; trial < 20; ++trial) {
       const ClosedLoopModel model = random_model(rng, o);
       Eigen::EigenSolver<Eigen::Matrix<double, 5, 5>> es(closed_loop_matrix(model), false);
-      const auto t = transfer_coefficients(model.motor, model.omega_r,
-                                           observer_gains(model.motor, model.omega_r, o));
-      const auto roots = speed_loop_closed_loop_poles(model.motor, t, model.omega_e(), model.rotor_flux,
-                                                      model.speed);
+      const auto t =
+          transfer_coefficients(model.motor, model.omega_r, observer_gains(model.motor, model.omega_r, o));
+      const auto roots =
+          speed_loop_closed_loop_poles(model.motor, t, model.omega_e(), model.rotor_flux, model.speed);
       double scale = 0.0;
       for (const cd& r : roots) scale = std::max(scale, std::abs(r));
       for (int i = 0; i < 5; ++i) {
@@ -122,10 +123,11 @@ TEST_CASE("transfer functions of the 5-state model: G'22 a third way, and (10)",
       Eigen::MatrixXd b(4, 1), r(1, 4);
       b << 0.0, -flux / c, 0.0, flux;
       r << 0.0, flux, 0.0, 0.0;
-      const auto open = obstab::core::frequency_response(to_state_space(error_matrix_flux_frame(model), b, r), w);
+      const auto open =
+          obstab::core::frequency_response(to_state_space(error_matrix_flux_frame(model), b, r), w);
       const auto g22 = bode_G22(model.motor, o, model.op(), w);
-      const auto t = transfer_coefficients(model.motor, model.omega_r,
-                                           observer_gains(model.motor, model.omega_r, o));
+      const auto t =
+          transfer_coefficients(model.motor, model.omega_r, observer_gains(model.motor, model.omega_r, o));
       const RealRational L = speed_loop(model.motor, t, model.omega_e(), flux, model.speed);
       const ClosedLoopLinear lin = closed_loop_linear(model);
       const auto closed = obstab::core::frequency_response(to_state_space(lin.A, lin.B, lin.C), w);
@@ -142,7 +144,8 @@ TEST_CASE("transfer functions of the 5-state model: G'22 a third way, and (10)",
   }
 }
 
-TEST_CASE("conventional gains (k = 1): unstable regenerating band equals condition (13)", "[im][closed_loop]") {
+TEST_CASE("conventional gains (k = 1): unstable regenerating band equals condition (13)",
+          "[im][closed_loop]") {
   // At 100 r/min the 5-state model is unstable exactly for omega_e in (0, omega_c), i.e.
   // slip in (-omega_r, omega_c - omega_r): the closed-loop constant term is |lambda|^2 K_I x w_e (w_e - w_c).
   ClosedLoopModel model;
@@ -158,13 +161,14 @@ TEST_CASE("conventional gains (k = 1): unstable regenerating band equals conditi
       },
       grid);
   REQUIRE(report.unstable.size() == 1);
-  CHECK(report.unstable[0].lo == Approx(-model.omega_r).margin(1e-6));   // omega_e = 0
+  CHECK(report.unstable[0].lo == Approx(-model.omega_r).margin(1e-6));      // omega_e = 0
   CHECK(report.unstable[0].hi == Approx(wc - model.omega_r).margin(1e-6));  // omega_e = omega_c
   CHECK(report.unstable[0].hi < 0.0);  // regenerating (slip opposite to speed)
 }
 
-TEST_CASE("stability map: conventional gains have a regenerating unstable region, proposed gains only w_e = 0",
-          "[im][closed_loop]") {
+TEST_CASE(
+    "stability map: conventional gains have a regenerating unstable region, proposed gains only w_e = 0",
+    "[im][closed_loop]") {
   const MotorParameters mo;
   const SpeedLoopOptions pi;
   MapOptions grid;
@@ -212,7 +216,8 @@ TEST_CASE("stability map: conventional gains have a regenerating unstable region
   CHECK(critical_condition_map(mo, prop, b).agreement == 1.0);
   MapOptions bad = grid;
   bad.slip_points = 0;
-  CHECK_THROWS_WITH(stability_map(mo, prop, pi, 0.4, bad), Catch::StartsWith("im::MapOptions::slip_points = 0: must be >= 1"));
+  CHECK_THROWS_WITH(stability_map(mo, prop, pi, 0.4, bad),
+                    Catch::StartsWith("im::MapOptions::slip_points = 0: must be >= 1"));
   CHECK_THROWS_WITH(stability_map(mo, prop, pi, -0.4, grid), Catch::StartsWith("im.rotor_flux = -0.4"));
 }
 
@@ -228,7 +233,8 @@ TEST_CASE("observer pole loci: conventional = k x motor branches, proposed at -w
   for (Eigen::Index i = 0; i < loci.observer.rows(); ++i) {
     for (Eigen::Index j = 0; j < 4; ++j) {
       double best = 1e300;
-      for (Eigen::Index k = 0; k < 4; ++k) best = std::min(best, std::abs(loci.observer(i, j) - 1.5 * loci.motor(i, k)));
+      for (Eigen::Index k = 0; k < 4; ++k)
+        best = std::min(best, std::abs(loci.observer(i, j) - 1.5 * loci.motor(i, k)));
       CHECK(best <= 1e-9 * std::abs(loci.observer(i, j)));
     }
   }

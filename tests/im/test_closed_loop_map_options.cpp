@@ -21,7 +21,8 @@ MapOptions small_grid() {
 }
 }  // namespace
 
-TEST_CASE("im stability map: the same points with 1, 3 and hardware threads", "[im][closed_loop][map_options]") {
+TEST_CASE("im stability map: the same points with 1, 3 and hardware threads",
+          "[im][closed_loop][map_options]") {
   const MotorParameters mo;
   ObserverOptions conv;
   conv.method = ObserverMethod::conventional;  // a map with stable and unstable points
@@ -36,7 +37,8 @@ TEST_CASE("im stability map: the same points with 1, 3 and hardware threads", "[
     CHECK(many.p1 == one.p1);
     CHECK(many.p2 == one.p2);
     CHECK(not_stable_points(many) == not_stable_points(one));
-    CHECK(critical_condition_map(mo, conv, many).agreement == critical_condition_map(mo, conv, one).agreement);
+    CHECK(critical_condition_map(mo, conv, many).agreement ==
+          critical_condition_map(mo, conv, one).agreement);
     // the same computation on another thread: bit-identical, in the same (speed-major) order
     CHECK(many.verdict == one.verdict);
     for (Eigen::Index i = 0; i < one.max_real_part.rows(); ++i)
@@ -127,8 +129,8 @@ TEST_CASE("im stability map of other motors: condition (13) from the closed form
     const auto map = stability_map(mo, conv, SpeedLoopOptions{}, rated_rotor_flux(mo), grid);
     REQUIRE(map.p1.size() == 7);
     REQUIRE(map.p2.size() == 9);
-    CHECK(map.p1[3] == 0.0);   // -150 + 300 * 3/6
-    CHECK(map.p2[5] == 5.0);   // -20 + 40 * 5/8
+    CHECK(map.p1[3] == 0.0);  // -150 + 300 * 3/6
+    CHECK(map.p2[5] == 5.0);  // -20 + 40 * 5/8
     const CriticalConditionMap cc = critical_condition_map(mo, conv, map);
     REQUIRE(cc.holds.size() == 63);
     int not_stable = 0, agree = 0;

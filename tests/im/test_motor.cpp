@@ -26,7 +26,8 @@ TEST_CASE("the equal leakage split reproduces the transient inductance sigma L_s
   CHECK(eq.L_s == eq.L_r);
   CHECK(eq.L_sigma() == Approx(5.9e-3).epsilon(1e-12));
   CHECK(obstab::im::parse_leakage_split("equal") == LeakageSplit::equal);
-  CHECK_THROWS_WITH(obstab::im::parse_leakage_split("gamma"), Catch::StartsWith("im.leakage_split = gamma: must be"));
+  CHECK_THROWS_WITH(obstab::im::parse_leakage_split("gamma"),
+                    Catch::StartsWith("im.leakage_split = gamma: must be"));
   CHECK_THROWS_WITH(obstab::im::split_leakage(0.01, -0.02, LeakageSplit::equal),
                     Catch::StartsWith("im.L_sigma = -0.02: must be finite and > 0 (H)"));
 }
@@ -93,7 +94,8 @@ TEST_CASE("rated rotor flux gives rated voltage in a true steady state of (1)", 
   const cd j(0.0, 1.0);
   const cd di = m.a_r11() * ss.i_s + cd(m.a_r12(), m.a_i12(op.omega_r)) * ss.lambda_r + m.b_1() * ss.u_s -
                 j * op.omega_e() * ss.i_s;
-  const cd dl = m.a_r21() * ss.i_s + cd(m.a_r22(), m.a_i22(op.omega_r)) * ss.lambda_r - j * op.omega_e() * ss.lambda_r;
+  const cd dl =
+      m.a_r21() * ss.i_s + cd(m.a_r22(), m.a_i22(op.omega_r)) * ss.lambda_r - j * op.omega_e() * ss.lambda_r;
   CHECK(std::abs(di) < 1e-9 * m.b_1() * std::abs(ss.u_s));
   CHECK(std::abs(dl) < 1e-12 * std::abs(ss.lambda_r) * op.omega_e());
   // torque: slip relation and the cross product agree

@@ -20,15 +20,18 @@ namespace {
 // Largest per-pole relative distance |computed - requested| / |requested| over the best matching
 // of the four eigenvalues (all 24 permutations).
 double max_relative_mismatch(std::array<cd, 4> computed, const std::array<cd, 4>& requested) {
-  std::sort(computed.begin(), computed.end(), [](cd a, cd b) { return a.real() < b.real() || (a.real() == b.real() && a.imag() < b.imag()); });
+  std::sort(computed.begin(), computed.end(),
+            [](cd a, cd b) { return a.real() < b.real() || (a.real() == b.real() && a.imag() < b.imag()); });
   double best = 1e300;
   do {
     double worst = 0.0;
     for (std::size_t i = 0; i < 4; ++i)
-      worst = std::max(worst, std::abs(computed[i] - requested[i]) / std::max(std::abs(requested[i]), 1e-300));
+      worst =
+          std::max(worst, std::abs(computed[i] - requested[i]) / std::max(std::abs(requested[i]), 1e-300));
     best = std::min(best, worst);
-  } while (std::next_permutation(computed.begin(), computed.end(),
-                                 [](cd a, cd b) { return a.real() < b.real() || (a.real() == b.real() && a.imag() < b.imag()); }));
+  } while (std::next_permutation(computed.begin(), computed.end(), [](cd a, cd b) {
+    return a.real() < b.real() || (a.real() == b.real() && a.imag() < b.imag());
+  }));
   return best;
 }
 
@@ -70,7 +73,8 @@ constexpr double kPoleTol = 1e-9;
 
 }  // namespace
 
-TEST_CASE("conventional gains (12): observer poles equal k x motor poles from -2 to +2 rated speed", "[im][gains]") {
+TEST_CASE("conventional gains (12): observer poles equal k x motor poles from -2 to +2 rated speed",
+          "[im][gains]") {
   const MotorParameters m;
   for (double k : {0.5, 1.0, 1.3, 2.0, 4.0}) {
     ObserverOptions o;
@@ -204,7 +208,8 @@ TEST_CASE("proposed gains with wn_factor place the roots of (21) at w_n = max(wn
       CHECK(std::abs(q.p - std::complex<double>(2 * o.zeta * wn, 0.0)) < 1e-12 * wn);
       CHECK(std::abs(q.q - std::complex<double>(wn * wn, 0.0)) < 1e-12 * wn * wn);
       // and the eigenvalues of the real 4x4 error matrix are the requested poles (distinct pair, zeta < 1)
-      CHECK(max_relative_mismatch(observer_poles(m, w, observer_gains(m, w, o)), requested_poles(m, w, o)) < kPoleTol);
+      CHECK(max_relative_mismatch(observer_poles(m, w, observer_gains(m, w, o)), requested_poles(m, w, o)) <
+            kPoleTol);
     }
   }
   ObserverOptions bad;

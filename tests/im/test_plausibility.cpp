@@ -20,7 +20,9 @@ using namespace obstab::test_support;
 
 namespace {
 
-io::Config load(const std::vector<std::string>& sets) { return test_support::load_config<register_config>(sets); }
+io::Config load(const std::vector<std::string>& sets) {
+  return test_support::load_config<register_config>(sets);
+}
 
 // Second computational path for the rated-point current: the T-equivalent circuit per phase
 // (stator R_s + j w (L_s - L_m), magnetizing j w L_m, rotor R_r / s + j w (L_r - L_m)) fed with
@@ -72,7 +74,8 @@ TEST_CASE("im plausibility: the rated speed in rad/s warns with the slip", "[im]
   sets.push_back("im.rated_rpm=149.75");
   const auto a = load(sets).advisories();
   REQUIRE(a.size() == 1);  // the rated current (5.3 I_B) and torque that follow are explained by it
-  CHECK(a[0] == "im.rated_rpm = 149.75: rated slip = 0.9, usually 0.003 to 0.12; is it in r/min (not rad/s)?");
+  CHECK(a[0] ==
+        "im.rated_rpm = 149.75: rated slip = 0.9, usually 0.003 to 0.12; is it in r/min (not rad/s)?");
   MotorParameters m = im_2k2();
   m.rated_rpm = 149.75;
   const auto w = plausibility(m, only({"im.rated_rpm"}));
@@ -80,7 +83,8 @@ TEST_CASE("im plausibility: the rated speed in rad/s warns with the slip", "[im]
   CHECK(w[0].value == Approx(0.90017).epsilon(1e-5));
 }
 
-TEST_CASE("im plausibility: L_m and L_sigma in mH typed as H warn with their per-unit values", "[im][plausibility]") {
+TEST_CASE("im plausibility: L_m and L_sigma in mH typed as H warn with their per-unit values",
+          "[im][plausibility]") {
   // Table I: U_B = sqrt(2/3) 220 = 179.629 V, I_B = sqrt(2) 14.1 = 19.9404 A, Z_B = 9.00830 Ohm,
   // omega_B = 2 pi 60 = 376.991 rad/s, L_B = 0.0238953 H.
   // L_m = 66.547: 66.547 / 0.0238953 = 2784.9.
@@ -121,11 +125,13 @@ TEST_CASE("im plausibility: P_N in kW and rotor flux in mVs warn", "[im][plausib
   REQUIRE(w.size() == 1);
   CHECK(w[0].key == "im.P_N");
   CHECK(w[0].value == Approx(6.6155e-4).epsilon(1e-4));
-  CHECK(w[0].message() == "im.P_N = 2.2: P_N / (sqrt(3) U_N I_N) = 0.000662, usually 0.3 to 0.95; is it in W (not kW)?");
+  CHECK(w[0].message() ==
+        "im.P_N = 2.2: P_N / (sqrt(3) U_N I_N) = 0.000662, usually 0.3 to 0.95; is it in W (not kW)?");
   // Table I flux 0.43329 Vs typed in mVs: 433.29 / 0.43329 = 1000.
   const auto a = load({"im.rotor_flux=433.29"}).advisories();
   REQUIRE(a.size() == 1);
-  CHECK(a[0].rfind("im.rotor_flux = 433.29: rotor_flux / rated flux = 1e+03, usually 0.2 to 1.3; is it in Vs", 0) == 0);
+  CHECK(a[0].rfind("im.rotor_flux = 433.29: rotor_flux / rated flux = 1e+03, usually 0.2 to 1.3; is it in Vs",
+                   0) == 0);
 }
 
 TEST_CASE("im plausibility: P_N above the apparent power", "[im][plausibility]") {
@@ -137,9 +143,10 @@ TEST_CASE("im plausibility: P_N above the apparent power", "[im][plausibility]")
   // P_N given: an error.
   std::vector<std::string> sets = sets_of(im_2k2(), false);
   sets.push_back("im.P_N=3700");
-  CHECK_THROWS_WITH(load(sets), "--set: im.P_N = 3700: P_N / (sqrt(3) U_N I_N) = 1.11, must be <= 1 (the rated "
-                                "power cannot exceed the apparent power: efficiency x power factor <= 1); is P_N "
-                                "the rated output power in W?");
+  CHECK_THROWS_WITH(load(sets),
+                    "--set: im.P_N = 3700: P_N / (sqrt(3) U_N I_N) = 1.11, must be <= 1 (the rated "
+                    "power cannot exceed the apparent power: efficiency x power factor <= 1); is P_N "
+                    "the rated output power in W?");
   MotorParameters m = im_2k2();
   m.P_N = 3700;
   const auto f = impossibility(m);
@@ -166,8 +173,9 @@ TEST_CASE("im plausibility: a rated point drawing more than 20 I_N is an error",
   CHECK(f.key == "im.L_sigma");
   CHECK(f.value == Approx(expected).epsilon(1e-9));
   CHECK_THROWS_WITH(load({"im.R_s=0.000384", "im.R_r=0.000336", "im.L_sigma=5.9e-6"}),
-                    Catch::Matchers::StartsWith("--set: im.L_sigma = 5.9e-06: |i_s| / I_B at the rated point = 777, "
-                                                "must be <= 20"));
+                    Catch::Matchers::StartsWith(
+                        "--set: im.L_sigma = 5.9e-06: |i_s| / I_B at the rated point = 777, "
+                        "must be <= 20"));
   // The test motors' rated-point current by the same second path: 1.0131 and 1.0487 of I_B (silent).
   CHECK(t_circuit_current_pu(im_2k2()) == Approx(1.0131).epsilon(1e-4));
   CHECK(t_circuit_current_pu(im_30k()) == Approx(1.0487).epsilon(1e-4));

@@ -70,7 +70,8 @@ TEST_CASE("G(s) of (7) equals the transfer function of the error dynamics (6)", 
   }
 }
 
-TEST_CASE("x of (7) is h1 + R_s/(sigma L_s) + R_r/(sigma L_r) (erratum of the printed x)", "[im][transfer][errata]") {
+TEST_CASE("x of (7) is h1 + R_s/(sigma L_s) + R_r/(sigma L_r) (erratum of the printed x)",
+          "[im][transfer][errata]") {
   const MotorParameters mo;
   const auto g = observer_gains(mo, 200.0, ObserverOptions{});
   const auto t = transfer_coefficients(mo, 200.0, g);
@@ -223,8 +224,11 @@ TEST_CASE("speed-loop margins are consistent with the closed-loop poles of (10)"
   CHECK(a.closed_loop_stable);
   REQUIRE(std::isfinite(a.margins.gain_crossover_w));
   CHECK(a.margins.phase_margin_deg > 0.0);
-  CHECK(std::abs(std::abs(speed_loop(mo, transfer_coefficients(mo, motoring.omega_r, observer_gains(mo, motoring.omega_r, conv)),
-                                     motoring.omega_e(), motoring.rotor_flux, pi)(cd(0.0, a.margins.gain_crossover_w))) -
+  CHECK(std::abs(std::abs(speed_loop(mo,
+                                     transfer_coefficients(mo, motoring.omega_r,
+                                                           observer_gains(mo, motoring.omega_r, conv)),
+                                     motoring.omega_e(), motoring.rotor_flux,
+                                     pi)(cd(0.0, a.margins.gain_crossover_w))) -
                  1.0) < 1e-9);
   // regenerating inside the conventional unstable band: omega_e = omega_c / 2 (see (13))
   OperatingPoint regen = motoring;

@@ -12,13 +12,13 @@
 
 #include <sys/stat.h>
 
+using Catch::Matchers::Contains;
+using Catch::Matchers::Equals;
+using Catch::Matchers::StartsWith;
 using obstab::InputError;
 using obstab::io::Config;
 using obstab::io::Rule;
 using obstab::io::Schema;
-using Catch::Matchers::Contains;
-using Catch::Matchers::Equals;
-using Catch::Matchers::StartsWith;
 
 namespace {
 
@@ -38,8 +38,7 @@ Schema test_schema() {
     const double d = c.get_double("pmsm.observer.omega_delta_pu");
     const double p = c.get_double("pmsm.observer.omega_psi_pu");
     if (d < p) return "";
-    return "pmsm.observer.omega_delta_pu = " + std::to_string(d) +
-           ": must be < pmsm.observer.omega_psi_pu";
+    return "pmsm.observer.omega_delta_pu = " + std::to_string(d) + ": must be < pmsm.observer.omega_psi_pu";
   });
   return s;
 }
@@ -136,8 +135,10 @@ TEST_CASE("set() parses each value by the key's type", "[io][config]") {
 TEST_CASE("set() reads decimal numbers only: hexadecimal forms are refused", "[io][config]") {
   const Schema s = test_schema();
   Config c(s);
-  CHECK_THAT(message_of([&] { c.set("pmsm.L_d=0x10"); }), Equals("--set: pmsm.L_d = 0x10: must be a number (H)"));
-  CHECK_THAT(message_of([&] { c.set("pmsm.L_d=0x1p-4"); }), Equals("--set: pmsm.L_d = 0x1p-4: must be a number (H)"));
+  CHECK_THAT(message_of([&] { c.set("pmsm.L_d=0x10"); }),
+             Equals("--set: pmsm.L_d = 0x10: must be a number (H)"));
+  CHECK_THAT(message_of([&] { c.set("pmsm.L_d=0x1p-4"); }),
+             Equals("--set: pmsm.L_d = 0x1p-4: must be a number (H)"));
   c.set("pmsm.L_d=5e-2");  // an exponent is decimal
   CHECK(c.get_double("pmsm.L_d") == 0.05);
 }
@@ -156,7 +157,8 @@ TEST_CASE("a TOML line of more dots than any key has is refused before parsing",
   for (int i = 0; i < 256; ++i) at_limit += ".a";
   at_limit += " = 1\n";
   CHECK_THAT(message_of([&] { c.merge_toml(at_limit, "limit.toml"); }), Contains("unknown key"));
-  const std::string dotted_string = "[pmsm]\nname = \"" + std::string(300, '.') + "\"  # " + std::string(300, '.') + "\n";
+  const std::string dotted_string =
+      "[pmsm]\nname = \"" + std::string(300, '.') + "\"  # " + std::string(300, '.') + "\n";
   c.merge_toml(dotted_string, "string.toml");
   CHECK(c.get_string("pmsm.name") == std::string(300, '.'));
 }
@@ -166,7 +168,8 @@ TEST_CASE("bad set() values give one-line messages naming key, value and rule", 
   Config c(s);
   CHECK_THAT(message_of([&] { c.set("pmsm.L_d=-0.036"); }),
              Equals("--set: pmsm.L_d = -0.036: must be > 0 (H)"));
-  CHECK_THAT(message_of([&] { c.set("pmsm.L_d=abc"); }), Equals("--set: pmsm.L_d = abc: must be a number (H)"));
+  CHECK_THAT(message_of([&] { c.set("pmsm.L_d=abc"); }),
+             Equals("--set: pmsm.L_d = abc: must be a number (H)"));
   CHECK_THAT(message_of([&] { c.set("pmsm.L_d=nan"); }), Equals("--set: pmsm.L_d = nan: must be finite (H)"));
   CHECK_THAT(message_of([&] { c.set("pmsm.L_d=inf"); }), Equals("--set: pmsm.L_d = inf: must be finite (H)"));
   CHECK_THAT(message_of([&] { c.set("pmsm.L_d="); }), Equals("--set: pmsm.L_d = \"\": must be a number (H)"));
@@ -177,11 +180,13 @@ TEST_CASE("bad set() values give one-line messages naming key, value and rule", 
   CHECK_THAT(message_of([&] { c.set("pmsm.salient=yes"); }),
              Equals("--set: pmsm.salient = yes: must be true or false"));
   CHECK_THAT(message_of([&] { c.set("pmsm.observer.psi_schedule=linear"); }),
-             Equals("--set: pmsm.observer.psi_schedule = linear: must be one of \"constant\" or \"scheduled\""));
+             Equals(
+                 "--set: pmsm.observer.psi_schedule = linear: must be one of \"constant\" or \"scheduled\""));
   // An enum value close to a choice (one transposition: edit distance 2) gets a hint.
-  CHECK_THAT(message_of([&] { c.set("pmsm.observer.psi_schedule=schedlued"); }),
-             Equals("--set: pmsm.observer.psi_schedule = schedlued: must be one of \"constant\" or \"scheduled\" "
-                    "(did you mean \"scheduled\"?)"));
+  CHECK_THAT(
+      message_of([&] { c.set("pmsm.observer.psi_schedule=schedlued"); }),
+      Equals("--set: pmsm.observer.psi_schedule = schedlued: must be one of \"constant\" or \"scheduled\" "
+             "(did you mean \"scheduled\"?)"));
   CHECK_THAT(message_of([&] { c.set("pmsm.L_d"); }), StartsWith("--set pmsm.L_d: expected key=value"));
   CHECK_THAT(message_of([&] { c.set("=3"); }), StartsWith("--set =3: expected key=value"));
   CHECK_THAT(message_of([&] { c.set("pmsm.Ld=1"); }),
@@ -195,8 +200,9 @@ TEST_CASE("bad set() values give one-line messages naming key, value and rule", 
 
 TEST_CASE("a TOML file merges over the defaults, table by table", "[io][config]") {
   const Schema s = test_schema();
-  const TempFile f("test_config_merge.toml",
-                   "[pmsm]\nL_d = 0.05\npole_pairs = 2\n\n[pmsm.observer]\nomega_psi_pu = 1  # int for a double\n");
+  const TempFile
+      f("test_config_merge.toml",
+        "[pmsm]\nL_d = 0.05\npole_pairs = 2\n\n[pmsm.observer]\nomega_psi_pu = 1  # int for a double\n");
   Config c = Config::load(s, f.path, {"pmsm.R_s=1.5"});
   CHECK(c.get_double("pmsm.L_d") == 0.05);
   CHECK(c.get_int("pmsm.pole_pairs") == 2);
@@ -221,12 +227,16 @@ TEST_CASE("bad files give one-line messages naming the file and line", "[io][con
     });
   };
   CHECK_THAT(merge("[pmsm]\nL_d = -0.036\n"), Equals("cfg.toml:2: pmsm.L_d = -0.036: must be > 0 (H)"));
-  CHECK_THAT(merge("[pmsm]\nL_d = \"big\"\n"), Equals("cfg.toml:2: pmsm.L_d = \"big\": must be a number (H)"));
+  CHECK_THAT(merge("[pmsm]\nL_d = \"big\"\n"),
+             Equals("cfg.toml:2: pmsm.L_d = \"big\": must be a number (H)"));
   CHECK_THAT(merge("[pmsm]\nL_d = nan\n"), Equals("cfg.toml:2: pmsm.L_d = nan: must be finite (H)"));
   CHECK_THAT(merge("[pmsm]\nL_d = -inf\n"), Equals("cfg.toml:2: pmsm.L_d = -inf: must be finite (H)"));
-  CHECK_THAT(merge("[pmsm]\npole_pairs = 3.0\n"), Equals("cfg.toml:2: pmsm.pole_pairs = 3.0: must be an integer"));
-  CHECK_THAT(merge("[pmsm]\nL_d = [1, 2]\n"), StartsWith("cfg.toml:2: pmsm.L_d = [ 1, 2 ]: must be a number"));
-  CHECK_THAT(merge("[pmsm]\nLd = 1\n"), StartsWith("cfg.toml:2: unknown key 'pmsm.Ld' (did you mean 'pmsm.L_d'?)"));
+  CHECK_THAT(merge("[pmsm]\npole_pairs = 3.0\n"),
+             Equals("cfg.toml:2: pmsm.pole_pairs = 3.0: must be an integer"));
+  CHECK_THAT(merge("[pmsm]\nL_d = [1, 2]\n"),
+             StartsWith("cfg.toml:2: pmsm.L_d = [ 1, 2 ]: must be a number"));
+  CHECK_THAT(merge("[pmsm]\nLd = 1\n"),
+             StartsWith("cfg.toml:2: unknown key 'pmsm.Ld' (did you mean 'pmsm.L_d'?)"));
   CHECK_THAT(merge("[pmsmm]\nL_d = 1\n"), StartsWith("cfg.toml:1: unknown key 'pmsmm'"));
   CHECK_THAT(merge("pmsm = 3\n"), Equals("cfg.toml:1: pmsm = 3: must be a table ([pmsm])"));
   CHECK_THAT(merge("[pmsm.L_d]\nx = 1\n"), StartsWith("cfg.toml:1: pmsm.L_d = {table}: must be a number"));
@@ -235,7 +245,10 @@ TEST_CASE("bad files give one-line messages naming the file and line", "[io][con
   CHECK_THAT(merge("[pmsm]\nL_d = 1\nL_d = 2\n"), StartsWith("cfg.toml:3: invalid TOML:"));  // duplicate
   CHECK_THAT(merge(""), StartsWith("cfg.toml: empty configuration file"));
   CHECK_THAT(merge(" \n\t\n"), StartsWith("cfg.toml: empty configuration file"));
-  CHECK_THAT(merge(std::string("\x7f" "ELF\x02\x01\x01\0\0\0", 10)), StartsWith("cfg.toml: not a TOML file"));
+  CHECK_THAT(merge(std::string("\x7f"
+                               "ELF\x02\x01\x01\0\0\0",
+                               10)),
+             StartsWith("cfg.toml: not a TOML file"));
   CHECK_THAT(merge("[pmsm]\nname = \"\xff\xfe\"\n"), StartsWith("cfg.toml:2: invalid TOML:"));
   // Every message is one line.
   for (const char* text : {"[pmsm]\nL_d = \n", "[pmsm\n", "a = \"\"\"\n\n\n"}) {
@@ -246,8 +259,10 @@ TEST_CASE("bad files give one-line messages naming the file and line", "[io][con
 TEST_CASE("missing and unreadable files are named in the message", "[io][config]") {
   const Schema s = test_schema();
   CHECK_THAT(message_of([&] { Config::load(s, "no_such_file.toml", {}); }),
-             Equals("io::Config::merge_file::path = no_such_file.toml: cannot read the file (No such file or directory)"));
-  CHECK_THAT(message_of([&] { Config::load(s, ".", {}); }), Equals("io::Config::merge_file::path = .: is a directory, expected a TOML file"));
+             Equals("io::Config::merge_file::path = no_such_file.toml: cannot read the file (No such file or "
+                    "directory)"));
+  CHECK_THAT(message_of([&] { Config::load(s, ".", {}); }),
+             Equals("io::Config::merge_file::path = .: is a directory, expected a TOML file"));
 }
 
 TEST_CASE("non-regular files are refused without being opened", "[io][config]") {
@@ -257,39 +272,45 @@ TEST_CASE("non-regular files are refused without being opened", "[io][config]") 
   std::remove(fifo.c_str());
   REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
   CHECK_THAT(message_of([&] { Config::load(s, fifo, {}); }),
-             Equals("io::Config::merge_file::path = test_config_fifo.toml: not a regular file (a device, FIFO or socket); expected a TOML "
+             Equals("io::Config::merge_file::path = test_config_fifo.toml: not a regular file (a device, "
+                    "FIFO or socket); expected a TOML "
                     "file"));
   std::remove(fifo.c_str());
   // A character device that reads without end (only its type is looked at).
   CHECK_THAT(message_of([&] { Config::load(s, "/dev/zero", {}); }),
-             Equals("io::Config::merge_file::path = /dev/zero: not a regular file (a device, FIFO or socket); expected a TOML file"));
+             Equals("io::Config::merge_file::path = /dev/zero: not a regular file (a device, FIFO or "
+                    "socket); expected a TOML file"));
 }
 
-TEST_CASE("read_capped_regular_file: the cap, the label and the kind of file in every message", "[io][config]") {
+TEST_CASE("read_capped_regular_file: the cap, the label and the kind of file in every message",
+          "[io][config]") {
   using obstab::io::read_capped_regular_file;
   const TempFile ten("test_read_capped_10.txt", "0123456789");
   CHECK(read_capped_regular_file(ten.path, 10, "in::path", "list") == "0123456789");  // exactly the cap
   CHECK(read_capped_regular_file(ten.path, 64, "in::path", "list") == "0123456789");
   // one byte over a cap that is not whole MiB: the size in bytes only
-  CHECK_THAT(message_of([&] { read_capped_regular_file(ten.path, 9, "in::path", "list"); }),
-             Equals("in::path = test_read_capped_10.txt: the file is larger than 9 bytes, the limit for a list"));
+  CHECK_THAT(
+      message_of([&] { read_capped_regular_file(ten.path, 9, "in::path", "list"); }),
+      Equals("in::path = test_read_capped_10.txt: the file is larger than 9 bytes, the limit for a list"));
   CHECK_THAT(message_of([&] { read_capped_regular_file(".", 9, "in::path", "list"); }),
              Equals("in::path = .: is a directory, expected a TOML file"));
-  CHECK_THAT(message_of([&] { read_capped_regular_file("/dev/null", 9, "in::path", "list"); }),
-             Equals("in::path = /dev/null: not a regular file (a device, FIFO or socket); expected a TOML file"));
+  CHECK_THAT(
+      message_of([&] { read_capped_regular_file("/dev/null", 9, "in::path", "list"); }),
+      Equals("in::path = /dev/null: not a regular file (a device, FIFO or socket); expected a TOML file"));
   CHECK_THAT(message_of([&] { read_capped_regular_file("no_such_file.txt", 9, "in::path", "list"); }),
              Equals("in::path = no_such_file.txt: cannot read the file (No such file or directory)"));
   // The scenario reader goes through it, naming its own field.
   CHECK_THAT(message_of([&] { obstab::sim::read_scenario_file(".", "pmsm"); }),
              Equals("sim::read_scenario_file::path = .: is a directory, expected a TOML file"));
   CHECK_THAT(message_of([&] { obstab::sim::read_scenario_file("/dev/zero", "pmsm"); }),
-             Equals("sim::read_scenario_file::path = /dev/zero: not a regular file (a device, FIFO or socket); "
-                    "expected a TOML file"));
+             Equals(
+                 "sim::read_scenario_file::path = /dev/zero: not a regular file (a device, FIFO or socket); "
+                 "expected a TOML file"));
 }
 
 TEST_CASE("configuration files are read up to 16 MiB", "[io][config]") {
   const Schema s = test_schema();
-  const std::size_t limit = 16u * 1024u * 1024u;  // 16 MiB = 16777216 bytes
+  const std::size_t limit = 16u * 1024u * 1024u;     // 16 MiB = 16777216 bytes
   const std::string head = "[pmsm]\nL_d = 0.05\n#";  // the rest of the file is one comment line
   std::string text = head + std::string(limit - head.size(), 'x');
   REQUIRE(text.size() == limit);
@@ -300,7 +321,8 @@ TEST_CASE("configuration files are read up to 16 MiB", "[io][config]") {
   text += 'x';  // one byte over
   const TempFile over("test_config_over_limit.toml", text);
   CHECK_THAT(message_of([&] { Config::load(s, over.path, {}); }),
-             Equals("io::Config::merge_file::path = test_config_over_limit.toml: the file is larger than 16777216 bytes (16 MiB), the "
+             Equals("io::Config::merge_file::path = test_config_over_limit.toml: the file is larger than "
+                    "16777216 bytes (16 MiB), the "
                     "limit for a configuration file"));
 }
 
@@ -344,7 +366,8 @@ TEST_CASE("to_toml reads back to the same configuration", "[io][config]") {
   Config d(s);
   d.merge_toml(s.defaults_toml(), "defaults");
   CHECK(d.get_double("pmsm.L_d") == 0.036);
-  CHECK_THAT(s.defaults_toml(), Contains("[pmsm.observer]") && Contains("L_d = 0.036  # H; > 0; d-axis inductance"));
+  CHECK_THAT(s.defaults_toml(),
+             Contains("[pmsm.observer]") && Contains("L_d = 0.036  # H; > 0; d-axis inductance"));
   CHECK_THAT(s.markdown(), Contains("| `pmsm.L_d` | double | `0.036` | H | > 0 | d-axis inductance |"));
 }
 
@@ -361,7 +384,7 @@ TEST_CASE("config: advisories warn without rejecting, in registration order", "[
   CHECK(Config(s).advisories().empty());
   const Config c = Config::load(s, "", {"pmsm.L_d=10", "pmsm.pole_pairs=60"});
   const auto w = c.advisories();
-  REQUIRE(w.size() == 2);  // the empty message is dropped
+  REQUIRE(w.size() == 2);                              // the empty message is dropped
   CHECK(w[0] == "pmsm.L_d looks like mH typed as H");  // kept on one line
   CHECK(w[1] == "many pole pairs");
   CHECK_THROWS_AS(s.add_advisory("empty", obstab::io::ConfigAdvisory{}), std::logic_error);
@@ -383,7 +406,8 @@ Schema derived_schema() {
                         }});
   s.add_derived_double("m.flux", 100.0 / (2 * M_PI * 50.0), "Vs", "> 0", "flux",
                        {"U / (2 pi f)", {"m.U", "m.f"}, [](const Config& c) {
-                          if (c.get_double("m.f") > 1000.0) throw InputError("m.f = too high for the flux rule");
+                          if (c.get_double("m.f") > 1000.0)
+                            throw InputError("m.f = too high for the flux rule");
                           return c.get_double("m.U") / (2 * M_PI * c.get_double("m.f"));
                         }});
   s.add_double("m.J", 0.01, "kg m^2", "> 0", "inertia");
@@ -395,7 +419,8 @@ Schema derived_schema() {
 
 }  // namespace
 
-TEST_CASE("config: a derived key follows its inputs in dependency order unless set", "[io][config][derived]") {
+TEST_CASE("config: a derived key follows its inputs in dependency order unless set",
+          "[io][config][derived]") {
   const Schema s = derived_schema();
   const Config d(s);
   // Defaults: flux = 100 / (2 pi 50) = 0.318310 Vs, gain = 10 / 0.318310^2 = 98.6960.
@@ -420,17 +445,20 @@ TEST_CASE("config: a derived key follows its inputs in dependency order unless s
   CHECK(file.get_double("c.gain") == Approx(160.0));  // 10 / 0.25^2
 }
 
-TEST_CASE("config: derived values must pass their key's rule; invalid inputs are reported", "[io][config][derived]") {
+TEST_CASE("config: derived values must pass their key's rule; invalid inputs are reported",
+          "[io][config][derived]") {
   const Schema s = derived_schema();
   // U = 10 V: flux = 0.0318310 Vs, gain = 10 / 0.0318310^2 = 9869.6 > 1000.
   CHECK_THROWS_WITH(Config::load(s, "", {"m.U=10"}),
                     StartsWith("c.gain = 9869.6") &&
-                        Contains(": must be > 0 and < 1000; derived by \"10 / flux^2\" from m.flux = 0.0318") &&
+                        Contains(
+                            ": must be > 0 and < 1000; derived by \"10 / flux^2\" from m.flux = 0.0318") &&
                         Contains("; set c.gain or correct those keys"));
   // Setting the gain itself is the way out.
   CHECK_NOTHROW(Config::load(s, "", {"m.U=10", "c.gain=5"}));
   // A rule that rejects its inputs (throws InputError): reported by validate(), and by get_double.
-  CHECK_THROWS_WITH(Config::load(s, "", {"m.f=2000"}), "m.flux: cannot be derived: m.f = too high for the flux rule");
+  CHECK_THROWS_WITH(Config::load(s, "", {"m.f=2000"}),
+                    "m.flux: cannot be derived: m.f = too high for the flux rule");
   Config bad(s);
   bad.set("m.f=2000");
   CHECK_THROWS_AS(bad.get_double("c.gain"), InputError);
@@ -453,11 +481,12 @@ TEST_CASE("config: derivation schema errors (unknown input, cycle, wrong type)",
     CHECK_THROWS_WITH(Config(s), Contains("derived keys form a cycle: a -> b -> c -> a"));
   }
   Schema s;
-  CHECK_THROWS_AS(s.add_derived_double("a", 1.0, "", "", "a", {"", {}, rule}), std::logic_error);  // no rule text
+  CHECK_THROWS_AS(s.add_derived_double("a", 1.0, "", "", "a", {"", {}, rule}),
+                  std::logic_error);  // no rule text
   CHECK_THROWS_AS(s.add_derived_double("a", 1.0, "", "", "a", {"self", {"a"}, rule}), std::logic_error);
   CHECK_THROWS_AS(s.add_derived_double("a", 1.0, "", "", "a", {"x", {}, {}}), std::logic_error);
   obstab::io::KeySpec k;
-  k.key = "n", k.type = obstab::io::ValueType::Int, k.default_value = obstab::io::Value{std::int64_t{1}};
+  k.key = "n", k.type = obstab::io::ValueType::integer, k.default_value = obstab::io::Value{std::int64_t{1}};
   k.derivation = obstab::io::Derivation{"x", {}, rule};
   CHECK_THROWS_AS(s.add(k), std::logic_error);
 }
@@ -467,7 +496,9 @@ TEST_CASE("config: to_toml comments derived values out so that edits of their in
   const Schema s = derived_schema();
   const Config c = Config::load(s, "", {"m.U=200", "m.J=0.02"});
   const std::string toml = c.to_toml();
-  CHECK_THAT(toml, Contains("# flux = 0.6366197723675814  # Vs; > 0; flux; derived from U / (2 pi f) (from m.U, m.f)"));
+  CHECK_THAT(toml,
+             Contains(
+                 "# flux = 0.6366197723675814  # Vs; > 0; flux; derived from U / (2 pi f) (from m.U, m.f)"));
   CHECK_THAT(toml, Contains("U = 200.0  # V; > 0; voltage; from --set"));
   CHECK_THAT(toml, Contains("f = 50.0  # Hz; > 0; frequency; embedded default (the test paper)"));
   CHECK_THAT(toml, Contains("J = 0.02  # kg m^2; > 0; inertia; from --set"));
@@ -483,11 +514,13 @@ TEST_CASE("config: to_toml comments derived values out so that edits of their in
   // A set derived key is written as a value (and stays the user's).
   const Config set = Config::load(s, "", {"m.flux=0.5"});
   CHECK_THAT(set.to_toml(), Contains("\nflux = 0.5  # Vs; > 0; flux; from --set"));
-  CHECK_THAT(s.markdown(), Contains("| `m.flux` | double | `0.3183098861837907` | Vs | > 0 | flux; derived unless set: U / (2 pi f) (from m.U, m.f) |"));
+  CHECK_THAT(s.markdown(), Contains("| `m.flux` | double | `0.3183098861837907` | Vs | > 0 | flux; derived "
+                                    "unless set: U / (2 pi f) (from m.U, m.f) |"));
   CHECK_THAT(s.markdown(), Contains("inertia; default: assumed |"));
 }
 
-TEST_CASE("config: explain prints value, origin, rule and the inputs with their origins", "[io][config][derived]") {
+TEST_CASE("config: explain prints value, origin, rule and the inputs with their origins",
+          "[io][config][derived]") {
   const Schema s = derived_schema();
   Config c(s);
   c.merge_toml("[m]\n\nU = 200\n", "cfg.toml");
@@ -502,10 +535,12 @@ TEST_CASE("config: explain prints value, origin, rule and the inputs with their 
   CHECK_THAT(c.explain("m.J"), Contains("origin: embedded default (assumed)"));
   // A set derived key shows what the rule would give.
   const Config set = Config::load(s, "", {"m.flux=0.5"});
-  CHECK_THAT(set.explain("m.flux"), Contains("origin: --set") && Contains("(not applied: the value is set)") &&
+  CHECK_THAT(set.explain("m.flux"), Contains("origin: --set") &&
+                                        Contains("(not applied: the value is set)") &&
                                         Contains("derived value: 0.3183098861837907 Vs"));
-  CHECK_THROWS_WITH(c.explain("m.flx"), "--explain: unknown key 'm.flx' (did you mean 'm.flux'?); "
-                                        "`obstab config --list` shows the known keys");
+  CHECK_THROWS_WITH(c.explain("m.flx"),
+                    "--explain: unknown key 'm.flx' (did you mean 'm.flux'?); "
+                    "`obstab config --list` shows the known keys");
   CHECK_THROWS_AS(c.explain("m"), InputError);
 }
 
@@ -518,24 +553,27 @@ TEST_CASE("config: exclusive keys and the paper-value advisory of a motor family
   CHECK_THROWS_WITH(Config::load(s, "", {"m.Lt=0.02", "m.L1=0.01"}),
                     "--set: m.Lt = 0.02: give either m.Lt or m.L1, not both (m.L1 is given by --set)");
   CHECK_NOTHROW(Config::load(s, "", {"m.L1=0.01"}));
-  CHECK_THAT(Config::load(s, "", {"m.L1=0.01"}).to_toml(), Contains("# Lt = 0.01  #") && Contains("not used"));
+  CHECK_THAT(Config::load(s, "", {"m.L1=0.01"}).to_toml(),
+             Contains("# Lt = 0.01  #") && Contains("not used"));
 
   s.add_motor_family("m", "the test paper", {"m.U", "m.f", "m.L1"});
   s.mark_paper_value("m", "m.J");
   s.mark_paper_value("m", "m.B", [](const Config& c) { return c.get_double("m.U") > 1000; });
   CHECK_THROWS_AS(s.mark_paper_value("m", "m.flux"), std::logic_error);  // derived keys are not paper values
   CHECK_THROWS_AS(s.mark_paper_value("x", "m.J"), std::logic_error);
-  CHECK_THAT(Config(s).explain("m.J"), Contains("  not derived: the test paper's value; while it keeps its embedded "
-                                                "default and the m motor is not the test paper's, a warning lists it\n"));
+  CHECK_THAT(Config(s).explain("m.J"),
+             Contains("  not derived: the test paper's value; while it keeps its embedded "
+                      "default and the m motor is not the test paper's, a warning lists it\n"));
   CHECK_THAT(Config(s).explain("m.U"), !Contains("not derived"));
-  CHECK(Config(s).advisories().empty());                                       // the paper's motor
-  CHECK(Config::load(s, "", {"m.U=100.0"}).advisories().empty());              // written out: the same motor
-  CHECK(Config::load(s, "", {"m.J=0.1", "m.U=150"}).advisories().empty());     // nothing left of the paper's
+  CHECK(Config(s).advisories().empty());                                    // the paper's motor
+  CHECK(Config::load(s, "", {"m.U=100.0"}).advisories().empty());           // written out: the same motor
+  CHECK(Config::load(s, "", {"m.J=0.1", "m.U=150"}).advisories().empty());  // nothing left of the paper's
   const auto w = Config::load(s, "", {"m.U=150"}).advisories();
   REQUIRE(w.size() == 1);
-  CHECK(w[0] == "the m motor is not the test paper's (m.U) but these values are the test paper's tuning or "
-                "assumptions, not derived from the motor: m.J = 0.01; set them for this drive "
-                "(`obstab config --explain KEY`)");
+  CHECK(w[0] ==
+        "the m motor is not the test paper's (m.U) but these values are the test paper's tuning or "
+        "assumptions, not derived from the motor: m.J = 0.01; set them for this drive "
+        "(`obstab config --explain KEY`)");
   CHECK_THAT(Config::load(s, "", {"m.U=1500", "m.L1=0.1"}).advisories().at(0),
              Contains("(m.U, m.L1)") && Contains("m.J = 0.01, m.B = 0.0;"));
 }
@@ -561,7 +599,8 @@ TEST_CASE("closest_match: the hint of keys, enum values and choice options", "[i
   CHECK(closest_match("convntnl", methods).empty());
   CHECK(closest_match("", methods).empty());
   CHECK(closest_match("zzzzzzzzzz", methods).empty());
-  const std::vector<std::string> keys = {"pmsm.L_d", "pmsm.observer.alpha_fo_pu", "analysis.boundary_tolerance"};
+  const std::vector<std::string> keys = {"pmsm.L_d", "pmsm.observer.alpha_fo_pu",
+                                         "analysis.boundary_tolerance"};
   CHECK(closest_match("pmsm.Ld", keys) == "pmsm.L_d");
   CHECK(closest_match("pmsm.alpha_fo_pu", keys) == "pmsm.observer.alpha_fo_pu");  // leaf in another table
   CHECK(closest_match("analysis.boundary_tol", keys) == "analysis.boundary_tolerance");  // abbreviation

@@ -15,10 +15,10 @@
 
 #include "../support/motors.hpp"
 
+using Catch::Matchers::Contains;
 using obstab::InputError;
 using obstab::io::Config;
 using obstab::io::Schema;
-using Catch::Matchers::Contains;
 
 namespace {
 
@@ -40,12 +40,15 @@ Config with(const std::vector<std::string>& sets) { return Config::load(schema()
 // The four motors of the common test rules, as configuration lines.
 const std::vector<std::string> im_2k2 = obstab::test_support::sets_of(obstab::test_support::im_2k2());
 const std::vector<std::string> im_30k = obstab::test_support::sets_of(obstab::test_support::im_30k());
-const std::vector<std::string> ipmsm_small = obstab::test_support::sets_of(obstab::test_support::small_ipmsm());
-const std::vector<std::string> spmsm_large = obstab::test_support::sets_of(obstab::test_support::large_spmsm());
+const std::vector<std::string> ipmsm_small =
+    obstab::test_support::sets_of(obstab::test_support::small_ipmsm());
+const std::vector<std::string> spmsm_large =
+    obstab::test_support::sets_of(obstab::test_support::large_spmsm());
 
 }  // namespace
 
-TEST_CASE("derived keys: the papers' motors give exactly the former embedded defaults", "[io][config][derived]") {
+TEST_CASE("derived keys: the papers' motors give exactly the former embedded defaults",
+          "[io][config][derived]") {
   const Config c(schema());
   // Bit for bit (==): the values the keys had as fixed defaults.
   CHECK(c.get_double("im.rotor_flux") == obstab::im::rated_rotor_flux(obstab::im::MotorParameters{}));
@@ -81,7 +84,8 @@ TEST_CASE("derived keys: 2.2 kW induction motor", "[io][config][derived][im]") {
   // |lambda_r| = sqrt(2/3) 400 / 346.9137 = 326.5986 / 346.9137 = 0.941441 Vs.
   CHECK(c.get_double("im.rotor_flux") == Approx(0.9414406008635514).epsilon(1e-12));
   // c = sigma L_s L_r / L_m = (0.169744 - 0.16)/0.4 = 0.02436 H;
-  // K_P = 5 (50/60) (0.02436 / 0.0061673387) (0.4333816669 / 0.9414406009)^2 = 5 x 0.83333 x 3.94982 x 0.211911 = 3.48757.
+  // K_P = 5 (50/60) (0.02436 / 0.0061673387) (0.4333816669 / 0.9414406009)^2 = 5 x 0.83333 x 3.94982 x
+  // 0.211911 = 3.48757.
   CHECK(c.get_double("im.speed.K_P") == Approx(3.487574275874942).epsilon(1e-12));
   // K_I = 1200 K_P (50/60) = 1000 K_P.
   CHECK(c.get_double("im.speed.K_I") == Approx(3487.5742758749416).epsilon(1e-12));
@@ -89,11 +93,12 @@ TEST_CASE("derived keys: 2.2 kW induction motor", "[io][config][derived][im]") {
   // = 0.404 x 2 pi 50 (Table I: 152.27 rad/s = 0.404 x 2 pi 60).
   const double w_sp = c.get_double("im.speed.K_P") * std::pow(c.get_double("im.rotor_flux"), 2) / 0.02436;
   CHECK(w_sp / (2 * M_PI * 50) == Approx(152.2696240767992 / (2 * M_PI * 60)).epsilon(1e-9));
-  CHECK(c.get_double("im.observer.wn_min") == Approx(2 * M_PI * 10 * 50.0 / 60.0));  // 52.3599 rad/s
-  CHECK(c.get_double("sim.im.U_dc") == Approx(311.0 * 400.0 / 220.0));           // 565.4545 V
-  CHECK(c.get_double("sim.im.current_max") == Approx(40.0 * 4.8 / 14.1));        // 13.6170 A
+  CHECK(c.get_double("im.observer.wn_min") == Approx(2 * M_PI * 10 * 50.0 / 60.0));     // 52.3599 rad/s
+  CHECK(c.get_double("sim.im.U_dc") == Approx(311.0 * 400.0 / 220.0));                  // 565.4545 V
+  CHECK(c.get_double("sim.im.current_max") == Approx(40.0 * 4.8 / 14.1));               // 13.6170 A
   CHECK(c.get_double("sim.im.divergence_speed_error") == Approx(100.0 * 50.0 / 60.0));  // 83.333 rad/s
-  for (const char* k : {"im.rotor_flux", "im.speed.K_P", "im.speed.K_I", "sim.im.U_dc"}) CHECK(c.origin(k) == "derived");
+  for (const char* k : {"im.rotor_flux", "im.speed.K_P", "im.speed.K_I", "sim.im.U_dc"})
+    CHECK(c.origin(k) == "derived");
 
   // Every CLI path reads the drive options through the configuration: the derived values arrive.
   const obstab::sim::ImDriveOptions o = obstab::sim::read_im_drive_options(c);
@@ -121,10 +126,11 @@ TEST_CASE("derived keys: 30 kW induction motor", "[io][config][derived][im]") {
   const Config c = with(im_30k);
   // sigma = 1 - 0.03^2/0.0312^2 = 0.0754438; tau_r = 0.0312/0.07 = 0.445714 s; w_r = 1475 x 2 pi/60 x 2
   // = 308.9233, slip = 314.1593 - 308.9233 = 5.23599 rad/s;
-  // u_s/|lambda_r| = (0.1 + j 0.739484)(1 + j 2.33376)/0.03 + j 302.0762 = -54.1924 + j 334.5048, |.| = 338.8662;
-  // |lambda_r| = 326.5986 / 338.8662 = 0.963798 Vs.
+  // u_s/|lambda_r| = (0.1 + j 0.739484)(1 + j 2.33376)/0.03 + j 302.0762 = -54.1924 + j 334.5048, |.| =
+  // 338.8662; |lambda_r| = 326.5986 / 338.8662 = 0.963798 Vs.
   CHECK(c.get_double("im.rotor_flux") == Approx(0.9637982652126355).epsilon(1e-12));
-  // c = (0.0312^2 - 0.03^2)/0.03 = 0.002448 H; K_P = 5 (5/6)(0.002448/0.0061673387)(0.4333816669/0.9637982652)^2
+  // c = (0.0312^2 - 0.03^2)/0.03 = 0.002448 H; K_P = 5
+  // (5/6)(0.002448/0.0061673387)(0.4333816669/0.9637982652)^2
   //   = 4.16667 x 0.396929 x 0.202195 = 0.334404.
   CHECK(c.get_double("im.speed.K_P") == Approx(0.33440376808972005).epsilon(1e-12));
   CHECK(c.get_double("im.speed.K_I") == Approx(334.40376808972).epsilon(1e-12));
@@ -138,7 +144,7 @@ TEST_CASE("derived keys: small IPMSM and large surface PMSM", "[io][config][deri
   CHECK(small.get_double("pmsm.observer.u_c") == Approx(40.0 * 400.0 / 370.0));
   CHECK(small.get_double("pmsm.observer.u_c") / (std::sqrt(2.0 / 3.0) * 400.0) ==
         Approx(40.0 / (std::sqrt(2.0 / 3.0) * 370.0)));
-  CHECK(small.get_double("sim.pmsm.U_dc") == Approx(583.7837837837837));        // 540 x 400/370
+  CHECK(small.get_double("sim.pmsm.U_dc") == Approx(583.7837837837837));           // 540 x 400/370
   CHECK(small.get_double("sim.pmsm.torque_limit") == Approx(25.142857142857142));  // 22 x 16/14
   const Config large = with(spmsm_large);
   CHECK(large.get_double("pmsm.observer.u_c") == Approx(43.24324324324324));
@@ -147,8 +153,8 @@ TEST_CASE("derived keys: small IPMSM and large surface PMSM", "[io][config][deri
   // The simulation reads them (a non-salient motor: without HF injection).
   std::vector<std::string> no_injection = spmsm_large;
   no_injection.push_back("sim.pmsm.injection=false");
-  const auto sim = obstab::sim::read_pmsm_simulation(with(no_injection), obstab::sim::PmsmScenario::flux_adaptation,
-                                                     true, 1.0);
+  const auto sim = obstab::sim::read_pmsm_simulation(with(no_injection),
+                                                     obstab::sim::PmsmScenario::flux_adaptation, true, 1.0);
   CHECK(sim.controller.control.torque_limit == large.get_double("sim.pmsm.torque_limit"));
   CHECK(sim.controller.control.U_dc == large.get_double("sim.pmsm.U_dc"));
   CHECK(sim.controller.tuning.u_c == large.get_double("pmsm.observer.u_c"));
@@ -162,7 +168,9 @@ TEST_CASE("paper-value warning: one line per motor family, naming the values sti
   const auto w = with(sets).advisories();
   REQUIRE(w.size() == 1);
   CHECK_THAT(w[0], Contains("im motor is not paper 002's (im.R_s, im.R_r, im.L_m and 7 more)"));
-  CHECK_THAT(w[0], Contains("sim.im.J = 0.05, sim.im.speed_bandwidth_hz = 5.0, sim.im.current_bandwidth_hz = 250.0"));
+  CHECK_THAT(w[0],
+             Contains(
+                 "sim.im.J = 0.05, sim.im.speed_bandwidth_hz = 5.0, sim.im.current_bandwidth_hz = 250.0"));
   CHECK_THAT(w[0], !Contains("im.observer.pole1_re"));  // used by method "poles" only
   CHECK_THAT(w[0], !Contains("rotor_flux"));            // derived, not a paper value
   sets.push_back("im.observer.method=poles");
@@ -196,7 +204,8 @@ TEST_CASE("im.L_sigma together with im.L_s / im.L_r is a contradiction", "[io][c
   CHECK(back.origin("im.L_sigma") == "default");
 }
 
-TEST_CASE("a derived value that breaks its rule names the key, the value and its inputs", "[io][config][derived]") {
+TEST_CASE("a derived value that breaks its rule names the key, the value and its inputs",
+          "[io][config][derived]") {
   // U_N large enough that 540 V x U_N/370 V overflows: 540 x 4.05e305 = 2.19e308 > 1.80e308.
   CHECK_THROWS_WITH(with({"pmsm.U_N=1.5e308"}),
                     Contains("sim.pmsm.U_dc = inf: must be finite (V); derived by") &&
@@ -224,13 +233,16 @@ TEST_CASE("im motor: each positive field is one description: its key, the reader
   // validate() names the key and unit of each field.
   obstab::im::MotorParameters bad;
   bad.P_N = -1.0;
-  CHECK_THAT(bad.validate(), Catch::Matchers::StartsWith("im.P_N = -1") && Contains(": must be finite and > 0 (W)"));
+  CHECK_THAT(bad.validate(),
+             Catch::Matchers::StartsWith("im.P_N = -1") && Contains(": must be finite and > 0 (W)"));
   bad = {};
   bad.R_r = 0.0;
-  CHECK_THAT(bad.validate(), Catch::Matchers::StartsWith("im.R_r = 0") && Contains(": must be finite and > 0 (Ohm)"));
+  CHECK_THAT(bad.validate(),
+             Catch::Matchers::StartsWith("im.R_r = 0") && Contains(": must be finite and > 0 (Ohm)"));
   bad = {};
   bad.L_r = -0.1;
-  CHECK_THAT(bad.validate(), Catch::Matchers::StartsWith("im.L_r = -0.1") && Contains(": must be finite and > 0 (H)"));
+  CHECK_THAT(bad.validate(),
+             Catch::Matchers::StartsWith("im.L_r = -0.1") && Contains(": must be finite and > 0 (H)"));
   // The keys keep the order of Table I.
   std::vector<std::string> keys;
   for (const auto& spec : schema().keys()) {

@@ -8,9 +8,9 @@
 #include <cmath>
 #include <limits>
 #include <map>
-#include <utility>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "../../src/im/fields.hpp"
@@ -60,7 +60,7 @@ void check_against_schema(const fields::FieldList<S>& list) {
     CHECK(spec->doc == f.doc);
     CHECK(spec->optional == f.optional);
     CHECK(spec->derived() == f.derivation.has_value());
-    if (f.type == ValueType::Enum) CHECK(spec->choices == f.choices);
+    if (f.type == ValueType::choice) CHECK(spec->choices == f.choices);
   }
 }
 
@@ -84,8 +84,8 @@ std::set<std::string> list_keys(const fields::FieldList<S>& list) {
 }
 
 // Values to try against a numeric rule: around the bounds the lists use.
-const std::vector<double> kCandidates = {-1e9, -1.0, 0.0, 0.005, 0.5, 1.0, 2.0, 3.0, 999.0, 1000.5,
-                                         1001.0, 10001.0, 1e9};
+const std::vector<double> kCandidates = {-1e9, -1.0,  0.0,    0.005,  0.5,     1.0, 2.0,
+                                         3.0,  999.0, 1000.5, 1001.0, 10001.0, 1e9};
 
 // For every checked numeric field with a member: each candidate its rule rejects (and NaN for the
 // doubles) makes `validate(struct)` fail with a message that names the key. With quote_rule, the
@@ -100,14 +100,15 @@ void check_rejections(const fields::FieldList<S>& list, const S& valid, Validate
   for (const fields::Field<S>& f : list) {
     if (!f.has_member() || !f.numeric()) continue;
     std::vector<double> values = kCandidates;
-    if (f.type == ValueType::Double) values.push_back(std::numeric_limits<double>::quiet_NaN());
+    if (f.type == ValueType::real) values.push_back(std::numeric_limits<double>::quiet_NaN());
     for (double v : values) {
-      if (f.type == ValueType::Int && v != std::floor(v)) continue;
-      if (f.type == ValueType::Double && std::isfinite(v) && schema().find(f.key)->rule.check(v).empty()) continue;
-      if (f.type == ValueType::Int && schema().find(f.key)->rule.check(v).empty()) continue;
+      if (f.type == ValueType::integer && v != std::floor(v)) continue;
+      if (f.type == ValueType::real && std::isfinite(v) && schema().find(f.key)->rule.check(v).empty())
+        continue;
+      if (f.type == ValueType::integer && schema().find(f.key)->rule.check(v).empty()) continue;
       if (skip.count({f.key, v})) continue;
       S s = valid;
-      f.set(s, f.type == ValueType::Int ? Value(static_cast<std::int64_t>(v)) : Value(v));
+      f.set(s, f.type == ValueType::integer ? Value(static_cast<std::int64_t>(v)) : Value(v));
       const std::string why = validate(s);
       INFO(f.key << " = " << v << " -> " << why);
       // The poles of im.observer are reported as one complex number ("im.observer.pole1 = (...)").
@@ -125,7 +126,8 @@ void check_rejections(const fields::FieldList<S>& list, const S& valid, Validate
 
 }  // namespace
 
-TEST_CASE("field lists: every list entry is a schema key with the list's unit, rule and doc", "[io][fields]") {
+TEST_CASE("field lists: every list entry is a schema key with the list's unit, rule and doc",
+          "[io][fields]") {
   check_against_schema(obstab::pmsm::detail::motor_fields());
   check_against_schema(obstab::pmsm::detail::observer_tuning_fields());
   check_against_schema(obstab::im::detail::motor_fields());
@@ -163,18 +165,24 @@ TEST_CASE("field lists: validate() rejects what the list's rule rejects, naming 
   using namespace obstab;
   int n = 0;
   // Generated field checks: the message quotes the schema's rule text.
-  check_rejections(pmsm::detail::motor_fields(), pmsm::MotorParameters{},
-                   [](const pmsm::MotorParameters& m) { return m.validate(); }, true, n);
-  check_rejections(pmsm::detail::observer_tuning_fields(), pmsm::ObserverTuning{},
-                   [](const pmsm::ObserverTuning& t) { return t.validate(); }, true, n);
-  check_rejections(im::detail::motor_fields(), im::MotorParameters{},
-                   [](const im::MotorParameters& m) { return m.validate(); }, true, n);
-  check_rejections(im::detail::observer_fields(), im::ObserverOptions{},
-                   [](const im::ObserverOptions& o) { return o.validate(); }, true, n);
-  check_rejections(im::detail::speed_loop_fields(), im::SpeedLoopOptions{},
-                   [](const im::SpeedLoopOptions& s) { return s.validate(); }, true, n);
-  check_rejections(sim::detail::pmsm_control_fields(), sim::PmsmControlOptions{},
-                   [](const sim::PmsmControlOptions& o) { return o.validate(); }, true, n);
+  check_rejections(
+      pmsm::detail::motor_fields(), pmsm::MotorParameters{},
+      [](const pmsm::MotorParameters& m) { return m.validate(); }, true, n);
+  check_rejections(
+      pmsm::detail::observer_tuning_fields(), pmsm::ObserverTuning{},
+      [](const pmsm::ObserverTuning& t) { return t.validate(); }, true, n);
+  check_rejections(
+      im::detail::motor_fields(), im::MotorParameters{},
+      [](const im::MotorParameters& m) { return m.validate(); }, true, n);
+  check_rejections(
+      im::detail::observer_fields(), im::ObserverOptions{},
+      [](const im::ObserverOptions& o) { return o.validate(); }, true, n);
+  check_rejections(
+      im::detail::speed_loop_fields(), im::SpeedLoopOptions{},
+      [](const im::SpeedLoopOptions& s) { return s.validate(); }, true, n);
+  check_rejections(
+      sim::detail::pmsm_control_fields(), sim::PmsmControlOptions{},
+      [](const sim::PmsmControlOptions& o) { return o.validate(); }, true, n);
   // The drives' whole set-ups: every key of the lists is refused by the set-up's validate().
   // (f_s is stored as the sampling period; the sampling options are shared by both drives and
   // name their own members.)
@@ -183,8 +191,9 @@ TEST_CASE("field lists: validate() rejects what the list's rule rejects, naming 
                    {{"sim.pmsm.f_s", "sim.pmsm.sampling_period"}, {"sim.pmsm.substeps", "substeps"}});
   // ImDriveOptions::validate() takes its field checks from the list (the fourth argument: the
   // message quotes the list's rule), so plant_substeps > 10000 is refused there too.
-  check_rejections(sim::detail::im_drive_fields(), sim::ImDriveOptions{},
-                   [](const sim::ImDriveOptions& o) { return o.validate(); }, true, n);
+  check_rejections(
+      sim::detail::im_drive_fields(), sim::ImDriveOptions{},
+      [](const sim::ImDriveOptions& o) { return o.validate(); }, true, n);
   CHECK(n > 150);  // the candidates reached every field
 }
 
@@ -213,7 +222,8 @@ TEST_CASE("field lists: the rules that used to disagree are one rule", "[io][fie
   using namespace obstab;
   // pmsm.pole_pairs <= 1000: the schema refuses 1001 on --set, validate() with the same words.
   Config c(schema());
-  CHECK_THROWS_WITH(c.set("pmsm.pole_pairs", "1001"), "--set: pmsm.pole_pairs = 1001: must be >= 1 and <= 1000");
+  CHECK_THROWS_WITH(c.set("pmsm.pole_pairs", "1001"),
+                    "--set: pmsm.pole_pairs = 1001: must be >= 1 and <= 1000");
   pmsm::MotorParameters m;
   m.pole_pairs = 1001;
   CHECK(m.validate() == "pmsm.pole_pairs = 1001: must be >= 1 and <= 1000 (integer)");
@@ -229,10 +239,12 @@ TEST_CASE("field lists: the rules that used to disagree are one rule", "[io][fie
   // carrier_samples: the controller's validate() words the schema's rule.
   sim::PmsmControlOptions o;
   o.carrier_samples = 3;
-  CHECK(o.validate() == "sim.pmsm.carrier_samples = 3: must be >= 4 and <= 1000 (samples per carrier period)");
+  CHECK(o.validate() ==
+        "sim.pmsm.carrier_samples = 3: must be >= 4 and <= 1000 (samples per carrier period)");
 }
 
-TEST_CASE("field lists: a rule changed in a list changes schema, reader and validate() together", "[io][fields]") {
+TEST_CASE("field lists: a rule changed in a list changes schema, reader and validate() together",
+          "[io][fields]") {
   using namespace obstab;
   // A copy of the PMSM motor list with R_s limited to < 5 Ohm (and the rest unchanged).
   fields::FieldList<pmsm::MotorParameters> list = pmsm::detail::motor_fields();
@@ -251,7 +263,8 @@ TEST_CASE("field lists: a rule changed in a list changes schema, reader and vali
   CHECK(m.R_s == 1.2);
   // 3. the validate() checks of the changed list
   m.R_s = 7.5;
-  CHECK(fields::check_fields(list, m, pmsm::detail::kFieldStyle) == "pmsm.R_s = 7.5: must be > 0 and < 5 (Ohm)");
+  CHECK(fields::check_fields(list, m, pmsm::detail::kFieldStyle) ==
+        "pmsm.R_s = 7.5: must be > 0 and < 5 (Ohm)");
   CHECK(pmsm::MotorParameters{}.validate().empty());  // the real list is unchanged
 }
 
@@ -261,16 +274,16 @@ TEST_CASE("field lists: the readers set every member from the configuration (fou
   // Small IPMSM and large surface PMSM: each key's value reaches its member.
   for (const std::vector<std::string>& sets :
        {std::vector<std::string>{"pmsm.R_s=1.2", "pmsm.L_d=0.020", "pmsm.L_q=0.045", "pmsm.psi_pm=0.38",
-                                 "pmsm.pole_pairs=4", "pmsm.U_N=400", "pmsm.I_N=5", "pmsm.f_N=100", "pmsm.T_N=16",
-                                 "pmsm.J=0.005"},
+                                 "pmsm.pole_pairs=4", "pmsm.U_N=400", "pmsm.I_N=5", "pmsm.f_N=100",
+                                 "pmsm.T_N=16", "pmsm.J=0.005"},
         std::vector<std::string>{"pmsm.R_s=0.05", "pmsm.L_d=0.002", "pmsm.L_q=0.002", "pmsm.psi_pm=0.9",
-                                 "pmsm.pole_pairs=5", "pmsm.U_N=400", "pmsm.I_N=90", "pmsm.f_N=50", "pmsm.T_N=300",
-                                 "pmsm.J=0.5"}}) {
+                                 "pmsm.pole_pairs=5", "pmsm.U_N=400", "pmsm.I_N=90", "pmsm.f_N=50",
+                                 "pmsm.T_N=300", "pmsm.J=0.5"}}) {
     const Config c = Config::load(schema(), "", sets);
     const pmsm::MotorParameters m = pmsm::read_motor(c);
     for (const auto& f : pmsm::detail::motor_fields()) {
       INFO(f.key);
-      if (f.type == ValueType::Int)
+      if (f.type == ValueType::integer)
         CHECK(std::get<std::int64_t>(f.get(m)) == c.get_int(f.key));
       else
         CHECK(std::get<double>(f.get(m)) == c.get_double(f.key));
@@ -285,13 +298,14 @@ TEST_CASE("field lists: the readers set every member from the configuration (fou
                                  "im.P_N=2200"},
         std::vector<std::string>{"im.U_N=400", "im.f_N=50", "im.rated_rpm=1475", "im.R_s=0.10", "im.R_r=0.07",
                                  "im.L_m=0.030", "im.L_s=0.0312", "im.L_r=0.0312", "im.poles=4", "im.I_N=55",
-                                 "im.P_N=30000", "sim.im.T_s=5e-5", "sim.im.record_every=20", "sim.im.J=0.3"}}) {
+                                 "im.P_N=30000", "sim.im.T_s=5e-5", "sim.im.record_every=20",
+                                 "sim.im.J=0.3"}}) {
     const Config c = Config::load(schema(), "", sets);
     const im::MotorParameters m = im::read_motor(c);
     for (const auto& f : im::detail::motor_fields()) {
       if (!f.has_member()) continue;
       INFO(f.key);
-      if (f.type == ValueType::Int)
+      if (f.type == ValueType::integer)
         CHECK(std::get<std::int64_t>(f.get(m)) == c.get_int(f.key));
       else
         CHECK(std::get<double>(f.get(m)) == c.get_double(f.key));
@@ -301,16 +315,17 @@ TEST_CASE("field lists: the readers set every member from the configuration (fou
     for (const auto& f : sim::detail::im_drive_fields()) {
       INFO(f.key);
       const Value v = f.get(o);
-      if (f.type == ValueType::Int) CHECK(std::get<std::int64_t>(v) == c.get_int(f.key));
-      if (f.type == ValueType::Double) CHECK(std::get<double>(v) == c.get_double(f.key));
-      if (f.type == ValueType::Bool) CHECK(std::get<bool>(v) == c.get_bool(f.key));
+      if (f.type == ValueType::integer) CHECK(std::get<std::int64_t>(v) == c.get_int(f.key));
+      if (f.type == ValueType::real) CHECK(std::get<double>(v) == c.get_double(f.key));
+      if (f.type == ValueType::boolean) CHECK(std::get<bool>(v) == c.get_bool(f.key));
     }
     // The derived drive values follow the motor: current_max = 40 A x I_N / 14.1 A
     // (4.8 A: 13.617 A; 55 A: 156.03 A).
     CHECK(o.control.current_max == Approx(40.0 * c.get_double("im.I_N") / 14.1).epsilon(1e-15));
   }
   // The PMSM drive: f_s = 1 / T_s reaches both the drive and the controller.
-  const Config c = Config::load(schema(), "", {"sim.pmsm.f_s=8000", "sim.pmsm.carrier_samples=8", "sim.pmsm.substeps=3"});
+  const Config c =
+      Config::load(schema(), "", {"sim.pmsm.f_s=8000", "sim.pmsm.carrier_samples=8", "sim.pmsm.substeps=3"});
   const sim::PmsmSimulation sim = sim::read_pmsm_simulation(c, sim::PmsmScenario::flux_adaptation, true, 1.0);
   CHECK(sim.sampling.sampling_period == 1.0 / 8000.0);
   CHECK(sim.controller.sampling_period == 1.0 / 8000.0);

@@ -1,28 +1,28 @@
 // Tests of include/obstab/io/output.hpp: what each kind of --out target becomes, write errors,
 // file-name limits and the signal cleanup. Device nodes are made by the test in its own
 // directory (mknod needs root; without it those sections warn and are skipped), never /dev.
-#include <catch2/catch.hpp>
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
-#include <limits>
-#include <nlohmann/json.hpp>
-#include <random>
-#include <vector>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <random>
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "obstab/error.hpp"
 #include "obstab/io/output.hpp"
@@ -102,8 +102,8 @@ TEST_CASE("output: a symbolic link is followed and stays a link", "[io][output]"
   TempDir dir("obstab_test_output_links");
   fs::create_directories(dir.path / "data");
   write_whole((dir.path / "data" / "real.json").string(), "old\n");
-  fs::create_symlink("data/real.json", dir.path / "link.json");           // relative
-  fs::create_symlink(dir.path / "link.json", dir.path / "link2.json");   // chain, absolute
+  fs::create_symlink("data/real.json", dir.path / "link.json");         // relative
+  fs::create_symlink(dir.path / "link.json", dir.path / "link2.json");  // chain, absolute
   write_whole((dir.path / "link2.json").string(), "through two links\n");
   CHECK(fs::is_symlink(dir.path / "link.json"));
   CHECK(fs::is_symlink(dir.path / "link2.json"));
@@ -274,7 +274,7 @@ TEST_CASE("output: creating the temporary leaves the signal mask as it was", "[i
     OutputFile out((dir.path / "b.csv").string());
     out.write("partial\n");
     ::pthread_sigmask(SIG_UNBLOCK, &interrupt, nullptr);  // delivered here
-    ::_exit(0);  // not reached
+    ::_exit(0);                                           // not reached
   }
   int status = 0;
   REQUIRE(::waitpid(pid, &status, 0) == pid);
@@ -309,13 +309,15 @@ std::string shortest_reference(double x) {
     if (exponent >= n - 1) {
       out = digits + std::string(static_cast<std::size_t>(exponent - n + 1), '0');
     } else if (exponent >= 0) {
-      out = digits.substr(0, static_cast<std::size_t>(exponent + 1)) + "." + digits.substr(static_cast<std::size_t>(exponent + 1));
+      out = digits.substr(0, static_cast<std::size_t>(exponent + 1)) + "." +
+            digits.substr(static_cast<std::size_t>(exponent + 1));
     } else {
       out = "0." + std::string(static_cast<std::size_t>(-exponent - 1), '0') + digits;
     }
   } else {
-    out = digits.substr(0, 1) + (n > 1 ? "." + digits.substr(1) : std::string()) + "e" + (exponent < 0 ? "-" : "+") +
-          (std::abs(exponent) < 10 ? "0" : "") + std::to_string(std::abs(exponent));
+    out = digits.substr(0, 1) + (n > 1 ? "." + digits.substr(1) : std::string()) + "e" +
+          (exponent < 0 ? "-" : "+") + (std::abs(exponent) < 10 ? "0" : "") +
+          std::to_string(std::abs(exponent));
   }
   return (negative ? "-" : "") + out;
 }
@@ -338,7 +340,8 @@ TEST_CASE("output: doubles are the shortest text that reads back exactly", "[io]
   CHECK(shortest_reference(5e-324) == "5e-324");
   Table t;
   t.add_column("x", std::vector<double>{0.1, 1e-5, 123456789012345678.0, 1e15, -0.0, 1.0, 1.0 / 3.0});
-  CHECK(obstab::io::to_csv(t) == "x\n0.1\n1e-05\n1.2345678901234568e+17\n1000000000000000\n-0\n1\n0.3333333333333333\n");
+  CHECK(obstab::io::to_csv(t) ==
+        "x\n0.1\n1e-05\n1.2345678901234568e+17\n1000000000000000\n-0\n1\n0.3333333333333333\n");
   CHECK(obstab::io::to_json(t) ==
         "{\"x\":[0.1,1e-05,1.2345678901234568e+17,1000000000000000.0,-0.0,1.0,0.3333333333333333]}\n");
 }
@@ -351,8 +354,16 @@ TEST_CASE("output: streamed CSV and JSON equal the shortest-form references, acr
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> mantissa(-1.0, 1.0);
   std::uniform_int_distribution<int> exponent(-310, 308);
-  const std::vector<double> specials = {0.0, -0.0, 1.0, -1.0, 0.1, 1e21, 1e-300, 4.9e-324,
-                                        std::numeric_limits<double>::max(), 123456789012345678.0};
+  const std::vector<double> specials = {0.0,
+                                        -0.0,
+                                        1.0,
+                                        -1.0,
+                                        0.1,
+                                        1e21,
+                                        1e-300,
+                                        4.9e-324,
+                                        std::numeric_limits<double>::max(),
+                                        123456789012345678.0};
   const std::size_t n = 60000;  // about 3 MB of CSV: several 1 MB chunks
   std::vector<double> x(n), y(n);
   std::vector<std::int64_t> k(n);
@@ -390,12 +401,12 @@ TEST_CASE("output: streamed CSV and JSON equal the shortest-form references, acr
   for (std::size_t i = 0; i < n; ++i) REQUIRE(parsed["x"][i].get<double>() == x[i]);
 
   TempDir dir("obstab_test_output_tables");
-  for (const Format f : {Format::Csv, Format::Json}) {
-    const fs::path path = dir.path / (f == Format::Csv ? "t.csv" : "t.json");
+  for (const Format f : {Format::csv, Format::json}) {
+    const fs::path path = dir.path / (f == Format::csv ? "t.csv" : "t.json");
     OutputFile out(path.string());
     obstab::io::write_table(t, f, out);
     out.commit();
-    CHECK(slurp(path) == (f == Format::Csv ? csv : json));
+    CHECK(slurp(path) == (f == Format::csv ? csv : json));
   }
 
   // A strict column with a NaN: refused before the first byte, also on a pipe.
@@ -405,7 +416,7 @@ TEST_CASE("output: streamed CSV and JSON equal the shortest-form references, acr
   REQUIRE(::pipe(fds) == 0);
   {
     OutputFile out("/dev/fd/" + std::to_string(fds[1]));
-    CHECK_THROWS_AS(obstab::io::write_table(bad, Format::Csv, out), obstab::io::NonFiniteError);
+    CHECK_THROWS_AS(obstab::io::write_table(bad, Format::csv, out), obstab::io::NonFiniteError);
   }
   ::close(fds[1]);
   char c = 0;
@@ -421,11 +432,14 @@ TEST_CASE("output: a TableWriter fed row by row writes the table's CSV and JSON,
   std::uniform_real_distribution<double> mantissa(-1.0, 1.0);
   std::uniform_int_distribution<int> exponent(-300, 300);
   Table columns;
-  columns.add_double_column("x").add_double_column("y", /*nullable=*/true).add_int_column("k").add_string_column("s");
+  columns.add_double_column("x")
+      .add_double_column("y", /*nullable=*/true)
+      .add_int_column("k")
+      .add_string_column("s");
   Table whole = columns;
   TempDir dir("obstab_test_table_writer");
   const fs::path csv = dir.path / "t.csv", json = dir.path / "t.json";
-  obstab::io::TableWriter wc(columns, Format::Csv, csv.string()), wj(columns, Format::Json, json.string());
+  obstab::io::TableWriter wc(columns, Format::csv, csv.string()), wj(columns, Format::json, json.string());
   const std::size_t n = 50000;  // about 2.5 MB of CSV
   for (std::size_t i = 0; i < n; ++i) {
     const double x = mantissa(rng) * std::pow(10.0, exponent(rng));
@@ -453,7 +467,7 @@ TEST_CASE("output: a TableWriter fed row by row writes the table's CSV and JSON,
   // A strict column refuses a non-finite value at its row; the regular file is never created.
   const fs::path bad = dir.path / "bad.csv";
   {
-    obstab::io::TableWriter w(columns, Format::Csv, bad.string());
+    obstab::io::TableWriter w(columns, Format::csv, bad.string());
     for (int i = 0; i < 30000; ++i) w.add_row({1.0 / 3.0 + i, 0.0, i, "row"});  // > 1 MB: chunks written
     CHECK_THROWS_WITH(w.add_row({std::nan(""), 0.0, 1, "x"}),
                       Catch::Matchers::Contains("column 'x', row 30000"));
@@ -461,7 +475,7 @@ TEST_CASE("output: a TableWriter fed row by row writes the table's CSV and JSON,
   CHECK_FALSE(fs::exists(bad));
   CHECK(dir.entries() == 2);
   // Wrong cells are programming errors.
-  obstab::io::TableWriter w(columns, Format::Csv, (dir.path / "w.csv").string());
+  obstab::io::TableWriter w(columns, Format::csv, (dir.path / "w.csv").string());
   CHECK_THROWS_AS(w.add_row({1.0, 2.0, 3}), std::logic_error);
   CHECK_THROWS_AS(w.add_row({"text", 2.0, 3, "s"}), std::logic_error);
   CHECK_THROWS_AS(w.add_row({1.0, 2.0, 3.5, "s"}), std::logic_error);

@@ -13,11 +13,11 @@
 #include "obstab/io/output.hpp"
 #include "obstab/io/tables.hpp"
 
+using Catch::Matchers::Contains;
+using Catch::Matchers::Equals;
 using obstab::io::Format;
 using obstab::io::NonFiniteError;
 using obstab::io::Table;
-using Catch::Matchers::Contains;
-using Catch::Matchers::Equals;
 
 namespace {
 std::string slurp(const std::string& path) {
@@ -34,8 +34,7 @@ TEST_CASE("CSV has a header row and doubles in the shortest form that reads back
   t.add_row({0.1, 0, "motor"});
   t.add_row({-2, 3, "a,b \"q\""});
   CHECK(t.rows() == 2);
-  CHECK_THAT(obstab::io::to_csv(t),
-             Equals("speed_pu,branch,kind\n0.1,0,motor\n-2,3,\"a,b \"\"q\"\"\"\n"));
+  CHECK_THAT(obstab::io::to_csv(t), Equals("speed_pu,branch,kind\n0.1,0,motor\n-2,3,\"a,b \"\"q\"\"\"\n"));
 }
 
 TEST_CASE("CSV and JSON doubles read back exactly", "[io][tables]") {
@@ -64,7 +63,7 @@ TEST_CASE("JSON is one object of column arrays in column order", "[io][tables]")
   t.add_column("w_rad_s", std::vector<double>{1.0, 10.0});
   t.add_column("branch", std::vector<std::int64_t>{0, 1});
   t.add_column("kind", std::vector<std::string>{"motor", "observer"});
-  const std::string text = obstab::io::format_table(t, Format::Json);
+  const std::string text = obstab::io::format_table(t, Format::json);
   const auto j = nlohmann::json::parse(text);  // (sorted keys; the order is checked on the text)
   CHECK(j["w_rad_s"] == nlohmann::json({1.0, 10.0}));
   CHECK(j["branch"] == nlohmann::json({0, 1}));
@@ -106,10 +105,11 @@ TEST_CASE("inconsistent tables and rows are programming errors", "[io][tables]")
 }
 
 TEST_CASE("parse_format accepts csv, json, npy and mat only", "[io][tables]") {
-  CHECK(obstab::io::parse_format("csv") == Format::Csv);
-  CHECK(obstab::io::parse_format("json") == Format::Json);
+  CHECK(obstab::io::parse_format("csv") == Format::csv);
+  CHECK(obstab::io::parse_format("json") == Format::json);
   CHECK_THROWS_AS(obstab::io::parse_format("xml"), obstab::InputError);
-  CHECK_THROWS_WITH(obstab::io::parse_format("CSV"), "io::parse_format::text = CSV: must be csv, json, npy or mat");
+  CHECK_THROWS_WITH(obstab::io::parse_format("CSV"),
+                    "io::parse_format::text = CSV: must be csv, json, npy or mat");
 }
 
 TEST_CASE("atomic writes replace the target and leave no temporary behind", "[io][tables]") {
@@ -144,7 +144,7 @@ TEST_CASE("npy: a one-column table is one .npy array, header and bytes as the fo
   const auto path = std::filesystem::temp_directory_path() / "obstab_test_npy_one.npy";
   {
     obstab::io::OutputFile out(path.string());
-    obstab::io::write_table(t, Format::Npy, out);
+    obstab::io::write_table(t, Format::npy, out);
     out.commit();
   }
   const std::string bytes = slurp(path.string());
@@ -154,14 +154,15 @@ TEST_CASE("npy: a one-column table is one .npy array, header and bytes as the fo
                          std::string(128 - 10 - dict.size() - 1, ' ') + "\n";
   REQUIRE(expected.size() == 128);
   // 1.5 = 0x3FF8000000000000, -2.0 = 0xC000000000000000, little-endian
-  expected += std::string("\x00\x00\x00\x00\x00\x00\xf8\x3f", 8) + std::string("\x00\x00\x00\x00\x00\x00\x00\xc0", 8);
+  expected +=
+      std::string("\x00\x00\x00\x00\x00\x00\xf8\x3f", 8) + std::string("\x00\x00\x00\x00\x00\x00\x00\xc0", 8);
   CHECK(bytes == expected);
 }
 
 TEST_CASE("npy and mat: strict columns refuse non-finite values before the first byte", "[io][tables][npy]") {
   Table bad;
   bad.add_column("v", std::vector<double>{1.0, std::nan("")}).add_column("w", std::vector<double>{1.0, 2.0});
-  for (const Format f : {Format::Npy, Format::Mat}) {
+  for (const Format f : {Format::npy, Format::mat}) {
     const auto path = std::filesystem::temp_directory_path() / "obstab_test_npy_bad";
     {
       obstab::io::OutputFile out(path.string());
@@ -169,7 +170,8 @@ TEST_CASE("npy and mat: strict columns refuse non-finite values before the first
     }
     CHECK_FALSE(std::filesystem::exists(path));
   }
-  CHECK(obstab::io::parse_format("npy") == Format::Npy);
-  CHECK(obstab::io::parse_format("mat") == Format::Mat);
-  CHECK_THROWS_WITH(obstab::io::parse_format("xml"), Equals("io::parse_format::text = xml: must be csv, json, npy or mat"));
+  CHECK(obstab::io::parse_format("npy") == Format::npy);
+  CHECK(obstab::io::parse_format("mat") == Format::mat);
+  CHECK_THROWS_WITH(obstab::io::parse_format("xml"),
+                    Equals("io::parse_format::text = xml: must be csv, json, npy or mat"));
 }

@@ -4,8 +4,8 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "obstab/error.hpp"
 #include "obstab/core/frequency_response.hpp"
+#include "obstab/error.hpp"
 #include "obstab/pmsm/analysis.hpp"
 
 #include "../support/matrix_compare.hpp"
@@ -60,15 +60,16 @@ TEST_CASE("(38) at nominal current is stable above 0.05 p.u. (Fig. 5(a), (b))", 
 TEST_CASE("PM-flux adaptation slightly enlarges the low-speed unstable region", "[pmsm][analysis]") {
   AnalysisSetup s;
   const core::StabilityReport with = unstable_speed_intervals(s, -0.2, 0.2, 401);
-  const core::StabilityReport without = unstable_speed_intervals(s, -0.2, 0.2, 401, {}, SweepModel::speed_only);
+  const core::StabilityReport without =
+      unstable_speed_intervals(s, -0.2, 0.2, 401, {}, SweepModel::speed_only);
   REQUIRE(with.unstable.size() == 1);
   REQUIRE(without.unstable.size() == 1);
   const double w_with = with.unstable[0].hi - with.unstable[0].lo;
   const double w_without = without.unstable[0].hi - without.unstable[0].lo;
   INFO("unstable width with " << w_with << ", without " << w_without);
   CHECK(without.unstable[0].lo >= with.unstable[0].lo - 1e-9);
-  CHECK(w_with > w_without);           // enlarged ...
-  CHECK(w_with - w_without < 0.02);    // ... slightly (obstab: 0.04153 vs 0.02514 p.u.)
+  CHECK(w_with > w_without);         // enlarged ...
+  CHECK(w_with - w_without < 0.02);  // ... slightly (obstab: 0.04153 vs 0.02514 p.u.)
 }
 
 TEST_CASE("(39) is stable on (-omega_Delta, omega_Delta) and drops to order four at its ends (Fig. 5(c))",
@@ -79,7 +80,8 @@ TEST_CASE("(39) is stable on (-omega_Delta, omega_Delta) and drops to order four
   const core::StabilityReport r = unstable_speed_intervals(s, -wd, wd, 1001);
   CHECK(r.unstable.empty());
   // Interior grid points stable, the two ends marginal (two zero eigenvalues).
-  for (std::size_t i = 1; i + 1 < r.grid_verdict.size(); ++i) CHECK(r.grid_verdict[i] == core::Verdict::stable);
+  for (std::size_t i = 1; i + 1 < r.grid_verdict.size(); ++i)
+    CHECK(r.grid_verdict[i] == core::Verdict::stable);
   CHECK(r.grid_verdict.front() == core::Verdict::marginal);
   CHECK(r.grid_verdict.back() == core::Verdict::marginal);
   const ClosedLoopBuilder b(s);
@@ -127,11 +129,12 @@ TEST_CASE("scheduled k_psi freezes the PM-flux estimate below omega_Delta", "[pm
   AnalysisSetup s;
   s.tuning.psi_schedule = PsiSchedule::scheduled;
   const ClosedLoopBuilder b(s);
-  CHECK(zero_eigenvalue_count(b(0.1)) == 1);   // g = 0: psi_pm_err is constant
+  CHECK(zero_eigenvalue_count(b(0.1)) == 1);  // g = 0: psi_pm_err is constant
   CHECK(zero_eigenvalue_count(b(0.3)) == 0);
   const core::StabilityReport r = unstable_speed_intervals(s, -1.0, 1.0, 2001);
   // Unstable only where the observer of [18] is (PM-flux adaptation off below omega_Delta).
-  const core::StabilityReport speed_only = unstable_speed_intervals(s, -1.0, 1.0, 2001, {}, SweepModel::speed_only);
+  const core::StabilityReport speed_only =
+      unstable_speed_intervals(s, -1.0, 1.0, 2001, {}, SweepModel::speed_only);
   REQUIRE(r.unstable.size() == speed_only.unstable.size());
   for (std::size_t i = 0; i < r.unstable.size(); ++i) {
     CHECK(r.unstable[i].lo == Approx(speed_only.unstable[i].lo).margin(1e-8));
@@ -180,7 +183,8 @@ TEST_CASE("pole loci of (38) and (39) are the eigenvalues at every speed (Fig. 5
       const Eigen::VectorXcd e = Eigen::EigenSolver<Eigen::MatrixXd>(b(grid[i])).eigenvalues();
       for (Eigen::Index k = 0; k < locus.branches(); ++k) {
         double best = 1e300;
-        for (Eigen::Index j = 0; j < e.size(); ++j) best = std::min(best, std::abs(locus.eigenvalues(i, k) - e(j)));
+        for (Eigen::Index j = 0; j < e.size(); ++j)
+          best = std::min(best, std::abs(locus.eigenvalues(i, k) - e(j)));
         CHECK(best <= 1e-9 * (1 + std::abs(e(j_max(e)))));
       }
     }

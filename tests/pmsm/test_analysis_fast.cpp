@@ -29,7 +29,8 @@ const Case kCases[] = {
 };
 }  // namespace
 
-TEST_CASE("fixed-size pmsm pole loci equal the dynamic-size core pole locus to round-off", "[pmsm][analysis][fast]") {
+TEST_CASE("fixed-size pmsm pole loci equal the dynamic-size core pole locus to round-off",
+          "[pmsm][analysis][fast]") {
   for (const Case& c : kCases) {
     AnalysisSetup s;
     s.loop = c.loop;
@@ -62,7 +63,8 @@ TEST_CASE("fixed-size pmsm pole loci equal the dynamic-size core pole locus to r
   }
 }
 
-TEST_CASE("fixed-size unstable speed intervals equal the dynamic-size core analysis", "[pmsm][analysis][fast]") {
+TEST_CASE("fixed-size unstable speed intervals equal the dynamic-size core analysis",
+          "[pmsm][analysis][fast]") {
   for (const Case& c : kCases) {
     AnalysisSetup s;
     s.loop = c.loop;
@@ -153,17 +155,20 @@ TEST_CASE("the fixed-size speed x current map equals the dynamic-size core map; 
   CHECK(compare_matrices(one.max_real_part, ref.max_real_part, 1e-9));
 }
 
-TEST_CASE("streamed pmsm pole loci equal the stored loci bit for bit, for non-paper motors", "[pmsm][analysis][fast]") {
+TEST_CASE("streamed pmsm pole loci equal the stored loci bit for bit, for non-paper motors",
+          "[pmsm][analysis][fast]") {
   // The stream hands out every point as it is matched and keeps three; the stored locus keeps all.
   // Both must give the same branches and the same bits; the stream's grid is a function of the
   // index (core::linspace_point), the stored one the vector core::linspace.
   MotorParameters small_ipmsm;  // R_s 1.2 Ohm, L_d 20 mH, L_q 45 mH, psi_pm 0.38 Vs, p = 4
   small_ipmsm.R_s = 1.2, small_ipmsm.L_d = 0.020, small_ipmsm.L_q = 0.045, small_ipmsm.psi_pm = 0.38;
-  small_ipmsm.pole_pairs = 4, small_ipmsm.J = 0.005, small_ipmsm.U_N = 400, small_ipmsm.I_N = 5, small_ipmsm.f_N = 100;
+  small_ipmsm.pole_pairs = 4, small_ipmsm.J = 0.005, small_ipmsm.U_N = 400, small_ipmsm.I_N = 5,
+  small_ipmsm.f_N = 100;
   small_ipmsm.T_N = 16;
   MotorParameters large_spmsm;  // R_s 0.05 Ohm, L_d = L_q 2 mH, psi_pm 0.9 Vs, p = 5
   large_spmsm.R_s = 0.05, large_spmsm.L_d = large_spmsm.L_q = 2.0e-3, large_spmsm.psi_pm = 0.9;
-  large_spmsm.pole_pairs = 5, large_spmsm.J = 0.5, large_spmsm.U_N = 400, large_spmsm.I_N = 90, large_spmsm.f_N = 50;
+  large_spmsm.pole_pairs = 5, large_spmsm.J = 0.5, large_spmsm.U_N = 400, large_spmsm.I_N = 90,
+  large_spmsm.f_N = 50;
   large_spmsm.T_N = 300;
   struct Run {
     MotorParameters motor;
@@ -188,7 +193,8 @@ TEST_CASE("streamed pmsm pole loci equal the stored loci bit for bit, for non-pa
           REQUIRE(i == seen);
           CHECK(speed == grid[i]);
           REQUIRE(poles.size() == stored.branches());
-          for (Eigen::Index k = 0; k < poles.size(); ++k) CHECK(poles(k) == stored.eigenvalues(static_cast<Eigen::Index>(i), k));
+          for (Eigen::Index k = 0; k < poles.size(); ++k)
+            CHECK(poles(k) == stored.eigenvalues(static_cast<Eigen::Index>(i), k));
           ++seen;
         },
         run.model);
@@ -196,8 +202,9 @@ TEST_CASE("streamed pmsm pole loci equal the stored loci bit for bit, for non-pa
   }
   // A grid that does not increase is refused at the point where it stops.
   AnalysisSetup s;
-  CHECK_THROWS_WITH(
-      speed_pole_locus_stream(s, 5, [](std::size_t i) { return i == 3 ? 0.1 : 0.1 * static_cast<double>(i); },
-                              [](std::size_t, double, const Eigen::VectorXcd&) {}),
-      Catch::Matchers::Contains("speed grid[3]") && Catch::Matchers::Contains("strictly increasing"));
+  CHECK_THROWS_WITH(speed_pole_locus_stream(
+                        s, 5, [](std::size_t i) { return i == 3 ? 0.1 : 0.1 * static_cast<double>(i); },
+                        [](std::size_t, double, const Eigen::VectorXcd&) {}),
+                    Catch::Matchers::Contains("speed grid[3]") &&
+                        Catch::Matchers::Contains("strictly increasing"));
 }

@@ -39,8 +39,9 @@ TEST_CASE("pmsm defaults read back as Table I and the Section V tuning", "[pmsm]
 TEST_CASE("pmsm keys are overridden by --set and TOML", "[pmsm][config]") {
   io::Schema schema;
   register_config(schema);
-  const io::Config config = io::Config::load(
-      schema, "", {"pmsm.L_q=0.06", "pmsm.observer.psi_schedule=scheduled", "pmsm.pole_pairs=2"});
+  const io::Config config =
+      io::Config::load(schema, "",
+                       {"pmsm.L_q=0.06", "pmsm.observer.psi_schedule=scheduled", "pmsm.pole_pairs=2"});
   CHECK(read_motor(config).L_q == 0.06);
   CHECK(read_motor(config).pole_pairs == 2);
   CHECK(read_observer_tuning(config).psi_schedule == PsiSchedule::scheduled);
@@ -58,9 +59,11 @@ TEST_CASE("bad pmsm keys are rejected with key, value and rule", "[pmsm][config]
     INFO(bad);
     CHECK_THROWS_AS(io::Config::load(schema, "", {bad}), InputError);
   }
-  CHECK_THROWS_WITH(io::Config::load(schema, "", {"pmsm.L_d=-0.036"}), Catch::Contains("pmsm.L_d = -0.036: must be > 0"));
+  CHECK_THROWS_WITH(io::Config::load(schema, "", {"pmsm.L_d=-0.036"}),
+                    Catch::Contains("pmsm.L_d = -0.036: must be > 0"));
   CHECK_THROWS_WITH(io::Config::load(schema, "", {"pmsm.observer.omega_delta_pu=0.25"}),
-                    Catch::Contains("pmsm.observer.omega_delta_pu = 0.25: must be < pmsm.observer.omega_psi_pu = 0.2"));
+                    Catch::Contains(
+                        "pmsm.observer.omega_delta_pu = 0.25: must be < pmsm.observer.omega_psi_pu = 0.2"));
 }
 
 TEST_CASE("is_paper_motor: the motor keys equal Table I of paper 001", "[pmsm][config]") {
@@ -69,14 +72,16 @@ TEST_CASE("is_paper_motor: the motor keys equal Table I of paper 001", "[pmsm][c
   CHECK(is_paper_motor(io::Config(schema)));
   // Table I as printed (values typed from the paper, not read from the defaults)
   CHECK(is_paper_motor(io::Config::load(schema, "",
-                                        {"pmsm.R_s=3.59", "pmsm.L_d=0.036", "pmsm.L_q=0.051", "pmsm.psi_pm=0.545",
-                                         "pmsm.pole_pairs=3", "pmsm.J=0.015", "pmsm.U_N=370", "pmsm.I_N=4.3",
-                                         "pmsm.f_N=75", "pmsm.T_N=14"})));
+                                        {"pmsm.R_s=3.59", "pmsm.L_d=0.036", "pmsm.L_q=0.051",
+                                         "pmsm.psi_pm=0.545", "pmsm.pole_pairs=3", "pmsm.J=0.015",
+                                         "pmsm.U_N=370", "pmsm.I_N=4.3", "pmsm.f_N=75", "pmsm.T_N=14"})));
   // observer keys are not motor keys
-  CHECK(is_paper_motor(io::Config::load(schema, "", {"pmsm.observer.k_psi_pu=0.3", "pmsm.observer.alpha_fo_pu=0.2"})));
+  CHECK(is_paper_motor(
+      io::Config::load(schema, "", {"pmsm.observer.k_psi_pu=0.3", "pmsm.observer.alpha_fo_pu=0.2"})));
   // any one motor key changed
-  for (const char* other : {"pmsm.R_s=3.6", "pmsm.L_d=0.0361", "pmsm.L_q=0.05", "pmsm.psi_pm=0.5", "pmsm.pole_pairs=2",
-                            "pmsm.J=0.02", "pmsm.U_N=400", "pmsm.I_N=5", "pmsm.f_N=50", "pmsm.T_N=15"}) {
+  for (const char* other :
+       {"pmsm.R_s=3.6", "pmsm.L_d=0.0361", "pmsm.L_q=0.05", "pmsm.psi_pm=0.5", "pmsm.pole_pairs=2",
+        "pmsm.J=0.02", "pmsm.U_N=400", "pmsm.I_N=5", "pmsm.f_N=50", "pmsm.T_N=15"}) {
     INFO(other);
     CHECK_FALSE(is_paper_motor(io::Config::load(schema, "", {other})));
   }
@@ -84,8 +89,10 @@ TEST_CASE("is_paper_motor: the motor keys equal Table I of paper 001", "[pmsm][c
   const io::Config small = io::Config::load(schema, "", test_support::sets_of(test_support::small_ipmsm()));
   CHECK_FALSE(is_paper_motor(small));
   CHECK(motor_identity(small) ==
-        "your motor (R_s = 1.2 Ohm, L_d = 20 mH, L_q = 45 mH, psi_pm = 0.38 Vs, p = 4, J = 0.005 kg m^2, U_N = 400 V, "
+        "your motor (R_s = 1.2 Ohm, L_d = 20 mH, L_q = 45 mH, psi_pm = 0.38 Vs, p = 4, J = 0.005 kg m^2, U_N "
+        "= 400 V, "
         "I_N = 5 A, f_N = 100 Hz, T_N = 16 N m)");
-  CHECK_FALSE(is_paper_motor(io::Config::load(schema, "", test_support::sets_of(test_support::large_spmsm()))));
+  CHECK_FALSE(
+      is_paper_motor(io::Config::load(schema, "", test_support::sets_of(test_support::large_spmsm()))));
   CHECK(motor_identity(io::Config(schema)) == "paper 001, Table I");
 }

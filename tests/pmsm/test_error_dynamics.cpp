@@ -67,8 +67,8 @@ TEST_CASE("current error equals the paper's form (20b) with (21)", "[pmsm][error
     const Eigen::Matrix2d Linv = Eigen::Vector2d(1 / motor.L_d, 1 / motor.L_q).asDiagonal();
     const Eigen::Matrix2d Lrot = rot(th) * Linv * rot(-th);
     const Eigen::Vector2d e_d(1, 0);
-    const Eigen::Vector2d psi_pm_err_vec = (rot(th) - Eigen::Matrix2d::Identity()) * motor.psi_pm * e_d +
-                                           pe * e_d;                                   // (21)
+    const Eigen::Vector2d psi_pm_err_vec =
+        (rot(th) - Eigen::Matrix2d::Identity()) * motor.psi_pm * e_d + pe * e_d;  // (21)
     const Eigen::Vector2d psi_est = rot(th) * op.psi_s0 - psi_err;
     const Eigen::Vector2d psi_pm_est = (motor.psi_pm - pe) * e_d;
     const Eigen::Vector2d expected =
@@ -96,8 +96,8 @@ TEST_CASE("flux error dynamics follow from the motor (1) and the observer (14)",
     const Eigen::Vector2d i_meas = rot(th) * op.i_s0;
     const Eigen::Vector2d u_meas = rot(th) * (motor.R_s * op.i_s0 + op.omega_m0 * Jm * op.psi_s0);
     const Eigen::Matrix2d lambda = observer_gain(w_est, R_est, m.observer.omega_B);
-    const Eigen::Vector2d expected = u_meas - R_est * i_est - (w_est - x(omega_eps)) * Jm * psi_est +
-                                     lambda * (i_meas - i_est);  // (14)
+    const Eigen::Vector2d expected =
+        u_meas - R_est * i_est - (w_est - x(omega_eps)) * Jm * psi_est + lambda * (i_meas - i_est);  // (14)
     for (int c = 0; c < 2; ++c) {
       const double got = along_flow(m, x, [&](const ErrorVector<double>& y) {
         return (rot(y(theta_m_err)) * op.psi_s0 - y.head<2>())(c);
@@ -139,8 +139,9 @@ TEST_CASE("speed and injection states reproduce the PI integrators (8), (15)", "
     } else {
       CHECK(f(psi_pm_err) == 0.0);
       const double i_q_meas = (rot(x(theta_m_err)) * op.i_s0)(1);
-      CHECK(f(R_s_err) == Approx(resistance_adaptation_gain(oc, w_est(x), psi_pm_est(x), i_q_meas) *
-                                 x(omega_eps)).epsilon(1e-14));
+      CHECK(f(R_s_err) ==
+            Approx(resistance_adaptation_gain(oc, w_est(x), psi_pm_est(x), i_q_meas) * x(omega_eps))
+                .epsilon(1e-14));
       // away from the kinks of f, where the slope f' is defined
       const double w = std::abs(w_est(x));
       if (w > 1.0 && std::abs(w - oc.omega_delta) > 10.0) {
@@ -152,7 +153,8 @@ TEST_CASE("speed and injection states reproduce the PI integrators (8), (15)", "
         };
         const double x_e_rate = along_flow(m, x, [&](const ErrorVector<double>& y) {
           const double a = injection_bandwidth(oc, w_est(y));
-          const double Ky = injection_gain(injection_amplitude(oc, w_est(y)), oc.omega_c, motor.L_d, motor.L_q);
+          const double Ky =
+              injection_gain(injection_amplitude(oc, w_est(y)), oc.omega_c, motor.L_d, motor.L_q);
           return y(omega_eps) - (Ky == 0 ? 0.0 : injection_gamma_p(a, Ky) * eps(y));
         });
         const double a = injection_bandwidth(oc, w_est(x));
@@ -169,7 +171,8 @@ TEST_CASE("AutoDiff Jacobian of the error dynamics equals central differences", 
   for (int k = 0; k < 20; ++k) {
     const MotorParameters motor = random_motor(rng);
     const OperatingPoint op = random_operating_point(rng, motor, 1.5);
-    const auto m = make_error_dynamics_model(motor, ObserverTuning{}, op, k % 2 ? Loop::flux : Loop::resistance);
+    const auto m =
+        make_error_dynamics_model(motor, ObserverTuning{}, op, k % 2 ? Loop::flux : Loop::resistance);
     const ErrorVector<double> x = random_state(rng, 5.0);
     const Eigen::Matrix<double, 7, 7> J = obstab::pmsm::testing::autodiff_jacobian(m, x);
     for (int j = 0; j < 7; ++j) {
@@ -177,7 +180,8 @@ TEST_CASE("AutoDiff Jacobian of the error dynamics equals central differences", 
       ErrorVector<double> xp = x, xm = x;
       xp(j) += h;
       xm(j) -= h;
-      const ErrorVector<double> fd = (error_dynamics<double>(m, xp) - error_dynamics<double>(m, xm)) / (2 * h);
+      const ErrorVector<double> fd =
+          (error_dynamics<double>(m, xp) - error_dynamics<double>(m, xm)) / (2 * h);
       // Central differences: ~1e-7 relative to the column scale (kinks of the schedules are
       // avoided: |omega_m_est| stays away from 0, omega_Delta, omega_psi, omega_B with these draws
       // except by chance, which the margin covers for the smooth remainder).

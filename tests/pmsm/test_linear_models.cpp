@@ -72,11 +72,11 @@ TEST_CASE("closed-form (38) equals the AutoDiff Jacobian of the error dynamics",
           s.torque_sign = sign;
           const ClosedLoopBuilder b(s);
           const ErrorDynamicsModel m = b.model(speed);
-          const Eigen::MatrixXd J = restrict(autodiff_jacobian(m, error_equilibrium()),
-                                             closed_loop_state_indices(Loop::flux));
+          const Eigen::MatrixXd J =
+              restrict(autodiff_jacobian(m, error_equilibrium()), closed_loop_state_indices(Loop::flux));
           std::string where;
-          INFO("speed " << speed << " p.u., current " << current << ", sign " << sign << ", L_d "
-                        << motor.L_d << ", L_q " << motor.L_q);
+          INFO("speed " << speed << " p.u., current " << current << ", sign " << sign << ", L_d " << motor.L_d
+                        << ", L_q " << motor.L_q);
           CHECK(agree(J, b.flux(speed), &where));
           INFO(where);
           ++n;
@@ -100,8 +100,8 @@ TEST_CASE("closed-form (39) equals the AutoDiff Jacobian of the error dynamics",
         s.torque_sign = sign;
         const ClosedLoopBuilder b(s);
         const ErrorDynamicsModel m = b.model(speed);
-        const Eigen::MatrixXd J = restrict(autodiff_jacobian(m, error_equilibrium()),
-                                           closed_loop_state_indices(Loop::resistance));
+        const Eigen::MatrixXd J =
+            restrict(autodiff_jacobian(m, error_equilibrium()), closed_loop_state_indices(Loop::resistance));
         std::string where;
         INFO("speed " << speed << " p.u., current " << current << ", sign " << sign);
         CHECK(agree(J, b.resistance(speed), &where));
@@ -177,7 +177,8 @@ TEST_CASE("slow closed-loop eigenvalue tends to the dc-gain quasi-steady bandwid
       s.tuning.k_psi_pu = k;
       const ClosedLoopBuilder b(s);
       const QuasiSteadyBandwidths q = quasi_steady_bandwidths(b.model(speed));
-      CHECK(q.alpha_psi0 == Approx(k * b.base().omega_B).epsilon(1e-14));  // (27), k_psi0 = k' = k omega_B L_d
+      CHECK(q.alpha_psi0 ==
+            Approx(k * b.base().omega_B).epsilon(1e-14));  // (27), k_psi0 = k' = k omega_B L_d
       REQUIRE(q.alpha_psi0_dc.has_value());
       const double gap = nearest_gap(b.flux(speed), *q.alpha_psi0_dc);
       INFO("speed " << speed << " k_psi_pu " << k << " gap " << gap);

@@ -33,8 +33,7 @@ TEST_CASE("torque (3) equals the reluctance-torque form", "[pmsm][motor]") {
     const MotorParameters m = testing::random_motor(rng);
     const Eigen::Vector2d i{cur(rng), cur(rng)};
     const double expected = 1.5 * m.pole_pairs * (m.psi_pm * i(1) + (m.L_d - m.L_q) * i(0) * i(1));
-    CHECK(electromagnetic_torque(m, stator_flux(m, i), i) ==
-          Approx(expected).epsilon(1e-12).margin(1e-12));
+    CHECK(electromagnetic_torque(m, stator_flux(m, i), i) == Approx(expected).epsilon(1e-12).margin(1e-12));
   }
 }
 

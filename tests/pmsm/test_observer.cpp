@@ -45,7 +45,7 @@ TEST_CASE("AutoDiff differentiates through the schedules", "[pmsm][observer]") {
   CHECK(schedule_f(w, 0.13).derivatives()(0) == Approx(-1 / 0.13).epsilon(1e-15));
   CHECK(schedule_g(AD(-0.15, 1, 0), 0.13, 0.2).derivatives()(0) == Approx(-1 / 0.07).epsilon(1e-12));
   const auto lambda = observer_gain(AD(-0.3, 1, 0), AD(2.0), 1.0);
-  CHECK(lambda(1, 0).derivatives()(0) == Approx(4.0).epsilon(1e-15));  // d(2 R w / w_B)/dw
+  CHECK(lambda(1, 0).derivatives()(0) == Approx(4.0).epsilon(1e-15));   // d(2 R w / w_B)/dw
   CHECK(lambda(0, 0).derivatives()(0) == Approx(-4.0).epsilon(1e-15));  // d(2 R |w| / w_B)/dw, w < 0
 }
 
@@ -83,7 +83,8 @@ TEST_CASE("injection gains (13), (16), (17) of the Section V tuning", "[pmsm][ob
   const MotorParameters m;
   const ObserverConstants c = observer_constants(m, ObserverTuning{});
   const double K = injection_gain(40.0, 2 * obstab::pi<double> * 833, m.L_d, m.L_q);
-  CHECK(K == Approx(40.0 / (2 * obstab::pi<double> * 833) * (0.051 - 0.036) / (4 * 0.051 * 0.036)).epsilon(1e-15));
+  CHECK(K ==
+        Approx(40.0 / (2 * obstab::pi<double> * 833) * (0.051 - 0.036) / (4 * 0.051 * 0.036)).epsilon(1e-15));
   CHECK(injection_gain(40.0, 100.0, 0.04, 0.04) == 0.0);
   const double a = c.alpha_i_prime;
   CHECK(2 * K * injection_gamma_p(a, K) == Approx(a).epsilon(1e-15));

@@ -19,7 +19,9 @@ using namespace obstab::test_support;
 
 namespace {
 
-io::Config load(const std::vector<std::string>& sets) { return test_support::load_config<register_config>(sets); }
+io::Config load(const std::vector<std::string>& sets) {
+  return test_support::load_config<register_config>(sets);
+}
 
 // The plausibility warnings among a configuration's advisories (the paper-value advisory of the
 // pmsm module, which lists values such as pmsm.J left at the paper's, is tested elsewhere).
@@ -89,7 +91,8 @@ TEST_CASE("pmsm plausibility: psi_pm in mVs typed as Vs warns with the back-emf"
   CHECK(w[0].hint == "is it in mVs?");
 }
 
-TEST_CASE("pmsm plausibility: J in kg cm^2 typed as kg m^2 warns with the starting time", "[pmsm][plausibility]") {
+TEST_CASE("pmsm plausibility: J in kg cm^2 typed as kg m^2 warns with the starting time",
+          "[pmsm][plausibility]") {
   // Small IPMSM, J = 0.005 kg m^2 = 50 kg cm^2: J omega_B / (p T_N) = 50 * 2 pi 100 / (4 * 16) = 490.87 s.
   MotorParameters m = small_ipmsm();
   m.J = 50;
@@ -112,13 +115,15 @@ TEST_CASE("pmsm plausibility: swapped L_d and L_q warn with the saliency", "[pms
   CHECK(w[0].hint == "are L_d and L_q swapped?");
 }
 
-TEST_CASE("pmsm plausibility: T_N left at the paper's value is named when the motor changed", "[pmsm][plausibility]") {
+TEST_CASE("pmsm plausibility: T_N left at the paper's value is named when the motor changed",
+          "[pmsm][plausibility]") {
   // Large SPMSM (L_d = L_q: MTPA has i_d = 0), T_N = 14 (default): T_MTPA(I_B) = 1.5 p psi_pm I_B =
   // 1.5 * 5 * 0.9 * 127.279 = 859.13 N m; 14 / 859.13 = 0.016295.
   const auto a = load(sets_of(large_spmsm(), false)).advisories();
   REQUIRE(a.size() == 1);
-  CHECK(a[0] == "pmsm.T_N = 14: T_N / T_MTPA(I_B) = 0.0163, usually 0.25 to 1.3; "
-                "set pmsm.T_N to the motor's rated torque (N m)");
+  CHECK(a[0] ==
+        "pmsm.T_N = 14: T_N / T_MTPA(I_B) = 0.0163, usually 0.25 to 1.3; "
+        "set pmsm.T_N to the motor's rated torque (N m)");
   MotorParameters m = large_spmsm();
   m.T_N = 14;
   const auto w = plausibility(m);
@@ -177,8 +182,9 @@ TEST_CASE("pmsm plausibility: two pole pairs for Table I warn with the torque", 
   // the power ratio 0.798 * 3 / 2 = 1.20 is explained by the same key.
   const auto a = plausibility_warnings(load({"pmsm.pole_pairs=2"}));
   REQUIRE(a.size() == 1);
-  CHECK(a[0] == "pmsm.pole_pairs = 2: T_N / T_MTPA(I_B) = 1.39, usually 0.25 to 1.3; "
-                "is it the number of pole pairs (not poles)?");
+  CHECK(a[0] ==
+        "pmsm.pole_pairs = 2: T_N / T_MTPA(I_B) = 1.39, usually 0.25 to 1.3; "
+        "is it the number of pole pairs (not poles)?");
 }
 
 TEST_CASE("pmsm plausibility: a rated point needing 10^4 U_B is impossible", "[pmsm][plausibility]") {
@@ -191,7 +197,8 @@ TEST_CASE("pmsm plausibility: a rated point needing 10^4 U_B is impossible", "[p
   CHECK(f.key == "pmsm.L_q");
   CHECK(f.value == Approx(2.44863e5).epsilon(1e-5));
   CHECK(f.message() ==
-        "pmsm.L_q = 2000: |u_s| / U_B at rated speed and current on MTPA = 2.45e+05, must be <= 1e+04 (no motor "
+        "pmsm.L_q = 2000: |u_s| / U_B at rated speed and current on MTPA = 2.45e+05, must be <= 1e+04 (no "
+        "motor "
         "needs 10^4 times its rated voltage at its rated point); is it in mH?");
   // 1000 times too large (a unit slip) is a warning, not an error.
   m.L_d = m.L_q = 2.0;
@@ -207,7 +214,8 @@ TEST_CASE("pmsm plausibility: a single edited value is the one named", "[pmsm][p
   CHECK(a[0] == "pmsm.I_N = 4300: R_s / Z_B = 72.3, usually 0.002 to 0.3; I_N is the rms phase current in A");
 }
 
-TEST_CASE("pmsm plausibility: L_q in mH, and combinations the single-key checks pass", "[pmsm][plausibility]") {
+TEST_CASE("pmsm plausibility: L_q in mH, and combinations the single-key checks pass",
+          "[pmsm][plausibility]") {
   // Table I, L_q = 51 (mH typed as H): 51 / 0.105422 = 483.77.
   MotorParameters m;
   m.L_q = 51;

@@ -6,8 +6,8 @@
 
 #include <array>
 #include <cmath>
-#include <cstdlib>
 #include <complex>
+#include <cstdlib>
 #include <random>
 #include <type_traits>
 #include <vector>
@@ -31,12 +31,12 @@
 using namespace obstab;
 using obstab::test_support::AllocationCounter;
 
-#define SKIP_WITHOUT_ALLOCATION_COUNTING()                 \
-  do {                                                     \
-    if (!AllocationCounter::available()) {                 \
-      WARN(AllocationCounter::unavailable_reason());       \
-      return;                                              \
-    }                                                      \
+#define SKIP_WITHOUT_ALLOCATION_COUNTING()           \
+  do {                                               \
+    if (!AllocationCounter::available()) {           \
+      WARN(AllocationCounter::unavailable_reason()); \
+      return;                                        \
+    }                                                \
   } while (false)
 
 namespace {
@@ -76,7 +76,8 @@ std::pair<long, long> allocations_at(std::size_t points, std::size_t factor, Wor
 
 }  // namespace
 
-TEST_CASE("allocation counter: counts operator new, malloc and Eigen's dynamic matrices", "[support][allocation]") {
+TEST_CASE("allocation counter: counts operator new, malloc and Eigen's dynamic matrices",
+          "[support][allocation]") {
   SKIP_WITHOUT_ALLOCATION_COUNTING();
   volatile std::size_t unknown = 7;  // a size unknown to the optimiser: the allocations cannot be elided
   const std::size_t n = unknown;
@@ -152,7 +153,8 @@ TEST_CASE("allocation: FixedStateSpace is built and copied without allocation", 
   CHECK(dynamic.A.trace() == 5.0);
 }
 
-TEST_CASE("allocation: linearize_fixed allocates nothing per arithmetic operation", "[core][linearize][allocation]") {
+TEST_CASE("allocation: linearize_fixed allocates nothing per arithmetic operation",
+          "[core][linearize][allocation]") {
   SKIP_WITHOUT_ALLOCATION_COUNTING();
   // f with `ops` rounds of arithmetic on the states: the fixed-size AutoDiff allocates as often for
   // 10 rounds as for 100 (only the argument and result vectors and the output matrices).
@@ -179,9 +181,8 @@ TEST_CASE("allocation: linearize_fixed allocates nothing per arithmetic operatio
   CHECK(fixed10 == fixed100);
   // the dynamic-size AutoDiff of linearize() allocates the derivatives of each named scalar: the
   // counter sees one allocation (at least) per round
-  const auto [dyn10, dyn100] = allocations_at(10, 10, [&](std::size_t ops) {
-    a00 = core::linearize(f_of(ops), x0, u0).A(0, 0);
-  });
+  const auto [dyn10, dyn100] =
+      allocations_at(10, 10, [&](std::size_t ops) { a00 = core::linearize(f_of(ops), x0, u0).A(0, 0); });
   CHECK(std::isfinite(a00));
   CHECK(dyn100 >= dyn10 + 90);  // 90 more rounds, one named scalar each
 }
@@ -213,7 +214,9 @@ TEST_CASE("allocation: fixed-size pole loci and pmsm sweeps allocate independent
   for (const pmsm::AnalysisSetup& s : setups()) {
     const double lo = s.loop == pmsm::Loop::flux ? -1.0 : -0.13, hi = -lo;
     std::vector<double> grid_small = core::linspace(lo, hi, 150), grid_large = core::linspace(lo, hi, 1500);
-    const auto grid = [&](std::size_t n) -> const std::vector<double>& { return n == 150 ? grid_small : grid_large; };
+    const auto grid = [&](std::size_t n) -> const std::vector<double>& {
+      return n == 150 ? grid_small : grid_large;
+    };
     // sweep.hpp: pole_locus_fixed
     const pmsm::ClosedLoopBuilder builder(s);
     std::vector<std::size_t> rows;  // points each sweep returned (reserved: no allocation when stored)
@@ -234,7 +237,8 @@ TEST_CASE("allocation: fixed-size pole loci and pmsm sweeps allocate independent
     CHECK(intervals_n == intervals_10n);
     const std::vector<double> currents = {0.0, 0.5, 1.0};
     const auto [map_n, map_10n] = allocations_at(150, 10, [&](std::size_t n) {
-      rows.push_back(static_cast<std::size_t>(pmsm::speed_current_map(s, grid(n), currents).max_real_part.rows()));
+      rows.push_back(
+          static_cast<std::size_t>(pmsm::speed_current_map(s, grid(n), currents).max_real_part.rows()));
     });
     CHECK(map_n == map_10n);
     CHECK(rows == std::vector<std::size_t>{150, 1500, 150, 1500, 150, 1500, 150, 1500});
@@ -248,8 +252,9 @@ TEST_CASE("allocation: stability-only scans allocate independently of the number
   // A cheap verdict (unstable on (0.2, 0.4), marginal at 0.7 +- 1e-3) over 2.7e5 and 5.4e5 points:
   const auto verdict_at = [](double p) {
     core::FastVerdict v;
-    v.verdict = p > 0.2 && p < 0.4 ? core::Verdict::unstable
-                                   : (std::abs(p - 0.7) < 1e-3 ? core::Verdict::marginal : core::Verdict::stable);
+    v.verdict = p > 0.2 && p < 0.4
+                    ? core::Verdict::unstable
+                    : (std::abs(p - 0.7) < 1e-3 ? core::Verdict::marginal : core::Verdict::stable);
     v.by_routh_hurwitz = true;
     return v;
   };

@@ -93,7 +93,9 @@ struct ImFamily {
   static std::vector<Motor> motors() { return {Motor{}, test_support::im_2k2(), test_support::im_30k()}; }
   // As given (the proposed gains: stable on the whole map), and the conventional gains, whose
   // regenerating region at low speed is unstable (paper 002, Section III).
-  static std::vector<std::vector<std::string>> variants() { return {{}, {"im.observer.method=conventional"}}; }
+  static std::vector<std::vector<std::string>> variants() {
+    return {{}, {"im.observer.method=conventional"}};
+  }
   static void register_keys(io::Schema& s) {
     im::register_config(s);
     sim::register_im_drive_config(s);
@@ -132,8 +134,9 @@ struct ImFamily {
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("contract: sweeps agree with a second eigen solver and with Routh-Hurwitz, for both families",
-                   "[property][contract]", PmsmFamily, ImFamily) {
+TEMPLATE_TEST_CASE(
+    "contract: sweeps agree with a second eigen solver and with Routh-Hurwitz, for both families",
+    "[property][contract]", PmsmFamily, ImFamily) {
   constexpr int N = TestType::N;
   const std::vector<typename TestType::Motor> motors = TestType::motors();
   std::size_t unstable_paper = 0;

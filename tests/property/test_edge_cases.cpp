@@ -105,7 +105,8 @@ TEST_CASE("edge: the proposed IM gains' double pole has damping 1 and continuous
   // Continuous despite the repeated eigenvalue: no branch moves more than the grid's w_n step
   // (20 r/min = 4.2 rad/s electrical) plus the split of the double pole.
   for (Eigen::Index i = 0; i + 1 < loci.observer.rows(); ++i)
-    for (Eigen::Index k = 0; k < 4; ++k) CHECK(std::abs(loci.observer(i + 1, k) - loci.observer(i, k)) <= 4.3 + 1e-3);
+    for (Eigen::Index k = 0; k < 4; ++k)
+      CHECK(std::abs(loci.observer(i + 1, k) - loci.observer(i, k)) <= 4.3 + 1e-3);
 }
 
 TEST_CASE("edge: near-singular and defective matrices give finite poles of the documented accuracy",

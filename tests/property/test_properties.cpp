@@ -37,16 +37,17 @@ using cd = std::complex<double>;
 obstab::im::MotorParameters random_im_motor(std::mt19937& rng) {
   std::uniform_real_distribution<double> scale(0.5, 2.0);
   const obstab::im::MotorParameters table1;
-  obstab::im::MotorParameters m = obstab::im::MotorParameters::from_transient_inductance(
-      table1.R_s * scale(rng), table1.R_r * scale(rng), table1.L_m * scale(rng),
-      table1.L_sigma() * scale(rng));
+  obstab::im::MotorParameters m =
+      obstab::im::MotorParameters::from_transient_inductance(table1.R_s * scale(rng), table1.R_r * scale(rng),
+                                                             table1.L_m * scale(rng),
+                                                             table1.L_sigma() * scale(rng));
   return m;
 }
 
 /// A random observer tuning of one of the three methods, physically sensible ranges.
 obstab::im::ObserverOptions random_im_observer(std::mt19937& rng, int which) {
-  std::uniform_real_distribution<double> k(0.5, 2.5), zeta(0.4, 1.5), wn(10.0, 150.0),
-      re(-600.0, -20.0), im(-200.0, 200.0);
+  std::uniform_real_distribution<double> k(0.5, 2.5), zeta(0.4, 1.5), wn(10.0, 150.0), re(-600.0, -20.0),
+      im(-200.0, 200.0);
   obstab::im::ObserverOptions o;
   if (which == 0) {
     o.method = obstab::im::ObserverMethod::conventional;
@@ -67,7 +68,8 @@ obstab::im::ObserverOptions random_im_observer(std::mt19937& rng, int which) {
 double largest_jump(const Eigen::MatrixXcd& loci) {
   double jump = 0.0;
   for (Eigen::Index i = 0; i + 1 < loci.rows(); ++i)
-    for (Eigen::Index k = 0; k < loci.cols(); ++k) jump = std::max(jump, std::abs(loci(i + 1, k) - loci(i, k)));
+    for (Eigen::Index k = 0; k < loci.cols(); ++k)
+      jump = std::max(jump, std::abs(loci(i + 1, k) - loci(i, k)));
   return jump;
 }
 
@@ -119,8 +121,8 @@ TEST_CASE("property: IM pole placement and proposed gains place the poles for ra
       size_t best = 0;
       for (size_t k = 1; k < got.size(); ++k)
         if (std::abs(got[k] - want[i]) < std::abs(got[best] - want[i])) best = k;
-      INFO("trial " << trial << ", method " << obstab::im::to_string(o.method) << ", w " << w << ", pole " << i
-                    << ": got " << got[best] << ", want " << want[i]);
+      INFO("trial " << trial << ", method " << obstab::im::to_string(o.method) << ", w " << w << ", pole "
+                    << i << ": got " << got[best] << ", want " << want[i]);
       CHECK(std::abs(got[best] - want[i]) <= 1e-6 * scale);
       got.erase(got.begin() + static_cast<std::ptrdiff_t>(best));
     }
@@ -171,19 +173,19 @@ TEST_CASE("property: PMSM (38) pole loci are continuous for random motors", "[pr
   }
 }
 
-TEST_CASE("property: IM observer pole loci are continuous for random motors and gains",
-          "[property][im]") {
+TEST_CASE("property: IM observer pole loci are continuous for random motors and gains", "[property][im]") {
   std::mt19937 rng{9};
   for (int trial = 0; trial < 9; ++trial) {
     const obstab::im::MotorParameters motor = random_im_motor(rng);
     const obstab::im::ObserverOptions o = random_im_observer(rng, trial % 3);
-    const auto coarse = obstab::im::observer_pole_loci(motor, o, obstab::core::linspace(-1800.0, 1800.0, 301));
+    const auto coarse =
+        obstab::im::observer_pole_loci(motor, o, obstab::core::linspace(-1800.0, 1800.0, 301));
     const auto fine = obstab::im::observer_pole_loci(motor, o, obstab::core::linspace(-1800.0, 1800.0, 601));
     for (bool observer : {false, true}) {
       const double j1 = largest_jump(observer ? coarse.observer : coarse.motor);
       const double j2 = largest_jump(observer ? fine.observer : fine.motor);
-      INFO("trial " << trial << ", method " << obstab::im::to_string(o.method) << (observer ? ", observer" : ", motor")
-                    << ": largest jump " << j1 << " -> " << j2);
+      INFO("trial " << trial << ", method " << obstab::im::to_string(o.method)
+                    << (observer ? ", observer" : ", motor") << ": largest jump " << j1 << " -> " << j2);
       // Fixed poles (method poles) do not move: both jumps ~0.
       if (j1 <= 1e-9) {
         CHECK(j2 <= 1e-9);
@@ -194,7 +196,8 @@ TEST_CASE("property: IM observer pole loci are continuous for random motors and 
   }
 }
 
-TEST_CASE("property: PMSM (38) bisected unstable intervals agree with the pole-locus sweep", "[property][pmsm]") {
+TEST_CASE("property: PMSM (38) bisected unstable intervals agree with the pole-locus sweep",
+          "[property][pmsm]") {
   std::mt19937 rng{3};
   int boundaries = 0;
   for (int trial = 0; trial < 8; ++trial) {
@@ -227,7 +230,8 @@ TEST_CASE("property: PMSM (38) bisected unstable intervals agree with the pole-l
       for (const auto& iv : report.unstable) inside = inside || (grid[k] >= iv.lo && grid[k] <= iv.hi);
       for (const auto& iv : report.marginal) marginal = marginal || (grid[k] >= iv.lo && grid[k] <= iv.hi);
       if (marginal) continue;
-      INFO("trial " << trial << ", speed " << grid[k] << " p.u., max Re " << abscissa[k] << ", inside " << inside);
+      INFO("trial " << trial << ", speed " << grid[k] << " p.u., max Re " << abscissa[k] << ", inside "
+                    << inside);
       CHECK((abscissa[k] > 0.0) == inside);
     }
     // Every refined boundary inside the range is bracketed by grid neighbours of opposite verdict
@@ -237,9 +241,12 @@ TEST_CASE("property: PMSM (38) bisected unstable intervals agree with the pole-l
       for (double e : {iv.lo, iv.hi}) {
         if (e <= lo || e >= hi) continue;
         ++boundaries;
-        const auto k = static_cast<size_t>(std::min<double>(n - 2, std::floor((e - lo) / (hi - lo) * (n - 1))));
-        INFO("trial " << trial << ", boundary " << e << " p.u. between grid speeds " << grid[k] << " and " << grid[k + 1]);
-        if (!marginal_point[k] && !marginal_point[k + 1]) CHECK(((abscissa[k] > 0.0) != (abscissa[k + 1] > 0.0)));
+        const auto k =
+            static_cast<size_t>(std::min<double>(n - 2, std::floor((e - lo) / (hi - lo) * (n - 1))));
+        INFO("trial " << trial << ", boundary " << e << " p.u. between grid speeds " << grid[k] << " and "
+                      << grid[k + 1]);
+        if (!marginal_point[k] && !marginal_point[k + 1])
+          CHECK(((abscissa[k] > 0.0) != (abscissa[k + 1] > 0.0)));
         const double delta = 1e-7;  // >> the 1e-10 tolerance, << the grid step 1e-3
         const double left = obstab::core::spectral_abscissa(Eigen::MatrixXd(builder(e - delta)));
         const double right = obstab::core::spectral_abscissa(Eigen::MatrixXd(builder(e + delta)));

@@ -36,8 +36,7 @@ double rms(const TimeSeries& ts, const std::string& name, double t0, double t1) 
     }
   return n ? std::sqrt(sum / n) : NAN;
 }
-double max_abs_error(const TimeSeries& ts, const std::string& a, const std::string& b, double t0,
-                     double t1) {
+double max_abs_error(const TimeSeries& ts, const std::string& a, const std::string& b, double t0, double t1) {
   const auto& t = ts.column("t");
   const auto& x = ts.column(a);
   const auto& y = ts.column(b);
@@ -105,16 +104,17 @@ TEST_CASE("a drive started at the steady state with an exact observer stays ther
     s.t_end = 0.2;
     const ImSimulationResult r = simulate_im_drive(o, s);
     REQUIRE_FALSE(r.diverged);
-    CHECK(max_abs_error(r.series, "speed_rpm", "speed_rpm_ref", 0, 1) < 0.01);   // r/min
-    CHECK(max_abs_error(r.series, "speed_rpm", "speed_rpm_est", 0, 1) < 0.01);   // r/min
-    CHECK(max_abs_error(r.series, "rotor_flux", "rotor_flux_est", 0, 1) < 1e-4); // Vs
-    CHECK(rms(r.series, "current_error", 0, 1) < 1e-3);                          // A
+    CHECK(max_abs_error(r.series, "speed_rpm", "speed_rpm_ref", 0, 1) < 0.01);    // r/min
+    CHECK(max_abs_error(r.series, "speed_rpm", "speed_rpm_est", 0, 1) < 0.01);    // r/min
+    CHECK(max_abs_error(r.series, "rotor_flux", "rotor_flux_est", 0, 1) < 1e-4);  // Vs
+    CHECK(rms(r.series, "current_error", 0, 1) < 1e-3);                           // A
   }
 }
 
-TEST_CASE("steady state 100 and 1800 r/min: the conventional observer removes an error far more "
-          "slowly at 1800 r/min (Figs. 8, 9)",
-          "[sim][im][scenario]") {
+TEST_CASE(
+    "steady state 100 and 1800 r/min: the conventional observer removes an error far more "
+    "slowly at 1800 r/min (Figs. 8, 9)",
+    "[sim][im][scenario]") {
   // Both observers start with a 10 % rotor-flux error. RMS current estimation error over 0.5 s.
   const auto c100 = run("steady-100", ObserverMethod::conventional);
   const auto p100 = run("steady-100", ObserverMethod::proposed);
@@ -126,9 +126,9 @@ TEST_CASE("steady state 100 and 1800 r/min: the conventional observer removes an
   const double e_p100 = rms(p100.series, "current_error", 0.05, 0.5);
   const double e_c1800 = rms(c1800.series, "current_error", 0.05, 0.5);
   const double e_p1800 = rms(p1800.series, "current_error", 0.05, 0.5);
-  INFO("RMS |e_i| over 0.05..0.5 s (A): 100 r/min conventional " << e_c100 << " proposed " << e_p100
-                                                  << "; 1800 r/min conventional " << e_c1800
-                                                  << " proposed " << e_p1800);
+  INFO("RMS |e_i| over 0.05..0.5 s (A): 100 r/min conventional "
+       << e_c100 << " proposed " << e_p100 << "; 1800 r/min conventional " << e_c1800 << " proposed "
+       << e_p1800);
   // Measured: 100 r/min 0.704 A conventional, 0.200 A proposed (ratio 3.5); 1800 r/min 0.266 A
   // conventional, 3.29e-4 A proposed (ratio 810). "Markedly larger" read as > 10 times, far
   // below the measured ratio so that libm differences cannot flip it:
@@ -139,8 +139,7 @@ TEST_CASE("steady state 100 and 1800 r/min: the conventional observer removes an
   CHECK(rms(p1800.series, "current_error", 0.4, 0.5) < 0.01);
 }
 
-TEST_CASE("30 r/min motoring with 125 % and 150 % load steps stays stable (Fig. 10)",
-          "[sim][im][scenario]") {
+TEST_CASE("30 r/min motoring with 125 % and 150 % load steps stays stable (Fig. 10)", "[sim][im][scenario]") {
   const auto r = run("motoring-30", ObserverMethod::proposed);
   REQUIRE_FALSE(r.diverged);
   const TimeSeries& ts = r.series;
@@ -163,9 +162,10 @@ TEST_CASE("30 r/min motoring with 125 % and 150 % load steps stays stable (Fig. 
   CHECK(e_max < 15.0);
 }
 
-TEST_CASE("110 r/min regenerating with 125 % and 150 % steps: proposed stable, conventional loses "
-          "the estimate (Fig. 11)",
-          "[sim][im][scenario]") {
+TEST_CASE(
+    "110 r/min regenerating with 125 % and 150 % steps: proposed stable, conventional loses "
+    "the estimate (Fig. 11)",
+    "[sim][im][scenario]") {
   const auto p = run("regenerating-110", ObserverMethod::proposed);
   REQUIRE_FALSE(p.diverged);
   CHECK(std::abs(value_at(p.series, "speed_rpm", 1.24) - 110.0) < 0.5);
@@ -197,16 +197,18 @@ TEST_CASE("1800 r/min motoring and regenerating with 125 % and 150 % steps stay 
   const double e_reg = max_abs_error(reg.series, "speed_rpm", "speed_rpm_est", 0, 3.25);
   INFO("max |speed - estimate| (r/min): motoring " << e_mot << ", regenerating " << e_reg);
   CHECK(e_mot < 30.0);  // measured 23.9 r/min (1.3 %), at the step instants; 25 % margin
-  CHECK(std::abs(value_at(mot.series, "rotor_flux", 2.74) - ImDriveOptions{}.control.rotor_flux_ref) < 0.02);  // flux held (d first)
+  CHECK(std::abs(value_at(mot.series, "rotor_flux", 2.74) - ImDriveOptions{}.control.rotor_flux_ref) <
+        0.02);  // flux held (d first)
   // Regenerating: back at 1800 r/min before each step ends.
   CHECK(std::abs(value_at(reg.series, "speed_rpm", 1.24) - 1800.0) < 0.5);
   CHECK(std::abs(value_at(reg.series, "speed_rpm", 2.74) - 1800.0) < 0.5);
   CHECK(e_reg < 30.0);  // measured 24.2 r/min; 25 % margin
 }
 
-TEST_CASE("110 r/min regenerating with a 0 -> 150 % ramp over 15 s stays stable, ending near 0.9 Hz "
-          "(Fig. 14)",
-          "[sim][im][scenario]") {
+TEST_CASE(
+    "110 r/min regenerating with a 0 -> 150 % ramp over 15 s stays stable, ending near 0.9 Hz "
+    "(Fig. 14)",
+    "[sim][im][scenario]") {
   const auto p = run("ramp-110", ObserverMethod::proposed);
   REQUIRE_FALSE(p.diverged);
   const TimeSeries& ts = p.series;
@@ -216,7 +218,8 @@ TEST_CASE("110 r/min regenerating with a 0 -> 150 % ramp over 15 s stays stable,
   const ImCoefficients a = im_coefficients(m);
   const double w_r = m.rpm_to_electrical(value_at(ts, "speed_rpm", 16.0));
   const double lambda = value_at(ts, "rotor_flux", 16.0);
-  const double f_e = (w_r + a.a_r21 * value_at(ts, "T_e", 16.0) / (a.k_t * lambda * lambda)) / (2 * obstab::pi<double>);
+  const double f_e =
+      (w_r + a.a_r21 * value_at(ts, "T_e", 16.0) / (a.k_t * lambda * lambda)) / (2 * obstab::pi<double>);
   INFO("synchronous frequency at 150 % regenerating: " << f_e << " Hz (paper: 0.9 Hz)");
   // measured 0.785 Hz: the paper's 0.9 Hz is for its (real) motor; obstab's model differs in the
   // assumed leakage split and rated flux, so only the range is checked (0.5 .. 1.3 Hz)
@@ -243,8 +246,8 @@ TEST_CASE("unstable-regen is the most unstable regenerating point of the convent
   // Table I drive (the numbers in docs/cli.md and in `obstab reproduce`): 200 r/min, -175 %.
   CHECK(c.speed_rpm == 200.0);
   CHECK(c.load_pu == Approx(-1.75).margin(1e-12));
-  CHECK(c.max_real_part > 5.0);              // measured +10.2 1/s: clearly unstable
-  CHECK(c.max_real_part_proposed < -5.0);    // measured -23.3 1/s: clearly stable
+  CHECK(c.max_real_part > 5.0);                   // measured +10.2 1/s: clearly unstable
+  CHECK(c.max_real_part_proposed < -5.0);         // measured -23.3 1/s: clearly stable
   CHECK(c.unstable_points > c.total_points / 4);  // a region, not an isolated point
   const obstab::im::MotorParameters& m = o.plant;
   const double flux = o.control.rotor_flux_ref;
@@ -254,7 +257,7 @@ TEST_CASE("unstable-regen is the most unstable regenerating point of the convent
   grid.speed_rpm_min = 25.0;
   grid.speed_rpm_max = 400.0;
   grid.speed_points = 31;
-  grid.slip_min = c.slip;  // -175 %
+  grid.slip_min = c.slip;                // -175 %
   grid.slip_max = c.slip * 0.25 / 1.75;  // -25 %
   grid.slip_points = 13;
   const auto dense = obstab::im::stability_map(m, conventional, o.speed, flux, grid);
@@ -281,9 +284,10 @@ TEST_CASE("unstable-regen is the most unstable regenerating point of the convent
   CHECK(s.load_torque(0.0) == Approx(c.load_pu * m.rated_torque()).epsilon(1e-12));
 }
 
-TEST_CASE("inside the regenerating unstable region of the conventional gains: conventional "
-          "diverges, proposed stays stable",
-          "[sim][im][scenario]") {
+TEST_CASE(
+    "inside the regenerating unstable region of the conventional gains: conventional "
+    "diverges, proposed stays stable",
+    "[sim][im][scenario]") {
   // The point of scenario unstable-regen (chosen from the map, test above), started with a 1 %
   // flux-estimate error: the conventional drive must lose the speed estimate (|omega_r_est -
   // omega_r| > 100 rad/s), the proposed one must settle.
@@ -304,9 +308,10 @@ TEST_CASE("inside the regenerating unstable region of the conventional gains: co
   CHECK(max_abs_error(p.series, "speed_rpm", "speed_rpm_est", s.t_end - 0.5, s.t_end) < 0.01);
 }
 
-TEST_CASE("full IM drive at the unstable-regen point: the estimation error grows at the linear "
-          "closed loop's rate",
-          "[sim][im][scenario][validation]") {
+TEST_CASE(
+    "full IM drive at the unstable-regen point: the estimation error grows at the linear "
+    "closed loop's rate",
+    "[sim][im][scenario][validation]") {
   // The full sampled drive (speed and current control, 10 kHz, one-sample delay, discretised
   // observer; the motor is NOT held: the speed controller acts on the estimate) against the IM
   // analysis' linear closed loop. Growth rate of the envelope of |e_i| (maximum per 50 ms window),
@@ -389,9 +394,10 @@ TEST_CASE("the linear model of validate im is the IM analysis' closed loop after
   }
 }
 
-TEST_CASE("held observer: nonlinear error trajectory approaches the linear one like the "
-          "perturbation squared",
-          "[sim][im][validation]") {
+TEST_CASE(
+    "held observer: nonlinear error trajectory approaches the linear one like the "
+    "perturbation squared",
+    "[sim][im][validation]") {
   // Linear model: the IM analysis' 5-state closed loop (im::closed_loop_linear) in the held
   // coordinates (im_held_linear_model). exp(A t) e0 from the eigendecomposition.
   const obstab::im::MotorParameters m;
@@ -416,7 +422,8 @@ TEST_CASE("held observer: nonlinear error trajectory approaches the linear one l
       double err = 0, ref = 0;
       for (std::size_t i = 0; i < tr.t.size(); ++i) {
         const Eigen::Matrix<std::complex<double>, 5, 1> lin =
-            V * (es.eigenvalues().array() * tr.t[i]).exp().matrix().asDiagonal() * Vinv * e0.cast<std::complex<double>>();
+            V * (es.eigenvalues().array() * tr.t[i]).exp().matrix().asDiagonal() * Vinv *
+            e0.cast<std::complex<double>>();
         err = std::max(err, (tr.e[i] - lin.real()).norm());
         ref = std::max(ref, lin.real().norm());
       }
@@ -464,9 +471,10 @@ TEST_CASE("the observer's model is separate from the plant's parameters", "[sim]
   CHECK(rms(r.series, "current_error", 0.2, 0.3) > 1e-3);
 }
 
-TEST_CASE("validate_im_small_signal: second-order agreement at a stable point, both diverge at an "
-          "unstable one",
-          "[sim][im][validation]") {
+TEST_CASE(
+    "validate_im_small_signal: second-order agreement at a stable point, both diverge at an "
+    "unstable one",
+    "[sim][im][validation]") {
   const obstab::im::MotorParameters m;
   ImValidationOptions v;  // 500 r/min, slip 6 rad/s (motoring), size 0.1
   obstab::im::ObserverOptions proposed;
@@ -481,7 +489,9 @@ TEST_CASE("validate_im_small_signal: second-order agreement at a stable point, b
   ImValidationOptions u;
   u.speed_rpm = 200.0;
   const double lambda = obstab::im::rated_rotor_flux(m);
-  u.slip = obstab::im::operating_point_from_torque(m, m.rpm_to_electrical(200.0), -1.75 * m.rated_torque(), lambda).omega_slip;
+  u.slip =
+      obstab::im::operating_point_from_torque(m, m.rpm_to_electrical(200.0), -1.75 * m.rated_torque(), lambda)
+          .omega_slip;
   u.size = 0.01;
   u.t_end = 0.5;
   u.dt = 5e-5;

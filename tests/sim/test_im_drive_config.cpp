@@ -32,7 +32,8 @@ TEST_CASE("IM drive configuration defaults are the Table I drive", "[sim][im][im
   CHECK(o.mechanics.J == d.mechanics.J);
 }
 
-TEST_CASE("im.* motor, gain, adaptation and flux keys reach the IM drive simulation", "[sim][im][im_config]") {
+TEST_CASE("im.* motor, gain, adaptation and flux keys reach the IM drive simulation",
+          "[sim][im][im_config]") {
   // Each key below must reach the drive (a reader that used Table I regardless would fail).
   obstab::io::Schema schema;
   register_im_drive_config(schema);
@@ -75,7 +76,8 @@ TEST_CASE("im.* motor, gain, adaptation and flux keys reach the IM drive simulat
   CHECK(o.plant.rated_torque() == Approx(3000.0 / (1745.0 * 2 * M_PI / 60)).epsilon(1e-12));
 }
 
-TEST_CASE("IM drive configuration: bad im.* values are rejected by the im module's rules", "[sim][im][im_config]") {
+TEST_CASE("IM drive configuration: bad im.* values are rejected by the im module's rules",
+          "[sim][im][im_config]") {
   obstab::io::Schema schema;
   register_im_drive_config(schema);
   obstab::io::Config config(schema);

@@ -38,7 +38,8 @@ TEST_CASE("drive configuration keys override the set-up and are checked", "[sim]
   CHECK_FALSE(s.controller.computational_delay);
   CHECK(s.controller.control.U_dc == 600.0);
   CHECK_FALSE(s.controller.control.flux_adaptation);
-  CHECK_THROWS_WITH(config.set("sim.pmsm.substeps=0"), "--set: sim.pmsm.substeps = 0: must be >= 1 and <= 10000");
+  CHECK_THROWS_WITH(config.set("sim.pmsm.substeps=0"),
+                    "--set: sim.pmsm.substeps = 0: must be >= 1 and <= 10000");
 }
 
 TEST_CASE("pmsm.* motor and observer keys reach the drive simulation", "[sim][pmsm_config]") {

@@ -131,10 +131,10 @@ TEST_CASE("time series has the documented columns and one row per sample", "[sim
   sim.t_end = 0.01;
   sim.sampling.record_every = 5;
   const TimeSeries ts = simulate_pmsm(sim);
-  const std::vector<std::string> expected{"t",       "omega_m",    "omega_m_est", "omega_m_ref",
-                                          "theta_m_err", "T_L",    "T_e",         "T_e_est",
-                                          "psi_pm",  "psi_pm_est", "R_s",         "R_s_est",
-                                          "eps",     "omega_eps",  "i_d",         "i_q"};
+  const std::vector<std::string> expected{"t",           "omega_m",    "omega_m_est", "omega_m_ref",
+                                          "theta_m_err", "T_L",        "T_e",         "T_e_est",
+                                          "psi_pm",      "psi_pm_est", "R_s",         "R_s_est",
+                                          "eps",         "omega_eps",  "i_d",         "i_q"};
   CHECK(ts.column_names() == expected);
   CHECK(ts.rows() == 10);  // 50 samples, every 5th
   CHECK(ts.at(1, "t") == Approx(1e-3).epsilon(1e-12));

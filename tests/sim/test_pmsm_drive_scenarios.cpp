@@ -19,8 +19,7 @@ double value_at(const TimeSeries& ts, const char* column, double t) {
 struct Deviation {
   double max = 0, mean = 0;
 };
-Deviation deviation(const TimeSeries& ts, const char* column, const char* ref_column, double t0,
-                    double t1) {
+Deviation deviation(const TimeSeries& ts, const char* column, const char* ref_column, double t0, double t1) {
   Deviation d;
   int n = 0;
   for (std::size_t r = ts.row_at_time(t0); r < ts.rows() && ts.at(r, "t") < t1; ++r) {
@@ -34,8 +33,10 @@ Deviation deviation(const TimeSeries& ts, const char* column, const char* ref_co
 }
 }  // namespace
 
-TEST_CASE("flux adaptation removes a 15 % PM-flux error after the acceleration and the load step does not disturb it (Fig. 7)",
-          "[sim][pmsm_drive][scenario]") {
+TEST_CASE(
+    "flux adaptation removes a 15 % PM-flux error after the acceleration and the load step does not disturb "
+    "it (Fig. 7)",
+    "[sim][pmsm_drive][scenario]") {
   const TimeSeries ts = simulate_pmsm(pmsm_scenario(PmsmScenario::flux_adaptation));
   auto rel = [&](double t) { return (value_at(ts, "psi_pm_est", t) - 0.545) / 0.545; };
   CHECK(rel(0.49) == Approx(0.15).margin(1e-12));  // not adapted at standstill (g = 0)
@@ -43,7 +44,7 @@ TEST_CASE("flux adaptation removes a 15 % PM-flux error after the acceleration a
   CHECK(std::abs(rel(0.99)) < 1e-3);               // measured 9e-5
   // Nominal load at 1 s: a transient deviation only (measured max 1.2 %), gone by 1.5 s.
   CHECK(deviation(ts, "psi_pm_est", "psi_pm", 1.0, 1.5).max < 0.03 * 0.545);
-  CHECK(std::abs(rel(1.499)) < 1e-3);              // measured 7e-5
+  CHECK(std::abs(rel(1.499)) < 1e-3);  // measured 7e-5
   // With the flux right, the torque estimate and the position are right (measured 0.010 N m and
   // 2.7e-4 rad over [1.3, 1.5] s).
   CHECK(deviation(ts, "T_e_est", "T_L", 1.3, 1.5).max < 0.1);
@@ -51,10 +52,13 @@ TEST_CASE("flux adaptation removes a 15 % PM-flux error after the acceleration a
   CHECK(value_at(ts, "omega_m", 1.49) == Approx(0.5 * 2 * M_PI * 75).epsilon(1e-3));
 }
 
-TEST_CASE("resistance adaptation converges after the load step and follows a 1 ohm step at zero speed (Fig. 10)",
-          "[sim][pmsm_drive][scenario]") {
+TEST_CASE(
+    "resistance adaptation converges after the load step and follows a 1 ohm step at zero speed (Fig. 10)",
+    "[sim][pmsm_drive][scenario]") {
   const TimeSeries ts = simulate_pmsm(pmsm_scenario(PmsmScenario::resistance_adaptation));
-  auto rel = [&](double t) { return (value_at(ts, "R_s_est", t) - value_at(ts, "R_s", t)) / value_at(ts, "R_s", t); };
+  auto rel = [&](double t) {
+    return (value_at(ts, "R_s_est", t) - value_at(ts, "R_s", t)) / value_at(ts, "R_s", t);
+  };
   // No load: R_s is unobservable (k_R of (36) ~ i_q = 0), the estimate stays 15 % low.
   CHECK(rel(0.99) == Approx(-0.15).margin(1e-6));
   // "Close to the actual resistance in less than 1 s" after each event (measured -2.0 % at
@@ -83,8 +87,10 @@ TEST_CASE("the demodulated error signal equals (13) times the ZOH gain of the sa
   }
 }
 
-TEST_CASE("with a 15 % resistance error the position error after the acceleration is smaller with adaptation (Fig. 13)",
-          "[sim][pmsm_drive][scenario]") {
+TEST_CASE(
+    "with a 15 % resistance error the position error after the acceleration is smaller with adaptation (Fig. "
+    "13)",
+    "[sim][pmsm_drive][scenario]") {
   const TimeSeries with = simulate_pmsm(pmsm_scenario(PmsmScenario::resistance_error, {}, {}, true));
   const TimeSeries without = simulate_pmsm(pmsm_scenario(PmsmScenario::resistance_error, {}, {}, false));
   // Measured mean |theta_m_err| over [2.5, 3] s: 5.7e-4 rad with, 0.202 rad without adaptation.
@@ -107,7 +113,8 @@ TEST_CASE("with a 28 % resistance error the drive loses the speed without adapta
   // without adaptation is lower: stable up to 18.5 % (0.36 rad position error at 0.15 p.u.),
   // speed lost from 18.75 % on (scanned in steps of 0.25 %).
   const TimeSeries with = simulate_pmsm(pmsm_scenario(PmsmScenario::resistance_error, {}, {}, true, 1.28));
-  const TimeSeries without = simulate_pmsm(pmsm_scenario(PmsmScenario::resistance_error, {}, {}, false, 1.28));
+  const TimeSeries without =
+      simulate_pmsm(pmsm_scenario(PmsmScenario::resistance_error, {}, {}, false, 1.28));
   // Measured over [2.5, 3] s: max |omega_m - omega_m_ref| 185 rad/s without (0.39 p.u.; the speed
   // even reverses) against < 0.1 rad/s with adaptation; mean |theta_m_err| 0.87 rad against 4e-4.
   CHECK(deviation(without, "omega_m", "omega_m_ref", 2.5, 3.0).max > 47.0);  // > 0.1 p.u.

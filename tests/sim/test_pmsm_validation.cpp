@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include <catch2/catch.hpp>
 #include <Eigen/Eigenvalues>
+#include <catch2/catch.hpp>
 
 #include "obstab/error.hpp"
 #include "obstab/pmsm/linear_models.hpp"
@@ -27,8 +27,12 @@ TEST_CASE("nonlinear error trajectories match exp(A t) x0 of (38) with an error 
           "[sim][pmsm_validation]") {
   // Flux loop at speeds where (38) is stable, both signs of speed and torque, partial load.
   // Measured: orders 2.000 to 2.001, relative errors 4.5e-4 to 6e-4 at size 1e-3 p.u.
-  for (const auto& [speed, current, sign] :
-       {std::tuple{0.5, 1.0, 1}, {1.0, 1.0, 1}, {-0.5, 0.5, 1}, {0.3, 1.0, -1}, {1.5, 1.0, 1}, {0.2, 0.0, 1}}) {
+  for (const auto& [speed, current, sign] : {std::tuple{0.5, 1.0, 1},
+                                             {1.0, 1.0, 1},
+                                             {-0.5, 0.5, 1},
+                                             {0.3, 1.0, -1},
+                                             {1.5, 1.0, 1},
+                                             {0.2, 0.0, 1}}) {
     CAPTURE(speed, current, sign);
     const auto r = run(Loop::flux, speed, current, sign);
     REQUIRE(r.integration_ok);
@@ -50,8 +54,7 @@ TEST_CASE("nonlinear error trajectories match exp(A t) x0 of (39) with an error 
   // where |omega_est| in (7) and (17) has a kink (it multiplies terms that vanish at the point,
   // so the error stays second order). Measured: orders 1.983 to 2.006, relative errors up to
   // 7.9e-3 (the omega_eps perturbation, whose sin(2 theta_m_err) nonlinearity is the largest).
-  for (const auto& [speed, current] :
-       {std::pair{0.0, 1.0}, {0.05, 1.0}, {-0.1, 1.0}, {0.1, 0.5}}) {
+  for (const auto& [speed, current] : {std::pair{0.0, 1.0}, {0.05, 1.0}, {-0.1, 1.0}, {0.1, 0.5}}) {
     CAPTURE(speed, current);
     const auto r = run(Loop::resistance, speed, current);
     REQUIRE(r.integration_ok);
@@ -74,7 +77,9 @@ TEST_CASE("at an operating point that (38) calls unstable both trajectories dive
   REQUIRE(r.integration_ok);
   CHECK(r.linear_unstable);
   const Eigen::VectorXcd lambda =
-      Eigen::EigenSolver<Eigen::MatrixXd>(obstab::pmsm::ClosedLoopBuilder(obstab::pmsm::AnalysisSetup{})(0.02), false)
+      Eigen::EigenSolver<Eigen::MatrixXd>(obstab::pmsm::ClosedLoopBuilder(obstab::pmsm::AnalysisSetup{})(
+                                              0.02),
+                                          false)
           .eigenvalues();
   CHECK(r.spectral_abscissa == Approx(lambda.real().maxCoeff()).epsilon(1e-9));
   CHECK(lambda.real().maxCoeff() == Approx(0.1985).epsilon(1e-3));
@@ -133,10 +138,10 @@ std::pair<double, double> full_drive_discrepancy(double speed_pu, double delta) 
   sim.controller.torque_ref = StepProfile(14.0);
   PmsmPlant plant_a(sim.plant), plant_b(sim.plant);
   PmsmController ctrl_a(sim.controller), ctrl_b(sim.controller);
-  SampledDrive<PmsmPlant, PmsmController> a(plant_a, ctrl_a, plant_a.initial_state(),
-                                            Eigen::Vector2d::Zero(), sim.sampling);
-  SampledDrive<PmsmPlant, PmsmController> b(plant_b, ctrl_b, plant_b.initial_state(),
-                                            Eigen::Vector2d::Zero(), sim.sampling);
+  SampledDrive<PmsmPlant, PmsmController> a(plant_a, ctrl_a, plant_a.initial_state(), Eigen::Vector2d::Zero(),
+                                            sim.sampling);
+  SampledDrive<PmsmPlant, PmsmController> b(plant_b, ctrl_b, plant_b.initial_state(), Eigen::Vector2d::Zero(),
+                                            sim.sampling);
   a.run_until(0.5);
   b.run_until(0.5);
   const double psi_pm = sim.plant.motor.psi_pm;

@@ -17,8 +17,7 @@ TEST_CASE("step profile switches at the step times", "[sim][profile]") {
   CHECK(p.validate("x").empty());
 }
 
-TEST_CASE("rate-limited profile ramps and the next step starts from the value reached",
-          "[sim][profile]") {
+TEST_CASE("rate-limited profile ramps and the next step starts from the value reached", "[sim][profile]") {
   StepProfile p(0.0, {{1.0, 10.0}, {2.0, 0.0}});
   p.rate_limit = 4.0;  // 10 would take 2.5 s, the second step comes after 1 s at 4
   CHECK(p(1.0) == 0.0);
@@ -46,17 +45,17 @@ TEST_CASE("per-step rates: ramps and ideal steps in one profile", "[sim][profile
   p.step_rates = {5.0, std::numeric_limits<double>::infinity(), 0.5};
   CHECK(p.validate("v").empty());
   CHECK(p(1.0) == 0.0);
-  CHECK(p(2.0) == Approx(5.0));   // 5 /s x 1 s
-  CHECK(p(3.5) == 10.0);          // reached at 3 s
-  CHECK(p(4.0) == 0.0);           // ideal step
+  CHECK(p(2.0) == Approx(5.0));  // 5 /s x 1 s
+  CHECK(p(3.5) == 10.0);         // reached at 3 s
+  CHECK(p(4.0) == 0.0);          // ideal step
   CHECK(p(4.5) == 0.0);
-  CHECK(p(6.0) == Approx(0.5));   // 0.5 /s x 1 s
+  CHECK(p(6.0) == Approx(0.5));  // 0.5 /s x 1 s
   CHECK(p(9.0) == 1.0);
   // the profile-wide limit caps the per-step rates: 5 /s -> 2 /s gives 2 at 2 s
   p.rate_limit = 2.0;
   CHECK(p(2.0) == Approx(2.0));
-  CHECK(p(4.0) == Approx(6.0));   // 2 /s x 3 s
-  CHECK(p(4.5) == Approx(5.0));   // the ideal step 2 now ramps at 2 /s from 6: 6 - 2 x 0.5
+  CHECK(p(4.0) == Approx(6.0));  // 2 /s x 3 s
+  CHECK(p(4.5) == Approx(5.0));  // the ideal step 2 now ramps at 2 /s from 6: 6 - 2 x 0.5
   p.rate_limit = std::numeric_limits<double>::infinity();
   p.step_rates = {1.0};
   CHECK(p.validate("v") == "v.step_rates: 1 rates for 3 steps: must be empty or one per step");

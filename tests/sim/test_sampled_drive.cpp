@@ -38,7 +38,8 @@ TEST_CASE("zero-order hold without delay applies u_ref_k from t_k to t_k+1", "[s
   o.sampling_period = 1e-3;
   o.substeps = 3;
   o.computational_delay = false;
-  SampledDrive<IntegratorPlant, CountingController> drive(plant, controller, Eigen::Vector2d::Zero(), -7.0, o);
+  SampledDrive<IntegratorPlant, CountingController> drive(plant, controller, Eigen::Vector2d::Zero(), -7.0,
+                                                          o);
   std::vector<double> u_recorded;
   drive.run_until(10e-3, [&](double, const Eigen::Vector2d&, const double& u) { u_recorded.push_back(u); });
   REQUIRE(drive.sample_index() == 10);
@@ -62,7 +63,8 @@ TEST_CASE("computational delay applies u_ref_k from t_k+1 to t_k+2 and the initi
   o.sampling_period = 1e-3;
   o.substeps = 1;
   o.computational_delay = true;
-  SampledDrive<IntegratorPlant, CountingController> drive(plant, controller, Eigen::Vector2d::Zero(), -7.0, o);
+  SampledDrive<IntegratorPlant, CountingController> drive(plant, controller, Eigen::Vector2d::Zero(), -7.0,
+                                                          o);
   std::vector<double> u_recorded;
   drive.run_until(10e-3, [&](double, const Eigen::Vector2d&, const double& u) { u_recorded.push_back(u); });
   REQUIRE(u_recorded.size() == 10);

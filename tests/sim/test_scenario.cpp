@@ -116,8 +116,8 @@ const std::string im_head = "drive = \"im\"\nname = \"x\"\nt_end = 2.0\n";
 }  // namespace
 
 TEST_CASE("the embedded PMSM scenarios are the Section V set-ups exactly", "[sim][scenario]") {
-  for (auto which : {PmsmScenario::flux_adaptation, PmsmScenario::resistance_adaptation,
-                     PmsmScenario::resistance_error}) {
+  for (auto which :
+       {PmsmScenario::flux_adaptation, PmsmScenario::resistance_adaptation, PmsmScenario::resistance_error}) {
     INFO(to_string(which));
     const PmsmSimulation file = pmsm_scenario(which);
     const PmsmSimulation ref = reference_pmsm(which);
@@ -134,7 +134,8 @@ TEST_CASE("the embedded PMSM scenarios are the Section V set-ups exactly", "[sim
   // exactly, (1.2785515320334262 - 1) x 3.59 = 1.0.
   CHECK((1.2785515320334262 - 1.0) * 3.59 == 1.0);
   // The resistance-error factor still replaces the file's 1.15.
-  CHECK(pmsm_scenario(PmsmScenario::resistance_error, {}, {}, true, 1.28).controller.motor.R_s == 1.28 * 3.59);
+  CHECK(pmsm_scenario(PmsmScenario::resistance_error, {}, {}, true, 1.28).controller.motor.R_s ==
+        1.28 * 3.59);
 }
 
 TEST_CASE("the embedded IM scenarios are the Section IV scenarios exactly", "[sim][scenario]") {
@@ -190,7 +191,8 @@ TEST_CASE("embedded scenario files: names match the files, every one parses", "[
     }
   CHECK_THROWS_WITH(embedded_scenario("pmsm", "fig7"),
                     "scenario = fig7: unknown (flux-adaptation, resistance-adaptation, resistance-error)");
-  CHECK_THROWS_WITH(im_scenario("no-such", ImDriveOptions{}), Catch::StartsWith("scenario = no-such: unknown ("));
+  CHECK_THROWS_WITH(im_scenario("no-such", ImDriveOptions{}),
+                    Catch::StartsWith("scenario = no-such: unknown ("));
 }
 
 TEST_CASE("a scenario file parses into p.u. values and steps", "[sim][scenario]") {
@@ -221,33 +223,43 @@ TEST_CASE("a scenario file parses into p.u. values and steps", "[sim][scenario]"
   CHECK(s.steps[1].ramp == 0.0);
 }
 
-TEST_CASE("scenario file errors name FILE:LINE, the key, the value as typed and the rule", "[sim][scenario]") {
+TEST_CASE("scenario file errors name FILE:LINE, the key, the value as typed and the rule",
+          "[sim][scenario]") {
   CHECK(error_of(pmsm_head + "sped_pu = 1\n") ==
         "my.toml:4: unknown key 'sped_pu' (drive = \"pmsm\" scenarios know: drive, name, description, t_end, "
         "speed_pu, load_pu, steps, R_s_factor, R_s_est_factor, psi_pm_est_factor)");
-  CHECK(error_of("drive = \"pmsm\"\nname = \"x\"\nt_end = \"1\"\n") == "my.toml:3: t_end = \"1\": must be a number (s)");
+  CHECK(error_of("drive = \"pmsm\"\nname = \"x\"\nt_end = \"1\"\n") ==
+        "my.toml:3: t_end = \"1\": must be a number (s)");
   // the value as typed, not as parsed
-  CHECK(error_of(pmsm_head + "speed_pu = 15.0e0\n") == "my.toml:4: speed_pu = 15.0e0: must be in [-10, 10] (p.u.; 1 = rated)");
+  CHECK(error_of(pmsm_head + "speed_pu = 15.0e0\n") ==
+        "my.toml:4: speed_pu = 15.0e0: must be in [-10, 10] (p.u.; 1 = rated)");
   CHECK(error_of(pmsm_head + "[[steps]]\nt = 1.0\nspeed_pu = 0.5\n[[steps]]\nt = 0.5\nload_pu = 1\n") ==
         "my.toml:8: steps[1].t = 0.5: must be > the previous step's t = 1 (s; steps in time order)");
   CHECK(error_of(pmsm_head + "[[steps]]\nt = 1.0\nspeed_pu = 0.5\n[[steps]]\nt = 1.0\nload_pu = 1\n") ==
         "my.toml:8: steps[1].t = 1.0: must be > the previous step's t = 1 (s; steps in time order)");
-  CHECK(error_of(pmsm_head + "[[steps]]\nt = 1.0\nspeed_pu = nan\n") == "my.toml:6: steps[0].speed_pu = nan: must be finite (p.u.)");
+  CHECK(error_of(pmsm_head + "[[steps]]\nt = 1.0\nspeed_pu = nan\n") ==
+        "my.toml:6: steps[0].speed_pu = nan: must be finite (p.u.)");
   CHECK(error_of(pmsm_head + "load_pu = -inf\n") == "my.toml:4: load_pu = -inf: must be finite (p.u.)");
   CHECK(error_of("drive = \"pmsm\"\nname = \"x\"\nt_end = 0\n") == "my.toml:3: t_end = 0: must be > 0 (s)");
-  CHECK(error_of(pmsm_head + "[[steps]]\nt = 2.5\nspeed_pu = 0.5\n") == "my.toml:5: steps[0].t = 2.5: must be < t_end = 2 (s)");
-  CHECK(error_of(pmsm_head + "[[steps]]\nt = -0.1\nspeed_pu = 0.5\n") == "my.toml:5: steps[0].t = -0.1: must be >= 0 (s)");
+  CHECK(error_of(pmsm_head + "[[steps]]\nt = 2.5\nspeed_pu = 0.5\n") ==
+        "my.toml:5: steps[0].t = 2.5: must be < t_end = 2 (s)");
+  CHECK(error_of(pmsm_head + "[[steps]]\nt = -0.1\nspeed_pu = 0.5\n") ==
+        "my.toml:5: steps[0].t = -0.1: must be >= 0 (s)");
   CHECK(error_of(pmsm_head + "[[steps]]\nt = 0.1\nspeed_pu = 0.5\nramp = -1\n") ==
         "my.toml:7: steps[0].ramp = -1: must be >= 0 (s; 0 = a step)");
   CHECK(error_of(pmsm_head + "[[steps]]\nspeed_pu = 0.5\n") ==
         "my.toml:4: steps[0].t: missing (every [[steps]] needs its time t, s)");
-  CHECK(error_of(pmsm_head + "[[steps]]\nt = 0.5\n") == "my.toml:4: steps[0]: sets nothing (give speed_pu, load_pu or R_s_factor)");
+  CHECK(error_of(pmsm_head + "[[steps]]\nt = 0.5\n") ==
+        "my.toml:4: steps[0]: sets nothing (give speed_pu, load_pu or R_s_factor)");
   CHECK(error_of(pmsm_head + "[[steps]]\nt = 0.5\nspeed = 1\n") ==
-        "my.toml:6: unknown key 'speed' in [[steps]] (drive = \"pmsm\" steps know: t, speed_pu, load_pu, ramp, R_s_factor)");
+        "my.toml:6: unknown key 'speed' in [[steps]] (drive = \"pmsm\" steps know: t, speed_pu, load_pu, "
+        "ramp, R_s_factor)");
   CHECK(error_of(im_head + "[[steps]]\nt = 0.5\nR_s_factor = 2\n") ==
-        "my.toml:6: unknown key 'R_s_factor' in [[steps]] (drive = \"im\" steps know: t, speed_pu, load_pu, ramp)");
+        "my.toml:6: unknown key 'R_s_factor' in [[steps]] (drive = \"im\" steps know: t, speed_pu, load_pu, "
+        "ramp)");
   CHECK(error_of(im_head + "R_s_est_factor = 0.9\n") ==
-        "my.toml:4: unknown key 'R_s_est_factor' (drive = \"im\" scenarios know: drive, name, description, t_end, "
+        "my.toml:4: unknown key 'R_s_est_factor' (drive = \"im\" scenarios know: drive, name, description, "
+        "t_end, "
         "speed_pu, load_pu, steps, flux_est_factor, operating_point)");
   CHECK(error_of(pmsm_head + "steps = 3\n") ==
         "my.toml:4: steps = 3: must be an array of tables ([[steps]] with t = ... and the values)");
@@ -258,25 +270,31 @@ TEST_CASE("scenario file errors name FILE:LINE, the key, the value as typed and 
         "speed_pu, load_pu, steps, R_s_factor, R_s_est_factor, psi_pm_est_factor)");
   CHECK(error_of("drive = \"dc\"\n") == "my.toml:1: drive = \"dc\": must be \"pmsm\" or \"im\"");
   CHECK(error_of("drive = 1\n") == "my.toml:1: drive = 1: must be a string");
-  CHECK(error_of(im_head, "pmsm") == "my.toml:1: drive = \"im\": must be \"pmsm\" for `obstab simulate pmsm`");
-  CHECK(error_of("name = \"x\"\n") == "my.toml: drive: missing (required: drive = \"pmsm\" or drive = \"im\")");
+  CHECK(error_of(im_head, "pmsm") ==
+        "my.toml:1: drive = \"im\": must be \"pmsm\" for `obstab simulate pmsm`");
+  CHECK(error_of("name = \"x\"\n") ==
+        "my.toml: drive: missing (required: drive = \"pmsm\" or drive = \"im\")");
   CHECK(error_of("drive = \"im\"\nt_end = 1\n") == "my.toml: name: missing (required: name = \"...\")");
-  CHECK(error_of("drive = \"im\"\nname = \"x\"\n") == "my.toml: t_end: missing (required: the end time in s, > 0)");
+  CHECK(error_of("drive = \"im\"\nname = \"x\"\n") ==
+        "my.toml: t_end: missing (required: the end time in s, > 0)");
   CHECK(error_of(im_head + "operating_point = \"lowest\"\n") ==
         "my.toml:4: operating_point = \"lowest\": must be \"most-unstable-regenerating\" (or leave it out)");
-  CHECK(error_of(im_head + "operating_point = \"most-unstable-regenerating\"\nspeed_pu = 0.1\n") ==
-        "my.toml:4: operating_point = \"most-unstable-regenerating\": sets the speed and load at t = 0: leave "
-        "out speed_pu and load_pu");
+  CHECK(
+      error_of(im_head + "operating_point = \"most-unstable-regenerating\"\nspeed_pu = 0.1\n") ==
+      "my.toml:4: operating_point = \"most-unstable-regenerating\": sets the speed and load at t = 0: leave "
+      "out speed_pu and load_pu");
   CHECK_THAT(error_of("drive = [\n"), Catch::StartsWith("my.toml:1: invalid TOML: "));
   CHECK(error_of(std::string("drive\0", 6)) == "my.toml: not a TOML file (contains NUL bytes; binary file?)");
-  CHECK_THAT([] {
-    try {
-      read_scenario_file("/nonexistent/s.toml", "pmsm");
-    } catch (const obstab::InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  }(), Catch::StartsWith("sim::read_scenario_file::path = /nonexistent/s.toml: cannot read the file ("));
+  CHECK_THAT(
+      [] {
+        try {
+          read_scenario_file("/nonexistent/s.toml", "pmsm");
+        } catch (const obstab::InputError& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      }(),
+      Catch::StartsWith("sim::read_scenario_file::path = /nonexistent/s.toml: cannot read the file ("));
 }
 
 TEST_CASE("scenario profiles: p.u. scaled, ramps as slopes over the previous value", "[sim][scenario]") {
@@ -363,7 +381,8 @@ TEST_CASE("user scenarios on non-paper motors: p.u. of each motor's rated values
     CHECK(sc.load_torque(0.5) == Approx(-97.1117).epsilon(1e-5));
   }
   CHECK_THROWS_WITH(pmsm_simulation(si), "scenario u: drive = \"im\": must be \"pmsm\" for the PMSM drive");
-  CHECK_THROWS_WITH(im_scenario(s, ImDriveOptions{}), "scenario u: drive = \"pmsm\": must be \"im\" for the IM drive");
+  CHECK_THROWS_WITH(im_scenario(s, ImDriveOptions{}),
+                    "scenario u: drive = \"pmsm\": must be \"im\" for the IM drive");
 }
 
 TEST_CASE("a user scenario on the small IPMSM reaches the commanded p.u. speed", "[sim][scenario]") {
@@ -373,8 +392,8 @@ TEST_CASE("a user scenario on the small IPMSM reaches the commanded p.u. speed",
       "[[steps]]\nt = 0.6\nload_pu = 0.5\n",
       "u.toml");
   PmsmSimulation sim = pmsm_simulation(s, m);
-  sim.controller.control.U_dc = 564.0;        // 1.41 U_N
-  sim.controller.control.torque_limit = 24.0; // 1.5 T_N
+  sim.controller.control.U_dc = 564.0;         // 1.41 U_N
+  sim.controller.control.torque_limit = 24.0;  // 1.5 T_N
   sim.sampling.record_every = 50;
   const TimeSeries ts = simulate_pmsm(sim);
   const auto& omega = ts.column("omega_m");
@@ -393,15 +412,17 @@ TEST_CASE("a user scenario on the 2.2 kW IM reaches the commanded p.u. speed", "
   o.plant = obstab::test_support::im_2k2();
   o.observer_model = o.plant;
   o.control.rotor_flux_ref = 0.9;
-  o.control.U_dc = 564.0;       // 1.41 U_N
+  o.control.U_dc = 564.0;        // 1.41 U_N
   o.control.current_max = 13.6;  // 2 sqrt2 I_N
   const Scenario s = parse_scenario(
-      "drive = \"im\"\nname = \"u\"\nt_end = 2\nspeed_pu = 0.1\n[[steps]]\nt = 0.1\nspeed_pu = 0.5\nramp = 0.4\n"
+      "drive = \"im\"\nname = \"u\"\nt_end = 2\nspeed_pu = 0.1\n[[steps]]\nt = 0.1\nspeed_pu = 0.5\nramp = "
+      "0.4\n"
       "[[steps]]\nt = 1.0\nload_pu = 0.5\n",
       "u.toml");
   const ImSimulationResult r = simulate_im_drive(o, im_scenario(s, o));
   REQUIRE_FALSE(r.diverged);
-  // 0.5 p.u. of 60 x 50 / 2 = 1500 r/min: 750 r/min; rated torque 2200 / 149.7492 rad/s = 14.69123 N m, half of it 7.345613 N m
+  // 0.5 p.u. of 60 x 50 / 2 = 1500 r/min: 750 r/min; rated torque 2200 / 149.7492 rad/s = 14.69123 N m, half
+  // of it 7.345613 N m
   CHECK(r.series.column("speed_rpm_ref").back() == Approx(750.0));
   CHECK(r.series.column("speed_rpm").back() == Approx(750.0).epsilon(1e-3));
   CHECK(r.series.column("T_L").back() == Approx(7.345613).epsilon(1e-6));

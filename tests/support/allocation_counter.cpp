@@ -8,11 +8,13 @@ namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
 
-long obstab::test_support::AllocationCounter::total() { return g_allocations.load(std::memory_order_relaxed); }
+long obstab::test_support::AllocationCounter::total() {
+  return g_allocations.load(std::memory_order_relaxed);
+}
 
 #if OBSTAB_TEST_COUNTS_ALLOCATIONS
-#include <cerrno>
 #include <malloc.h>  // memalign
+#include <cerrno>
 
 extern "C" {
 void* __libc_malloc(std::size_t size);

@@ -15,8 +15,8 @@
 #include <sstream>
 #include <string>
 
-#include <catch2/catch.hpp>
 #include <Eigen/Core>
+#include <catch2/catch.hpp>
 
 namespace obstab::test_support {
 
@@ -33,7 +33,9 @@ struct MatrixComparison {
 
 namespace detail {
 
-inline bool same_special(double a, double b) { return (std::isnan(a) && std::isnan(b)) || (std::isinf(a) && a == b); }
+inline bool same_special(double a, double b) {
+  return (std::isnan(a) && std::isnan(b)) || (std::isinf(a) && a == b);
+}
 inline bool same_special(const std::complex<double>& a, const std::complex<double>& b) {
   return same_special(a.real(), b.real()) && same_special(a.imag(), b.imag());
 }
@@ -41,8 +43,8 @@ inline bool same_special(const std::complex<double>& a, const std::complex<doubl
 }  // namespace detail
 
 template <class DA, class DB>
-MatrixComparison compare_matrices(const Eigen::MatrixBase<DA>& a, const Eigen::MatrixBase<DB>& b, double tolerance,
-                                  MatrixCompareType type = MatrixCompareType::absolute) {
+MatrixComparison compare_matrices(const Eigen::MatrixBase<DA>& a, const Eigen::MatrixBase<DB>& b,
+                                  double tolerance, MatrixCompareType type = MatrixCompareType::absolute) {
   std::ostringstream os;
   os.precision(17);
   const Eigen::IOFormat full(Eigen::FullPrecision, Eigen::DontAlignCols, ", ", "\n", "  [", "]");
@@ -70,8 +72,8 @@ MatrixComparison compare_matrices(const Eigen::MatrixBase<DA>& a, const Eigen::M
       failed = true;
     }
   if (!failed) return {true, ""};
-  os << "matrices differ at (" << wi << ", " << wj << "): " << a(wi, wj) << " vs " << b(wi, wj) << ", |difference| "
-     << worst_diff << " > " << worst_allowed << " ("
+  os << "matrices differ at (" << wi << ", " << wj << "): " << a(wi, wj) << " vs " << b(wi, wj)
+     << ", |difference| " << worst_diff << " > " << worst_allowed << " ("
      << (type == MatrixCompareType::absolute ? "absolute" : "relative") << " tolerance " << tolerance << ")\n"
      << "first =\n"
      << a.format(full) << "\nsecond =\n"

@@ -78,12 +78,15 @@ inline im::MotorParameters im_30k() {
 
 /// The configuration lines giving a PMSM (pmsm.T_N left out when with_T_N is false).
 inline std::vector<std::string> sets_of(const pmsm::MotorParameters& m, bool with_T_N = true) {
-  std::vector<std::string> s = {
-      "pmsm.R_s=" + format_value(m.R_s),       "pmsm.L_d=" + format_value(m.L_d),
-      "pmsm.L_q=" + format_value(m.L_q),       "pmsm.psi_pm=" + format_value(m.psi_pm),
-      "pmsm.pole_pairs=" + std::to_string(m.pole_pairs), "pmsm.J=" + format_value(m.J),
-      "pmsm.U_N=" + format_value(m.U_N),       "pmsm.I_N=" + format_value(m.I_N),
-      "pmsm.f_N=" + format_value(m.f_N)};
+  std::vector<std::string> s = {"pmsm.R_s=" + format_value(m.R_s),
+                                "pmsm.L_d=" + format_value(m.L_d),
+                                "pmsm.L_q=" + format_value(m.L_q),
+                                "pmsm.psi_pm=" + format_value(m.psi_pm),
+                                "pmsm.pole_pairs=" + std::to_string(m.pole_pairs),
+                                "pmsm.J=" + format_value(m.J),
+                                "pmsm.U_N=" + format_value(m.U_N),
+                                "pmsm.I_N=" + format_value(m.I_N),
+                                "pmsm.f_N=" + format_value(m.f_N)};
   if (with_T_N) s.push_back("pmsm.T_N=" + format_value(m.T_N));
   return s;
 }
@@ -91,11 +94,11 @@ inline std::vector<std::string> sets_of(const pmsm::MotorParameters& m, bool wit
 /// The configuration lines giving an IM with explicit L_s, L_r (im.P_N left out when with_P_N is
 /// false).
 inline std::vector<std::string> sets_of(const im::MotorParameters& m, bool with_P_N = true) {
-  std::vector<std::string> s = {
-      "im.R_s=" + format_value(m.R_s), "im.R_r=" + format_value(m.R_r),   "im.L_m=" + format_value(m.L_m),
-      "im.L_s=" + format_value(m.L_s), "im.L_r=" + format_value(m.L_r),   "im.poles=" + std::to_string(m.poles),
-      "im.f_N=" + format_value(m.f_N), "im.U_N=" + format_value(m.U_N),   "im.I_N=" + format_value(m.I_N),
-      "im.rated_rpm=" + format_value(m.rated_rpm)};
+  std::vector<std::string> s = {"im.R_s=" + format_value(m.R_s), "im.R_r=" + format_value(m.R_r),
+                                "im.L_m=" + format_value(m.L_m), "im.L_s=" + format_value(m.L_s),
+                                "im.L_r=" + format_value(m.L_r), "im.poles=" + std::to_string(m.poles),
+                                "im.f_N=" + format_value(m.f_N), "im.U_N=" + format_value(m.U_N),
+                                "im.I_N=" + format_value(m.I_N), "im.rated_rpm=" + format_value(m.rated_rpm)};
   if (with_P_N) s.push_back("im.P_N=" + format_value(m.P_N));
   return s;
 }

@@ -10,9 +10,9 @@
 
 #include "matrix_compare.hpp"
 
+using Catch::Matchers::Contains;
 using obstab::test_support::compare_matrices;
 using obstab::test_support::MatrixCompareType;
-using Catch::Matchers::Contains;
 
 TEST_CASE("compare_matrices: absolute and relative tolerances, worst entry in the message", "[support]") {
   Eigen::Matrix2d a, b;
@@ -23,13 +23,15 @@ TEST_CASE("compare_matrices: absolute and relative tolerances, worst entry in th
   const auto abs_fail = compare_matrices(a, b, 1e-9);
   CHECK_FALSE(abs_fail);
   // worst by |difference| / allowed: 1e-7 / 1e-9 at (1, 1) beats 3e-10 / 1e-9 at (1, 0) (which passes)
-  CHECK_THAT(abs_fail.message, Contains("matrices differ at (1, 1)") && Contains("(absolute tolerance 1.0000000000000001e-09)"));
+  CHECK_THAT(abs_fail.message, Contains("matrices differ at (1, 1)") &&
+                                   Contains("(absolute tolerance 1.0000000000000001e-09)"));
   CHECK_THAT(abs_fail.message, Contains("first =\n  [1, 2]\n  [3, 4000]"));
   // relative: 1e-7 / 4000 = 2.5e-11, 3e-10 / 3 = 1e-10, 1e-10 / 2 = 5e-11: the worst is (1, 0)
   CHECK(compare_matrices(a, b, 1.1e-10, MatrixCompareType::relative));
   const auto rel_fail = compare_matrices(a, b, 6e-11, MatrixCompareType::relative);
   CHECK_FALSE(rel_fail);
-  CHECK_THAT(rel_fail.message, Contains("matrices differ at (1, 0): 3 vs 2.9999999997") && Contains("relative"));
+  CHECK_THAT(rel_fail.message,
+             Contains("matrices differ at (1, 0): 3 vs 2.9999999997") && Contains("relative"));
   // zero tolerance: only identical entries pass
   CHECK(compare_matrices(a, a, 0.0));
   CHECK_FALSE(compare_matrices(a, b, 0.0));

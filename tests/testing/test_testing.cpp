@@ -128,7 +128,8 @@ TEST_CASE("PMSM predicates reject bad input instead of failing", "[testing][pmsm
   CHECK_THROWS_WITH(pmsm_loop_stable(s, {0.0, 1.0, 10}, 0.0), Contains("pmsm.L_d"));
 }
 
-TEST_CASE("IM critical frequency: zero for the proposed gains, not for the conventional ones", "[testing][im]") {
+TEST_CASE("IM critical frequency: zero for the proposed gains, not for the conventional ones",
+          "[testing][im]") {
   ImSetup s;  // proposed gains (21)-(22): D = 0 so w_c = -D/A = 0 (19)
   CHECK(im_critical_frequency_zero(s, {-1800, 1800, 37}).ok);
   s.observer.method = im::ObserverMethod::conventional;  // k = 1.3: w_c ~ 0.53 k omega_r
@@ -152,8 +153,8 @@ TEST_CASE("IM phase margin over -1800..1800 r/min at 5 rad/s slip: a second path
     const Eigen::Matrix<std::complex<double>, 5, 5> M =
         std::complex<double>(0, w) * Eigen::Matrix<std::complex<double>, 5, 5>::Identity() -
         lin.A.cast<std::complex<double>>();
-    const std::complex<double> T =
-        (lin.C.cast<std::complex<double>>() * M.partialPivLu().solve(lin.B.cast<std::complex<double>>()))(0, 0);
+    const std::complex<double> T = (lin.C.cast<std::complex<double>>() *
+                                    M.partialPivLu().solve(lin.B.cast<std::complex<double>>()))(0, 0);
     return T / (1.0 - T);
   };
   double pm_min = std::numeric_limits<double>::infinity();
@@ -257,8 +258,8 @@ TEST_CASE("pmsm_loop_stable refines the boundary to the tolerance it is given", 
   core::StabilityOptions coarse = default_check_stability_options();
   coarse.tolerance = 1e-3;
   const double b = end_of(coarse);
-  CHECK(b != fine);                            // the option has an effect
-  CHECK(std::abs(b - fine) <= 1e-3 + 1e-6);   // both within their tolerance of the crossing
+  CHECK(b != fine);                          // the option has an effect
+  CHECK(std::abs(b - fine) <= 1e-3 + 1e-6);  // both within their tolerance of the crossing
   core::StabilityOptions bad;
   bad.tolerance = 0;
   CHECK_THROWS_AS(flux_loop_stable(s, {0.05, 1.0, 11}, 1.0, bad), InputError);

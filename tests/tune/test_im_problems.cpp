@@ -12,10 +12,11 @@
 
 using obstab::im::ObserverMethod;
 using obstab::im::ObserverOptions;
-using ImPlant = obstab::im::AnalysisSetup;  // motor, speed adaptation, rotor flux (the observer is set per test)
+using ImPlant =
+    obstab::im::AnalysisSetup;  // motor, speed adaptation, rotor flux (the observer is set per test)
+using Catch::Matchers::Contains;
 using obstab::tune::ImTuningOptions;
 using obstab::tune::TunerOptions;
-using Catch::Matchers::Contains;
 
 namespace {
 
@@ -64,7 +65,8 @@ Analysis analyse(const ImPlant& plant, const ObserverOptions& obs, const ImTunin
     for (std::size_t j = 0; j < map.p2.size(); ++j) {
       if (std::abs(plant.motor.rpm_to_electrical(map.p1[i]) + map.p2[j]) <= 1e-9) continue;  // omega_e = 0
       ++a.map_points;
-      a.map_max_real = std::max(a.map_max_real, map.max_real_part(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)));
+      a.map_max_real = std::max(a.map_max_real, map.max_real_part(static_cast<Eigen::Index>(i),
+                                                                  static_cast<Eigen::Index>(j)));
       a.map_unstable += map.at(i, j) == obstab::core::Verdict::stable ? 0 : 1;
     }
   return a;
@@ -124,7 +126,8 @@ TEST_CASE("the IM problem's objective and constraint equal the im module's margi
       CHECK(problem.problem.constraints[0].name == "map_stability");
       // The map: the problem's fixed-size hqr (core::eigenvalues<5>) against im::stability_map's
       // solver: equal to ~eps ||A|| cond(lambda) / |lambda|, 1e-10 relative.
-      CHECK(problem.problem.constraints[0].function(v) == Approx(a.map_max_real + o.sigma_min).epsilon(1e-10));
+      CHECK(problem.problem.constraints[0].function(v) ==
+            Approx(a.map_max_real + o.sigma_min).epsilon(1e-10));
       CHECK(problem.map(v).points == a.map_points);
     }
   }
@@ -153,7 +156,8 @@ TEST_CASE("tuning the proposed gains raises the worst phase margin and keeps the
   }
 }
 
-TEST_CASE("tuning the conventional k on a motoring-only map is feasible and no worse than k = 1.3", "[tune][im]") {
+TEST_CASE("tuning the conventional k on a motoring-only map is feasible and no worse than k = 1.3",
+          "[tune][im]") {
   // On a map that includes regenerating points the conventional gains are unstable for every k
   // in the bounds (the band between w_e = 0 and w_c = 0.533 k w_r, (13)); motoring only:
   const ImPlant plant;
@@ -207,7 +211,8 @@ TEST_CASE("IM tuning input errors name the key, the value and the rule", "[tune]
   };
   ImTuningOptions o;
   o.params = {"alpha"};
-  CHECK_THAT(message(o), Contains("tune.params = alpha: not a parameter of the proposed gains; valid names: zeta, wn_min, wn_factor"));
+  CHECK_THAT(message(o), Contains("tune.params = alpha: not a parameter of the proposed gains; valid names: "
+                                  "zeta, wn_min, wn_factor"));
   o.params = {"k"};
   CHECK_THAT(message(o), Contains("tune.params = k: not a parameter of the proposed gains"));
   o.params = {"zeta", "zeta"};
@@ -219,7 +224,8 @@ TEST_CASE("IM tuning input errors name the key, the value and the rule", "[tune]
   CHECK_THAT(message(o), Contains("zeta"));
   CHECK_THAT(message(o), Contains("start"));
   o.bounds["zeta"] = {-1.0, 3.0};
-  CHECK_THAT(message(o), Contains("tune.bounds.zeta = [-1, 3]: im.observer.zeta = -1: must be finite and > 0"));
+  CHECK_THAT(message(o),
+             Contains("tune.bounds.zeta = [-1, 3]: im.observer.zeta = -1: must be finite and > 0"));
   o = {};
   o.method = ObserverMethod::poles;
   CHECK_THAT(message(o), Contains("tune.im.method = poles: must be proposed or conventional"));
@@ -240,7 +246,8 @@ TEST_CASE("IM tuning input errors name the key, the value and the rule", "[tune]
 
 TEST_CASE("the IM parameter names map onto the observer options and back", "[tune][im]") {
   ObserverOptions base;
-  const auto o = obstab::tune::apply_im_values(base, {{"zeta", 0.7}, {"wn_min", 40.0}, {"wn_factor", 1.5}, {"k", 2.0}});
+  const auto o =
+      obstab::tune::apply_im_values(base, {{"zeta", 0.7}, {"wn_min", 40.0}, {"wn_factor", 1.5}, {"k", 2.0}});
   CHECK(o.zeta == 0.7);
   CHECK(o.wn_min == 40.0);
   CHECK(o.wn_factor == 1.5);

@@ -182,13 +182,16 @@ TEST_CASE("objective builders reject empty grids and out-of-range limits", "[tun
   CHECK_THROWS_AS(SpectrumOverGrid(companion, {}), obstab::InputError);
   const SpectrumOverGrid s(companion, {1.0});
   CHECK_THROWS_WITH(s.damping_at_least(1.5), "tune.zeta_min = 1.5: must be in [-1, 1]");
-  CHECK_THROWS_WITH(obstab::tune::margin_stats([](const Values&, double) {
-                      return obstab::tune::LoopFunction([](double) { return std::complex<double>(1.0); });
-                    }, {}, {1.0}, 10.0, 1.0),
+  CHECK_THROWS_WITH(obstab::tune::margin_stats(
+                        [](const Values&, double) {
+                          return obstab::tune::LoopFunction([](double) { return std::complex<double>(1.0); });
+                        },
+                        {}, {1.0}, 10.0, 1.0),
                     "tune.frequency_range = [10, 1]: must satisfy 0 < w_min < w_max (rad/s)");
 }
 
-TEST_CASE("a custom sweep with fixed-size matrices gives the same statistics as the generic one", "[tune][objectives]") {
+TEST_CASE("a custom sweep with fixed-size matrices gives the same statistics as the generic one",
+          "[tune][objectives]") {
   const std::vector<double> grid = obstab::core::linspace(1.0, 4.0, 7);
   const SpectrumOverGrid generic(companion, grid);
   const SpectrumOverGrid custom([&grid](const Values& v) {

@@ -68,7 +68,8 @@ TEST_CASE("the flux-loop grid keeps the speeds where the PM-flux adaptation is a
   CHECK(r.currents_pu.back() == Approx(1.5));
 }
 
-TEST_CASE("the flux-loop objective equals the analysis layer's worst abscissa, paper and tuned", "[tune][pmsm]") {
+TEST_CASE("the flux-loop objective equals the analysis layer's worst abscissa, paper and tuned",
+          "[tune][pmsm]") {
   const obstab::pmsm::MotorParameters motor;
   const obstab::pmsm::ObserverTuning paper;
   PmsmTuningOptions o;
@@ -142,14 +143,16 @@ TEST_CASE("PMSM tuning input errors name the parameter and the rule", "[tune][pm
   // Bounds of a parameter the problem does not tune: named, with the tuned ones.
   o = PmsmTuningOptions{};
   o.bounds["alpha_i_pu"] = {0.005, 0.5};
-  CHECK_THROWS_WITH(obstab::tune::make_pmsm_problem(motor, paper, o),
-                    "tune.bounds.alpha_i_pu = [0.005, 0.5]: not a tuned parameter; tuned: alpha_fo_pu, k_psi_pu "
-                    "(the flux loop)");
+  CHECK_THROWS_WITH(
+      obstab::tune::make_pmsm_problem(motor, paper, o),
+      "tune.bounds.alpha_i_pu = [0.005, 0.5]: not a tuned parameter; tuned: alpha_fo_pu, k_psi_pu "
+      "(the flux loop)");
   o.loop = obstab::pmsm::Loop::resistance;
   o.bounds = {{"alpha_fo_pu", {0.1, 3.0}}};
-  CHECK_THROWS_WITH(obstab::tune::make_pmsm_problem(motor, paper, o),
-                    "tune.bounds.alpha_fo_pu = [0.1, 3]: not a tuned parameter; tuned: alpha_i_pu, alpha_R_pu "
-                    "(the resistance loop)");
+  CHECK_THROWS_WITH(
+      obstab::tune::make_pmsm_problem(motor, paper, o),
+      "tune.bounds.alpha_fo_pu = [0.1, 3]: not a tuned parameter; tuned: alpha_i_pu, alpha_R_pu "
+      "(the resistance loop)");
   o = PmsmTuningOptions{};
   o.params = {"k_psi_pu"};
   o.bounds = {{"alpha_fo_pu", {0.1, 3.0}}};

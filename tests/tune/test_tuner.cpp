@@ -50,7 +50,8 @@ Problem constrained() {
   Problem p;
   p.parameters = {{"x", -2.0, 2.0, 2.0}, {"y", -2.0, 2.0, 1.5}};
   p.objective = [](const Values& v) { return v.at("x") * v.at("x") + v.at("y") * v.at("y"); };
-  p.constraints.push_back({"x_plus_y_at_least_1", [](const Values& v) { return 1.0 - v.at("x") - v.at("y"); }});
+  p.constraints.push_back(
+      {"x_plus_y_at_least_1", [](const Values& v) { return 1.0 - v.at("x") - v.at("y"); }});
   return p;
 }
 
@@ -90,8 +91,8 @@ TEST_CASE("the default local search finds the Rosenbrock minimum", "[tune][tuner
 
 TEST_CASE("every algorithm family reaches a quadratic's known minimum", "[tune][tuner]") {
   // Derivative-free local, derivative-based (forward-difference gradients), global + polish.
-  for (const std::string algorithm : {"LN_SBPLX", "LN_COBYLA", "LN_BOBYQA", "LN_NELDERMEAD",
-                                      "LN_PRAXIS", "LD_LBFGS", "LD_SLSQP", "LD_MMA"}) {
+  for (const std::string algorithm : {"LN_SBPLX", "LN_COBYLA", "LN_BOBYQA", "LN_NELDERMEAD", "LN_PRAXIS",
+                                      "LD_LBFGS", "LD_SLSQP", "LD_MMA"}) {
     TunerOptions o = quiet_options();
     o.algorithm = algorithm;
     o.max_evaluations = 3000;
@@ -306,7 +307,8 @@ TEST_CASE("an algorithm without constraint support is rejected for a constrained
   TunerOptions o = quiet_options();
   o.algorithm = "LN_SBPLX";
   const std::string msg = error_of(constrained(), o);
-  CHECK(msg.rfind("tune.algorithm = LN_SBPLX: does not accept inequality constraints (1 given); use one of ", 0) == 0);
+  CHECK(msg.rfind("tune.algorithm = LN_SBPLX: does not accept inequality constraints (1 given); use one of ",
+                  0) == 0);
   CHECK(msg.find("LN_COBYLA") != std::string::npos);
   const auto names = obstab::tune::constrained_algorithm_names();
   CHECK(std::find(names.begin(), names.end(), "LN_COBYLA") != names.end());
@@ -387,7 +389,8 @@ TEST_CASE("the summary reports print the result, parameters and constraints", "[
   CHECK(full.find("feasible:    yes") != std::string::npos);
 }
 
-TEST_CASE("minimising the spectral abscissa of a 2x2 companion matrix finds the double pole", "[tune][tuner]") {
+TEST_CASE("minimising the spectral abscissa of a 2x2 companion matrix finds the double pole",
+          "[tune][tuner]") {
   // A = [0 1; -k1 -k2]: s^2 + k2 s + k1. For fixed k1 the abscissa is smallest at k2 = 2 sqrt(k1)
   // (double pole at -sqrt(k1)), so over k1 in [1, 4], k2 in [0.5, 5] the optimum is k1 = 4,
   // k2 = 4, abscissa -2. The minimum sits on a kink (non-smooth): the derivative-free default.
@@ -413,7 +416,8 @@ TEST_CASE("minimising the spectral abscissa of a 2x2 companion matrix finds the 
 
 TEST_CASE("a constraint value of -inf counts as satisfied, NaN as violated", "[tune][tuner]") {
   Problem p = quadratic();
-  p.constraints.push_back({"always_met", [](const Values&) { return -std::numeric_limits<double>::infinity(); }});
+  p.constraints.push_back(
+      {"always_met", [](const Values&) { return -std::numeric_limits<double>::infinity(); }});
   const Summary s = solve(p, quiet_options());
   CHECK(s.feasible);
   CHECK(s.objective == Approx(2.0).margin(1e-6));  // COBYLA: 1e-6 with the default xtol 1e-6

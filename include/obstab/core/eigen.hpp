@@ -26,7 +26,7 @@ struct Pole {
   /// damping ratio zeta = -Re(p)/|p| (dimensionless; < 0 for an unstable pole).
   /// Convention: zeta = 1 for p = 0 (a pure integrator is treated as non-oscillatory).
   double damping;
-  double natural_frequency;    ///< omega_n = |p| (rad/s)
+  double natural_frequency;  ///< omega_n = |p| (rad/s)
 };
 
 /// Damping ratio and natural frequency of a single pole (conventions as in Pole).

@@ -37,10 +37,10 @@ inline double linspace_point(double lo, double hi, std::size_t n, std::size_t i)
 std::vector<double> logspace(double lo, double hi, int n);
 
 struct FrequencyResponse {
-  std::vector<double> w;                   ///< rad/s
+  std::vector<double> w;                    ///< rad/s
   std::vector<std::complex<double>> value;  ///< G(j w)
-  std::vector<double> mag_db;              ///< 20 log10 |G| (dB)
-  std::vector<double> phase_deg;           ///< unwrapped continuously along the grid (deg)
+  std::vector<double> mag_db;               ///< 20 log10 |G| (dB)
+  std::vector<double> phase_deg;            ///< unwrapped continuously along the grid (deg)
 };
 
 /// N(s)/D(s) with complex coefficients in DESCENDING powers of s: num = {n_k, ..., n_1, n_0}
@@ -66,8 +66,8 @@ class ChannelResponse {
  private:
   template <class Scalar>
   void init(const StateSpace<Scalar>& sys, int input, int output);
-  Eigen::MatrixXcd H_;    // Q^* A Q, upper Hessenberg
-  Eigen::VectorXcd b_;    // Q^* B(:, input)
+  Eigen::MatrixXcd H_;     // Q^* A Q, upper Hessenberg
+  Eigen::VectorXcd b_;     // Q^* B(:, input)
   Eigen::RowVectorXcd c_;  // C(output, :) Q
   std::complex<double> d_;
   mutable Eigen::MatrixXcd M_;  // workspace j w I - H
@@ -78,14 +78,13 @@ class ChannelResponse {
 std::complex<double> polyval(const std::vector<std::complex<double>>& c, std::complex<double> s);
 
 /// Builds mag_db and the unwrapped phase_deg from w and value (sizes must match).
-FrequencyResponse make_frequency_response(std::vector<double> w,
-                                          std::vector<std::complex<double>> value);
+FrequencyResponse make_frequency_response(std::vector<double> w, std::vector<std::complex<double>> value);
 
 /// SISO channel (input -> output) of a real state space. Throws InputError when sys is invalid,
 /// an index is out of range, w is empty or non-finite, or j w is an eigenvalue of A (exact zero
 /// pivot or a non-finite result: a pole on the imaginary axis at a grid frequency).
-FrequencyResponse frequency_response(const RealStateSpace& sys, const std::vector<double>& w,
-                                     int input = 0, int output = 0);
+FrequencyResponse frequency_response(const RealStateSpace& sys, const std::vector<double>& w, int input = 0,
+                                     int output = 0);
 /// Same for complex coefficients (G(-j w) is then not conj(G(j w)): evaluate negative w too).
 FrequencyResponse frequency_response(const ComplexStateSpace& sys, const std::vector<double>& w,
                                      int input = 0, int output = 0);

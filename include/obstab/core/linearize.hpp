@@ -56,8 +56,8 @@ void unpack(const ResultVector& y, Eigen::Index nz, Eigen::VectorXd& f0, Eigen::
     if (d.size() == nz) {
       J.row(i) = d.transpose();
     } else if (d.size() != 0) {
-      throw InputError(std::string(who) + ": derivative of output " + std::to_string(i) +
-                       " has size " + std::to_string(d.size()) + ": expected " + std::to_string(nz));
+      throw InputError(std::string(who) + ": derivative of output " + std::to_string(i) + " has size " +
+                       std::to_string(d.size()) + ": expected " + std::to_string(nz));
     }
   }
   if (!f0.allFinite() || !J.allFinite())
@@ -104,8 +104,8 @@ template <int N, int M, class F>
 Linearization linearize_fixed(F&& f, const Eigen::VectorXd& x0, const Eigen::VectorXd& u0) {
   static_assert(N > 0 && M >= 0, "linearize_fixed: N must be > 0 and M >= 0");
   if (x0.size() != N || u0.size() != M)
-    throw InputError("linearize_fixed: x0 size = " + std::to_string(x0.size()) + ", u0 size = " +
-                     std::to_string(u0.size()) + ": must be " + std::to_string(N) + " and " +
+    throw InputError("linearize_fixed: x0 size = " + std::to_string(x0.size()) +
+                     ", u0 size = " + std::to_string(u0.size()) + ": must be " + std::to_string(N) + " and " +
                      std::to_string(M));
   detail::check_vector(x0, "linearize_fixed", "x0");
   detail::check_vector(u0, "linearize_fixed", "u0");

@@ -27,10 +27,10 @@
 namespace obstab::core {
 
 struct Margins {
-  double gain_margin_db;     ///< dB; +inf when the phase never crosses -180 deg (mod 360)
-  double phase_crossover_w;  ///< rad/s; NaN when none
-  double phase_margin_deg;   ///< deg; +inf when |L| never crosses 1
-  double gain_crossover_w;   ///< rad/s; NaN when none
+  double gain_margin_db;                  ///< dB; +inf when the phase never crosses -180 deg (mod 360)
+  double phase_crossover_w;               ///< rad/s; NaN when none
+  double phase_margin_deg;                ///< deg; +inf when |L| never crosses 1
+  double gain_crossover_w;                ///< rad/s; NaN when none
   std::vector<double> phase_crossovers;   ///< every phase crossover found (rad/s, ascending)
   std::vector<double> gain_margins_db;    ///< GM at each phase crossover (dB)
   std::vector<double> gain_crossovers;    ///< every gain crossover found (rad/s, ascending)

@@ -30,10 +30,10 @@ using ChangedKeys = std::function<bool(const std::string& key)>;
 
 // One key a finding may name, with the hints for a quantity above / below its range.
 struct PlausibilityCandidate {
-  std::string key;         // "pmsm.L_d"
-  double value = 0;        // its value (as the motor data hold it)
-  std::string hint_high;   // hint when the quantity is above its range ("is it in mH?")
-  std::string hint_low;    // hint when the quantity is below its range
+  std::string key;           // "pmsm.L_d"
+  double value = 0;          // its value (as the motor data hold it)
+  std::string hint_high;     // hint when the quantity is above its range ("is it in mH?")
+  std::string hint_low;      // hint when the quantity is below its range
   bool informative = false;  // a value easily left at the paper's default (see above)
   bool rating = false;       // a nameplate rating (U_N, I_N, f_N, poles, rated speed)
 };
@@ -44,12 +44,12 @@ struct PlausibilityCandidate {
 struct PlausibilityFinding {
   std::string key;
   double key_value = 0;
-  std::string quantity;  // e.g. "L_d / L_B"
-  double value = 0;      // the derived quantity
-  double low = 0;        // usual range (warning) or -inf (error)
-  double high = 0;       // usual upper bound (warning) or the limit (error)
-  std::string reason;    // error only: why the limit is a physical bound
-  std::string hint;      // the chosen candidate's hint ("" when none)
+  std::string quantity;           // e.g. "L_d / L_B"
+  double value = 0;               // the derived quantity
+  double low = 0;                 // usual range (warning) or -inf (error)
+  double high = 0;                // usual upper bound (warning) or the limit (error)
+  std::string reason;             // error only: why the limit is a physical bound
+  std::string hint;               // the chosen candidate's hint ("" when none)
   std::vector<std::string> keys;  // every candidate key of the check
   std::string message() const;
 };

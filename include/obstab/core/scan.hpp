@@ -32,8 +32,8 @@ struct ScanOptions {
   double tolerance = 1e-9;           ///< bisection tolerance in the parameter (unit of p), > 0
   double marginal_tolerance = 1e-9;  ///< as in StabilityOptions (relative), >= 0
   int max_bisections = 200;          ///< safety cap per boundary, >= 1
-  int threads = 1;                   ///< >= 0, 0 = hardware_concurrency(); verdict_at must then be thread-safe
-  std::string validate() const;      ///< "" when valid
+  int threads = 1;               ///< >= 0, 0 = hardware_concurrency(); verdict_at must then be thread-safe
+  std::string validate() const;  ///< "" when valid
 };
 
 struct ScanSummary {

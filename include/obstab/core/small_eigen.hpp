@@ -122,9 +122,10 @@ bool hqr_eigenvalues(Eigen::Matrix<double, N, N>& a, Eigen::Matrix<std::complex<
             // the input, the window is shifted by t (t = 0 unless an exceptional shift was taken).
             const double hp = 0.5 * (y - x), hq = hp * hp + w;
             const double hr = std::sqrt(std::abs(hq));
-            const std::complex<double> mu1 = hq >= 0.0 ? std::complex<double>(x + hp + hr, 0.0)
-                                                       : std::complex<double>(x + hp, hr);
-            const std::complex<double> mu2 = hq >= 0.0 ? std::complex<double>(x + hp - hr, 0.0) : std::conj(mu1);
+            const std::complex<double> mu1 =
+                hq >= 0.0 ? std::complex<double>(x + hp + hr, 0.0) : std::complex<double>(x + hp, hr);
+            const std::complex<double> mu2 =
+                hq >= 0.0 ? std::complex<double>(x + hp - hr, 0.0) : std::conj(mu1);
             const int k1 = nearest_hint<N>(hint, used, mu1 + t);
             if (k1 >= 0) {
               double S = 0.0, P = 0.0;  // sum and product of the two shifts
@@ -137,8 +138,8 @@ bool hqr_eigenvalues(Eigen::Matrix<double, N, N>& a, Eigen::Matrix<std::complex<
                 S = h1 + h2;
                 P = h1 * h2;
               }
-              S -= 2.0 * t;          // shifts of the t-shifted window
-              P -= t * (S + t);      // (h1 - t)(h2 - t) = P - t (h1 + h2) + t^2
+              S -= 2.0 * t;      // shifts of the t-shifted window
+              P -= t * (S + t);  // (h1 - t)(h2 - t) = P - t (h1 + h2) + t^2
               x = y = 0.5 * S;
               w = 0.25 * S * S - P;  // x + y = S, x y - w = P
             }
@@ -160,7 +161,8 @@ bool hqr_eigenvalues(Eigen::Matrix<double, N, N>& a, Eigen::Matrix<std::complex<
             r *= inv_s;
             if (m == l) break;
             const double u = std::abs(a(m, m - 1)) * (std::abs(q) + std::abs(r));
-            const double v = std::abs(p) * (std::abs(a(m - 1, m - 1)) + std::abs(z) + std::abs(a(m + 1, m + 1)));
+            const double v =
+                std::abs(p) * (std::abs(a(m - 1, m - 1)) + std::abs(z) + std::abs(a(m + 1, m + 1)));
             if (u + v == v) break;
           }
           for (int i = m + 2; i <= nn; ++i) {

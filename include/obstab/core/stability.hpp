@@ -88,8 +88,8 @@ struct StabilityReport {
   /// point between a stable and an unstable neighbour is a transversal crossing (the grid landed
   /// in the band): it is not reported here and the unstable end is the root of alpha.
   std::vector<Interval> marginal;
-  double max_real_part;     ///< max of alpha over the grid and the refinement points (1/s)
-  double parameter_at_max;  ///< where it is attained
+  double max_real_part;                    ///< max of alpha over the grid and the refinement points (1/s)
+  double parameter_at_max;                 ///< where it is attained
   std::vector<double> grid_max_real_part;  ///< alpha at each grid point (1/s)
   std::vector<Verdict> grid_verdict;       ///< verdict at each grid point
   int evaluations = 0;                     ///< number of eigenvalue solves

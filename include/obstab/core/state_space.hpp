@@ -3,8 +3,8 @@
 //
 // Conventions: time in s, frequencies in rad/s. Complex coefficients arise from complex space
 // vectors (x = x_alpha + j x_beta), where a rotation by omega appears as j*omega on the diagonal.
-#include <complex>
 #include <cmath>
+#include <complex>
 #include <string>
 #include <vector>
 
@@ -55,20 +55,20 @@ struct StateSpace {
     if (C.cols() != n)
       return "state_space.C cols = " + s(C.cols()) + ": must equal the number of states " + s(n);
     if (D.rows() != C.rows() || D.cols() != B.cols())
-      return "state_space.D = " + s(D.rows()) + "x" + s(D.cols()) + ": must be " + s(C.rows()) +
-             "x" + s(B.cols()) + " (outputs x inputs)";
+      return "state_space.D = " + s(D.rows()) + "x" + s(D.cols()) + ": must be " + s(C.rows()) + "x" +
+             s(B.cols()) + " (outputs x inputs)";
     const auto names_ok = [](const std::vector<std::string>& v, Eigen::Index k) {
       return v.empty() || static_cast<Eigen::Index>(v.size()) == k;
     };
     if (!names_ok(state_names, n))
-      return "state_space.state_names count = " + std::to_string(state_names.size()) +
-             ": must be 0 or " + s(n);
+      return "state_space.state_names count = " + std::to_string(state_names.size()) + ": must be 0 or " +
+             s(n);
     if (!names_ok(input_names, B.cols()))
-      return "state_space.input_names count = " + std::to_string(input_names.size()) +
-             ": must be 0 or " + s(B.cols());
+      return "state_space.input_names count = " + std::to_string(input_names.size()) + ": must be 0 or " +
+             s(B.cols());
     if (!names_ok(output_names, C.rows()))
-      return "state_space.output_names count = " + std::to_string(output_names.size()) +
-             ": must be 0 or " + s(C.rows());
+      return "state_space.output_names count = " + std::to_string(output_names.size()) + ": must be 0 or " +
+             s(C.rows());
     if (!detail::all_finite(A)) return "state_space.A: every entry must be finite";
     if (!detail::all_finite(B)) return "state_space.B: every entry must be finite";
     if (!detail::all_finite(C)) return "state_space.C: every entry must be finite";

@@ -85,8 +85,7 @@ struct MatchWorkspace {
 };
 /// Reorders `current` in place so that current(k) continues the branch predicted at predicted(k)
 /// (minimum total distance).
-void match_branches(const Eigen::VectorXcd& predicted, Eigen::VectorXcd& current,
-                    MatchWorkspace& ws);
+void match_branches(const Eigen::VectorXcd& predicted, Eigen::VectorXcd& current, MatchWorkspace& ws);
 
 /// Shared implementation: eig_at(p, hint) returns the eigenvalues at p as a VectorXcd-compatible
 /// vector; hint is nullptr at the first point, otherwise a prediction of every branch at p (the
@@ -142,8 +141,8 @@ void pole_locus_stream(EigAt&& eig_at, std::size_t m, PointAt&& point, const Loc
     current = eig_at(p, static_cast<const Eigen::VectorXcd*>(&hint));
     if (current.size() != n)
       throw InputError("pole_locus: A(p) at p = " + format_value(p) + " has " +
-                       std::to_string(current.size()) + " eigenvalues: must have " +
-                       std::to_string(n) + " at every grid point (same size)");
+                       std::to_string(current.size()) + " eigenvalues: must have " + std::to_string(n) +
+                       " at every grid point (same size)");
     match_branches(predicted, current, ws);
     on_point(i, p, static_cast<const Eigen::VectorXcd&>(current));
     l3.swap(l2);
@@ -156,8 +155,7 @@ void pole_locus_stream(EigAt&& eig_at, std::size_t m, PointAt&& point, const Loc
 }
 
 template <class EigAt>
-PoleLocus pole_locus_impl(EigAt&& eig_at, const std::vector<double>& grid,
-                          const LocusOptions& options) {
+PoleLocus pole_locus_impl(EigAt&& eig_at, const std::vector<double>& grid, const LocusOptions& options) {
   throw_if_invalid(validate_grid(grid, "pole_locus grid"));
   PoleLocus out;
   out.parameter = grid;

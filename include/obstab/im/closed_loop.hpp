@@ -43,7 +43,7 @@ namespace obstab::im {
 struct AnalysisSetup {
   MotorParameters motor;
   ObserverOptions observer;
-  SpeedLoopOptions speed;                                    // K_P, K_I of (8)
+  SpeedLoopOptions speed;                                   // K_P, K_I of (8)
   double rotor_flux = rated_rotor_flux(MotorParameters{});  // |lambda_r| (Vs), finite, > 0
   // First non-empty validate() of motor, observer, speed, then "im.rotor_flux = ...".
   std::string validate() const;
@@ -53,7 +53,7 @@ struct AnalysisSetup {
 struct ClosedLoopModel : AnalysisSetup {
   double omega_r = 0.0;     // electrical rotor speed (rad/s), finite
   double omega_slip = 0.0;  // slip frequency omega_e - omega_r (electrical rad/s), finite
-  double omega_e() const { return omega_r + omega_slip; }                   // rad/s
+  double omega_e() const { return omega_r + omega_slip; }  // rad/s
   OperatingPoint op() const { return OperatingPoint{omega_r, omega_slip, rotor_flux}; }
   std::string validate() const;  // AnalysisSetup::validate(), then op().validate()
 
@@ -89,7 +89,8 @@ struct ClosedLoopVerdict {
 ClosedLoopVerdict closed_loop_verdict(const ClosedLoopModel& model, double marginal_tolerance = 1e-9);
 // The same as a core verdict (core::classify_values of the eigenvalues above): stable, marginal
 // (|alpha| <= m) or unstable.
-core::SpectrumVerdict closed_loop_spectrum_verdict(const ClosedLoopModel& model, double marginal_tolerance = 1e-9);
+core::SpectrumVerdict closed_loop_spectrum_verdict(const ClosedLoopModel& model,
+                                                   double marginal_tolerance = 1e-9);
 
 // ---- stability map over rotor speed x slip frequency ----
 struct MapOptions {
@@ -99,9 +100,11 @@ struct MapOptions {
   double slip_min = -30.0;         // electrical rad/s, finite
   double slip_max = 30.0;          // > slip_min
   int slip_points = 61;            // >= 2 (or 1 with min == max)
-  double marginal_tolerance = 1e-9;  // relative band of closed_loop_verdict, >= 0 (CLI: analysis.marginal_tolerance)
-  int threads = 1;  // worker threads over speed rows, >= 0 and <= 256; 0 = hardware threads (CLI: analysis.threads)
-  std::string validate() const;    // fields named "im::MapOptions::speed_rpm_min = ..."
+  double marginal_tolerance =
+      1e-9;  // relative band of closed_loop_verdict, >= 0 (CLI: analysis.marginal_tolerance)
+  int threads =
+      1;  // worker threads over speed rows, >= 0 and <= 256; 0 = hardware threads (CLI: analysis.threads)
+  std::string validate() const;  // fields named "im::MapOptions::speed_rpm_min = ..."
 };
 // Spectral abscissa and verdict of the 5-state model over the grid p1 = speed (r/min,
 // core::linspace(speed_rpm_min, speed_rpm_max, speed_points)) x p2 = slip (electrical rad/s,
@@ -140,30 +143,30 @@ ObserverPoleLoci observer_pole_loci(const MotorParameters& motor, const Observer
 namespace obstab::im {
 
 template <class T>
-Eigen::Matrix<T, Eigen::Dynamic, 1> ClosedLoopModel::operator()(const Eigen::Matrix<T, Eigen::Dynamic, 1>& x,
-                                                                const Eigen::Matrix<T, Eigen::Dynamic, 1>& u) const {
+Eigen::Matrix<T, Eigen::Dynamic, 1> ClosedLoopModel::operator()(
+    const Eigen::Matrix<T, Eigen::Dynamic, 1>& x, const Eigen::Matrix<T, Eigen::Dynamic, 1>& u) const {
   const MotorParameters& m = motor;
   const T w_r = u(0);
   const T w_e = w_r + omega_slip;
   const T eid = x(0), eiq = x(1), eld = x(2), elq = x(3), w_int = x(4);
-  const T lhd = rotor_flux + eld, lhq = elq;              // lambda_est in the rotor-flux frame
-  const T eps = lhd * eiq - lhq * eid;                       // (J lambda_est)^T e_i = Im(conj(lambda_est) e_i)
-  const T w_est = speed.K_P * eps + w_int;                   // (8)
-  const T dw = w_est - w_r;                                  // Delta_omega_r
+  const T lhd = rotor_flux + eld, lhq = elq;  // lambda_est in the rotor-flux frame
+  const T eps = lhd * eiq - lhq * eid;        // (J lambda_est)^T e_i = Im(conj(lambda_est) e_i)
+  const T w_est = speed.K_P * eps + w_int;    // (8)
+  const T dw = w_est - w_r;                   // Delta_omega_r
   const ObserverGains<T> g = observer_gains(m, w_est, observer);  // gains scheduled on the estimate
   const double c = m.c();
   // complex coefficients (re, im)
-  const T a11r = m.a_r11() - g.h1, a11i = -g.h2 - w_e;      // a11 - H1 - j w_e
-  const T a12r = T(m.a_r12()), a12i = m.a_i12(w_r);         // a12(w_r)
-  const T a21r = m.a_r21() - g.h3, a21i = -g.h4;            // a21 - H2
-  const T a22r = T(m.a_r22()), a22i = m.a_i22(w_r) - w_e;   // a22(w_r) - j w_e
+  const T a11r = m.a_r11() - g.h1, a11i = -g.h2 - w_e;     // a11 - H1 - j w_e
+  const T a12r = T(m.a_r12()), a12i = m.a_i12(w_r);        // a12(w_r)
+  const T a21r = m.a_r21() - g.h3, a21i = -g.h4;           // a21 - H2
+  const T a22r = T(m.a_r22()), a22i = m.a_i22(w_r) - w_e;  // a22(w_r) - j w_e
   Eigen::Matrix<T, Eigen::Dynamic, 1> f(5);
   // (6) with j Delta_w lambda_est = Delta_w (-lhq + j lhd)
   f(0) = a11r * eid - a11i * eiq + a12r * eld - a12i * elq + (dw / c) * lhq;
   f(1) = a11i * eid + a11r * eiq + a12i * eld + a12r * elq - (dw / c) * lhd;
   f(2) = a21r * eid - a21i * eiq + a22r * eld - a22i * elq - dw * lhq;
   f(3) = a21i * eid + a21r * eiq + a22i * eld + a22r * elq + dw * lhd;
-  f(4) = speed.K_I * eps;                                    // (8), integral part
+  f(4) = speed.K_I * eps;  // (8), integral part
   return f;
 }
 

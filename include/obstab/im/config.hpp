@@ -6,8 +6,8 @@
 //   or neither; when given, im.L_sigma is not used), im.poles, im.f_N (Hz), im.U_N (V), im.I_N (A),
 //   im.rated_rpm (r/min), im.P_N (W), im.rotor_flux (Vs), im.observer.method
 //   ("conventional" | "proposed" | "poles"), im.observer.k, im.observer.zeta, im.observer.wn_min
-//   (rad/s), im.observer.wn_factor, im.observer.pole1_re / pole1_im / pole2_re / pole2_im (rad/s, method "poles"),
-//   im.speed.K_P, im.speed.K_I.
+//   (rad/s), im.observer.wn_factor, im.observer.pole1_re / pole1_im / pole2_re / pole2_im (rad/s, method
+//   "poles"), im.speed.K_P, im.speed.K_I.
 // Defaults: Table I motor. Derived keys (their value follows the motor keys unless set; rules in
 // src/im/config.cpp and shown by `obstab config --list`): im.rotor_flux = rated_rotor_flux(motor)
 // (Table I: 0.43338 Vs), im.speed.K_P and im.speed.K_I (paper's 5 and 6000 scaled with the motor's

@@ -44,12 +44,12 @@ std::string to_string(ObserverMethod method);
 
 struct ObserverOptions {
   ObserverMethod method = ObserverMethod::proposed;
-  double k = 1.3;         // conventional (12): pole ratio, > 0 (paper: 1.3 in the experiments, 1 in Fig. 3)
-  double zeta = 1.0;      // proposed (21): damping, > 0 (paper: 1, quadruple real pole)
+  double k = 1.3;     // conventional (12): pole ratio, > 0 (paper: 1.3 in the experiments, 1 in Fig. 3)
+  double zeta = 1.0;  // proposed (21): damping, > 0 (paper: 1, quadruple real pole)
   double wn_min = 2.0 * pi<double> * 10.0;  // proposed: minimum w_n (rad/s), > 0;
-                          // not given in the paper; obstab default 2 pi 10 Hz = 62.83 rad/s
-  double wn_factor = 1.0; // proposed: w_n = max(wn_factor |omega_r_est|, wn_min), > 0 (dimensionless);
-                          // paper: 1 (w_n = |omega_r|, Sec. III-C); obstab extension for tuning
+                                            // not given in the paper; obstab default 2 pi 10 Hz = 62.83 rad/s
+  double wn_factor = 1.0;  // proposed: w_n = max(wn_factor |omega_r_est|, wn_min), > 0 (dimensionless);
+                           // paper: 1 (w_n = |omega_r|, Sec. III-C); obstab extension for tuning
   std::complex<double> pole1{-200.0, -50.0};  // poles (15): roots of (11) (rad/s), finite;
   std::complex<double> pole2{-300.0, 50.0};   //   the real system has these and their conjugates
   // "" when valid, else "im.observer.<field> = <value>: <rule> (<unit>)".
@@ -82,15 +82,16 @@ struct DesiredPolynomial {
 
 // ---- (17), corrected (see ERRATA above): place the roots of (11) at s^2 + (A+jB)s + (C+jD) ----
 template <class T>
-ObserverGains<T> pole_placement_gains(const MotorParameters& m, const T& omega_r_est, const DesiredPolynomial& d) {
+ObserverGains<T> pole_placement_gains(const MotorParameters& m, const T& omega_r_est,
+                                      const DesiredPolynomial& d) {
   const double ar11 = m.a_r11(), ar22 = m.a_r22(), ar21 = m.a_r21(), c = m.c(), tau_r = m.tau_r();
   const T wt = omega_r_est * tau_r;
   const T den = wt * wt + 1.0;
   ObserverGains<T> g;
-  g.h1 = T(ar11 + ar22 + d.A);                                            // (17)
-  g.h2 = omega_r_est + d.B;                                               // (17)
-  g.h3 = ar21 - c * ar22 - c * d.A + c * tau_r * (d.C - wt * d.D) / den;  // (17) corrected sign
-  g.h4 = -c * omega_r_est - c * d.B + c * tau_r * (wt * d.C + d.D) / den; // (17) corrected sign
+  g.h1 = T(ar11 + ar22 + d.A);                                             // (17)
+  g.h2 = omega_r_est + d.B;                                                // (17)
+  g.h3 = ar21 - c * ar22 - c * d.A + c * tau_r * (d.C - wt * d.D) / den;   // (17) corrected sign
+  g.h4 = -c * omega_r_est - c * d.B + c * tau_r * (wt * d.C + d.D) / den;  // (17) corrected sign
   return g;
 }
 
@@ -120,10 +121,10 @@ ObserverGains<T> proposed_gains(const MotorParameters& m, const T& omega_r_est, 
   const T wt = omega_r_est * tau_r;
   const T den = wt * wt + 1.0;
   ObserverGains<T> g;
-  g.h1 = ar11 + ar22 + 2.0 * zeta * wn;                                          // (22)
-  g.h2 = omega_r_est;                                                            // (22)
-  g.h3 = ar21 - c * ar22 - 2.0 * c * zeta * wn + c * wn * wn * tau_r / den;      // (22) corrected sign
-  g.h4 = -c * omega_r_est + c * wn * wn * tau_r * wt / den;                      // (22) corrected sign
+  g.h1 = ar11 + ar22 + 2.0 * zeta * wn;                                      // (22)
+  g.h2 = omega_r_est;                                                        // (22)
+  g.h3 = ar21 - c * ar22 - 2.0 * c * zeta * wn + c * wn * wn * tau_r / den;  // (22) corrected sign
+  g.h4 = -c * omega_r_est + c * wn * wn * tau_r * wt / den;                  // (22) corrected sign
   return g;
 }
 
@@ -131,9 +132,12 @@ ObserverGains<T> proposed_gains(const MotorParameters& m, const T& omega_r_est, 
 template <class T>
 ObserverGains<T> observer_gains(const MotorParameters& m, const T& omega_r_est, const ObserverOptions& o) {
   switch (o.method) {
-    case ObserverMethod::conventional: return conventional_gains(m, omega_r_est, o.k);
-    case ObserverMethod::proposed: return proposed_gains(m, omega_r_est, o.zeta, o.wn_min, o.wn_factor);
-    case ObserverMethod::poles: break;
+    case ObserverMethod::conventional:
+      return conventional_gains(m, omega_r_est, o.k);
+    case ObserverMethod::proposed:
+      return proposed_gains(m, omega_r_est, o.zeta, o.wn_min, o.wn_factor);
+    case ObserverMethod::poles:
+      break;
   }
   return pole_placement_gains(m, omega_r_est, o.pole1, o.pole2);
 }
@@ -141,7 +145,8 @@ ObserverGains<T> observer_gains(const MotorParameters& m, const T& omega_r_est, 
 // The two roots of (11) the method asks for at estimated speed omega_r_est (the four real poles are
 // these and their conjugates): conventional k x motor_poles_complex; proposed roots of (21);
 // poles {pole1, pole2}. Sorted by (re, im).
-core::ComplexPair requested_poles_complex(const MotorParameters& m, double omega_r_est, const ObserverOptions& o);
+core::ComplexPair requested_poles_complex(const MotorParameters& m, double omega_r_est,
+                                          const ObserverOptions& o);
 // The same as the four poles of the real 4x4 error matrix: {p1, p2, conj(p1), conj(p2)}, sorted by (re, im).
 std::array<std::complex<double>, 4> requested_poles(const MotorParameters& m, double omega_r_est,
                                                     const ObserverOptions& o);
@@ -149,23 +154,24 @@ std::array<std::complex<double>, 4> requested_poles(const MotorParameters& m, do
 // Observer error matrix of (6) at Delta_omega_r = 0, stationary frame, states [e_i; e_lambda]:
 //   [(a_r11 - h1) I - h2 J,  a_r12 I + a_i12 J;  (a_r21 - h3) I - h4 J,  a_r22 I + a_i22 J].
 template <class T>
-Eigen::Matrix<T, 4, 4> observer_error_matrix(const MotorParameters& m, const T& omega_r, const ObserverGains<T>& g) {
+Eigen::Matrix<T, 4, 4> observer_error_matrix(const MotorParameters& m, const T& omega_r,
+                                             const ObserverGains<T>& g) {
   Eigen::Matrix<T, 4, 4> a;
   const T a11r = m.a_r11() - g.h1, a11i = -g.h2;
   const T a12r = T(m.a_r12()), a12i = m.a_i12(omega_r);
   const T a21r = m.a_r21() - g.h3, a21i = -g.h4;
   const T a22r = T(m.a_r22()), a22i = m.a_i22(omega_r);
-  a << a11r, -a11i, a12r, -a12i,
-       a11i, a11r, a12i, a12r,
-       a21r, -a21i, a22r, -a22i,
-       a21i, a21r, a22i, a22r;
+  a << a11r, -a11i, a12r, -a12i, a11i, a11r, a12i, a12r, a21r, -a21i, a22r, -a22i, a21i, a21r, a22i, a22r;
   return a;
 }
 
 // Complex form of the characteristic polynomial (11) of the observer error matrix:
 // s^2 + p s + q with p = -(a11 - H1 + a22), q = (a11 - H1) a22 - a12 (a21 - H2).
-struct ComplexQuadratic { std::complex<double> p, q; };
-ComplexQuadratic observer_characteristic(const MotorParameters& m, double omega_r, const ObserverGains<double>& g);
+struct ComplexQuadratic {
+  std::complex<double> p, q;
+};
+ComplexQuadratic observer_characteristic(const MotorParameters& m, double omega_r,
+                                         const ObserverGains<double>& g);
 
 // Eigenvalues of observer_error_matrix (4 real-system poles), sorted by (re, im).
 std::array<std::complex<double>, 4> observer_poles(const MotorParameters& m, double omega_r,

@@ -39,7 +39,8 @@ namespace obstab::im {
 struct TransferCoefficients {
   double x, y, m, n;  // x, y: 1/s; m, n: 1/s^2
 };
-TransferCoefficients transfer_coefficients(const MotorParameters& motor, double omega_r, const ObserverGains<double>& g);
+TransferCoefficients transfer_coefficients(const MotorParameters& motor, double omega_r,
+                                           const ObserverGains<double>& g);
 
 // Real polynomial ratio N(s)/D(s), coefficients in DESCENDING powers of s.
 struct RealRational {
@@ -72,16 +73,16 @@ struct BodeCurve {
 };
 // One curve per speed (r/min) at a fixed slip frequency (rad/s) and rotor flux.
 std::vector<BodeCurve> bode_G22_speeds(const MotorParameters& motor, const ObserverOptions& observer,
-                                       const std::vector<double>& speeds_rpm, double omega_slip, double rotor_flux,
-                                       const std::vector<double>& w);
+                                       const std::vector<double>& speeds_rpm, double omega_slip,
+                                       double rotor_flux, const std::vector<double>& w);
 
 // Routh-Hurwitz test of the numerator s^3 + a2 s^2 + a1 s + a0 of G'22 (see header comment):
 // core::routh_hurwitz of the monic cubic with the coefficient magnitudes |a_k| and conditioning
 // threshold 0, i.e. Hurwitz iff every entry of the Routh first column [1, a2, (a2 a1 - a0)/a2, a0]
 // is positive (x > 0, x m > n w_e, x w_e^2 + n w_e > 0).
 struct NumeratorRouthHurwitz {
-  double a2, a1, a0;                // x, w_e^2 + m, x w_e^2 + n w_e
-  core::RouthHurwitzResult routh;   // conclusive == false: a zero in the first column
+  double a2, a1, a0;               // x, w_e^2 + m, x w_e^2 + n w_e
+  core::RouthHurwitzResult routh;  // conclusive == false: a zero in the first column
   bool hurwitz() const { return routh.conclusive && routh.right_half_plane_roots == 0; }
 };
 NumeratorRouthHurwitz numerator_routh_hurwitz(const TransferCoefficients& t, double omega_e);
@@ -96,26 +97,27 @@ bool condition_13(double omega_e, double omega_c);
 
 // Speed-estimation PI (8) gains. Paper 002 Section IV: K_P = 5, K_I = 6000 (empirical).
 struct SpeedLoopOptions {
-  double K_P = 5.0;     // proportional gain (rad/s per (Vs A)), finite, >= 0
-  double K_I = 6000.0;  // integral gain (rad/s^2 per (Vs A)), finite, >= 0; K_P + K_I > 0
+  double K_P = 5.0;              // proportional gain (rad/s per (Vs A)), finite, >= 0
+  double K_I = 6000.0;           // integral gain (rad/s^2 per (Vs A)), finite, >= 0; K_P + K_I > 0
   std::string validate() const;  // "im.speed.K_P = ...: ..."
 };
 
 // Open speed loop L(s) = |lambda_r|^2 G'22(s) (K_P + K_I/s) of (10), as a real rational.
-RealRational speed_loop(const MotorParameters& motor, const TransferCoefficients& t, double omega_e, double rotor_flux,
-                        const SpeedLoopOptions& pi);
-// Closed-loop poles of (10): roots of c s D(s) + |lambda_r|^2 (K_P s + K_I) N(s) (degree 5), sorted by (re, im).
-std::vector<std::complex<double>> speed_loop_closed_loop_poles(const MotorParameters& motor, const TransferCoefficients& t,
-                                                               double omega_e, double rotor_flux,
-                                                               const SpeedLoopOptions& pi);
+RealRational speed_loop(const MotorParameters& motor, const TransferCoefficients& t, double omega_e,
+                        double rotor_flux, const SpeedLoopOptions& pi);
+// Closed-loop poles of (10): roots of c s D(s) + |lambda_r|^2 (K_P s + K_I) N(s) (degree 5), sorted by (re,
+// im).
+std::vector<std::complex<double>> speed_loop_closed_loop_poles(const MotorParameters& motor,
+                                                               const TransferCoefficients& t, double omega_e,
+                                                               double rotor_flux, const SpeedLoopOptions& pi);
 
 // Speed-loop analysis at one operating point: L(j w) on the grid, gain and phase margins over
 // [w.front(), w.back()] (core::margins, with max(2000, w.size()) points), closed-loop poles.
 struct SpeedLoopAnalysis {
-  core::FrequencyResponse loop;               // L(j w)
+  core::FrequencyResponse loop;  // L(j w)
   core::Margins margins;
   std::vector<std::complex<double>> closed_loop_poles;  // 5, sorted by (re, im)
-  bool closed_loop_stable;                    // max Re < -marginal_tolerance max(1, |p|)
+  bool closed_loop_stable;                              // max Re < -marginal_tolerance max(1, |p|)
 };
 // marginal_tolerance >= 0: the relative band of core::classify (CLI: analysis.marginal_tolerance).
 SpeedLoopAnalysis analyze_speed_loop(const MotorParameters& motor, const ObserverOptions& observer,
@@ -126,7 +128,8 @@ SpeedLoopAnalysis analyze_speed_loop(const MotorParameters& motor, const Observe
 struct CriticalPoint {
   double speed_rpm, omega_r, omega_c;  // r/min; rad/s; rad/s (14)
 };
-std::vector<CriticalPoint> critical_frequency_over_speed(const MotorParameters& motor, const ObserverOptions& observer,
+std::vector<CriticalPoint> critical_frequency_over_speed(const MotorParameters& motor,
+                                                         const ObserverOptions& observer,
                                                          const std::vector<double>& speeds_rpm);
 
 }  // namespace obstab::im

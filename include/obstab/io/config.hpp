@@ -51,7 +51,7 @@
 
 namespace obstab::io {
 
-enum class ValueType { Double, Int, Bool, String, Enum };
+enum class ValueType { real, integer, boolean, string, choice };
 
 // "double", "integer", "boolean", "string", "enum".
 const char* to_string(ValueType type);
@@ -73,7 +73,7 @@ class Rule {
   bool empty() const { return terms_.empty(); }
 
  private:
-  enum class Op { Less, LessEqual, Greater, GreaterEqual, NotEqual };
+  enum class Op { less, less_equal, greater, greater_equal, not_equal };
   struct Term {
     Op op;
     double bound;
@@ -95,14 +95,14 @@ struct Derivation {
 
 // One known configuration key.
 struct KeySpec {
-  std::string key;                  // dotted path, e.g. "pmsm.observer.alpha_fo_pu"
-  ValueType type = ValueType::Double;
-  std::optional<Value> default_value;  // empty only for optional keys
-  bool optional = false;            // may be absent (no default); query with Config::has
-  std::string unit;                 // e.g. "H", "rad/s", "p.u."; "" when dimensionless
-  Rule rule;                        // numeric types only
-  std::vector<std::string> choices;  // Enum only
-  std::string doc;                  // one line, shown by `obstab config --list` and in to_toml
+  std::string key;  // dotted path, e.g. "pmsm.observer.alpha_fo_pu"
+  ValueType type = ValueType::real;
+  std::optional<Value> default_value;    // empty only for optional keys
+  bool optional = false;                 // may be absent (no default); query with Config::has
+  std::string unit;                      // e.g. "H", "rad/s", "p.u."; "" when dimensionless
+  Rule rule;                             // numeric types only
+  std::vector<std::string> choices;      // Enum only
+  std::string doc;                       // one line, shown by `obstab config --list` and in to_toml
   std::optional<Derivation> derivation;  // Double only: the default is computed (default_value
                                          // then holds the embedded defaults' value, for --list)
   bool derived() const { return derivation.has_value(); }
@@ -235,7 +235,7 @@ class Config {
   double get_double(const std::string& key) const;
   std::int64_t get_int(const std::string& key) const;
   bool get_bool(const std::string& key) const;
-  const std::string& get_string(const std::string& key) const;  // String and Enum keys
+  const std::string& get_string(const std::string& key) const;      // String and Enum keys
   std::optional<double> find_double(const std::string& key) const;  // for optional keys
 
   // Where the key's value came from: "default", "derived", "cfg.toml:3" or "--set".
@@ -260,8 +260,7 @@ class Config {
     Value value;
     std::string origin;
   };
-  void assign(const KeySpec& spec, Value value, const std::string& origin,
-              const std::string& shown_value);
+  void assign(const KeySpec& spec, Value value, const std::string& origin, const std::string& shown_value);
   // Recomputes the derived keys the user did not set, in dependency order.
   void derive();
   std::string inputs_text(const KeySpec& spec) const;

@@ -72,7 +72,7 @@ class OutputFile {
   bool owns_fd_ = false;
   bool done_ = false;
   bool to_cout_ = false;  // standard output, written through std::cout
-  int slot_ = -1;  // index in the signal-cleanup registry
+  int slot_ = -1;         // index in the signal-cleanup registry
 };
 
 // A private temporary file for a library that writes only to a file name (libmatio): created

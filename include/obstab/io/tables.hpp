@@ -5,14 +5,14 @@
 //   obstab::io::Table t;
 //   t.add_double_column("speed_pu").add_int_column("branch").add_double_column("re");
 //   t.add_row({0.5, 0, -12.5});
-//   obstab::io::write_output(obstab::io::format_table(t, obstab::io::Format::Csv), "poles.csv");
+//   obstab::io::write_output(obstab::io::format_table(t, obstab::io::Format::csv), "poles.csv");
 //
 // CSV: a header row of the column names, then one line per row; doubles in the shortest form that
 // reads back as the same double (fmt's "{}": 0.1, 1e-05, 2.5e+20, 1); strings quoted only when they
 // contain , " or a newline.
-// NumPy (Format::Npy): a table of one column is one .npy array, any other an .npz archive of one
+// NumPy (Format::npy): a table of one column is one .npy array, any other an .npz archive of one
 // .npy array per column, named by the column (numpy.load(path)["speed_pu"]); doubles '<f8',
-// integers '<i8', strings '<U<n>'. MATLAB (Format::Mat, through libmatio): one variable per column,
+// integers '<i8', strings '<U<n>'. MATLAB (Format::mat, through libmatio): one variable per column,
 // n x 1 double, n x 1 int64 or an n x 1 cell array of char; MAT version 5 (7.3 where a variable
 // exceeds 2 GB). In both, a nullable column's missing values are NaN; a strict column refuses
 // NaN and Inf as in CSV; the values are the same doubles the CSV of the table reads back as.
@@ -35,7 +35,7 @@
 
 namespace obstab::io {
 
-enum class Format { Csv, Json, Npy, Mat };
+enum class Format { csv, json, npy, mat };
 
 // "csv", "json", "npy", "mat"; anything else throws InputError("--format = xml: must be csv, json,
 // npy or mat").
@@ -51,14 +51,14 @@ class NonFiniteError : public std::runtime_error {
 // One table cell for add_row: a double, an integer or a string.
 class Cell {
  public:
-  Cell(double v) : value_(v) {}                                        // NOLINT: implicit on purpose
-  Cell(int v) : value_(static_cast<std::int64_t>(v)) {}                // NOLINT
-  Cell(long v) : value_(static_cast<std::int64_t>(v)) {}               // NOLINT
-  Cell(long long v) : value_(static_cast<std::int64_t>(v)) {}          // NOLINT
-  Cell(unsigned long v) : value_(static_cast<std::int64_t>(v)) {}      // NOLINT
-  Cell(unsigned long long v) : value_(static_cast<std::int64_t>(v)) {} // NOLINT
-  Cell(const char* v) : value_(std::string(v)) {}                      // NOLINT
-  Cell(std::string v) : value_(std::move(v)) {}                        // NOLINT
+  Cell(double v) : value_(v) {}                                         // NOLINT: implicit on purpose
+  Cell(int v) : value_(static_cast<std::int64_t>(v)) {}                 // NOLINT
+  Cell(long v) : value_(static_cast<std::int64_t>(v)) {}                // NOLINT
+  Cell(long long v) : value_(static_cast<std::int64_t>(v)) {}           // NOLINT
+  Cell(unsigned long v) : value_(static_cast<std::int64_t>(v)) {}       // NOLINT
+  Cell(unsigned long long v) : value_(static_cast<std::int64_t>(v)) {}  // NOLINT
+  Cell(const char* v) : value_(std::string(v)) {}                       // NOLINT
+  Cell(std::string v) : value_(std::move(v)) {}                         // NOLINT
   const std::variant<double, std::int64_t, std::string>& value() const { return value_; }
 
  private:
@@ -125,7 +125,7 @@ void write_table(const Table& table, Format format, OutputFile& out);
 //
 //   obstab::io::Table columns;                        // the columns, declared without rows
 //   columns.add_double_column("speed_pu").add_int_column("branch").add_double_column("re");
-//   obstab::io::TableWriter w(columns, obstab::io::Format::Csv, "poles.csv");  // opens the output
+//   obstab::io::TableWriter w(columns, obstab::io::Format::csv, "poles.csv");  // opens the output
 //   w.add_row({0.5, 0, -12.5});                       // ... as many as the sweep produces
 //   w.finish();                                       // the rest, then the file appears whole
 //

@@ -49,9 +49,8 @@ void speed_pole_locus_stream(const AnalysisSetup& setup, std::size_t points,
 
 /// Unstable (and marginal) speed intervals on [speed_min, speed_max] (p.u.) sampled at `points`
 /// grid points, boundaries refined by bisection to options.tolerance (p.u.).
-core::StabilityReport unstable_speed_intervals(const AnalysisSetup& setup, double speed_min,
-                                               double speed_max, int points,
-                                               const core::StabilityOptions& options = {},
+core::StabilityReport unstable_speed_intervals(const AnalysisSetup& setup, double speed_min, double speed_max,
+                                               int points, const core::StabilityOptions& options = {},
                                                SweepModel model = SweepModel::closed_loop);
 
 /// Stability-only scan over linspace(speed_min, speed_max, points) (p.u.), points >= 2:

@@ -90,26 +90,25 @@ using ErrorVector = Eigen::Matrix<T, 7, 1>;
 /// Everything the error dynamics need (SI, double): the actual motor, the observer constants and
 /// the operating point at which the motor is held.
 struct ErrorDynamicsModel {
-  MotorParameters motor;        ///< actual motor (observer inductances are these too)
-  ObserverConstants observer;   ///< SI observer constants (observer_constants())
-  OperatingPoint op;            ///< actual motor operating point (rotor frame)
+  MotorParameters motor;       ///< actual motor (observer inductances are these too)
+  ObserverConstants observer;  ///< SI observer constants (observer_constants())
+  OperatingPoint op;           ///< actual motor operating point (rotor frame)
   Loop loop = Loop::flux;
 };
 
 /// Builds and validates the model. Throws InputError for invalid motor or tuning, and for the
 /// resistance loop with L_d = L_q (K_eps = 0 in (13): the HF injection gives no position
 /// information on a non-salient motor).
-ErrorDynamicsModel make_error_dynamics_model(const MotorParameters& motor,
-                                             const ObserverTuning& tuning, const OperatingPoint& op,
-                                             Loop loop);
+ErrorDynamicsModel make_error_dynamics_model(const MotorParameters& motor, const ObserverTuning& tuning,
+                                             const OperatingPoint& op, Loop loop);
 
 /// (20b), (21): stator-current estimation error i_s_err = i_s' - i_s_est (A), estimated rotor frame,
 /// for the motor held at the operating point:
 ///   i_s_err = e^{J th} i_s0 - L^{-1} (e^{J th} psi_s0 - psi_s_err - (psi_pm - psi_pm_err) [1 0]^T).
 /// Equal to (20b) because psi_s0 = L i_s0 + psi_pm [1 0]^T.
 template <class T>
-Vector2T<T> current_error(const ErrorDynamicsModel& m, const Vector2T<T>& psi_s_err,
-                          const T& theta_err, const T& psi_pm_err_value) {
+Vector2T<T> current_error(const ErrorDynamicsModel& m, const Vector2T<T>& psi_s_err, const T& theta_err,
+                          const T& psi_pm_err_value) {
   using std::cos;
   using std::sin;
   const T c = cos(theta_err), s = sin(theta_err);
@@ -150,10 +149,10 @@ Vector2T<T> flux_error_derivative(const ErrorDynamicsModel& m, const Vector2T<T>
   const double R_s = m.motor.R_s;
   Vector2T<T> d;
   // J v = [-v_q, v_d]
-  d(0) = T(-(R_s * i_err(0) + lambda(0, 0) * i_err(0) + lambda(0, 1) * i_err(1)) +
-           omega_est * psi_s_err(1) - R_s_err_value * i_d_est + omega_eps_value * psi_q_est);
-  d(1) = T(-(R_s * i_err(1) + lambda(1, 0) * i_err(0) + lambda(1, 1) * i_err(1)) -
-           omega_est * psi_s_err(0) - R_s_err_value * i_q_est - omega_eps_value * psi_d_est);
+  d(0) = T(-(R_s * i_err(0) + lambda(0, 0) * i_err(0) + lambda(0, 1) * i_err(1)) + omega_est * psi_s_err(1) -
+           R_s_err_value * i_d_est + omega_eps_value * psi_q_est);
+  d(1) = T(-(R_s * i_err(1) + lambda(1, 0) * i_err(0) + lambda(1, 1) * i_err(1)) - omega_est * psi_s_err(0) -
+           R_s_err_value * i_q_est - omega_eps_value * psi_d_est);
   return d;
 }
 
@@ -176,12 +175,11 @@ ErrorVector<T> error_dynamics(const ErrorDynamicsModel& m, const ErrorVector<T>&
   const double i_d0 = m.op.i_s0(0), i_q0 = m.op.i_s0(1);
   const double psi_d0 = m.op.psi_s0(0), psi_q0 = m.op.psi_s0(1);
   const T i_d_meas = T(c * i_d0 - s * i_q0), i_q_meas = T(s * i_d0 + c * i_q0);  // i_s'
-  const T psi_d_act = T(c * psi_d0 - s * psi_q0);  // psi_s' (d)
+  const T psi_d_act = T(c * psi_d0 - s * psi_q0);                                // psi_s' (d)
 
   // (20a)
-  const Vector2T<T> dpsi = flux_error_derivative<T>(
-      m, psi_s_err, theta_err, omega_err, psi_pm_err_value,
-      omega_eps_value, R_s_err_value);
+  const Vector2T<T> dpsi = flux_error_derivative<T>(m, psi_s_err, theta_err, omega_err, psi_pm_err_value,
+                                                    omega_eps_value, R_s_err_value);
   const Vector2T<T> i_err = current_error<T>(m, psi_s_err, theta_err, psi_pm_err_value);
 
   // (10)

@@ -136,8 +136,8 @@ class ClosedLoopBuilder {
 /// goes to zero (tested). Empty when the fast part is singular (zero speed for (38), where the
 /// position is unobservable; |omega_m0| >= omega_Delta for (39), where alpha_i0 = 0).
 struct QuasiSteadyBandwidths {
-  double alpha_psi0 = 0;  ///< (27): k_psi0 / L_d
-  double alpha_R0 = 0;    ///< (32): i_q0 k_R0 / psi_pm (0 at no load: R_s unobservable)
+  double alpha_psi0 = 0;                ///< (27): k_psi0 / L_d
+  double alpha_R0 = 0;                  ///< (32): i_q0 k_R0 / psi_pm (0 at no load: R_s unobservable)
   std::optional<double> alpha_psi0_dc;  ///< -k_psi0 G0 of (38)
   std::optional<double> alpha_R0_dc;    ///< -k_R0 G0 of (39) (only for a salient motor)
 };

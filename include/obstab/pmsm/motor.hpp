@@ -83,17 +83,16 @@ Eigen::Vector2d mtpa_current(const MotorParameters& motor, double current, int t
 
 /// A steady-state operating point of the motor (rotor coordinates, subscript 0 of the paper).
 struct OperatingPoint {
-  double omega_m0 = 0;                             ///< electrical rotor speed (rad/s)
+  double omega_m0 = 0;                               ///< electrical rotor speed (rad/s)
   Eigen::Vector2d i_s0 = Eigen::Vector2d::Zero();    ///< stator current [i_d0, i_q0] (A)
   Eigen::Vector2d psi_s0 = Eigen::Vector2d::Zero();  ///< stator flux (2) (Vs)
-  double T_e0 = 0;                                 ///< electromagnetic torque (3) (N m)
-  double speed_pu = 0;                             ///< omega_m0 / omega_B
-  double current_pu = 0;                           ///< |i_s0| / I_B
+  double T_e0 = 0;                                   ///< electromagnetic torque (3) (N m)
+  double speed_pu = 0;                               ///< omega_m0 / omega_B
+  double current_pu = 0;                             ///< |i_s0| / I_B
 };
 
 /// Operating point with an arbitrary current vector (A) at speed omega_m0 (rad/s).
-OperatingPoint operating_point(const MotorParameters& motor, double omega_m0,
-                               const Eigen::Vector2d& i_s0);
+OperatingPoint operating_point(const MotorParameters& motor, double omega_m0, const Eigen::Vector2d& i_s0);
 
 /// MTPA operating point from the speed (p.u. of omega_B, any sign), the current magnitude (p.u. of
 /// I_B, >= 0) and the torque sign (+1 motoring direction of positive torque, -1 negative torque).
@@ -103,7 +102,6 @@ OperatingPoint mtpa_operating_point(const MotorParameters& motor, double speed_p
 
 /// MTPA operating point producing the torque T_e (N m, any sign) at speed_pu: the current
 /// magnitude is found by bisection on the monotonic MTPA torque-current curve to 1e-13 relative.
-OperatingPoint mtpa_operating_point_for_torque(const MotorParameters& motor, double speed_pu,
-                                               double torque);
+OperatingPoint mtpa_operating_point_for_torque(const MotorParameters& motor, double speed_pu, double torque);
 
 }  // namespace obstab::pmsm

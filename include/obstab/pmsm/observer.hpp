@@ -29,10 +29,10 @@ PsiSchedule parse_psi_schedule(const std::string& text);
 
 /// Observer tuning in per unit, defaults = Section V of paper 001. Config keys pmsm.observer.<field>.
 struct ObserverTuning {
-  double alpha_fo_pu = 0.667;    ///< speed-adaptation bandwidth alpha_fo (9) (p.u. of omega_B), > 0
-  double k_psi_pu = 0.2;         ///< k'_psi / (omega_B L_d) of (35) (p.u.), >= 0
+  double alpha_fo_pu = 0.667;  ///< speed-adaptation bandwidth alpha_fo (9) (p.u. of omega_B), > 0
+  double k_psi_pu = 0.2;       ///< k'_psi / (omega_B L_d) of (35) (p.u.), >= 0
   PsiSchedule psi_schedule = PsiSchedule::constant;  ///< constant (Fig. 5) or scheduled by (35)
-  double alpha_R_pu = 0.01;      ///< alpha'_R of (36) (p.u. of omega_B), >= 0
+  double alpha_R_pu = 0.01;                          ///< alpha'_R of (36) (p.u. of omega_B), >= 0
   double alpha_i_pu = 0.067;     ///< alpha'_i of (17), zero-speed PI bandwidth of (15) (p.u.), > 0
   double omega_delta_pu = 0.13;  ///< transition speed omega_Delta of Fig. 3 (p.u.), > 0
   double omega_psi_pu = 0.2;     ///< speed omega_psi of Fig. 3 (p.u.), > omega_delta_pu
@@ -45,8 +45,8 @@ struct ObserverTuning {
 
 /// The tuning in SI units for a given motor (what the observer equations use).
 struct ObserverConstants {
-  double alpha_fo = 0;       ///< rad/s
-  double k_psi_prime = 0;    ///< k'_psi (Ohm = Vs/(A s))
+  double alpha_fo = 0;     ///< rad/s
+  double k_psi_prime = 0;  ///< k'_psi (Ohm = Vs/(A s))
   PsiSchedule psi_schedule = PsiSchedule::constant;
   double alpha_R_prime = 0;  ///< rad/s
   double alpha_i_prime = 0;  ///< rad/s
@@ -171,8 +171,7 @@ T psi_adaptation_gain(const ObserverConstants& c, const T& omega_est) {
 template <class T>
 T resistance_adaptation_gain(const ObserverConstants& c, const T& omega_est, const T& psi_pm_est,
                              const T& i_q) {
-  return T(c.alpha_R_prime * schedule_f(omega_est, c.omega_delta) * psi_pm_est * i_q /
-           (c.I_B * c.I_B));
+  return T(c.alpha_R_prime * schedule_f(omega_est, c.omega_delta) * psi_pm_est * i_q / (c.I_B * c.I_B));
 }
 
 }  // namespace obstab::pmsm

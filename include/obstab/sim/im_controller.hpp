@@ -21,8 +21,8 @@ class ImSensorlessController {
   Eigen::Vector2d update(double t_k, const Eigen::Vector2d& i_s);
   // Steady-state start: observer state, speed estimate, integrators from the operating point.
   void initialise(const Eigen::Vector4d& x_est, double omega_r_est, double torque_ref,
-                  const Eigen::Vector2d& v_dq, const Eigen::Vector2d& i_dq, double lambda,
-                  double omega_e, const Eigen::Vector2d& v_applied_initial);
+                  const Eigen::Vector2d& v_dq, const Eigen::Vector2d& i_dq, double lambda, double omega_e,
+                  const Eigen::Vector2d& v_applied_initial);
   // Estimates at the last sampling instant t_k (before the prediction to t_k+1).
   struct Sample {
     Eigen::Vector4d x_est = Eigen::Vector4d::Zero();

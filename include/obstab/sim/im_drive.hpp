@@ -57,9 +57,9 @@ namespace obstab::sim {
 const std::vector<std::string>& im_time_series_columns();
 
 struct ImSimulationResult {
-  TimeSeries series;         // columns im_time_series_columns()
-  bool diverged = false;     // speed estimate lost (see ImDriveOptions::divergence_speed_error)
-  double t_diverged = 0.0;   // s, when diverged
+  TimeSeries series;        // columns im_time_series_columns()
+  bool diverged = false;    // speed estimate lost (see ImDriveOptions::divergence_speed_error)
+  double t_diverged = 0.0;  // s, when diverged
   std::string message;
   double simulated_seconds = 0.0;
   double wall_seconds = 0.0;

@@ -14,8 +14,7 @@ namespace obstab::sim {
 // and estimated speed given: A(omega_r_est) x_est + B v_s - [H1; H2] e_i, e_i = i_est - i.
 template <class T>
 Eigen::Matrix<T, 4, 1> im_observer_derivative(const ImCoefficients& a, const im::ObserverGains<double>& gains,
-                                              const T& omega_r_est,
-                                              const Eigen::Matrix<T, 4, 1>& x_est,
+                                              const T& omega_r_est, const Eigen::Matrix<T, 4, 1>& x_est,
                                               const Eigen::Matrix<T, 2, 1>& v_s,
                                               const Eigen::Matrix<T, 2, 1>& e_i);
 
@@ -49,8 +48,8 @@ class ImAdaptiveObserver {
   im::SpeedLoopOptions speed_;
   double T_s_;
   Eigen::Vector4d x_est_ = Eigen::Vector4d::Zero();
-  double integral_ = 0.0;      // integral part of (8) (rad/s, electrical)
-  double omega_r_est_ = 0.0;   // (8) (rad/s, electrical)
+  double integral_ = 0.0;     // integral part of (8) (rad/s, electrical)
+  double omega_r_est_ = 0.0;  // (8) (rad/s, electrical)
   Eigen::Vector2d e_i_ = Eigen::Vector2d::Zero();
   im::ObserverGains<double> gains_{};
 };
@@ -58,8 +57,7 @@ class ImAdaptiveObserver {
 // ---- template definitions ------------------------------------------------------------------
 template <class T>
 Eigen::Matrix<T, 4, 1> im_observer_derivative(const ImCoefficients& a, const im::ObserverGains<double>& gains,
-                                              const T& omega_r_est,
-                                              const Eigen::Matrix<T, 4, 1>& x_est,
+                                              const T& omega_r_est, const Eigen::Matrix<T, 4, 1>& x_est,
                                               const Eigen::Matrix<T, 2, 1>& v_s,
                                               const Eigen::Matrix<T, 2, 1>& e_i) {
   // a: the observer's model coefficients (speed-independent entries); omega_r_est gives the rest.

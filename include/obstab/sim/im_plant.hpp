@@ -45,8 +45,8 @@ T im_mechanics_derivative(const ImMechanics& mechanics, const T& T_e, const T& T
 // voltage v_s and load torque T_L (positive = braking at positive speed).
 template <class T>
 Eigen::Matrix<T, 5, 1> im_plant_derivative(const ImCoefficients& a, const ImMechanics& mechanics,
-                                           const Eigen::Matrix<T, 5, 1>& x,
-                                           const Eigen::Matrix<T, 2, 1>& v_s, const T& T_L);
+                                           const Eigen::Matrix<T, 5, 1>& x, const Eigen::Matrix<T, 2, 1>& v_s,
+                                           const T& T_L);
 // Electromagnetic torque 3/2 p (L_m/L_r) (lambda_r x i_s) (N m).
 template <class T>
 T im_torque(const ImCoefficients& a, const Eigen::Matrix<T, 2, 1>& i_s,
@@ -93,7 +93,6 @@ class ImPlant {
   StepProfile load_;
 };
 
-
 // ---- template definitions ------------------------------------------------------------------
 template <class T>
 T im_torque(const ImCoefficients& a, const Eigen::Matrix<T, 2, 1>& i_s,
@@ -120,8 +119,8 @@ Eigen::Matrix<T, 4, 1> im_machine_derivative(const ImCoefficients& a, const Eige
 
 template <class T>
 Eigen::Matrix<T, 5, 1> im_plant_derivative(const ImCoefficients& a, const ImMechanics& mechanics,
-                                           const Eigen::Matrix<T, 5, 1>& x,
-                                           const Eigen::Matrix<T, 2, 1>& v_s, const T& T_L) {
+                                           const Eigen::Matrix<T, 5, 1>& x, const Eigen::Matrix<T, 2, 1>& v_s,
+                                           const T& T_L) {
   const T omega_r = a.pole_pairs * x(4);
   const Eigen::Matrix<T, 4, 1> electrical = x.template head<4>();
   Eigen::Matrix<T, 5, 1> dx;

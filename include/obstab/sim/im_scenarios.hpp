@@ -16,7 +16,7 @@ struct ImScenario {
   StepProfile speed_ref_rpm;  // mechanical r/min
   StepProfile load_torque;    // T_L (N m), positive = braking at positive speed (a rate limit
                               // makes a ramp; step times on sampling instants)
-  double t_end = 1.0;      // s, > 0
+  double t_end = 1.0;         // s, > 0
   // Initial observer error: the observer starts with its rotor-flux estimate this many times
   // the actual flux (1 = exact start), > 0. The steady-state scenarios use it to show how fast
   // each gain design removes an estimation error at the operating frequency.

@@ -28,11 +28,11 @@ namespace obstab::sim {
 // so the load steps are an even slip grid). Chosen: the map's most unstable point (largest
 // spectral abscissa). Throws InputError when that map has no unstable point.
 struct ImMapChoice {
-  double speed_rpm = 0;              // mechanical r/min
-  double load_pu = 0;                // T_L / T_N (< 0: regenerating, the load drives the machine)
-  double slip = 0;                   // electrical rad/s
-  double max_real_part = 0;          // spectral abscissa, conventional gains (1/s)
-  double max_real_part_proposed = 0; // the same point with the proposed gains (1/s)
+  double speed_rpm = 0;                       // mechanical r/min
+  double load_pu = 0;                         // T_L / T_N (< 0: regenerating, the load drives the machine)
+  double slip = 0;                            // electrical rad/s
+  double max_real_part = 0;                   // spectral abscissa, conventional gains (1/s)
+  double max_real_part_proposed = 0;          // the same point with the proposed gains (1/s)
   int unstable_points = 0, total_points = 0;  // of the map searched
 };
 ImMapChoice im_unstable_regen_point(const ImDriveOptions& options);
@@ -47,10 +47,10 @@ struct ImHeldObserver {
   // motor (observer model = motor: no parameter error), gains, speed adaptation and the operating
   // point held (omega_r, omega_slip, |lambda_r|): the IM analysis' linearization point
   im::ClosedLoopModel model;
-  ImCoefficients a;                // of model.motor
+  ImCoefficients a;                 // of model.motor
   double omega_r = 0, omega_e = 0;  // model.omega_r, model.omega_e() (rad/s)
-  Eigen::Vector4d x0;          // [i_d, i_q, lambda_d, lambda_q] of the motor (flux frame)
-  Eigen::Vector2d v0;          // stator voltage (flux frame)
+  Eigen::Vector4d x0;               // [i_d, i_q, lambda_d, lambda_q] of the motor (flux frame)
+  Eigen::Vector2d v0;               // stator voltage (flux frame)
 };
 // Throws InputError when an argument is invalid.
 ImHeldObserver im_held_observer(const im::MotorParameters& motor, const im::ObserverOptions& observer,
@@ -75,8 +75,8 @@ Eigen::Matrix<double, 5, 5> im_held_jacobian_numeric(const ImHeldObserver& held)
 // the offset only moves the equilibrium). The speed-estimate output maps the same way:
 // omega_r_est - omega_r = C_analysis T e (C x_eq = omega_r cancels the actual speed).
 struct ImHeldStateMap {
-  Eigen::Matrix<double, 5, 5> T;        // delta_x (analysis) = T delta_e (held)
-  Eigen::Matrix<double, 5, 1> offset;   // x_eq: analysis state at e = 0
+  Eigen::Matrix<double, 5, 5> T;       // delta_x (analysis) = T delta_e (held)
+  Eigen::Matrix<double, 5, 1> offset;  // x_eq: analysis state at e = 0
 };
 ImHeldStateMap im_held_state_map(const ImHeldObserver& held);
 // im::ClosedLoopModel of the held point (motor, gains, speed adaptation, operating point): held.model.
@@ -101,36 +101,36 @@ ImHeldTrajectory simulate_im_held(const ImHeldObserver& held, const Eigen::Matri
 // states); its order in the perturbation size, log2(err(size) / err(size/2)), is 2 when the
 // nonlinear dynamics and the linear model agree to first order.
 struct ImValidationOptions {
-  double speed_rpm = 500.0;   // rotor speed (mechanical r/min), finite
-  double slip = 6.0;          // slip frequency (electrical rad/s), finite (< 0: regenerating)
-  double rotor_flux = 0.0;    // |lambda_r| (Vs); 0 = im::rated_rotor_flux of the motor
-  double size = 0.1;          // perturbation size (times the state scales), > 0
-  double t_end = 0.05;        // horizon (s), > 0
-  double dt = 1e-5;           // RK4 step (s), > 0, <= t_end
+  double speed_rpm = 500.0;  // rotor speed (mechanical r/min), finite
+  double slip = 6.0;         // slip frequency (electrical rad/s), finite (< 0: regenerating)
+  double rotor_flux = 0.0;   // |lambda_r| (Vs); 0 = im::rated_rotor_flux of the motor
+  double size = 0.1;         // perturbation size (times the state scales), > 0
+  double t_end = 0.05;       // horizon (s), > 0
+  double dt = 1e-5;          // RK4 step (s), > 0, <= t_end
   // At most kMaxSteps RK4 steps per trajectory: t_end / dt <= kMaxSteps (20 s at the default dt).
   static constexpr long kMaxSteps = 2'000'000;
   std::string validate() const;
 };
 struct ImValidationCase {
-  std::string state;          // e_id, e_iq, e_lambda_d, e_lambda_q, omega_I (its deviation:
-                              // the same in both coordinates, see im_held_state_map)
-  double size;                // perturbation (state units)
-  double error;               // max |e_nl - e_lin| (scaled)
-  double relative_error;      // error / max |e_lin| (scaled)
-  double error_order;         // log2(error(size) / error(size / 2)) of this state (both cases)
-  double growth_linear;       // |e_lin(t_end)| / |e0|
-  double growth_nonlinear;    // |e_nl(t_end)| / |e0|
+  std::string state;        // e_id, e_iq, e_lambda_d, e_lambda_q, omega_I (its deviation:
+                            // the same in both coordinates, see im_held_state_map)
+  double size;              // perturbation (state units)
+  double error;             // max |e_nl - e_lin| (scaled)
+  double relative_error;    // error / max |e_lin| (scaled)
+  double error_order;       // log2(error(size) / error(size / 2)) of this state (both cases)
+  double growth_linear;     // |e_lin(t_end)| / |e0|
+  double growth_nonlinear;  // |e_nl(t_end)| / |e0|
 };
 struct ImValidationResult {
-  Eigen::Matrix<double, 5, 5> A;              // linear model used: im_held_linear_model (see linear_model)
-  std::string linear_model;                   // where A comes from
+  Eigen::Matrix<double, 5, 5> A;  // linear model used: im_held_linear_model (see linear_model)
+  std::string linear_model;       // where A comes from
   std::vector<std::complex<double>> eigenvalues;
-  double spectral_abscissa = 0.0;             // 1/s
+  double spectral_abscissa = 0.0;  // 1/s
   bool linear_unstable = false;
-  std::vector<ImValidationCase> cases;        // 10: 5 states x 2 sizes
+  std::vector<ImValidationCase> cases;  // 10: 5 states x 2 sizes
   double min_error_order = 0, max_error_order = 0, max_relative_error = 0;
-  bool all_grow_nonlinear = false;            // every nonlinear run ends larger than it started
-  bool all_decay_nonlinear = false;           // every nonlinear run ends smaller than it started
+  bool all_grow_nonlinear = false;   // every nonlinear run ends larger than it started
+  bool all_decay_nonlinear = false;  // every nonlinear run ends smaller than it started
 };
 ImValidationResult validate_im_small_signal(const im::MotorParameters& motor,
                                             const im::ObserverOptions& observer,

@@ -46,24 +46,24 @@ State rk4_integrate(F&& f, double t0, State x, double t1, int n) {
 // Options of the error-controlled integrator. The local error estimate e of a step is accepted
 // when  sqrt(mean_i (e_i / (abs_tol + rel_tol * max(|x_i|, |x_new_i|)))^2) <= 1.
 struct AdaptiveOptions {
-  double rel_tol = 1e-9;     // relative tolerance, > 0
-  double abs_tol = 1e-12;    // absolute tolerance (units of the state), > 0
-  double initial_step = 0;   // first step (s); 0 = chosen from the tolerances and f(t0, x0)
+  double rel_tol = 1e-9;    // relative tolerance, > 0
+  double abs_tol = 1e-12;   // absolute tolerance (units of the state), > 0
+  double initial_step = 0;  // first step (s); 0 = chosen from the tolerances and f(t0, x0)
   double max_step = std::numeric_limits<double>::infinity();  // largest step (s), > 0
-  double min_step = 1e-14;   // smallest step (s) before giving up, >= 0
-  long max_steps = 10000000; // accepted + rejected steps before giving up, >= 1
+  double min_step = 1e-14;                                    // smallest step (s) before giving up, >= 0
+  long max_steps = 10000000;     // accepted + rejected steps before giving up, >= 1
   std::string validate() const;  // "" when valid (src/sim/integrators.cpp)
 };
 
 template <class State>
 struct AdaptiveResult {
-  State x;              // state at t (t == t1 on success)
-  double t = 0;         // time reached (s)
-  double last_step = 0; // proposed next step (s): pass as initial_step of a continuing call
-  long accepted = 0;    // accepted steps
-  long rejected = 0;    // rejected steps
-  bool success = false; // false: min_step or max_steps hit, or a non-finite state; see message
-  std::string message;  // "" on success
+  State x;               // state at t (t == t1 on success)
+  double t = 0;          // time reached (s)
+  double last_step = 0;  // proposed next step (s): pass as initial_step of a continuing call
+  long accepted = 0;     // accepted steps
+  long rejected = 0;     // rejected steps
+  bool success = false;  // false: min_step or max_steps hit, or a non-finite state; see message
+  std::string message;   // "" on success
 };
 
 namespace detail {
@@ -85,7 +85,9 @@ double scaled_sq_error(const Eigen::MatrixBase<D0>& e, const Eigen::MatrixBase<D
 }
 inline bool all_finite(double x) { return std::isfinite(x); }
 template <class D>
-bool all_finite(const Eigen::MatrixBase<D>& x) { return x.allFinite(); }
+bool all_finite(const Eigen::MatrixBase<D>& x) {
+  return x.allFinite();
+}
 }  // namespace detail
 
 // Integrates x' = f(t, x) from (t0, x0) to t1 > t0 with Dormand-Prince 5(4) (local
@@ -100,15 +102,13 @@ AdaptiveResult<State> integrate_adaptive(F&& f, double t0, const State& x0, doub
   constexpr double a21 = 1.0 / 5;
   constexpr double a31 = 3.0 / 40, a32 = 9.0 / 40;
   constexpr double a41 = 44.0 / 45, a42 = -56.0 / 15, a43 = 32.0 / 9;
-  constexpr double a51 = 19372.0 / 6561, a52 = -25360.0 / 2187, a53 = 64448.0 / 6561,
-                   a54 = -212.0 / 729;
-  constexpr double a61 = 9017.0 / 3168, a62 = -355.0 / 33, a63 = 46732.0 / 5247,
-                   a64 = 49.0 / 176, a65 = -5103.0 / 18656;
-  constexpr double b1 = 35.0 / 384, b3 = 500.0 / 1113, b4 = 125.0 / 192, b5 = -2187.0 / 6784,
-                   b6 = 11.0 / 84;
+  constexpr double a51 = 19372.0 / 6561, a52 = -25360.0 / 2187, a53 = 64448.0 / 6561, a54 = -212.0 / 729;
+  constexpr double a61 = 9017.0 / 3168, a62 = -355.0 / 33, a63 = 46732.0 / 5247, a64 = 49.0 / 176,
+                   a65 = -5103.0 / 18656;
+  constexpr double b1 = 35.0 / 384, b3 = 500.0 / 1113, b4 = 125.0 / 192, b5 = -2187.0 / 6784, b6 = 11.0 / 84;
   // e = b(5th) - b(4th)
-  constexpr double e1 = 71.0 / 57600, e3 = -71.0 / 16695, e4 = 71.0 / 1920,
-                   e5 = -17253.0 / 339200, e6 = 22.0 / 525, e7 = -1.0 / 40;
+  constexpr double e1 = 71.0 / 57600, e3 = -71.0 / 16695, e4 = 71.0 / 1920, e5 = -17253.0 / 339200,
+                   e6 = 22.0 / 525, e7 = -1.0 / 40;
 
   AdaptiveResult<State> r{x0, t0, 0, 0, 0, false, ""};
   if (!(t1 > t0)) {
@@ -122,7 +122,8 @@ AdaptiveResult<State> integrate_adaptive(F&& f, double t0, const State& x0, doub
     int n = 0;
     const State zero = State(0.0 * k1);
     const double d0 = std::sqrt(detail::scaled_sq_error(x0, zero, x0, options.abs_tol, 0, n) / n);
-    const double d1 = std::sqrt(detail::scaled_sq_error(k1, zero, x0, options.abs_tol, options.rel_tol, n) / n);
+    const double d1 =
+        std::sqrt(detail::scaled_sq_error(k1, zero, x0, options.abs_tol, options.rel_tol, n) / n);
     h = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
   }
   h = std::min({h, options.max_step, t1 - t0});
@@ -143,8 +144,7 @@ AdaptiveResult<State> integrate_adaptive(F&& f, double t0, const State& x0, doub
     const State k3 = f(t + c3 * h, State(x + h * (a31 * k1 + a32 * k2)));
     const State k4 = f(t + c4 * h, State(x + h * (a41 * k1 + a42 * k2 + a43 * k3)));
     const State k5 = f(t + c5 * h, State(x + h * (a51 * k1 + a52 * k2 + a53 * k3 + a54 * k4)));
-    const State k6 =
-        f(t + h, State(x + h * (a61 * k1 + a62 * k2 + a63 * k3 + a64 * k4 + a65 * k5)));
+    const State k6 = f(t + h, State(x + h * (a61 * k1 + a62 * k2 + a63 * k3 + a64 * k4 + a65 * k5)));
     const State x_new = State(x + h * (b1 * k1 + b3 * k3 + b4 * k4 + b5 * k5 + b6 * k6));
     const State k7 = f(t + h, x_new);  // FSAL: k1 of the next step
     const State err = State(h * (e1 * k1 + e3 * k3 + e4 * k4 + e5 * k5 + e6 * k6 + e7 * k7));

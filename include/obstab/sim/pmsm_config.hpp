@@ -13,8 +13,8 @@ namespace obstab::sim {
 //   sim.pmsm.f_s = 5000 (Hz)              sampling (and switching) frequency
 //   sim.pmsm.substeps = 1                 RK4 steps of the plant per sampling period
 //   sim.pmsm.computational_delay = true   one-sample delay between sampling and actuation
-//   sim.pmsm.U_dc = 540 (V)               DC-link voltage, |u_s| <= U_dc / sqrt(3); derived: 540 V x U_N / 370 V
-//   sim.pmsm.torque_limit = 22 (N m)      torque-reference limit; derived: 22 N m x T_N / 14 N m
+//   sim.pmsm.U_dc = 540 (V)               DC-link voltage, |u_s| <= U_dc / sqrt(3); derived: 540 V x U_N /
+//   370 V sim.pmsm.torque_limit = 22 (N m)      torque-reference limit; derived: 22 N m x T_N / 14 N m
 //   sim.pmsm.speed_bandwidth_pu = 0.067   speed PI with active damping (p.u. of omega_B)
 //   sim.pmsm.current_bandwidth_pu = 5.33  current PI (p.u. of omega_B)
 //   sim.pmsm.injection = true             HF injection (11) with the PI (15) below omega_Delta
@@ -29,8 +29,8 @@ void register_pmsm_drive_config(io::Schema& schema);
 // options. Throws InputError when the result is invalid, and when pmsm.observer.f_c is set (not
 // the default) to a value more than 1 % off the drive's synchronized carrier
 // sim.pmsm.f_s / sim.pmsm.carrier_samples (the drive would not apply it).
-PmsmSimulation read_pmsm_simulation(const io::Config& config, PmsmScenario scenario,
-                                    bool adaptation, double resistance_error_factor = 1.15);
+PmsmSimulation read_pmsm_simulation(const io::Config& config, PmsmScenario scenario, bool adaptation,
+                                    double resistance_error_factor = 1.15);
 // The same for a scenario (a file read with read_scenario_file, or embedded_scenario).
 PmsmSimulation read_pmsm_simulation(const io::Config& config, const Scenario& scenario, bool adaptation);
 

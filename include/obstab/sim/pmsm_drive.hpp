@@ -40,12 +40,12 @@ double wrap_angle(double angle);
 // ---- plant -------------------------------------------------------------------------------------
 
 struct PmsmPlantParameters {
-  pmsm::MotorParameters motor;   // the actual motor (Table I by default)
-  StepProfile R_s_added{0.0};    // added to motor.R_s (Ohm); Fig. 10: +1 Ohm at 2 s
-  StepProfile load_torque{0.0};  // T_L (N m), opposing positive speed when positive
-  bool speed_imposed = false;    // true: omega_m = imposed_speed(t), the mechanics are not used
+  pmsm::MotorParameters motor;     // the actual motor (Table I by default)
+  StepProfile R_s_added{0.0};      // added to motor.R_s (Ohm); Fig. 10: +1 Ohm at 2 s
+  StepProfile load_torque{0.0};    // T_L (N m), opposing positive speed when positive
+  bool speed_imposed = false;      // true: omega_m = imposed_speed(t), the mechanics are not used
   StepProfile imposed_speed{0.0};  // electrical rad/s (used when speed_imposed)
-  std::string validate() const;  // "" when valid
+  std::string validate() const;    // "" when valid
 };
 
 class PmsmPlant {
@@ -55,7 +55,7 @@ class PmsmPlant {
   using State = Eigen::Matrix<double, 4, 1>;
   using Input = Eigen::Vector2d;  // stator voltage u_s in stationary coordinates (V)
   struct Measurement {
-    Eigen::Vector2d i_s_stator;   // stator current, stationary coordinates (A)
+    Eigen::Vector2d i_s_stator;  // stator current, stationary coordinates (A)
   };
 
   explicit PmsmPlant(PmsmPlantParameters parameters);  // throws InputError when invalid
@@ -73,9 +73,9 @@ class PmsmPlant {
   State initial_state(double theta_m0 = 0.0) const;
 
   // Helpers for recording (actual values).
-  Eigen::Vector2d current(const State& x) const;  // i_s in rotor coordinates (A)
-  double torque(const State& x) const;            // T_e (3) (N m)
-  double omega_m(double t, const State& x) const; // electrical speed (rad/s)
+  Eigen::Vector2d current(const State& x) const;                         // i_s in rotor coordinates (A)
+  double torque(const State& x) const;                                   // T_e (3) (N m)
+  double omega_m(double t, const State& x) const;                        // electrical speed (rad/s)
   double R_s(double t) const { return p_.motor.R_s + p_.R_s_added(t); }  // actual R_s (Ohm)
   double load_torque(double t) const { return p_.load_torque(t); }
   const PmsmPlantParameters& parameters() const { return p_; }
@@ -88,48 +88,48 @@ class PmsmPlant {
 // ---- controller --------------------------------------------------------------------------------
 
 struct PmsmControlOptions {
-  double speed_bandwidth_pu = 0.067;  // speed PI with active damping, alpha_s (p.u. of omega_B), > 0
-  double current_bandwidth_pu = 5.33; // current PI (IMC), alpha_c (p.u. of omega_B), > 0
-  double torque_limit = 22.0;         // |T_ref| limit (N m), > 0; 1.57 T_N in Section V
-  double U_dc = 540.0;                // DC-link voltage (V), > 0; |u_s| <= U_dc / sqrt(3)
-  bool injection = true;              // HF injection (11) with the PI (15) at |omega_est| < omega_Delta
-  bool resistance_adaptation = true;  // (19) with (36)
-  bool flux_adaptation = true;        // (18) with (35)
+  double speed_bandwidth_pu = 0.067;   // speed PI with active damping, alpha_s (p.u. of omega_B), > 0
+  double current_bandwidth_pu = 5.33;  // current PI (IMC), alpha_c (p.u. of omega_B), > 0
+  double torque_limit = 22.0;          // |T_ref| limit (N m), > 0; 1.57 T_N in Section V
+  double U_dc = 540.0;                 // DC-link voltage (V), > 0; |u_s| <= U_dc / sqrt(3)
+  bool injection = true;               // HF injection (11) with the PI (15) at |omega_est| < omega_Delta
+  bool resistance_adaptation = true;   // (19) with (36)
+  bool flux_adaptation = true;         // (18) with (35)
   // Above omega_Delta (f = 0 in (17)) the HF injection is "not used": omega_eps of (15) and its
   // integral state are set to 0 there (the Fig. 13 discussion speaks of the "removal of the
   // signal omega_eps as the speed increases above omega_Delta").
-  int carrier_samples = 6;            // f_c = f_s / carrier_samples: the carrier is synchronized to
-                                      // the sampling (Section V: 833 Hz = 5 kHz / 6), >= 4
-  double bpf_quality = 8.0;           // quality factor Q of the band-pass filter of i_d, i_q, > 0
+  int carrier_samples = 6;   // f_c = f_s / carrier_samples: the carrier is synchronized to
+                             // the sampling (Section V: 833 Hz = 5 kHz / 6), >= 4
+  double bpf_quality = 8.0;  // quality factor Q of the band-pass filter of i_d, i_q, > 0
   std::string validate() const;
 };
 
 struct PmsmControllerParameters {
-  pmsm::MotorParameters motor;   // the controller's motor model; R_s and psi_pm are the initial
-                                 // estimates R_s_est(0), psi_pm_est(0)
-  pmsm::ObserverTuning tuning;   // f_c is replaced by f_s / carrier_samples (synchronized carrier)
+  pmsm::MotorParameters motor;  // the controller's motor model; R_s and psi_pm are the initial
+                                // estimates R_s_est(0), psi_pm_est(0)
+  pmsm::ObserverTuning tuning;  // f_c is replaced by f_s / carrier_samples (synchronized carrier)
   PmsmControlOptions control;
-  StepProfile speed_ref{0.0};    // omega_m_ref, electrical rad/s
-  bool torque_control = false;   // true: no speed controller, T_ref = torque_ref(t) (limited);
-                                 // with an imposed plant speed this holds an operating point
-  StepProfile torque_ref{0.0};   // N m (used when torque_control)
-  double sampling_period = 200e-6;   // must equal the drive's (s)
-  bool computational_delay = true;   // must equal the drive's: the observer uses the voltage that
-                                     // is actually applied and the carrier phase accounts for it
+  StepProfile speed_ref{0.0};       // omega_m_ref, electrical rad/s
+  bool torque_control = false;      // true: no speed controller, T_ref = torque_ref(t) (limited);
+                                    // with an imposed plant speed this holds an operating point
+  StepProfile torque_ref{0.0};      // N m (used when torque_control)
+  double sampling_period = 200e-6;  // must equal the drive's (s)
+  bool computational_delay = true;  // must equal the drive's: the observer uses the voltage that
+                                    // is actually applied and the carrier phase accounts for it
   std::string validate() const;
 };
 
 // What the controller knows at sample k (the values used in the update at t_k).
 struct PmsmControllerSignals {
-  double omega_m_est = 0;    // (8) (rad/s)
-  double theta_m_est = 0;    // (10) (rad, not wrapped)
-  double omega_m_ref = 0;    // rad/s
-  double psi_pm_est = 0;     // (18) (Vs)
-  double R_s_est = 0;        // (19) (Ohm)
-  double eps = 0;            // (12) (A)
-  double omega_eps = 0;      // (15) (rad/s)
-  double T_e_est = 0;        // estimated torque from psi_pm_est and the measured current (N m)
-  double T_ref = 0;          // torque reference after the limit (N m)
+  double omega_m_est = 0;  // (8) (rad/s)
+  double theta_m_est = 0;  // (10) (rad, not wrapped)
+  double omega_m_ref = 0;  // rad/s
+  double psi_pm_est = 0;   // (18) (Vs)
+  double R_s_est = 0;      // (19) (Ohm)
+  double eps = 0;          // (12) (A)
+  double omega_eps = 0;    // (15) (rad/s)
+  double T_e_est = 0;      // estimated torque from psi_pm_est and the measured current (N m)
+  double T_ref = 0;        // torque reference after the limit (N m)
   Eigen::Vector2d i_s_ref = Eigen::Vector2d::Zero();  // MTPA current reference, est. frame (A)
 };
 
@@ -170,7 +170,7 @@ class PmsmController {
   std::vector<double> carrier_cos_, carrier_sin_;  // one carrier period
   std::vector<double> demod_buffer_;               // moving average over one carrier period
   double demod_sum_ = 0;
-  std::vector<double> omega_buffer_;               // moving average of omega_est (control)
+  std::vector<double> omega_buffer_;  // moving average of omega_est (control)
   double omega_sum_ = 0;
   int demod_index_ = 0;
   long k_ = 0;
@@ -182,7 +182,7 @@ class PmsmController {
   double x_speed_ = 0;
   Eigen::Vector2d x_current_ = Eigen::Vector2d::Zero();
   Eigen::Vector2d u_next_ = Eigen::Vector2d::Zero();  // reference computed at k-1 (delay)
-  double mtpa_current_ = 0;                             // warm start of the MTPA solver
+  double mtpa_current_ = 0;                           // warm start of the MTPA solver
   PmsmControllerSignals s_;
 };
 

@@ -10,8 +10,8 @@
 namespace obstab::sim {
 
 struct StepProfile {
-  double initial = 0;                           // value before the first step (signal unit)
-  std::vector<std::pair<double, double>> steps; // (time (s), new value), times strictly increasing
+  double initial = 0;                            // value before the first step (signal unit)
+  std::vector<std::pair<double, double>> steps;  // (time (s), new value), times strictly increasing
   // Largest slope (signal unit / s), > 0; +inf = ideal steps. A step then becomes a ramp that
   // starts at the step time and ends when the new value is reached (or at the next step, which
   // starts from the value reached so far).
@@ -22,8 +22,7 @@ struct StepProfile {
 
   StepProfile() = default;
   explicit StepProfile(double value) : initial(value) {}
-  StepProfile(double value, std::vector<std::pair<double, double>> s)
-      : initial(value), steps(std::move(s)) {}
+  StepProfile(double value, std::vector<std::pair<double, double>> s) : initial(value), steps(std::move(s)) {}
 
   // Value at time t (the value of the last step with time <= t; ramped when rate-limited).
   double operator()(double t) const;

@@ -50,19 +50,19 @@
 namespace obstab::sim {
 
 struct SampledDriveOptions {
-  double sampling_period = 200e-6;   // T_s (s), > 0 and finite; 200 us = 5 kHz
-  int substeps = 4;                  // RK4 steps of the plant per sampling period, 1..10000
-  bool computational_delay = true;   // true: one-sample delay between sampling and actuation
-  int record_every = 1;              // run_until records every n-th sample, >= 1
-  std::string validate() const;      // "" when valid (src/sim/sampled_drive.cpp)
+  double sampling_period = 200e-6;  // T_s (s), > 0 and finite; 200 us = 5 kHz
+  int substeps = 4;                 // RK4 steps of the plant per sampling period, 1..10000
+  bool computational_delay = true;  // true: one-sample delay between sampling and actuation
+  int record_every = 1;             // run_until records every n-th sample, >= 1
+  std::string validate() const;     // "" when valid (src/sim/sampled_drive.cpp)
 };
 
 namespace detail {
 template <class P, class = void>
 struct has_begin_interval : std::false_type {};
 template <class P>
-struct has_begin_interval<P, std::void_t<decltype(std::declval<P&>().begin_interval(0.0))>>
-    : std::true_type {};
+struct has_begin_interval<P, std::void_t<decltype(std::declval<P&>().begin_interval(0.0))>> : std::true_type {
+};
 }  // namespace detail
 
 template <class Plant, class Controller>
@@ -74,11 +74,17 @@ class SampledDrive {
   // Throws obstab::InputError when options are invalid.
   SampledDrive(Plant& plant, Controller& controller, State x0, Input u_initial,
                const SampledDriveOptions& options)
-      : plant_(plant), controller_(controller), options_(checked(options)), x_(std::move(x0)),
-        u_applied_(u_initial), u_pending_(std::move(u_initial)) {}
+      : plant_(plant),
+        controller_(controller),
+        options_(checked(options)),
+        x_(std::move(x0)),
+        u_applied_(u_initial),
+        u_pending_(std::move(u_initial)) {}
 
   // One sampling period without recording.
-  void step() { step_impl([](double, const State&, const Input&) {}); }
+  void step() {
+    step_impl([](double, const State&, const Input&) {});
+  }
 
   // Steps until the time reaches t_end (the last sample taken is the one at t < t_end, so
   // run_until(1.0) from t = 0 with T_s = 1e-3 takes 1000 samples and ends at t = 1.0).

@@ -40,20 +40,20 @@
 namespace obstab::sim {
 
 struct ScenarioStep {
-  double t = 0;                       // s
-  std::optional<double> speed_pu;     // electrical p.u. of 2 pi f_N
-  std::optional<double> load_pu;      // p.u. of the rated torque
-  std::optional<double> R_s_factor;   // PMSM: actual R_s / R_s of the motor
-  double ramp = 0;                    // s, >= 0 (0 = an ideal step)
+  double t = 0;                      // s
+  std::optional<double> speed_pu;    // electrical p.u. of 2 pi f_N
+  std::optional<double> load_pu;     // p.u. of the rated torque
+  std::optional<double> R_s_factor;  // PMSM: actual R_s / R_s of the motor
+  double ramp = 0;                   // s, >= 0 (0 = an ideal step)
 };
 
 struct Scenario {
-  std::string drive;        // "pmsm" or "im"
+  std::string drive;  // "pmsm" or "im"
   std::string name;
   std::string description;
-  double t_end = 1.0;       // s
-  double speed_pu = 0;      // at t = 0
-  double load_pu = 0;       // at t = 0
+  double t_end = 1.0;   // s
+  double speed_pu = 0;  // at t = 0
+  double load_pu = 0;   // at t = 0
   // PMSM
   double R_s_factor = 1.0;
   double R_s_est_factor = 1.0;

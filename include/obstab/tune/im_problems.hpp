@@ -54,9 +54,9 @@ struct ImTuningOptions {
   // Slip frequency of the phase-margin grid (electrical rad/s), finite.
   double slip = 0.0;
   // Slip grid of the map (electrical rad/s): linspace(slip_min, slip_max, slip_points).
-  double slip_min = -30.0;         // finite
-  double slip_max = 30.0;          // finite, > slip_min (== with slip_points = 1)
-  int slip_points = 13;            // >= 1
+  double slip_min = -30.0;  // finite
+  double slip_max = 30.0;   // finite, > slip_min (== with slip_points = 1)
+  int slip_points = 13;     // >= 1
   // Frequency band of the margins (rad/s), log-spaced: 0 < w_min < w_max, points >= 2.
   double w_min = 0.1;
   double w_max = 1e4;
@@ -81,8 +81,8 @@ Values im_values(const im::ObserverOptions& observer, const std::vector<std::str
 
 // The grids actually swept (omega_e = 0 points left out). Throws InputError when a grid is empty.
 struct ImGrid {
-  std::vector<double> margin_speeds_rpm;                 // speeds of the phase-margin grid
-  std::vector<std::pair<double, double>> map_points;     // (speed_rpm, slip) of the map
+  std::vector<double> margin_speeds_rpm;                    // speeds of the phase-margin grid
+  std::vector<std::pair<double, double>> map_points;        // (speed_rpm, slip) of the map
   int excluded_margin_points = 0, excluded_map_points = 0;  // omega_e = 0 points left out
 };
 ImGrid im_grid(const im::MotorParameters& motor, const ImTuningOptions& options);
@@ -93,8 +93,8 @@ MarginStats im_margins(const im::AnalysisSetup& setup, const ImTuningOptions& op
 SpectrumStats im_map_spectrum(const im::AnalysisSetup& setup, const ImTuningOptions& options);
 
 struct ImProblem {
-  Problem problem;           // objective "worst phase margin (deg)", maximise; constraint "map_stability"
-  MarginsOverGrid margins;   // memoised sweeps behind the objective and the constraint
+  Problem problem;          // objective "worst phase margin (deg)", maximise; constraint "map_stability"
+  MarginsOverGrid margins;  // memoised sweeps behind the objective and the constraint
   SpectrumOverGrid map;
   ImGrid grid;
 };
@@ -114,6 +114,7 @@ struct ImTuningResult {
   SpectrumStats tuned_map, baseline_map;
   ImGrid grid;
 };
-ImTuningResult tune_im(const im::AnalysisSetup& setup, const ImTuningOptions& options, const TunerOptions& tuner = {});
+ImTuningResult tune_im(const im::AnalysisSetup& setup, const ImTuningOptions& options,
+                       const TunerOptions& tuner = {});
 
 }  // namespace obstab::tune

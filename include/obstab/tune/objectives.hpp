@@ -35,14 +35,16 @@ using ParametricMatrix2 = std::function<Eigen::MatrixXd(const Values& params, do
 // constructed (empty) SpectrumStats has max_real_part = -inf and min_damping = +inf; add() folds
 // in the eigenvalues of one more grid point.
 struct SpectrumStats {
-  double max_real_part = -std::numeric_limits<double>::infinity();  // max over the grid of the spectral abscissa (1/s)
-  double p1_at_max_real = 0.0;   // where it occurs (grid units)
-  double p2_at_max_real = 0.0;   // 0 for a 1-D grid
-  double min_damping = std::numeric_limits<double>::infinity();  // smallest damping ratio -Re(p)/|p|
-                                 // over all poles and points (core::make_pole: 1 for p = 0)
+  double max_real_part =
+      -std::numeric_limits<double>::infinity();  // max over the grid of the spectral abscissa (1/s)
+  double p1_at_max_real = 0.0;                   // where it occurs (grid units)
+  double p2_at_max_real = 0.0;                   // 0 for a 1-D grid
+  double min_damping =
+      std::numeric_limits<double>::infinity();  // smallest damping ratio -Re(p)/|p|
+                                                // over all poles and points (core::make_pole: 1 for p = 0)
   double p1_at_min_damping = 0.0;
   double p2_at_min_damping = 0.0;
-  int points = 0;                // grid points evaluated
+  int points = 0;  // grid points evaluated
 
   // Folds the eigenvalues of the point (p1, p2) in (fixed-size vectors bind without a copy).
   void add(const Eigen::Ref<const Eigen::VectorXcd>& eigenvalues, double p1, double p2 = 0.0);
@@ -88,7 +90,7 @@ using ParametricLoop = std::function<LoopFunction(const Values& params, double p
 struct MarginStats {
   double worst_phase_margin_deg = 0.0;  // min over the grid; +inf when |L| never crosses 1 anywhere
   double p_at_worst_phase_margin = 0.0;
-  double worst_gain_margin_db = 0.0;    // min over the grid; +inf when the phase never crosses -180 deg
+  double worst_gain_margin_db = 0.0;  // min over the grid; +inf when the phase never crosses -180 deg
   double p_at_worst_gain_margin = 0.0;
   int points = 0;
 };
@@ -100,8 +102,7 @@ MarginStats margin_stats(const ParametricLoop& L, const Values& params, const st
 
 class MarginsOverGrid {
  public:
-  MarginsOverGrid(ParametricLoop L, std::vector<double> grid, double w_min, double w_max,
-                  int points = 2000);
+  MarginsOverGrid(ParametricLoop L, std::vector<double> grid, double w_min, double w_max, int points = 2000);
   const MarginStats& operator()(const Values& params) const;
   // Objective: worst phase margin over the grid (deg); maximise it.
   Objective worst_phase_margin() const;

@@ -85,10 +85,10 @@ PmsmProblem make_pmsm_problem(const pmsm::MotorParameters& motor, const pmsm::Ob
                               const PmsmTuningOptions& options);
 
 struct PmsmTuningResult {
-  Summary summary;                      // the tuned point (summary.params) and the run
-  pmsm::ObserverTuning tuned;           // base with the tuned values
-  Values baseline;                      // the base tuning's values of the tuned parameters
-  double baseline_objective = 0.0;      // worst spectral abscissa with the base tuning (1/s)
+  Summary summary;                  // the tuned point (summary.params) and the run
+  pmsm::ObserverTuning tuned;       // base with the tuned values
+  Values baseline;                  // the base tuning's values of the tuned parameters
+  double baseline_objective = 0.0;  // worst spectral abscissa with the base tuning (1/s)
   std::map<std::string, double> baseline_constraints;
   bool baseline_feasible = false;
   SpectrumStats tuned_spectrum, baseline_spectrum;

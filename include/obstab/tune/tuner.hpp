@@ -43,17 +43,17 @@ using Objective = std::function<double(const Values&)>;
 
 // Inequality constraint: feasible where function(values) <= 0.
 struct Constraint {
-  std::string name;                           // non-empty, unique within a Problem
+  std::string name;  // non-empty, unique within a Problem
   std::function<double(const Values&)> function;
 };
 
 enum class Sense { minimize, maximize };
 
 struct Problem {
-  std::vector<Parameter> parameters;      // at least one
-  Objective objective;                    // required
-  Sense sense = Sense::minimize;          // maximize: Summary::objective is the maximum found
-  std::vector<Constraint> constraints;    // optional, c_k(values) <= 0
+  std::vector<Parameter> parameters;    // at least one
+  Objective objective;                  // required
+  Sense sense = Sense::minimize;        // maximize: Summary::objective is the maximum found
+  std::vector<Constraint> constraints;  // optional, c_k(values) <= 0
   // "" when valid; otherwise one line naming the field, its value and the rule.
   std::string validate() const;
 };
@@ -63,7 +63,7 @@ struct Progress {
   int evaluations = 0;        // objective evaluations so far (including the start point)
   double best_objective = 0;  // best (feasible if any) objective so far, in the problem's sense
   bool best_feasible = false;
-  Values best;                // the parameters of best_objective
+  Values best;  // the parameters of best_objective
   double elapsed_seconds = 0;
 };
 
@@ -75,23 +75,24 @@ struct TunerOptions {
   // global_algorithm names another) with global_fraction of max_evaluations, then polish the best
   // point with `algorithm` (or its default) with the rest.
   bool global_search = false;
-  std::string global_algorithm;            // "" -> default above
-  double global_fraction = 0.5;            // share of max_evaluations for the global phase, (0, 1)
+  std::string global_algorithm;  // "" -> default above
+  double global_fraction = 0.5;  // share of max_evaluations for the global phase, (0, 1)
   // Local optimizer for the algorithms that need one (AUGLAG*, *MLSL*): "" -> LN_COBYLA / LN_SBPLX.
   std::string local_algorithm;
-  int max_evaluations = 1000;              // >= 2; total over all phases (start point included)
-  double max_seconds = 0.0;                // wall-clock limit (s); 0 = none
-  double xtol_rel = 1e-6;                  // NLopt relative x tolerance, >= 0
-  double xtol_abs_fraction = 1e-9;         // absolute x tolerance as a fraction of (upper - lower), >= 0
-  double ftol_rel = 0.0;                   // NLopt relative f tolerance, >= 0 (0 = off)
-  double ftol_abs = 0.0;                   // NLopt absolute f tolerance, >= 0 (0 = off)
-  double initial_step_fraction = 0.1;      // local algorithms' first step as a fraction of (upper - lower), (0, 1]
-  double constraint_tolerance = 1e-9;      // a point is feasible when every c_k <= this, >= 0
-  unsigned long seed = 42;                 // nlopt::srand(seed) before each run (stochastic algorithms)
-  bool quiet = false;                      // no progress lines
-  double progress_after_seconds = 1.0;     // first progress line after this long (s), >= 0
-  double progress_interval_seconds = 1.0;  // then one per interval (s), > 0
-  std::ostream* progress_stream = nullptr; // nullptr = std::cerr
+  int max_evaluations = 1000;       // >= 2; total over all phases (start point included)
+  double max_seconds = 0.0;         // wall-clock limit (s); 0 = none
+  double xtol_rel = 1e-6;           // NLopt relative x tolerance, >= 0
+  double xtol_abs_fraction = 1e-9;  // absolute x tolerance as a fraction of (upper - lower), >= 0
+  double ftol_rel = 0.0;            // NLopt relative f tolerance, >= 0 (0 = off)
+  double ftol_abs = 0.0;            // NLopt absolute f tolerance, >= 0 (0 = off)
+  double initial_step_fraction =
+      0.1;  // local algorithms' first step as a fraction of (upper - lower), (0, 1]
+  double constraint_tolerance = 1e-9;       // a point is feasible when every c_k <= this, >= 0
+  unsigned long seed = 42;                  // nlopt::srand(seed) before each run (stochastic algorithms)
+  bool quiet = false;                       // no progress lines
+  double progress_after_seconds = 1.0;      // first progress line after this long (s), >= 0
+  double progress_interval_seconds = 1.0;   // then one per interval (s), > 0
+  std::ostream* progress_stream = nullptr;  // nullptr = std::cerr
   // Called after every evaluation; returning false stops the run (Termination::user_stop, NLopt
   // result "FORCED_STOP"). The one way to stop a run early: the objective and the constraints
   // return values, and any exception they throw is a failure (see solve).
@@ -113,25 +114,25 @@ enum class Termination {
 std::string to_string(Termination termination);
 
 struct Summary {
-  Values params;                        // best point (feasible if any feasible point was seen)
-  double objective = 0.0;               // objective at params, in the problem's sense
+  Values params;                              // best point (feasible if any feasible point was seen)
+  double objective = 0.0;                     // objective at params, in the problem's sense
   std::map<std::string, double> constraints;  // c_k(params), feasible when <= constraint_tolerance
-  bool feasible = false;                // every constraint satisfied at params (true without constraints)
-  double max_violation = 0.0;           // max(0, max_k c_k(params))
-  Values start;                         // the start point
-  double start_objective = 0.0;         // objective at the start point
+  bool feasible = false;         // every constraint satisfied at params (true without constraints)
+  double max_violation = 0.0;    // max(0, max_k c_k(params))
+  Values start;                  // the start point
+  double start_objective = 0.0;  // objective at the start point
   bool start_feasible = false;
-  std::string algorithm;                // what ran, e.g. "LN_SBPLX" or "GN_DIRECT_L+LN_SBPLX"
+  std::string algorithm;                           // what ran, e.g. "LN_SBPLX" or "GN_DIRECT_L+LN_SBPLX"
   Termination termination = Termination::failure;  // how the last phase ended
-  std::string nlopt_result;             // NLopt result name of the last phase, e.g. "XTOL_REACHED"
-  std::string message;                  // how it ended, in words
-  int evaluations = 0;                  // objective evaluations (start point and gradient steps included)
-  double seconds = 0.0;                 // wall-clock time of solve()
+  std::string nlopt_result;                        // NLopt result name of the last phase, e.g. "XTOL_REACHED"
+  std::string message;                             // how it ended, in words
+  int evaluations = 0;   // objective evaluations (start point and gradient steps included)
+  double seconds = 0.0;  // wall-clock time of solve()
   // params can be used: feasible, and the run converged or stopped at a limit (evaluations or
   // time); not after a failure, a roundoff-limited or a stopped run.
   bool usable() const;
-  std::string BriefReport() const;      // one line
-  std::string FullReport() const;       // several lines: parameters, constraints, start vs best
+  std::string BriefReport() const;  // one line
+  std::string FullReport() const;   // several lines: parameters, constraints, start vs best
 };
 
 // Minimises (or maximises) problem.objective subject to the constraints. Throws InputError for an

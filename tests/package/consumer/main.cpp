@@ -22,8 +22,7 @@ int main() {
   const Eigen::Vector2d x(config.get_double("motor.L_d"), 2.0);  // Eigen through obstab::obstab
   table.add_column("x", std::vector<double>{x(0), x(1)});
   const std::string csv = obstab::io::to_csv(table);  // fmt through libobstab
-  const bool ok = rejected && csv == "x\n0.05\n2\n" &&
-                  std::string(obstab::version()) == OBSTAB_VERSION;
+  const bool ok = rejected && csv == "x\n0.05\n2\n" && std::string(obstab::version()) == OBSTAB_VERSION;
   std::cout << "obstab " << OBSTAB_VERSION << " consumer: " << (ok ? "ok" : "FAILED") << "\n";
   return ok ? 0 : 1;
 }
