@@ -6,6 +6,10 @@
 // "sim_s_per_wall_s" (simulated seconds per wall-clock second). Every benchmark uses wall time.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
 #include <vector>
 
 #include "obstab/core/eigen.hpp"
@@ -13,6 +17,7 @@
 #include "obstab/core/routh_hurwitz.hpp"
 #include "obstab/core/sweep.hpp"
 #include "obstab/im/transfer.hpp"
+#include "obstab/io/tables.hpp"
 #include "obstab/pmsm/analysis.hpp"
 #include "obstab/sim/im_drive.hpp"
 #include "obstab/sim/pmsm_drive.hpp"
@@ -33,6 +38,39 @@ void set_points(benchmark::State& state, double points_per_iteration, const char
   state.counters[name] = benchmark::Counter(points_per_iteration * static_cast<double>(state.iterations()),
                                             benchmark::Counter::kIsRate);
 }
+
+// ---- CSV output: the streamed table writer, the columns of `pmsm poles` -------------------------
+// 200000 rows of speed_pu, branch, re, im, abs, zeta, wn_rad_s with values of full precision (the
+// shortest form of a computed double has 15-17 digits), written to /dev/null (a device: written in
+// place, so no file system in the timing). Counter bytes_per_second: the CSV text produced.
+void BM_CsvWrite(benchmark::State& state) {
+  const int rows = static_cast<int>(state.range(0));
+  io::Table columns;
+  columns.add_double_column("speed_pu").add_int_column("branch").add_double_column("re");
+  columns.add_double_column("im").add_double_column("abs").add_double_column("zeta");
+  columns.add_double_column("wn_rad_s");
+  auto write = [&](const std::string& path) {
+    io::TableWriter w(columns, io::Format::csv, path);
+    for (int i = 0; i < rows; ++i) {
+      const double x = -1.0 + 2.0 * i / (rows - 1), re = -471.23889803846896 * std::cos(1e-3 * i),
+                   im = 377.00111838822 * std::sin(3e-3 * i), a = std::hypot(re, im);
+      w.add_row({x, static_cast<std::int64_t>(i % 5), re, im, a, -re / a, a});
+    }
+    w.finish();
+  };
+  // the byte count, outside the timing
+  const std::string probe = (std::filesystem::temp_directory_path() / "obstab_bench_csv_probe.csv").string();
+  write(probe);
+  std::FILE* f = std::fopen(probe.c_str(), "rb");
+  std::fseek(f, 0, SEEK_END);
+  const long bytes = std::ftell(f);
+  std::fclose(f);
+  std::remove(probe.c_str());
+  for (auto _ : state) write("/dev/null");
+  state.SetBytesProcessed(static_cast<std::int64_t>(bytes) * state.iterations());
+  set_points(state, rows, "rows_per_s");
+}
+BENCHMARK(BM_CsvWrite)->Arg(200000)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 // ---- pole loci: assembly (ClosedLoopBuilder, fixed size) + eigenvalues + branch matching ----
 void BM_PoleLocus(benchmark::State& state, pmsm::Loop loop) {

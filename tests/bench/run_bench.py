@@ -262,6 +262,55 @@ def run_obstab_bench(bench, quick):
     return res
 
 
+def whole_process(obstab, cfg, points, rounds):
+    """The user's wait: `obstab pmsm poles` for `points` speeds of (38) written as CSV to a file,
+    the whole process (start, configuration, sweep, formatting, writing), against the numpy loop
+    that assembles and solves the same points and writes nothing. Rounds of [numpy loop, obstab]
+    back to back; numpy's fastest of 1 run and obstab's fastest of 3 per round; the median of the
+    per-round ratios."""
+    import tempfile
+    ref = Flux38(cfg)
+    grid = np.linspace(-1.0, 1.0, points)
+    ratios, np_rates, ob_walls, size = [], [], [], 0
+    with tempfile.TemporaryDirectory() as d:
+        out = os.path.join(d, "poles.csv")
+        cmd = [obstab, "pmsm", "poles", "--loop", "flux", "--speed-min", "-1", "--speed-max", "1",
+               "--points", str(points), "--format", "csv", "--out", out]
+        for _ in range(rounds):
+            t0 = time.perf_counter()
+            for w in grid:
+                np.linalg.eigvals(ref.matrix(float(w)))
+            t_np = time.perf_counter() - t0
+            walls = []
+            for _ in range(3):
+                t0 = time.perf_counter()
+                run(cmd)
+                walls.append(time.perf_counter() - t0)
+            size = os.path.getsize(out)
+            ratios.append(t_np / min(walls))
+            np_rates.append(points / t_np)
+            ob_walls.append(min(walls))
+    return {"ratio": statistics.median(ratios), "numpy_points_per_s": np_rates, "obstab_wall_s": ob_walls,
+            "bytes": size, "command": " ".join(cmd[:-1] + ["FILE"])}
+
+
+def locus_rss(obstab, points):
+    """Maximum resident memory of a `points`-point (38) locus written as CSV (to /dev/null: the
+    file's size would be about 480 bytes a point)."""
+    time_bin = "/usr/bin/time"
+    if not os.access(time_bin, os.X_OK):
+        return None
+    cmd = [obstab, "pmsm", "poles", "--loop", "flux", "--speed-min", "-1", "--speed-max", "1",
+           "--points", str(points), "--format", "csv", "--out", "/dev/null"]
+    p = subprocess.run([time_bin, "-v", *cmd], capture_output=True, text=True)
+    if p.returncode != 0:
+        sys.stderr.write(f"error: {' '.join(cmd)} failed: {p.stderr.strip()}\n")
+        sys.exit(1)
+    rss_kb = int(re.search(r"Maximum resident set size \(kbytes\): (\d+)", p.stderr).group(1))
+    wall = re.search(r"Elapsed \(wall clock\) time \(h:mm:ss or m:ss\): ([0-9:.]+)", p.stderr).group(1)
+    return rss_kb, wall
+
+
 def uptime():
     try:
         return subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
@@ -291,6 +340,10 @@ def main():
     ap.add_argument("--quick", action="store_true", help="short benchmark runs (smoke test)")
     ap.add_argument("--points", type=int, default=2001, help="speed points of the numpy sweeps")
     ap.add_argument("--scan-points", type=int, default=10_000_000, help="points of the memory scan (0: skip)")
+    ap.add_argument("--process-points", type=int, default=200001,
+                    help="points of the whole-process CSV run against the numpy loop (0: skip)")
+    ap.add_argument("--locus-rss-points", type=int, default=10_000_000,
+                    help="points of the locus whose resident memory is measured (0: skip)")
     ap.add_argument("--json", help="write all figures to this JSON file")
     a = ap.parse_args()
     obstab = a.obstab or (os.path.join(a.build_dir, "obstab") if a.build_dir else None)
@@ -313,6 +366,7 @@ def main():
         by_cpu = ", ".join(f"CPU {c} {r:,.0f}" for c, r in sorted(paired["numpy_loop_by_cpu"].items()))
         print(f"numpy ratios: numpy and obstab pinned to CPU {paired['cpu']} (numpy loop points/s: {by_cpu})")
     res = run_obstab_bench(bench, a.quick)
+    process = whole_process(obstab, cfg, a.process_points, 2 if a.quick else 3) if a.process_points > 0 else None
     load_after = uptime()
     np_loop, np_batched = paired["numpy_loop"], paired["numpy_batched"]
     nl, nb = statistics.median(np_loop), statistics.median(np_batched)
@@ -342,6 +396,7 @@ def main():
     sim_ra10 = rate("BM_PmsmResistanceAdaptation/10/iterations:2/real_time", "sim_s_per_wall_s")
     sim_im = rate("BM_ImScenario/iterations:2/real_time", "sim_s_per_wall_s")
     rh_share = res["BM_StabilityScan/flux38/2001/1/real_time"]["routh_hurwitz_share"]
+    csv_mb_s = res["BM_CsvWrite/200000/real_time"]["bytes_per_second"] / 1e6
 
     rows = [
         ("(38) pole locus, 2001 points, 1 thread", f"{pl38:,.0f} points/s", "", ""),
@@ -367,11 +422,26 @@ def main():
         ("PMSM resistance-adaptation sim, record every sample", f"{sim_ra1:.0f} sim s/wall s", ">= 200", sim_ra1 >= 200),
         ("PMSM resistance-adaptation sim, record every 10th", f"{sim_ra10:.0f} sim s/wall s", ">= 200", sim_ra10 >= 200),
         ("IM motoring-1800 scenario", f"{sim_im:.0f} sim s/wall s", ">= 200", sim_im >= 200),
+        ("CSV formatting (streamed table writer, 7 columns)", f"{csv_mb_s:,.0f} MB/s", ">= 200", csv_mb_s >= 200),
         ("numpy loop (reference)", f"{nl:,.0f} points/s", "", ""),
         ("numpy batched eigvals (reference)", f"{nb:,.0f} points/s", "", ""),
     ]
     figures = {"load_before": load_before, "load_after": load_after, "numpy_loop_points_per_s": np_loop,
                "numpy_batched_points_per_s": np_batched, "rows": [[r[0], r[1], r[2], str(r[3])] for r in rows]}
+    if process is not None:
+        rows.append((f"(38) locus {a.process_points} points to CSV, whole process, vs numpy loop",
+                     f"{process['ratio']:.1f}x", ">= 20x", process["ratio"] >= 20))
+        rows.append(("  obstab whole process (fastest of 3, per round)",
+                     ", ".join(f"{w:.3f} s" for w in process["obstab_wall_s"]) +
+                     f"; {process['bytes'] / 1e6:.0f} MB", "", ""))
+        figures["process"] = process
+    if a.locus_rss_points > 0:
+        got = locus_rss(obstab, a.locus_rss_points)
+        if got is not None:
+            rss_kb, wall = got
+            rows.append((f"(38) locus {a.locus_rss_points:.0e} points to CSV (/dev/null), whole process",
+                         f"{rss_kb / 1024:.1f} MB RSS, {wall} wall", "< 100 MB", rss_kb < 100 * 1024))
+            figures["locus_rss"] = {"rss_kb": rss_kb, "wall": wall}
     if a.scan_points > 0:
         got = scan_rss(scan, a.scan_points, 2)
         if got is None:
