@@ -79,6 +79,12 @@ class Reproduction {
   // not_graded (see Verdict).
   void claim(Claim c);
   void figure(Figure f) { figures_.push_back(std::move(f)); }
+  // An analysis or figure a part leaves out for this motor, with the reason: one line
+  // "not run: <what> because <why>" in report.md and on stdout.
+  void not_run(const std::string& what, const std::string& why) {
+    not_run_.push_back("not run: " + what + " because " + why);
+  }
+  const std::vector<std::string>& not_run_notes() const { return not_run_; }
   std::ostream& progress() const;
 
   const std::vector<Claim>& claims() const { return claims_; }
@@ -94,6 +100,7 @@ class Reproduction {
   std::map<std::string, std::string> motor_identity_;
   std::vector<Claim> claims_;
   std::vector<Figure> figures_;
+  std::vector<std::string> not_run_;
 };
 
 struct ReproducePart {

@@ -237,6 +237,8 @@ std::string render_report(const Reproduction& rep, const std::vector<PartOutcome
        << (o.error.empty() ? "ran" : "**error**: " + cell(o.error)) << " |\n";
   if (any_error) md << "\nA part that stopped with an error contributes no claims or figures.\n";
   md << "\n## Figures\n\n";
+  // What this motor left out, one line each (none for the papers' motors).
+  for (const std::string& note : rep.not_run_notes()) md << note << ".\n\n";
   if (!plotted)
     md << "gnuplot was not found: the figures were not rendered. Install it (Debian: gnuplot-nox) "
           "and run the scripts in `plots/` (see `plots/README.txt`).\n\n";
@@ -355,6 +357,7 @@ void register_reproduce_command(Cli& cli) {
         for (const auto& c : rep.claims())
           s << fmt::format("{:<4} [{}] {} -- {}\n", to_string(c.verdict), c.paper, shorten(c.statement, 70),
                            shorten(c.measured, 60));
+        for (const std::string& note : rep.not_run_notes()) s << note << "\n";
         bool any_error = false;
         for (const auto& out : outcomes)
           if (!out.error.empty()) {

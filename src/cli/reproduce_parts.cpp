@@ -12,6 +12,7 @@
 
 #include "obstab/constants.hpp"
 #include "obstab/core/eigen.hpp"
+#include "obstab/core/frequency_response.hpp"
 #include "obstab/im/config.hpp"
 #include "obstab/io/tables.hpp"
 #include "obstab/pmsm/config.hpp"
@@ -29,6 +30,39 @@ std::vector<std::string> concat(std::vector<std::string> a, const std::vector<st
 }
 
 std::string num(double v) { return fmt::format("{:.6g}", v); }
+
+// ---- IM speeds of paper 002 as fractions of the configured motor's
+//
+// Paper 002's speeds are r/min of its motor, whose synchronous speed is 1800 r/min (= 1 p.u.).
+// For another motor reproduce runs the same fractions of that motor's synchronous speed
+// 60 f_N / (poles/2), and its slip frequencies the same fractions of its rated electrical
+// frequency (paper: 2 pi 60 rad/s). paper_value x (motor's base / paper's base) is exact for the
+// paper's motor (the factor is 1800 / 1800 = 60 / 60), so its values, file names and titles are
+// the paper's integers.
+constexpr double kPaperImSyncRpm = 1800.0;
+constexpr double kPaperImFrequencyHz = 60.0;
+
+struct ImScale {
+  double sync_rpm = kPaperImSyncRpm;  // synchronous speed of the configured motor (r/min)
+  double f_N = kPaperImFrequencyHz;   // its rated frequency (Hz)
+  // Paper 002's r/min (of its 1800 r/min motor) -> the same fraction of this motor's (r/min).
+  double rpm(double paper_rpm) const { return paper_rpm * sync_rpm / kPaperImSyncRpm; }
+  // Paper 002's slip frequency (rad/s) -> the same fraction of this motor's rated frequency.
+  double slip(double paper_slip) const { return paper_slip * f_N / kPaperImFrequencyHz; }
+};
+
+ImScale im_scale(const Reproduction& r) {
+  const im::MotorParameters motor = im::read_motor(r.config());
+  return {60.0 * motor.f_N / motor.pole_pairs(), motor.f_N};
+}
+
+// A speed or slip as a command-line argument: the shortest text that reads back as the same double.
+std::string arg(double v) { return fmt::format("{}", v); }
+// A speed or slip in file names, titles and texts: integers above 100, else 4 significant digits
+// ("10", "1800" for the paper's motor; "8.333", "417", "1500" for a 1500 r/min one).
+std::string label(double v) {
+  return std::abs(v) >= 100 ? fmt::format("{:.0f}", v) : fmt::format("{:.4g}", v);
+}
 
 std::string intervals_text(const json& intervals) {
   if (intervals.empty()) return "none";
@@ -100,6 +134,11 @@ void pmsm_poles(Reproduction& r) {
   // that crosses the imaginary axis: at each speed from 0 to 2.5 times the crossing speed (the
   // crossing of largest magnitude, on its side) the eigenvalue of largest real part (upper
   // half-plane), with a margin.
+  if (crossings.empty())
+    r.not_run(
+        "the zoom on the low-speed crossing of the imaginary axis (Fig. 5(a) closer still to the origin)",
+        "the eigenvalues of (38) do not cross the imaginary axis on -1..1 p.u. (`pmsm stability`: no "
+        "unstable interval ending away from 0)");
   if (!crossings.empty()) {
     double w_signed = 0;
     for (double w : crossings)
@@ -135,6 +174,10 @@ void pmsm_poles(Reproduction& r) {
             "pmsm_poles.gp",
             {{"file", "pmsm_flux_poles_scheduled.csv"},
              {"title_text", "(38) with k_{/Symbol y} = k_{/Symbol y}^{0} g({/Symbol w}) (35)"}}});
+  if (!salient)
+    r.not_run("Fig. 5(c), the eigenvalues of (39) (speed and R_s adaptation)",
+              "the motor is non-salient (L_d = L_q): the HF injection that (39) rests on gives no position "
+              "information");
   if (salient)
     r.figure({"pmsm_fig5c",
               r.figure_source("001", "Fig. 5(c)") +
@@ -357,6 +400,9 @@ void pmsm_sim(Reproduction& r) {
                            {{"p4", "psi_pm psi_pm_est"}, {"y4", "PM flux (Vs)"}}));
 
   if (!salient) {
+    r.not_run("the Fig. 10 and Fig. 13 simulations (stator-resistance adaptation, 15 % and 28 % R_s error)",
+              "the motor is non-salient (L_d = L_q): without HF injection the drive has no resistance "
+              "adaptation (39)");
     const std::string na =
         "not applicable: non-salient motor (L_d = L_q), no HF injection, no resistance adaptation";
     for (const char* statement :
@@ -443,17 +489,20 @@ std::string pole_text(std::complex<double> z) {
 }
 
 void im_poles(Reproduction& r) {
+  const ImScale s = im_scale(r);
+  const double lo = s.rpm(10), hi = s.rpm(1800);  // paper: 10 to 1800 r/min
   for (const char* k : {"1", "1.3"})
-    r.run({"im", "poles", "--method", "conventional", "--k", k, "--speed-rpm-min", "10", "--speed-rpm-max",
-           "1800", "--points", "180", "--format", "csv", "--out",
+    r.run({"im", "poles", "--method", "conventional", "--k", k, "--speed-rpm-min", arg(lo), "--speed-rpm-max",
+           arg(hi), "--points", "180", "--format", "csv", "--out",
            r.data(fmt::format("im_fig3_poles_conventional_k{}.csv", k))});
-  r.run({"im", "poles", "--method", "proposed", "--speed-rpm-min", "10", "--speed-rpm-max", "1800",
+  r.run({"im", "poles", "--method", "proposed", "--speed-rpm-min", arg(lo), "--speed-rpm-max", arg(hi),
          "--points", "180", "--format", "csv", "--out", r.data("im_fig6_poles_proposed.csv")});
   const im::MotorParameters motor = im::read_motor(r.config());
   const std::string zeta = num(im::read_observer(r.config()).zeta);
-  r.run({"im", "gains", "--method", "conventional", "--k", "1", "--speed-rpm", "1800", "--format", "json",
-         "--out", r.data("im_gains_conventional_1800.json")});
-  const json g = r.read_json("im_gains_conventional_1800.json");
+  const std::string gains_json = "im_gains_conventional_" + label(hi) + ".json";
+  r.run({"im", "gains", "--method", "conventional", "--k", "1", "--speed-rpm", arg(hi), "--format", "json",
+         "--out", r.data(gains_json)});
+  const json g = r.read_json(gains_json);
   std::string motor_text;
   for (const auto& p : g["motor_poles"])
     if (p["im"].get<double>() >= 0)
@@ -466,8 +515,9 @@ void im_poles(Reproduction& r) {
   r.figure(
       {"im_fig3",
        r.figure_source("002", "Fig. 3") +
-           ": observer poles with the conventional gains (k = 1) and motor poles, 10 to 1800 r/min (motor "
-           "poles at 1800 r/min: " +
+           fmt::format(": observer poles with the conventional gains (k = 1) and motor poles, {} to {} r/min "
+                       "(motor poles at {} r/min: ",
+                       label(lo), label(hi), label(hi)) +
            motor_text + " rad/s)",
        "im_poles.gp",
        {{"file", "im_fig3_poles_conventional_k1.csv"}, {"title_text", "conventional gains (12), k = 1"}}});
@@ -483,7 +533,7 @@ void im_poles(Reproduction& r) {
             {{"file", "im_fig6_poles_proposed.csv"}, {"title_text", "proposed gains (22), zeta = " + zeta}}});
 
   const auto observer = dominant_pole(g["observer_poles"]);
-  const double w_e = motor.rpm_to_electrical(1800.0);  // electrical rad/s at 1800 r/min (slip 0)
+  const double w_e = motor.rpm_to_electrical(hi);  // electrical rad/s at the synchronous speed (slip 0)
   // Trace of A(w_r) of (3), complex form: a_r11 - 1/tau_r, independent of the speed.
   const double re_sum = -(motor.R_s / (motor.sigma() * motor.L_s) + motor.R_r / (motor.sigma() * motor.L_r));
   r.claim({"002", "Sec. III-C: at 1800 r/min the dominant motor pole is about -160 ± j10 rad/s",
@@ -529,7 +579,13 @@ void im_poles(Reproduction& r) {
 }
 
 void im_bode(Reproduction& r) {
-  const std::vector<std::string> speeds = {"100", "500", "1000", "1800"};
+  const ImScale scale = im_scale(r);
+  std::vector<double> rpms;         // paper: 100, 500, 1000, 1800 r/min
+  std::vector<std::string> speeds;  // their labels
+  for (double paper_rpm : {100.0, 500.0, 1000.0, 1800.0}) {
+    rpms.push_back(scale.rpm(paper_rpm));
+    speeds.push_back(label(rpms.back()));
+  }
   const char* methods[2] = {"conventional", "proposed"};
   const std::string zeta = num(im::read_observer(r.config()).zeta);
   // Per method and speed: the gain crossover w_gc of the speed loop (10) of that method (slip 0,
@@ -543,15 +599,16 @@ void im_bode(Reproduction& r) {
     std::string files, titles, marks;
     for (std::size_t i = 0; i < speeds.size(); ++i) {
       const std::string& rpm = speeds[i];
+      const std::string rpm_arg = arg(rpms[i]);
       const std::string name = fmt::format("im_fig{}_bode_{}_{}rpm.csv", m == 0 ? 4 : 7, methods[m], rpm);
-      std::vector<std::string> args = {"im",       "bode", "--method", methods[m],  "--speed-rpm", rpm,
+      std::vector<std::string> args = {"im",       "bode", "--method", methods[m],  "--speed-rpm", rpm_arg,
                                        "--w-min",  "0.1",  "--w-max",  "10000",     "--points",    "400",
                                        "--format", "csv",  "--out",    r.data(name)};
       if (m == 0) args.insert(args.begin() + 4, {"--k", "1.3"});
       r.run(args);
       const std::string loop = fmt::format("im_fig{}_loop_{}_{}rpm.json", m == 0 ? 4 : 7, methods[m], rpm);
       std::vector<std::string> loop_args = {"im",          "bode",    "--loop", "--method",  methods[m],
-                                            "--speed-rpm", rpm,       "--slip", "0",         "--w-min",
+                                            "--speed-rpm", rpm_arg,   "--slip", "0",         "--w-min",
                                             "0.1",         "--w-max", "10000",  "--points",  "2",
                                             "--format",    "json",    "--out",  r.data(loop)};
       if (m == 0) loop_args.insert(loop_args.begin() + 5, {"--k", "1.3"});
@@ -645,6 +702,7 @@ void im_bode(Reproduction& r) {
 }
 
 void im_critical(Reproduction& r) {
+  const double sync = im_scale(r).rpm(1800);  // paper: ±1800 r/min
   double max_abs[2] = {0, 0};
   const char* methods[2] = {"conventional", "proposed"};
   for (int m = 0; m < 2; ++m) {
@@ -654,9 +712,9 @@ void im_critical(Reproduction& r) {
                                      "--method",
                                      methods[m],
                                      "--speed-rpm-min",
-                                     "-1800",
+                                     arg(-sync),
                                      "--speed-rpm-max",
-                                     "1800",
+                                     arg(sync),
                                      "--points",
                                      "361",
                                      "--format",
@@ -676,19 +734,21 @@ void im_critical(Reproduction& r) {
   r.claim({"002",
            "Sec. III-B: with the conventional gains the critical frequency (14) is non-zero, so an unstable "
            "region exists",
-           fmt::format("max |w_c| = {} rad/s over ±1800 r/min", num(max_abs[0])), holds(max_abs[0] > 1e-3),
-           ""});
+           fmt::format("max |w_c| = {} rad/s over ±{} r/min", num(max_abs[0]), label(sync)),
+           holds(max_abs[0] > 1e-3), ""});
   r.claim({"002", "Sec. III-C, (19)-(22): with the proposed gains the critical frequency is zero",
-           fmt::format("max |w_c| = {} rad/s over ±1800 r/min", num(max_abs[1])), holds(max_abs[1] < 1e-9),
-           ""});
+           fmt::format("max |w_c| = {} rad/s over ±{} r/min", num(max_abs[1]), label(sync)),
+           holds(max_abs[1] < 1e-9), ""});
 }
 
 void im_map(Reproduction& r) {
   const char* methods[2] = {"conventional", "proposed"};
+  const ImScale scale = im_scale(r);
+  const double speed = scale.rpm(300), slip = scale.slip(30);  // paper: ±300 r/min x ±30 rad/s
   for (int m = 0; m < 2; ++m) {
-    std::vector<std::string> grid = {"--speed-rpm-min", "-300", "--speed-rpm-max", "300",
-                                     "--speed-points",  "61",   "--slip-min",      "-30",
-                                     "--slip-max",      "30",   "--slip-points",   "61"};
+    std::vector<std::string> grid = {"--speed-rpm-min", arg(-speed), "--speed-rpm-max", arg(speed),
+                                     "--speed-points",  "61",        "--slip-min",      arg(-slip),
+                                     "--slip-max",      arg(slip),   "--slip-points",   "61"};
     for (const char* format : {"csv", "json"}) {
       std::vector<std::string> args = {"im", "map", "--method", methods[m]};
       if (m == 0) args.insert(args.end(), {"--k", "1.3"});
@@ -719,7 +779,8 @@ void im_map(Reproduction& r) {
   r.claim({"002", "Sec. I, III-B: the conventional gains have an unstable region in regenerating operation",
            fmt::format("{} unstable points (w_e != 0) of {}, {} of them regenerating (speed x slip < 0)",
                        unstable, conv.at("stable").size(), regenerating),
-           holds(unstable > 0 && regenerating == unstable), "grid ±300 r/min x ±30 rad/s slip, k = 1.3"});
+           holds(unstable > 0 && regenerating == unstable),
+           fmt::format("grid ±{} r/min x ±{} rad/s slip, k = 1.3", label(speed), label(slip))});
   const json prop = r.read_json("im_map_proposed.json");
   const json convj = r.read_json("im_map_conventional.json");
   const auto propc = r.read_csv("im_map_proposed.csv");
@@ -769,24 +830,31 @@ double rms(const std::vector<double>& v, std::size_t i0, std::size_t i1) {
 
 void im_sim(Reproduction& r) {
   const char* methods[2] = {"conventional", "proposed"};
+  // The scenarios' speeds are p.u. of the synchronous speed: the paper's r/min of its motor, the
+  // same fractions of this one's.
+  const ImScale scale = im_scale(r);
+  auto rpm_at = [&](double paper_rpm) { return label(scale.rpm(paper_rpm)) + " r/min"; };
   const std::vector<std::pair<std::string, std::string>> scenarios =
-      {{"steady-100", "Fig. 8: 100 r/min steady state"},
-       {"steady-1800", "Fig. 9: 1800 r/min steady state"},
-       {"motoring-30", "Fig. 10: 30 r/min motoring, 125 % and 150 % load steps"},
-       {"regenerating-110", "Fig. 11: 110 r/min regenerating, 125 % and 150 % load steps"},
-       {"motoring-1800", "Fig. 12: 1800 r/min motoring, 125 % and 150 % load steps"},
-       {"regenerating-1800", "Fig. 13: 1800 r/min regenerating, 125 % and 150 % load steps"},
-       {"ramp-110", "Fig. 14: 110 r/min regenerating, 0 to 150 % load ramp over 15 s"},
+      {{"steady-100", "Fig. 8: " + rpm_at(100) + " steady state"},
+       {"steady-1800", "Fig. 9: " + rpm_at(1800) + " steady state"},
+       {"motoring-30", "Fig. 10: " + rpm_at(30) + " motoring, 125 % and 150 % load steps"},
+       {"regenerating-110", "Fig. 11: " + rpm_at(110) + " regenerating, 125 % and 150 % load steps"},
+       {"motoring-1800", "Fig. 12: " + rpm_at(1800) + " motoring, 125 % and 150 % load steps"},
+       {"regenerating-1800", "Fig. 13: " + rpm_at(1800) + " regenerating, 125 % and 150 % load steps"},
+       {"ramp-110", "Fig. 14: " + rpm_at(110) + " regenerating, 0 to 150 % load ramp over 15 s"},
        {"unstable-regen", "a regenerating point inside the conventional gains' unstable region"}};
   std::map<std::string, double> end_time, error_rms;
+  // The operating point the unstable-regen scenario picked for this motor (from its run): speed
+  // reference and load in % of the rated torque.
+  std::string picked;
+  const double rated_torque = im::read_motor(r.config()).rated_torque();
   // "Fig. 8: 100 r/min steady state" -> "Paper 002 Fig. 8: ..." or "Your motor (as paper 002 Fig. 8): ..."
   auto paper_title = [&](const std::string& title) {
     const auto colon = title.find(':');
     if (title.rfind("Fig.", 0) == 0 && colon != std::string::npos)
       return r.figure_source("002", title.substr(0, colon)) + title.substr(colon);
-    return r.paper_motor("002")
-               ? "Paper 002 Sec. III-B: " + title
-               : "Your motor: the point 200 r/min, -175 % load (" + title + " of the paper's motor)";
+    return r.paper_motor("002") ? "Paper 002 Sec. III-B: " + title
+                                : "Your motor: the point " + picked + " (" + title + ")";
   };
   for (const auto& [scenario, title] : scenarios) {
     for (int m = 0; m < 2; ++m) {
@@ -799,6 +867,9 @@ void im_sim(Reproduction& r) {
       args.insert(args.end(), {"--format", "csv", "--out", r.data(name)});
       r.run(args);
       const Columns c = r.read_csv(name);
+      if (scenario == "unstable-regen" && picked.empty())
+        picked = fmt::format("{} r/min, {:.0f} % load", label(c.at("speed_rpm_ref").front()),
+                             100 * c.at("T_L").front() / rated_torque);
       end_time[name] = c.at("t").back();
       error_rms[name] = rms(c.at("current_error"), at(c, 0.05), c.at("t").size());
       Figure f{"im_sim_" + scenario + "_" + methods[m],
@@ -862,7 +933,7 @@ void im_sim(Reproduction& r) {
        "speed estimate; the proposed gains keep it",
        fmt::format("conventional run ends at {:.2f} s (estimate lost), proposed runs to {:.2f} s", t_conv,
                    t_prop),
-       holds(t_conv < t_prop), "operating point picked from the im map: 200 r/min, -175 % load"});
+       holds(t_conv < t_prop), "operating point picked from the im map: " + picked});
 }
 
 // ---------------------------------------------------------------- tuned against paper gains
@@ -948,32 +1019,43 @@ void tune_part(Reproduction& r) {
            "same 201-point grid; tolerance 1e-9 relative (fixed-size vs dynamic eigen solver)", false});
 
   // ---- IM proposed gains: worst speed-loop phase margin, speed x slip map stable (w_e != 0)
-  r.run({"tune", "im", "--method", "proposed", "--format", "json", "--out", r.data("tune_im_proposed.json")});
+  // The tune im grid (paper: ±1800 r/min x ±30 rad/s, its defaults) as fractions of this motor's
+  // synchronous speed and rated frequency.
+  const ImScale scale = im_scale(r);
+  const double sync = scale.rpm(1800), slip = scale.slip(30);
+  const std::vector<std::string> tune_grid = {"--speed-rpm-min", arg(-sync), "--speed-rpm-max", arg(sync),
+                                              "--slip-min",      arg(-slip), "--slip-max",      arg(slip)};
+  r.run(concat(concat({"tune", "im", "--method", "proposed"}, tune_grid),
+               {"--format", "json", "--out", r.data("tune_im_proposed.json")}));
   const json im = r.read_json("tune_im_proposed.json");
   const std::vector<std::string> im_sets =
       concat({"--set", "im.observer.method=proposed"}, tuned_sets(im, "im.observer."));
   // phase margin against speed from `obstab im bode --loop` (the tune im defaults: slip 0, 0.1..1e4 rad/s,
-  // 2000-point margin search), every 50 r/min (the tuning grid is every 150 r/min)
+  // 2000-point margin search) on 73 speeds (paper: every 50 r/min); every third one is a point of the
+  // 25-speed tuning grid (paper: every 150 r/min), computed as tune im computes it.
   std::string pm_csv = "speed_rpm,paper,tuned\n";
   double worst_paper_pm = INFINITY, worst_tuned_pm = INFINITY;
-  for (int i = 0; i <= 72; ++i) {
-    const int rpm = -1800 + 50 * i;
-    if (rpm == 0) {  // w_e = 0 at slip 0: unobservable, left out by tune im
+  for (std::size_t i = 0; i <= 72; ++i) {
+    const bool tuning_point = i % 3 == 0;
+    const double rpm = tuning_point ? core::linspace_point(-sync, sync, 25, i / 3)
+                                    : core::linspace_point(-sync, sync, 73, i);
+    if (i == 36) {  // w_e = 0 at slip 0: unobservable, left out by tune im
       pm_csv += "0,NaN,NaN\n";
       continue;
     }
     double margin[2];
     for (int k = 0; k < 2; ++k) {
-      const std::string name = fmt::format("tune_im_loop_{}_{}rpm.json", k == 0 ? "paper" : "tuned", rpm);
-      std::vector<std::string> args =
-          {"im",     "bode",     "--loop",  "--method", "proposed",  "--speed-rpm", std::to_string(rpm),
-           "--slip", "0",        "--w-min", "0.1",      "--w-max",   "10000",       "--points",
-           "2",      "--format", "json",    "--out",    r.data(name)};
+      const std::string name =
+          fmt::format("tune_im_loop_{}_{}rpm.json", k == 0 ? "paper" : "tuned", label(rpm));
+      std::vector<std::string> args = {"im",          "bode",    "--loop", "--method",  "proposed",
+                                       "--speed-rpm", arg(rpm),  "--slip", "0",         "--w-min",
+                                       "0.1",         "--w-max", "10000",  "--points",  "2",
+                                       "--format",    "json",    "--out",  r.data(name)};
       r.run(k == 0 ? args : concat(im_sets, args));
       const json m = r.read_json(name)["margins"]["phase_margin_deg"];
       margin[k] = m.is_null() ? INFINITY : m.get<double>();
     }
-    if ((rpm + 1800) % 150 == 0) {
+    if (tuning_point) {
       worst_paper_pm = std::min(worst_paper_pm, margin[0]);
       worst_tuned_pm = std::min(worst_tuned_pm, margin[1]);
     }
@@ -986,15 +1068,15 @@ void tune_part(Reproduction& r) {
                          "--method",
                          "proposed",
                          "--speed-rpm-min",
-                         "-1800",
+                         arg(-sync),
                          "--speed-rpm-max",
-                         "1800",
+                         arg(sync),
                          "--speed-points",
                          "25",
                          "--slip-min",
-                         "-30",
+                         arg(-slip),
                          "--slip-max",
-                         "30",
+                         arg(slip),
                          "--slip-points",
                          "13",
                          "--format",
@@ -1016,7 +1098,7 @@ void tune_part(Reproduction& r) {
              {"xcol", "speed_rpm"},
              {"ycols", "paper tuned"},
              {"titles", "paper_gains_(Sec._III-C) tuned_(obstab_tune_im)"},
-             {"xrange", "[-1800:1800]"},
+             {"xrange", fmt::format("[{}:{}]", arg(-sync), arg(sync))},
              {"xlabel_text", "rotor speed (r/min)"},
              {"ylabel_text", "phase margin of L(s) (10) (deg)"},
              {"title_text", "speed-loop (10) phase margin at slip 0, proposed gains: paper vs tuned"},
@@ -1042,7 +1124,9 @@ void tune_part(Reproduction& r) {
                        worst_tuned_pm, worst_paper_pm, iobj, ibase),
            holds(std::abs(worst_tuned_pm - iobj) <= 1e-9 * std::abs(iobj) &&
                  std::abs(worst_paper_pm - ibase) <= 1e-9 * std::abs(ibase)),
-           "speeds every 150 r/min of ±1800 without 0 (the tune im grid); tolerance 1e-9 relative", false});
+           fmt::format("speeds every {} r/min of ±{} without 0 (the tune im grid); tolerance 1e-9 relative",
+                       label(sync / 12), label(sync)),
+           false});
 }
 }  // namespace
 

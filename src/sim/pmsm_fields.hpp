@@ -8,6 +8,7 @@
 #include "obstab/pmsm/motor.hpp"
 #include "obstab/pmsm/observer.hpp"
 #include "obstab/sim/pmsm_drive.hpp"
+#include "sampled_fields.hpp"
 
 namespace obstab::sim::detail {
 
@@ -57,33 +58,19 @@ inline const io::fields::FieldList<PmsmSimulation>& pmsm_drive_fields() {
   using S = PmsmSimulation;
   using V = io::Value;
   static const FieldList<S> list = [] {
-    FieldList<S> l = {
-        // f_s = 1 / T_s, the same period for the drive's sampling and the controller.
-        accessor<S>(
-            "sim.pmsm.f_s", io::ValueType::real, "Hz", "> 0",
-            "PMSM drive: sampling frequency f_s (Section V: 5 kHz)",
-            [](const S& s) -> V { return 1.0 / s.sampling.sampling_period; },
-            [](S& s, const V& v) {
-              s.sampling.sampling_period = 1.0 / std::get<double>(v);
-              s.controller.sampling_period = s.sampling.sampling_period;
-            })
-            .with_default(5000.0),
-        accessor<S>(
-            "sim.pmsm.substeps", io::ValueType::integer, "", ">= 1 and <= 10000",
-            "PMSM drive: RK4 steps of the plant per sampling period",
-            [](const S& s) -> V { return static_cast<std::int64_t>(s.sampling.substeps); },
-            [](S& s, const V& v) { s.sampling.substeps = static_cast<int>(std::get<std::int64_t>(v)); })
-            .with_default(std::int64_t{1}),
-        accessor<S>(
-            "sim.pmsm.computational_delay", io::ValueType::boolean, "", "",
-            "PMSM drive: one-sample delay between sampling and actuation",
-            [](const S& s) -> V { return s.sampling.computational_delay; },
-            [](S& s, const V& v) {
-              s.sampling.computational_delay = std::get<bool>(v);
-              s.controller.computational_delay = s.sampling.computational_delay;
-            })
-            .with_default(true),
-    };
+    FieldList<S> l;
+    // The sampling (f_s, substeps, computational_delay) from its own list; the controller runs on
+    // the same period and delay as the drive.
+    for (const Field<SampledDriveOptions>& f : sampled_drive_fields()) {
+      Field<S> g = lift<S>(f, &S::sampling);
+      const auto set = g.set;
+      g.set = [set](S& s, const V& v) {
+        set(s, v);
+        s.controller.sampling_period = s.sampling.sampling_period;
+        s.controller.computational_delay = s.sampling.computational_delay;
+      };
+      l.push_back(std::move(g));
+    }
     for (const Field<PmsmControlOptions>& f : pmsm_control_fields())
       l.push_back(lift<S>(f, [](S& s) -> PmsmControlOptions& { return s.controller.control; }));
     // The drive's k_psi law: its own key, whose default (scheduled by (35), Section V) is not the

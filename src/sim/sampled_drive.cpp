@@ -3,14 +3,15 @@
 #include <fmt/format.h>
 
 #include "obstab/error.hpp"
+#include "sampled_fields.hpp"
 
 namespace obstab::sim {
 
 std::string SampledDriveOptions::validate() const {
-  if (!(sampling_period > 0) || !std::isfinite(sampling_period))
-    return fmt::format("sampling_period = {}: must be > 0 and finite (s)", sampling_period);
-  if (substeps < 1 || substeps > 10000)
-    return fmt::format("substeps = {}: must be in 1..10000 (1)", substeps);
+  // f_s and substeps: the rules of their field list (src/sim/sampled_fields.hpp).
+  std::string why =
+      io::fields::check_fields(detail::sampled_drive_fields(), *this, detail::kSampledFieldStyle);
+  if (!why.empty()) return why;
   if (record_every < 1) return fmt::format("record_every = {}: must be >= 1 (1)", record_every);
   return "";
 }

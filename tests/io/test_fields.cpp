@@ -18,6 +18,7 @@
 #include "../../src/pmsm/fields.hpp"
 #include "../../src/sim/im_drive_fields.hpp"
 #include "../../src/sim/pmsm_fields.hpp"
+#include "../../src/sim/sampled_fields.hpp"
 #include "obstab/im/config.hpp"
 #include "obstab/io/config.hpp"
 #include "obstab/pmsm/config.hpp"
@@ -134,6 +135,7 @@ TEST_CASE("field lists: every list entry is a schema key with the list's unit, r
   check_against_schema(obstab::im::detail::observer_fields());
   check_against_schema(obstab::im::detail::speed_loop_fields());
   check_against_schema(obstab::sim::detail::pmsm_drive_fields());
+  check_against_schema(obstab::sim::detail::sampled_drive_fields());
   check_against_schema(obstab::sim::detail::im_drive_fields());
 }
 
@@ -151,6 +153,11 @@ TEST_CASE("field lists: every schema key of a struct's prefix is in its list", "
   // The PmsmControlOptions list is the part of the drive's list that the controller's validate() checks.
   for (const std::string& k : list_keys(sim::detail::pmsm_control_fields()))
     CHECK(list_keys(sim::detail::pmsm_drive_fields()).count(k) == 1);
+  // So is the SampledDriveOptions list: the drive's sampling keys.
+  const std::set<std::string> sampling = {"sim.pmsm.f_s", "sim.pmsm.substeps",
+                                          "sim.pmsm.computational_delay"};
+  CHECK(list_keys(sim::detail::sampled_drive_fields()) == sampling);
+  for (const std::string& k : sampling) CHECK(list_keys(sim::detail::pmsm_drive_fields()).count(k) == 1);
   // The schema order is the lists' order (what `obstab config --list` shows).
   std::vector<std::string> order;
   for (const auto& f : pmsm::detail::motor_fields()) order.push_back(f.key);
@@ -183,12 +190,15 @@ TEST_CASE("field lists: validate() rejects what the list's rule rejects, naming 
   check_rejections(
       sim::detail::pmsm_control_fields(), sim::PmsmControlOptions{},
       [](const sim::PmsmControlOptions& o) { return o.validate(); }, true, n);
+  // SampledDriveOptions: f_s is stored as the period, so the message quotes f_s = 1 / T_s.
+  check_rejections(
+      sim::detail::sampled_drive_fields(), sim::SampledDriveOptions{},
+      [](const sim::SampledDriveOptions& o) { return o.validate(); }, true, n);
   // The drives' whole set-ups: every key of the lists is refused by the set-up's validate().
-  // (f_s is stored as the sampling period; the sampling options are shared by both drives and
-  // name their own members.)
+  // (f_s is stored as the sampling period, which the controller checks first under that name.)
   check_rejections(sim::detail::pmsm_drive_fields(), sim::pmsm_scenario(sim::PmsmScenario::flux_adaptation),
                    [](const sim::PmsmSimulation& s) { return s.validate(); }, false, n,
-                   {{"sim.pmsm.f_s", "sim.pmsm.sampling_period"}, {"sim.pmsm.substeps", "substeps"}});
+                   {{"sim.pmsm.f_s", "sim.pmsm.sampling_period"}});
   // ImDriveOptions::validate() takes its field checks from the list (the fourth argument: the
   // message quotes the list's rule), so plant_substeps > 10000 is refused there too.
   check_rejections(
@@ -332,4 +342,54 @@ TEST_CASE("field lists: the readers set every member from the configuration (fou
   CHECK(sim.sampling.substeps == 3);
   CHECK(sim.controller.control.carrier_samples == 8);
   CHECK(sim.controller.tuning.psi_schedule == pmsm::PsiSchedule::scheduled);
+}
+
+TEST_CASE("field lists: the sampling options' list gives the PMSM drive's keys, reader and checks",
+          "[io][fields]") {
+  using namespace obstab;
+  // The reader: the small IPMSM at f_s = 10 kHz, 2 substeps, no delay; the period and the delay
+  // reach both the drive and its controller (T_s = 1 / 10000 Hz = 100 us).
+  std::vector<std::string> sets = {"pmsm.R_s=1.2",
+                                   "pmsm.L_d=0.020",
+                                   "pmsm.L_q=0.045",
+                                   "pmsm.psi_pm=0.38",
+                                   "pmsm.pole_pairs=4",
+                                   "pmsm.U_N=400",
+                                   "pmsm.I_N=5",
+                                   "pmsm.f_N=100",
+                                   "pmsm.T_N=16",
+                                   "pmsm.J=0.005",
+                                   "sim.pmsm.f_s=10000",
+                                   "sim.pmsm.substeps=2",
+                                   "sim.pmsm.computational_delay=false"};
+  const Config c = Config::load(schema(), "", sets);
+  const sim::PmsmSimulation sim = sim::read_pmsm_simulation(c, sim::PmsmScenario::flux_adaptation, true, 1.0);
+  CHECK(sim.sampling.sampling_period == 1e-4);
+  CHECK(sim.controller.sampling_period == 1e-4);
+  CHECK(sim.sampling.substeps == 2);
+  CHECK_FALSE(sim.sampling.computational_delay);
+  CHECK_FALSE(sim.controller.computational_delay);
+  // The schema refuses by the list's rules, with the words validate() uses.
+  Config d(schema());
+  CHECK_THROWS_WITH(d.set("sim.pmsm.substeps", "10001"),
+                    "--set: sim.pmsm.substeps = 10001: must be >= 1 and <= 10000");
+  CHECK_THROWS_WITH(d.set("sim.pmsm.f_s", "-5000"),
+                    Catch::StartsWith("--set: sim.pmsm.f_s = -5000: must be > 0"));
+  sim::SampledDriveOptions o;
+  o.substeps = 10001;
+  CHECK(o.validate() == "sim.pmsm.substeps = 10001: must be >= 1 and <= 10000");
+  // A rule changed in a copy of the list changes the schema entry and the check together.
+  fields::FieldList<sim::SampledDriveOptions> list = sim::detail::sampled_drive_fields();
+  REQUIRE(list[1].key == "sim.pmsm.substeps");
+  list[1] = list[1].with_rule(">= 1 and <= 100");
+  Schema s;
+  fields::add_fields(s, list);
+  CHECK(s.find("sim.pmsm.substeps")->rule.text() == ">= 1 and <= 100");
+  CHECK(s.find("sim.pmsm.f_s")->default_value == Value(5000.0));
+  CHECK(s.find("sim.pmsm.substeps")->default_value == Value(std::int64_t{1}));
+  o.substeps = 101;
+  CHECK(fields::check_fields(list, o, sim::detail::kSampledFieldStyle) ==
+        "sim.pmsm.substeps = 101: must be >= 1 and <= 100");
+  o.substeps = 100;
+  CHECK(fields::check_fields(list, o, sim::detail::kSampledFieldStyle).empty());
 }

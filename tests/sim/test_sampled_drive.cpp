@@ -134,11 +134,21 @@ TEST_CASE("sampled drive rejects invalid options with the field named", "[sim][s
   IntegratorPlant plant;
   CountingController controller;
   SampledDriveOptions o;
-  o.sampling_period = 0;
-  CHECK(o.validate() == "sampling_period = 0: must be > 0 and finite (s)");
+  // The rules are those of the configuration keys (src/sim/sampled_fields.hpp): f_s = 1 / T_s.
+  o.sampling_period = 0;  // f_s = 1 / 0 = inf
+  CHECK(o.validate() == "sim.pmsm.f_s = inf: must be > 0 and finite (Hz)");
   using Drive = SampledDrive<IntegratorPlant, CountingController>;
   CHECK_THROWS_AS(Drive(plant, controller, Eigen::Vector2d::Zero(), 0.0, o), obstab::InputError);
-  o = SampledDriveOptions{};
+  o.sampling_period = -1e-3;  // f_s = -1000 Hz
+  CHECK(o.validate() == "sim.pmsm.f_s = -1000: must be > 0 and finite (Hz)");
+  o.sampling_period = 1e-3;
+  CHECK(o.validate().empty());
   o.substeps = 0;
-  CHECK(o.validate() == "substeps = 0: must be in 1..10000 (1)");
+  CHECK(o.validate() == "sim.pmsm.substeps = 0: must be >= 1 and <= 10000");
+  o.substeps = 10001;
+  CHECK(o.validate() == "sim.pmsm.substeps = 10001: must be >= 1 and <= 10000");
+  o.substeps = 10000;
+  CHECK(o.validate().empty());
+  o.record_every = 0;
+  CHECK(o.validate() == "record_every = 0: must be >= 1 (1)");
 }
