@@ -423,24 +423,38 @@ void register_im_commands(Cli& cli) {
     out << fmt::format(
         "  observer: {} (k = {}, zeta = {}, wn_min = {:.2f} rad/s, wn_factor = {}), K_P = {}, K_I = {}\n",
         im::to_string(obs.method), obs.k, obs.zeta, obs.wn_min, obs.wn_factor, pi.K_P, pi.K_I);
-    // critical frequency and the unstable band at 100 r/min for the configured and the proposed gains
+    // Paper 002's speeds are r/min of its 1800 r/min (synchronous) motor and its slips rad/s of
+    // 2 pi 60 Hz: for another motor the same fractions of its synchronous speed and rated
+    // frequency (exact for the paper's motor: the factors are 1800 / 1800 and 60 / 60).
+    const double sync_rpm = 60.0 * motor.f_N / motor.pole_pairs();
+    const auto rpm = [&](double paper_rpm) { return paper_rpm * sync_rpm / 1800.0; };
+    const auto slip = [&](double paper_slip) { return paper_slip * motor.f_N / 60.0; };
+    const auto text = [](double v) {  // "100", "1800" (paper); "83.33", "1500" (a 1500 r/min motor)
+      return std::abs(v) >= 100 ? fmt::format("{:.0f}", v) : fmt::format("{:.4g}", v);
+    };
+    // critical frequency and the unstable band at 100 r/min (paper) for the configured and the
+    // proposed gains
     im::ObserverOptions conv = obs;
     conv.method = im::ObserverMethod::conventional;
     im::ObserverOptions prop = obs;
     prop.method = im::ObserverMethod::proposed;
-    const double w100 = motor.rpm_to_electrical(100.0);
+    const double w100 = motor.rpm_to_electrical(rpm(100.0));
     for (const im::ObserverOptions* o : {&conv, &prop}) {
       const double wc = im::critical_frequency(motor, w100, *o);
-      out << fmt::format("  {:<12} at 100 r/min: w_c = {:.4f} rad/s (w_c/w_r = {:.4f})",
-                         im::to_string(o->method), wc, wc / w100);
+      out << fmt::format("  {:<12} at {} r/min: w_c = {:.4f} rad/s (w_c/w_r = {:.4f})",
+                         im::to_string(o->method), text(rpm(100.0)), wc, wc / w100);
       if (std::abs(wc) > 1e-9 * w100)
         out << ", (13) violated for slip in "
             << fmt_interval(std::min(-w100, wc - w100), std::max(-w100, wc - w100)) << " rad/s\n";
       else
         out << ", (13) holds for every w_e != 0\n";
     }
-    // map summaries on the default grid (speed -1800..1800 r/min x slip -30..30 rad/s, 37 x 31)
+    // map summaries on the grid of speed -1800..1800 r/min x slip -30..30 rad/s (paper), 37 x 31
     im::MapOptions grid;
+    grid.speed_rpm_min = rpm(-1800.0);
+    grid.speed_rpm_max = rpm(1800.0);
+    grid.slip_min = slip(-30.0);
+    grid.slip_max = slip(30.0);
     grid.speed_points = 37;
     grid.slip_points = 31;
     const core::StabilityMapOptions mo = stability_map_options(ctx.config());  // analysis.* keys
@@ -449,9 +463,9 @@ void register_im_commands(Cli& cli) {
     for (const im::ObserverOptions* o : {&conv, &prop}) {
       const core::StabilityMap map = im::stability_map(motor, *o, pi, flux, grid);
       out << fmt::format(
-          "  {:<12} map 37 x 31 (+-1800 r/min, +-30 rad/s): {} of {} unstable, agreement with (13) {:.4f}\n",
-          im::to_string(o->method), im::not_stable_points(map), map.verdict.size(),
-          im::critical_condition_map(motor, *o, map).agreement);
+          "  {:<12} map 37 x 31 (+-{} r/min, +-{} rad/s): {} of {} unstable, agreement with (13) {:.4f}\n",
+          im::to_string(o->method), text(grid.speed_rpm_max), text(grid.slip_max), im::not_stable_points(map),
+          map.verdict.size(), im::critical_condition_map(motor, *o, map).agreement);
     }
     im::OperatingPoint op;
     op.omega_r = motor.rated_omega_r();
