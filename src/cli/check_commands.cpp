@@ -307,6 +307,7 @@ void register_check_command(Cli& cli) {
           throw std::runtime_error(
               fmt::format("{} of {} requirements failed (see the report on stdout)", failed, list.size()));
       });
+  cli.uses_paper_values(check, {"im.observer"});
   check
       .add_option(
           "--require", *requires_,

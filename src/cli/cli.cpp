@@ -24,6 +24,14 @@ std::string fixed_text(double x, int digits) {
   return s;
 }
 
+std::string intervals_text(const std::vector<core::Interval>& intervals, int digits) {
+  if (intervals.empty()) return "none";
+  std::string s;
+  for (const core::Interval& i : intervals)
+    s += fmt::format("{}[{}, {}]", s.empty() ? "" : ", ", fixed_text(i.lo, digits), fixed_text(i.hi, digits));
+  return s;
+}
+
 namespace {
 
 // Keeps an error message on one line, and short: a word (a run without spaces, e.g. an echoed
@@ -86,6 +94,9 @@ constexpr FieldName kFieldNames[] = {
     {"im::MapOptions::slip_max", "--slip-max", " = "},
     {"im::MapOptions::speed_points", "--speed-points", " = "},
     {"im::MapOptions::slip_points", "--slip-points", " = "},
+    {"im::MapOptions::marginal_tolerance", "analysis.marginal_tolerance", " = "},
+    {"im::MapOptions::threads", "analysis.threads", " = "},
+    {"im::analyze_speed_loop::marginal_tolerance", "analysis.marginal_tolerance", " = "},
     {"io::parse_format::text", "--format", " = "},
     {"io::OutputFile::path", "--out", " "},
     {"io::Config::merge_file::path", "--config", " "},
@@ -223,6 +234,8 @@ Cli::Cli()
   app_.footer(
       "Exit codes: 0 success, 1 computation failed, 2 bad input (command line, configuration, "
       "files).\nRun `obstab <command> --help` for the options of a command.");
+  schema_.set_vocabulary(
+      io::Vocabulary{"--set", "--explain", "`obstab config --list`", "`obstab config --explain KEY`"});
   register_analysis_config(schema_);
   add_builtin_commands();
 }
@@ -292,6 +305,12 @@ CLI::App& Cli::add_command(CLI::App& parent, const std::string& name, const std:
   return *sub;
 }
 
+void Cli::uses_paper_values(CLI::App& command, std::vector<std::string> keys) {
+  const auto it = commands_.find(&command);
+  if (it == commands_.end()) throw std::logic_error("obstab::cli::Cli::uses_paper_values: not a command");
+  it->second->paper_values = std::move(keys);
+}
+
 void Cli::add_report_section(const std::string& title, ReportSection section) {
   report_sections_.emplace_back(title, std::move(section));
 }
@@ -316,6 +335,8 @@ void Cli::add_builtin_commands() {
                       ctx.write_text(ctx.config().to_toml());
                     }
                   });
+  // The configuration written out holds every value, for use in later runs.
+  uses_paper_values(config, {"pmsm", "im", "sim"});
   config.add_flag("--list", config_list_,
                   "list the known keys (type, default, unit, rule) as a Markdown table");
   config.add_flag("--defaults", config_defaults_, "print the embedded defaults only");
@@ -382,6 +403,8 @@ void Cli::add_builtin_commands() {
                 }
                 ctx.write_text(out.str());
               });
+  // The IM section analyses the configured observer.
+  uses_paper_values(*app_.get_subcommand("report"), {"im.observer"});
 }
 
 std::string Cli::user_inputs() const {
@@ -403,7 +426,13 @@ int Cli::dispatch() {
     throw CLI::RequiredError("A subcommand");  // a group without its verb; CLI11 normally catches it
   }
   Command& command = *it->second;
-  const io::Config config = io::Config::load(schema_, config_file_, sets_);
+  io::Config loaded = io::Config::load(schema_, config_file_, sets_);
+  loaded.set_keys_in_use([&used = command.paper_values](const std::string& key) {
+    for (const std::string& u : used)
+      if (key == u || key.rfind(u + ".", 0) == 0) return true;
+    return false;
+  });
+  const io::Config& config = loaded;
   Context ctx;
   ctx.config_ = &config;
   ctx.inputs_ = user_inputs();

@@ -61,6 +61,8 @@ namespace obstab::cli {
 // x in fixed point with `digits` decimals, without the sign of a value that rounds to zero
 // ("0.000000", not "-0.000000" for -4.8e-10).
 std::string fixed_text(double x, int digits);
+// Intervals as "[lo, hi], [lo, hi]", each end fixed_text(end, digits); "none" when there is none.
+std::string intervals_text(const std::vector<core::Interval>& intervals, int digits);
 
 // JSON documents written by commands keep the order in which fields are added.
 using Json = nlohmann::ordered_json;
@@ -144,6 +146,10 @@ class Cli {
   // commands get --format and --out. The handler runs with the loaded configuration.
   CLI::App& add_command(CLI::App& parent, const std::string& name, const std::string& description,
                         Output output, Handler handler);
+  // The keys among a paper's tuning and assumptions (io::Schema::mark_paper_value) that `command`
+  // uses, each a key or a table ("sim.im": all its keys): the warning that a paper's value is kept
+  // for another motor names only those, and a command that uses none (the default) gives none.
+  void uses_paper_values(CLI::App& command, std::vector<std::string> keys);
   // A section of `obstab report`, printed in registration order under "== <title> ==".
   void add_report_section(const std::string& title, ReportSection section);
 
@@ -159,6 +165,7 @@ class Cli {
     Handler handler;
     std::string format = "csv";
     std::string out;
+    std::vector<std::string> paper_values;  // see uses_paper_values
   };
   void add_builtin_commands();
   int dispatch();

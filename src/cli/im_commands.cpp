@@ -161,6 +161,7 @@ void register_im_commands(Cli& cli) {
           doc["critical_frequency"] = im::critical_frequency(motor, w, obs) + 0.0;
           ctx.write(doc);
         });
+    cli.uses_paper_values(cmd, {"im.observer"});
     add_method_options(cmd, o->m);
     o->speed.add_options(cmd, "rotor speed", "default im.rated_rpm");
   }
@@ -204,6 +205,7 @@ void register_im_commands(Cli& cli) {
           }
           out->finish();
         });
+    cli.uses_paper_values(cmd, {"im.observer"});
     add_method_options(cmd, o->m);
     add_speed_range_options(cmd, o->speeds);
     cmd.add_option("--points", o->points, "number of speeds, >= 2")->capture_default_str();
@@ -276,6 +278,7 @@ void register_im_commands(Cli& cli) {
             ctx.write(t);
           }
         });
+    cli.uses_paper_values(cmd, {"im.observer"});
     add_method_options(cmd, o->m);
     o->speed.add_options(cmd, "rotor speed", "default im.rated_rpm");
     cmd.add_option("--slip", o->slip, "slip frequency w_e - w_r (electrical rad/s)")
@@ -316,6 +319,7 @@ void register_im_commands(Cli& cli) {
             t.add_row({p.speed_rpm, p.omega_r + 0.0, p.omega_c + 0.0});
           ctx.write(t);
         });
+    cli.uses_paper_values(cmd, {"im.observer"});
     add_method_options(cmd, o->m);
     add_speed_range_options(cmd, o->speeds);
     cmd.add_option("--points", o->points, "number of speeds, >= 2")->capture_default_str();
@@ -396,6 +400,7 @@ void register_im_commands(Cli& cli) {
             ctx.write(doc);
           }
         });
+    cli.uses_paper_values(cmd, {"im.observer"});
     add_method_options(cmd, o->m);
     add_speed_range_options(cmd, o->speeds);
     cmd.add_option("--speed-points", o->speed_points, "number of speeds, >= 2")->capture_default_str();

@@ -179,14 +179,6 @@ Json intervals_json(const std::vector<core::Interval>& v) {
   return a;
 }
 
-std::string intervals_text(const std::vector<core::Interval>& v) {
-  if (v.empty()) return "none";
-  std::string s;
-  for (const auto& i : v)
-    s += fmt::format("{}[{}, {}]", s.empty() ? "" : ", ", fixed_text(i.lo, 6), fixed_text(i.hi, 6));
-  return s;
-}
-
 Json eigen_json(const Eigen::VectorXcd& e) {
   Json a = Json::array();
   for (Eigen::Index i = 0; i < e.size(); ++i) a.push_back(Json{{"re", e(i).real()}, {"im", e(i).imag()}});
@@ -531,8 +523,8 @@ void register_pmsm_commands(Cli& cli) {
       s.tuning.psi_schedule = sched;
       const auto r = pmsm::unstable_speed_intervals(s, -1.0, 1.0, 2001, opt);
       out << "  (38) k_psi " << pmsm::to_string(sched) << ", current " << s.current_pu
-          << " p.u.: unstable speeds (p.u.) " << intervals_text(r.unstable) << "; marginal "
-          << intervals_text(r.marginal) << "\n";
+          << " p.u.: unstable speeds (p.u.) " << intervals_text(r.unstable, 6) << "; marginal "
+          << intervals_text(r.marginal, 6) << "\n";
     }
     if (s.motor.salient()) {
       s.loop = Loop::resistance;
@@ -541,8 +533,8 @@ void register_pmsm_commands(Cli& cli) {
       const pmsm::ClosedLoopBuilder b(s);
       const int lost = pmsm::zero_eigenvalue_count(b(wd));
       out << "  (39) on [" << -wd << ", " << wd
-          << "] p.u.: " << (r.unstable.empty() ? "stable" : "UNSTABLE on " + intervals_text(r.unstable))
-          << (r.marginal.empty() ? "" : "; marginal " + intervals_text(r.marginal))
+          << "] p.u.: " << (r.unstable.empty() ? "stable" : "UNSTABLE on " + intervals_text(r.unstable, 6))
+          << (r.marginal.empty() ? "" : "; marginal " + intervals_text(r.marginal, 6))
           << "; order at |w| = omega_Delta: " << 6 - lost << " of 6\n";
     } else {
       out << "  (39): not applicable to a non-salient motor (K_eps = 0)\n";

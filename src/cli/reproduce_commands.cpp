@@ -368,6 +368,7 @@ void register_reproduce_command(Cli& cli) {
         ctx.write_text(s.str());
         if (any_error) throw std::runtime_error("some reproduce parts failed (see above)");
       });
+  cli.uses_paper_values(cmd, {"pmsm", "im", "sim"});
   cmd.add_option("--out", o->out, "output directory (created; data/, plots/, report.md, figures)");
   cmd.add_option("--only", o->only, "run only these parts (comma-separated; see --list)")->delimiter(',');
   cmd.add_flag("--list", o->list, "list the parts and exit");

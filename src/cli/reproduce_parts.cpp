@@ -30,13 +30,11 @@ std::vector<std::string> concat(std::vector<std::string> a, const std::vector<st
 
 std::string num(double v) { return fmt::format("{:.6g}", v); }
 
+// A JSON list of [lo, hi] intervals as cli::intervals_text shows them, with 4 decimals.
 std::string intervals_text(const json& intervals) {
-  if (intervals.empty()) return "none";
-  std::string s;
-  for (const auto& iv : intervals)
-    s += std::string(s.empty() ? "" : ", ") + "[" + fixed_text(iv[0].get<double>(), 4) + ", " +
-         fixed_text(iv[1].get<double>(), 4) + "]";
-  return s;
+  std::vector<core::Interval> v;
+  for (const auto& iv : intervals) v.push_back({iv[0].get<double>(), iv[1].get<double>()});
+  return cli::intervals_text(v, 4);
 }
 
 Eigen::MatrixXd matrix_from_json(const json& rows) {

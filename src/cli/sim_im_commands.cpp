@@ -95,6 +95,7 @@ void register_sim_im_commands(Cli& cli) {
         if (r.diverged) ctx.warn("simulate im: " + r.message + " (time series up to there)");
         ctx.write(to_table(r.series));
       });
+  cli.uses_paper_values(sim_im, {"im.observer", "sim.im"});
   add_scenario_options(sim_im, "im", s->scenario);
   add_method_options(sim_im, ms);
   sim_im.add_option("--t-end", s->t_end, "end time (s); 0 = the scenario's")
@@ -137,6 +138,7 @@ void register_sim_im_commands(Cli& cli) {
         doc["cases"] = cases;
         ctx.write(doc);
       });
+  cli.uses_paper_values(val_im, {"im.observer"});
   add_method_options(val_im, mv);
   speed->add_options(val_im, "rotor speed",
                      fmt::format("default {} r/min", sim::ImValidationOptions{}.speed_rpm));

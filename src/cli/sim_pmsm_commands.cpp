@@ -80,6 +80,7 @@ void register_sim_pmsm_commands(Cli& cli) {
                   fmt::format("simulate pmsm: the simulation diverged ({} not finite)", c));
         ctx.write(to_table(ts));
       });
+  cli.uses_paper_values(sim_pmsm, {"pmsm.J"});
   add_scenario_options(sim_pmsm, "pmsm", s->scenario);
   sim_pmsm.add_option("--adaptation", s->adaptation, "parameter adaptation (18), (19): on or off")
       ->check(one_of({"on", "off"}))

@@ -430,6 +430,7 @@ void register_tune_commands(Cli& cli) {
           }
           io::write_output(content, com.out);
         });
+    cli.uses_paper_values(cmd, {"im.observer"});
     o->method_opt = cmd.add_option("--method", o->method,
                                    "proposed (21)-(22): zeta, wn_min, wn_factor; conventional (12): k "
                                    "(default: im.observer.method)")

@@ -252,9 +252,9 @@ StabilityReport stability_intervals_spectrum(const SpectrumFunction& eigenvalues
       grid, options);
 }
 
-StabilityMap stability_map(const std::function<Eigen::MatrixXd(double, double)>& A_of_p1p2,
-                           const std::vector<double>& grid1, const std::vector<double>& grid2,
-                           const StabilityMapOptions& options) {
+StabilityMap stability_map_verdicts(const MapVerdictFunction& verdict_of_p1p2,
+                                    const std::vector<double>& grid1, const std::vector<double>& grid2,
+                                    const StabilityMapOptions& options) {
   throw_if_invalid(validate_grid(grid1, "stability_map grid1"));
   throw_if_invalid(validate_grid(grid2, "stability_map grid2"));
   throw_if_invalid(options.validate());
@@ -264,19 +264,29 @@ StabilityMap stability_map(const std::function<Eigen::MatrixXd(double, double)>&
   const std::size_t n1 = grid1.size(), n2 = grid2.size();
   map.max_real_part.resize(static_cast<Eigen::Index>(n1), static_cast<Eigen::Index>(n2));
   map.verdict.assign(n1 * n2, Verdict::stable);
+  // One row of p1 per task; each writes only its own points.
   const auto row = [&](std::size_t i) {
     for (std::size_t j = 0; j < n2; ++j) {
-      const double p1 = grid1[i], p2 = grid2[j];
-      const SpectrumVerdict s = classify_matrix(
-          A_of_p1p2(p1, p2),
-          [p1, p2] { return "(p1, p2) = (" + format_value(p1) + ", " + format_value(p2) + ")"; },
-          options.marginal_tolerance);
+      const SpectrumVerdict s = verdict_of_p1p2(grid1[i], grid2[j]);
       map.max_real_part(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = s.max_real_part;
       map.verdict[i * n2 + j] = s.verdict;
     }
   };
   detail::parallel_for(n1, options.threads, row);
   return map;
+}
+
+StabilityMap stability_map(const std::function<Eigen::MatrixXd(double, double)>& A_of_p1p2,
+                           const std::vector<double>& grid1, const std::vector<double>& grid2,
+                           const StabilityMapOptions& options) {
+  const double mt = options.marginal_tolerance;
+  return stability_map_verdicts(
+      [&](double p1, double p2) {
+        return classify_matrix(
+            A_of_p1p2(p1, p2),
+            [p1, p2] { return "(p1, p2) = (" + format_value(p1) + ", " + format_value(p2) + ")"; }, mt);
+      },
+      grid1, grid2, options);
 }
 
 namespace detail {

@@ -1,6 +1,5 @@
 // Linearized closed loop of paper 002, (6) + (8). See include/obstab/im/closed_loop.hpp.
 #include "obstab/im/closed_loop.hpp"
-#include "core/parallel_for.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -93,10 +92,10 @@ std::string MapOptions::validate() const {
         finite("im::MapOptions::slip_max", slip_max)})
     if (!s.empty()) return s;
   if (!(marginal_tolerance >= 0) || !std::isfinite(marginal_tolerance))
-    return "analysis.marginal_tolerance = " + format_value(marginal_tolerance) +
+    return "im::MapOptions::marginal_tolerance = " + format_value(marginal_tolerance) +
            ": must be >= 0 and finite (relative)";
   if (threads < 0 || threads > 256)
-    return "analysis.threads = " + std::to_string(threads) + ": must be >= 0 and <= 256";
+    return "im::MapOptions::threads = " + std::to_string(threads) + ": must be >= 0 and <= 256";
   if (speed_points < 1) return rule_message("im::MapOptions::speed_points", speed_points, "must be >= 1");
   if (slip_points < 1) return rule_message("im::MapOptions::slip_points", slip_points, "must be >= 1");
   if (speed_points == 1 ? speed_rpm_max != speed_rpm_min : !(speed_rpm_max > speed_rpm_min))
@@ -120,25 +119,20 @@ core::StabilityMap stability_map(const MotorParameters& motor, const ObserverOpt
   base.rotor_flux = rotor_flux;
   throw_if_invalid(base.validate());
   const double tolerance = grid.marginal_tolerance;
-  core::StabilityMap map;
-  map.p1 = core::linspace(grid.speed_rpm_min, grid.speed_rpm_max, grid.speed_points);
-  map.p2 = core::linspace(grid.slip_min, grid.slip_max, grid.slip_points);
-  const std::size_t n1 = map.p1.size(), n2 = map.p2.size();
-  map.max_real_part.resize(static_cast<Eigen::Index>(n1), static_cast<Eigen::Index>(n2));
-  map.verdict.assign(n1 * n2, core::Verdict::stable);
-  // One speed row per task; rows are independent, each works on its own copy of the model and
-  // writes only its own points.
-  core::detail::parallel_for(n1, grid.threads, [&](std::size_t i) {
-    ClosedLoopModel model = base;
-    model.omega_r = motor.rpm_to_electrical(map.p1[i]);
-    for (std::size_t j = 0; j < n2; ++j) {
-      model.omega_slip = map.p2[j];
-      const core::SpectrumVerdict v = closed_loop_spectrum_verdict(model, tolerance);
-      map.max_real_part(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = v.max_real_part;
-      map.verdict[i * n2 + j] = v.verdict;
-    }
-  });
-  return map;
+  core::StabilityMapOptions options;
+  options.marginal_tolerance = tolerance;
+  options.threads = grid.threads;
+  // Each point works on its own copy of the model (the function is called from grid.threads
+  // threads); the verdict is the 5-state model's own (closed_loop_spectrum_verdict).
+  return core::stability_map_verdicts(
+      [&](double speed_rpm, double slip) {
+        ClosedLoopModel model = base;
+        model.omega_r = motor.rpm_to_electrical(speed_rpm);
+        model.omega_slip = slip;
+        return closed_loop_spectrum_verdict(model, tolerance);
+      },
+      core::linspace(grid.speed_rpm_min, grid.speed_rpm_max, grid.speed_points),
+      core::linspace(grid.slip_min, grid.slip_max, grid.slip_points), options);
 }
 
 CriticalConditionMap critical_condition_map(const MotorParameters& motor, const ObserverOptions& observer,

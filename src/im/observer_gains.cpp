@@ -14,10 +14,7 @@ namespace obstab::im {
 namespace {
 
 std::string fmt_complex(std::complex<double> z) {
-  std::ostringstream os;
-  os.precision(12);
-  os << z.real() << (z.imag() < 0 ? " - j" : " + j") << std::abs(z.imag());
-  return os.str();
+  return format_value(z.real()) + (z.imag() < 0 ? " - j" : " + j") + format_value(std::abs(z.imag()));
 }
 
 }  // namespace

@@ -180,7 +180,7 @@ SpeedLoopAnalysis analyze_speed_loop(const MotorParameters& mo, const ObserverOp
                                      const std::vector<double>& w, double marginal_tolerance) {
   throw_if_invalid(mo.validate());
   if (!(marginal_tolerance >= 0) || !std::isfinite(marginal_tolerance))
-    throw InputError("analysis.marginal_tolerance = " + format_value(marginal_tolerance) +
+    throw InputError("im::analyze_speed_loop::marginal_tolerance = " + format_value(marginal_tolerance) +
                      ": must be >= 0 and finite (relative)");
   throw_if_invalid(observer.validate());
   throw_if_invalid(pi.validate());

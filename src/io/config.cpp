@@ -143,7 +143,8 @@ std::string unknown_key_message(const Schema& schema, const std::string& origin,
   std::string message = origin + ": unknown key '" + one_line(key, 60) + "'";
   const std::string hint = schema.suggest(key);
   if (!hint.empty()) message += " (did you mean '" + hint + "'?)";
-  message += "; `obstab config --list` shows the known keys";
+  const std::string& list = schema.vocabulary().list_keys;
+  if (!list.empty()) message += "; " + list + " shows the known keys";
   return message;
 }
 
@@ -438,15 +439,17 @@ void Schema::add_motor_family(const std::string& family, const std::string& pape
     for (const PaperValue& p : f.paper_values) {
       if (!c.schema().find(p.key) || c.origin(p.key) != "default") continue;
       if (p.used && !p.used(c)) continue;
+      if (c.in_use_ && !c.in_use_(p.key)) continue;
       kept += (kept.empty() ? "" : ", ") + p.key + " = " + format_value(c.values_.at(p.key).value);
     }
     if (kept.empty()) return {};
     std::string motor;
     for (std::size_t i = 0; i < changed.size() && i < 3; ++i) motor += (i ? ", " : "") + changed[i];
     if (changed.size() > 3) motor += fmt::format(" and {} more", changed.size() - 3);
+    const std::string& explain = c.schema().vocabulary().explain_key;
     return {"the " + family + " motor is not " + f.paper + "'s (" + motor + ") but these values are " +
             f.paper + "'s tuning or assumptions, not derived from the motor: " + kept +
-            "; set them for this drive (`obstab config --explain KEY`)"};
+            "; set them for this drive" + (explain.empty() ? std::string() : " (" + explain + ")")};
   });
 }
 
@@ -691,17 +694,19 @@ void Config::merge_toml(const std::string& text, const std::string& source_name)
 void Config::set(const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || trim(assignment.substr(0, eq)).empty()) {
-    throw InputError("--set " + one_line(assignment, 60) + ": expected key=value, e.g. --set pmsm.L_d=0.036");
+    const std::string& label = schema_->vocabulary().set;
+    throw InputError(label + " " + one_line(assignment, 60) + ": expected key=value, e.g. " + label +
+                     " pmsm.L_d=0.036");
   }
   set(trim(assignment.substr(0, eq)), trim(assignment.substr(eq + 1)));
 }
 
 void Config::set(const std::string& key, const std::string& value_text) {
-  const std::string origin = "--set";
+  const std::string& origin = schema_->vocabulary().set;
   const KeySpec* spec = schema_->find(key);
   if (!spec) {
     if (schema_->is_table(key)) {
-      throw InputError("--set " + key + ": is a table, not a key; set one of its keys, e.g. " + key +
+      throw InputError(origin + " " + key + ": is a table, not a key; set one of its keys, e.g. " + key +
                        ".<name>=<value>");
     }
     throw InputError(unknown_key_message(*schema_, origin, key));
@@ -899,10 +904,11 @@ std::string Config::explain(const std::string& key) const {
   const KeySpec* spec = schema_->find(key);
   if (!spec) {
     if (schema_->is_table(key)) {
-      throw InputError("--explain " + key +
-                       ": is a table, not a key (`obstab config --list` shows its keys)");
+      const std::string& list = schema_->vocabulary().list_keys;
+      throw InputError(schema_->vocabulary().explain + " " + key + ": is a table, not a key" +
+                       (list.empty() ? std::string() : " (" + list + " shows its keys)"));
     }
-    throw InputError(unknown_key_message(*schema_, "--explain", key));
+    throw InputError(unknown_key_message(*schema_, schema_->vocabulary().explain, key));
   }
   const auto it = values_.find(key);
   const std::string unit = spec->unit.empty() ? std::string() : " " + spec->unit;
@@ -953,8 +959,7 @@ std::string Config::explain(const std::string& key) const {
 std::string Config::source() const {
   std::string out = "embedded defaults";
   for (const std::string& f : files_) out += " + " + f;
-  if (set_count_ == 1) out += " + 1 --set";
-  if (set_count_ > 1) out += fmt::format(" + {} --set", set_count_);
+  if (set_count_ > 0) out += fmt::format(" + {} {}", set_count_, schema_->vocabulary().set);
   return out;
 }
 
@@ -973,7 +978,9 @@ std::string Config::to_toml() const {
   std::string out = "# obstab configuration: " + source() + "\n";
   out +=
       "# Each comment names the value's origin: an embedded default (and its source), the file and line,\n"
-      "# --set, or 'derived'. Derived values are written as comments (# key = value): they follow edits of\n"
+      "# " +
+      schema_->vocabulary().set +
+      ", or 'derived'. Derived values are written as comments (# key = value): they follow edits of\n"
       "# the keys they are derived from; remove the leading '# ' to fix a value instead.\n";
   const auto excluded = [this](const std::string& key) {
     if (user_set(key)) return false;

@@ -3,7 +3,7 @@
 // with the struct member it sets, the unit, the default (the struct's default, an explicit value or
 // a derivation rule), the rule and the one-line doc, in the spirit of Drake's Serialize + DRAKE_NVP.
 // From one list:
-//   add_fields(schema, list, defaults)  the schema entries (and so `obstab config --list`,
+//   add_fields(schema, list, defaults)  the schema entries (and so the key list of the CLI,
 //                                       `obstab keys`, docs/configuration.md),
 //   read_fields(config, list, s)        the reader,
 //   check_fields(list, s, style)        the field checks of validate(): the first field whose value
@@ -34,7 +34,7 @@ template <class S>
 struct Field {
   std::string key;                   // configuration key, e.g. "pmsm.L_d"
   ValueType type = ValueType::real;  // Double, Int, Bool or Enum
-  std::string unit;                  // as shown by `obstab config --list`
+  std::string unit;                  // as shown in the key list
   std::string rule;  // numeric rule ("> 0", ">= 1 and <= 1000"); "" accepts every finite value
   Rule parsed_rule;  // rule, parsed once
   std::string doc;   // one line
@@ -122,17 +122,25 @@ using FieldList = std::vector<Field<S>>;
 
 // ---- builders ----------------------------------------------------------------------------------
 
-// A double member.
+// The part every numeric builder shares: key, type, unit (also the messages' unit), rule and doc.
 template <class S>
-Field<S> number(std::string key, double S::*member, std::string unit, std::string rule, std::string doc) {
+Field<S> make_field(std::string key, ValueType type, std::string unit, std::string rule, std::string doc) {
   Field<S> f;
   f.key = std::move(key);
-  f.type = ValueType::real;
+  f.type = type;
   f.message_unit = unit;
   f.unit = std::move(unit);
   f.rule = std::move(rule);
   f.parsed_rule = Rule(f.rule);
   f.doc = std::move(doc);
+  return f;
+}
+
+// A double member.
+template <class S>
+Field<S> number(std::string key, double S::*member, std::string unit, std::string rule, std::string doc) {
+  Field<S> f =
+      make_field<S>(std::move(key), ValueType::real, std::move(unit), std::move(rule), std::move(doc));
   f.get = [member](const S& s) -> Value { return s.*member; };
   f.set = [member](S& s, const Value& v) { s.*member = std::get<double>(v); };
   f.double_member = member;
@@ -142,14 +150,8 @@ Field<S> number(std::string key, double S::*member, std::string unit, std::strin
 // An int member (configuration integers are std::int64_t; the schema refuses values outside int).
 template <class S>
 Field<S> integer(std::string key, int S::*member, std::string unit, std::string rule, std::string doc) {
-  Field<S> f;
-  f.key = std::move(key);
-  f.type = ValueType::integer;
-  f.message_unit = unit;
-  f.unit = std::move(unit);
-  f.rule = std::move(rule);
-  f.parsed_rule = Rule(f.rule);
-  f.doc = std::move(doc);
+  Field<S> f =
+      make_field<S>(std::move(key), ValueType::integer, std::move(unit), std::move(rule), std::move(doc));
   f.get = [member](const S& s) -> Value { return static_cast<std::int64_t>(s.*member); };
   f.set = [member](S& s, const Value& v) { s.*member = static_cast<int>(std::get<std::int64_t>(v)); };
   f.int_member = member;
@@ -188,14 +190,7 @@ Field<S> choice(std::string key, E S::*member, std::vector<std::string> choices,
 template <class S>
 Field<S> accessor(std::string key, ValueType type, std::string unit, std::string rule, std::string doc,
                   std::function<Value(const S&)> get, std::function<void(S&, const Value&)> set) {
-  Field<S> f;
-  f.key = std::move(key);
-  f.type = type;
-  f.message_unit = unit;
-  f.unit = std::move(unit);
-  f.rule = std::move(rule);
-  f.parsed_rule = Rule(f.rule);
-  f.doc = std::move(doc);
+  Field<S> f = make_field<S>(std::move(key), type, std::move(unit), std::move(rule), std::move(doc));
   f.get = std::move(get);
   f.set = std::move(set);
   return f;
@@ -205,14 +200,7 @@ Field<S> accessor(std::string key, ValueType type, std::string unit, std::string
 template <class S>
 Field<S> key_only(std::string key, ValueType type, std::string unit, std::string rule, std::string doc,
                   std::optional<Value> default_value) {
-  Field<S> f;
-  f.key = std::move(key);
-  f.type = type;
-  f.message_unit = unit;
-  f.unit = std::move(unit);
-  f.rule = std::move(rule);
-  f.parsed_rule = Rule(f.rule);
-  f.doc = std::move(doc);
+  Field<S> f = make_field<S>(std::move(key), type, std::move(unit), std::move(rule), std::move(doc));
   f.default_value = std::move(default_value);
   f.checked = false;
   return f;

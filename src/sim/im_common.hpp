@@ -6,9 +6,9 @@
 
 #include <Eigen/Core>
 
-namespace obstab::sim::im_detail {
+#include "obstab/constants.hpp"
 
-inline constexpr double kPi = 3.14159265358979323846;
+namespace obstab::sim::im_detail {
 
 inline bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
 // A number in a scenario description, rounded to 10 significant digits for reading ("-175", not
@@ -21,8 +21,8 @@ inline std::string describe_number(double v) {
   return os.str();
 }
 
-inline double rpm_to_rad_s(double rpm) { return rpm * 2.0 * kPi / 60.0; }
-inline double rad_s_to_rpm(double w) { return w * 60.0 / (2.0 * kPi); }
+inline double rpm_to_rad_s(double rpm) { return rpm * 2.0 * pi<double> / 60.0; }
+inline double rad_s_to_rpm(double w) { return w * 60.0 / (2.0 * pi<double>); }
 
 // 2-D rotation by angle (stationary <-> rotor-flux frame).
 inline Eigen::Vector2d rotate(const Eigen::Vector2d& v, double angle) {

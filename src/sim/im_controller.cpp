@@ -19,10 +19,10 @@ ImSensorlessController::ImSensorlessController(const ImDriveOptions& o, StepProf
       observer_(o.observer_model, o.observer, o.speed, o.T_s),
       speed_ref_rpm_(std::move(speed_ref_rpm)) {
   const double J = o.mechanics.J;  // the controller is tuned for the bench inertia
-  const double ws = 2.0 * kPi * o.control.speed_bandwidth_hz;
+  const double ws = 2.0 * pi<double> * o.control.speed_bandwidth_hz;
   K_p_speed_ = J * ws;  // J s^2 + K_p s + K_i = J (s + ws/2)^2: double pole at ws/2
   K_i_speed_ = J * ws * ws / 4.0;
-  const double wc = 2.0 * kPi * o.control.current_bandwidth_hz;
+  const double wc = 2.0 * pi<double> * o.control.current_bandwidth_hz;
   const double sigma_L_s = 1.0 / a_.b_1;
   const double g = o.observer_model.L_m / o.observer_model.L_r;
   const double R_sigma = o.observer_model.R_s + g * g * o.observer_model.R_r;

@@ -153,10 +153,9 @@ ImSimulationResult simulate_im_drive(const ImDriveOptions& options, const ImScen
   if (lost) {
     result.diverged = true;
     result.t_diverged = t_lost;
-    std::ostringstream os;
-    os << "speed estimate lost at t = " << t_lost << " s: omega_r_est - omega_r = " << speed_error_lost
-       << " rad/s (limit " << options.divergence_speed_error << ")";
-    result.message = os.str();
+    result.message = "speed estimate lost at t = " + format_value(t_lost) +
+                     " s: omega_r_est - omega_r = " + format_value(speed_error_lost) + " rad/s (limit " +
+                     format_value(options.divergence_speed_error) + ")";
   } else {
     result.message = "completed";
   }

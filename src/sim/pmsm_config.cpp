@@ -44,9 +44,9 @@ PmsmSimulation read_pmsm_simulation(const io::Config& c, const Scenario& scenari
   if (c.origin("pmsm.observer.f_c") != "default" && std::abs(f_c_key - f_c_drive) > 0.01 * f_c_drive)
     throw InputError(
         fmt::format("pmsm.observer.f_c = {}: the drive's carrier is f_c = sim.pmsm.f_s / "
-                    "sim.pmsm.carrier_samples = {:.6g} "
+                    "sim.pmsm.carrier_samples = {} "
                     "(Hz); set those keys to change it",
-                    f_c_key, f_c_drive));
+                    format_value(f_c_key), format_value(f_c_drive)));
   throw_if_invalid(sim.validate());
   return sim;
 }

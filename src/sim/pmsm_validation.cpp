@@ -154,7 +154,8 @@ PmsmValidationResult validate_pmsm_small_signal(const pmsm::MotorParameters& mot
         nl.ok = false;
         nl.message = steps_left <= 0 ? fmt::format(
                                            "the integration took more than {} steps in all (the dynamics "
-                                           "are too stiff for this horizon; a shorter t_end runs faster)",
+                                           "are too stiff for this horizon; a shorter "
+                                           "sim::PmsmValidationOptions::t_end runs faster)",
                                            PmsmValidationOptions::kMaxSteps)
                                      : step.message;
         return;

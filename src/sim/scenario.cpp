@@ -141,7 +141,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source,
   if (s.drive != "pmsm" && s.drive != "im") r.fail(*drive, "drive", "must be \"pmsm\" or \"im\"");
   if (!expected_drive.empty() && s.drive != expected_drive)
     r.fail(*drive, "drive",
-           "must be \"" + expected_drive + "\" for `obstab simulate " + expected_drive + "`");
+           "must be \"" + expected_drive + "\": the scenario is run on the " + expected_drive + " drive");
   const bool pmsm = s.drive == "pmsm";
 
   std::vector<std::string> top = {"drive", "name", "description", "t_end", "speed_pu", "load_pu", "steps"};

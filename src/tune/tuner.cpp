@@ -585,8 +585,8 @@ Summary solve(const Problem& problem, const TunerOptions& options) {
   if (!s.feasible) {
     s.message += fmt::format(
         "; no feasible point found, returning the least infeasible one "
-        "(max violation {:.3g})",
-        s.max_violation);
+        "(max violation {})",
+        format_value(s.max_violation));
   }
   s.evaluations = e.evaluations_;
   s.seconds = e.elapsed();

@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -199,6 +200,47 @@ TEST_CASE("stability map propagates a worker's InputError", "[core][stability]")
   CHECK_THROWS_AS(stability_map(f, uniform(0.0, 1.0, 5), uniform(0.0, 1.0, 3), o), obstab::InputError);
   o.threads = -1;
   CHECK_THROWS_AS(stability_map(f, uniform(0.0, 1.0, 5), uniform(0.0, 1.0, 3), o), obstab::InputError);
+}
+
+TEST_CASE("stability map from the caller's verdicts: each point once, in place, any thread count",
+          "[core][stability]") {
+  // The caller's verdict: alpha = p1^2 + p2^2 - 0.25 in closed form, marginal within its own band
+  // |alpha| <= 0.05 (not options.marginal_tolerance, which stays 1e-9).
+  std::atomic<int> calls{0};
+  const MapVerdictFunction v = [&calls](double p1, double p2) {
+    ++calls;
+    const double a = p1 * p1 + p2 * p2 - 0.25;
+    return SpectrumVerdict{a, 0.05,
+                           a > 0.05 ? Verdict::unstable : (a < -0.05 ? Verdict::stable : Verdict::marginal)};
+  };
+  const auto g1 = uniform(-1.0, 1.0, 21), g2 = uniform(-1.0, 1.0, 9);
+  const StabilityMap m1 = stability_map_verdicts(v, g1, g2);
+  CHECK(calls == 21 * 9);
+  StabilityMapOptions o;
+  o.threads = 3;
+  const StabilityMap m3 = stability_map_verdicts(v, g1, g2, o);
+  CHECK(calls == 2 * 21 * 9);
+  CHECK(m1.p1 == g1);
+  CHECK(m1.p2 == g2);
+  std::size_t marginal = 0;
+  for (std::size_t i = 0; i < g1.size(); ++i)
+    for (std::size_t j = 0; j < g2.size(); ++j) {
+      const double a = g1[i] * g1[i] + g2[j] * g2[j] - 0.25;
+      const auto k = static_cast<Eigen::Index>(i), l = static_cast<Eigen::Index>(j);
+      CHECK(m1.max_real_part(k, l) == a);  // stored as given: row i = p1, column j = p2
+      CHECK(m3.max_real_part(k, l) == a);
+      CHECK(m3.at(i, j) == m1.at(i, j));
+      if (std::abs(a) <= 0.05) ++marginal;
+    }
+  // (p1, p2) = (0, +-0.5): 0 + 0.25 - 0.25 = 0 and (+-0.5, 0) are grid points (steps 0.1 and
+  // 0.25): at least these four are marginal.
+  CHECK(m1.count(Verdict::marginal) == marginal);
+  CHECK(marginal >= 4u);
+  CHECK(m1.count(Verdict::stable) + m1.count(Verdict::unstable) + marginal == 21u * 9u);
+  // The grids are checked as for the matrix form.
+  CHECK_THROWS_AS(stability_map_verdicts(v, {0.0, 0.0}, g2), obstab::InputError);
+  o.threads = -1;
+  CHECK_THROWS_AS(stability_map_verdicts(v, g1, g2, o), obstab::InputError);
 }
 
 TEST_CASE("complex and spectrum variants find the same boundaries", "[core][stability]") {

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "../support/motors.hpp"
 #include "obstab/im/closed_loop.hpp"
 
 using namespace obstab::im;
@@ -73,48 +74,20 @@ TEST_CASE("im stability map: a wider marginal band turns slow stable points into
   MapOptions bad = small_grid();
   bad.marginal_tolerance = -1.0;
   CHECK_THROWS_WITH(stability_map(mo, prop, SpeedLoopOptions{}, 0.4, bad),
-                    Catch::StartsWith("analysis.marginal_tolerance = -1: must be >= 0"));
+                    Catch::StartsWith("im::MapOptions::marginal_tolerance = -1: must be >= 0"));
   bad = small_grid();
   bad.threads = -1;
   CHECK_THROWS_WITH(stability_map(mo, prop, SpeedLoopOptions{}, 0.4, bad),
-                    Catch::StartsWith("analysis.threads = -1: must be >= 0"));
+                    Catch::StartsWith("im::MapOptions::threads = -1: must be >= 0"));
 }
 
-namespace {
-// Two motors that are not the papers': 2.2 kW and 30 kW, 400 V, 50 Hz, 4 poles.
-MotorParameters motor_2_2kw() {
-  MotorParameters m;
-  m.R_s = 3.0;
-  m.R_r = 2.2;
-  m.L_m = 0.40;
-  m.L_s = m.L_r = 0.412;
-  m.poles = 4;
-  m.f_N = 50.0;
-  m.U_N = 400.0;
-  m.I_N = 4.8;
-  m.rated_rpm = 1430.0;
-  m.P_N = 2200.0;
-  return m;
-}
-MotorParameters motor_30kw() {
-  MotorParameters m;
-  m.R_s = 0.10;
-  m.R_r = 0.07;
-  m.L_m = 0.030;
-  m.L_s = m.L_r = 0.0312;
-  m.poles = 4;
-  m.f_N = 50.0;
-  m.U_N = 400.0;
-  m.I_N = 55.0;
-  m.rated_rpm = 1475.0;
-  m.P_N = 30000.0;
-  return m;
-}
-}  // namespace
+// Two motors that are not the papers' (tests/support/motors.hpp): 2.2 kW and 30 kW, 400 V, 50 Hz, 4 poles.
+using obstab::test_support::im_2k2;
+using obstab::test_support::im_30k;
 
 TEST_CASE("im stability map of other motors: condition (13) from the closed form of w_c, counts by hand",
           "[im][closed_loop][map_options]") {
-  for (const MotorParameters& mo : {motor_2_2kw(), motor_30kw()}) {
+  for (const MotorParameters& mo : {im_2k2(), im_30k()}) {
     REQUIRE(mo.validate().empty());
     ObserverOptions conv;
     conv.method = ObserverMethod::conventional;
@@ -157,7 +130,7 @@ TEST_CASE("im stability map of other motors: condition (13) from the closed form
 
 TEST_CASE("im::AnalysisSetup and ClosedLoopModel name the first bad field", "[im][closed_loop]") {
   AnalysisSetup s;
-  s.motor = motor_30kw();
+  s.motor = im_30k();
   s.rotor_flux = rated_rotor_flux(s.motor);
   CHECK(s.validate().empty());
   AnalysisSetup bad = s;

@@ -144,7 +144,7 @@ TEST_CASE("im plausibility: P_N above the apparent power", "[im][plausibility]")
   std::vector<std::string> sets = sets_of(im_2k2(), false);
   sets.push_back("im.P_N=3700");
   CHECK_THROWS_WITH(load(sets),
-                    "--set: im.P_N = 3700: P_N / (sqrt(3) U_N I_N) = 1.11, must be <= 1 (the rated "
+                    "set: im.P_N = 3700: P_N / (sqrt(3) U_N I_N) = 1.11, must be <= 1 (the rated "
                     "power cannot exceed the apparent power: efficiency x power factor <= 1); is P_N "
                     "the rated output power in W?");
   MotorParameters m = im_2k2();
@@ -174,7 +174,7 @@ TEST_CASE("im plausibility: a rated point drawing more than 20 I_N is an error",
   CHECK(f.value == Approx(expected).epsilon(1e-9));
   CHECK_THROWS_WITH(load({"im.R_s=0.000384", "im.R_r=0.000336", "im.L_sigma=5.9e-6"}),
                     Catch::Matchers::StartsWith(
-                        "--set: im.L_sigma = 5.9e-06: |i_s| / I_B at the rated point = 777, "
+                        "set: im.L_sigma = 5.9e-06: |i_s| / I_B at the rated point = 777, "
                         "must be <= 20"));
   // The test motors' rated-point current by the same second path: 1.0131 and 1.0487 of I_B (silent).
   CHECK(t_circuit_current_pu(im_2k2()) == Approx(1.0131).epsilon(1e-4));

@@ -13,12 +13,14 @@
 #include <sys/stat.h>
 
 using Catch::Matchers::Contains;
+using Catch::Matchers::EndsWith;
 using Catch::Matchers::Equals;
 using Catch::Matchers::StartsWith;
 using obstab::InputError;
 using obstab::io::Config;
 using obstab::io::Rule;
 using obstab::io::Schema;
+using obstab::io::Vocabulary;
 
 namespace {
 
@@ -128,17 +130,17 @@ TEST_CASE("set() parses each value by the key's type", "[io][config]") {
   CHECK(c.get_string("pmsm.name") == "my motor");
   CHECK(c.get_string("pmsm.observer.psi_schedule") == "scheduled");
   CHECK(c.find_double("im.L_s") == 0.2);
-  CHECK(c.origin("pmsm.L_d") == "--set");
-  CHECK(c.source() == "embedded defaults + 6 --set");
+  CHECK(c.origin("pmsm.L_d") == "set");
+  CHECK(c.source() == "embedded defaults + 6 set");
 }
 
 TEST_CASE("set() reads decimal numbers only: hexadecimal forms are refused", "[io][config]") {
   const Schema s = test_schema();
   Config c(s);
   CHECK_THAT(message_of([&] { c.set("pmsm.L_d=0x10"); }),
-             Equals("--set: pmsm.L_d = 0x10: must be a number (H)"));
+             Equals("set: pmsm.L_d = 0x10: must be a number (H)"));
   CHECK_THAT(message_of([&] { c.set("pmsm.L_d=0x1p-4"); }),
-             Equals("--set: pmsm.L_d = 0x1p-4: must be a number (H)"));
+             Equals("set: pmsm.L_d = 0x1p-4: must be a number (H)"));
   c.set("pmsm.L_d=5e-2");  // an exponent is decimal
   CHECK(c.get_double("pmsm.L_d") == 0.05);
 }
@@ -167,33 +169,32 @@ TEST_CASE("bad set() values give one-line messages naming key, value and rule", 
   const Schema s = test_schema();
   Config c(s);
   CHECK_THAT(message_of([&] { c.set("pmsm.L_d=-0.036"); }),
-             Equals("--set: pmsm.L_d = -0.036: must be > 0 (H)"));
-  CHECK_THAT(message_of([&] { c.set("pmsm.L_d=abc"); }),
-             Equals("--set: pmsm.L_d = abc: must be a number (H)"));
-  CHECK_THAT(message_of([&] { c.set("pmsm.L_d=nan"); }), Equals("--set: pmsm.L_d = nan: must be finite (H)"));
-  CHECK_THAT(message_of([&] { c.set("pmsm.L_d=inf"); }), Equals("--set: pmsm.L_d = inf: must be finite (H)"));
-  CHECK_THAT(message_of([&] { c.set("pmsm.L_d="); }), Equals("--set: pmsm.L_d = \"\": must be a number (H)"));
+             Equals("set: pmsm.L_d = -0.036: must be > 0 (H)"));
+  CHECK_THAT(message_of([&] { c.set("pmsm.L_d=abc"); }), Equals("set: pmsm.L_d = abc: must be a number (H)"));
+  CHECK_THAT(message_of([&] { c.set("pmsm.L_d=nan"); }), Equals("set: pmsm.L_d = nan: must be finite (H)"));
+  CHECK_THAT(message_of([&] { c.set("pmsm.L_d=inf"); }), Equals("set: pmsm.L_d = inf: must be finite (H)"));
+  CHECK_THAT(message_of([&] { c.set("pmsm.L_d="); }), Equals("set: pmsm.L_d = \"\": must be a number (H)"));
   CHECK_THAT(message_of([&] { c.set("pmsm.pole_pairs=2.5"); }),
-             Equals("--set: pmsm.pole_pairs = 2.5: must be an integer"));
+             Equals("set: pmsm.pole_pairs = 2.5: must be an integer"));
   CHECK_THAT(message_of([&] { c.set("pmsm.pole_pairs=0"); }),
-             Equals("--set: pmsm.pole_pairs = 0: must be > 0 and <= 100"));
+             Equals("set: pmsm.pole_pairs = 0: must be > 0 and <= 100"));
   CHECK_THAT(message_of([&] { c.set("pmsm.salient=yes"); }),
-             Equals("--set: pmsm.salient = yes: must be true or false"));
+             Equals("set: pmsm.salient = yes: must be true or false"));
   CHECK_THAT(message_of([&] { c.set("pmsm.observer.psi_schedule=linear"); }),
              Equals(
-                 "--set: pmsm.observer.psi_schedule = linear: must be one of \"constant\" or \"scheduled\""));
+                 "set: pmsm.observer.psi_schedule = linear: must be one of \"constant\" or \"scheduled\""));
   // An enum value close to a choice (one transposition: edit distance 2) gets a hint.
-  CHECK_THAT(
-      message_of([&] { c.set("pmsm.observer.psi_schedule=schedlued"); }),
-      Equals("--set: pmsm.observer.psi_schedule = schedlued: must be one of \"constant\" or \"scheduled\" "
-             "(did you mean \"scheduled\"?)"));
-  CHECK_THAT(message_of([&] { c.set("pmsm.L_d"); }), StartsWith("--set pmsm.L_d: expected key=value"));
-  CHECK_THAT(message_of([&] { c.set("=3"); }), StartsWith("--set =3: expected key=value"));
+  CHECK_THAT(message_of([&] { c.set("pmsm.observer.psi_schedule=schedlued"); }),
+             Equals(
+                 "set: pmsm.observer.psi_schedule = schedlued: must be one of \"constant\" or \"scheduled\" "
+                 "(did you mean \"scheduled\"?)"));
+  CHECK_THAT(message_of([&] { c.set("pmsm.L_d"); }), StartsWith("set pmsm.L_d: expected key=value"));
+  CHECK_THAT(message_of([&] { c.set("=3"); }), StartsWith("set =3: expected key=value"));
   CHECK_THAT(message_of([&] { c.set("pmsm.Ld=1"); }),
-             StartsWith("--set: unknown key 'pmsm.Ld' (did you mean 'pmsm.L_d'?)"));
+             StartsWith("set: unknown key 'pmsm.Ld' (did you mean 'pmsm.L_d'?)"));
   CHECK_THAT(message_of([&] { c.set("pmsm.omega_psi_pu=1"); }),
              Contains("did you mean 'pmsm.observer.omega_psi_pu'?"));
-  CHECK_THAT(message_of([&] { c.set("pmsm.observer=1"); }), StartsWith("--set pmsm.observer: is a table"));
+  CHECK_THAT(message_of([&] { c.set("pmsm.observer=1"); }), StartsWith("set pmsm.observer: is a table"));
   // A rejected value leaves the previous one in place.
   CHECK(c.get_double("pmsm.L_d") == 0.036);
 }
@@ -210,7 +211,7 @@ TEST_CASE("a TOML file merges over the defaults, table by table", "[io][config]"
   CHECK(c.get_double("pmsm.R_s") == 1.5);
   CHECK(c.get_double("pmsm.observer.omega_delta_pu") == 0.13);  // untouched default
   CHECK(c.origin("pmsm.L_d") == f.path + ":2");
-  CHECK(c.source() == "embedded defaults + " + f.path + " + 1 --set");
+  CHECK(c.source() == "embedded defaults + " + f.path + " + 1 set");
   // Dotted keys and inline tables are the same keys.
   Config d(s);
   d.merge_toml("pmsm.L_d = 0.07\npmsm.observer = { psi_schedule = \"scheduled\" }\n", "inline");
@@ -434,7 +435,7 @@ TEST_CASE("config: a derived key follows its inputs in dependency order unless s
   CHECK(u.get_double("c.gain") == Approx(24.674011002723397));
   // A set flux is the user's; the gain derived from it: 10 / 0.5^2 = 40.
   const Config f = Config::load(s, "", {"m.flux=0.5", "m.U=300"});
-  CHECK(f.origin("m.flux") == "--set");
+  CHECK(f.origin("m.flux") == "set");
   CHECK(f.get_double("m.flux") == 0.5);
   CHECK(f.get_double("c.gain") == Approx(40.0));
   // From a file: origin file:line, and a later --set of an input does not override it.
@@ -499,9 +500,9 @@ TEST_CASE("config: to_toml comments derived values out so that edits of their in
   CHECK_THAT(toml,
              Contains(
                  "# flux = 0.6366197723675814  # Vs; > 0; flux; derived from U / (2 pi f) (from m.U, m.f)"));
-  CHECK_THAT(toml, Contains("U = 200.0  # V; > 0; voltage; from --set"));
+  CHECK_THAT(toml, Contains("U = 200.0  # V; > 0; voltage; from set"));
   CHECK_THAT(toml, Contains("f = 50.0  # Hz; > 0; frequency; embedded default (the test paper)"));
-  CHECK_THAT(toml, Contains("J = 0.02  # kg m^2; > 0; inertia; from --set"));
+  CHECK_THAT(toml, Contains("J = 0.02  # kg m^2; > 0; inertia; from set"));
   CHECK_THAT(toml, Contains("B = 0.0  # >= 0; friction; embedded default (the test paper)"));
   // Edit the written file's voltage: flux and gain follow (U = 400: flux 1.27324, gain 6.16850).
   std::string edited = toml;
@@ -513,7 +514,7 @@ TEST_CASE("config: to_toml comments derived values out so that edits of their in
   CHECK(back.origin("m.flux") == "derived");
   // A set derived key is written as a value (and stays the user's).
   const Config set = Config::load(s, "", {"m.flux=0.5"});
-  CHECK_THAT(set.to_toml(), Contains("\nflux = 0.5  # Vs; > 0; flux; from --set"));
+  CHECK_THAT(set.to_toml(), Contains("\nflux = 0.5  # Vs; > 0; flux; from set"));
   CHECK_THAT(s.markdown(), Contains("| `m.flux` | double | `0.3183098861837907` | Vs | > 0 | flux; derived "
                                     "unless set: U / (2 pi f) (from m.U, m.f) |"));
   CHECK_THAT(s.markdown(), Contains("inertia; default: assumed |"));
@@ -535,12 +536,9 @@ TEST_CASE("config: explain prints value, origin, rule and the inputs with their 
   CHECK_THAT(c.explain("m.J"), Contains("origin: embedded default (assumed)"));
   // A set derived key shows what the rule would give.
   const Config set = Config::load(s, "", {"m.flux=0.5"});
-  CHECK_THAT(set.explain("m.flux"), Contains("origin: --set") &&
-                                        Contains("(not applied: the value is set)") &&
+  CHECK_THAT(set.explain("m.flux"), Contains("origin: set") && Contains("(not applied: the value is set)") &&
                                         Contains("derived value: 0.3183098861837907 Vs"));
-  CHECK_THROWS_WITH(c.explain("m.flx"),
-                    "--explain: unknown key 'm.flx' (did you mean 'm.flux'?); "
-                    "`obstab config --list` shows the known keys");
+  CHECK_THROWS_WITH(c.explain("m.flx"), "explain: unknown key 'm.flx' (did you mean 'm.flux'?)");
   CHECK_THROWS_AS(c.explain("m"), InputError);
 }
 
@@ -551,7 +549,7 @@ TEST_CASE("config: exclusive keys and the paper-value advisory of a motor family
   s.add_exclusion("m.Lt", {"m.L1"}, "give either m.Lt or m.L1");
   CHECK_THROWS_AS(s.add_exclusion("m.nope", {"m.L1"}, "x"), std::logic_error);
   CHECK_THROWS_WITH(Config::load(s, "", {"m.Lt=0.02", "m.L1=0.01"}),
-                    "--set: m.Lt = 0.02: give either m.Lt or m.L1, not both (m.L1 is given by --set)");
+                    "set: m.Lt = 0.02: give either m.Lt or m.L1, not both (m.L1 is given by set)");
   CHECK_NOTHROW(Config::load(s, "", {"m.L1=0.01"}));
   CHECK_THAT(Config::load(s, "", {"m.L1=0.01"}).to_toml(),
              Contains("# Lt = 0.01  #") && Contains("not used"));
@@ -572,17 +570,63 @@ TEST_CASE("config: exclusive keys and the paper-value advisory of a motor family
   REQUIRE(w.size() == 1);
   CHECK(w[0] ==
         "the m motor is not the test paper's (m.U) but these values are the test paper's tuning or "
-        "assumptions, not derived from the motor: m.J = 0.01; set them for this drive "
-        "(`obstab config --explain KEY`)");
+        "assumptions, not derived from the motor: m.J = 0.01; set them for this drive");
   CHECK_THAT(Config::load(s, "", {"m.U=1500", "m.L1=0.1"}).advisories().at(0),
              Contains("(m.U, m.L1)") && Contains("m.J = 0.01, m.B = 0.0;"));
+}
+
+TEST_CASE("config: a front end's vocabulary names the overrides and the hints in its words", "[io][config]") {
+  // The library's own words: "set", "explain", no hints. A front end (the CLI) gives its options;
+  // every text that names an override or a hint follows, nothing else changes.
+  Schema s = derived_schema();
+  s.add_motor_family("m", "the test paper", {"m.U", "m.f"});
+  s.mark_paper_value("m", "m.J");
+  const std::vector<std::string> sets = {"m.U=150", "m.f=60"};
+  const Config plain = Config::load(s, "", sets);
+  CHECK(plain.origin("m.U") == "set");
+  CHECK(plain.source() == "embedded defaults + 2 set");
+  CHECK_THAT(plain.to_toml(), Contains("\n# set, or 'derived'. Derived values") &&
+                                  Contains("U = 150.0  # V; > 0; voltage; from set\n"));
+  CHECK_THAT(plain.advisories().at(0), EndsWith("m.J = 0.01; set them for this drive"));
+  Schema cli = s;  // the vocabulary is set before a Config is built on the schema
+  cli.set_vocabulary(
+      Vocabulary{"--set", "--explain", "`obstab config --list`", "`obstab config --explain KEY`"});
+  Config c = Config::load(cli, "", sets);
+  CHECK(c.origin("m.U") == "--set");
+  CHECK(c.provenance("m.U") == "--set");
+  CHECK(c.source() == "embedded defaults + 2 --set");
+  CHECK_THAT(c.to_toml(), Contains("\n# --set, or 'derived'. Derived values") &&
+                              Contains("U = 150.0  # V; > 0; voltage; from --set\n"));
+  CHECK_THAT(c.advisories().at(0),
+             EndsWith("m.J = 0.01; set them for this drive (`obstab config --explain KEY`)"));
+  // Nothing but the label differs: with every "--set" written "set", the text is the plain one.
+  std::string toml = c.to_toml();
+  int labels = 0;
+  for (std::size_t at = toml.find("--set"); at != std::string::npos; at = toml.find("--set", at), ++labels)
+    toml.replace(at, 5, "set");
+  CHECK(labels == 4);  // the source line, the header and the origins of m.U and m.f
+  CHECK(toml == plain.to_toml());
+  CHECK_THROWS_WITH(c.set("m.U=-1"), "--set: m.U = -1: must be > 0 (V)");
+  CHECK_THROWS_WITH(c.set("m.U"), "--set m.U: expected key=value, e.g. --set pmsm.L_d=0.036");
+  CHECK_THROWS_WITH(c.set("m=1"),
+                    "--set m: is a table, not a key; set one of its keys, e.g. m.<name>=<value>");
+  CHECK_THROWS_WITH(
+      c.set("m.flx=1"),
+      "--set: unknown key 'm.flx' (did you mean 'm.flux'?); `obstab config --list` shows the known keys");
+  CHECK_THROWS_WITH(
+      c.explain("m.flx"),
+      "--explain: unknown key 'm.flx' (did you mean 'm.flux'?); `obstab config --list` shows the "
+      "known keys");
+  CHECK_THROWS_WITH(c.explain("m"),
+                    "--explain m: is a table, not a key (`obstab config --list` shows its keys)");
+  CHECK_THROWS_WITH(plain.explain("m"), "explain m: is a table, not a key");
 }
 
 TEST_CASE("config: integer keys outside the range of int are refused, not narrowed", "[io][config]") {
   const Schema s = test_schema();
   Config c(s);
   CHECK_THROWS_WITH(c.set("pmsm.pole_pairs=4294967300"),
-                    "--set: pmsm.pole_pairs = 4294967300: must be between -2147483648 and 2147483647");
+                    "set: pmsm.pole_pairs = 4294967300: must be between -2147483648 and 2147483647");
   CHECK_THROWS_WITH(c.merge_toml("[pmsm]\npole_pairs = 2147483648\n", "f.toml"),
                     StartsWith("f.toml:2: pmsm.pole_pairs = 2147483648: must be between"));
   c.set("pmsm.pole_pairs=42");

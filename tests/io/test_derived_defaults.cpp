@@ -14,6 +14,7 @@
 #include "obstab/sim/pmsm_config.hpp"
 
 #include "../support/motors.hpp"
+#include "../support/schema.hpp"
 
 using Catch::Matchers::Contains;
 using obstab::InputError;
@@ -22,18 +23,7 @@ using obstab::io::Schema;
 
 namespace {
 
-// The keys of the obstab CLI's modules (as src/cli registers them, without analysis.*).
-const Schema& schema() {
-  static const Schema s = [] {
-    Schema x;
-    obstab::pmsm::register_config(x);
-    obstab::im::register_config(x);
-    obstab::sim::register_im_drive_config(x);
-    obstab::sim::register_pmsm_drive_config(x);
-    return x;
-  }();
-  return s;
-}
+const Schema& schema() { return obstab::test_support::module_schema(); }
 
 Config with(const std::vector<std::string>& sets) { return Config::load(schema(), "", sets); }
 
@@ -113,7 +103,7 @@ TEST_CASE("derived keys: 2.2 kW induction motor", "[io][config][derived][im]") {
   std::vector<std::string> half = im_2k2;
   half.push_back("im.rotor_flux=0.4707203004317757");
   const Config h = with(half);
-  CHECK(h.origin("im.rotor_flux") == "--set");
+  CHECK(h.origin("im.rotor_flux") == "set");
   CHECK(h.get_double("im.speed.K_P") == Approx(4.0 * 3.487574275874942).epsilon(1e-12));
   CHECK(h.get_double("im.speed.K_I") == Approx(4000.0 * 3.487574275874942).epsilon(1e-12));
   // A set K_P: K_I keeps the PI zero K_I / K_P = 1000 rad/s of this 50 Hz motor.
@@ -190,8 +180,8 @@ TEST_CASE("paper-value warning: one line per motor family, naming the values sti
 
 TEST_CASE("im.L_sigma together with im.L_s / im.L_r is a contradiction", "[io][config][derived][im]") {
   CHECK_THROWS_WITH(with({"im.L_sigma=0.006", "im.L_s=0.08", "im.L_r=0.075"}),
-                    "--set: im.L_sigma = 0.006: give either im.L_sigma or im.L_s and im.L_r, not both "
-                    "(im.L_s is given by --set)");
+                    "set: im.L_sigma = 0.006: give either im.L_sigma or im.L_s and im.L_r, not both "
+                    "(im.L_s is given by set)");
   // The default L_sigma is not "given": L_s and L_r alone are fine, and to_toml comments L_sigma out
   // so that the written file loads again.
   const Config c = with({"im.L_s=0.08", "im.L_r=0.075"});

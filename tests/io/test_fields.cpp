@@ -18,6 +18,7 @@
 #include "../../src/pmsm/fields.hpp"
 #include "../../src/sim/im_drive_fields.hpp"
 #include "../../src/sim/pmsm_fields.hpp"
+#include "../support/schema.hpp"
 #include "obstab/im/config.hpp"
 #include "obstab/io/config.hpp"
 #include "obstab/pmsm/config.hpp"
@@ -33,17 +34,7 @@ using obstab::io::ValueType;
 
 namespace {
 
-const Schema& schema() {
-  static const Schema s = [] {
-    Schema x;
-    obstab::pmsm::register_config(x);
-    obstab::im::register_config(x);
-    obstab::sim::register_im_drive_config(x);
-    obstab::sim::register_pmsm_drive_config(x);
-    return x;
-  }();
-  return s;
-}
+const Schema& schema() { return obstab::test_support::module_schema(); }
 
 bool starts_with(const std::string& s, const std::string& prefix) { return s.rfind(prefix, 0) == 0; }
 
@@ -223,14 +214,14 @@ TEST_CASE("field lists: the rules that used to disagree are one rule", "[io][fie
   // pmsm.pole_pairs <= 1000: the schema refuses 1001 on --set, validate() with the same words.
   Config c(schema());
   CHECK_THROWS_WITH(c.set("pmsm.pole_pairs", "1001"),
-                    "--set: pmsm.pole_pairs = 1001: must be >= 1 and <= 1000");
+                    "set: pmsm.pole_pairs = 1001: must be >= 1 and <= 1000");
   pmsm::MotorParameters m;
   m.pole_pairs = 1001;
   CHECK(m.validate() == "pmsm.pole_pairs = 1001: must be >= 1 and <= 1000 (integer)");
   m.pole_pairs = 1000;
   CHECK(m.validate().empty());
-  // im.poles >= 2 on --set (was "> 0"); an odd count is refused by the code next to the list.
-  CHECK_THROWS_WITH(c.set("im.poles", "1"), "--set: im.poles = 1: must be >= 2");
+  // im.poles >= 2 on set(); an odd count is refused by the code next to the list.
+  CHECK_THROWS_WITH(c.set("im.poles", "1"), "set: im.poles = 1: must be >= 2");
   im::MotorParameters im;
   im.poles = 0;
   CHECK(im.validate() == "im.poles = 0: must be >= 2");
@@ -256,7 +247,7 @@ TEST_CASE("field lists: a rule changed in a list changes schema, reader and vali
   CHECK(s.find("pmsm.R_s")->rule.text() == "> 0 and < 5");
   // 2. the configuration refuses 7.5 by that rule; 1.2 Ohm (the small IPMSM) is read
   Config c(s);
-  CHECK_THROWS_WITH(c.set("pmsm.R_s", "7.5"), "--set: pmsm.R_s = 7.5: must be > 0 and < 5 (Ohm)");
+  CHECK_THROWS_WITH(c.set("pmsm.R_s", "7.5"), "set: pmsm.R_s = 7.5: must be > 0 and < 5 (Ohm)");
   c.set("pmsm.R_s", "1.2");
   pmsm::MotorParameters m;
   fields::read_fields(c, list, m);

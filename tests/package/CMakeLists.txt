@@ -26,70 +26,46 @@ set(_consumer_build_type ${CMAKE_BUILD_TYPE})
 if(NOT _consumer_build_type)
   set(_consumer_build_type Release)
 endif()
-add_test(NAME package.consumer
-         COMMAND ${CMAKE_CTEST_COMMAND}
-                 --build-and-test ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${OBSTAB_CONSUMER_BUILD}
-                 --build-generator ${CMAKE_GENERATOR}
-                 --build-options -DCMAKE_PREFIX_PATH=${OBSTAB_STAGING}
-                                 -DOBSTAB_EXPECTED_PREFIX=${OBSTAB_STAGING}
-                                 -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
-                                 -DCMAKE_BUILD_TYPE=${_consumer_build_type}
-                                 "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=${CMAKE_CXX_FLAGS_RELWITHDEBINFO}"
-                                 "-DCMAKE_CXX_FLAGS=${_consumer_flags}"
-                                 "-DCMAKE_EXE_LINKER_FLAGS=${_consumer_flags}"
-                 --test-command ${CMAKE_CTEST_COMMAND} --output-on-failure)
-set_tests_properties(package.consumer PROPERTIES FIXTURES_REQUIRED obstab_staging
-                     PASS_REGULAR_EXPRESSION "100% tests passed")
+# One `ctest --build-and-test` of a project that uses obstab, built with this build's compiler, build
+# type and flags; it passes when the project's own tests all pass. The arguments after binary_dir
+# are its extra -D options (where to find obstab).
+function(obstab_build_and_test name source_dir binary_dir)
+  add_test(NAME ${name}
+           COMMAND ${CMAKE_CTEST_COMMAND}
+                   --build-and-test ${source_dir} ${binary_dir}
+                   --build-generator ${CMAKE_GENERATOR}
+                   --build-options ${ARGN}
+                                   -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
+                                   -DCMAKE_BUILD_TYPE=${_consumer_build_type}
+                                   "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=${CMAKE_CXX_FLAGS_RELWITHDEBINFO}"
+                                   "-DCMAKE_CXX_FLAGS=${_consumer_flags}"
+                                   "-DCMAKE_EXE_LINKER_FLAGS=${_consumer_flags}"
+                   --test-command ${CMAKE_CTEST_COMMAND} --output-on-failure)
+  set_tests_properties(${name} PROPERTIES PASS_REGULAR_EXPRESSION "100% tests passed")
+endfunction()
+
+obstab_build_and_test(package.consumer ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${OBSTAB_CONSUMER_BUILD}
+                      -DCMAKE_PREFIX_PATH=${OBSTAB_STAGING} -DOBSTAB_EXPECTED_PREFIX=${OBSTAB_STAGING})
+set_tests_properties(package.consumer PROPERTIES FIXTURES_REQUIRED obstab_staging)
 
 add_test(NAME package.cli COMMAND ${OBSTAB_STAGING}/${CMAKE_INSTALL_BINDIR}/obstab report)
 set_tests_properties(package.cli PROPERTIES FIXTURES_REQUIRED obstab_staging
                      PASS_REGULAR_EXPRESSION "^obstab [0-9.]+ stability report")
 
 # examples/consumer-tests: a user's Catch2 stability tests (obstab/testing.hpp) against the install.
-add_test(NAME package.consumer_tests
-         COMMAND ${CMAKE_CTEST_COMMAND}
-                 --build-and-test ${PROJECT_SOURCE_DIR}/examples/consumer-tests
-                                  ${CMAKE_CURRENT_BINARY_DIR}/consumer-tests-build
-                 --build-generator ${CMAKE_GENERATOR}
-                 --build-options -DCMAKE_PREFIX_PATH=${OBSTAB_STAGING}
-                                 -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
-                                 -DCMAKE_BUILD_TYPE=${_consumer_build_type}
-                                 "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=${CMAKE_CXX_FLAGS_RELWITHDEBINFO}"
-                                 "-DCMAKE_CXX_FLAGS=${_consumer_flags}"
-                                 "-DCMAKE_EXE_LINKER_FLAGS=${_consumer_flags}"
-                 --test-command ${CMAKE_CTEST_COMMAND} --output-on-failure)
-set_tests_properties(package.consumer_tests PROPERTIES FIXTURES_REQUIRED obstab_staging
-                     PASS_REGULAR_EXPRESSION "100% tests passed")
+obstab_build_and_test(package.consumer_tests ${PROJECT_SOURCE_DIR}/examples/consumer-tests
+                      ${CMAKE_CURRENT_BINARY_DIR}/consumer-tests-build -DCMAKE_PREFIX_PATH=${OBSTAB_STAGING})
+set_tests_properties(package.consumer_tests PROPERTIES FIXTURES_REQUIRED obstab_staging)
 
 # The build-tree export: find_package(obstab) with obstab_DIR = this build directory.
-add_test(NAME package.build_tree
-         COMMAND ${CMAKE_CTEST_COMMAND}
-                 --build-and-test ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${CMAKE_CURRENT_BINARY_DIR}/build-tree-consumer
-                 --build-generator ${CMAKE_GENERATOR}
-                 --build-options -Dobstab_DIR=${PROJECT_BINARY_DIR}
-                                 -DOBSTAB_EXPECTED_PREFIX=${PROJECT_BINARY_DIR}
-                                 -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
-                                 -DCMAKE_BUILD_TYPE=${_consumer_build_type}
-                                 "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=${CMAKE_CXX_FLAGS_RELWITHDEBINFO}"
-                                 "-DCMAKE_CXX_FLAGS=${_consumer_flags}"
-                                 "-DCMAKE_EXE_LINKER_FLAGS=${_consumer_flags}"
-                 --test-command ${CMAKE_CTEST_COMMAND} --output-on-failure)
-set_tests_properties(package.build_tree PROPERTIES PASS_REGULAR_EXPRESSION "100% tests passed")
+obstab_build_and_test(package.build_tree ${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                      ${CMAKE_CURRENT_BINARY_DIR}/build-tree-consumer -Dobstab_DIR=${PROJECT_BINARY_DIR}
+                      -DOBSTAB_EXPECTED_PREFIX=${PROJECT_BINARY_DIR})
 
 # obstab as a subproject (add_subdirectory). It compiles obstab::io (three sources) in its own
 # build directory (with the compiler launcher of the environment, CMAKE_CXX_COMPILER_LAUNCHER).
-add_test(NAME package.subproject
-         COMMAND ${CMAKE_CTEST_COMMAND}
-                 --build-and-test ${CMAKE_CURRENT_SOURCE_DIR}/subproject ${CMAKE_CURRENT_BINARY_DIR}/subproject-build
-                 --build-generator ${CMAKE_GENERATOR}
-                 --build-options -DOBSTAB_SOURCE_DIR=${PROJECT_SOURCE_DIR}
-                                 -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
-                                 -DCMAKE_BUILD_TYPE=${_consumer_build_type}
-                                 "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=${CMAKE_CXX_FLAGS_RELWITHDEBINFO}"
-                                 "-DCMAKE_CXX_FLAGS=${_consumer_flags}"
-                                 "-DCMAKE_EXE_LINKER_FLAGS=${_consumer_flags}"
-                 --test-command ${CMAKE_CTEST_COMMAND} --output-on-failure)
-set_tests_properties(package.subproject PROPERTIES PASS_REGULAR_EXPRESSION "100% tests passed")
+obstab_build_and_test(package.subproject ${CMAKE_CURRENT_SOURCE_DIR}/subproject
+                      ${CMAKE_CURRENT_BINARY_DIR}/subproject-build -DOBSTAB_SOURCE_DIR=${PROJECT_SOURCE_DIR})
 
 # The installed headers hold the API only: no vector extensions, GCC pragmas or the thread loop
 # (those are private headers under src/).

@@ -158,7 +158,7 @@ TEST_CASE("pmsm plausibility: a rated torque above the apparent power is an erro
       "pmsm.T_N = 30: T_N omega_B / (p sqrt(3) U_N I_N) = 1.71, must be <= 1 (the rated power cannot "
       "exceed the apparent power: efficiency x power factor <= 1); is T_N in N m and f_N in Hz?";
   CHECK(f.message() == text);
-  CHECK_THROWS_WITH(load({"pmsm.T_N=30"}), "--set: " + text);
+  CHECK_THROWS_WITH(load({"pmsm.T_N=30"}), "set: " + text);
 }
 
 TEST_CASE("pmsm plausibility: the phase voltage as U_N warns with the power ratio", "[pmsm][plausibility]") {

@@ -39,7 +39,7 @@ TEST_CASE("drive configuration keys override the set-up and are checked", "[sim]
   CHECK(s.controller.control.U_dc == 600.0);
   CHECK_FALSE(s.controller.control.flux_adaptation);
   CHECK_THROWS_WITH(config.set("sim.pmsm.substeps=0"),
-                    "--set: sim.pmsm.substeps = 0: must be >= 1 and <= 10000");
+                    "set: sim.pmsm.substeps = 0: must be >= 1 and <= 10000");
 }
 
 TEST_CASE("pmsm.* motor and observer keys reach the drive simulation", "[sim][pmsm_config]") {
@@ -90,9 +90,10 @@ TEST_CASE("a PMSM carrier frequency the drive cannot apply is an error, not a si
   register_pmsm_drive_config(schema);
   obstab::io::Config config(schema);
   config.set("pmsm.observer.f_c=1000");
-  CHECK_THROWS_WITH(read_pmsm_simulation(config, PmsmScenario::flux_adaptation, true),
-                    "pmsm.observer.f_c = 1000: the drive's carrier is f_c = sim.pmsm.f_s / "
-                    "sim.pmsm.carrier_samples = 833.333 (Hz); set those keys to change it");
+  CHECK_THROWS_WITH(
+      read_pmsm_simulation(config, PmsmScenario::flux_adaptation, true),
+      "pmsm.observer.f_c = 1000: the drive's carrier is f_c = sim.pmsm.f_s / "
+      "sim.pmsm.carrier_samples = 833.3333333333334 (Hz); set those keys to change it");  // 5000 / 6
   config.set("sim.pmsm.carrier_samples=5");  // 5000 / 5 = 1000 Hz: consistent
   CHECK_NOTHROW(read_pmsm_simulation(config, PmsmScenario::flux_adaptation, true));
   obstab::io::Config same(schema);

@@ -98,8 +98,8 @@ TEST_CASE("validation options are checked with the field named", "[sim][pmsm_val
   o.size = 0.5;
   CHECK(o.validate() == "sim::PmsmValidationOptions::size = 0.5: must be in [1e-06, 0.1] (p.u.)");
   CHECK_THROWS_AS(validate_pmsm_small_signal({}, {}, o), obstab::InputError);
-  // A perturbation at the integrator's tolerance is refused (1e-308 used to step until the step
-  // limit); the bounds themselves are accepted.
+  // A perturbation at the integrator's tolerance is refused (1e-308 would step the integrator to its
+  // step limit); the bounds themselves are accepted.
   o.size = 1e-308;
   CHECK(o.validate() == "sim::PmsmValidationOptions::size = 1e-308: must be in [1e-06, 0.1] (p.u.)");
   o.size = 9.9e-7;

@@ -271,7 +271,7 @@ TEST_CASE("scenario file errors name FILE:LINE, the key, the value as typed and 
   CHECK(error_of("drive = \"dc\"\n") == "my.toml:1: drive = \"dc\": must be \"pmsm\" or \"im\"");
   CHECK(error_of("drive = 1\n") == "my.toml:1: drive = 1: must be a string");
   CHECK(error_of(im_head, "pmsm") ==
-        "my.toml:1: drive = \"im\": must be \"pmsm\" for `obstab simulate pmsm`");
+        "my.toml:1: drive = \"im\": must be \"pmsm\": the scenario is run on the pmsm drive");
   CHECK(error_of("name = \"x\"\n") ==
         "my.toml: drive: missing (required: drive = \"pmsm\" or drive = \"im\")");
   CHECK(error_of("drive = \"im\"\nt_end = 1\n") == "my.toml: name: missing (required: name = \"...\")");

@@ -132,6 +132,15 @@ struct StabilityMap {
 StabilityMap stability_map(const std::function<Eigen::MatrixXd(double, double)>& A_of_p1p2,
                            const std::vector<double>& grid1, const std::vector<double>& grid2,
                            const StabilityMapOptions& options = {});
+/// The spectral abscissa and verdict at (p1, p2), computed by the caller (e.g. classify_values of
+/// the eigenvalues of a fixed-size matrix, a closed form or a Routh-Hurwitz test).
+using MapVerdictFunction = std::function<SpectrumVerdict(double p1, double p2)>;
+/// The same map from verdicts supplied by the caller (options.marginal_tolerance is not used: the
+/// verdicts carry their own band). With more than one thread the function is called concurrently
+/// and must be thread-safe.
+StabilityMap stability_map_verdicts(const MapVerdictFunction& verdict_of_p1p2,
+                                    const std::vector<double>& grid1, const std::vector<double>& grid2,
+                                    const StabilityMapOptions& options = {});
 
 namespace detail {
 /// The analysis of stability_intervals() on verdicts supplied by the caller (e.g. classify_values

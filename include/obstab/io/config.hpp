@@ -1,7 +1,7 @@
 #pragma once
 // Configuration: a schema of known keys contributed by the modules, and the effective
-// configuration = embedded defaults (built from the schema) + an optional TOML file + --set
-// overrides (docs/architecture.md, "CLI and output").
+// configuration = embedded defaults (built from the schema) + an optional TOML file + one-key
+// overrides (Config::set; the CLI's --set) (docs/architecture.md, "CLI and output").
 //
 // A module contributes its keys with one function, e.g. in include/obstab/pmsm/config.hpp:
 //
@@ -21,7 +21,7 @@
 // SI units unless the key ends in _pu, _rpm, _deg, _hz, _db (include/obstab/notation.hpp).
 //
 // Derived keys: a double key may carry a rule that computes its default from the effective
-// configuration (after --config and --set), e.g. im.rotor_flux from the motor keys:
+// configuration (after the file and the overrides), e.g. im.rotor_flux from the motor keys:
 //
 //   schema.add_derived_double("im.rotor_flux", 0.43338, "Vs", "> 0", "rotor-flux magnitude",
 //       {"rated voltage at rated speed and slip", {"im.R_s", "im.R_r", ...},
@@ -32,11 +32,11 @@
 // dependency order; an input that is not a key, or a cycle, is a schema error (std::logic_error
 // when a Config is built). The derived value must satisfy the key's rule (checked by validate()).
 // to_toml writes a derived value as a comment line "# key = value  # ...; derived from ...", so that
-// a file written by `obstab config` and edited in its motor keys derives the value again; a value
-// given by the user (file or --set) is written as a value.
+// a file written by to_toml and edited in its motor keys derives the value again; a value
+// given by the user (file or set()) is written as a value.
 //
 // Errors in user input throw obstab::InputError with one line naming the source (file:line or
-// --set), the key, the value and the rule:  "cfg.toml:3: pmsm.L_d = -0.036: must be > 0 (H)".
+// the override), the key, the value and the rule:  "cfg.toml:3: pmsm.L_d = -0.036: must be > 0 (H)".
 // Errors in the schema itself (a duplicate key, a malformed rule, a getter of the wrong type)
 // are programming errors and throw std::logic_error.
 #include <cstdint>
@@ -44,6 +44,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -84,8 +85,8 @@ class Rule {
 
 class Config;
 
-// How a derived key computes its value: a one-line rule text (shown by `obstab config --list`,
-// `obstab keys`, to_toml and --explain), the keys it reads, and the computation. compute may throw
+// How a derived key computes its value: a one-line rule text (shown in the key list, the Markdown
+// table, to_toml and explain()), the keys it reads, and the computation. compute may throw
 // obstab::InputError when its inputs are invalid (the message then names the offending input).
 struct Derivation {
   std::string rule;                 // e.g. "rated voltage at rated speed and slip: sqrt(2/3) U_N / ..."
@@ -102,9 +103,9 @@ struct KeySpec {
   std::string unit;                      // e.g. "H", "rad/s", "p.u."; "" when dimensionless
   Rule rule;                             // numeric types only
   std::vector<std::string> choices;      // Enum only
-  std::string doc;                       // one line, shown by `obstab config --list` and in to_toml
+  std::string doc;                       // one line, shown in the key list and in to_toml
   std::optional<Derivation> derivation;  // Double only: the default is computed (default_value
-                                         // then holds the embedded defaults' value, for --list)
+                                         // then holds the embedded defaults' value, for the key list)
   bool derived() const { return derivation.has_value(); }
 };
 
@@ -117,8 +118,27 @@ using ConfigCheck = std::function<std::string(const Config&)>;
 // motor). Empty when there is nothing to say. Advisories never reject a configuration.
 using ConfigAdvisory = std::function<std::vector<std::string>(const Config&)>;
 
+// How a front end names the configuration's operations in the texts of Schema and Config. The
+// defaults are the library's own words; the CLI gives its options ("--set", "--explain",
+// "`obstab config --list`", "`obstab config --explain KEY`").
+struct Vocabulary {
+  // The origin of Config::set values: in origin(), provenance(), source(), to_toml's header and
+  // the messages of set(), e.g. "set: pmsm.L_d = -1: must be > 0 (H)".
+  std::string set = "set";
+  // The subject of Config::explain's errors, e.g. "explain: unknown key 'pmsm.Ld' ...".
+  std::string explain = "explain";
+  // How the user lists the keys; appended as a hint to unknown-key and table messages when not empty.
+  std::string list_keys;
+  // How the user explains one key; named by the paper-value advisory when not empty.
+  std::string explain_key;
+};
+
 class Schema {
  public:
+  // The words of the messages and texts (see Vocabulary); set it before building a Config.
+  void set_vocabulary(Vocabulary vocabulary) { vocabulary_ = std::move(vocabulary); }
+  const Vocabulary& vocabulary() const { return vocabulary_; }
+
   // Each add_* validates the spec (key syntax, no duplicate, default of the right type that
   // satisfies its own rule) and throws std::logic_error otherwise.
   void add(KeySpec spec);
@@ -130,14 +150,14 @@ class Schema {
   void add_string(const std::string& key, const std::string& default_value, const std::string& doc);
   void add_enum(const std::string& key, const std::string& default_value,
                 const std::vector<std::string>& choices, const std::string& doc);
-  // A double key with no default: absent unless the file or --set gives it.
+  // A double key with no default: absent unless the file or set() gives it.
   void add_optional_double(const std::string& key, const std::string& unit, const std::string& rule,
                            const std::string& doc);
   // A derived double key (see the file comment). default_value is the value the rule gives for the
-  // embedded defaults (shown by --list; tests compare it with the rule's value).
+  // embedded defaults (shown in the key list; tests compare it with the rule's value).
   void add_derived_double(const std::string& key, double default_value, const std::string& unit,
                           const std::string& rule, const std::string& doc, Derivation derivation);
-  // Keys that exclude each other: `key` must not be given (file or --set) together with any of
+  // Keys that exclude each other: `key` must not be given (file or set()) together with any of
   // `alternatives`; validate() rejects it and to_toml writes `key` as a comment when an alternative
   // is set. why: the rule in words, e.g. "give either im.L_sigma or im.L_s and im.L_r".
   void add_exclusion(const std::string& key, const std::vector<std::string>& alternatives,
@@ -149,7 +169,7 @@ class Schema {
   // A motor family for the paper-value advisory: when any of motor_keys differs from its embedded
   // default (the paper's motor), one warning lists the keys marked with mark_paper_value for this
   // family that still have their embedded default (a paper's tuning in absolute units, an assumed
-  // value). paper: e.g. "paper 002".
+  // value) and are in use (Config::set_keys_in_use). paper: e.g. "paper 002".
   void add_motor_family(const std::string& family, const std::string& paper,
                         const std::vector<std::string>& motor_keys);
   // `used` (optional): the value matters only when it returns true (e.g. an observer method).
@@ -201,6 +221,7 @@ class Schema {
     std::vector<PaperValue> paper_values;
   };
   std::map<std::string, Family> families_;
+  Vocabulary vocabulary_;
   friend class Config;
 };
 
@@ -220,15 +241,19 @@ class Config {
   void merge_file(const std::string& path);
   // Same for TOML text; source_name is used in messages ("<string>" if empty).
   void merge_toml(const std::string& text, const std::string& source_name);
-  // Applies one "--set key.path=value". The value is parsed according to the key's type:
-  // doubles as C numbers (1e-3, .5), integers in decimal, booleans as true/false, strings and
-  // enums as the raw text (optionally quoted). Throws InputError.
+  // Applies one "key.path=value" override (origin: the schema's Vocabulary::set). The value is parsed
+  // according to the key's type: doubles as C numbers (1e-3, .5), integers in decimal, booleans as
+  // true/false, strings and enums as the raw text (optionally quoted). Throws InputError.
   void set(const std::string& assignment);
   void set(const std::string& key, const std::string& value_text);
   // Runs the schema's cross-key checks; throws InputError with the first failure.
   void validate() const;
   // The warnings of the schema's advisories, in registration order (each one line).
   std::vector<std::string> advisories() const;
+  // The keys the caller's computation uses: the paper-value advisory (add_motor_family) lists only
+  // the paper values for which in_use(key) is true (all of them until this is called), so that a
+  // command that does not use a value is not warned about it.
+  void set_keys_in_use(std::function<bool(const std::string& key)> in_use) { in_use_ = std::move(in_use); }
 
   bool has(const std::string& key) const;  // false for unknown keys and absent optional keys
   // Typed getters; std::logic_error for an unknown key, a type mismatch or an absent optional key.
@@ -238,17 +263,17 @@ class Config {
   const std::string& get_string(const std::string& key) const;      // String and Enum keys
   std::optional<double> find_double(const std::string& key) const;  // for optional keys
 
-  // Where the key's value came from: "default", "derived", "cfg.toml:3" or "--set".
+  // Where the key's value came from: "default", "derived", "cfg.toml:3" or Vocabulary::set ("set").
   std::string origin(const std::string& key) const;
-  // True when the file or --set gave the key (origin neither "default", "derived" nor "unset").
+  // True when the file or set() gave the key (origin neither "default", "derived" nor "unset").
   bool user_set(const std::string& key) const;
   // Provenance in words: "embedded default (paper 002 Table I)", "derived from im.R_s, ...: <rule>",
-  // "cfg.toml:3", "--set".
+  // "cfg.toml:3", "set".
   std::string provenance(const std::string& key) const;
-  // `obstab config --explain KEY`: key, value, unit, origin, rule and the inputs with their values
+  // Key, value, unit, origin, rule and the inputs with their values
   // and origins (several lines). Throws InputError for an unknown key ("did you mean").
   std::string explain(const std::string& key) const;
-  // A one-line description of the sources: "embedded defaults + cfg.toml + 2 --set".
+  // A one-line description of the sources: "embedded defaults + cfg.toml + 2 set".
   std::string source() const;
   // The effective configuration as TOML; merging it over the defaults gives this Config back.
   std::string to_toml() const;
@@ -273,6 +298,7 @@ class Config {
   std::map<std::string, std::string> derive_errors_;  // derived keys whose inputs were invalid
   std::vector<std::string> files_;
   int set_count_ = 0;
+  std::function<bool(const std::string&)> in_use_;  // empty: every key is in use
 };
 
 // Formats a value the way to_toml and the error messages do: doubles in the shortest form that

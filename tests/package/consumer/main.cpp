@@ -16,7 +16,7 @@ int main() {
   try {
     config.set("motor.L_d=-1");
   } catch (const obstab::InputError& e) {
-    rejected = std::string(e.what()) == "--set: motor.L_d = -1: must be > 0 (H)";
+    rejected = std::string(e.what()) == "set: motor.L_d = -1: must be > 0 (H)";
   }
   obstab::io::Table table;
   const Eigen::Vector2d x(config.get_double("motor.L_d"), 2.0);  // Eigen through obstab::obstab
