@@ -58,7 +58,9 @@ below and `obstab keys --format csv|json` the same as data.
   so that editing a motor key in the written file re-derives them; `obstab config --explain KEY`
   prints the rule and its inputs. When the motor keys of a family differ from its paper's motor,
   one `warning:` line lists the values still at a paper's tuning or assumption that are not
-  derived (e.g. `sim.im.J`, `pmsm.J`). `im.L_sigma` given together with `im.L_s` / `im.L_r` is an
+  derived and that the command uses (`pmsm.J` in `simulate pmsm`; `sim.im.J` and the drive's
+  bandwidths in `simulate im`; the observer poles of `im.observer.method = "poles"` in the IM
+  analyses; all of them in `config` and `reproduce`). `im.L_sigma` given together with `im.L_s` / `im.L_r` is an
   error (exit 2).
 
 Who reads the `analysis.*` keys: `pmsm stability` and `report` the three `StabilityOptions` keys
