@@ -19,6 +19,7 @@
 // read_observer / read_speed_loop / read_rotor_flux), the stability options from analysis.*
 // (boundary_tolerance, marginal_tolerance, max_bisections; analysis.threads does not apply:
 // the checks run on one thread, and a non-default value gets a warning).
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <sstream>
@@ -29,9 +30,12 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
+#include "obstab/im/closed_loop.hpp"
 #include "obstab/im/config.hpp"
+#include "obstab/pmsm/analysis.hpp"
 #include "obstab/pmsm/config.hpp"
 #include "obstab/testing.hpp"
+#include "range_guard.hpp"
 #include "speeds.hpp"
 
 namespace obstab::cli {
@@ -139,10 +143,39 @@ void to_unit(testing::Range& r, SpeedUnit from, SpeedUnit to, const SpeedConvers
   r.hi = c.convert(r.hi, from, to);
 }
 
+// Speeds beyond kMaxSpeedPu are refused up front, as the other commands' speed options are.
+void require_speeds_in_range(const Parser& p, const testing::Range& r, SpeedUnit unit,
+                             const SpeedConversion& c) {
+  for (const double end : {r.lo, r.hi}) {
+    const double pu = c.convert(end, unit, SpeedUnit::pu);
+    if (!(std::abs(pu) <= kMaxSpeedPu))
+      p.fail(
+          fmt::format("speed range end {} {}: must be within +-{} p.u. (+-{} r/min for this motor; no drive "
+                      "runs faster, and beyond it the models lose their precision or overflow)",
+                      format_value(end), unit_text(unit), kMaxSpeedPu, kMaxSpeedPu * c.rpm_per_pu()));
+  }
+}
+
+// At most `limit` indices spread evenly over 0 .. n - 1 (both ends included).
+std::vector<std::size_t> spread_indices(std::size_t n, std::size_t limit) {
+  std::vector<std::size_t> out;
+  if (n == 0) return out;
+  const std::size_t count = std::min(n, limit);
+  for (std::size_t k = 0; k < count; ++k)
+    out.push_back(count == 1
+                      ? 0
+                      : static_cast<std::size_t>((static_cast<double>(k) * static_cast<double>(n - 1)) /
+                                                 static_cast<double>(count - 1)));
+  return out;
+}
+
 struct Requirement {
   std::string text;
   std::function<testing::CheckResult()> run;
   long long points = 0;  // grid points evaluated (speeds x slips)
+  // The range guard of a stability requirement (RangeGuard) on at most kMaxGuardedPoints of its
+  // grid points; empty for the requirements that give no stability verdict.
+  std::function<RangeGuard()> guard;
 };
 
 // Most grid points of all requirements of one `check` run together. Not configurable.
@@ -233,9 +266,10 @@ Requirement parse_requirement(const std::string& text, const io::Config& config)
     p.fail(fmt::format("grid of {} x {} points: must have at most {} points", speeds.points, slips.points,
                        kMaxGridPoints));
 
-  Requirement r{text, {}, static_cast<long long>(speeds.points) * slips.points};
+  Requirement r{text, {}, static_cast<long long>(speeds.points) * slips.points, {}};
   if (pmsm_subject) {
     auto setup = read_pmsm(config);
+    require_speeds_in_range(p, speeds, speed_unit, SpeedConversion::of(setup.motor));
     to_unit(speeds, speed_unit, SpeedUnit::pu, SpeedConversion::of(setup.motor));
     setup.loop = subject == "flux-loop" ? pmsm::Loop::flux : pmsm::Loop::resistance;
     if (current >= 0) setup.current_pu = current;
@@ -248,11 +282,20 @@ Requirement parse_requirement(const std::string& text, const io::Config& config)
       core::StabilityOptions options = stability_options(config);  // analysis.* keys
       throw_if_invalid(options.validate());
       r.run = [=] { return testing::pmsm_loop_stable(setup, speeds, margin, options); };
+      r.guard = [=] {
+        RangeGuard guard;
+        const core::MatrixBuilder A_of = pmsm::speed_builder(setup);
+        const std::vector<double> grid = speeds.grid();
+        for (const std::size_t i : spread_indices(grid.size(), kMaxGuardedPoints))
+          guard.resolved(A_of(grid[i]));
+        return guard;
+      };
     }
     return r;
   }
   const auto setup = read_im(config);
   throw_if_invalid(setup.validate());
+  require_speeds_in_range(p, speeds, speed_unit, SpeedConversion::of(setup.motor));
   to_unit(speeds, speed_unit, SpeedUnit::rpm, SpeedConversion::of(setup.motor));
   if (subject == "speed-loop") {
     if (threshold < -180 || threshold > 180)
@@ -263,6 +306,18 @@ Requirement parse_requirement(const std::string& text, const io::Config& config)
   } else {
     const double marginal_tolerance = config.get_double("analysis.marginal_tolerance");
     r.run = [=] { return testing::im_map_stable(setup, speeds, slips, marginal_tolerance); };
+    r.guard = [=] {
+      RangeGuard guard;
+      im::ClosedLoopModel model;
+      static_cast<im::AnalysisSetup&>(model) = setup;
+      const std::vector<double> sp = speeds.grid(), sl = slips.grid();
+      for (const std::size_t k : spread_indices(sp.size() * sl.size(), kMaxGuardedPoints)) {
+        model.omega_r = setup.motor.rpm_to_electrical(sp[k / sl.size()]);
+        model.omega_slip = sl[k % sl.size()];
+        guard.resolved(im::closed_loop_matrix(model));
+      }
+      return guard;
+    };
   }
   return r;
 }
@@ -295,14 +350,35 @@ void register_check_command(Cli& cli) {
                           ctx.config().get_int("analysis.threads"), ctx.config().origin("analysis.threads")));
         std::string report;
         int failed = 0;
+        RangeGuard guard;
+        int undetermined = 0;
         for (const auto& r : list) {
           const auto result = r.run();
-          if (!result.ok) ++failed;
-          report += fmt::format("{} {}\n  {}\n", result.ok ? "PASS" : "FAIL", r.text, result.message);
+          // A verdict beyond double precision at some grid points: the requirement is neither shown
+          // to hold nor to fail there.
+          const RangeGuard g = r.guard ? r.guard() : RangeGuard{};
+          const char* status = g.undetermined > 0 ? "UNDETERMINED" : result.ok ? "PASS" : "FAIL";
+          if (!result.ok || g.undetermined > 0) ++failed;
+          report += fmt::format("{} {}\n  {}\n", status, r.text, result.message);
+          if (g.undetermined > 0) {
+            report += fmt::format(
+                "  the verdict is undetermined at {} of {} checked grid points (beyond double "
+                "precision)\n",
+                g.undetermined, g.checked);
+            ++undetermined;
+            guard.checked += g.checked;
+            guard.undetermined += g.undetermined;
+            guard.worst_condition = std::max(guard.worst_condition, g.worst_condition);
+            guard.worst_residual = std::max(guard.worst_residual, g.worst_residual);
+            guard.largest_alpha = std::max(guard.largest_alpha, g.largest_alpha);
+          }
         }
         report += fmt::format("{} of {} requirements hold\n", list.size() - static_cast<std::size_t>(failed),
                               list.size());
         ctx.write_text(report);
+        if (undetermined > 0)
+          ctx.warn(guard.warning(fmt::format("check: {} of {} requirements are", undetermined, list.size()),
+                                 ctx.inputs()));
         if (failed > 0)
           throw std::runtime_error(
               fmt::format("{} of {} requirements failed (see the report on stdout)", failed, list.size()));

@@ -20,6 +20,7 @@
 #include "obstab/im/motor.hpp"
 #include "obstab/im/observer_gains.hpp"
 #include "obstab/im/transfer.hpp"
+#include "range_guard.hpp"
 #include "speeds.hpp"
 
 namespace obstab::cli {
@@ -107,6 +108,27 @@ Json complex_list(const std::array<cd, 4>& v) {
 }
 
 Json finite_or_null(double v) { return std::isfinite(v) ? Json(v + 0.0) : Json(nullptr); }
+
+// The range guard (RangeGuard) on the unstable points of an IM map: their verdict becomes
+// undetermined where the closed-loop matrix (6)+(8) is beyond what double precision resolves.
+RangeGuard guard_map(core::StabilityMap& map, const im::MotorParameters& motor, im::ClosedLoopModel model) {
+  RangeGuard guard;
+  for (std::size_t i = 0; i < map.p1.size(); ++i) {
+    model.omega_r = motor.rpm_to_electrical(map.p1[i]);
+    for (std::size_t j = 0; j < map.p2.size(); ++j) {
+      core::Verdict& v = map.verdict[i * map.p2.size() + j];
+      if (v != core::Verdict::unstable) continue;
+      model.omega_slip = map.p2[j];
+      if (!guard.resolved(im::closed_loop_matrix(model))) v = core::Verdict::undetermined;
+    }
+  }
+  return guard;
+}
+
+// The map's `stable` column: 1 stable, 0 not stable (unstable or marginal), -1 undetermined.
+int stable_column(core::Verdict v) {
+  return v == core::Verdict::stable ? 1 : v == core::Verdict::undetermined ? -1 : 0;
+}
 
 std::string fmt_interval(double lo, double hi) { return fmt::format("({:.4f}, {:.4f})", lo, hi); }
 
@@ -340,16 +362,8 @@ void register_im_commands(Cli& cli) {
               resolve_speed_range(o->speeds, c, "--speed-points", o->speed_points);
           require_grid("--slip-min", o->slip_min, "--slip-max", o->slip_max, "--slip-points", o->slip_points);
           require_grid_product("--speed-points", o->speed_points, "--slip-points", o->slip_points);
-          // Slip frequencies beyond kMaxSpeedPu rated electrical frequencies: no drive runs there,
-          // and the model loses its precision (the verdicts would be rounding noise).
-          const double slip_limit = kMaxSpeedPu * motor.rated_omega_e();
-          for (const auto& [option, value] : {std::pair<const char*, double>{"--slip-min", o->slip_min},
-                                              std::pair<const char*, double>{"--slip-max", o->slip_max}})
-            if (!(std::abs(value) <= slip_limit))
-              throw InputError(
-                  fmt::format("{} = {}: must be within +-{} rad/s ({} times the rated electrical "
-                              "frequency 2 pi f_N of this motor; beyond it the model loses its precision)",
-                              option, format_value(value), format_value(slip_limit), kMaxSpeedPu));
+          require_slip_in_range("--slip-min", o->slip_min, motor);
+          require_slip_in_range("--slip-max", o->slip_max, motor);
           const im::ObserverOptions obs = observer_from(ctx, o->m);
           im::MapOptions grid;
           grid.speed_rpm_min = range.min.in(SpeedUnit::rpm, c);
@@ -362,10 +376,15 @@ void register_im_commands(Cli& cli) {
           grid.marginal_tolerance = mo.marginal_tolerance;
           grid.threads = mo.threads;
           ctx.progress() << "im map: " << grid.speed_points * grid.slip_points << " points\n";
-          const core::StabilityMap map = im::stability_map(motor, obs, im::read_speed_loop(ctx.config()),
-                                                           im::read_rotor_flux(ctx.config()), grid);
+          im::ClosedLoopModel model;
+          model.motor = motor;
+          model.observer = obs;
+          model.speed = im::read_speed_loop(ctx.config());
+          model.rotor_flux = im::read_rotor_flux(ctx.config());
+          core::StabilityMap map = im::stability_map(motor, obs, model.speed, model.rotor_flux, grid);
+          const RangeGuard guard = guard_map(map, motor, model);
           const im::CriticalConditionMap cc = im::critical_condition_map(motor, obs, map);
-          const int unstable_points = im::not_stable_points(map);
+          const int unstable_points = im::not_stable_points(map) - guard.undetermined;
           const int total_points = static_cast<int>(map.verdict.size());
           io::Table t;
           t.add_double_column("speed_rpm").add_double_column("slip").add_double_column("omega_e");
@@ -377,7 +396,7 @@ void register_im_commands(Cli& cli) {
                 const std::size_t k = i * map.p2.size() + j;
                 sink.add_row({map.p1[i], map.p2[j], w_r + map.p2[j],
                               map.max_real_part(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)),
-                              map.verdict[k] == core::Verdict::stable ? 1 : 0, cc.holds[k] ? 1 : 0});
+                              stable_column(map.verdict[k]), cc.holds[k] ? 1 : 0});
               }
             }
           };
@@ -393,8 +412,13 @@ void register_im_commands(Cli& cli) {
             doc["summary"] = Json{{"unstable_points", unstable_points},
                                   {"total_points", total_points},
                                   {"critical_condition_agreement", cc.agreement}};
+            if (guard.undetermined > 0) doc["summary"]["undetermined_points"] = guard.undetermined;
             ctx.write(doc);
           }
+          if (guard.undetermined > 0)
+            ctx.warn(guard.warning(fmt::format("im map: {} of {} not stable points are (stable = -1)",
+                                               guard.undetermined, guard.checked),
+                                   ctx.inputs()));
         });
     add_method_options(cmd, o->m);
     add_speed_range_options(cmd, o->speeds);
@@ -446,13 +470,31 @@ void register_im_commands(Cli& cli) {
     const core::StabilityMapOptions mo = stability_map_options(ctx.config());  // analysis.* keys
     grid.marginal_tolerance = mo.marginal_tolerance;
     grid.threads = mo.threads;
+    RangeGuard guard;
     for (const im::ObserverOptions* o : {&conv, &prop}) {
-      const core::StabilityMap map = im::stability_map(motor, *o, pi, flux, grid);
+      core::StabilityMap map = im::stability_map(motor, *o, pi, flux, grid);
+      im::ClosedLoopModel model;
+      model.motor = motor;
+      model.observer = *o;
+      model.speed = pi;
+      model.rotor_flux = flux;
+      const RangeGuard g = guard_map(map, motor, model);
       out << fmt::format(
-          "  {:<12} map 37 x 31 (+-1800 r/min, +-30 rad/s): {} of {} unstable, agreement with (13) {:.4f}\n",
-          im::to_string(o->method), im::not_stable_points(map), map.verdict.size(),
-          im::critical_condition_map(motor, *o, map).agreement);
+          "  {:<12} map 37 x 31 (+-1800 r/min, +-30 rad/s): {} of {} unstable, agreement with (13) "
+          "{:.4f}{}\n",
+          im::to_string(o->method), im::not_stable_points(map) - g.undetermined, map.verdict.size(),
+          im::critical_condition_map(motor, *o, map).agreement,
+          g.undetermined > 0 ? fmt::format(", {} undetermined", g.undetermined) : "");
+      guard.checked += g.checked;
+      guard.undetermined += g.undetermined;
+      guard.worst_condition = std::max(guard.worst_condition, g.worst_condition);
+      guard.worst_residual = std::max(guard.worst_residual, g.worst_residual);
+      guard.largest_alpha = std::max(guard.largest_alpha, g.largest_alpha);
     }
+    if (guard.undetermined > 0)
+      ctx.warn(guard.warning(fmt::format("report (IM): {} of {} unstable map points are", guard.undetermined,
+                                         guard.checked),
+                             ctx.inputs()));
     im::OperatingPoint op;
     op.omega_r = motor.rated_omega_r();
     op.omega_slip = motor.rated_slip();

@@ -12,6 +12,7 @@
 #include "obstab/core/frequency_response.hpp"
 #include "obstab/pmsm/analysis.hpp"
 #include "obstab/pmsm/config.hpp"
+#include "range_guard.hpp"
 #include "speeds.hpp"
 
 namespace obstab::cli {
@@ -143,35 +144,32 @@ core::StabilityOptions stability_options(const Context& ctx) {
   return opt;
 }
 
-// Range guard of the verdicts. Where the inputs put the closed-loop matrix beyond what double
-// precision resolves, the sign of its spectral abscissa is rounding noise: such a verdict is
-// "undetermined" (core::verdict_accuracy). Checked only where the verdict is unstable (the rest is
-// not reported as a failure of stability), and in an interval only until one point is resolved.
-struct RangeGuard {
-  int checked = 0, undetermined = 0;
-  double worst_condition = 0, worst_residual = 0, largest_alpha = 0;
-  // Whether the verdict of A is resolved; records the worst case otherwise.
-  bool resolved(const Eigen::MatrixXd& A) {
-    ++checked;
-    const core::VerdictAccuracy a = core::verdict_accuracy(A);
-    if (a.determined()) return true;
-    ++undetermined;
-    worst_condition = std::max(worst_condition, a.condition);
-    worst_residual = std::max(worst_residual, a.residual);
-    largest_alpha = std::max(largest_alpha, a.alpha);
-    return false;
-  }
-  // The warning line: what was undetermined (e.g. "3 of 5 unstable speed intervals") and why.
-  std::string warning(const std::string& what, const std::string& inputs) const {
-    return fmt::format(
-        "{} undetermined: the spectral abscissa there (up to {} 1/s) is within the rounding error of the "
-        "eigenvalues (condition ||A||_F / sigma_min(A - j Im(lambda*) I) up to {}, more than {}; eigenpair "
-        "residual up to {}): the inputs put the model beyond double precision{}",
-        what, format_value(largest_alpha), format_value(worst_condition),
-        format_value(core::kMaxVerdictCondition), format_value(worst_residual),
-        inputs.empty() ? "" : " (with " + inputs + ")");
-  }
+// The range guard of the verdicts (RangeGuard, range_guard.hpp): checked only where the verdict
+// is unstable (the rest is not reported as a failure of stability), and in an interval only until
+// one point is resolved.
+
+// The unstable intervals of r split by the range guard: an unstable interval none of whose grid
+// points (core::linspace(lo, hi, points), r's grid) has a resolved verdict is undetermined.
+struct GuardedIntervals {
+  std::vector<core::Interval> unstable, undetermined;
 };
+GuardedIntervals guard_intervals(const core::StabilityReport& r, const AnalysisSetup& s,
+                                 pmsm::SweepModel model, double lo, double hi, int points,
+                                 RangeGuard& guard) {
+  const std::vector<double> grid = core::linspace(lo, hi, points);
+  const core::MatrixBuilder A_of = pmsm::speed_builder(s, model);
+  GuardedIntervals out;
+  for (const core::Interval& in : r.unstable) {
+    bool any_point = false, resolved = false;
+    for (std::size_t i = 0; i < grid.size() && !resolved; ++i) {
+      if (grid[i] < in.lo || grid[i] > in.hi || r.grid_verdict[i] != core::Verdict::unstable) continue;
+      any_point = true;
+      resolved = guard.resolved(A_of(grid[i]));
+    }
+    (resolved || !any_point ? out.unstable : out.undetermined).push_back(in);
+  }
+  return out;
+}
 
 Json intervals_json(const std::vector<core::Interval>& v) {
   Json a = Json::array();
@@ -339,22 +337,10 @@ void register_pmsm_commands(Cli& cli) {
           const core::StabilityReport r =
               pmsm::unstable_speed_intervals(s, sweep.speed_min, sweep.speed_max,
                                              static_cast<int>(opt.points), stability_options(ctx), model);
-          // An unstable interval none of whose grid points has a resolved verdict is undetermined.
-          const std::vector<double> grid =
-              core::linspace(sweep.speed_min, sweep.speed_max, static_cast<int>(opt.points));
-          const core::MatrixBuilder A_of = pmsm::speed_builder(s, model);
           RangeGuard guard;
-          std::vector<core::Interval> unstable, undetermined;
-          for (const core::Interval& in : r.unstable) {
-            bool any_point = false, resolved = false;
-            for (std::size_t i = 0; i < grid.size() && !resolved; ++i) {
-              if (grid[i] < in.lo || grid[i] > in.hi || r.grid_verdict[i] != core::Verdict::unstable)
-                continue;
-              any_point = true;
-              resolved = guard.resolved(A_of(grid[i]));
-            }
-            (resolved || !any_point ? unstable : undetermined).push_back(in);
-          }
+          const GuardedIntervals g = guard_intervals(r, s, model, sweep.speed_min, sweep.speed_max,
+                                                     static_cast<int>(opt.points), guard);
+          const std::vector<core::Interval>&unstable = g.unstable, &undetermined = g.undetermined;
           Json doc;
           doc["unstable"] = intervals_json(unstable);
           doc["marginal"] = intervals_json(r.marginal);
@@ -527,26 +513,42 @@ void register_pmsm_commands(Cli& cli) {
     AnalysisSetup s = read_setup(ctx, o);
     out << "  motor: " << pmsm::motor_identity(ctx.config()) << "\n";
     const core::StabilityOptions opt = stability_options(ctx);
+    // The range guard (RangeGuard) on the unstable intervals, as in `pmsm stability`.
+    RangeGuard guard;
+    int undetermined = 0, unstable_intervals = 0;
+    const auto undetermined_text = [](const GuardedIntervals& g) {
+      return g.undetermined.empty() ? std::string() : "; undetermined " + intervals_text(g.undetermined);
+    };
     for (auto sched : {pmsm::PsiSchedule::constant, pmsm::PsiSchedule::scheduled}) {
       s.tuning.psi_schedule = sched;
       const auto r = pmsm::unstable_speed_intervals(s, -1.0, 1.0, 2001, opt);
+      const GuardedIntervals g = guard_intervals(r, s, pmsm::SweepModel::closed_loop, -1.0, 1.0, 2001, guard);
+      undetermined += static_cast<int>(g.undetermined.size());
+      unstable_intervals += static_cast<int>(r.unstable.size());
       out << "  (38) k_psi " << pmsm::to_string(sched) << ", current " << s.current_pu
-          << " p.u.: unstable speeds (p.u.) " << intervals_text(r.unstable) << "; marginal "
-          << intervals_text(r.marginal) << "\n";
+          << " p.u.: unstable speeds (p.u.) " << intervals_text(g.unstable) << "; marginal "
+          << intervals_text(r.marginal) << undetermined_text(g) << "\n";
     }
     if (s.motor.salient()) {
       s.loop = Loop::resistance;
       const double wd = s.tuning.omega_delta_pu;
       const auto r = pmsm::unstable_speed_intervals(s, -wd, wd, 1001, opt);
+      const GuardedIntervals g = guard_intervals(r, s, pmsm::SweepModel::closed_loop, -wd, wd, 1001, guard);
+      undetermined += static_cast<int>(g.undetermined.size());
+      unstable_intervals += static_cast<int>(r.unstable.size());
       const pmsm::ClosedLoopBuilder b(s);
       const int lost = pmsm::zero_eigenvalue_count(b(wd));
       out << "  (39) on [" << -wd << ", " << wd
-          << "] p.u.: " << (r.unstable.empty() ? "stable" : "UNSTABLE on " + intervals_text(r.unstable))
-          << (r.marginal.empty() ? "" : "; marginal " + intervals_text(r.marginal))
+          << "] p.u.: " << (g.unstable.empty() ? "stable" : "UNSTABLE on " + intervals_text(g.unstable))
+          << (r.marginal.empty() ? "" : "; marginal " + intervals_text(r.marginal)) << undetermined_text(g)
           << "; order at |w| = omega_Delta: " << 6 - lost << " of 6\n";
     } else {
       out << "  (39): not applicable to a non-salient motor (K_eps = 0)\n";
     }
+    if (undetermined > 0)
+      ctx.warn(guard.warning(fmt::format("report (PMSM): {} of {} unstable speed intervals are", undetermined,
+                                         unstable_intervals),
+                             ctx.inputs()));
   });
 }
 

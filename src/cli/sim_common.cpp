@@ -92,6 +92,12 @@ void require_t_end(double t_end, const SimulationWork& work) {
 }
 
 void require_scenario_t_end(double t_end, const SimulationWork& work, const ScenarioOptions& o) {
+  // A sampling period beyond the simulated time gives no sample (and overflows the drive's
+  // derived periods, e.g. the synchronized HF carrier's).
+  if (!(work.sampling_period <= t_end))
+    throw InputError(fmt::format("{}: the sampling period {} s must be <= the simulated time t_end = {} s",
+                                 work.sampling_input, format_value(work.sampling_period),
+                                 format_value(t_end)));
   const std::string rule = t_end_limit_rule(t_end, work, ", or give --t-end");
   if (!rule.empty())
     throw InputError(fmt::format("{}: t_end = {}: {}",

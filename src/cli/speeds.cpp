@@ -43,6 +43,29 @@ double GivenSpeed::in(SpeedUnit unit_wanted, const SpeedConversion& c) const {
   return v;
 }
 
+void require_slip_in_range(const std::string& option, double slip, const im::MotorParameters& motor) {
+  // No drive runs at slips beyond kMaxSpeedPu rated electrical frequencies, and the model loses its
+  // precision there (the verdicts would be rounding noise).
+  const double limit = kMaxSpeedPu * motor.rated_omega_e();
+  if (!(std::abs(slip) <= limit))
+    throw InputError(
+        fmt::format("{} = {}: must be within +-{} rad/s ({} times the rated electrical frequency "
+                    "2 pi f_N of this motor; beyond it the model loses its precision)",
+                    option, format_value(slip), format_value(limit), kMaxSpeedPu));
+}
+
+void require_frequency_in_range(const std::string& option, double w, const im::MotorParameters& motor) {
+  const double lo = kMinFrequencyRatio * motor.rated_omega_e(),
+               hi = kMaxFrequencyRatio * motor.rated_omega_e();
+  if (!(w >= lo && w <= hi))
+    throw InputError(
+        fmt::format("{} = {}: must be within {} .. {} rad/s ({} .. {} times the rated electrical "
+                    "frequency 2 pi f_N of this motor; beyond them the loop overflows or is lost "
+                    "in rounding)",
+                    option, format_value(w), format_value(lo), format_value(hi),
+                    format_value(kMinFrequencyRatio), format_value(kMaxFrequencyRatio)));
+}
+
 namespace {
 
 std::string unit_help(SpeedUnit unit) {

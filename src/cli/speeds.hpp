@@ -38,6 +38,17 @@ enum class SpeedUnit { pu, rpm };
 // Largest speed magnitude a command accepts (electrical p.u.), checked by GivenSpeed::in.
 constexpr double kMaxSpeedPu = 1000;
 
+// Largest slip frequency magnitude, in rated electrical frequencies 2 pi f_N (as kMaxSpeedPu).
+// InputError "<option> = <value>: must be within +-<limit> rad/s (...)" beyond it.
+void require_slip_in_range(const std::string& option, double slip, const im::MotorParameters& motor);
+// Frequencies of a frequency response or a margin search (rad/s): within kMinFrequencyRatio ..
+// kMaxFrequencyRatio times the rated electrical frequency 2 pi f_N; beyond them the loop
+// L(jw) = |lambda_r|^2 G'22 (K_P + K_I/(jw)) overflows or is lost in rounding. InputError naming
+// the option otherwise.
+constexpr double kMinFrequencyRatio = 1e-6;
+constexpr double kMaxFrequencyRatio = 1e6;
+void require_frequency_in_range(const std::string& option, double w, const im::MotorParameters& motor);
+
 // "p.u." or "r/min".
 const char* unit_text(SpeedUnit unit);
 

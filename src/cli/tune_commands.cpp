@@ -28,10 +28,13 @@
 #include <optional>
 
 #include "cli.hpp"
+#include "obstab/im/closed_loop.hpp"
 #include "obstab/im/config.hpp"
 #include "obstab/pmsm/config.hpp"
+#include "obstab/pmsm/linear_models.hpp"
 #include "obstab/tune/im_problems.hpp"
 #include "obstab/tune/pmsm_problems.hpp"
+#include "range_guard.hpp"
 #include "speeds.hpp"
 
 namespace obstab::cli {
@@ -108,6 +111,56 @@ void add_output_options(CLI::App& cmd, CommonOptions& o) {
       ->check(one_of({"json", "toml"}))
       ->capture_default_str();
   cmd.add_option("--out", o.out, "output file (written atomically); default stdout");
+}
+
+// The range guard (RangeGuard) at the grid point of the worst spectral abscissa, for the tuned
+// and for the configured gains: where that verdict is undetermined, the objective (the PMSM's) or
+// the map constraint (the IM's) is rounding noise, and a warning line says so.
+void guard_pmsm_result(Context& ctx, const pmsm::MotorParameters& motor, const pmsm::ObserverTuning& base,
+                       const tune::PmsmTuningOptions& p, const tune::PmsmTuningResult& r) {
+  RangeGuard guard;
+  for (const auto& [tuning, stats] :
+       {std::pair<const pmsm::ObserverTuning*, const tune::SpectrumStats*>{&r.tuned, &r.tuned_spectrum},
+        {&base, &r.baseline_spectrum}}) {
+    if (!std::isfinite(stats->max_real_part)) continue;
+    pmsm::AnalysisSetup setup;
+    setup.motor = motor;
+    setup.tuning = *tuning;
+    setup.current_pu = stats->p2_at_max_real;
+    setup.torque_sign = p.torque_sign;
+    setup.loop = p.loop;
+    const pmsm::ClosedLoopBuilder builder(setup);
+    const double w = stats->p1_at_max_real;
+    const Eigen::MatrixXd A = p.loop == pmsm::Loop::flux ? Eigen::MatrixXd(builder.flux(w))
+                                                         : Eigen::MatrixXd(builder.resistance(w));
+    if (A.allFinite()) guard.resolved(A);
+  }
+  if (guard.undetermined > 0)
+    ctx.warn(guard.warning(fmt::format("tune pmsm: the worst spectral abscissa of {} of {} gain sets (tuned, "
+                                       "configured) is",
+                                       guard.undetermined, guard.checked),
+                           ctx.inputs()));
+}
+
+void guard_im_result(Context& ctx, const im::AnalysisSetup& plant, const tune::ImTuningResult& r) {
+  RangeGuard guard;
+  for (const auto& [observer, stats] :
+       {std::pair<const im::ObserverOptions*, const tune::SpectrumStats*>{&r.tuned, &r.tuned_map},
+        {&plant.observer, &r.baseline_map}}) {
+    if (!std::isfinite(stats->max_real_part)) continue;
+    im::ClosedLoopModel model;
+    static_cast<im::AnalysisSetup&>(model) = plant;
+    model.observer = *observer;
+    model.omega_r = plant.motor.rpm_to_electrical(stats->p1_at_max_real);
+    model.omega_slip = stats->p2_at_max_real;
+    const Eigen::MatrixXd A = im::closed_loop_matrix(model);
+    if (A.allFinite()) guard.resolved(A);
+  }
+  if (guard.undetermined > 0)
+    ctx.warn(guard.warning(fmt::format("tune im: the map's largest spectral abscissa of {} of {} gain sets "
+                                       "(tuned, configured) is",
+                                       guard.undetermined, guard.checked),
+                           ctx.inputs()));
 }
 
 tune::TunerOptions tuner_options(const CommonOptions& o, Context& ctx) {
@@ -225,6 +278,8 @@ void register_tune_commands(Cli& cli) {
             p.current_min_pu = opt.current_min.value_or(opt.current_max.value_or(1.0));
             p.current_max_pu = opt.current_max.value_or(p.current_min_pu);
             p.current_points = opt.current_points.value_or(p.current_max_pu > p.current_min_pu ? 15 : 1);
+            if (opt.current_min) require_current_in_range("--current-min", *opt.current_min);
+            if (opt.current_max) require_current_in_range("--current-max", *opt.current_max);
             if (!(p.current_min_pu >=
                   0))  // the lowest current is --current-max's when --current-min is absent
               throw InputError(fmt::format("{} = {}: must be >= 0 (p.u. of I_B)",
@@ -257,6 +312,7 @@ void register_tune_commands(Cli& cli) {
           const tune::TunerOptions t = tuner_options(com, ctx);
           const tune::PmsmTuningResult r = tune::tune_pmsm(motor, base, p, t);
           if (!ctx.quiet()) ctx.progress() << "tune pmsm: " << r.summary.BriefReport() << "\n";
+          guard_pmsm_result(ctx, motor, base, p, r);
 
           std::string content;
           if (com.format == "toml") {
@@ -359,8 +415,13 @@ void register_tune_commands(Cli& cli) {
           require_tuning_work(com, o->speed_points * (o->slip_points + 1),
                               "--speed-points x (--slip-points + 1)");
           require_finite("--slip", o->slip);
+          require_slip_in_range("--slip", o->slip, plant.motor);
+          require_slip_in_range("--slip-min", o->slip_min, plant.motor);
+          require_slip_in_range("--slip-max", o->slip_max, plant.motor);
           require_positive("--w-min", o->w_min);
           require_positive("--w-max", o->w_max);
+          require_frequency_in_range("--w-min", o->w_min, plant.motor);
+          require_frequency_in_range("--w-max", o->w_max, plant.motor);
           if (!(o->w_min < o->w_max))
             throw InputError(fmt::format("--w-min = {}: must be < --w-max = {} (rad/s)", o->w_min, o->w_max));
           plant.speed = im::read_speed_loop(ctx.config());
@@ -393,6 +454,7 @@ void register_tune_commands(Cli& cli) {
           const tune::TunerOptions t = tuner_options(com, ctx);
           const tune::ImTuningResult r = tune::tune_im(plant, p, t);
           if (!ctx.quiet()) ctx.progress() << "tune im: " << r.summary.BriefReport() << "\n";
+          guard_im_result(ctx, plant, r);
 
           std::string content;
           if (com.format == "toml") {

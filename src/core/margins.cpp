@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <utility>
 
@@ -22,7 +23,9 @@ constexpr int kMaxHalvings = 100;
 cd eval(const std::function<cd(double)>& L, double w) {
   const cd v = L(w);
   if (!std::isfinite(v.real()) || !std::isfinite(v.imag()))
-    throw InputError("margins: L(jw) at w = " + format_value(w) + " rad/s is not finite");
+    // A failed computation (the inputs overflow the loop), not bad input: the caller names them.
+    throw std::runtime_error("margins: L(jw) at w = " + format_value(w) +
+                             " rad/s is not finite (overflow; are the inputs in range?)");
   return v;
 }
 

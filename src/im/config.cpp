@@ -24,6 +24,80 @@ const MotorParameters& table_i() {
   return m;
 }
 
+// The keys the user set (--config, --set) from which `key` is derived, through derived keys that
+// keep their rule's value: " (from im.U_N = 1e+308)", or "" when there are none.
+std::string user_inputs_of(const io::Config& c, const std::string& key) {
+  std::vector<std::string> found, todo{key};
+  std::vector<std::string> seen;
+  while (!todo.empty()) {
+    const std::string k = todo.back();
+    todo.pop_back();
+    if (std::find(seen.begin(), seen.end(), k) != seen.end()) continue;
+    seen.push_back(k);
+    const io::KeySpec* spec = c.schema().find(k);
+    if (spec == nullptr) continue;
+    if (k != key && c.user_set(k)) {
+      const std::string value = spec->type == io::ValueType::real      ? format_value(c.get_double(k))
+                                : spec->type == io::ValueType::integer ? std::to_string(c.get_int(k))
+                                : spec->type == io::ValueType::boolean ? (c.get_bool(k) ? "true" : "false")
+                                                                       : c.get_string(k);
+      found.push_back(k + " = " + value);
+      continue;
+    }
+    if (spec->derived() && c.origin(k) == "derived")
+      for (const std::string& in : spec->derivation->inputs) todo.push_back(in);
+  }
+  std::string out;
+  for (const std::string& f : found) out += (out.empty() ? "" : ", ") + f;
+  return out.empty() ? out : " (from " + out + ")";
+}
+
+// Of the keys a and b, the one the user set; when both or neither are, prefer_a decides.
+const char* culprit(const io::Config& c, const char* a, const char* b, bool prefer_a) {
+  if (c.user_set(a) != c.user_set(b)) return c.user_set(a) ? a : b;
+  return prefer_a ? a : b;
+}
+
+// The cross-field rules of the motor that depend on which key was given, naming the key the user
+// typed: the leakage split of im.L_m and im.L_sigma (when im.L_s and im.L_r are derived) and the
+// rated speed below the synchronous speed. "" when they hold (or a field rule fails: validate()).
+std::string motor_input_message(const io::Config& c) {
+  const double L_m = c.get_double("im.L_m"), L_sigma = c.get_double("im.L_sigma");
+  if (!c.has("im.L_s") && L_m > 0 && L_sigma > 0 && std::isfinite(L_m) && std::isfinite(L_sigma)) {
+    const double L = split_leakage(L_m, L_sigma, parse_leakage_split(c.get_string("im.leakage_split"))).L_s;
+    if (!std::isfinite(L)) {
+      const char* key = culprit(c, "im.L_m", "im.L_sigma", L_m >= L_sigma);
+      return rule_message(
+          key, c.get_double(key),
+          "too large: the derived im.L_s = im.L_r = (L_sigma + sqrt(L_sigma^2 + 4 L_m^2)) / 2 "
+          "overflows double precision (H)");
+    }
+    if (!(L_m < L)) {
+      const char* key = culprit(c, "im.L_sigma", "im.L_m", true);
+      const char* other = key == std::string("im.L_m") ? "im.L_sigma" : "im.L_m";
+      return rule_message(key, c.get_double(key),
+                          std::string(key == std::string("im.L_m") ? "too large" : "too small") +
+                              " against " + other + " = " + format_value(c.get_double(other)) +
+                              ": the derived im.L_s = im.L_r round to im.L_m, so sigma = 1 - L_m^2/(L_s L_r) "
+                              "is 0 in double precision; it must be > 0 (H)");
+    }
+  }
+  const MotorParameters m = read_motor(c);
+  if (!io::fields::check_fields(detail::motor_fields(), m, detail::kFieldStyle).empty()) return "";
+  const double sync_rpm = 60.0 * m.f_N / m.pole_pairs();
+  if (m.poles >= 2 && m.poles % 2 == 0 && !(m.rated_rpm < sync_rpm) && !c.user_set("im.rated_rpm")) {
+    const char* key = culprit(c, "im.poles", "im.f_N", true);
+    if (c.user_set(key)) {
+      const std::string value =
+          key == std::string("im.poles") ? std::to_string(m.poles) : format_value(m.f_N);
+      return std::string(key) + " = " + value +
+             ": gives the synchronous speed 60 f_N/(poles/2) = " + format_value(sync_rpm) +
+             " r/min, which must be > im.rated_rpm = " + format_value(m.rated_rpm) + " (r/min)";
+    }
+  }
+  return "";
+}
+
 MotorParameters valid_motor(const io::Config& c) {
   const MotorParameters m = read_motor(c);
   throw_if_invalid(m.validate());
@@ -99,10 +173,17 @@ void register_config(io::Schema& s) {
   });
   s.add_check("im motor parameters", [](const io::Config& c) -> std::string {
     if (c.has("im.L_s") != c.has("im.L_r")) return "";  // reported by the check above
-    return read_motor(c).validate();
+    const std::string why = motor_input_message(c);
+    return why.empty() ? read_motor(c).validate() : why;
   });
-  s.add_check("im speed loop",
-              [](const io::Config& c) -> std::string { return read_speed_loop(c).validate(); });
+  s.add_check("im speed loop", [](const io::Config& c) -> std::string {
+    const std::string why = read_speed_loop(c).validate();
+    if (why.empty() || c.user_set("im.speed.K_P")) return why;
+    // A derived gain that underflows to 0 (a huge rotor flux): name the keys it was derived from.
+    const std::size_t colon = why.find(": ");
+    const std::string from = user_inputs_of(c, "im.speed.K_P");
+    return colon == std::string::npos || from.empty() ? why : why.substr(0, colon) + from + why.substr(colon);
+  });
   register_plausibility(s);
 }
 

@@ -794,7 +794,30 @@ void Config::validate() const {
     const double v = std::get<double>(entry.value);
     const std::string reason = std::isfinite(v) ? spec->rule.check(v) : "must be finite";
     if (reason.empty()) continue;
-    throw InputError(one_line(spec->key + " = " + format_value(entry.value) + ": " + reason +
+    // The keys the user set that reach this one only through other derived keys (im.U_N through
+    // im.rotor_flux): named first, as the inputs listed below do not show them.
+    std::string indirect;
+    std::vector<const KeySpec*> todo;
+    std::set<std::string> seen(spec->derivation->inputs.begin(), spec->derivation->inputs.end());
+    for (const std::string& in : spec->derivation->inputs) {
+      const KeySpec* s = schema_->find(in);
+      if (s != nullptr && s->derived() && origin(in) == "derived") todo.push_back(s);
+    }
+    while (!todo.empty()) {
+      const KeySpec* s = todo.back();
+      todo.pop_back();
+      for (const std::string& in : s->derivation->inputs) {
+        if (!seen.insert(in).second) continue;
+        const KeySpec* t = schema_->find(in);
+        if (t == nullptr) continue;
+        if (user_set(in))
+          indirect += (indirect.empty() ? "" : ", ") + in + " = " + format_value(values_.at(in).value);
+        else if (t->derived() && origin(in) == "derived")
+          todo.push_back(t);
+      }
+    }
+    if (!indirect.empty()) indirect = " (from " + indirect + ")";
+    throw InputError(one_line(spec->key + " = " + format_value(entry.value) + indirect + ": " + reason +
                                   unit_suffix(*spec) + "; derived by \"" + spec->derivation->rule +
                                   "\" from " + inputs_text(*spec) + "; set " + spec->key +
                                   " or correct those keys",

@@ -134,8 +134,10 @@ std::string ImValidationOptions::validate() const {
   if (!finite_positive(size)) return rule_message("sim::ImValidationOptions::size", size, "must be > 0");
   if (!finite_positive(t_end))
     return rule_message("sim::ImValidationOptions::t_end", t_end, "must be > 0 (s)");
-  if (!finite_positive(dt) || dt > t_end)
-    return rule_message("sim::ImValidationOptions::dt", dt, "must be > 0 and <= t_end (s)");
+  if (!finite_positive(dt)) return rule_message("sim::ImValidationOptions::dt", dt, "must be > 0 (s)");
+  if (dt > t_end)
+    return rule_message("sim::ImValidationOptions::t_end", t_end,
+                        "must be >= the integration step of " + format_value(dt) + " s");
   // Work bound: each of the 10 trajectories takes ceil(t_end / dt) RK4 steps.
   if (t_end / dt > static_cast<double>(kMaxSteps))
     return rule_message("sim::ImValidationOptions::t_end", t_end,

@@ -132,7 +132,9 @@ TEST_CASE("margins rejects bad ranges and non-finite loops", "[core][margins]") 
   CHECK_THROWS_AS(margins(type1_loop(1.0), 0.0, 10.0), obstab::InputError);
   CHECK_THROWS_AS(margins(type1_loop(1.0), 10.0, 1.0), obstab::InputError);
   CHECK_THROWS_AS(margins(type1_loop(1.0), 1.0, 10.0, 1), obstab::InputError);
-  CHECK_THROWS_AS(margins([](double) { return cd(INFINITY, 0); }, 1.0, 10.0), obstab::InputError);
+  // A loop that is not finite is a failed computation (exit 1 in the CLI), not bad input
+  // (std::runtime_error, which obstab::InputError is not).
+  CHECK_THROWS_AS(margins([](double) { return cd(INFINITY, 0); }, 1.0, 10.0), std::runtime_error);
 }
 
 TEST_CASE("state-space loop gives the same margins as the transfer function", "[core][margins]") {
