@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <limits>
+#include <regex>
 #include <sstream>
 #include <streambuf>
 
@@ -166,7 +168,9 @@ std::string message_in_cli_terms(const std::exception& e) {
   }
   if (const auto* o = dynamic_cast<const io::OutputError*>(&e))
     return "--out " + o->path() + ": " + o->detail();
-  return fields_to_options(e.what());
+  // The tuner's "tune.bounds.NAME = [LO, HI]" is what --bounds NAME=LO:HI gave.
+  static const std::regex bounds(R"(tune\.bounds\.([A-Za-z0-9_]+) = \[([^,\]]*), ([^\]]*)\])");
+  return fields_to_options(std::regex_replace(std::string(e.what()), bounds, "--bounds = $1=$2:$3"));
 }
 
 // --------------------------------------------------------------------------------------- Context
@@ -600,6 +604,18 @@ void require_grid(const std::string& min_option, double min, const std::string& 
   if (!(min < max)) {
     throw InputError(
         fmt::format("{} = {}: must be < {} = {}", min_option, shown(min), max_option, shown(max)));
+  }
+  // The points must be distinct in double precision: the spacing well above the rounding error of
+  // the ends (4 eps max(|min|, |max|)).
+  const double spacing = (max - min) / static_cast<double>(points - 1);
+  const double resolution =
+      4.0 * std::numeric_limits<double>::epsilon() * std::max(std::abs(min), std::abs(max));
+  if (!(spacing > resolution)) {
+    throw InputError(
+        fmt::format("{} = {}: must differ from {} = {} by more than {} for {} = {} distinct "
+                    "points in double precision",
+                    max_option, shown(max), min_option, shown(min),
+                    shown(resolution * static_cast<double>(points - 1)), points_option, points));
   }
 }
 

@@ -416,9 +416,10 @@ void register_im_commands(Cli& cli) {
             ctx.write(doc);
           }
           if (guard.undetermined > 0)
-            ctx.warn(guard.warning(fmt::format("im map: {} of {} not stable points are (stable = -1)",
-                                               guard.undetermined, guard.checked),
-                                   ctx.inputs()));
+            ctx.warn(
+                guard.warning(fmt::format("im map: {} of {} unstable points (written as stable = -1) are",
+                                          guard.undetermined, guard.checked),
+                              ctx.inputs()));
         });
     add_method_options(cmd, o->m);
     add_speed_range_options(cmd, o->speeds);

@@ -6,14 +6,47 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 
 #include "obstab/core/stability.hpp"
 #include "obstab/error.hpp"
 
 namespace obstab::cli {
+
+// The verdict's sign from first-order eigenvalue perturbation: an eigenvalue lambda_i of A moves
+// by at most kappa_i ||E|| under A + E (kappa_i = ||w_i|| ||v_i|| with W = V^-1, w_i its row i),
+// so with ||E|| = ||A||_F / kMaxVerdictCondition it keeps the sign of its real part when
+// ||A||_F kappa_i <= kMaxVerdictCondition |Re lambda_i|. An unstable verdict needs that of the
+// rightmost eigenvalue, a stable one that of every eigenvalue. This resolves a verdict that
+// verdict_accuracy's distance sigma_min(A - j Im(lambda*) I) leaves open only because another
+// eigenvalue lies on the imaginary axis at the same height (an exact zero eigenvalue of a state
+// that is not adapted, beside a clearly unstable one).
+inline bool eigenvalues_resolve_verdict(const Eigen::MatrixXd& A, const core::VerdictAccuracy& a) {
+  if (!(a.residual <= core::kMaxEigenResidual)) return false;
+  const Eigen::EigenSolver<Eigen::MatrixXd> es(A);
+  if (es.info() != Eigen::Success) return false;
+  const Eigen::MatrixXcd V = es.eigenvectors();
+  const Eigen::FullPivLU<Eigen::MatrixXcd> lu(V);
+  if (!lu.isInvertible()) return false;  // defective: no first-order bound
+  const Eigen::MatrixXcd W = lu.inverse();
+  const Eigen::VectorXcd lambda = es.eigenvalues();
+  const double norm = A.norm();
+  const auto robust = [&](Eigen::Index i) {
+    const double kappa = W.row(i).norm() * V.col(i).norm();
+    return std::isfinite(kappa) && norm * kappa <= core::kMaxVerdictCondition * std::abs(lambda(i).real());
+  };
+  Eigen::Index k = 0;
+  lambda.real().maxCoeff(&k);
+  if (lambda(k).real() > 0) return robust(k);
+  for (Eigen::Index i = 0; i < lambda.size(); ++i)
+    if (!robust(i)) return false;
+  return true;
+}
 
 struct RangeGuard {
   int checked = 0, undetermined = 0;
@@ -22,7 +55,7 @@ struct RangeGuard {
   bool resolved(const Eigen::MatrixXd& A) {
     ++checked;
     const core::VerdictAccuracy a = core::verdict_accuracy(A);
-    if (a.determined()) return true;
+    if (a.determined() || eigenvalues_resolve_verdict(A, a)) return true;
     ++undetermined;
     worst_condition = std::max(worst_condition, a.condition);
     worst_residual = std::max(worst_residual, a.residual);

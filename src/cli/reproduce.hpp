@@ -64,10 +64,12 @@ class Reproduction {
   std::string figure_source(const std::string& paper, const std::string& figure) const;
 
   // Runs `obstab <args...> --config <the run's configuration>` in-process; throws
-  // std::runtime_error with the command line when it does not exit with code 0.
+  // std::runtime_error with the command line and the command's error message when it does not
+  // exit with code 0.
   void run(std::vector<std::string> args) const;
   // The same, returning the exit code instead of throwing (for runs that are expected to fail).
-  int run_status(std::vector<std::string> args) const;
+  // The command's warnings go to stderr; its error line is not printed but stored in *error.
+  int run_status(std::vector<std::string> args, std::string* error = nullptr) const;
   // Path of a data file: DIR/data/<name>.
   std::string data(const std::string& name) const;
   // Reads a JSON file written by run().

@@ -115,22 +115,49 @@ std::ostream& Reproduction::progress() const {
 }
 
 void Reproduction::run(std::vector<std::string> args) const {
-  const int code = run_status(args);
+  std::string error;
+  const int code = run_status(args, &error);
   if (code != 0) {
     std::string line;
     for (const auto& a : args) line += (line.empty() ? "" : " ") + a;
-    throw std::runtime_error(fmt::format("`obstab {}` exited with code {}", line, code));
+    throw std::runtime_error(
+        fmt::format("`obstab {}` exited with code {}{}", line, code, error.empty() ? "" : ": " + error));
   }
 }
 
-int Reproduction::run_status(std::vector<std::string> args) const {
+int Reproduction::run_status(std::vector<std::string> args, std::string* error) const {
   Cli sub;
   register_all_commands(sub);
   std::vector<std::string> full = {"obstab", "--quiet", "--config", config_file_};
   full.insert(full.end(), args.begin(), args.end());
   std::vector<const char*> argv;
   for (const auto& a : full) argv.push_back(a.c_str());
-  return sub.run(static_cast<int>(argv.size()), argv.data());
+  // The command's stderr is taken in: its warnings are passed on, its error line becomes part of the
+  // part's failure (one error line for the whole run), without the configuration file reproduce
+  // wrote for it (the user's inputs are named at the end).
+  std::ostringstream captured;
+  std::streambuf* const saved = std::cerr.rdbuf(captured.rdbuf());
+  int code = 0;
+  try {
+    code = sub.run(static_cast<int>(argv.size()), argv.data());
+  } catch (...) {
+    std::cerr.rdbuf(saved);
+    throw;
+  }
+  std::cerr.rdbuf(saved);
+  std::istringstream lines(captured.str());
+  const std::string inputs = " (with --config " + config_file_ + ")";
+  for (std::string l; std::getline(lines, l);) {
+    if (l.rfind("error: ", 0) != 0) {
+      std::cerr << l << "\n";
+      continue;
+    }
+    l.erase(0, 7);
+    if (l.size() >= inputs.size() && l.compare(l.size() - inputs.size(), inputs.size(), inputs) == 0)
+      l.erase(l.size() - inputs.size());
+    if (error != nullptr) *error += (error->empty() ? "" : "; ") + l;
+  }
+  return code;
 }
 
 std::string Reproduction::data(const std::string& name) const {

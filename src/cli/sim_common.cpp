@@ -89,6 +89,9 @@ void require_t_end(double t_end, const SimulationWork& work) {
     throw InputError(fmt::format("--t-end = {}: must be finite and >= 0 (s; 0 = the scenario's)", t_end));
   const std::string rule = t_end_limit_rule(t_end, work, "");
   if (!rule.empty()) throw InputError(fmt::format("--t-end = {}: {}", t_end, rule));
+  if (t_end > 0.0 && t_end < work.sampling_period)
+    throw InputError(fmt::format("--t-end = {}: must be >= the sampling period {} s ({}; 0 = the scenario's)",
+                                 t_end, format_value(work.sampling_period), work.sampling_input));
 }
 
 void require_scenario_t_end(double t_end, const SimulationWork& work, const ScenarioOptions& o) {

@@ -38,6 +38,12 @@ void register_sim_pmsm_commands(Cli& cli) {
       "omega_eps, i_d, i_q (SI, electrical rad/s and rad)",
       [s, resistance_error](Context& ctx) {
         require_positive("--resistance-error", s->resistance_error);
+        // The initial estimate R_s_est(0) = factor x R_s: beyond 1000 (or below 1/1000) it is no
+        // estimate of the motor's resistance, and far beyond it overflows.
+        if (!(s->resistance_error >= 1e-3 && s->resistance_error <= 1e3))
+          throw InputError(
+              fmt::format("--resistance-error = {}: must be within 0.001 .. 1000 (R_s_est(0) / R_s)",
+                          format_value(s->resistance_error)));
         if (s->record_every < 1)
           throw InputError(fmt::format("--record-every = {}: must be >= 1", s->record_every));
         if (print_scenario(ctx, "pmsm", s->scenario)) return;
