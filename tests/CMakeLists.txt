@@ -68,6 +68,11 @@ endforeach()
 add_test(NAME cli.data_formats
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/data_formats.py $<TARGET_FILE:obstab_cli>)
 
+# The state-space export (pmsm ss, im ss) read back with numpy, scipy.io and scipy.signal: the
+# closed-loop poles and margins obstab reports at the same points (about 2 s).
+add_test(NAME cli.state_space
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/state_space.py $<TARGET_FILE:obstab_cli>)
+
 # Documentation: docs/configuration.md is the output of tests/docs/gen_configuration.py (fails
 # with the regeneration command when stale), and the links between the Markdown files resolve.
 add_test(NAME docs.configuration

@@ -201,6 +201,12 @@ void Context::write(const nlohmann::json& document) {
   io::write_output(io::detail::dump_json(document), out_);
 }
 
+void Context::write_arrays(const std::vector<io::Array>& arrays) {
+  io::OutputFile out(out_);
+  io::write_arrays(arrays, format_, out);
+  out.commit();
+}
+
 void Context::write_text(const std::string& text) { io::write_output(text, out_); }
 
 // ------------------------------------------------------------------------------------------- Cli
@@ -276,6 +282,12 @@ CLI::App& Cli::add_command(CLI::App& parent, const std::string& name, const std:
     sub->add_option("--format", command->format,
                     "output format: csv, json, npy (NumPy .npz of the columns) or mat (MATLAB)")
         ->check(one_of({"csv", "json", "npy", "mat"}))
+        ->capture_default_str();
+  } else if (output == Output::arrays) {
+    command->format = "json";
+    sub->add_option("--format", command->format,
+                    "output format: json, npy (NumPy .npz of the matrices and name lists) or mat (MATLAB)")
+        ->check(one_of({"json", "npy", "mat"}))
         ->capture_default_str();
   } else if (output == Output::json) {
     command->format = "json";

@@ -53,6 +53,7 @@
 
 #include "obstab/core/stability.hpp"
 #include "obstab/error.hpp"
+#include "obstab/io/arrays.hpp"
 #include "obstab/io/config.hpp"
 #include "obstab/io/tables.hpp"
 
@@ -67,9 +68,10 @@ using Json = nlohmann::ordered_json;
 
 // What a command writes.
 enum class Output {
-  text,  // human-readable text on stdout; no --format / --out
-  data,  // a table or JSON document; options --format csv|json (default csv) and --out FILE
-  json,  // a JSON document only; options --format json (the only choice) and --out FILE
+  text,    // human-readable text on stdout; no --format / --out
+  data,    // a table or JSON document; options --format csv|json (default csv) and --out FILE
+  json,    // a JSON document only; options --format json (the only choice) and --out FILE
+  arrays,  // named matrices: --format json (default), npy or mat (Context::write_arrays) and --out FILE
 };
 
 // Exit codes of the obstab command.
@@ -108,6 +110,8 @@ class Context {
   // writes JSON only"), so give such commands Output::json. NaN/Inf anywhere -> NonFiniteError.
   void write(const Json& document);
   void write(const nlohmann::json& document);  // (keys sorted by nlohmann::json itself)
+  // Named matrices and lists (Arrays commands with --format npy or mat): one .npz or .mat.
+  void write_arrays(const std::vector<io::Array>& arrays);
   // Text (Text commands).
   void write_text(const std::string& text);
   // The user's inputs beyond the defaults, for messages that name what led to a result:

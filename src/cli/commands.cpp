@@ -12,11 +12,13 @@ void register_check_command(Cli& cli);
 void register_reproduce_command(Cli& cli);
 void register_sim_pmsm_commands(Cli& cli);  // sim_pmsm_commands.cpp
 void register_tune_commands(Cli& cli);      // tune_commands.cpp
+void register_ss_commands(Cli& cli);        // ss_commands.cpp (pmsm ss, im ss)
 
 void register_all_commands(Cli& cli) {
   // One line per module:
   register_pmsm_commands(cli);
   register_im_commands(cli);
+  register_ss_commands(cli);
   register_sim_im_commands(cli);
   register_check_command(cli);
   register_reproduce_command(cli);

@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
+#include "im_options.hpp"
 #include "obstab/core/frequency_response.hpp"
 #include "obstab/core/stability.hpp"
 #include "obstab/im/closed_loop.hpp"
@@ -23,16 +24,6 @@
 #include "speeds.hpp"
 
 namespace obstab::cli {
-namespace {
-
-using cd = std::complex<double>;
-
-// --method/--k/--zeta/--wn-min: override im.observer.* for one command.
-struct MethodOptions {
-  std::string method;
-  double k = 0.0, zeta = 0.0, wn_min = 0.0;
-  CLI::Option *method_opt = nullptr, *k_opt = nullptr, *zeta_opt = nullptr, *wn_min_opt = nullptr;
-};
 
 void add_method_options(CLI::App& cmd, MethodOptions& m) {
   m.method_opt = cmd.add_option("--method", m.method,
@@ -78,6 +69,10 @@ im::ObserverOptions observer_from(Context& ctx, const MethodOptions& m) {
     ctx.warn("--wn-min applies to --method proposed; ignored with method " + method);
   return o;
 }
+
+namespace {
+
+using cd = std::complex<double>;
 
 // The observer poles of the computed gains must be the poles the method asked for: when the
 // requested poles are so far from the motor's that the gains lose the digits that place them

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "io/table_json.hpp"
 #include "obstab/core/frequency_response.hpp"
 #include "obstab/pmsm/analysis.hpp"
 #include "obstab/pmsm/config.hpp"
@@ -201,6 +202,62 @@ Eigen::VectorXcd sorted_eigenvalues(const Eigen::MatrixXd& A) {
   return e;
 }
 
+// The JSON document of `pmsm poles`, {"speed_pu": [...], "re": [[...]], "im", "branch", "zeta",
+// "wn_rad_s", "speed_rpm"} (rows = speeds), formatted from the locus straight into the output in
+// chunks: no JSON document of the whole table is built. Every number is checked before the first
+// byte, so a non-finite one writes nothing.
+void write_locus_json(const Context& ctx, const std::vector<double>& grid,
+                      const std::vector<double>& grid_rpm, const core::PoleLocus& locus) {
+  const auto refuse = [](const std::string& where) {
+    throw io::NonFiniteError("refusing to write a non-finite value at " + where);
+  };
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    if (!std::isfinite(grid[i])) refuse("/speed_pu/" + std::to_string(i));
+    if (!std::isfinite(grid_rpm[i])) refuse("/speed_rpm/" + std::to_string(i));
+  }
+  const Eigen::Index n = locus.branches();
+  for (Eigen::Index i = 0; i < locus.eigenvalues.rows(); ++i)
+    for (Eigen::Index k = 0; k < n; ++k)
+      if (!std::isfinite(locus.eigenvalues(i, k).real()) || !std::isfinite(locus.eigenvalues(i, k).imag()))
+        refuse("/re/" + std::to_string(i) + "/" + std::to_string(k));
+  io::OutputFile out(ctx.out_path());
+  io::detail::JsonStream json(out);
+  const auto list = [&](const std::vector<double>& v) {
+    json.raw("[");
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (i) json.raw(",");
+      json.number(v[i]);
+    }
+    json.raw("]");
+  };
+  // rows of one quantity of every eigenvalue: value(i, k)
+  const auto rows = [&](const char* key, const auto& value) {
+    json.raw(",\"").raw(key).raw("\":[");
+    for (std::size_t i = 0; i < grid.size(); ++i) {
+      json.raw(i ? ",[" : "[");
+      for (Eigen::Index k = 0; k < n; ++k) {
+        if (k) json.raw(",");
+        value(static_cast<Eigen::Index>(i), k);
+      }
+      json.raw("]");
+    }
+    json.raw("]");
+  };
+  const auto eig = [&](Eigen::Index i, Eigen::Index k) { return locus.eigenvalues(i, k); };
+  json.raw("{\"speed_pu\":");
+  list(grid);
+  rows("re", [&](Eigen::Index i, Eigen::Index k) { json.number(eig(i, k).real()); });
+  rows("im", [&](Eigen::Index i, Eigen::Index k) { json.number(eig(i, k).imag()); });
+  rows("branch", [&](Eigen::Index, Eigen::Index k) { json.integer(k); });
+  rows("zeta", [&](Eigen::Index i, Eigen::Index k) { json.number(pole_damping(eig(i, k)).zeta); });
+  rows("wn_rad_s", [&](Eigen::Index i, Eigen::Index k) { json.number(pole_damping(eig(i, k)).wn); });
+  json.raw(",\"speed_rpm\":");
+  list(grid_rpm);
+  json.raw("}\n");
+  json.finish();
+  out.commit();
+}
+
 }  // namespace
 
 void register_pmsm_commands(Cli& cli) {
@@ -292,35 +349,7 @@ void register_pmsm_commands(Cli& cli) {
           const std::vector<double> grid = sweep.grid_pu(), grid_rpm = sweep.grid_rpm();
           const core::PoleLocus locus = pmsm::speed_pole_locus(s, grid, model);
           if (auto note = no_load_note(s)) ctx.warn(*note);
-          const Eigen::Index n = locus.branches();
-          Json doc;
-          doc["speed_pu"] = grid;
-          Json re = Json::array(), im = Json::array(), br = Json::array(), ze = Json::array(),
-               wn = Json::array();
-          for (std::size_t i = 0; i < grid.size(); ++i) {
-            Json r = Json::array(), m = Json::array(), b = Json::array(), z = Json::array(),
-                 w = Json::array();
-            for (Eigen::Index k = 0; k < n; ++k) {
-              const Damping d = pole_damping(locus.eigenvalues(i, k));
-              r.push_back(locus.eigenvalues(i, k).real());
-              m.push_back(locus.eigenvalues(i, k).imag());
-              b.push_back(k);
-              z.push_back(d.zeta);
-              w.push_back(d.wn);
-            }
-            re.push_back(r);
-            im.push_back(m);
-            br.push_back(b);
-            ze.push_back(z);
-            wn.push_back(w);
-          }
-          doc["re"] = re;
-          doc["im"] = im;
-          doc["branch"] = br;
-          doc["zeta"] = ze;
-          doc["wn_rad_s"] = wn;
-          doc["speed_rpm"] = grid_rpm;
-          ctx.write(doc);
+          write_locus_json(ctx, grid, grid_rpm, locus);
         });
     add_speed_sweep_options(cmd, *o);
   }

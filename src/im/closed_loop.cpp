@@ -73,6 +73,27 @@ Eigen::Matrix<double, 5, 5> closed_loop_matrix(const ClosedLoopModel& model) {
   return closed_loop_linear(model).A;
 }
 
+core::RealStateSpace speed_loop_state_space(const ClosedLoopModel& model) {
+  throw_if_invalid(model.validate());
+  const double flux = model.rotor_flux, c = model.motor.c();
+  const Eigen::Vector4d b(0.0, -flux / c, 0.0, flux);  // as in closed_loop_linear
+  const Eigen::RowVector4d r(0.0, flux, 0.0, 0.0);
+  core::RealStateSpace s;
+  s.A = Eigen::MatrixXd::Zero(5, 5);
+  s.A.topLeftCorner<4, 4>() = error_matrix_flux_frame(model);
+  s.A.bottomLeftCorner<1, 4>() = model.speed.K_I * r;  // omega_I' = K_I eps
+  s.B = Eigen::MatrixXd::Zero(5, 1);
+  s.B.topRows<4>() = -b;  // Delta_w = omega_r_est - omega_r = -u
+  s.C = Eigen::MatrixXd::Zero(1, 5);
+  s.C.leftCols<4>() = model.speed.K_P * r;  // omega_r_est = K_P eps + omega_I
+  s.C(0, 4) = 1.0;
+  s.D = Eigen::MatrixXd::Zero(1, 1);
+  s.state_names = {"e_id", "e_iq", "e_lambda_d", "e_lambda_q", "omega_I"};
+  s.input_names = {"omega_r_err"};
+  s.output_names = {"omega_r_est"};
+  return s;
+}
+
 core::SpectrumVerdict closed_loop_spectrum_verdict(const ClosedLoopModel& model, double marginal_tolerance) {
   Eigen::EigenSolver<Eigen::Matrix<double, 5, 5>> es(closed_loop_matrix(model), false);
   return core::classify_values(es.eigenvalues(), marginal_tolerance);

@@ -99,9 +99,9 @@ struct NpyColumn {
   std::vector<char32_t> text;  // a string column's fixed-width code points (data points here)
 };
 
-std::string npy_header(const std::string& descr, std::size_t rows) {
-  std::string dict =
-      "{'descr': '" + descr + "', 'fortran_order': False, 'shape': (" + std::to_string(rows) + ",), }";
+// shape: the tuple's contents, "7," for a 1-D array of 7, "2, 3" for 2 x 3.
+std::string npy_header_shape(const std::string& descr, const std::string& shape) {
+  std::string dict = "{'descr': '" + descr + "', 'fortran_order': False, 'shape': (" + shape + "), }";
   // Format 1.0: 6 magic bytes, 2 version bytes, a 2-byte little-endian length, then the dict
   // padded with spaces and ended by '\n' so that the data starts at a multiple of 64 bytes.
   const std::size_t unpadded = 10 + dict.size() + 1;
@@ -114,6 +114,27 @@ std::string npy_header(const std::string& descr, std::size_t rows) {
   h += static_cast<char>(dict.size() & 0xFFU);
   h += static_cast<char>((dict.size() >> 8) & 0xFFU);
   return h + dict;
+}
+std::string npy_header(const std::string& descr, std::size_t rows) {
+  return npy_header_shape(descr, std::to_string(rows) + ",");
+}
+
+NpyColumn npy_strings(const std::vector<std::string>& d) {
+  NpyColumn n;
+  std::vector<std::u32string> points;
+  points.reserve(d.size());
+  std::size_t width = 1;  // numpy has no zero-width strings
+  for (const std::string& s : d) {
+    points.push_back(utf32(s));
+    width = std::max(width, points.back().size());
+  }
+  n.text.assign(d.size() * width, U'\0');
+  for (std::size_t i = 0; i < d.size(); ++i)
+    std::copy(points[i].begin(), points[i].end(), n.text.begin() + static_cast<std::ptrdiff_t>(i * width));
+  n.header = npy_header("<U" + std::to_string(width), d.size());
+  n.data = n.text.data();
+  n.size = n.text.size() * sizeof(char32_t);
+  return n;
 }
 
 NpyColumn npy_column(const Table::Column& c) {
@@ -128,22 +149,7 @@ NpyColumn npy_column(const Table::Column& c) {
                         n.data = d.data();
                         n.size = d.size() * sizeof(std::int64_t);
                       },
-                      [&](const std::vector<std::string>& d) {
-                        std::vector<std::u32string> points;
-                        points.reserve(d.size());
-                        std::size_t width = 1;  // numpy has no zero-width strings
-                        for (const std::string& s : d) {
-                          points.push_back(utf32(s));
-                          width = std::max(width, points.back().size());
-                        }
-                        n.text.assign(d.size() * width, U'\0');
-                        for (std::size_t i = 0; i < d.size(); ++i)
-                          std::copy(points[i].begin(), points[i].end(),
-                                    n.text.begin() + static_cast<std::ptrdiff_t>(i * width));
-                        n.header = npy_header("<U" + std::to_string(width), d.size());
-                        n.data = n.text.data();
-                        n.size = n.text.size() * sizeof(char32_t);
-                      }},
+                      [&](const std::vector<std::string>& d) { n = npy_strings(d); }},
              c.data);
   return n;
 }
@@ -165,28 +171,18 @@ void write_chunked(OutputFile& out, const void* data, std::size_t size) {
     out.write(std::string_view(p + done, std::min(kChunk, size - done)));
 }
 
-}  // namespace
-
-void write_npy(const Table& table, OutputFile& out) {
-  const auto& cols = table.data();
-  if (cols.size() == 1) {
-    const NpyColumn n = npy_column(cols.front());
-    out.write(n.header);
-    write_chunked(out, n.data, n.size);
-    return;
-  }
-  // .npz: a zip archive of stored (uncompressed) members "<column>.npy", as numpy.savez writes.
-  // Times are fixed at 1980-01-01 00:00 (the zip epoch) so that the same table gives the same bytes.
-  constexpr std::uint32_t kDosDate = (0U << 9) | (1U << 5) | 1U, kDosTime = 0;
-  std::string central;
-  std::uint64_t offset = 0;
-  for (const Table::Column& c : cols) {
-    const NpyColumn n = npy_column(c);
-    const std::string name = c.name + ".npy";
+// A zip archive of stored (uncompressed) members, as numpy.savez writes, one member at a time.
+// Times are fixed at 1980-01-01 00:00 (the zip epoch) so that the same data give the same bytes.
+class ZipWriter {
+ public:
+  explicit ZipWriter(OutputFile& out) : out_(out) {}
+  // A member "<what>.npy" of the npy header and data; `what` names it in an error.
+  void add(const std::string& what, const NpyColumn& n) {
+    const std::string name = what + ".npy";
     const std::uint64_t size = n.header.size() + n.size;
-    if (size > 0xFFFFFFFEULL || offset > 0xFFFFFFFEULL)
+    if (size > 0xFFFFFFFEULL || offset_ > 0xFFFFFFFEULL)
       throw std::runtime_error(
-          fmt::format("npz: column '{}' does not fit a zip archive without zip64 (4 GiB)", c.name));
+          fmt::format("npz: column '{}' does not fit a zip archive without zip64 (4 GiB)", what));
     Crc32 crc;
     crc.add(n.header.data(), n.header.size());
     crc.add(n.data, n.size);
@@ -203,42 +199,85 @@ void write_npy(const Table& table, OutputFile& out) {
     put16(local, static_cast<std::uint32_t>(name.size()));
     put16(local, 0);  // extra field length
     local += name;
-    put32(central, 0x02014b50U);
-    put16(central, 20);  // made by: 2.0
-    put16(central, 20);
-    put16(central, 0);
-    put16(central, 0);
-    put16(central, kDosTime);
-    put16(central, kDosDate);
-    put32(central, crc.value());
-    put32(central, static_cast<std::uint32_t>(size));
-    put32(central, static_cast<std::uint32_t>(size));
-    put16(central, static_cast<std::uint32_t>(name.size()));
-    put16(central, 0);  // extra
-    put16(central, 0);  // comment
-    put16(central, 0);  // disk
-    put16(central, 0);  // internal attributes
-    put32(central, 0);  // external attributes
-    put32(central, static_cast<std::uint32_t>(offset));
-    central += name;
-    out.write(local);
+    put32(central_, 0x02014b50U);
+    put16(central_, 20);  // made by: 2.0
+    put16(central_, 20);
+    put16(central_, 0);
+    put16(central_, 0);
+    put16(central_, kDosTime);
+    put16(central_, kDosDate);
+    put32(central_, crc.value());
+    put32(central_, static_cast<std::uint32_t>(size));
+    put32(central_, static_cast<std::uint32_t>(size));
+    put16(central_, static_cast<std::uint32_t>(name.size()));
+    put16(central_, 0);  // extra
+    put16(central_, 0);  // comment
+    put16(central_, 0);  // disk
+    put16(central_, 0);  // internal attributes
+    put32(central_, 0);  // external attributes
+    put32(central_, static_cast<std::uint32_t>(offset_));
+    central_ += name;
+    out_.write(local);
+    out_.write(n.header);
+    write_chunked(out_, n.data, n.size);
+    offset_ += local.size() + size;
+    ++members_;
+  }
+  // The central directory and its end record.
+  void finish() {
+    if (members_ > 0xFFFF || offset_ > 0xFFFFFFFEULL)
+      throw std::runtime_error("npz: the table does not fit a zip archive without zip64");
+    std::string end;
+    put32(end, 0x06054b50U);
+    put16(end, 0);
+    put16(end, 0);
+    put16(end, static_cast<std::uint32_t>(members_));
+    put16(end, static_cast<std::uint32_t>(members_));
+    put32(end, static_cast<std::uint32_t>(central_.size()));
+    put32(end, static_cast<std::uint32_t>(offset_));
+    put16(end, 0);  // comment length
+    out_.write(central_);
+    out_.write(end);
+  }
+
+ private:
+  static constexpr std::uint32_t kDosDate = (0U << 9) | (1U << 5) | 1U, kDosTime = 0;
+  OutputFile& out_;
+  std::string central_;
+  std::uint64_t offset_ = 0;
+  std::size_t members_ = 0;
+};
+
+}  // namespace
+
+void write_npy(const Table& table, OutputFile& out) {
+  const auto& cols = table.data();
+  if (cols.size() == 1) {
+    const NpyColumn n = npy_column(cols.front());
     out.write(n.header);
     write_chunked(out, n.data, n.size);
-    offset += local.size() + size;
+    return;
   }
-  if (cols.size() > 0xFFFF || offset > 0xFFFFFFFEULL)
-    throw std::runtime_error("npz: the table does not fit a zip archive without zip64");
-  std::string end;
-  put32(end, 0x06054b50U);
-  put16(end, 0);
-  put16(end, 0);
-  put16(end, static_cast<std::uint32_t>(cols.size()));
-  put16(end, static_cast<std::uint32_t>(cols.size()));
-  put32(end, static_cast<std::uint32_t>(central.size()));
-  put32(end, static_cast<std::uint32_t>(offset));
-  put16(end, 0);  // comment length
-  out.write(central);
-  out.write(end);
+  // .npz: one member "<column>.npy" per column
+  ZipWriter zip(out);
+  for (const Table::Column& c : cols) zip.add(c.name, npy_column(c));
+  zip.finish();
+}
+
+void write_npz_arrays(const std::vector<Array>& arrays, OutputFile& out) {
+  ZipWriter zip(out);
+  for (const Array& a : arrays) {
+    if (a.text) {
+      zip.add(a.name, npy_strings(a.strings));
+      continue;
+    }
+    NpyColumn n;
+    n.header = npy_header_shape("<f8", std::to_string(a.rows) + ", " + std::to_string(a.cols));
+    n.data = a.values.data();
+    n.size = a.values.size() * sizeof(double);
+    zip.add(a.name, n);
+  }
+  zip.finish();
 }
 
 namespace {
@@ -265,7 +304,60 @@ struct MatVar {
   }
 };
 
+// An n x 1 cell array of char row vectors (UTF-8); the cell owns its elements. nullptr when
+// libmatio cannot create the cell itself.
+matvar_t* mat_strings(const std::string& name, const std::vector<std::string>& d) {
+  std::vector<matvar_t*> cells(d.size(), nullptr);
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    std::size_t sdims[2] = {1, d[i].size()};
+    cells[i] = Mat_VarCreate(nullptr, MAT_C_CHAR, MAT_T_UTF8, 2, sdims, const_cast<char*>(d[i].data()),
+                             0);  // copied
+    if (!cells[i]) {
+      for (matvar_t* m : cells) Mat_VarFree(m);
+      throw std::runtime_error("mat: libmatio cannot create a string of column '" + name + "'");
+    }
+  }
+  std::size_t dims[2] = {d.size(), 1};
+  matvar_t* var = Mat_VarCreate(name.c_str(), MAT_C_CELL, MAT_T_CELL, 2, dims, cells.data(), 0);
+  if (!var)
+    for (matvar_t* m : cells) Mat_VarFree(m);
+  return var;
+}
+
 }  // namespace
+
+void write_mat_arrays(const std::vector<Array>& arrays, OutputFile& out) {
+  for (const Array& a : arrays)
+    if (!matlab_name(a.name))
+      throw std::runtime_error("mat: array '" + a.name + "' is not a MATLAB variable name");
+  ScratchFile scratch;
+  {
+    MatFile file;
+    file.mat = Mat_CreateVer(scratch.path().c_str(), nullptr, MAT_FT_MAT5);
+    if (!file.mat) throw std::runtime_error("mat: libmatio cannot create " + scratch.path());
+    for (const Array& a : arrays) {
+      MatVar v;
+      std::vector<double> column_major;
+      if (a.text) {
+        v.var = mat_strings(a.name, a.strings);
+      } else {
+        column_major.resize(a.values.size());
+        for (std::size_t i = 0; i < a.rows; ++i)
+          for (std::size_t j = 0; j < a.cols; ++j) column_major[j * a.rows + i] = a.values[i * a.cols + j];
+        std::size_t dims[2] = {a.rows, a.cols};
+        v.var = Mat_VarCreate(a.name.c_str(), MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, column_major.data(),
+                              MAT_F_DONT_COPY_DATA);
+      }
+      if (!v.var) throw std::runtime_error("mat: libmatio cannot create the variable '" + a.name + "'");
+      if (Mat_VarWrite(file.mat, v.var, MAT_COMPRESSION_NONE) != 0)
+        throw std::runtime_error("mat: libmatio failed writing the variable '" + a.name + "'");
+    }
+    const int closed = Mat_Close(file.mat);
+    file.mat = nullptr;
+    if (closed != 0) throw std::runtime_error("mat: libmatio failed closing " + scratch.path());
+  }
+  scratch.copy_to(out);
+}
 
 void write_mat(const Table& table, OutputFile& out) {
   // Version 5 unless a variable exceeds its 2 GB limit; then 7.3 (HDF5), where libmatio has it.
@@ -310,25 +402,7 @@ void write_mat(const Table& table, OutputFile& out) {
                             v.var = Mat_VarCreate(c.name.c_str(), MAT_C_INT64, MAT_T_INT64, 2, dims,
                                                   const_cast<std::int64_t*>(d.data()), MAT_F_DONT_COPY_DATA);
                           },
-                          [&](const std::vector<std::string>& d) {
-                            // a cell array of char row vectors (UTF-8); the cell owns its elements
-                            std::vector<matvar_t*> cells(d.size(), nullptr);
-                            for (std::size_t i = 0; i < d.size(); ++i) {
-                              std::size_t sdims[2] = {1, d[i].size()};
-                              cells[i] = Mat_VarCreate(nullptr, MAT_C_CHAR, MAT_T_UTF8, 2, sdims,
-                                                       const_cast<char*>(d[i].data()), 0);  // copied
-                              if (!cells[i]) {
-                                for (matvar_t* m : cells) Mat_VarFree(m);
-                                throw std::runtime_error("mat: libmatio cannot create a string of column '" +
-                                                         c.name + "'");
-                              }
-                            }
-                            std::size_t dims[2] = {d.size(), 1};
-                            v.var = Mat_VarCreate(c.name.c_str(), MAT_C_CELL, MAT_T_CELL, 2, dims,
-                                                  cells.data(), 0);
-                            if (!v.var)
-                              for (matvar_t* m : cells) Mat_VarFree(m);
-                          }},
+                          [&](const std::vector<std::string>& d) { v.var = mat_strings(c.name, d); }},
                  c.data);
       if (!v.var) throw std::runtime_error("mat: libmatio cannot create the variable '" + c.name + "'");
       if (Mat_VarWrite(file.mat, v.var, MAT_COMPRESSION_NONE) != 0)

@@ -1,5 +1,6 @@
 #pragma once
 // Internal to the library: the binary table formats of io::write_table (io/tables.hpp).
+#include "obstab/io/arrays.hpp"
 #include "obstab/io/output.hpp"
 #include "obstab/io/tables.hpp"
 
@@ -13,5 +14,8 @@ void write_npy(const Table& table, OutputFile& out);
 // row vectors), MAT version 5, or 7.3 (HDF5) where a variable would exceed version 5's 2 GB.
 // Written by libmatio into a ScratchFile, then copied to out.
 void write_mat(const Table& table, OutputFile& out);
+// io::write_arrays (obstab/io/arrays.hpp) in the two formats; the caller has checked the arrays.
+void write_npz_arrays(const std::vector<Array>& arrays, OutputFile& out);
+void write_mat_arrays(const std::vector<Array>& arrays, OutputFile& out);
 
 }  // namespace obstab::io::detail

@@ -3,6 +3,7 @@
 // src/cli/. Not installed: nlohmann_json is not a public dependency of the library.
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
 
 #include "obstab/io/tables.hpp"
 
@@ -22,5 +23,27 @@ void check_json_finite(const nlohmann::json& j, const std::string& where);
 // newline.
 std::string dump_json(const Json& j);
 std::string dump_json(const nlohmann::json& j);
+
+// A JSON document written to out while it is produced, in chunks of about 1 MB, for documents too
+// large to build as a Json first: the caller writes the punctuation and keys (raw) and the
+// numbers, which come out as dump_json writes them (number: shortest form with ".0" where it
+// would read as an integer). The caller checks that every number is finite before the first one
+// (number() throws NonFiniteError, but earlier chunks may have gone out) and commits out after
+// finish().
+class JsonStream {
+ public:
+  explicit JsonStream(OutputFile& out) : out_(out) { buffer_.reserve(kChunk + 256); }
+  JsonStream& raw(std::string_view text);
+  JsonStream& string(const std::string& text);  // quoted and escaped as nlohmann writes it
+  JsonStream& number(double value);
+  JsonStream& integer(long long value);
+  void finish();  // writes what is buffered
+
+ private:
+  static constexpr std::size_t kChunk = std::size_t{1} << 20;
+  void maybe_flush();
+  OutputFile& out_;
+  std::string buffer_;
+};
 
 }  // namespace obstab::io::detail

@@ -12,6 +12,7 @@
 
 #include "binary_formats.hpp"
 #include "obstab/error.hpp"
+#include "obstab/io/arrays.hpp"
 #include "table_json.hpp"
 
 namespace obstab::io {
@@ -306,6 +307,44 @@ std::string to_csv(const Table& table) {
   return std::move(sink.text);
 }
 
+Array Array::matrix(std::string name, std::size_t rows, std::size_t cols, std::vector<double> row_major) {
+  Array a;
+  a.name = std::move(name);
+  a.rows = rows;
+  a.cols = cols;
+  a.values = std::move(row_major);
+  return a;
+}
+
+Array Array::list(std::string name, std::vector<std::string> strings) {
+  Array a;
+  a.name = std::move(name);
+  a.rows = strings.size();
+  a.cols = 1;
+  a.strings = std::move(strings);
+  a.text = true;
+  return a;
+}
+
+void write_arrays(const std::vector<Array>& arrays, Format format, OutputFile& out) {
+  if (format != Format::npy && format != Format::mat)
+    throw std::logic_error(std::string("write_arrays: format ") + to_string(format) + " is not npy or mat");
+  for (const Array& a : arrays) {
+    if (a.text) continue;
+    if (a.values.size() != a.rows * a.cols)
+      throw std::logic_error("write_arrays: array '" + a.name + "' has " + std::to_string(a.values.size()) +
+                             " values for " + std::to_string(a.rows) + " x " + std::to_string(a.cols));
+    for (std::size_t k = 0; k < a.values.size(); ++k)
+      if (!std::isfinite(a.values[k]))
+        throw NonFiniteError(fmt::format("array '{}' row {} column {}: value {} is not finite", a.name,
+                                         k / a.cols + 1, k % a.cols + 1, a.values[k]));
+  }
+  if (format == Format::npy)
+    detail::write_npz_arrays(arrays, out);
+  else
+    detail::write_mat_arrays(arrays, out);
+}
+
 void write_table(const Table& table, Format format, OutputFile& out) {
   OutputSink sink{out};
   switch (format) {
@@ -540,6 +579,33 @@ void dump_compact(const J& j, std::string& out) {
   }
 }
 }  // namespace
+
+JsonStream& JsonStream::raw(std::string_view text) {
+  buffer_.append(text.data(), text.size());
+  maybe_flush();
+  return *this;
+}
+JsonStream& JsonStream::string(const std::string& text) { return raw(nlohmann::json(text).dump()); }
+JsonStream& JsonStream::number(double value) {
+  if (!std::isfinite(value))
+    throw NonFiniteError(fmt::format("refusing to write a non-finite value ({}) in a JSON document",
+                                     std::isnan(value) ? "NaN" : (value > 0 ? "+Inf" : "-Inf")));
+  append_json_double(buffer_, value);
+  maybe_flush();
+  return *this;
+}
+JsonStream& JsonStream::integer(long long value) {
+  fmt::format_to(std::back_inserter(buffer_), "{}", value);
+  maybe_flush();
+  return *this;
+}
+void JsonStream::finish() {
+  if (!buffer_.empty()) out_.write(buffer_);
+  buffer_.clear();
+}
+void JsonStream::maybe_flush() {
+  if (buffer_.size() >= kChunk) finish();
+}
 
 std::string dump_json(const Json& j) {
   check_json_finite(j, "");

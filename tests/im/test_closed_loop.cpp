@@ -17,6 +17,8 @@
 #include "obstab/core/state_space.hpp"
 #include "obstab/im/closed_loop.hpp"
 
+#include "../support/motors.hpp"
+
 using namespace obstab::im;
 using cd = std::complex<double>;
 
@@ -287,4 +289,43 @@ TEST_CASE("nonlinear closed loop from a small perturbation follows exp(A t) x0, 
   CHECK(e1 / e2 == Approx(2.0).epsilon(0.2));
   CHECK(e2 / e3 == Approx(2.0).epsilon(0.2));
   CHECK(e3 < 1e-2);
+}
+
+TEST_CASE("speed loop broken at the speed estimate: L of (10), closed by u = -y", "[im][closed_loop]") {
+  std::mt19937 rng{7};
+  const std::vector<MotorParameters> motors{MotorParameters{}, obstab::test_support::im_2k2(),
+                                            obstab::test_support::im_30k()};
+  for (const MotorParameters& motor : motors) {
+    for (const ObserverOptions& o : methods()) {
+      for (int trial = 0; trial < 3; ++trial) {
+        ClosedLoopModel model = random_model(rng, o);
+        model.motor = motor;
+        model.rotor_flux = rated_rotor_flux(motor);
+        INFO("R_s " << motor.R_s << ", method " << to_string(o.method) << ", omega_r " << model.omega_r
+                    << ", slip " << model.omega_slip);
+        const obstab::core::RealStateSpace L = speed_loop_state_space(model);
+        REQUIRE(L.validate().empty());
+        CHECK(L.input_names == std::vector<std::string>{"omega_r_err"});
+        CHECK(L.output_names == std::vector<std::string>{"omega_r_est"});
+        // closing with u = -y is the 5-state closed loop, entry by entry
+        const ClosedLoopLinear lin = closed_loop_linear(model);
+        CHECK((L.A - L.B * L.C - lin.A).norm() <= 1e-14 * lin.A.norm());
+        // the other path: (10) as the polynomial ratio |lambda_r|^2 N (K_P s + K_I) / (c s D)
+        const auto t = transfer_coefficients(motor, model.omega_r, observer_gains(motor, model.omega_r, o));
+        const RealRational want = speed_loop(motor, t, model.omega_e(), model.rotor_flux, model.speed);
+        for (double w : {0.5, 20.0, 300.0, 5000.0}) {
+          const cd jw(0.0, w);
+          const Eigen::VectorXcd x = (jw * Eigen::MatrixXcd::Identity(5, 5) - L.A.cast<cd>())
+                                         .partialPivLu()
+                                         .solve(L.B.col(0).cast<cd>());
+          const cd got = (L.C.row(0).cast<cd>() * x)(0);
+          // a 5x5 solve vs the polynomial ratio (degree 4 / 5) near lightly damped poles: 1e-8 relative
+          CHECK(std::abs(got - want(jw)) <= 1e-8 * std::abs(want(jw)));
+        }
+      }
+    }
+  }
+  ClosedLoopModel bad;
+  bad.rotor_flux = -1.0;
+  CHECK_THROWS_AS(speed_loop_state_space(bad), obstab::InputError);
 }

@@ -3,12 +3,17 @@
 #include <catch2/catch.hpp>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <complex>
+#include <utility>
+#include <vector>
 
 #include "obstab/core/frequency_response.hpp"
 #include "obstab/error.hpp"
 #include "obstab/pmsm/analysis.hpp"
 
 #include "../support/matrix_compare.hpp"
+#include "../support/motors.hpp"
 
 using namespace obstab;
 using namespace obstab::pmsm;
@@ -189,4 +194,143 @@ TEST_CASE("pole loci of (38) and (39) are the eigenvalues at every speed (Fig. 5
       }
     }
   }
+}
+
+namespace {
+// L(z) = C (z I - A)^-1 B + D of a single-input single-output model, by a dense complex LU.
+std::complex<double> loop_value(const core::RealStateSpace& L, std::complex<double> z) {
+  const Eigen::Index n = L.A.rows();
+  const Eigen::MatrixXcd M = z * Eigen::MatrixXcd::Identity(n, n) - L.A.cast<std::complex<double>>();
+  const Eigen::VectorXcd x = M.partialPivLu().solve(L.B.col(0).cast<std::complex<double>>());
+  return (L.C.row(0).cast<std::complex<double>>() * x)(0) + L.D(0, 0);
+}
+// Every eigenvalue of a within tol of one of b and the other way round.
+bool same_spectrum(const Eigen::VectorXcd& a, const Eigen::VectorXcd& b, double tol) {
+  const auto covered = [tol](const Eigen::VectorXcd& x, const Eigen::VectorXcd& y) {
+    for (Eigen::Index i = 0; i < x.size(); ++i) {
+      double best = 1e300;
+      for (Eigen::Index j = 0; j < y.size(); ++j) best = std::min(best, std::abs(x(i) - y(j)));
+      if (!(best <= tol)) return false;
+    }
+    return true;
+  };
+  return a.size() == b.size() && covered(a, b) && covered(b, a);
+}
+std::vector<std::pair<const char*, MotorParameters>> loop_test_motors() {
+  return {{"Table I", MotorParameters{}},
+          {"small IPMSM", obstab::test_support::small_ipmsm()},
+          {"large SPMSM", obstab::test_support::large_spmsm()}};
+}
+}  // namespace
+
+TEST_CASE("broken loops closed with u = -y give the eigenvalues of [18], (38) and (39)", "[pmsm][analysis]") {
+  for (const auto& [name, motor] : loop_test_motors()) {
+    for (BrokenLoop where : {BrokenLoop::speed, BrokenLoop::flux, BrokenLoop::resistance}) {
+      if (where == BrokenLoop::resistance && !motor.salient()) continue;
+      const bool low = where == BrokenLoop::resistance;
+      for (double current : {0.0, 0.5, 1.0}) {
+        AnalysisSetup s;
+        s.motor = motor;
+        s.current_pu = current;
+        s.loop = closed_loop_of(where);
+        const ClosedLoopBuilder b(s);
+        for (double speed :
+             low ? std::vector<double>{-0.1, 0.02, 0.09} : std::vector<double>{-0.8, 0.1, 1.3}) {
+          INFO(name << ", loop " << to_string(where) << ", current " << current << ", speed " << speed);
+          const ErrorDynamicsModel m = b.model(speed);
+          const core::RealStateSpace L = broken_loop_state_space(m, where);
+          REQUIRE(L.validate().empty());
+          CHECK(L.D.norm() == 0.0);
+          const Eigen::MatrixXd closed = where == BrokenLoop::speed ? Eigen::MatrixXd(speed_loop_matrix(m))
+                                         : where == BrokenLoop::flux
+                                             ? Eigen::MatrixXd(flux_loop_matrix(m))
+                                             : Eigen::MatrixXd(resistance_loop_matrix(m));
+          const Eigen::VectorXcd want = Eigen::EigenSolver<Eigen::MatrixXd>(closed, false).eigenvalues();
+          const Eigen::VectorXcd got =
+              Eigen::EigenSolver<Eigen::MatrixXd>(L.A - L.B * L.C, false).eigenvalues();
+          // two eigenvalue problems of similar matrices: round-off, 1e-9 of the spectral radius
+          CHECK(same_spectrum(got, want, 1e-9 * (1.0 + want.cwiseAbs().maxCoeff())));
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("speed loop: L = -(k_p0 + k_i0 / s) G_{i_q, theta}(s) / s with G from the open loop (37)",
+          "[pmsm][analysis]") {
+  for (const auto& [name, motor] : loop_test_motors()) {
+    AnalysisSetup s;
+    s.motor = motor;
+    const ClosedLoopBuilder b(s);
+    for (double speed : {-0.6, 0.05, 0.9}) {
+      const ErrorDynamicsModel m = b.model(speed);
+      const core::RealStateSpace L = broken_loop_state_space(m, BrokenLoop::speed);
+      CHECK(L.input_names == std::vector<std::string>{"omega_m_err"});
+      CHECK(L.output_names == std::vector<std::string>{"omega_m_est"});
+      // the other path: (37) from theta_m_err (input 0) to i_q_err (output 1), then (10) and (8)
+      const core::RealStateSpace ol = open_loop_state_space(m);
+      const OperatingGains g = operating_gains(m);
+      for (double w : {0.3, 7.0, 120.0, 4000.0}) {
+        INFO(name << ", speed " << speed << ", w " << w);
+        const std::complex<double> jw(0.0, w);
+        const Eigen::VectorXcd x = (jw * Eigen::Matrix2cd::Identity() - ol.A.cast<std::complex<double>>())
+                                       .partialPivLu()
+                                       .solve(ol.B.col(0).cast<std::complex<double>>());
+        const std::complex<double> G = (ol.C.row(1).cast<std::complex<double>>() * x)(0) + ol.D(1, 0);
+        const std::complex<double> want = -(g.k_p0 + g.k_i0 / jw) * G / jw;
+        CHECK(std::abs(loop_value(L, jw) - want) <= 1e-10 * std::abs(want));
+      }
+    }
+  }
+}
+
+TEST_CASE("PM-flux and R_s loops: s L(s) tends to the quasi-steady bandwidths, (27) at high frequency",
+          "[pmsm][analysis]") {
+  for (const auto& [name, motor] : loop_test_motors()) {
+    AnalysisSetup s;
+    s.motor = motor;
+    const ClosedLoopBuilder b(s);
+    const double omega_B = b.base().omega_B;
+    for (double speed : {-0.7, 0.3, 1.1}) {
+      INFO(name << ", flux loop, speed " << speed);
+      const ErrorDynamicsModel m = b.model(speed);
+      const core::RealStateSpace L = broken_loop_state_space(m, BrokenLoop::flux);
+      const QuasiSteadyBandwidths q = quasi_steady_bandwidths(m);
+      REQUIRE(q.alpha_psi0_dc.has_value());
+      // L = -k_psi0 G(s) / s with G(0) = G0: s L -> -k_psi0 G0 = alpha_psi0_dc, with an O(s) error
+      const std::complex<double> low(0.0, 1e-6);
+      CHECK(std::abs(low * loop_value(L, low) - *q.alpha_psi0_dc) <= 1e-4 * std::abs(*q.alpha_psi0_dc));
+      // G(inf) = d_psi = -1/L_d: s L -> k_psi0 / L_d = (27); the default constant k_psi = 0.2 omega_B L_d
+      // makes it 0.2 omega_B
+      const std::complex<double> high(0.0, 1e10);
+      CHECK(std::abs(high * loop_value(L, high) - 0.2 * omega_B) <= 1e-5 * 0.2 * omega_B);
+    }
+    if (!motor.salient()) {
+      s.loop = Loop::resistance;
+      CHECK_THROWS_AS(broken_loop_state_space(b.model(0.05), BrokenLoop::resistance), InputError);
+      continue;
+    }
+    s.loop = Loop::resistance;
+    const ClosedLoopBuilder r(s);
+    for (double speed : {-0.09, 0.04}) {
+      INFO(name << ", resistance loop, speed " << speed);
+      const ErrorDynamicsModel m = r.model(speed);
+      const core::RealStateSpace L = broken_loop_state_space(m, BrokenLoop::resistance);
+      CHECK(L.input_names == std::vector<std::string>{"R_s_err"});
+      const QuasiSteadyBandwidths q = quasi_steady_bandwidths(m);
+      REQUIRE(q.alpha_R0_dc.has_value());
+      const std::complex<double> low(0.0, 1e-6);
+      CHECK(std::abs(low * loop_value(L, low) - *q.alpha_R0_dc) <= 1e-4 * std::abs(*q.alpha_R0_dc));
+      // omega_eps has no direct path from R_s_err: L falls as 1/s^2 (C B = 0)
+      CHECK((L.C * L.B).norm() == 0.0);
+    }
+  }
+}
+
+TEST_CASE("broken-loop names parse and print", "[pmsm][analysis]") {
+  for (BrokenLoop w : {BrokenLoop::speed, BrokenLoop::flux, BrokenLoop::resistance})
+    CHECK(parse_broken_loop(to_string(w)) == w);
+  CHECK(closed_loop_of(BrokenLoop::speed) == Loop::flux);
+  CHECK(closed_loop_of(BrokenLoop::resistance) == Loop::resistance);
+  CHECK_THROWS_WITH(parse_broken_loop("torque"), "--loop = torque: must be speed, flux or resistance");
 }

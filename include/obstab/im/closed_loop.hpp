@@ -30,6 +30,7 @@
 #include <Eigen/Dense>
 
 #include "obstab/core/stability.hpp"
+#include "obstab/core/state_space.hpp"
 #include "obstab/im/motor.hpp"
 #include "obstab/im/observer_gains.hpp"
 #include "obstab/im/transfer.hpp"
@@ -77,6 +78,15 @@ struct ClosedLoopLinear {
 };
 ClosedLoopLinear closed_loop_linear(const ClosedLoopModel& model);
 Eigen::Matrix<double, 5, 5> closed_loop_matrix(const ClosedLoopModel& model);
+
+// The speed loop (10) broken at the speed estimate the observer uses, as a single-input
+// single-output state space for unit negative feedback: states e_id, e_iq, e_lambda_d,
+// e_lambda_q, omega_I (as above), input u = omega_r - omega_r_est seen by the observer (the speed
+// error of the input of (9)), output the deviation of omega_r_est = K_P eps + omega_I:
+//   A = [A4, 0; K_I r, 0],  B = [-b; 0],  C = [K_P r, 1],  D = 0,
+// so that C (sI - A)^-1 B = L(s) = |lambda_r|^2 G'22(s) (K_P + K_I/s) of (10), and closing it with
+// u = -y gives A - B C = closed_loop_linear(model).A. Throws InputError for an invalid model.
+core::RealStateSpace speed_loop_state_space(const ClosedLoopModel& model);
 
 // Stability verdict of the 5-state model: spectral abscissa alpha and threshold
 // m = 1e-9 max(1, |lambda*|) (as core::classify): stable iff alpha < -m.
