@@ -1,8 +1,10 @@
 // `obstab pmsm ss` and `obstab im ss`: the linear model of an adaptation loop broken at its input,
 // A, B, C, D with named states, inputs and outputs, as JSON, NumPy .npz or MATLAB .mat
 // (docs/cli.md, "State-space export").
+#include <cmath>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <fmt/format.h>
@@ -40,8 +42,17 @@ io::Array matrix_array(const std::string& name, const Eigen::MatrixXd& m) {
 
 // JSON: the operating point (doc), then the names and the matrices. npy / mat: the matrices and
 // the name lists only.
+// A non-finite entry (an overflow on inputs that are each in range) is a failed computation (exit 1).
 void write_state_space(Context& ctx, Json doc, const core::RealStateSpace& s) {
-  throw_if_invalid(s.validate());
+  for (const auto& [name, m] :
+       {std::pair<const char*, const Eigen::MatrixXd*>{"A", &s.A}, {"B", &s.B}, {"C", &s.C}, {"D", &s.D}})
+    for (Eigen::Index i = 0; i < m->rows(); ++i)
+      for (Eigen::Index j = 0; j < m->cols(); ++j)
+        if (!std::isfinite((*m)(i, j)))
+          throw io::NonFiniteError(
+              fmt::format("ss: {}[{}][{}] = {} is not finite (overflow; are the inputs in range?){}", name, i,
+                          j, format_value((*m)(i, j)),
+                          ctx.inputs().empty() ? "" : " (with " + ctx.inputs() + ")"));
   if (ctx.format() == io::Format::json) {
     doc["state_names"] = s.state_names;
     doc["input_names"] = s.input_names;
@@ -139,6 +150,7 @@ void register_ss_commands(Cli& cli) {
       MethodOptions m;
       SpeedOption speed;
       double slip = 0.0;
+      CLI::Option* slip_opt = nullptr;
     };
     auto o = std::make_shared<Opts>();
     CLI::App& cmd = cli.add_command(
@@ -154,6 +166,13 @@ void register_ss_commands(Cli& cli) {
           const double rpm = o->speed.resolve(model.motor.rated_rpm, SpeedUnit::rpm)
                                  .in(SpeedUnit::rpm, SpeedConversion::of(model.motor));
           model.omega_r = model.motor.rpm_to_electrical(rpm);
+          // as im map: beyond kMaxSpeedPu rated electrical frequencies the model loses its precision
+          const double slip_limit = kMaxSpeedPu * model.motor.rated_omega_e();
+          if (!(std::abs(o->slip) <= slip_limit))
+            throw InputError(
+                fmt::format("--slip = {}: must be within +-{} rad/s ({} times the rated electrical "
+                            "frequency 2 pi f_N of this motor; beyond it the model loses its precision)",
+                            o->slip_opt->results().at(0), format_value(slip_limit), kMaxSpeedPu));
           model.omega_slip = o->slip;
           const core::RealStateSpace ss = im::speed_loop_state_space(model);
           Json doc;
@@ -171,9 +190,9 @@ void register_ss_commands(Cli& cli) {
         ->capture_default_str();
     add_method_options(cmd, o->m);
     o->speed.add_options(cmd, "rotor speed", "default im.rated_rpm");
-    cmd.add_option("--slip", o->slip, "slip frequency w_e - w_r (electrical rad/s)")
-        ->check(finite_number())
-        ->capture_default_str();
+    o->slip_opt = cmd.add_option("--slip", o->slip, "slip frequency w_e - w_r (electrical rad/s)")
+                      ->check(finite_number())
+                      ->capture_default_str();
   }
 }
 
