@@ -14,6 +14,11 @@
 //                        at every speed of the range (sigma_min >= 0, 1/s = rad/s);
 //   pmsm_damping_at_least  every eigenvalue has damping -Re/|p| >= zeta_min (p = 0 counts as 1,
 //                        core::make_pole), at every grid speed;
+//   pmsm_phase_margin_at_least, pmsm_gain_margin_at_least  the PMSM loop broken at an adaptation
+//                        input (pmsm/loop_response.hpp: speed, flux or resistance) has phase margin
+//                        >= pm_min_deg (gain margin >= gm_min_db; the smallest over all crossovers
+//                        in the band) and its closed loop is stable (core::classify, not marginal)
+//                        at every grid speed: a margin of an unstable closed loop is no margin;
 //   im_phase_margin_at_least  the speed-estimation loop L(s) of paper 002 (10) has phase margin
 //                        >= pm_min_deg (the smallest over all gain crossovers in [w_min, w_max])
 //                        at every grid speed, for a fixed slip;
@@ -34,6 +39,7 @@
 #include "obstab/im/observer_gains.hpp"
 #include "obstab/im/transfer.hpp"
 #include "obstab/pmsm/linear_models.hpp"
+#include "obstab/pmsm/loop_response.hpp"
 
 namespace obstab::testing {
 
@@ -102,6 +108,22 @@ CheckResult im_critical_frequency_zero(const ImSetup& setup, const Range& speeds
 /// A pole with |Re| <= marginal_tolerance max(1, |p|) is marginal (core::classify), which fails.
 CheckResult im_map_stable(const ImSetup& setup, const Range& speeds_rpm, const Range& slips,
                           double marginal_tolerance = 1e-9);
+
+// ---- PMSM loop margins (paper 001) -------------------------------------------------------------
+
+/// The loop broken at `loop` (pmsm/loop_response.hpp; setup.loop is replaced by the closed loop it
+/// belongs to, pmsm::closed_loop_of) has a phase margin >= pm_min_deg (deg, in [-180, 180]) at
+/// every grid speed (p.u.), the smallest over all gain crossovers in the band (none: infinite), and
+/// a stable closed loop there. Failure message: the grid speeds where the margin is too small and
+/// where the closed loop is not stable, the smallest margin with its speed and crossover.
+CheckResult pmsm_phase_margin_at_least(const pmsm::AnalysisSetup& setup, pmsm::BrokenLoop loop,
+                                       const Range& speeds_pu, double pm_min_deg,
+                                       const FrequencyBand& band = {}, double marginal_tolerance = 1e-9);
+/// Same for the gain margin (dB): the smallest over all phase crossovers in the band (none:
+/// infinite) is >= gm_min_db, and the closed loop is stable.
+CheckResult pmsm_gain_margin_at_least(const pmsm::AnalysisSetup& setup, pmsm::BrokenLoop loop,
+                                      const Range& speeds_pu, double gm_min_db,
+                                      const FrequencyBand& band = {}, double marginal_tolerance = 1e-9);
 
 /// Short one-line descriptions of the setups (for failure output).
 std::string describe(const pmsm::AnalysisSetup& setup);

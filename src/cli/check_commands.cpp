@@ -6,6 +6,10 @@
 //   flux-loop stable over A..B pu [margin S rad/s]              (38) Re <= -S over speeds A..B
 //   resistance-loop stable over A..B pu [margin S rad/s]        (39)
 //   flux-loop damping >= Z over A..B pu                         (also resistance-loop)
+//   flux-loop phase-margin >= X deg over A..B pu [band W1..W2 rad/s]   (38) broken at psi_pm_est
+//   resistance-loop gain-margin >= G dB over A..B pu            (39) broken at R_s_est
+//   pmsm-speed-loop phase-margin >= X deg over A..B pu          [18] broken at omega_m_est
+//     (PMSM margins: phase-margin ... deg or gain-margin ... dB; the closed loop must be stable too)
 //   speed-loop phase-margin >= X deg over A..B rpm [slip S rad/s]      IM (10)
 //   critical-frequency zero over A..B rpm [tolerance T rad/s]          IM (14)
 //   speed-slip-map stable over A..B rpm slip C..D rad/s                IM (10) on the map
@@ -147,22 +151,44 @@ struct Requirement {
 
 // Most grid points of all requirements of one `check` run together. Not configurable.
 constexpr long long kMaxCheckPoints = 10'000'000;
+// Most speeds of one margin requirement. Not configurable.
+constexpr int kMaxMarginSpeeds = 100'000;
 
 Requirement parse_requirement(const std::string& text, const io::Config& config) {
   Parser p(text);
   const std::string subject = p.next(
-      "a subject (flux-loop, resistance-loop, speed-loop, critical-frequency, "
+      "a subject (flux-loop, resistance-loop, pmsm-speed-loop, speed-loop, critical-frequency, "
       "speed-slip-map)");
-  const bool pmsm_subject = subject == "flux-loop" || subject == "resistance-loop";
+  const bool pmsm_speed = subject == "pmsm-speed-loop";
+  const bool pmsm_subject = subject == "flux-loop" || subject == "resistance-loop" || pmsm_speed;
   std::string property;
   double threshold = 0;
-  if (pmsm_subject) {
-    property = p.next("'stable' or 'damping'");
+  // "phase-margin >= X deg" or "gain-margin >= G dB" of a PMSM loop
+  const auto margin_property = [&] {
+    p.expect(">=");
+    if (property == "phase-margin") {
+      threshold = p.number("phase margin");
+      p.expect("deg");
+    } else {
+      threshold = p.number("gain margin");
+      p.expect("dB");
+    }
+  };
+  if (pmsm_speed) {
+    property = p.next("'phase-margin' or 'gain-margin'");
+    if (property != "phase-margin" && property != "gain-margin")
+      p.fail(fmt::format("'{}' after {}: expected 'phase-margin' or 'gain-margin'", property, subject));
+    margin_property();
+  } else if (pmsm_subject) {
+    property = p.next("'stable', 'damping', 'phase-margin' or 'gain-margin'");
     if (property == "damping") {
       p.expect(">=");
       threshold = p.number("damping");
+    } else if (property == "phase-margin" || property == "gain-margin") {
+      margin_property();
     } else if (property != "stable") {
-      p.fail(fmt::format("'{}' after {}: expected 'stable' or 'damping'", property, subject));
+      p.fail(fmt::format("'{}' after {}: expected 'stable', 'damping', 'phase-margin' or 'gain-margin'",
+                         property, subject));
     }
   } else if (subject == "speed-loop") {
     p.expect("phase-margin");
@@ -175,7 +201,7 @@ Requirement parse_requirement(const std::string& text, const io::Config& config)
     p.expect("stable");
   } else {
     p.fail(
-        fmt::format("unknown subject '{}' (expected flux-loop, resistance-loop, speed-loop, "
+        fmt::format("unknown subject '{}' (expected flux-loop, resistance-loop, pmsm-speed-loop, speed-loop, "
                     "critical-frequency or speed-slip-map)",
                     subject));
   }
@@ -184,6 +210,8 @@ Requirement parse_requirement(const std::string& text, const io::Config& config)
   testing::Range speeds = p.speed_range("speed range", speed_unit);
   testing::Range slips{0, 0, 1};
   bool have_slip_range = false;
+  const bool margin_property_given = property == "phase-margin" || property == "gain-margin";
+  testing::FrequencyBand band;
   double margin = 0, tolerance = 1e-9, slip = 0, current = -1;
   int torque_sign = 0, slip_points = 21;
   while (!p.done()) {
@@ -203,6 +231,11 @@ Requirement parse_requirement(const std::string& text, const io::Config& config)
       const double v = p.number("torque-sign");
       if (v != 1 && v != -1) p.fail(fmt::format("torque-sign = {}: must be 1 or -1", v));
       torque_sign = static_cast<int>(v);
+    } else if (w == "band" && margin_property_given) {
+      const testing::Range b = p.range("frequency band", "rad/s");
+      if (!(b.lo > 0)) p.fail(fmt::format("frequency band {}..{}: must have W1 > 0 (rad/s)", b.lo, b.hi));
+      band.w_min = b.lo;
+      band.w_max = b.hi;
     } else if (w == "slip" && subject == "speed-loop") {
       slip = p.number("slip");
       p.expect("rad/s");
@@ -218,7 +251,8 @@ Requirement parse_requirement(const std::string& text, const io::Config& config)
       if (tolerance < 0) p.fail(fmt::format("tolerance = {}: must be >= 0 (rad/s)", tolerance));
     } else {
       p.fail(fmt::format("unexpected '{}' (modifiers of {}: {})", w, subject,
-                         pmsm_subject
+                         margin_property_given ? "points N, current C pu, torque-sign 1|-1, band W1..W2 rad/s"
+                         : pmsm_subject
                              ? "margin S rad/s (stable only), points N, current C pu, torque-sign 1|-1"
                          : subject == "speed-loop"         ? "slip S rad/s, points N"
                          : subject == "critical-frequency" ? "tolerance T rad/s, points N"
@@ -229,6 +263,12 @@ Requirement parse_requirement(const std::string& text, const io::Config& config)
     if (!have_slip_range) p.fail("speed-slip-map needs 'slip C..D rad/s'");
     slips.points = slip_points;
   }
+  // a margin requirement searches a frequency grid at every speed (band.points evaluations)
+  if (margin_property_given && speeds.points > kMaxMarginSpeeds)
+    p.fail(
+        fmt::format("points = {}: must be <= {} for a margin requirement (each speed searches {} "
+                    "frequencies)",
+                    speeds.points, kMaxMarginSpeeds, band.points));
   if (static_cast<long long>(speeds.points) * slips.points > kMaxGridPoints)
     p.fail(fmt::format("grid of {} x {} points: must have at most {} points", speeds.points, slips.points,
                        kMaxGridPoints));
@@ -237,10 +277,27 @@ Requirement parse_requirement(const std::string& text, const io::Config& config)
   if (pmsm_subject) {
     auto setup = read_pmsm(config);
     to_unit(speeds, speed_unit, SpeedUnit::pu, SpeedConversion::of(setup.motor));
-    setup.loop = subject == "flux-loop" ? pmsm::Loop::flux : pmsm::Loop::resistance;
+    setup.loop = subject == "resistance-loop" ? pmsm::Loop::resistance : pmsm::Loop::flux;
     if (current >= 0) setup.current_pu = current;
     if (torque_sign != 0) setup.torque_sign = torque_sign;
     throw_if_invalid(setup.validate());
+    if (margin_property_given) {
+      const pmsm::BrokenLoop loop = pmsm_speed               ? pmsm::BrokenLoop::speed
+                                    : subject == "flux-loop" ? pmsm::BrokenLoop::flux
+                                                             : pmsm::BrokenLoop::resistance;
+      if (property == "phase-margin" && (threshold < -180 || threshold > 180))
+        p.fail(fmt::format("phase margin = {}: must be in [-180, 180] (deg)", threshold));
+      core::StabilityOptions options = stability_options(config);  // analysis.* keys
+      throw_if_invalid(options.validate());
+      const double tol = options.marginal_tolerance;
+      if (property == "phase-margin")
+        r.run = [=] {
+          return testing::pmsm_phase_margin_at_least(setup, loop, speeds, threshold, band, tol);
+        };
+      else
+        r.run = [=] { return testing::pmsm_gain_margin_at_least(setup, loop, speeds, threshold, band, tol); };
+      return r;
+    }
     if (property == "damping") {
       if (threshold < -1 || threshold > 1) p.fail(fmt::format("damping = {}: must be in [-1, 1]", threshold));
       r.run = [=] { return testing::pmsm_damping_at_least(setup, speeds, threshold); };

@@ -203,6 +203,8 @@ Eigen::VectorXcd sorted_eigenvalues(const Eigen::MatrixXd& A) {
 
 }  // namespace
 
+void register_pmsm_loop_commands(Cli& cli, CLI::App& group);  // pmsm_bode_commands.cpp
+
 void register_pmsm_commands(Cli& cli) {
   pmsm::register_config(cli.schema());
   CLI::App& group = cli.add_group("pmsm", "PMSM adaptive observer with parameter adaptation (paper 001)");
@@ -520,6 +522,8 @@ void register_pmsm_commands(Cli& cli) {
     speed_option->add_options(cmd, "speed", "required, in one of the three forms", "--speed", SpeedUnit::pu);
     add_operating_point_options(cmd, *o);
   }
+
+  register_pmsm_loop_commands(cli, group);  // bode, margins
 
   // ---- report ----
   cli.add_report_section("PMSM (paper 001)", [](Context& ctx, std::ostream& out) {

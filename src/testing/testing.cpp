@@ -264,6 +264,101 @@ CheckResult im_phase_margin_at_least(const ImSetup& setup, const Range& speeds_r
   return r;
 }
 
+namespace {
+
+enum class MarginKind { phase, gain };
+
+const char* broken_loop_name(pmsm::BrokenLoop loop) {
+  switch (loop) {
+    case pmsm::BrokenLoop::speed:
+      return "PMSM speed loop (8) broken at the speed estimate";
+    case pmsm::BrokenLoop::flux:
+      return "PMSM flux loop (38) broken at the PM-flux estimate";
+    case pmsm::BrokenLoop::resistance:
+      return "PMSM resistance loop (39) broken at the R_s estimate";
+  }
+  return "";
+}
+
+CheckResult pmsm_margin_at_least(pmsm::AnalysisSetup setup, pmsm::BrokenLoop loop, const Range& speeds_pu,
+                                 double threshold, MarginKind kind, const FrequencyBand& band,
+                                 double marginal_tolerance) {
+  setup.loop = pmsm::closed_loop_of(loop);
+  throw_if_invalid(setup.validate());
+  require_valid(speeds_pu, "speed");
+  const bool phase = kind == MarginKind::phase;
+  if (phase && (!std::isfinite(threshold) || threshold < -180 || threshold > 180))
+    throw InputError(fmt::format("phase margin = {}: must be in [-180, 180] (deg)", threshold));
+  if (!phase && !std::isfinite(threshold))
+    throw InputError(fmt::format("gain margin = {}: must be finite (dB)", threshold));
+  if (!(band.w_min > 0) || !(band.w_max > band.w_min) || !std::isfinite(band.w_max) || band.points < 2)
+    throw InputError(
+        fmt::format("frequency band {}..{} rad/s ({} points): must have 0 < w_min < w_max, points >= 2",
+                    band.w_min, band.w_max, band.points));
+  require_non_negative("marginal tolerance", marginal_tolerance, "relative");
+  const pmsm::ClosedLoopBuilder builder(setup);
+  const auto grid = speeds_pu.grid();
+  std::vector<bool> low(grid.size(), false), not_stable(grid.size(), false);
+  double worst = std::numeric_limits<double>::infinity(), worst_speed = grid.front(), worst_w = std::nan("");
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    const pmsm::ErrorDynamicsModel m = builder.model(grid[i]);
+    const pmsm::LoopMargins a = pmsm::loop_margins(pmsm::broken_loop_state_space(m, loop), band.w_min,
+                                                   band.w_max, band.points, marginal_tolerance);
+    not_stable[i] = !a.closed_loop_stable;
+    const std::vector<double>& values = phase ? a.margins.phase_margins_deg : a.margins.gain_margins_db;
+    const std::vector<double>& at = phase ? a.margins.gain_crossovers : a.margins.phase_crossovers;
+    for (std::size_t k = 0; k < values.size(); ++k) {
+      if (values[k] < threshold) low[i] = true;
+      if (values[k] < worst) {
+        worst = values[k];
+        worst_speed = grid[i];
+        worst_w = at[k];
+      }
+    }
+  }
+  const char* what = phase ? "phase margin" : "gain margin";
+  const char* unit = phase ? "deg" : "dB";
+  const std::string requirement =
+      fmt::format("{}: {} >= {} {} and closed loop stable over speed {}", broken_loop_name(loop), what,
+                  num(threshold), unit, range_text(speeds_pu, "p.u."));
+  const std::string smallest =
+      std::isfinite(worst)
+          ? fmt::format("smallest {} {} {} at speed {} p.u. ({} crossover {} rad/s)", what, num(worst), unit,
+                        num(worst_speed), phase ? "gain" : "phase", num(worst_w))
+          : fmt::format("no {} crossover in {}..{} rad/s (infinite {})", phase ? "gain" : "phase",
+                        num(band.w_min), num(band.w_max), what);
+  const auto bad = runs(grid, low), unstable = runs(grid, not_stable);
+  CheckResult r;
+  r.ok = bad.empty() && unstable.empty();
+  if (r.ok) {
+    r.message = requirement + ": holds; " + smallest;
+    return r;
+  }
+  std::string where;
+  if (!bad.empty())
+    where += fmt::format("{} < {} {} at grid speeds in {}; ", what, num(threshold), unit,
+                         intervals_text(bad, "p.u."));
+  if (!unstable.empty())
+    where += fmt::format("closed loop not stable at grid speeds in {}; ", intervals_text(unstable, "p.u."));
+  r.message = fmt::format("{}: FAILS: {}{}; {}", requirement, where, smallest, describe(setup));
+  return r;
+}
+
+}  // namespace
+
+CheckResult pmsm_phase_margin_at_least(const pmsm::AnalysisSetup& setup, pmsm::BrokenLoop loop,
+                                       const Range& speeds_pu, double pm_min_deg, const FrequencyBand& band,
+                                       double marginal_tolerance) {
+  return pmsm_margin_at_least(setup, loop, speeds_pu, pm_min_deg, MarginKind::phase, band,
+                              marginal_tolerance);
+}
+
+CheckResult pmsm_gain_margin_at_least(const pmsm::AnalysisSetup& setup, pmsm::BrokenLoop loop,
+                                      const Range& speeds_pu, double gm_min_db, const FrequencyBand& band,
+                                      double marginal_tolerance) {
+  return pmsm_margin_at_least(setup, loop, speeds_pu, gm_min_db, MarginKind::gain, band, marginal_tolerance);
+}
+
 CheckResult im_critical_frequency_zero(const ImSetup& setup, const Range& speeds_rpm, double tolerance) {
   require_im(setup);
   require_valid(speeds_rpm, "speed");

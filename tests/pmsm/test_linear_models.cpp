@@ -1,13 +1,21 @@
 // Tests of include/obstab/pmsm/linear_models.hpp: the closed-form (37), (38), (39) equal the
-// AutoDiff Jacobians of the nonlinear error dynamics; quasi-steady bandwidths (27), (32).
+// AutoDiff Jacobians of the nonlinear error dynamics; quasi-steady bandwidths (27), (32); the
+// loops broken at an adaptation input (loop_response.hpp) close to (38), (39) and [18].
 #include <catch2/catch.hpp>
 
+#include <cmath>
+#include <complex>
+#include <limits>
 #include <random>
 
 #include <Eigen/Eigenvalues>
 
+#include "../support/motors.hpp"
+#include "obstab/core/margins.hpp"
 #include "obstab/error.hpp"
+#include "obstab/pmsm/analysis.hpp"
 #include "obstab/pmsm/linear_models.hpp"
+#include "obstab/pmsm/loop_response.hpp"
 #include "pmsm_test_util.hpp"
 
 using namespace obstab::pmsm;
@@ -260,4 +268,186 @@ TEST_CASE("analysis setup rejects bad input", "[pmsm][linear]") {
   s.loop = Loop::flux;
   CHECK_NOTHROW(ClosedLoopBuilder(s));
   CHECK_THROWS_AS(ClosedLoopBuilder(s).model(std::nan("")), obstab::InputError);
+}
+
+// ---- loops broken at an adaptation input (loop_response.hpp) ----------------------------------
+
+namespace {
+
+// Every eigenvalue of `a` has one of `b` within tol (and the counts agree): a matching without
+// assignment, enough for the well-separated spectra of the points below.
+bool same_spectrum(const Eigen::VectorXcd& a, const Eigen::VectorXcd& b, double tol, std::string* where) {
+  if (a.size() != b.size()) {
+    *where = "sizes " + std::to_string(a.size()) + " and " + std::to_string(b.size());
+    return false;
+  }
+  for (const Eigen::VectorXcd* x : {&a, &b}) {
+    const Eigen::VectorXcd& y = x == &a ? b : a;
+    for (Eigen::Index i = 0; i < x->size(); ++i) {
+      double best = std::numeric_limits<double>::infinity();
+      for (Eigen::Index j = 0; j < y.size(); ++j) best = std::min(best, std::abs((*x)(i)-y(j)));
+      if (!(best <= tol)) {
+        *where = "eigenvalue " + std::to_string((*x)(i).real()) + " + " + std::to_string((*x)(i).imag()) +
+                 "j: nearest of the other set " + std::to_string(best) + " away";
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+AnalysisSetup loop_setup(const MotorParameters& motor, Loop loop, double current_pu, int torque_sign = 1) {
+  AnalysisSetup s;
+  s.motor = motor;
+  s.loop = loop;
+  s.current_pu = current_pu;
+  s.torque_sign = torque_sign;
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("closing a broken loop gives the eigenvalues of (38), (39) and [18]", "[pmsm][linear][loop]") {
+  // Two paths: the broken loops are assembled from the blocks of (37) and the adaptation laws
+  // (8), (18), (19), (15); eig(A - B C) of the loop closed by u = -y must equal the eigenvalues
+  // of flux_loop_matrix / resistance_loop_matrix / speed_loop_matrix (the AutoDiff-checked
+  // closed-form matrices) to 1e-9 of the spectral radius.
+  std::mt19937 rng(1907);
+  std::vector<std::pair<std::string, MotorParameters>> motors{{"paper", MotorParameters{}},
+                                                              {"small IPMSM",
+                                                               obstab::test_support::small_ipmsm()},
+                                                              {"large SPMSM",
+                                                               obstab::test_support::large_spmsm()},
+                                                              {"random", random_motor(rng)},
+                                                              {"random non-salient",
+                                                               random_motor(rng, false)}};
+  for (const auto& [name, motor] : motors) {
+    for (const BrokenLoop loop : {BrokenLoop::speed, BrokenLoop::flux, BrokenLoop::resistance}) {
+      if (loop == BrokenLoop::resistance && !motor.salient()) {
+        const ClosedLoopBuilder b(loop_setup(motor, Loop::flux, 1.0));
+        CHECK_THROWS_AS(broken_loop_state_space(b.model(0.05), loop), obstab::InputError);
+        continue;
+      }
+      const std::vector<double> speeds = loop == BrokenLoop::resistance
+                                             ? std::vector<double>{-0.12, -0.05, 0.02, 0.07, 0.11}
+                                             : std::vector<double>{-1.4, -0.8, -0.3, 0.05, 0.4, 1.0, 1.3};
+      for (const double current : {1.0, 0.4}) {
+        for (const int sign : {1, -1}) {
+          const ClosedLoopBuilder b(loop_setup(motor, closed_loop_of(loop), current, sign));
+          for (const double speed : speeds) {
+            const ErrorDynamicsModel m = b.model(speed);
+            const obstab::core::RealStateSpace L = broken_loop_state_space(m, loop);
+            REQUIRE(L.validate().empty());
+            REQUIRE(L.D(0, 0) == 0.0);
+            const Eigen::VectorXcd closed = obstab::core::closed_loop_poles(L);
+            const Eigen::VectorXcd expected =
+                Eigen::EigenSolver<Eigen::MatrixXd>(closed_loop_matrix(m, loop), false).eigenvalues();
+            const double scale = std::max(1.0, expected.cwiseAbs().maxCoeff());
+            std::string where;
+            INFO(name << ", loop " << to_string(loop) << ", current " << current << ", sign " << sign
+                      << ", speed " << speed);
+            CHECK(same_spectrum(closed, expected, 1e-9 * scale, &where));
+            INFO(where);
+            // and loop_margins reports the same poles with the verdict of core::classify
+            const LoopMargins a = loop_margins(L, 0.1, 1e5, 200);
+            CHECK(same_spectrum(a.closed_loop_poles, expected, 1e-9 * scale, &where));
+            CHECK(a.closed_loop_stable == (expected.real().maxCoeff() < -1e-9 * scale));
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("the broken speed loop is (k_p + k_i/s) times the theta -> i_q channel of (37)",
+          "[pmsm][linear][loop]") {
+  // Second path at any operating point: from (8), (10), the loop broken at the speed estimate is
+  // L(s) = -(k_p0 + k_i0 / s) G_theta,iq(s) / s with G_theta,iq the theta_m_err -> i_q_err channel of
+  // open_loop_state_space (37) (input 0, output 1).
+  const std::vector<double> w = obstab::core::logspace(0.3, 3e4, 60);
+  for (const MotorParameters& motor :
+       {MotorParameters{}, obstab::test_support::small_ipmsm(), obstab::test_support::large_spmsm()}) {
+    const ClosedLoopBuilder b(loop_setup(motor, Loop::flux, 0.7));
+    for (const double speed : {-0.9, 0.0, 0.1, 0.6, 1.2}) {
+      const ErrorDynamicsModel m = b.model(speed);
+      const OperatingGains g = operating_gains(m);
+      const auto L = obstab::core::frequency_response(broken_loop_state_space(m, BrokenLoop::speed), w);
+      const auto G = obstab::core::frequency_response(open_loop_state_space(m), w, 0, 1);
+      for (std::size_t k = 0; k < w.size(); ++k) {
+        const std::complex<double> s(0.0, w[k]);
+        const std::complex<double> expected = -(g.k_p0 + g.k_i0 / s) * G.value[k] / s;
+        INFO("speed " << speed << ", w " << w[k]);
+        CHECK(std::abs(L.value[k] - expected) <= 1e-9 * std::abs(expected));
+      }
+    }
+  }
+}
+
+TEST_CASE("broken speed loop at zero speed and no load: hand-derived L(s) and margins",
+          "[pmsm][linear][loop]") {
+  // At omega_m0 = 0, i_s0 = 0: lambda_0 = 0 (7), psi_s0 = [psi_pm, 0], so with a = R_s / L_q
+  //   psi_q_err' = -a psi_q_err + a psi_pm theta,  i_q_err = psi_q_err / L_q - (psi_pm / L_q) theta
+  //   => i_q_err / theta = -(psi_pm / L_q) s / (s + a);  theta = u / s
+  //   y = -(k_p + k_i / s) i_q_err,  k_p psi_pm / L_q = 2 alpha_fo, k_i psi_pm / L_q = alpha_fo^2 (9)
+  //   => L(s) = (2 alpha_fo s + alpha_fo^2) / (s (s + a)).
+  // Small IPMSM: omega_B = 2 pi 100 = 628.3185 rad/s, alpha_fo = 0.667 omega_B = 419.0885 rad/s,
+  // a = 1.2 / 0.045 = 26.6667 rad/s. At w = 100 rad/s:
+  //   num = 175635.2 + 83817.7 j, den = j 100 (26.6667 + 100 j) = -10000 + 2666.67 j
+  //   L = (num * conj(den)) / |den|^2 = (-1.532838e9 - 1.306537e9 j) / 1.071111e8 = -14.3107 - 12.1980 j.
+  // Gain crossover: w^4 + (a^2 - 4 alpha^2) w^2 - alpha^4 = 0 (|num|^2 = |den|^2), so
+  //   w_gc^2 = ((4 alpha^2 - a^2) + sqrt((4 alpha^2 - a^2)^2 + 4 alpha^4)) / 2 -> w_gc = 862.165 rad/s,
+  //   PM = 180 + atan(2 w / alpha) - 90 - atan(w / a) = 90 + 76.339 - 88.228 = 78.111 deg.
+  // The phase stays in (-180, -90): no phase crossover, GM = +inf.
+  const MotorParameters motor = obstab::test_support::small_ipmsm();
+  const ClosedLoopBuilder b(loop_setup(motor, Loop::flux, 0.0));
+  const ErrorDynamicsModel m = b.model(0.0);
+  const obstab::core::RealStateSpace L = broken_loop_state_space(m, BrokenLoop::speed);
+  const double alpha = 0.667 * 2 * M_PI * 100, a = 1.2 / 0.045;
+  const auto fr = obstab::core::frequency_response(L, {100.0});
+  CHECK(fr.value[0].real() == Approx(-14.3107).epsilon(1e-5));
+  CHECK(fr.value[0].imag() == Approx(-12.1980).epsilon(1e-5));
+  const std::complex<double> s(0, 100.0);
+  const std::complex<double> closed_form = (2 * alpha * s + alpha * alpha) / (s * (s + a));
+  CHECK(std::abs(fr.value[0] - closed_form) <= 1e-12 * std::abs(closed_form));
+  const LoopMargins lm = loop_margins(L, 0.1, 1e5, 2000);
+  const double q = 4 * alpha * alpha - a * a;
+  const double w_gc = std::sqrt((q + std::sqrt(q * q + 4 * std::pow(alpha, 4))) / 2);
+  CHECK(w_gc == Approx(862.165).epsilon(1e-6));
+  CHECK(lm.margins.gain_crossover_w == Approx(w_gc).epsilon(1e-10));
+  const double pm = 90 + std::atan(2 * w_gc / alpha) * 180 / M_PI - std::atan(w_gc / a) * 180 / M_PI;
+  CHECK(pm == Approx(78.111).epsilon(1e-5));
+  CHECK(lm.margins.phase_margin_deg == Approx(pm).epsilon(1e-9));
+  CHECK(std::isinf(lm.margins.gain_margin_db));
+  // closed loop: -R_s/L_d (psi_d decoupled), the position mode at 0 (unobservable without
+  // injection at zero speed: marginal, not stable) and s^2 + (a + 2 alpha) s + alpha^2 = 0
+  CHECK_FALSE(lm.closed_loop_stable);
+  const double disc = std::sqrt((a + 2 * alpha) * (a + 2 * alpha) - 4 * alpha * alpha);
+  for (const double p : {-1.2 / 0.020, 0.0, (-(a + 2 * alpha) + disc) / 2, (-(a + 2 * alpha) - disc) / 2}) {
+    double best = 1e300;
+    for (Eigen::Index i = 0; i < lm.closed_loop_poles.size(); ++i)
+      best = std::min(best, std::abs(lm.closed_loop_poles(i) - p));
+    INFO("pole " << p);
+    CHECK(best <= 1e-9 * 2 * alpha);
+  }
+}
+
+TEST_CASE("broken loops: names, zero adaptation gains and bad input", "[pmsm][linear][loop]") {
+  const ClosedLoopBuilder b(loop_setup(MotorParameters{}, Loop::flux, 1.0));
+  const auto L = broken_loop_state_space(b.model(0.5), BrokenLoop::flux);
+  CHECK(L.state_names ==
+        std::vector<std::string>{"psi_d_err", "psi_q_err", "theta_m_err", "x_w", "psi_pm_est"});
+  CHECK(L.input_names == std::vector<std::string>{"psi_pm_err"});
+  CHECK(L.output_names == std::vector<std::string>{"psi_pm_est"});
+  // resistance loop at no load: k_R0 = 0 in (36), nothing is fed back (L = 0, infinite margins)
+  const ClosedLoopBuilder r(loop_setup(MotorParameters{}, Loop::resistance, 0.0));
+  const auto L0 = broken_loop_state_space(r.model(0.05), BrokenLoop::resistance);
+  CHECK(obstab::core::frequency_response(L0, {1.0, 10.0}).value[1] == std::complex<double>(0.0, 0.0));
+  const LoopMargins m0 = loop_margins(L0, 0.1, 1e4, 100);
+  CHECK(std::isinf(m0.margins.phase_margin_deg));
+  CHECK(std::isinf(m0.margins.gain_margin_db));
+  CHECK(parse_broken_loop("resistance") == BrokenLoop::resistance);
+  CHECK(to_string(BrokenLoop::speed) == "speed");
+  CHECK_THROWS_WITH(parse_broken_loop("spede", "loop"), "loop = spede: must be speed, flux or resistance");
+  CHECK_THROWS_AS(loop_margins(L, 0.1, 1e4, 100, -1.0), obstab::InputError);
+  CHECK_THROWS_AS(loop_margins(L, 10.0, 1.0, 100), obstab::InputError);
 }

@@ -13,6 +13,7 @@
 #include "obstab/core/eigen.hpp"
 #include "obstab/error.hpp"
 #include "obstab/im/closed_loop.hpp"
+#include "obstab/pmsm/loop_response.hpp"
 #include "obstab/testing.hpp"
 
 using obstab::InputError;
@@ -126,6 +127,113 @@ TEST_CASE("PMSM predicates reject bad input instead of failing", "[testing][pmsm
   CHECK_THROWS_AS(pmsm_damping_at_least(s, {0.0, 1.0, 10}, 2.0), InputError);
   s.motor.L_d = -1;
   CHECK_THROWS_WITH(pmsm_loop_stable(s, {0.0, 1.0, 10}, 0.0), Contains("pmsm.L_d"));
+}
+
+// ---- PMSM loop margins ----
+
+namespace {
+// The smallest phase (gain) margin over the grid and whether every closed loop is stable, straight
+// from pmsm::loop_margins at each grid speed (the aggregation the predicate must reproduce).
+struct GridMargins {
+  double smallest = std::numeric_limits<double>::infinity();
+  double at_speed = std::nan("");
+  bool all_stable = true;
+};
+GridMargins grid_margins(const pmsm::AnalysisSetup& s, pmsm::BrokenLoop loop, const Range& speeds,
+                         bool phase) {
+  GridMargins g;
+  const pmsm::ClosedLoopBuilder b(s);
+  for (const double v : speeds.grid()) {
+    const auto a = pmsm::loop_margins(pmsm::broken_loop_state_space(b.model(v), loop), 0.1, 1e5, 2000);
+    g.all_stable = g.all_stable && a.closed_loop_stable;
+    for (const double m : phase ? a.margins.phase_margins_deg : a.margins.gain_margins_db)
+      if (m < g.smallest) {
+        g.smallest = m;
+        g.at_speed = v;
+      }
+  }
+  return g;
+}
+}  // namespace
+
+TEST_CASE("PMSM margin predicates agree with the margins on the grid", "[testing][pmsm][margins]") {
+  pmsm::MotorParameters ipmsm;  // the small IPMSM of the tests (tests/support/motors.hpp)
+  ipmsm.R_s = 1.2;
+  ipmsm.L_d = 20e-3;
+  ipmsm.L_q = 45e-3;
+  ipmsm.psi_pm = 0.38;
+  ipmsm.pole_pairs = 4;
+  ipmsm.J = 0.005;
+  ipmsm.U_N = 400;
+  ipmsm.I_N = 5;
+  ipmsm.f_N = 100;
+  ipmsm.T_N = 16;
+  struct Case {
+    pmsm::MotorParameters motor;
+    pmsm::BrokenLoop loop;
+    Range speeds;
+    bool phase;
+  };
+  const std::vector<Case> cases{{pmsm::MotorParameters{}, pmsm::BrokenLoop::speed, {0.1, 1.0, 10}, true},
+                                {pmsm::MotorParameters{}, pmsm::BrokenLoop::flux, {0.15, 1.0, 18}, true},
+                                {pmsm::MotorParameters{}, pmsm::BrokenLoop::flux, {0.2, 0.5, 7}, false},
+                                {ipmsm, pmsm::BrokenLoop::resistance, {-0.12, 0.12, 9}, false},
+                                {ipmsm, pmsm::BrokenLoop::flux, {0.3, 1.0, 8}, true}};
+  for (const Case& c : cases) {
+    pmsm::AnalysisSetup s;
+    s.motor = c.motor;
+    s.loop = pmsm::closed_loop_of(c.loop);
+    const GridMargins g = grid_margins(s, c.loop, c.speeds, c.phase);
+    INFO("loop " << pmsm::to_string(c.loop) << (c.phase ? " phase" : " gain") << " margin, smallest "
+                 << g.smallest << " at " << g.at_speed);
+    REQUIRE(std::isfinite(g.smallest));
+    REQUIRE(g.all_stable);
+    const auto check = [&](double threshold) {
+      return c.phase ? pmsm_phase_margin_at_least(s, c.loop, c.speeds, threshold)
+                     : pmsm_gain_margin_at_least(s, c.loop, c.speeds, threshold);
+    };
+    const CheckResult below = check(g.smallest - 0.01), above = check(g.smallest + 0.01);
+    CHECK(below.ok);
+    CHECK_FALSE(above.ok);
+    CHECK_THAT(above.message, Contains(fmt::format("{:.6g}", g.at_speed)));
+    CHECK_THAT(above.message, Contains(fmt::format("{:.6g}", g.smallest)));
+  }
+}
+
+TEST_CASE("PMSM margin predicate fails where the closed loop is not stable", "[testing][pmsm][margins]") {
+  // Small IPMSM at zero speed and no load, speed loop: L(s) = (2 a_fo s + a_fo^2) / (s (s + R_s/L_q))
+  // has a 78.1 deg phase margin (tests/pmsm/test_linear_models.cpp), but the closed loop keeps the
+  // position mode at s = 0 (marginal): the requirement fails although the margin looks fine.
+  pmsm::AnalysisSetup s;
+  s.motor.R_s = 1.2;
+  s.motor.L_d = 20e-3;
+  s.motor.L_q = 45e-3;
+  s.motor.psi_pm = 0.38;
+  s.motor.pole_pairs = 4;
+  s.motor.J = 0.005;
+  s.motor.I_N = 5;
+  s.motor.f_N = 100;
+  s.motor.T_N = 16;
+  s.current_pu = 0.0;
+  const CheckResult r = pmsm_phase_margin_at_least(s, pmsm::BrokenLoop::speed, {0.0, 0.0, 1}, 40.0);
+  CHECK_FALSE(r.ok);
+  CHECK_THAT(r.message, Contains("closed loop not stable at grid speeds in [0, 0] p.u."));
+  CHECK_THAT(r.message, Contains("smallest phase margin 78.11"));
+  CHECK_THAT(r.message, !Contains("phase margin < 40"));
+}
+
+TEST_CASE("PMSM margin predicates reject bad input", "[testing][pmsm][margins]") {
+  pmsm::AnalysisSetup s;
+  CHECK_THROWS_AS(pmsm_phase_margin_at_least(s, pmsm::BrokenLoop::speed, {0.1, 1.0, 5}, 200.0), InputError);
+  CHECK_THROWS_AS(pmsm_gain_margin_at_least(s, pmsm::BrokenLoop::flux, {0.1, 1.0, 5}, std::nan("")),
+                  InputError);
+  CHECK_THROWS_AS(pmsm_phase_margin_at_least(s, pmsm::BrokenLoop::speed, {1.0, 0.1, 5}, 30.0), InputError);
+  CHECK_THROWS_AS(pmsm_phase_margin_at_least(s, pmsm::BrokenLoop::speed, {0.1, 1.0, 5}, 30.0,
+                                             {10.0, 1.0, 100}),
+                  InputError);
+  s.motor.L_q = s.motor.L_d;  // non-salient: no resistance loop
+  CHECK_THROWS_WITH(pmsm_gain_margin_at_least(s, pmsm::BrokenLoop::resistance, {-0.1, 0.1, 5}, 6.0),
+                    Contains("pmsm.L_q"));
 }
 
 TEST_CASE("IM critical frequency: zero for the proposed gains, not for the conventional ones",
