@@ -6,6 +6,7 @@
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <optional>
 #include <random>
 
 #include <Eigen/Eigenvalues>
@@ -450,4 +451,32 @@ TEST_CASE("broken loops: names, zero adaptation gains and bad input", "[pmsm][li
   CHECK_THROWS_WITH(parse_broken_loop("spede", "loop"), "loop = spede: must be speed, flux or resistance");
   CHECK_THROWS_AS(loop_margins(L, 0.1, 1e4, 100, -1.0), obstab::InputError);
   CHECK_THROWS_AS(loop_margins(L, 10.0, 1.0, 100), obstab::InputError);
+}
+
+TEST_CASE("slow broken loops are integrators with the dc-gain bandwidth as gain", "[pmsm][linear][loop]") {
+  // Third path: with the fast part (speed adaptation, injection PI) closed inside, the flux and
+  // resistance loops are L(s) = (k / s) G(s) with G(0) the dc gain of quasi_steady_bandwidths, so
+  // s L(s) -> alpha_psi0_dc (flux) or alpha_R0_dc (resistance) as s -> 0. The neglected terms are
+  // O(w T), T the slowest time constant of the fast part (about 12 s for (39) at -0.1 p.u., near
+  // omega_Delta, where alpha_i is small): at w = 1e-8 rad/s below 1e-6 relative.
+  const double w = 1e-8;
+  for (const MotorParameters& motor : {MotorParameters{}, obstab::test_support::small_ipmsm()}) {
+    for (const BrokenLoop loop : {BrokenLoop::flux, BrokenLoop::resistance}) {
+      const ClosedLoopBuilder b(loop_setup(motor, closed_loop_of(loop), 0.8));
+      const std::vector<double> speeds = loop == BrokenLoop::flux ? std::vector<double>{-0.7, 0.3, 1.0}
+                                                                  : std::vector<double>{-0.1, 0.04, 0.09};
+      for (const double speed : speeds) {
+        const ErrorDynamicsModel m = b.model(speed);
+        const QuasiSteadyBandwidths q = quasi_steady_bandwidths(m);
+        const std::optional<double> alpha = loop == BrokenLoop::flux ? q.alpha_psi0_dc : q.alpha_R0_dc;
+        REQUIRE(alpha.has_value());
+        const std::complex<double> L =
+            obstab::core::frequency_response(broken_loop_state_space(m, loop), {w}).value[0];
+        const std::complex<double> sL = std::complex<double>(0.0, w) * L;
+        INFO("loop " << to_string(loop) << ", speed " << speed << ": s L = " << sL << ", alpha_dc "
+                     << *alpha);
+        CHECK(std::abs(sL - *alpha) <= 1e-6 * std::abs(*alpha));
+      }
+    }
+  }
 }

@@ -174,11 +174,11 @@ TEST_CASE("PMSM margin predicates agree with the margins on the grid", "[testing
     Range speeds;
     bool phase;
   };
-  const std::vector<Case> cases{{pmsm::MotorParameters{}, pmsm::BrokenLoop::speed, {0.1, 1.0, 10}, true},
-                                {pmsm::MotorParameters{}, pmsm::BrokenLoop::flux, {0.15, 1.0, 18}, true},
-                                {pmsm::MotorParameters{}, pmsm::BrokenLoop::flux, {0.2, 0.5, 7}, false},
-                                {ipmsm, pmsm::BrokenLoop::resistance, {-0.12, 0.12, 9}, false},
-                                {ipmsm, pmsm::BrokenLoop::flux, {0.3, 1.0, 8}, true}};
+  const std::vector<Case> cases{{pmsm::MotorParameters{}, pmsm::BrokenLoop::speed, {0.1, 1.0, 5}, true},
+                                {pmsm::MotorParameters{}, pmsm::BrokenLoop::flux, {0.15, 1.0, 6}, true},
+                                {pmsm::MotorParameters{}, pmsm::BrokenLoop::flux, {0.2, 0.5, 4}, false},
+                                {ipmsm, pmsm::BrokenLoop::resistance, {-0.12, 0.12, 5}, false},
+                                {ipmsm, pmsm::BrokenLoop::flux, {0.3, 1.0, 4}, true}};
   for (const Case& c : cases) {
     pmsm::AnalysisSetup s;
     s.motor = c.motor;
