@@ -1,6 +1,6 @@
 // `obstab pmsm bode` and `obstab pmsm margins`: the PMSM adaptation loops broken at one adaptation
-// input (pmsm/loop_response.hpp), their frequency response and margins at one speed or over a
-// speed range. Column and key names are part of the public interface (docs/cli.md, "obstab pmsm").
+// input (pmsm/analysis.hpp, pmsm/loop_response.hpp), their frequency response and margins at one speed or
+// over a speed range. Column and key names are part of the public interface (docs/cli.md, "obstab pmsm").
 #include <algorithm>
 #include <cmath>
 #include <complex>

@@ -28,6 +28,76 @@ core::RealStateSpace open_loop_state_space(const ErrorDynamicsModel& m) {
   return s;
 }
 
+std::string to_string(BrokenLoop where) {
+  switch (where) {
+    case BrokenLoop::speed:
+      return "speed";
+    case BrokenLoop::flux:
+      return "flux";
+    case BrokenLoop::resistance:
+      break;
+  }
+  return "resistance";
+}
+
+BrokenLoop parse_broken_loop(const std::string& text, const std::string& key) {
+  if (text == "speed") return BrokenLoop::speed;
+  if (text == "flux") return BrokenLoop::flux;
+  if (text == "resistance") return BrokenLoop::resistance;
+  throw InputError(key + " = " + text + ": must be speed, flux or resistance");
+}
+
+Loop closed_loop_of(BrokenLoop where) {
+  return where == BrokenLoop::resistance ? Loop::resistance : Loop::flux;
+}
+
+core::RealStateSpace broken_loop_state_space(const ErrorDynamicsModel& m, BrokenLoop where) {
+  core::RealStateSpace s;
+  if (where == BrokenLoop::speed) {
+    // (8) with the loop opened at the speed the observer uses: theta_m_err' = u (10), and the PI
+    // acting on i_q_err = C_q psi_s_err + d_theta,q theta_m_err (22b).
+    const OpenLoopBlocks b = open_loop_blocks(m);
+    const OperatingGains g = operating_gains(m);
+    const Eigen::RowVector3d iq(b.C(1, 0), b.C(1, 1), b.d_theta(1));  // i_q_err per [psi_s_err, theta]
+    s.A = Eigen::MatrixXd::Zero(4, 4);
+    s.A.topLeftCorner<2, 2>() = b.A;
+    s.A.block<2, 1>(0, 2) = b.b_theta;
+    s.A.block<1, 3>(3, 0) = g.k_i0 * iq;  // x_w' = k_i0 i_q_err
+    s.B = Eigen::MatrixXd::Zero(4, 1);
+    s.B(2, 0) = 1.0;
+    s.C = Eigen::MatrixXd::Zero(1, 4);
+    s.C.block<1, 3>(0, 0) = -g.k_p0 * iq;  // omega_m_est = -k_p0 i_q_err - x_w
+    s.C(0, 3) = -1.0;
+    s.D = Eigen::MatrixXd::Zero(1, 1);
+    s.state_names = {"psi_d_err", "psi_q_err", "theta_m_err", "x_w"};
+    s.input_names = {"omega_m_err"};
+    s.output_names = {"omega_m_est"};
+    return s;
+  }
+  // The adaptation state e (psi_pm_err or R_s_err) is the last state of (38) / (39), with
+  // e' = M_lf x + M_ll e. Opened at the observer's input e = u, with the estimate p = -e as the
+  // adaptation's state: x' = M_ff x + M_fl u, p' = -M_lf x - M_ll u, y = p; u = -y gives back
+  // (38) / (39) up to the sign of the last state.
+  const Eigen::MatrixXd M = where == BrokenLoop::flux ? Eigen::MatrixXd(flux_loop_matrix(m))
+                                                      : Eigen::MatrixXd(resistance_loop_matrix(m));
+  const Eigen::Index n = M.rows(), f = n - 1;
+  s.A = Eigen::MatrixXd::Zero(n, n);
+  s.A.topLeftCorner(f, f) = M.topLeftCorner(f, f);
+  s.A.bottomLeftCorner(1, f) = -M.bottomLeftCorner(1, f);
+  s.B.resize(n, 1);
+  s.B.topRows(f) = M.topRightCorner(f, 1);
+  s.B(f, 0) = -M(f, f);
+  s.C = Eigen::MatrixXd::Zero(1, n);
+  s.C(0, f) = 1.0;
+  s.D = Eigen::MatrixXd::Zero(1, 1);
+  s.state_names = closed_loop_state_names(closed_loop_of(where));
+  const bool flux = where == BrokenLoop::flux;
+  s.state_names.back() = flux ? "psi_pm_est" : "R_s_est";
+  s.input_names = {flux ? "psi_pm_err" : "R_s_err"};
+  s.output_names = {flux ? "psi_pm_est" : "R_s_est"};
+  return s;
+}
+
 core::MatrixBuilder speed_builder(const AnalysisSetup& setup, SweepModel model) {
   const ClosedLoopBuilder b(setup);  // validates once
   if (model == SweepModel::speed_only)

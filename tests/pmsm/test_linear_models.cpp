@@ -297,6 +297,84 @@ bool same_spectrum(const Eigen::VectorXcd& a, const Eigen::VectorXcd& b, double 
   return true;
 }
 
+// The second path: the broken loops assembled from the blocks of (37) and the adaptation laws
+// (8), (18), (19), (15)-(17), with the speed PI's integral x_w as a state in every loop (not
+// from the matrices (38), (39) as the library builds them). With i_s_err = C psi_s_err +
+// d_theta theta_m_err (+ d_psi u for flux) and omega_m_err = k_p0 i_q_err + x_w:
+//   speed:      theta_m_err' = u, y = -(k_p0 i_q_err + x_w), x_w' = k_i0 i_q_err;
+//   flux:       u = psi_pm_err into b_psi, d_psi; y = psi_pm_est, y' = -k_psi0 i_d_err;
+//   resistance: u = R_s_err into b_R; omega_eps' = alpha_i0^2/3 theta_m_err + alpha_i0 omega_m_err;
+//               y = R_s_est, y' = -k_R0 omega_eps.
+obstab::core::RealStateSpace reference_broken_loop(const ErrorDynamicsModel& m, BrokenLoop loop) {
+  const OpenLoopBlocks b = open_loop_blocks(m);
+  const OperatingGains g = operating_gains(m);
+  const int n = loop == BrokenLoop::speed ? 4 : loop == BrokenLoop::flux ? 5 : 6;
+  obstab::core::RealStateSpace L;
+  L.A = Eigen::MatrixXd::Zero(n, n);
+  L.B = Eigen::MatrixXd::Zero(n, 1);
+  L.C = Eigen::MatrixXd::Zero(1, n);
+  L.D = Eigen::MatrixXd::Zero(1, 1);
+  L.state_names = {"psi_d_err", "psi_q_err", "theta_m_err", "x_w"};
+  // (37a): psi_s_err' = A psi_s_err + b_theta theta_m_err (+ the cut input's column below)
+  L.A.block<2, 2>(0, 0) = b.A;
+  L.A.block<2, 1>(0, 2) = b.b_theta;
+  // i_q_err = C_q psi_s_err + d_theta,q theta_m_err (37b); x_w' = k_i0 i_q_err (8)
+  const double c_q0 = b.C(1, 0), c_q1 = b.C(1, 1), d_q = b.d_theta(1);
+  L.A(3, 0) = g.k_i0 * c_q0;
+  L.A(3, 1) = g.k_i0 * c_q1;
+  L.A(3, 2) = g.k_i0 * d_q;
+  if (loop == BrokenLoop::speed) {
+    // theta_m_err' = u (10); y = omega_m_est - omega_m0 = -(k_p0 i_q_err + x_w) (8)
+    L.B(2, 0) = 1.0;
+    L.C(0, 0) = -g.k_p0 * c_q0;
+    L.C(0, 1) = -g.k_p0 * c_q1;
+    L.C(0, 2) = -g.k_p0 * d_q;
+    L.C(0, 3) = -1.0;
+    L.input_names = {"omega_m_err"};
+    L.output_names = {"omega_m_est"};
+    return L;
+  }
+  // speed loop closed: theta_m_err' = omega_m_err = k_p0 i_q_err + x_w
+  L.A(2, 0) = g.k_p0 * c_q0;
+  L.A(2, 1) = g.k_p0 * c_q1;
+  L.A(2, 2) = g.k_p0 * d_q;
+  L.A(2, 3) = 1.0;
+  L.C(0, n - 1) = 1.0;  // y = the estimate's deviation, the last state
+  if (loop == BrokenLoop::flux) {
+    // u = psi_pm_err enters (37) through b_psi and d_psi (d_psi,q = 0, kept for the form)
+    L.B(0, 0) = b.b_psi(0);
+    L.B(1, 0) = b.b_psi(1);
+    L.B(2, 0) = g.k_p0 * b.d_psi(1);
+    L.B(3, 0) = g.k_i0 * b.d_psi(1);
+    // (18): psi_pm_est' = -k_psi0 i_d_err, i_d_err = C_d psi_s_err + d_theta,d theta_m_err + d_psi,d u
+    L.A(4, 0) = -g.k_psi0 * b.C(0, 0);
+    L.A(4, 1) = -g.k_psi0 * b.C(0, 1);
+    L.A(4, 2) = -g.k_psi0 * b.d_theta(0);
+    L.B(4, 0) = -g.k_psi0 * b.d_psi(0);
+    L.state_names.push_back("psi_pm_est");
+    L.input_names = {"psi_pm_err"};
+    L.output_names = {"psi_pm_est"};
+    return L;
+  }
+  // resistance: psi_s_err' gets b_eps omega_eps + b_R u (37a)
+  L.A.block<2, 1>(0, 4) = b.b_eps;
+  L.B(0, 0) = b.b_R(0);
+  L.B(1, 0) = b.b_R(1);
+  // (15)-(17) linearized: omega_eps' = alpha_i0^2 / 3 theta_m_err + alpha_i0 omega_m_err
+  const double a = g.alpha_i0;
+  L.A(4, 0) = a * L.A(2, 0);
+  L.A(4, 1) = a * L.A(2, 1);
+  L.A(4, 2) = a * a / 3.0 + a * L.A(2, 2);
+  L.A(4, 3) = a;
+  // (19): R_s_est' = -k_R0 omega_eps
+  L.A(5, 4) = -g.k_R0;
+  L.state_names.push_back("omega_eps");
+  L.state_names.push_back("R_s_est");
+  L.input_names = {"R_s_err"};
+  L.output_names = {"R_s_est"};
+  return L;
+}
+
 AnalysisSetup loop_setup(const MotorParameters& motor, Loop loop, double current_pu, int torque_sign = 1) {
   AnalysisSetup s;
   s.motor = motor;
@@ -309,10 +387,10 @@ AnalysisSetup loop_setup(const MotorParameters& motor, Loop loop, double current
 }  // namespace
 
 TEST_CASE("closing a broken loop gives the eigenvalues of (38), (39) and [18]", "[pmsm][linear][loop]") {
-  // Two paths: the broken loops are assembled from the blocks of (37) and the adaptation laws
-  // (8), (18), (19), (15); eig(A - B C) of the loop closed by u = -y must equal the eigenvalues
-  // of flux_loop_matrix / resistance_loop_matrix / speed_loop_matrix (the AutoDiff-checked
-  // closed-form matrices) to 1e-9 of the spectral radius.
+  // eig(A - B C) of the loop closed by u = -y must equal the eigenvalues of speed_loop_matrix /
+  // flux_loop_matrix / resistance_loop_matrix (the AutoDiff-checked closed-form matrices) to 1e-9
+  // of the spectral radius, for the library's loops and for reference_broken_loop (assembled from
+  // (37) and the adaptation laws); both have the same L(j w).
   std::mt19937 rng(1907);
   std::vector<std::pair<std::string, MotorParameters>> motors{{"paper", MotorParameters{}},
                                                               {"small IPMSM",
@@ -338,8 +416,22 @@ TEST_CASE("closing a broken loop gives the eigenvalues of (38), (39) and [18]", 
           for (const double speed : speeds) {
             const ErrorDynamicsModel m = b.model(speed);
             const obstab::core::RealStateSpace L = broken_loop_state_space(m, loop);
+            std::string where_ref;
             REQUIRE(L.validate().empty());
             REQUIRE(L.D(0, 0) == 0.0);
+            // the library's loop and the reference have one transfer function
+            const std::vector<double> w{0.3, 7.0, 90.0, 1e3};
+            const auto G = obstab::core::frequency_response(L, w);
+            const auto R = obstab::core::frequency_response(reference_broken_loop(m, loop), w);
+            double largest = 0;
+            for (const auto& v : R.value) largest = std::max(largest, std::abs(v));
+            // relative, with a floor of the round-off of the smallest |L| against the largest
+            for (std::size_t k = 0; k < w.size(); ++k)
+              CHECK(std::abs(G.value[k] - R.value[k]) <= 1e-8 * std::abs(R.value[k]) + 1e-13 * largest);
+            CHECK(same_spectrum(obstab::core::closed_loop_poles(reference_broken_loop(m, loop)),
+                                Eigen::EigenSolver<Eigen::MatrixXd>(closed_loop_matrix(m, loop), false)
+                                    .eigenvalues(),
+                                1e-9 * std::max(1.0, closed_loop_matrix(m, loop).norm()), &where_ref));
             const Eigen::VectorXcd closed = obstab::core::closed_loop_poles(L);
             const Eigen::VectorXcd expected =
                 Eigen::EigenSolver<Eigen::MatrixXd>(closed_loop_matrix(m, loop), false).eigenvalues();
@@ -436,7 +528,7 @@ TEST_CASE("broken loops: names, zero adaptation gains and bad input", "[pmsm][li
   const ClosedLoopBuilder b(loop_setup(MotorParameters{}, Loop::flux, 1.0));
   const auto L = broken_loop_state_space(b.model(0.5), BrokenLoop::flux);
   CHECK(L.state_names ==
-        std::vector<std::string>{"psi_d_err", "psi_q_err", "theta_m_err", "x_w", "psi_pm_est"});
+        std::vector<std::string>{"psi_d_err", "psi_q_err", "theta_m_err", "omega_m_err", "psi_pm_est"});
   CHECK(L.input_names == std::vector<std::string>{"psi_pm_err"});
   CHECK(L.output_names == std::vector<std::string>{"psi_pm_est"});
   // resistance loop at no load: k_R0 = 0 in (36), nothing is fed back (L = 0, infinite margins)
@@ -456,10 +548,11 @@ TEST_CASE("broken loops: names, zero adaptation gains and bad input", "[pmsm][li
 TEST_CASE("slow broken loops are integrators with the dc-gain bandwidth as gain", "[pmsm][linear][loop]") {
   // Third path: with the fast part (speed adaptation, injection PI) closed inside, the flux and
   // resistance loops are L(s) = (k / s) G(s) with G(0) the dc gain of quasi_steady_bandwidths, so
-  // s L(s) -> alpha_psi0_dc (flux) or alpha_R0_dc (resistance) as s -> 0. The neglected terms are
-  // O(w T), T the slowest time constant of the fast part (about 12 s for (39) at -0.1 p.u., near
-  // omega_Delta, where alpha_i is small): at w = 1e-8 rad/s below 1e-6 relative.
-  const double w = 1e-8;
+  // s L(s) -> alpha_psi0_dc (flux) or alpha_R0_dc (resistance) as s -> 0: at s = j w the real part
+  // differs by O((w T)^2), the imaginary part is O(w T), T the slowest time constant of the fast
+  // part (about 12 s for (39) at -0.1 p.u., near omega_Delta, where alpha_i is small). At
+  // w = 1e-5 rad/s: (w T)^2 ~ 1e-8, w T ~ 1e-4; the evaluation itself loses about eps ||A|| / w.
+  const double w = 1e-5;
   for (const MotorParameters& motor : {MotorParameters{}, obstab::test_support::small_ipmsm()}) {
     for (const BrokenLoop loop : {BrokenLoop::flux, BrokenLoop::resistance}) {
       const ClosedLoopBuilder b(loop_setup(motor, closed_loop_of(loop), 0.8));
@@ -475,7 +568,8 @@ TEST_CASE("slow broken loops are integrators with the dc-gain bandwidth as gain"
         const std::complex<double> sL = std::complex<double>(0.0, w) * L;
         INFO("loop " << to_string(loop) << ", speed " << speed << ": s L = " << sL << ", alpha_dc "
                      << *alpha);
-        CHECK(std::abs(sL - *alpha) <= 1e-6 * std::abs(*alpha));
+        CHECK(std::abs(sL.real() - *alpha) <= 1e-6 * std::abs(*alpha));
+        CHECK(std::abs(sL.imag()) <= 1e-3 * std::abs(*alpha));
       }
     }
   }

@@ -33,6 +33,37 @@ enum class SweepModel {
 /// (37) as a core::RealStateSpace with named states, inputs and outputs.
 core::RealStateSpace open_loop_state_space(const ErrorDynamicsModel& m);
 
+/// Where an adaptation loop is broken (opened) for its loop transfer function.
+enum class BrokenLoop {
+  speed,       ///< speed adaptation (8) of the observer of [18] (the speed-only model, 4 states)
+  flux,        ///< PM-flux adaptation (18) of (38); the speed adaptation stays closed (5 states)
+  resistance,  ///< R_s adaptation (19) of (39); speed adaptation and HF injection closed (6 states)
+};
+std::string to_string(BrokenLoop where);  ///< "speed", "flux", "resistance"
+/// The inverse of to_string; else InputError "<key> = <text>: must be speed, flux or resistance".
+BrokenLoop parse_broken_loop(const std::string& text, const std::string& key = "--loop");
+/// The closed-loop model a broken loop belongs to: Loop::flux for speed and flux, else resistance.
+Loop closed_loop_of(BrokenLoop where);
+
+/// The loop broken at one adaptation input, as a single-input single-output state space whose
+/// transfer function is the loop transfer function L(s) = C (sI - A)^-1 B + D for unit negative
+/// feedback: closing it with u = -y (A - B C, D = 0) gives the closed loop whose eigenvalues are
+/// those of speed_loop_matrix() (speed), flux_loop_matrix() (flux) or resistance_loop_matrix()
+/// (resistance) at the same operating point. The input is the parameter error the observer sees
+/// (actual - estimate, paper 001's sign), the output the deviation of the adapted estimate from
+/// its operating-point value; the estimate replaces the error as the adaptation's state:
+///   speed:      u = omega_m_err (theta_m_err' = u, (10)), y = omega_m_est = -k_p0 i_q_err - x_w,
+///               x_w' = k_i0 i_q_err (8); states psi_d_err, psi_q_err, theta_m_err, x_w.
+///   flux:       u = psi_pm_err, y = psi_pm_est, psi_pm_est' = -k_psi0 i_d_err (18); states
+///               psi_d_err, psi_q_err, theta_m_err, omega_m_err, psi_pm_est.
+///   resistance: u = R_s_err, y = R_s_est, R_s_est' = -k_R0 omega_eps (19); states psi_d_err,
+///               psi_q_err, theta_m_err, omega_m_err, omega_eps, R_s_est.
+/// For flux and resistance, s L(s) tends to the quasi-steady bandwidth alpha_psi0_dc or
+/// alpha_R0_dc as s -> 0 (quasi_steady_bandwidths), and for flux to (27) k_psi0 / L_d as s -> inf.
+/// D = 0 in all three. Throws InputError for the resistance loop of a non-salient motor.
+/// (ClosedLoopBuilder::model gives m at a speed of a sweep setup.)
+core::RealStateSpace broken_loop_state_space(const ErrorDynamicsModel& m, BrokenLoop where);
+
 /// A -> builder over speed_pu for the core sweeps (copies the setup; thread-safe).
 core::MatrixBuilder speed_builder(const AnalysisSetup& setup, SweepModel model = SweepModel::closed_loop);
 
