@@ -1,13 +1,22 @@
 // Tests of include/obstab/pmsm/linear_models.hpp: the closed-form (37), (38), (39) equal the
-// AutoDiff Jacobians of the nonlinear error dynamics; quasi-steady bandwidths (27), (32).
+// AutoDiff Jacobians of the nonlinear error dynamics; quasi-steady bandwidths (27), (32); the
+// loops broken at an adaptation input (loop_response.hpp) close to (38), (39) and [18].
 #include <catch2/catch.hpp>
 
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <optional>
 #include <random>
 
 #include <Eigen/Eigenvalues>
 
+#include "../support/motors.hpp"
+#include "obstab/core/margins.hpp"
 #include "obstab/error.hpp"
+#include "obstab/pmsm/analysis.hpp"
 #include "obstab/pmsm/linear_models.hpp"
+#include "obstab/pmsm/loop_response.hpp"
 #include "pmsm_test_util.hpp"
 
 using namespace obstab::pmsm;
@@ -260,4 +269,308 @@ TEST_CASE("analysis setup rejects bad input", "[pmsm][linear]") {
   s.loop = Loop::flux;
   CHECK_NOTHROW(ClosedLoopBuilder(s));
   CHECK_THROWS_AS(ClosedLoopBuilder(s).model(std::nan("")), obstab::InputError);
+}
+
+// ---- loops broken at an adaptation input (loop_response.hpp) ----------------------------------
+
+namespace {
+
+// Every eigenvalue of `a` has one of `b` within tol (and the counts agree): a matching without
+// assignment, enough for the well-separated spectra of the points below.
+bool same_spectrum(const Eigen::VectorXcd& a, const Eigen::VectorXcd& b, double tol, std::string* where) {
+  if (a.size() != b.size()) {
+    *where = "sizes " + std::to_string(a.size()) + " and " + std::to_string(b.size());
+    return false;
+  }
+  for (const Eigen::VectorXcd* x : {&a, &b}) {
+    const Eigen::VectorXcd& y = x == &a ? b : a;
+    for (Eigen::Index i = 0; i < x->size(); ++i) {
+      double best = std::numeric_limits<double>::infinity();
+      for (Eigen::Index j = 0; j < y.size(); ++j) best = std::min(best, std::abs((*x)(i)-y(j)));
+      if (!(best <= tol)) {
+        *where = "eigenvalue " + std::to_string((*x)(i).real()) + " + " + std::to_string((*x)(i).imag()) +
+                 "j: nearest of the other set " + std::to_string(best) + " away";
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+// The second path: the broken loops assembled from the blocks of (37) and the adaptation laws
+// (8), (18), (19), (15)-(17), with the speed PI's integral x_w as a state in every loop (not
+// from the matrices (38), (39) as the library builds them). With i_s_err = C psi_s_err +
+// d_theta theta_m_err (+ d_psi u for flux) and omega_m_err = k_p0 i_q_err + x_w:
+//   speed:      theta_m_err' = u, y = -(k_p0 i_q_err + x_w), x_w' = k_i0 i_q_err;
+//   flux:       u = psi_pm_err into b_psi, d_psi; y = psi_pm_est, y' = -k_psi0 i_d_err;
+//   resistance: u = R_s_err into b_R; omega_eps' = alpha_i0^2/3 theta_m_err + alpha_i0 omega_m_err;
+//               y = R_s_est, y' = -k_R0 omega_eps.
+obstab::core::RealStateSpace reference_broken_loop(const ErrorDynamicsModel& m, BrokenLoop loop) {
+  const OpenLoopBlocks b = open_loop_blocks(m);
+  const OperatingGains g = operating_gains(m);
+  const int n = loop == BrokenLoop::speed ? 4 : loop == BrokenLoop::flux ? 5 : 6;
+  obstab::core::RealStateSpace L;
+  L.A = Eigen::MatrixXd::Zero(n, n);
+  L.B = Eigen::MatrixXd::Zero(n, 1);
+  L.C = Eigen::MatrixXd::Zero(1, n);
+  L.D = Eigen::MatrixXd::Zero(1, 1);
+  L.state_names = {"psi_d_err", "psi_q_err", "theta_m_err", "x_w"};
+  // (37a): psi_s_err' = A psi_s_err + b_theta theta_m_err (+ the cut input's column below)
+  L.A.block<2, 2>(0, 0) = b.A;
+  L.A.block<2, 1>(0, 2) = b.b_theta;
+  // i_q_err = C_q psi_s_err + d_theta,q theta_m_err (37b); x_w' = k_i0 i_q_err (8)
+  const double c_q0 = b.C(1, 0), c_q1 = b.C(1, 1), d_q = b.d_theta(1);
+  L.A(3, 0) = g.k_i0 * c_q0;
+  L.A(3, 1) = g.k_i0 * c_q1;
+  L.A(3, 2) = g.k_i0 * d_q;
+  if (loop == BrokenLoop::speed) {
+    // theta_m_err' = u (10); y = omega_m_est - omega_m0 = -(k_p0 i_q_err + x_w) (8)
+    L.B(2, 0) = 1.0;
+    L.C(0, 0) = -g.k_p0 * c_q0;
+    L.C(0, 1) = -g.k_p0 * c_q1;
+    L.C(0, 2) = -g.k_p0 * d_q;
+    L.C(0, 3) = -1.0;
+    L.input_names = {"omega_m_err"};
+    L.output_names = {"omega_m_est"};
+    return L;
+  }
+  // speed loop closed: theta_m_err' = omega_m_err = k_p0 i_q_err + x_w
+  L.A(2, 0) = g.k_p0 * c_q0;
+  L.A(2, 1) = g.k_p0 * c_q1;
+  L.A(2, 2) = g.k_p0 * d_q;
+  L.A(2, 3) = 1.0;
+  L.C(0, n - 1) = 1.0;  // y = the estimate's deviation, the last state
+  if (loop == BrokenLoop::flux) {
+    // u = psi_pm_err enters (37) through b_psi and d_psi (d_psi,q = 0, kept for the form)
+    L.B(0, 0) = b.b_psi(0);
+    L.B(1, 0) = b.b_psi(1);
+    L.B(2, 0) = g.k_p0 * b.d_psi(1);
+    L.B(3, 0) = g.k_i0 * b.d_psi(1);
+    // (18): psi_pm_est' = -k_psi0 i_d_err, i_d_err = C_d psi_s_err + d_theta,d theta_m_err + d_psi,d u
+    L.A(4, 0) = -g.k_psi0 * b.C(0, 0);
+    L.A(4, 1) = -g.k_psi0 * b.C(0, 1);
+    L.A(4, 2) = -g.k_psi0 * b.d_theta(0);
+    L.B(4, 0) = -g.k_psi0 * b.d_psi(0);
+    L.state_names.push_back("psi_pm_est");
+    L.input_names = {"psi_pm_err"};
+    L.output_names = {"psi_pm_est"};
+    return L;
+  }
+  // resistance: psi_s_err' gets b_eps omega_eps + b_R u (37a)
+  L.A.block<2, 1>(0, 4) = b.b_eps;
+  L.B(0, 0) = b.b_R(0);
+  L.B(1, 0) = b.b_R(1);
+  // (15)-(17) linearized: omega_eps' = alpha_i0^2 / 3 theta_m_err + alpha_i0 omega_m_err
+  const double a = g.alpha_i0;
+  L.A(4, 0) = a * L.A(2, 0);
+  L.A(4, 1) = a * L.A(2, 1);
+  L.A(4, 2) = a * a / 3.0 + a * L.A(2, 2);
+  L.A(4, 3) = a;
+  // (19): R_s_est' = -k_R0 omega_eps
+  L.A(5, 4) = -g.k_R0;
+  L.state_names.push_back("omega_eps");
+  L.state_names.push_back("R_s_est");
+  L.input_names = {"R_s_err"};
+  L.output_names = {"R_s_est"};
+  return L;
+}
+
+AnalysisSetup loop_setup(const MotorParameters& motor, Loop loop, double current_pu, int torque_sign = 1) {
+  AnalysisSetup s;
+  s.motor = motor;
+  s.loop = loop;
+  s.current_pu = current_pu;
+  s.torque_sign = torque_sign;
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("closing a broken loop gives the eigenvalues of (38), (39) and [18]", "[pmsm][linear][loop]") {
+  // eig(A - B C) of the loop closed by u = -y must equal the eigenvalues of speed_loop_matrix /
+  // flux_loop_matrix / resistance_loop_matrix (the AutoDiff-checked closed-form matrices) to 1e-9
+  // of the spectral radius, for the library's loops and for reference_broken_loop (assembled from
+  // (37) and the adaptation laws); both have the same L(j w).
+  std::mt19937 rng(1907);
+  std::vector<std::pair<std::string, MotorParameters>> motors{{"paper", MotorParameters{}},
+                                                              {"small IPMSM",
+                                                               obstab::test_support::small_ipmsm()},
+                                                              {"large SPMSM",
+                                                               obstab::test_support::large_spmsm()},
+                                                              {"random", random_motor(rng)},
+                                                              {"random non-salient",
+                                                               random_motor(rng, false)}};
+  for (const auto& [name, motor] : motors) {
+    for (const BrokenLoop loop : {BrokenLoop::speed, BrokenLoop::flux, BrokenLoop::resistance}) {
+      if (loop == BrokenLoop::resistance && !motor.salient()) {
+        const ClosedLoopBuilder b(loop_setup(motor, Loop::flux, 1.0));
+        CHECK_THROWS_AS(broken_loop_state_space(b.model(0.05), loop), obstab::InputError);
+        continue;
+      }
+      const std::vector<double> speeds = loop == BrokenLoop::resistance
+                                             ? std::vector<double>{-0.12, -0.05, 0.02, 0.07, 0.11}
+                                             : std::vector<double>{-1.4, -0.8, -0.3, 0.05, 0.4, 1.0, 1.3};
+      for (const double current : {1.0, 0.4}) {
+        for (const int sign : {1, -1}) {
+          const ClosedLoopBuilder b(loop_setup(motor, closed_loop_of(loop), current, sign));
+          for (const double speed : speeds) {
+            const ErrorDynamicsModel m = b.model(speed);
+            const obstab::core::RealStateSpace L = broken_loop_state_space(m, loop);
+            std::string where_ref;
+            REQUIRE(L.validate().empty());
+            REQUIRE(L.D(0, 0) == 0.0);
+            // the library's loop and the reference have one transfer function
+            const std::vector<double> w{0.3, 7.0, 90.0, 1e3};
+            const auto G = obstab::core::frequency_response(L, w);
+            const auto R = obstab::core::frequency_response(reference_broken_loop(m, loop), w);
+            double largest = 0;
+            for (const auto& v : R.value) largest = std::max(largest, std::abs(v));
+            // relative, with a floor of the round-off of the smallest |L| against the largest
+            for (std::size_t k = 0; k < w.size(); ++k)
+              CHECK(std::abs(G.value[k] - R.value[k]) <= 1e-8 * std::abs(R.value[k]) + 1e-13 * largest);
+            CHECK(same_spectrum(obstab::core::closed_loop_poles(reference_broken_loop(m, loop)),
+                                Eigen::EigenSolver<Eigen::MatrixXd>(closed_loop_matrix(m, loop), false)
+                                    .eigenvalues(),
+                                1e-9 * std::max(1.0, closed_loop_matrix(m, loop).norm()), &where_ref));
+            const Eigen::VectorXcd closed = obstab::core::closed_loop_poles(L);
+            const Eigen::VectorXcd expected =
+                Eigen::EigenSolver<Eigen::MatrixXd>(closed_loop_matrix(m, loop), false).eigenvalues();
+            const double scale = std::max(1.0, expected.cwiseAbs().maxCoeff());
+            std::string where;
+            INFO(name << ", loop " << to_string(loop) << ", current " << current << ", sign " << sign
+                      << ", speed " << speed);
+            CHECK(same_spectrum(closed, expected, 1e-9 * scale, &where));
+            INFO(where);
+            // and loop_margins reports the same poles with the verdict of core::classify
+            const LoopMargins a = loop_margins(L, 0.1, 1e5, 200);
+            CHECK(same_spectrum(a.closed_loop_poles, expected, 1e-9 * scale, &where));
+            CHECK(a.closed_loop_stable == (expected.real().maxCoeff() < -1e-9 * scale));
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("the broken speed loop is (k_p + k_i/s) times the theta -> i_q channel of (37)",
+          "[pmsm][linear][loop]") {
+  // Second path at any operating point: from (8), (10), the loop broken at the speed estimate is
+  // L(s) = -(k_p0 + k_i0 / s) G_theta,iq(s) / s with G_theta,iq the theta_m_err -> i_q_err channel of
+  // open_loop_state_space (37) (input 0, output 1).
+  const std::vector<double> w = obstab::core::logspace(0.3, 3e4, 60);
+  for (const MotorParameters& motor :
+       {MotorParameters{}, obstab::test_support::small_ipmsm(), obstab::test_support::large_spmsm()}) {
+    const ClosedLoopBuilder b(loop_setup(motor, Loop::flux, 0.7));
+    for (const double speed : {-0.9, 0.0, 0.1, 0.6, 1.2}) {
+      const ErrorDynamicsModel m = b.model(speed);
+      const OperatingGains g = operating_gains(m);
+      const auto L = obstab::core::frequency_response(broken_loop_state_space(m, BrokenLoop::speed), w);
+      const auto G = obstab::core::frequency_response(open_loop_state_space(m), w, 0, 1);
+      for (std::size_t k = 0; k < w.size(); ++k) {
+        const std::complex<double> s(0.0, w[k]);
+        const std::complex<double> expected = -(g.k_p0 + g.k_i0 / s) * G.value[k] / s;
+        INFO("speed " << speed << ", w " << w[k]);
+        CHECK(std::abs(L.value[k] - expected) <= 1e-9 * std::abs(expected));
+      }
+    }
+  }
+}
+
+TEST_CASE("broken speed loop at zero speed and no load: hand-derived L(s) and margins",
+          "[pmsm][linear][loop]") {
+  // At omega_m0 = 0, i_s0 = 0: lambda_0 = 0 (7), psi_s0 = [psi_pm, 0], so with a = R_s / L_q
+  //   psi_q_err' = -a psi_q_err + a psi_pm theta,  i_q_err = psi_q_err / L_q - (psi_pm / L_q) theta
+  //   => i_q_err / theta = -(psi_pm / L_q) s / (s + a);  theta = u / s
+  //   y = -(k_p + k_i / s) i_q_err,  k_p psi_pm / L_q = 2 alpha_fo, k_i psi_pm / L_q = alpha_fo^2 (9)
+  //   => L(s) = (2 alpha_fo s + alpha_fo^2) / (s (s + a)).
+  // Small IPMSM: omega_B = 2 pi 100 = 628.3185 rad/s, alpha_fo = 0.667 omega_B = 419.0885 rad/s,
+  // a = 1.2 / 0.045 = 26.6667 rad/s. At w = 100 rad/s:
+  //   num = 175635.2 + 83817.7 j, den = j 100 (26.6667 + 100 j) = -10000 + 2666.67 j
+  //   L = (num * conj(den)) / |den|^2 = (-1.532838e9 - 1.306537e9 j) / 1.071111e8 = -14.3107 - 12.1980 j.
+  // Gain crossover: w^4 + (a^2 - 4 alpha^2) w^2 - alpha^4 = 0 (|num|^2 = |den|^2), so
+  //   w_gc^2 = ((4 alpha^2 - a^2) + sqrt((4 alpha^2 - a^2)^2 + 4 alpha^4)) / 2 -> w_gc = 862.165 rad/s,
+  //   PM = 180 + atan(2 w / alpha) - 90 - atan(w / a) = 90 + 76.339 - 88.228 = 78.111 deg.
+  // The phase stays in (-180, -90): no phase crossover, GM = +inf.
+  const MotorParameters motor = obstab::test_support::small_ipmsm();
+  const ClosedLoopBuilder b(loop_setup(motor, Loop::flux, 0.0));
+  const ErrorDynamicsModel m = b.model(0.0);
+  const obstab::core::RealStateSpace L = broken_loop_state_space(m, BrokenLoop::speed);
+  const double alpha = 0.667 * 2 * M_PI * 100, a = 1.2 / 0.045;
+  const auto fr = obstab::core::frequency_response(L, {100.0});
+  CHECK(fr.value[0].real() == Approx(-14.3107).epsilon(1e-5));
+  CHECK(fr.value[0].imag() == Approx(-12.1980).epsilon(1e-5));
+  const std::complex<double> s(0, 100.0);
+  const std::complex<double> closed_form = (2 * alpha * s + alpha * alpha) / (s * (s + a));
+  CHECK(std::abs(fr.value[0] - closed_form) <= 1e-12 * std::abs(closed_form));
+  const LoopMargins lm = loop_margins(L, 0.1, 1e5, 2000);
+  const double q = 4 * alpha * alpha - a * a;
+  const double w_gc = std::sqrt((q + std::sqrt(q * q + 4 * std::pow(alpha, 4))) / 2);
+  CHECK(w_gc == Approx(862.165).epsilon(1e-6));
+  CHECK(lm.margins.gain_crossover_w == Approx(w_gc).epsilon(1e-10));
+  const double pm = 90 + std::atan(2 * w_gc / alpha) * 180 / M_PI - std::atan(w_gc / a) * 180 / M_PI;
+  CHECK(pm == Approx(78.111).epsilon(1e-5));
+  CHECK(lm.margins.phase_margin_deg == Approx(pm).epsilon(1e-9));
+  CHECK(std::isinf(lm.margins.gain_margin_db));
+  // closed loop: -R_s/L_d (psi_d decoupled), the position mode at 0 (unobservable without
+  // injection at zero speed: marginal, not stable) and s^2 + (a + 2 alpha) s + alpha^2 = 0
+  CHECK_FALSE(lm.closed_loop_stable);
+  const double disc = std::sqrt((a + 2 * alpha) * (a + 2 * alpha) - 4 * alpha * alpha);
+  for (const double p : {-1.2 / 0.020, 0.0, (-(a + 2 * alpha) + disc) / 2, (-(a + 2 * alpha) - disc) / 2}) {
+    double best = 1e300;
+    for (Eigen::Index i = 0; i < lm.closed_loop_poles.size(); ++i)
+      best = std::min(best, std::abs(lm.closed_loop_poles(i) - p));
+    INFO("pole " << p);
+    CHECK(best <= 1e-9 * 2 * alpha);
+  }
+}
+
+TEST_CASE("broken loops: names, zero adaptation gains and bad input", "[pmsm][linear][loop]") {
+  const ClosedLoopBuilder b(loop_setup(MotorParameters{}, Loop::flux, 1.0));
+  const auto L = broken_loop_state_space(b.model(0.5), BrokenLoop::flux);
+  CHECK(L.state_names ==
+        std::vector<std::string>{"psi_d_err", "psi_q_err", "theta_m_err", "omega_m_err", "psi_pm_est"});
+  CHECK(L.input_names == std::vector<std::string>{"psi_pm_err"});
+  CHECK(L.output_names == std::vector<std::string>{"psi_pm_est"});
+  // resistance loop at no load: k_R0 = 0 in (36), nothing is fed back (L = 0, infinite margins)
+  const ClosedLoopBuilder r(loop_setup(MotorParameters{}, Loop::resistance, 0.0));
+  const auto L0 = broken_loop_state_space(r.model(0.05), BrokenLoop::resistance);
+  CHECK(obstab::core::frequency_response(L0, {1.0, 10.0}).value[1] == std::complex<double>(0.0, 0.0));
+  const LoopMargins m0 = loop_margins(L0, 0.1, 1e4, 100);
+  CHECK(std::isinf(m0.margins.phase_margin_deg));
+  CHECK(std::isinf(m0.margins.gain_margin_db));
+  CHECK(parse_broken_loop("resistance") == BrokenLoop::resistance);
+  CHECK(to_string(BrokenLoop::speed) == "speed");
+  CHECK_THROWS_WITH(parse_broken_loop("spede", "loop"), "loop = spede: must be speed, flux or resistance");
+  CHECK_THROWS_AS(loop_margins(L, 0.1, 1e4, 100, -1.0), obstab::InputError);
+  CHECK_THROWS_AS(loop_margins(L, 10.0, 1.0, 100), obstab::InputError);
+}
+
+TEST_CASE("slow broken loops are integrators with the dc-gain bandwidth as gain", "[pmsm][linear][loop]") {
+  // Third path: with the fast part (speed adaptation, injection PI) closed inside, the flux and
+  // resistance loops are L(s) = (k / s) G(s) with G(0) the dc gain of quasi_steady_bandwidths, so
+  // s L(s) -> alpha_psi0_dc (flux) or alpha_R0_dc (resistance) as s -> 0: at s = j w the real part
+  // differs by O((w T)^2), the imaginary part is O(w T), T the slowest time constant of the fast
+  // part (about 12 s for (39) at -0.1 p.u., near omega_Delta, where alpha_i is small). At
+  // w = 1e-5 rad/s: (w T)^2 ~ 1e-8, w T ~ 1e-4; the evaluation itself loses about eps ||A|| / w.
+  const double w = 1e-5;
+  for (const MotorParameters& motor : {MotorParameters{}, obstab::test_support::small_ipmsm()}) {
+    for (const BrokenLoop loop : {BrokenLoop::flux, BrokenLoop::resistance}) {
+      const ClosedLoopBuilder b(loop_setup(motor, closed_loop_of(loop), 0.8));
+      const std::vector<double> speeds = loop == BrokenLoop::flux ? std::vector<double>{-0.7, 0.3, 1.0}
+                                                                  : std::vector<double>{-0.1, 0.04, 0.09};
+      for (const double speed : speeds) {
+        const ErrorDynamicsModel m = b.model(speed);
+        const QuasiSteadyBandwidths q = quasi_steady_bandwidths(m);
+        const std::optional<double> alpha = loop == BrokenLoop::flux ? q.alpha_psi0_dc : q.alpha_R0_dc;
+        REQUIRE(alpha.has_value());
+        const std::complex<double> L =
+            obstab::core::frequency_response(broken_loop_state_space(m, loop), {w}).value[0];
+        const std::complex<double> sL = std::complex<double>(0.0, w) * L;
+        INFO("loop " << to_string(loop) << ", speed " << speed << ": s L = " << sL << ", alpha_dc "
+                     << *alpha);
+        CHECK(std::abs(sL.real() - *alpha) <= 1e-6 * std::abs(*alpha));
+        CHECK(std::abs(sL.imag()) <= 1e-3 * std::abs(*alpha));
+      }
+    }
+  }
 }
