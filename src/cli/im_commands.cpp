@@ -127,14 +127,17 @@ int stable_column(core::Verdict v) {
 
 std::string fmt_interval(double lo, double hi) { return fmt::format("({:.4f}, {:.4f})", lo, hi); }
 
-// The speed range of poles, critical and map: --speed-rpm-min/-max (default -1800..1800 r/min) or
-// --speed-pu-min/-max.
+// The speed range of poles, critical and map: --speed-rpm-min/-max or --speed-pu-min/-max, by
+// default minus to plus the motor's synchronous speed 60 f_N / (poles / 2) (-1800..1800 r/min for
+// the paper's motor; the default in r/min, so that its grid is the paper's r/min exactly).
 void add_speed_range_options(CLI::App& cmd, SpeedRange& speeds) {
-  speeds.add_options(cmd, "lowest speed", "highest speed", "default -1800 r/min", "default 1800 r/min");
+  speeds.add_options(cmd, "lowest speed", "highest speed",
+                     "default minus the synchronous speed, -1800 r/min for the paper's motor",
+                     "default the synchronous speed, 1800 r/min for the paper's motor");
 }
 SpeedRange::Resolved resolve_speed_range(const SpeedRange& speeds, const SpeedConversion& c,
                                          const std::string& points_option, long points) {
-  const SpeedRange::Resolved r = speeds.resolve(c, -1800.0, 1800.0, SpeedUnit::rpm);
+  const SpeedRange::Resolved r = speeds.resolve(c, -c.rpm_per_pu(), c.rpm_per_pu(), SpeedUnit::rpm);
   require_grid(r.min.option, r.min.value, r.max.option, r.max.value, points_option, points);
   return r;
 }
@@ -347,8 +350,9 @@ void register_im_commands(Cli& cli) {
     struct Opts {
       MethodOptions m;
       SpeedRange speeds;
-      double slip_min = -30.0, slip_max = 30.0;
+      double slip_min = -30.0, slip_max = 30.0;  // rad/s at 60 Hz: scaled by im.f_N / 60 Hz unless given
       long speed_points = 73, slip_points = 61;
+      CLI::Option *slip_min_opt = nullptr, *slip_max_opt = nullptr;
     };
     auto o = std::make_shared<Opts>();
     CLI::App& cmd = cli.add_command(
@@ -359,17 +363,19 @@ void register_im_commands(Cli& cli) {
           const SpeedConversion c = SpeedConversion::of(motor);
           const SpeedRange::Resolved range =
               resolve_speed_range(o->speeds, c, "--speed-points", o->speed_points);
-          require_grid("--slip-min", o->slip_min, "--slip-max", o->slip_max, "--slip-points", o->slip_points);
+          const double slip_min = default_slip(o->slip_min, o->slip_min_opt, motor);
+          const double slip_max = default_slip(o->slip_max, o->slip_max_opt, motor);
+          require_grid("--slip-min", slip_min, "--slip-max", slip_max, "--slip-points", o->slip_points);
           require_grid_product("--speed-points", o->speed_points, "--slip-points", o->slip_points);
-          require_slip_in_range("--slip-min", o->slip_min, motor);
-          require_slip_in_range("--slip-max", o->slip_max, motor);
+          require_slip_in_range("--slip-min", slip_min, motor);
+          require_slip_in_range("--slip-max", slip_max, motor);
           const im::ObserverOptions obs = observer_from(ctx, o->m);
           im::MapOptions grid;
           grid.speed_rpm_min = range.min.in(SpeedUnit::rpm, c);
           grid.speed_rpm_max = range.max.in(SpeedUnit::rpm, c);
           grid.speed_points = static_cast<int>(o->speed_points);
-          grid.slip_min = o->slip_min;
-          grid.slip_max = o->slip_max;
+          grid.slip_min = slip_min;
+          grid.slip_max = slip_max;
           grid.slip_points = static_cast<int>(o->slip_points);
           const core::StabilityMapOptions mo = stability_map_options(ctx.config());  // analysis.* keys
           grid.marginal_tolerance = mo.marginal_tolerance;
@@ -424,12 +430,12 @@ void register_im_commands(Cli& cli) {
     add_method_options(cmd, o->m);
     add_speed_range_options(cmd, o->speeds);
     cmd.add_option("--speed-points", o->speed_points, "number of speeds, >= 2")->capture_default_str();
-    cmd.add_option("--slip-min", o->slip_min, "lowest slip frequency (electrical rad/s)")
-        ->check(finite_number())
-        ->capture_default_str();
-    cmd.add_option("--slip-max", o->slip_max, "highest slip frequency (electrical rad/s)")
-        ->check(finite_number())
-        ->capture_default_str();
+    o->slip_min_opt = cmd.add_option("--slip-min", o->slip_min,
+                                     "lowest slip frequency (electrical rad/s; default -30 x im.f_N / 60 Hz)")
+                          ->check(finite_number());
+    o->slip_max_opt = cmd.add_option("--slip-max", o->slip_max,
+                                     "highest slip frequency (electrical rad/s; default 30 x im.f_N / 60 Hz)")
+                          ->check(finite_number());
     cmd.add_option("--slip-points", o->slip_points, "number of slip frequencies, >= 2")
         ->capture_default_str();
   }

@@ -1,7 +1,11 @@
 // `obstab reproduce --out DIR [--only NAME,...] [--list]`: see reproduce.hpp.
 #include <fmt/format.h>
+#include <spawn.h>
+#include <sys/wait.h>
 
+#include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -36,7 +40,31 @@ std::string shell_quote(const std::string& s) {
   return out + "'";
 }
 
-bool gnuplot_available() { return std::system("gnuplot --version > /dev/null 2>&1") == 0; }
+extern "C" char** environ;
+
+// `/bin/sh -c command`, its exit status (-1 when it cannot be started). Unlike std::system, the
+// caller does not ignore SIGINT while the command runs: an interrupt stops reproduce at once (its
+// handler removes the temporaries), and a command ended by SIGINT, SIGTERM or SIGHUP (Ctrl-C
+// reaches the whole process group) ends reproduce by the same signal instead of counting as a
+// failed figure.
+int run_shell(const std::string& command) {
+  const char* argv[] = {"sh", "-c", command.c_str(), nullptr};
+  pid_t pid = 0;
+  if (::posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char* const*>(argv), environ) != 0)
+    return -1;
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return -1;
+  }
+  if (WIFSIGNALED(status)) {
+    const int sig = WTERMSIG(status);
+    if (sig == SIGINT || sig == SIGTERM || sig == SIGHUP) std::raise(sig);
+    return -1;
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+bool gnuplot_available() { return run_shell("gnuplot --version > /dev/null 2>&1") == 0; }
 
 // Markdown table cell: no pipes or newlines.
 std::string cell(std::string s) {
@@ -368,7 +396,7 @@ void register_reproduce_command(Cli& cli) {
                                         " && gnuplot -e " + shell_quote(vars + "; fmt='" + format + "'") +
                                         " " + shell_quote(f.script) + " > " + shell_quote(f.name + ".log") +
                                         " 2>&1";
-            ok = ok && std::system(command.c_str()) == 0;
+            ok = ok && run_shell(command) == 0;
           }
           rendered[f.name] = ok;
           if (!ok)

@@ -54,6 +54,11 @@ void require_slip_in_range(const std::string& option, double slip, const im::Mot
                     option, format_value(slip), format_value(limit), kMaxSpeedPu));
 }
 
+double default_slip(double value, const CLI::Option* given, const im::MotorParameters& motor) {
+  if (given != nullptr && given->count() > 0) return value;
+  return value * motor.f_N / 60.0;
+}
+
 void require_frequency_in_range(const std::string& option, double w, const im::MotorParameters& motor) {
   const double lo = kMinFrequencyRatio * motor.rated_omega_e(),
                hi = kMaxFrequencyRatio * motor.rated_omega_e();

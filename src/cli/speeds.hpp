@@ -41,6 +41,11 @@ constexpr double kMaxSpeedPu = 1000;
 // Largest slip frequency magnitude, in rated electrical frequencies 2 pi f_N (as kMaxSpeedPu).
 // InputError "<option> = <value>: must be within +-<limit> rad/s (...)" beyond it.
 void require_slip_in_range(const std::string& option, double slip, const im::MotorParameters& motor);
+// A slip option's value (rad/s): value as given when the option `given` was given; otherwise value
+// is its default for the paper's 60 Hz motor and the result that default scaled to this motor,
+// value x im.f_N / 60 Hz (the same fraction of the rated electrical frequency; the paper's motor
+// gets value exactly).
+double default_slip(double value, const CLI::Option* given, const im::MotorParameters& motor);
 // Frequencies of a frequency response or a margin search (rad/s): within kMinFrequencyRatio ..
 // kMaxFrequencyRatio times the rated electrical frequency 2 pi f_N; beyond them the loop
 // L(jw) = |lambda_r|^2 G'22 (K_P + K_I/(jw)) overflows or is lost in rounding. InputError naming

@@ -386,8 +386,9 @@ void register_tune_commands(Cli& cli) {
     struct Opts {
       CommonOptions c;
       std::string method;
-      SpeedRange speeds;  // default -1800..1800 r/min
-      double slip = 0.0, slip_min = -30.0, slip_max = 30.0;
+      SpeedRange speeds;  // default minus to plus the synchronous speed (-1800..1800 r/min, paper)
+      double slip = 0.0, slip_min = -30.0, slip_max = 30.0;  // rad/s at 60 Hz, scaled by im.f_N / 60
+      CLI::Option *slip_min_opt = nullptr, *slip_max_opt = nullptr;
       long speed_points = 25, slip_points = 13;
       double w_min = 0.1, w_max = 1e4;
       std::string sigma_min = "0.001";
@@ -407,17 +408,20 @@ void register_tune_commands(Cli& cli) {
           im::AnalysisSetup plant;
           plant.motor = im::read_motor(ctx.config());
           const SpeedConversion conversion = SpeedConversion::of(plant.motor);
-          const SpeedRange::Resolved speeds = o->speeds.resolve(conversion, -1800.0, 1800.0, SpeedUnit::rpm);
+          const SpeedRange::Resolved speeds = o->speeds.resolve(conversion, -conversion.rpm_per_pu(),
+                                                                conversion.rpm_per_pu(), SpeedUnit::rpm);
+          const double slip_min = default_slip(o->slip_min, o->slip_min_opt, plant.motor);
+          const double slip_max = default_slip(o->slip_max, o->slip_max_opt, plant.motor);
           require_grid(speeds.min.option, speeds.min.value, speeds.max.option, speeds.max.value,
                        "--speed-points", o->speed_points);
-          require_grid("--slip-min", o->slip_min, "--slip-max", o->slip_max, "--slip-points", o->slip_points);
+          require_grid("--slip-min", slip_min, "--slip-max", slip_max, "--slip-points", o->slip_points);
           require_grid_product("--speed-points", o->speed_points, "--slip-points", o->slip_points);
           require_tuning_work(com, o->speed_points * (o->slip_points + 1),
                               "--speed-points x (--slip-points + 1)");
           require_finite("--slip", o->slip);
           require_slip_in_range("--slip", o->slip, plant.motor);
-          require_slip_in_range("--slip-min", o->slip_min, plant.motor);
-          require_slip_in_range("--slip-max", o->slip_max, plant.motor);
+          require_slip_in_range("--slip-min", slip_min, plant.motor);
+          require_slip_in_range("--slip-max", slip_max, plant.motor);
           require_positive("--w-min", o->w_min);
           require_positive("--w-max", o->w_max);
           require_frequency_in_range("--w-min", o->w_min, plant.motor);
@@ -442,8 +446,8 @@ void register_tune_commands(Cli& cli) {
           p.speed_rpm_max = speeds.max.in(SpeedUnit::rpm, conversion);
           p.speed_points = static_cast<int>(o->speed_points);
           p.slip = o->slip;
-          p.slip_min = o->slip_min;
-          p.slip_max = o->slip_max;
+          p.slip_min = slip_min;
+          p.slip_max = slip_max;
           p.slip_points = static_cast<int>(o->slip_points);
           p.w_min = o->w_min;
           p.w_max = o->w_max;
@@ -504,18 +508,22 @@ void register_tune_commands(Cli& cli) {
                        "wn_factor 0.2:5, k 0.5:3",
                        "NLopt algorithm, e.g. LN_COBYLA, LN_SBPLX, GN_ISRES (default: LN_COBYLA with the map "
                        "constraint, else LN_SBPLX)");
-    o->speeds.add_options(cmd, "lowest speed", "highest speed", "default -1800 r/min", "default 1800 r/min");
+    o->speeds.add_options(cmd, "lowest speed", "highest speed",
+                          "default minus the synchronous speed, -1800 r/min for the paper's motor",
+                          "default the synchronous speed, 1800 r/min for the paper's motor");
     cmd.add_option("--speed-points", o->speed_points, "number of speeds (phase margins and map), >= 2")
         ->capture_default_str();
     cmd.add_option("--slip", o->slip, "slip frequency of the phase-margin grid (electrical rad/s)")
         ->check(finite_number())
         ->capture_default_str();
-    cmd.add_option("--slip-min", o->slip_min, "lowest map slip frequency (electrical rad/s)")
-        ->check(finite_number())
-        ->capture_default_str();
-    cmd.add_option("--slip-max", o->slip_max, "highest map slip frequency (electrical rad/s)")
-        ->check(finite_number())
-        ->capture_default_str();
+    o->slip_min_opt =
+        cmd.add_option("--slip-min", o->slip_min,
+                       "lowest map slip frequency (electrical rad/s; default -30 x im.f_N / 60 Hz)")
+            ->check(finite_number());
+    o->slip_max_opt =
+        cmd.add_option("--slip-max", o->slip_max,
+                       "highest map slip frequency (electrical rad/s; default 30 x im.f_N / 60 Hz)")
+            ->check(finite_number());
     cmd.add_option("--slip-points", o->slip_points, "number of map slip frequencies, >= 2")
         ->capture_default_str();
     cmd.add_option("--w-min", o->w_min, "lowest frequency of the margin search (rad/s), > 0")

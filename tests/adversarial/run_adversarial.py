@@ -279,8 +279,13 @@ def run_case(obstab, case, time_scale):
         if leftovers:
             failures.append(f"temporary files left behind: {sorted(leftovers)}")
         failed_run = code != 0
-        if failed_run and after - before_names:
-            failures.append(f"files left behind on failure: {sorted(after - before_names)}")
+        # "kept": directories whose finished files may stay after a failure or a signal (reproduce
+        # keeps the parts it completed, each written atomically); temporaries never may.
+        kept = tuple(case.get("kept", []))
+        left = sorted(n for n in after - before_names
+                      if not any(n == k or n.startswith(k + os.sep) for k in kept))
+        if failed_run and left:
+            failures.append(f"files left behind on failure: {left}")
         for path in written_files(tmp, before_mtimes):
             with open(path, "rb") as f:
                 text = f.read(64 << 20).decode("utf-8", "replace")
