@@ -15,6 +15,7 @@
 
 #include "cli.hpp"
 #include "obstab/io/output.hpp"
+#include "range_guard.hpp"
 
 using Catch::Matchers::Contains;
 using Catch::Matchers::Equals;
@@ -226,4 +227,35 @@ TEST_CASE("library field names become the options the user typed", "[cli]") {
         "a shorter --t-end runs faster");
   CHECK(message_in_cli_terms(std::runtime_error("x::sim::PmsmValidationOptions::t_end_y")) ==
         "x::sim::PmsmValidationOptions::t_end_y");
+}
+
+// The range guard's first-order perturbation rule, on matrices whose eigenvectors are known:
+// A = [[1, M], [0, 0]] has the eigenvalues 1 and 0 with V = [[1, -M/r], [0, 1/r]], r = sqrt(1 + M^2),
+// and W = V^-1 = [[1, M], [0, r]]: kappa_1 = ||w_1|| ||v_1|| = r, ||A||_F = r, so the unstable
+// eigenvalue 1 keeps its sign under any ||E|| <= ||A||_F / 1e12 when r^2 = 1 + M^2 <= 1e12.
+TEST_CASE("range guard: first-order eigenvalue perturbation settles a verdict beside a zero eigenvalue") {
+  using obstab::cli::eigenvalues_resolve_verdict;
+  using obstab::cli::RangeGuard;
+  const auto accuracy = [](const Eigen::MatrixXd& A) { return obstab::core::verdict_accuracy(A); };
+  Eigen::MatrixXd A(2, 2);
+  A << 1, 0, 0, 0;  // unstable 1 beside an exact 0: sigma_min(A - 0 j I) = 0 leaves it open
+  CHECK_FALSE(accuracy(A).determined());
+  CHECK(eigenvalues_resolve_verdict(A, accuracy(A)));
+  RangeGuard g;
+  CHECK(g.resolved(A));
+  CHECK(g.undetermined == 0);
+  A << 1, 1e5, 0, 0;  // r^2 = 1 + 1e10 <= 1e12: resolved
+  CHECK(eigenvalues_resolve_verdict(A, accuracy(A)));
+  A << 1, 1e7, 0, 0;  // r^2 = 1 + 1e14 > 1e12: a relative change of 1e-12 can move it by ~ 1e2
+  CHECK_FALSE(eigenvalues_resolve_verdict(A, accuracy(A)));
+  CHECK_FALSE(g.resolved(A));
+  CHECK(g.undetermined == 1);
+  CHECK(g.checked == 2);
+  CHECK_THAT(g.warning("1 of 2 points", "--set x=1"), StartsWith("1 of 2 points undetermined: "));
+  A << -1, 0, 0, 0;  // a zero eigenvalue cannot be resolved as stable: its real part is 0
+  CHECK_FALSE(eigenvalues_resolve_verdict(A, accuracy(A)));
+  A << -1, 0, 0, -1e-13;  // ||A||_F kappa = 1 > 1e12 * 1e-13: too close to the axis to call stable
+  CHECK_FALSE(eigenvalues_resolve_verdict(A, accuracy(A)));
+  A << -1, 0, 0, -1e-11;  // 1 <= 1e12 * 1e-11 = 10: stable, resolved
+  CHECK(eigenvalues_resolve_verdict(A, accuracy(A)));
 }
