@@ -139,7 +139,8 @@ struct LoopLinearization {
 // i_s = |lambda_r|/L_m, lambda_r = |lambda_r|, u_s = j omega_e |lambda_r|, observer states equal
 // to the motor's and omega_I = omega_r, and linearizes with Eigen::AutoDiffScalar. Throws
 // InputError for an invalid point, parameters or options, or when the operating point has no
-// isolated equilibrium (singular Jacobian, e.g. omega_e = 0), and std::runtime_error when Newton's
+// isolated equilibrium (the row- and column-equilibrated Newton Jacobian has smallest / largest
+// singular value <= 1e-12, e.g. at omega_e = 0), and std::runtime_error when Newton's
 // method does not converge; both messages name the operating point.
 LoopLinearization linearize_loop(const ClosedLoopModel& point, const MotorParameters& observer_parameters,
                                  const NewtonOptions& newton = {});
