@@ -344,7 +344,7 @@ Requirement parse_requirement(const std::string& text, const io::Config& config)
         const core::MatrixBuilder A_of = pmsm::speed_builder(setup);
         const std::vector<double> grid = speeds.grid();
         for (const std::size_t i : spread_indices(grid.size(), kMaxGuardedPoints))
-          guard.resolved(A_of(grid[i]));
+          guard.resolved_requirement_point(A_of(grid[i]), options.marginal_tolerance);
         return guard;
       };
     }
@@ -371,7 +371,7 @@ Requirement parse_requirement(const std::string& text, const io::Config& config)
       for (const std::size_t k : spread_indices(sp.size() * sl.size(), kMaxGuardedPoints)) {
         model.omega_r = setup.motor.rpm_to_electrical(sp[k / sl.size()]);
         model.omega_slip = sl[k % sl.size()];
-        guard.resolved(im::closed_loop_matrix(model));
+        guard.resolved_requirement_point(im::closed_loop_matrix(model), marginal_tolerance);
       }
       return guard;
     };
@@ -413,21 +413,20 @@ void register_check_command(Cli& cli) {
           const auto result = r.run();
           // A verdict beyond double precision at some grid points: the requirement is neither shown
           // to hold nor to fail there.
+          // A failed requirement with a point determined not stable fails; one that fails or holds
+          // only where the verdict is undetermined is UNDETERMINED.
           const RangeGuard g = r.guard ? r.guard() : RangeGuard{};
-          const char* status = g.undetermined > 0 ? "UNDETERMINED" : result.ok ? "PASS" : "FAIL";
-          if (!result.ok || g.undetermined > 0) ++failed;
+          const bool open = g.undetermined > 0 && (result.ok || g.determined_not_stable == 0);
+          const char* status = open ? "UNDETERMINED" : result.ok ? "PASS" : "FAIL";
+          if (!result.ok || open) ++failed;
           report += fmt::format("{} {}\n  {}\n", status, r.text, result.message);
-          if (g.undetermined > 0) {
+          if (open) {
             report += fmt::format(
                 "  the verdict is undetermined at {} of {} checked grid points (beyond double "
                 "precision)\n",
                 g.undetermined, g.checked);
             ++undetermined;
-            guard.checked += g.checked;
-            guard.undetermined += g.undetermined;
-            guard.worst_condition = std::max(guard.worst_condition, g.worst_condition);
-            guard.worst_residual = std::max(guard.worst_residual, g.worst_residual);
-            guard.largest_alpha = std::max(guard.largest_alpha, g.largest_alpha);
+            guard.merge(g);
           }
         }
         report += fmt::format("{} of {} requirements hold\n", list.size() - static_cast<std::size_t>(failed),

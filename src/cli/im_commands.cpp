@@ -507,11 +507,7 @@ void register_im_commands(Cli& cli) {
           im::not_stable_points(map) - g.undetermined, map.verdict.size(),
           im::critical_condition_map(motor, *o, map).agreement,
           g.undetermined > 0 ? fmt::format(", {} undetermined", g.undetermined) : "");
-      guard.checked += g.checked;
-      guard.undetermined += g.undetermined;
-      guard.worst_condition = std::max(guard.worst_condition, g.worst_condition);
-      guard.worst_residual = std::max(guard.worst_residual, g.worst_residual);
-      guard.largest_alpha = std::max(guard.largest_alpha, g.largest_alpha);
+      guard.merge(g);
     }
     if (guard.undetermined > 0)
       ctx.warn(guard.warning(fmt::format("report (IM): {} of {} unstable map points are", guard.undetermined,

@@ -13,6 +13,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
+#include "obstab/core/eigen.hpp"
 #include "obstab/core/stability.hpp"
 #include "obstab/error.hpp"
 
@@ -50,6 +51,7 @@ inline bool eigenvalues_resolve_verdict(const Eigen::MatrixXd& A, const core::Ve
 
 struct RangeGuard {
   int checked = 0, undetermined = 0;
+  int determined_not_stable = 0;  // requirement points: marginal, or unstable and resolved
   double worst_condition = 0, worst_residual = 0, largest_alpha = 0;
   // Whether the verdict of A is resolved; records the worst case otherwise.
   bool resolved(const Eigen::MatrixXd& A) {
@@ -61,6 +63,29 @@ struct RangeGuard {
     worst_residual = std::max(worst_residual, a.residual);
     largest_alpha = std::max(largest_alpha, a.alpha);
     return false;
+  }
+  // A grid point of a stability requirement: a marginal verdict (an eigenvalue within the marginal
+  // band of the axis, e.g. the exact zero eigenvalue of a state that is not adapted) is a verdict of
+  // its own that rounding does not change, so only the others are guarded. Counts the points that
+  // are determined not stable (marginal, or unstable and resolved): where there is one, a failed
+  // requirement fails whatever the undetermined points say.
+  bool resolved_requirement_point(const Eigen::MatrixXd& A, double marginal_tolerance) {
+    const core::Verdict v = core::classify(core::eigenvalues(A), marginal_tolerance).verdict;
+    if (v == core::Verdict::marginal) {
+      ++determined_not_stable;
+      return true;
+    }
+    const bool ok = resolved(A);
+    if (ok && v == core::Verdict::unstable) ++determined_not_stable;
+    return ok;
+  }
+  void merge(const RangeGuard& g) {
+    checked += g.checked;
+    undetermined += g.undetermined;
+    determined_not_stable += g.determined_not_stable;
+    worst_condition = std::max(worst_condition, g.worst_condition);
+    worst_residual = std::max(worst_residual, g.worst_residual);
+    largest_alpha = std::max(largest_alpha, g.largest_alpha);
   }
   // The warning line: what was undetermined (e.g. "3 of 5 unstable speed intervals") and why.
   std::string warning(const std::string& what, const std::string& inputs) const {

@@ -188,6 +188,7 @@ void register_ss_commands(Cli& cli) {
     cmd.add_option("--loop", o->loop, "where the loop is broken: speed (the speed adaptation (8))")
         ->check(one_of({"speed"}))
         ->capture_default_str();
+    cli.uses_paper_values(cmd, {"im.observer"});
     add_method_options(cmd, o->m);
     o->speed.add_options(cmd, "rotor speed", "default im.rated_rpm");
     o->slip_opt = cmd.add_option("--slip", o->slip, "slip frequency w_e - w_r (electrical rad/s)")
