@@ -14,6 +14,7 @@
 #include "obstab/core/frequency_response.hpp"
 #include "obstab/pmsm/config.hpp"
 #include "obstab/pmsm/loop_response.hpp"
+#include "pmsm_options.hpp"
 #include "speeds.hpp"
 
 namespace obstab::cli {
@@ -38,12 +39,7 @@ void add_loop_options(CLI::App& cmd, LoopOptions& o) {
       ->capture_default_str();
 }
 void add_point_options(CLI::App& cmd, LoopOptions& o) {
-  cmd.add_option("--current", o.current, "stator-current magnitude on the MTPA locus (p.u. of I_B, >= 0)")
-      ->check(finite_number())
-      ->capture_default_str();
-  cmd.add_option("--torque-sign", o.torque_sign, "sign of the electromagnetic torque: 1 or -1")
-      ->check(CLI::IsMember({1, -1}))
-      ->capture_default_str();
+  add_mtpa_point_options(cmd, o.current, o.torque_sign);
 }
 void add_band_options(CLI::App& cmd, LoopOptions& o) {
   cmd.add_option("--w-min", o.w_min, "lowest frequency (rad/s), > 0")

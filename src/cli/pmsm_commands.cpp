@@ -13,10 +13,20 @@
 #include "obstab/core/frequency_response.hpp"
 #include "obstab/pmsm/analysis.hpp"
 #include "obstab/pmsm/config.hpp"
+#include "pmsm_options.hpp"
 #include "range_guard.hpp"
 #include "speeds.hpp"
 
 namespace obstab::cli {
+
+void add_mtpa_point_options(CLI::App& cmd, double& current, int& torque_sign) {
+  cmd.add_option("--current", current, "stator-current magnitude on the MTPA locus (p.u. of I_B, >= 0)")
+      ->check(finite_number())
+      ->capture_default_str();
+  cmd.add_option("--torque-sign", torque_sign, "sign of the electromagnetic torque: 1 or -1")
+      ->check(CLI::IsMember({1, -1}))
+      ->capture_default_str();
+}
 
 namespace {
 
@@ -48,12 +58,7 @@ void add_model_option(CLI::App& cmd, PmsmOptions& o) {
       ->capture_default_str();
 }
 void add_operating_point_options(CLI::App& cmd, PmsmOptions& o) {
-  cmd.add_option("--current", o.current, "stator-current magnitude on the MTPA locus (p.u. of I_B, >= 0)")
-      ->check(finite_number())
-      ->capture_default_str();
-  cmd.add_option("--torque-sign", o.torque_sign, "sign of the electromagnetic torque: 1 or -1")
-      ->check(CLI::IsMember({1, -1}))
-      ->capture_default_str();
+  add_mtpa_point_options(cmd, o.current, o.torque_sign);
 }
 void add_speed_range_options(CLI::App& cmd, PmsmOptions& o, const std::string& points_name) {
   o.speeds.add_options(cmd, "lowest speed", "highest speed",

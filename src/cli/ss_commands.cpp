@@ -16,6 +16,7 @@
 #include "obstab/im/config.hpp"
 #include "obstab/pmsm/analysis.hpp"
 #include "obstab/pmsm/config.hpp"
+#include "pmsm_options.hpp"
 #include "speeds.hpp"
 
 namespace obstab::cli {
@@ -134,12 +135,7 @@ void register_ss_commands(Cli& cli) {
         ->check(one_of({"speed", "flux", "resistance"}))
         ->capture_default_str();
     o->speed.add_options(cmd, "speed", "required, in one of the three forms", "--speed", SpeedUnit::pu);
-    cmd.add_option("--current", o->current, "stator-current magnitude on the MTPA locus (p.u. of I_B, >= 0)")
-        ->check(finite_number())
-        ->capture_default_str();
-    cmd.add_option("--torque-sign", o->torque_sign, "sign of the electromagnetic torque: 1 or -1")
-        ->check(CLI::IsMember({1, -1}))
-        ->capture_default_str();
+    add_mtpa_point_options(cmd, o->current, o->torque_sign);
   }
 
   // ------------------------------------------------------------------ im ss

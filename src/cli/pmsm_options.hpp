@@ -1,0 +1,11 @@
+#pragma once
+// Options shared by the pmsm commands (private to src/cli/; defined in pmsm_commands.cpp).
+#include "cli.hpp"
+
+namespace obstab::cli {
+
+// --current (p.u. of I_B on the MTPA locus, >= 0) and --torque-sign (1 or -1): the operating point
+// of a PMSM linear model.
+void add_mtpa_point_options(CLI::App& cmd, double& current, int& torque_sign);
+
+}  // namespace obstab::cli
