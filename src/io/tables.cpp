@@ -1,13 +1,22 @@
 #include "obstab/io/tables.hpp"
 
+#include <fmt/compile.h>
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
+#include <cstdint>
+#include <cstring>
+#include <deque>
+#include <exception>
 #include <iterator>
 #include <limits>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <string_view>
+#include <system_error>
+#include <thread>
 #include <utility>
 
 #include "binary_formats.hpp"
@@ -36,10 +45,13 @@ std::string csv_field(const std::string& s) {
 }
 
 // A finite double in the shortest form that reads back exactly (fmt's "{}").
+// The longest such form, "-2.2250738585072014e-308", has 24 characters.
+std::size_t format_double(char (&number)[32], double value) {
+  return static_cast<std::size_t>(fmt::format_to(number, FMT_COMPILE("{}"), value) - number);
+}
 void append_double(std::string& out, double value) {
   char number[32];
-  const auto r = fmt::format_to_n(number, sizeof number, "{}", value);
-  out.append(number, r.size);
+  out.append(number, format_double(number, value));
 }
 
 // The same in JSON, where a number without '.' or an exponent would read back as an integer:
@@ -404,7 +416,100 @@ Table empty_like(const Table& columns) {
   }
   return t;
 }
+
+// The CSV text of checked rows. A double cell whose value equals the previous row's value in the
+// same column, or is its exact negation (the other pole of a complex-conjugate pair), reuses that
+// cell's text instead of formatting it again: the speed columns repeat over a locus point's
+// branches, re and |p| over a pair, im flips its sign.
+class CsvRowFormatter {
+ public:
+  explicit CsvRowFormatter(const std::vector<Table::Column>& columns)
+      : columns_(columns), last_(columns.size()) {}
+
+  // One row of checked cells (TableWriter::check_row) and its newline.
+  void append(std::string& out, const Cell* cells) {
+    const std::size_t n = columns_.size();
+    for (std::size_t j = 0; j < n; ++j) {
+      if (j) out += ',';
+      const auto& v = cells[j].value();
+      if (const auto* d = std::get_if<double>(&v)) {
+        append_double_cell(out, j, *d);
+      } else if (const auto* i = std::get_if<std::int64_t>(&v)) {
+        if (std::holds_alternative<std::vector<double>>(columns_[j].data)) {
+          append_double_cell(out, j, static_cast<double>(*i));
+        } else {
+          char number[24];
+          out.append(number,
+                     static_cast<std::size_t>(fmt::format_to(number, FMT_COMPILE("{}"), *i) - number));
+        }
+      } else {
+        out += csv_field(std::get<std::string>(v));
+      }
+    }
+    out += '\n';
+  }
+
+ private:
+  struct Last {
+    std::uint64_t bits = 0;
+    bool valid = false;
+    std::size_t size = 0;
+    char text[32];
+  };
+
+  void append_double_cell(std::string& out, std::size_t j, double d) {
+    if (!std::isfinite(d)) return;  // a nullable column's empty field (strict columns are checked before)
+    Last& last = last_[j];
+    std::uint64_t bits;
+    std::memcpy(&bits, &d, sizeof bits);
+    constexpr std::uint64_t sign = std::uint64_t{1} << 63;
+    if (last.valid && bits == last.bits) {
+      out.append(last.text, last.size);
+      return;
+    }
+    if (last.valid && bits == (last.bits ^ sign)) {  // -x: the same digits with the sign toggled
+      if (last.text[0] == '-') {
+        std::memmove(last.text, last.text + 1, --last.size);
+      } else {
+        std::memmove(last.text + 1, last.text, last.size++);
+        last.text[0] = '-';
+      }
+      last.bits = bits;
+      out.append(last.text, last.size);
+      return;
+    }
+    last.size = format_double(last.text, d);
+    last.bits = bits;
+    last.valid = true;
+    out.append(last.text, last.size);
+  }
+
+  const std::vector<Table::Column>& columns_;
+  std::vector<Last> last_;
+};
+
+// Rows of a CSV table are checked as they are added, kept in blocks of kBlockRows and formatted
+// on a second thread once the first block is full (the sweep that produces them keeps its
+// thread), chunk by chunk into the output. Shorter tables are formatted by finish().
+constexpr std::size_t kBlockRows = 4096;
+constexpr std::size_t kBlocksInFlight = 2;
 }  // namespace
+
+struct TableWriter::CsvPipeline {
+  explicit CsvPipeline(const std::vector<Table::Column>& columns) : formatter(columns) {}
+  CsvRowFormatter formatter;
+  std::vector<Cell> block;  // the rows being added (columns x rows cells)
+  std::size_t block_rows = 0;
+
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::deque<std::vector<Cell>> full;    // blocks waiting to be formatted, in row order
+  std::vector<std::vector<Cell>> spare;  // formatted blocks, cleared, for reuse
+  bool closing = false;                  // no more blocks: format what is queued, then end
+  bool abandon = false;                  // end now (the writer is destroyed unfinished)
+  std::exception_ptr error;              // a failed write of the formatting thread
+  std::thread worker;
+};
 
 TableWriter::TableWriter(const Table& columns, Format format, const std::string& path)
     : columns_(empty_like(columns)), format_(format), out_(path) {
@@ -416,9 +521,20 @@ TableWriter::TableWriter(const Table& columns, Format format, const std::string&
     chunk_ += csv_field(cols[j].name);
   }
   chunk_ += '\n';
+  csv_ = std::make_unique<CsvPipeline>(cols);
+  csv_->block.reserve(kBlockRows * cols.size());
 }
 
-TableWriter::~TableWriter() = default;
+TableWriter::~TableWriter() {
+  if (csv_ && csv_->worker.joinable()) {
+    {
+      const std::lock_guard<std::mutex> lock(csv_->mutex);
+      csv_->abandon = true;
+    }
+    csv_->changed.notify_all();
+    csv_->worker.join();
+  }
+}
 
 void TableWriter::flush_chunk() {
   if (!chunk_.empty()) out_.write(chunk_);
@@ -427,64 +543,121 @@ void TableWriter::flush_chunk() {
 
 void TableWriter::add_row(const Cell* cells, std::size_t count) {
   if (format_ == Format::csv) {
-    put_csv_row(cells, count);
+    check_csv_row(cells, count);
+    CsvPipeline& p = *csv_;
+    p.block.insert(p.block.end(), cells, cells + count);
+    if (++p.block_rows == kBlockRows) hand_over_block();
   } else {
     columns_.add_row(cells, count);
   }
   ++rows_;
 }
 
-void TableWriter::put_csv_row(const Cell* cells, std::size_t count) {
+void TableWriter::check_csv_row(const Cell* cells, std::size_t count) const {
   const auto& cols = columns_.data();
   if (count != cols.size()) {
     throw std::logic_error(
         fmt::format("obstab::io::TableWriter: row of {} cells for {} columns", count, cols.size()));
   }
-  const std::size_t start = chunk_.size();
-  char number[64];
   for (std::size_t j = 0; j < count; ++j) {
-    if (j) chunk_ += ',';
     const auto& v = cells[j].value();
     const Table::Column& c = cols[j];
     const bool ok = std::visit(Overload{[&](const std::vector<double>&) {
-                                          if (std::holds_alternative<std::string>(v)) return false;
-                                          const double d =
-                                              std::holds_alternative<double>(v)
-                                                  ? std::get<double>(v)
-                                                  : static_cast<double>(std::get<std::int64_t>(v));
-                                          if (std::isfinite(d)) {
-                                            append_double(chunk_, d);
-                                          } else if (!c.nullable) {
-                                            chunk_.resize(start);
-                                            throw_non_finite(c, rows_, d);
-                                          }  // else: empty field
-                                          return true;
+                                          if (const auto* d = std::get_if<double>(&v)) {
+                                            if (!std::isfinite(*d) && !c.nullable)
+                                              throw_non_finite(c, rows_, *d);
+                                            return true;
+                                          }
+                                          return std::holds_alternative<std::int64_t>(v);
                                         },
                                         [&](const std::vector<std::int64_t>&) {
-                                          const auto* i = std::get_if<std::int64_t>(&v);
-                                          if (!i) return false;
-                                          const auto r = fmt::format_to_n(number, sizeof number, "{}", *i);
-                                          chunk_.append(number, r.size);
-                                          return true;
+                                          return std::holds_alternative<std::int64_t>(v);
                                         },
                                         [&](const std::vector<std::string>&) {
-                                          const auto* t = std::get_if<std::string>(&v);
-                                          if (!t) return false;
-                                          chunk_ += csv_field(*t);
-                                          return true;
+                                          return std::holds_alternative<std::string>(v);
                                         }},
                                c.data);
-    if (!ok) {
-      chunk_.resize(start);
+    if (!ok)
       throw std::logic_error("obstab::io::TableWriter: cell of the wrong type for column '" + c.name + "'");
+  }
+}
+
+void TableWriter::format_block(const std::vector<Cell>& block) {
+  const std::size_t n = columns_.columns();
+  for (std::size_t at = 0; at < block.size(); at += n) {
+    csv_->formatter.append(chunk_, block.data() + at);
+    if (chunk_.size() >= kWriterChunk) flush_chunk();
+  }
+}
+
+void TableWriter::format_blocks() {  // the formatting thread
+  CsvPipeline& p = *csv_;
+  std::unique_lock<std::mutex> lock(p.mutex);
+  for (;;) {
+    p.changed.wait(lock, [&] { return p.abandon || p.closing || !p.full.empty(); });
+    if (p.abandon || p.full.empty()) return;  // abandoned, or closing with nothing left
+    std::vector<Cell> block = std::move(p.full.front());
+    p.full.pop_front();
+    lock.unlock();
+    p.changed.notify_all();  // room for the next block
+    try {
+      format_block(block);
+    } catch (...) {
+      lock.lock();
+      p.error = std::current_exception();
+      p.changed.notify_all();
+      return;
+    }
+    block.clear();
+    lock.lock();
+    p.spare.push_back(std::move(block));
+  }
+}
+
+void TableWriter::hand_over_block() {
+  CsvPipeline& p = *csv_;
+  if (!p.worker.joinable()) {
+    try {
+      p.worker = std::thread([this] { format_blocks(); });
+    } catch (const std::system_error&) {  // no thread to be had: format here
+      format_block(p.block);
+      p.block.clear();
+      p.block_rows = 0;
+      return;
     }
   }
-  chunk_ += '\n';
-  if (chunk_.size() >= kWriterChunk) flush_chunk();
+  std::vector<Cell> next;
+  {
+    std::unique_lock<std::mutex> lock(p.mutex);
+    p.changed.wait(lock, [&] { return p.error || p.full.size() < kBlocksInFlight; });
+    if (p.error) std::rethrow_exception(p.error);
+    p.full.push_back(std::move(p.block));
+    if (!p.spare.empty()) {
+      next = std::move(p.spare.back());
+      p.spare.pop_back();
+    }
+  }
+  p.changed.notify_all();
+  if (next.capacity() == 0) next.reserve(kBlockRows * columns_.columns());
+  p.block = std::move(next);
+  p.block_rows = 0;
 }
 
 void TableWriter::finish() {
   if (format_ == Format::csv) {
+    CsvPipeline& p = *csv_;
+    if (p.worker.joinable()) {
+      {
+        const std::lock_guard<std::mutex> lock(p.mutex);
+        p.closing = true;
+      }
+      p.changed.notify_all();
+      p.worker.join();
+      if (p.error) std::rethrow_exception(p.error);
+    }
+    format_block(p.block);
+    p.block.clear();
+    p.block_rows = 0;
     flush_chunk();
   } else {
     write_table(columns_, format_, out_);

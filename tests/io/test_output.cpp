@@ -427,7 +427,8 @@ TEST_CASE("output: streamed CSV and JSON equal the shortest-form references, acr
 TEST_CASE("output: a TableWriter fed row by row writes the table's CSV and JSON, across chunks",
           "[io][output][tables]") {
   // Two paths: the same rows into a whole Table (to_csv / to_json) and one by one into a
-  // TableWriter, whose CSV goes out in 1 MB chunks while the rows arrive.
+  // TableWriter, whose CSV goes out in 1 MB chunks (formatted on a second thread) while the rows
+  // arrive.
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> mantissa(-1.0, 1.0);
   std::uniform_int_distribution<int> exponent(-300, 300);
@@ -449,7 +450,10 @@ TEST_CASE("output: a TableWriter fed row by row writes the table's CSV and JSON,
     whole.add_row({x, y, k, s});
     wc.add_row({x, y, k, s});
     wj.add_row({x, y, k, s});
-    if (i == n / 2) {  // the first chunks are in the temporary; the target appears at finish()
+    // The rows not yet formatted are at most four blocks of 4096 (the one being filled, two
+    // queued, one being formatted): by the last row more than 1 MB has gone to the temporary,
+    // and the target appears only at finish().
+    if (i == n - 1) {
       CHECK_FALSE(fs::exists(csv));
       std::uintmax_t written = 0;
       for (const auto& e : fs::directory_iterator(dir.path))
@@ -479,4 +483,55 @@ TEST_CASE("output: a TableWriter fed row by row writes the table's CSV and JSON,
   CHECK_THROWS_AS(w.add_row({1.0, 2.0, 3}), std::logic_error);
   CHECK_THROWS_AS(w.add_row({"text", 2.0, 3, "s"}), std::logic_error);
   CHECK_THROWS_AS(w.add_row({1.0, 2.0, 3.5, "s"}), std::logic_error);
+}
+
+TEST_CASE("output: a TableWriter's repeated and negated values read back as the whole table's",
+          "[io][output][tables]") {
+  // The CSV writer reuses the previous row's text of a column for an equal value and toggles its
+  // sign for the exact negation. Reference: to_csv of the same rows, which formats every cell.
+  Table columns;
+  columns.add_double_column("a", /*nullable=*/true).add_double_column("b").add_int_column("k");
+  Table whole = columns;
+  TempDir dir("obstab_test_table_writer_reuse");
+  const fs::path csv = dir.path / "r.csv";
+  obstab::io::TableWriter w(columns, Format::csv, csv.string());
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::vector<double> a = {0.0,     -0.0, 0.0,  1.5,  -1.5, -1.5,    1.5,      inf,  1.5,  -1.5, 1e-300,
+                                 -1e-300, 2.0,  -inf, -2.0, 2.0,  1.0 / 3, -1.0 / 3, -0.0, -0.0, 0.0};
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1e3, 1e3);
+  for (std::size_t i = 0; i < 3 * 4096 + 17; ++i) {  // several blocks: the formatting thread runs
+    const double x = a[i % a.size()];
+    double y = u(rng);
+    if (i % 3 == 1) y = -y;  // exact negations of a fresh value
+    const long k = static_cast<long>(i % 7) - 3;
+    whole.add_row({x, i % 5 == 0 ? static_cast<double>(k) : y, k});
+    if (i % 5 == 0) {
+      w.add_row({x, k, k});  // an int cell in a double column
+    } else {
+      w.add_row({x, y, k});
+    }
+  }
+  w.finish();
+  CHECK(slurp(csv) == obstab::io::to_csv(whole));
+}
+
+TEST_CASE("output: a write error of the CSV formatting thread reaches the caller", "[io][output][tables]") {
+  TempDir dir("obstab_test_table_writer_error");
+  const fs::path full_node = dir.path / "full";
+  if (::mknod(full_node.c_str(), S_IFCHR | 0666, makedev(1, 7)) != 0) {
+    WARN("mknod not permitted here: /dev/full case skipped");
+    return;
+  }
+  Table columns;
+  columns.add_double_column("x").add_string_column("s");
+  const auto fill = [&](obstab::io::TableWriter& w) {
+    for (int i = 0; i < 100000; ++i) w.add_row({1.0 / 3.0 + i, "a row of text"});  // > 1 MB
+    w.finish();
+  };
+  obstab::io::TableWriter w(columns, Format::csv, full_node.string());
+  CHECK_THROWS_MATCHES(fill(w), OutputError,
+                       Catch::Matchers::Message("output " + full_node.string() +
+                                                ": write failed (No space left on device)"));
+  CHECK(fs::is_character_file(full_node));
 }

@@ -26,6 +26,7 @@
 // field, and the column's documentation must say what a missing value means).
 #include <cstdint>
 #include <initializer_list>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <variant>
@@ -129,10 +130,13 @@ void write_table(const Table& table, Format format, OutputFile& out);
 //   w.add_row({0.5, 0, -12.5});                       // ... as many as the sweep produces
 //   w.finish();                                       // the rest, then the file appears whole
 //
-// CSV: every row is formatted at once into a chunk of about 1 MB that goes to the output when it
-// fills, so the memory does not grow with the number of rows; a non-finite value in a strict
-// column throws NonFiniteError at its row. JSON (column arrays): the rows' values are kept (8
-// bytes a number, not their text) and written by finish(), checked before the first byte; so are
+// CSV: every row is checked as it is added (a non-finite value in a strict column throws
+// NonFiniteError at its row) and kept in a block of a few thousand rows; full blocks are
+// formatted on a second thread, while the caller goes on producing rows, into chunks of about
+// 1 MB that go to the output as they fill, so the memory does not grow with the number of rows
+// and the text is the same as when formatted on one thread. A failed write of that thread is
+// thrown by the next add_row that hands over a block, or by finish(). JSON (column arrays): the rows' values
+// are kept (8 bytes a number, not their text) and written by finish(), checked before the first byte; so are
 // the binary formats (npy, mat).
 // Without finish() (an exception, an interrupt) a regular file is neither created nor replaced;
 // standard output, a pipe or a device may already have received the first chunks of a CSV table
@@ -153,12 +157,17 @@ class TableWriter : public RowSink {
   void finish();
 
  private:
-  void put_csv_row(const Cell* cells, std::size_t count);
+  struct CsvPipeline;  // the rows not yet formatted and the formatting thread
+  void check_csv_row(const Cell* cells, std::size_t count) const;
+  void hand_over_block();
+  void format_blocks();  // the formatting thread's loop
+  void format_block(const std::vector<Cell>& block);
   void flush_chunk();
   Table columns_;  // the declared columns; holds the rows too for the formats written at the end
   Format format_;
   OutputFile out_;
-  std::string chunk_;
+  std::string chunk_;  // CSV text not yet written (the formatting thread's while it runs)
+  std::unique_ptr<CsvPipeline> csv_;
   std::size_t rows_ = 0;
 };
 
