@@ -39,6 +39,7 @@
 #include "obstab/pmsm/analysis.hpp"
 #include "obstab/pmsm/config.hpp"
 #include "obstab/testing.hpp"
+#include "pmsm_options.hpp"
 #include "range_guard.hpp"
 #include "speeds.hpp"
 
@@ -266,7 +267,9 @@ Requirement parse_requirement(const std::string& text, const io::Config& config)
       torque_sign = static_cast<int>(v);
     } else if (w == "band" && margin_property_given) {
       const testing::Range b = p.range("frequency band", "rad/s");
-      if (!(b.lo > 0)) p.fail(fmt::format("frequency band {}..{}: must have W1 > 0 (rad/s)", b.lo, b.hi));
+      if (!(b.lo >= kMinLoopFrequency && b.hi <= kMaxLoopFrequency))
+        p.fail(fmt::format("frequency band {:g}..{:g}: must lie within {:g}..{:g} rad/s", b.lo, b.hi,
+                           kMinLoopFrequency, kMaxLoopFrequency));
       band.w_min = b.lo;
       band.w_max = b.hi;
     } else if (w == "slip" && subject == "speed-loop") {

@@ -69,14 +69,9 @@ pmsm::AnalysisSetup read_loop_setup(const Context& ctx, const LoopOptions& o, Br
   return s;
 }
 
-// The frequency band of bode and margins (rad/s).
-constexpr double kMinLoopFrequency = 1e-6;
-constexpr double kMaxLoopFrequency = 1e12;
-
 void require_band(const LoopOptions& o) {
   require_positive("--w-min", o.w_min);
   require_positive("--w-max", o.w_max);
-  // The loops have up to two integrators at s = 0 (|L| ~ 1/w^2): below this |L| leaves double range.
   if (o.w_min < kMinLoopFrequency)
     throw InputError(fmt::format("--w-min = {}: must be >= {} rad/s (L(s) has integrators at s = 0)",
                                  format_value(o.w_min), format_value(kMinLoopFrequency)));
@@ -213,8 +208,10 @@ void register_pmsm_loop_commands(Cli& cli, CLI::App& group) {
           const SpeedConversion c = SpeedConversion::of(s.motor);
           const double wd = s.tuning.omega_delta_pu;
           const bool res = loop == BrokenLoop::resistance;
-          const SpeedRange::Resolved r =
-              o->speeds.resolve(c, res ? -wd : -1.0, res ? wd : 1.0, SpeedUnit::pu);
+          // k_R of (36) is 0 at |speed| >= omega_delta_pu: the resistance loop's default grid is
+          // the centres of --points equal cells of (-omega_delta_pu, omega_delta_pu).
+          const double inner = res ? wd * (1.0 - 1.0 / static_cast<double>(std::max(o->points, 2L))) : 1.0;
+          const SpeedRange::Resolved r = o->speeds.resolve(c, -inner, inner, SpeedUnit::pu);
           require_grid(r.min.option, r.min.value, r.max.option, r.max.value, "--points", o->points);
           require_grid_product("--points", o->points, "--w-points", o->w_points);
           r.min.in(SpeedUnit::pu, c);  // both ends in range, hence every point between them
@@ -273,10 +270,12 @@ void register_pmsm_loop_commands(Cli& cli, CLI::App& group) {
           notes();
         });
     add_loop_options(cmd, o->l);
-    o->speeds.add_options(cmd, "lowest speed", "highest speed",
-                          "default -1 p.u. (speed, flux), -omega_delta_pu (resistance)",
-                          "default 1 p.u. (speed, flux), omega_delta_pu (resistance)", "--speed-min",
-                          "--speed-max", SpeedUnit::pu);
+    o->speeds
+        .add_options(cmd, "lowest speed", "highest speed",
+                     "default -1 p.u. (speed, flux), -omega_delta_pu (1 - 1/N) (resistance, N = --points: "
+                     "the cell centres of (-omega_delta_pu, omega_delta_pu), where k_R of (36) is not 0)",
+                     "default 1 p.u. (speed, flux), omega_delta_pu (1 - 1/N) (resistance)", "--speed-min",
+                     "--speed-max", SpeedUnit::pu);
     cmd.add_option("--points", o->points, "number of speed grid points (>= 2)")->capture_default_str();
     add_point_options(cmd, o->l);
     add_band_options(cmd, o->l);

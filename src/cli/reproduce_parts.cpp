@@ -940,12 +940,12 @@ void im_sim(Reproduction& r) {
 std::vector<std::string> tuned_sets(const json& result, const std::string& prefix) {
   std::vector<std::string> sets;
   for (const auto& [name, value] : result["params"].items())
-    sets.insert(sets.end(), {"--set", fmt::format("{}{}={:.17g}", prefix, name, value.get<double>())});
+    sets.insert(sets.end(), {"--set", fmt::format("{}{}={}", prefix, name, value.get<double>())});
   return sets;
 }
 
 // NaN (not plotted; gnuplot breaks the line there) outside a curve's domain.
-std::string csv_number(double v) { return std::isfinite(v) ? fmt::format("{:.17g}", v) : "NaN"; }
+std::string csv_number(double v) { return std::isfinite(v) ? fmt::format("{}", v) : "NaN"; }
 
 void tune_part(Reproduction& r) {
   // ---- PMSM flux loop (38): worst spectral abscissa over |w| >= w_Delta, damping >= 0.2
@@ -977,8 +977,7 @@ void tune_part(Reproduction& r) {
       worst_paper = std::max(worst_paper, a);
       worst_tuned = std::max(worst_tuned, tuned.at(w));
     }
-    csv += fmt::format("{:.17g},{},{}\n", w, csv_number(active ? a : NAN),
-                       csv_number(active ? tuned.at(w) : NAN));
+    csv += fmt::format("{},{},{}\n", w, csv_number(active ? a : NAN), csv_number(active ? tuned.at(w) : NAN));
   }
   io::write_output(csv, r.data("tune_pmsm_abscissa.csv"));
   const double obj = pm["objective"].get<double>(), base = pm["baseline_objective"].get<double>();
