@@ -306,8 +306,8 @@ void register_pmsm_commands(Cli& cli) {
         "zeta "
         "(-re/|p|; -1 at p = 0), wn_rad_s (|p|), speed_rpm (mechanical r/min)",
         Output::data, [o](Context& ctx) {
-          // CSV rows are streamed as the locus is computed; npy and mat keep the columns, and the
-          // JSON document is built whole.
+          // CSV rows are streamed as the locus is computed; npy and mat keep the columns (8 bytes a
+          // value); JSON is written from the computed locus arrays, without a document tree.
           const bool table = ctx.format() != io::Format::json;
           const SpeedSweep sweep =
               read_speed_sweep(ctx, *o, "--points",
