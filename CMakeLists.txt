@@ -60,10 +60,13 @@ if(OBSTAB_SANITIZE)
     if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
       message(FATAL_ERROR "OBSTAB_FUZZ=ON needs clang (libFuzzer); CMAKE_CXX_COMPILER is ${CMAKE_CXX_COMPILER}")
     endif()
-    # Coverage instrumentation for libFuzzer in every object; only the fuzz targets link
-    # libFuzzer itself (-fsanitize=fuzzer). The other programs get the sanitizer runtime's no-op
-    # coverage callbacks.
-    list(APPEND OBSTAB_SANITIZE_FLAGS -fsanitize=fuzzer-no-link)
+    # Coverage instrumentation for libFuzzer in the objects that read the fuzzed input: the
+    # configuration reader (obstab::io), the command line (obstab_cli_core) and the fuzz targets
+    # (target_compile_options below and in tests/fuzz). The numeric layers, tests and examples are
+    # not instrumented: the comparison tracing quadruples the compile time of Eigen-heavy
+    # sources and guides nothing there. Only the fuzz targets link libFuzzer itself
+    # (-fsanitize=fuzzer); the other programs get the sanitizer runtime's no-op coverage callbacks.
+    set(OBSTAB_FUZZ_COVERAGE_FLAGS -fsanitize=fuzzer-no-link)
   endif()
   add_compile_options(${OBSTAB_SANITIZE_FLAGS})
   add_link_options(-fsanitize=address,undefined)
@@ -146,6 +149,9 @@ obstab_add_layer(sim SOURCES ${OBSTAB_EMBEDDED_SCENARIOS}
                  PUBLIC obstab_pmsm obstab_im obstab_io PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
 obstab_add_layer(tune PUBLIC obstab_pmsm obstab_im obstab_core PRIVATE fmt::fmt ${OBSTAB_NLOPT_TARGET})
 obstab_add_layer(testing NO_PCH PUBLIC obstab_pmsm obstab_im obstab_core PRIVATE fmt::fmt)
+if(OBSTAB_FUZZ)
+  target_compile_options(obstab_io PRIVATE ${OBSTAB_FUZZ_COVERAGE_FLAGS})
+endif()
 
 # The umbrella: every layer.
 add_library(obstab INTERFACE)
@@ -185,6 +191,9 @@ if(OBSTAB_BUILD_CLI)
   # CLI11 and nlohmann_json (src/cli/cli.hpp) in every command source: one precompiled header.
   target_precompile_headers(obstab_cli_core PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <fmt/format.h>
                             <Eigen/Core> <Eigen/Eigenvalues> <string> <vector>)
+  if(OBSTAB_FUZZ)
+    target_compile_options(obstab_cli_core PRIVATE ${OBSTAB_FUZZ_COVERAGE_FLAGS})
+  endif()
   add_executable(obstab_cli src/cli/main.cpp)
   set_target_properties(obstab_cli PROPERTIES OUTPUT_NAME obstab
                         INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")

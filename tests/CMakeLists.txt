@@ -9,7 +9,7 @@ file(GLOB_RECURSE OBSTAB_TEST_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 # Catch2's main (tests/test_main.cpp: Catch2's own implementation, no obstab code) compiled once
 # for both executables, without optimisation and without sanitizer instrumentation: 25 s of -O3
-# (46 s of clang -O1 with ASan + UBSan + fuzzer coverage) become about 10 s. The test sources
+# become about 10 s. The test sources
 # themselves and everything they call stay optimised and instrumented.
 add_library(obstab_catch_main OBJECT test_main.cpp)
 target_link_libraries(obstab_catch_main PRIVATE Catch2::Catch2 obstab_warnings)

@@ -1,5 +1,6 @@
-# libFuzzer targets, built in the asan preset (clang, OBSTAB_FUZZ=ON, every object
-# compiled with -fsanitize=fuzzer-no-link,address,undefined):
+# libFuzzer targets, built in the asan preset (clang, OBSTAB_FUZZ=ON; every object with
+# -fsanitize=address,undefined, these sources, obstab::io and the CLI also with coverage
+# instrumentation, -fsanitize=fuzzer-no-link):
 #   fuzz_config  TOML text -> io::Config::merge_toml + validate over a schema with every key type
 #   fuzz_cli     NUL/newline-separated words -> the obstab command line (every registered command)
 # Inputs that throw obstab::InputError (or a CLI11 parse error) are fine; a crash, a sanitizer
@@ -7,10 +8,12 @@
 # the ctest tests below replay the seed corpus and the kept regression inputs on every asan run.
 add_executable(fuzz_config fuzz_config.cpp)
 target_link_libraries(fuzz_config PRIVATE obstab obstab_warnings)
+target_compile_options(fuzz_config PRIVATE ${OBSTAB_FUZZ_COVERAGE_FLAGS})
 target_link_options(fuzz_config PRIVATE -fsanitize=fuzzer)
 
 add_executable(fuzz_cli fuzz_cli.cpp)
 target_link_libraries(fuzz_cli PRIVATE obstab_cli_core obstab_warnings)
+target_compile_options(fuzz_cli PRIVATE ${OBSTAB_FUZZ_COVERAGE_FLAGS})
 target_link_options(fuzz_cli PRIVATE -fsanitize=fuzzer)
 
 foreach(target config cli)
