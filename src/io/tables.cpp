@@ -417,6 +417,15 @@ Table empty_like(const Table& columns) {
   return t;
 }
 
+// A checked cell of a CSV row waiting to be formatted: a value of a double column (also from an
+// int cell), an integer, or the index of a string.
+struct CsvSlot {
+  enum Kind : std::uint8_t { real, integer, text };
+  double d = 0;
+  std::int64_t i = 0;
+  Kind kind = real;
+};
+
 // The CSV text of checked rows. A double cell whose value equals the previous row's value in the
 // same column, or is its exact negation (the other pole of a complex-conjugate pair), reuses that
 // cell's text instead of formatting it again: the speed columns repeat over a locus point's
@@ -426,24 +435,19 @@ class CsvRowFormatter {
   explicit CsvRowFormatter(const std::vector<Table::Column>& columns)
       : columns_(columns), last_(columns.size()) {}
 
-  // One row of checked cells (TableWriter::check_row) and its newline.
-  void append(std::string& out, const Cell* cells) {
+  // One row of checked cells and its newline; a string cell's text is strings[slot.i].
+  void append(std::string& out, const CsvSlot* row, const std::vector<std::string>& strings) {
     const std::size_t n = columns_.size();
     for (std::size_t j = 0; j < n; ++j) {
       if (j) out += ',';
-      const auto& v = cells[j].value();
-      if (const auto* d = std::get_if<double>(&v)) {
-        append_double_cell(out, j, *d);
-      } else if (const auto* i = std::get_if<std::int64_t>(&v)) {
-        if (std::holds_alternative<std::vector<double>>(columns_[j].data)) {
-          append_double_cell(out, j, static_cast<double>(*i));
-        } else {
-          char number[24];
-          out.append(number,
-                     static_cast<std::size_t>(fmt::format_to(number, FMT_COMPILE("{}"), *i) - number));
-        }
+      const CsvSlot& v = row[j];
+      if (v.kind == CsvSlot::real) {
+        append_double_cell(out, j, v.d);
+      } else if (v.kind == CsvSlot::integer) {
+        char number[24];
+        out.append(number, static_cast<std::size_t>(fmt::format_to(number, FMT_COMPILE("{}"), v.i) - number));
       } else {
-        out += csv_field(std::get<std::string>(v));
+        out += csv_field(strings[static_cast<std::size_t>(v.i)]);
       }
     }
     out += '\n';
@@ -495,19 +499,28 @@ constexpr std::size_t kBlockRows = 4096;
 constexpr std::size_t kBlocksInFlight = 2;
 }  // namespace
 
+struct TableWriter::RowBlock {
+  std::vector<CsvSlot> slots;  // columns x rows
+  std::vector<std::string> strings;
+  void clear() {
+    slots.clear();
+    strings.clear();
+  }
+};
+
 struct TableWriter::CsvPipeline {
   explicit CsvPipeline(const std::vector<Table::Column>& columns) : formatter(columns) {}
   CsvRowFormatter formatter;
-  std::vector<Cell> block;  // the rows being added (columns x rows cells)
+  RowBlock block;  // the rows being added
   std::size_t block_rows = 0;
 
   std::mutex mutex;
   std::condition_variable changed;
-  std::deque<std::vector<Cell>> full;    // blocks waiting to be formatted, in row order
-  std::vector<std::vector<Cell>> spare;  // formatted blocks, cleared, for reuse
-  bool closing = false;                  // no more blocks: format what is queued, then end
-  bool abandon = false;                  // end now (the writer is destroyed unfinished)
-  std::exception_ptr error;              // a failed write of the formatting thread
+  std::deque<RowBlock> full;    // blocks waiting to be formatted, in row order
+  std::vector<RowBlock> spare;  // formatted blocks, cleared, for reuse
+  bool closing = false;         // no more blocks: format what is queued, then end
+  bool abandon = false;         // end now (the writer is destroyed unfinished)
+  std::exception_ptr error;     // a failed write of the formatting thread
   std::thread worker;
 };
 
@@ -522,7 +535,7 @@ TableWriter::TableWriter(const Table& columns, Format format, const std::string&
   }
   chunk_ += '\n';
   csv_ = std::make_unique<CsvPipeline>(cols);
-  csv_->block.reserve(kBlockRows * cols.size());
+  csv_->block.slots.reserve(kBlockRows * cols.size());
 }
 
 TableWriter::~TableWriter() {
@@ -545,7 +558,26 @@ void TableWriter::add_row(const Cell* cells, std::size_t count) {
   if (format_ == Format::csv) {
     check_csv_row(cells, count);
     CsvPipeline& p = *csv_;
-    p.block.insert(p.block.end(), cells, cells + count);
+    const auto& cols = columns_.data();
+    for (std::size_t j = 0; j < count; ++j) {
+      const auto& v = cells[j].value();
+      CsvSlot slot;
+      if (const auto* d = std::get_if<double>(&v)) {
+        slot.d = *d;
+      } else if (const auto* i = std::get_if<std::int64_t>(&v)) {
+        if (std::holds_alternative<std::vector<double>>(cols[j].data)) {
+          slot.d = static_cast<double>(*i);
+        } else {
+          slot.i = *i;
+          slot.kind = CsvSlot::integer;
+        }
+      } else {
+        slot.i = static_cast<std::int64_t>(p.block.strings.size());
+        slot.kind = CsvSlot::text;
+        p.block.strings.push_back(std::get<std::string>(v));
+      }
+      p.block.slots.push_back(slot);
+    }
     if (++p.block_rows == kBlockRows) hand_over_block();
   } else {
     columns_.add_row(cells, count);
@@ -582,10 +614,10 @@ void TableWriter::check_csv_row(const Cell* cells, std::size_t count) const {
   }
 }
 
-void TableWriter::format_block(const std::vector<Cell>& block) {
+void TableWriter::format_block(const RowBlock& block) {
   const std::size_t n = columns_.columns();
-  for (std::size_t at = 0; at < block.size(); at += n) {
-    csv_->formatter.append(chunk_, block.data() + at);
+  for (std::size_t at = 0; at < block.slots.size(); at += n) {
+    csv_->formatter.append(chunk_, block.slots.data() + at, block.strings);
     if (chunk_.size() >= kWriterChunk) flush_chunk();
   }
 }
@@ -596,7 +628,7 @@ void TableWriter::format_blocks() {  // the formatting thread
   for (;;) {
     p.changed.wait(lock, [&] { return p.abandon || p.closing || !p.full.empty(); });
     if (p.abandon || p.full.empty()) return;  // abandoned, or closing with nothing left
-    std::vector<Cell> block = std::move(p.full.front());
+    RowBlock block = std::move(p.full.front());
     p.full.pop_front();
     lock.unlock();
     p.changed.notify_all();  // room for the next block
@@ -626,7 +658,7 @@ void TableWriter::hand_over_block() {
       return;
     }
   }
-  std::vector<Cell> next;
+  RowBlock next;
   {
     std::unique_lock<std::mutex> lock(p.mutex);
     p.changed.wait(lock, [&] { return p.error || p.full.size() < kBlocksInFlight; });
@@ -638,7 +670,7 @@ void TableWriter::hand_over_block() {
     }
   }
   p.changed.notify_all();
-  if (next.capacity() == 0) next.reserve(kBlockRows * columns_.columns());
+  if (next.slots.capacity() == 0) next.slots.reserve(kBlockRows * columns_.columns());
   p.block = std::move(next);
   p.block_rows = 0;
 }

@@ -157,11 +157,12 @@ class TableWriter : public RowSink {
   void finish();
 
  private:
-  struct CsvPipeline;  // the rows not yet formatted and the formatting thread
+  struct RowBlock;     // checked rows not yet formatted
+  struct CsvPipeline;  // the blocks of rows and the formatting thread
   void check_csv_row(const Cell* cells, std::size_t count) const;
   void hand_over_block();
   void format_blocks();  // the formatting thread's loop
-  void format_block(const std::vector<Cell>& block);
+  void format_block(const RowBlock& block);
   void flush_chunk();
   Table columns_;  // the declared columns; holds the rows too for the formats written at the end
   Format format_;
