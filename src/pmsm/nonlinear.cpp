@@ -1,0 +1,289 @@
+// Nonlinear motor and observer models of paper 001 and their linearization at an operating point.
+// See include/obstab/pmsm/nonlinear.hpp.
+#include "obstab/pmsm/nonlinear.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/LU>
+#include <Eigen/SVD>
+#include <unsupported/Eigen/AutoDiff>
+
+#include <fmt/format.h>
+
+#include "format_rule.hpp"
+#include "obstab/error.hpp"
+
+namespace obstab::pmsm {
+
+namespace {
+
+constexpr int n_unknowns = 7;  // the observer-side states x(2) ... x(8)
+using Unknowns = Eigen::Matrix<double, n_unknowns, 1>;
+using NewtonJacobian = Eigen::Matrix<double, n_unknowns, n_unknowns>;
+using StateVector = Eigen::Matrix<double, LoopModel::n_states, 1>;
+
+std::string describe(const ErrorDynamicsModel& m) {
+  return fmt::format("pmsm operating point omega_m0 = {} rad/s, i_s0 = [{}, {}] A, loop {}",
+                     format_value(m.op.omega_m0), format_value(m.op.i_s0(0)), format_value(m.op.i_s0(1)),
+                     to_string(m.loop));
+}
+
+// Which equations Newton's method replaces by "state = its initial value" (see NewtonOptions).
+struct Pins {
+  bool psi_pm = false, x_e = false, R_s = false;
+};
+Pins pinned_states(const LoopModel& loop, double omega_m0) {
+  const ObserverConstants& oc = loop.observer.constants;
+  Pins p;
+  if (loop.observer.loop == Loop::flux) {
+    p.x_e = p.R_s = true;
+    p.psi_pm = !(psi_adaptation_gain(oc, omega_m0) > 0.0);
+  } else {
+    p.psi_pm = true;
+    const bool injection = schedule_f(omega_m0, oc.omega_delta) > 0.0;
+    p.x_e = !injection;
+    p.R_s = !injection || !(oc.alpha_R_prime > 0.0);
+  }
+  return p;
+}
+
+// Residual of the equilibrium: the derivatives of the observer-side states x(2) ... x(8) of the
+// loop at (x, u0), with the pinned equations replaced. Unknowns y = x(2) ... x(8).
+template <class T>
+Eigen::Matrix<T, n_unknowns, 1> equilibrium_residual(const LoopModel& loop,
+                                                     const Eigen::Matrix<T, n_unknowns, 1>& y,
+                                                     const StateVector& x_init, const Eigen::Vector3d& u0,
+                                                     const Pins& pins) {
+  Eigen::Matrix<T, Eigen::Dynamic, 1> x(LoopModel::n_states), u(LoopModel::n_inputs);
+  x(0) = T(x_init(0));
+  x(1) = T(x_init(1));
+  for (int i = 0; i < n_unknowns; ++i) x(2 + i) = y(i);
+  for (int i = 0; i < LoopModel::n_inputs; ++i) u(i) = T(u0(i));
+  const Eigen::Matrix<T, Eigen::Dynamic, 1> f = loop(x, u);
+  Eigen::Matrix<T, n_unknowns, 1> r = f.template tail<n_unknowns>();
+  if (pins.psi_pm) r(4) = T(y(4) - x_init(6));
+  if (pins.x_e) r(5) = T(y(5) - x_init(7));
+  if (pins.R_s) r(6) = T(y(6) - x_init(8));
+  return r;
+}
+
+void residual_and_jacobian(const LoopModel& loop, const Unknowns& y, const StateVector& x_init,
+                           const Eigen::Vector3d& u0, const Pins& pins, Unknowns& r, NewtonJacobian& J) {
+  using AD = Eigen::AutoDiffScalar<Unknowns>;
+  Eigen::Matrix<AD, n_unknowns, 1> ya;
+  for (int i = 0; i < n_unknowns; ++i) ya(i) = AD(y(i), n_unknowns, i);
+  const Eigen::Matrix<AD, n_unknowns, 1> ra = equilibrium_residual(loop, ya, x_init, u0, pins);
+  for (int i = 0; i < n_unknowns; ++i) {
+    r(i) = ra(i).value();
+    if (ra(i).derivatives().size() == n_unknowns)
+      J.row(i) = ra(i).derivatives().transpose();
+    else
+      J.row(i).setZero();
+  }
+}
+
+// The observer's constants: those of the model with the inductance-dependent ones from `obs`.
+ObserverConstants constants_for(const ObserverConstants& c, const MotorParameters& obs) {
+  ObserverConstants o = c;
+  o.k_psi_prime = c.k_psi_prime * (obs.L_d / c.L_d);  // k'_psi = k_psi_pu omega_B L_d
+  o.L_d = obs.L_d;
+  o.L_q = obs.L_q;
+  return o;
+}
+
+std::string non_salient_rule(const char* who, const MotorParameters& m) {
+  return detail::rule(
+      std::string(who) + ".L_q", m.L_q,
+      fmt::format("must differ from {}.L_d = {} for the resistance loop (K_eps = 0 in (13): HF "
+                  "signal injection gives no position information on a non-salient motor) (H)",
+                  who, m.L_d));
+}
+
+}  // namespace
+
+std::string NewtonOptions::validate() const {
+  if (max_iterations < 1)
+    return rule_message("pmsm::NewtonOptions::max_iterations", max_iterations, "must be >= 1");
+  if (!(std::isfinite(step_tolerance) && step_tolerance > 0.0))
+    return rule_message("pmsm::NewtonOptions::step_tolerance", step_tolerance, "must be finite and > 0");
+  return "";
+}
+
+LoopLinearization linearize_loop(const ErrorDynamicsModel& model, const MotorParameters& observer_parameters,
+                                 const NewtonOptions& newton) {
+  throw_if_invalid(model.motor.validate());
+  throw_if_invalid(observer_parameters.validate());
+  throw_if_invalid(newton.validate());
+  if (!std::isfinite(model.op.omega_m0) || !model.op.i_s0.allFinite())
+    throw InputError("operating point: omega_m0 and i_s0 must be finite");
+  if (!(model.observer.L_d > 0.0 && model.observer.omega_B > 0.0 && model.observer.I_B > 0.0))
+    throw InputError("pmsm observer constants: L_d, omega_B and I_B must be > 0 (use observer_constants())");
+  if (model.loop == Loop::resistance) {
+    if (!model.motor.salient()) throw InputError(non_salient_rule("pmsm", model.motor));
+    if (!observer_parameters.salient())
+      throw InputError(non_salient_rule("observer pmsm", observer_parameters));
+  }
+
+  LoopLinearization out;
+  LoopModel& loop = out.model;
+  loop.motor.parameters = model.motor;
+  loop.observer.parameters = observer_parameters;
+  loop.observer.constants = constants_for(model.observer, observer_parameters);
+  loop.observer.loop = model.loop;
+  const double w_m = model.op.omega_m0;
+
+  // The motor held at the operating point: psi_s0 of (2), u_s0 with psi_s0' = 0 in (1).
+  const Eigen::Vector2d i_s0 = model.op.i_s0;
+  const Eigen::Vector2d psi_s0 = stator_flux(model.motor, i_s0);
+  const Eigen::Vector3d u0(model.motor.R_s * i_s0(0) - w_m * psi_s0(1),
+                           model.motor.R_s * i_s0(1) + w_m * psi_s0(0), w_m);
+
+  // Initial guess: the observer on the motor's state with its own parameters (i_s_est = i_s0).
+  const MotorParameters& ob = observer_parameters;
+  StateVector x_init;
+  x_init << psi_s0(0), psi_s0(1), ob.L_d * i_s0(0) + ob.psi_pm, ob.L_q * i_s0(1), 0.0, -w_m, ob.psi_pm, 0.0,
+      ob.R_s;
+  const Pins pins = pinned_states(loop, w_m);
+
+  Unknowns y = x_init.tail<n_unknowns>();
+  Unknowns r;
+  NewtonJacobian J;
+  bool converged = false;
+  for (int k = 1; k <= newton.max_iterations && !converged; ++k) {
+    residual_and_jacobian(loop, y, x_init, u0, pins, r, J);
+    if (!r.allFinite() || !J.allFinite())
+      throw std::runtime_error(describe(model) +
+                               ": Newton's method for the equilibrium reached a non-finite value");
+    // Singularity test on the equilibrated Jacobian (rows, then columns scaled to unit maximum).
+    Eigen::Matrix<double, n_unknowns, 1> rs = J.cwiseAbs().rowwise().maxCoeff();
+    for (int i = 0; i < n_unknowns; ++i) rs(i) = rs(i) > 0.0 ? 1.0 / rs(i) : 1.0;
+    NewtonJacobian S = rs.asDiagonal() * J;
+    Eigen::Matrix<double, 1, n_unknowns> cs = S.cwiseAbs().colwise().maxCoeff();
+    for (int i = 0; i < n_unknowns; ++i) cs(i) = cs(i) > 0.0 ? 1.0 / cs(i) : 1.0;
+    S = S * cs.asDiagonal();
+    const Eigen::MatrixXd Sd = S;
+    const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(Sd).singularValues();
+    const double rcond = sv(n_unknowns - 1) / sv(0);
+    if (!(rcond > 1e-12))
+      throw InputError(
+          describe(model) +
+          ": no isolated equilibrium (the Jacobian of the observer is singular, smallest / largest "
+          "singular value " +
+          format_value(rcond) +
+          "; e.g. omega_m0 = 0 in the flux loop, where the position is not observable, or no "
+          "load in the resistance loop, where R_s is not)");
+    const Eigen::VectorXd rhs = rs.asDiagonal() * r;
+    const Eigen::VectorXd s = Eigen::PartialPivLU<Eigen::MatrixXd>(Sd).solve(rhs);
+    const Unknowns dy = -(cs.transpose().asDiagonal() * s);
+    y += dy;
+    out.newton_iterations = k;
+    converged = dy.cwiseAbs().maxCoeff() <= newton.step_tolerance * std::max(1.0, y.cwiseAbs().maxCoeff());
+  }
+  if (!converged || !y.allFinite())
+    throw std::runtime_error(describe(model) + ": Newton's method for the equilibrium did not converge in " +
+                             std::to_string(newton.max_iterations) + " iterations");
+
+  out.x0.resize(LoopModel::n_states);
+  out.x0 << psi_s0, y;
+  out.u0 = u0;
+  out.full = core::linearize_fixed<LoopModel::n_states, LoopModel::n_inputs>(loop, out.x0, out.u0);
+
+  // The error coordinates w = phi(x, u) and their Jacobian T = dphi/dx at the equilibrium; at an
+  // equilibrium the linearization in w is T A T^{-1} (the u-dependence of phi only shifts B).
+  const Eigen::VectorXd xu =
+      (Eigen::VectorXd(LoopModel::n_states + LoopModel::n_inputs) << out.x0, out.u0).finished();
+  const auto phi = [&loop](const Eigen::Matrix<core::AutoDiff, Eigen::Dynamic, 1>& v) {
+    const Eigen::Matrix<core::AutoDiff, Eigen::Dynamic, 1> x = v.head(LoopModel::n_states);
+    const Eigen::Matrix<core::AutoDiff, Eigen::Dynamic, 1> u = v.tail(LoopModel::n_inputs);
+    return loop.error_coordinates(x, u);
+  };
+  const Eigen::MatrixXd Tx = core::jacobian(phi, xu).leftCols(LoopModel::n_states);
+  const Eigen::PartialPivLU<Eigen::MatrixXd> Tlu(Tx);
+  const Eigen::MatrixXd Tinv = Tlu.inverse();
+  const Eigen::MatrixXd Aw = Tx * out.full.A * Tinv;
+  out.error = Aw.bottomRightCorner<7, 7>();
+  out.motor_coupling = Aw.block<7, 2>(2, 0);
+  const std::vector<int> idx = closed_loop_state_indices(model.loop);
+  out.A.resize(static_cast<Eigen::Index>(idx.size()), static_cast<Eigen::Index>(idx.size()));
+  for (size_t i = 0; i < idx.size(); ++i)
+    for (size_t j = 0; j < idx.size(); ++j)
+      out.A(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = out.error(idx[i], idx[j]);
+  out.state_names = closed_loop_state_names(model.loop);
+
+  // (37): the psi_s_err rows, and the current error (6) as a function of w.
+  const Eigen::MatrixXd Ci = core::jacobian(
+                                 [&loop](const Eigen::Matrix<core::AutoDiff, Eigen::Dynamic, 1>& x) {
+                                   const ObserverModel::State<core::AutoDiff> z = loop.observer_state(x);
+                                   const Vector2T<core::AutoDiff> e =
+                                       loop.observer.current_error(z, loop.measured_current(x));
+                                   Eigen::Matrix<core::AutoDiff, Eigen::Dynamic, 1> v(2);
+                                   v << e(0), e(1);
+                                   return v;
+                                 },
+                                 out.x0) *
+                             Tinv;
+  // error-state columns of the inputs of (37): theta_m_err, psi_pm_err, R_s_err, omega_eps
+  const int in[4] = {theta_m_err, psi_pm_err, R_s_err, omega_eps};
+  OpenLoopModel& ol = out.open_loop;
+  ol.A = out.error.topLeftCorner<2, 2>();
+  ol.C = Ci.block<2, 2>(0, 2);
+  for (int j = 0; j < 4; ++j) {
+    ol.B.col(j) = out.error.block<2, 1>(0, in[j]);
+    ol.D.col(j) = Ci.block<2, 1>(0, 2 + in[j]);
+  }
+
+  // The steady-state errors.
+  {
+    const Eigen::VectorXd w = loop.error_coordinates(out.x0, out.u0);
+    LoopEquilibrium& e = out.equilibrium;
+    e.psi_s_err = w.segment<2>(2);
+    e.theta_m_err = w(2 + theta_m_err);
+    e.omega_m_err = w(2 + omega_m_err);
+    e.psi_pm_err = w(2 + psi_pm_err);
+    e.omega_eps = w(2 + omega_eps);
+    e.R_s_err = w(2 + R_s_err);
+    const ObserverModel::State<double> z = loop.observer_state(out.x0);
+    e.i_s_err = loop.observer.current_error(z, loop.measured_current(out.x0));
+  }
+  return out;
+}
+
+LoopLinearization linearize_loop(const ErrorDynamicsModel& model, const NewtonOptions& newton) {
+  return linearize_loop(model, model.motor, newton);
+}
+
+const std::vector<std::string>& mismatch_keys() {
+  static const std::vector<std::string> keys{"pmsm.R_s", "pmsm.L_d", "pmsm.L_q", "pmsm.psi_pm"};
+  return keys;
+}
+
+MotorParameters mismatched_parameters(const MotorParameters& motor,
+                                      const std::vector<ParameterMismatch>& mismatches) {
+  MotorParameters obs = motor;
+  std::vector<std::string> seen;
+  for (const ParameterMismatch& m : mismatches) {
+    double* field = nullptr;
+    if (m.key == "pmsm.R_s") field = &obs.R_s;
+    if (m.key == "pmsm.L_d") field = &obs.L_d;
+    if (m.key == "pmsm.L_q") field = &obs.L_q;
+    if (m.key == "pmsm.psi_pm") field = &obs.psi_pm;
+    if (field == nullptr)
+      throw InputError(detail::rule(m.key, m.relative,
+                                    "unknown mismatch key: must be one of pmsm.R_s, pmsm.L_d, pmsm.L_q, "
+                                    "pmsm.psi_pm"));
+    if (std::find(seen.begin(), seen.end(), m.key) != seen.end())
+      throw InputError(detail::rule(m.key, m.relative, "mismatch given more than once"));
+    seen.push_back(m.key);
+    if (!(std::isfinite(m.relative) && m.relative > -1.0))
+      throw InputError(detail::rule(m.key, m.relative,
+                                    "must be finite and > -1 (relative error: the observer's value is "
+                                    "(1 + value) times the motor's)"));
+    *field *= 1.0 + m.relative;
+  }
+  throw_if_invalid(obs.validate());
+  return obs;
+}
+
+}  // namespace obstab::pmsm

@@ -1,0 +1,380 @@
+// Tests of include/obstab/pmsm/nonlinear.hpp: the nonlinear PMSM (1), (2), the averaged HF
+// injection (13) and the combined observer of paper 001 as separate models, the equilibrium by
+// Newton's method and the AutoDiff linearization, against the closed forms (37), (38), (39) of
+// linear_models.hpp and against steady-state relations derived by hand for a parameter mismatch.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "../support/matrix_compare.hpp"
+#include "../support/motors.hpp"
+#include "obstab/core/linearize.hpp"
+#include "obstab/error.hpp"
+#include "obstab/pmsm/linear_models.hpp"
+#include "obstab/pmsm/nonlinear.hpp"
+#include "pmsm_test_util.hpp"
+
+using namespace obstab::pmsm;
+using obstab::pmsm::testing::random_motor;
+using obstab::test_support::compare_matrices;
+
+namespace {
+
+// Entry-wise |a - b| <= tol ||b|| (Frobenius), as in tests/im/test_nonlinear.cpp.
+template <class DA, class DB>
+obstab::test_support::MatrixComparison near(const Eigen::MatrixBase<DA>& a, const Eigen::MatrixBase<DB>& b,
+                                            double tol) {
+  return compare_matrices(a, b, tol * b.norm());
+}
+
+// Table I, the small IPMSM, the large surface PMSM (non-salient) and random motors of both kinds.
+std::vector<MotorParameters> motors(std::mt19937& rng, int random_count) {
+  std::vector<MotorParameters> v = {MotorParameters{}, obstab::test_support::small_ipmsm(),
+                                    obstab::test_support::large_spmsm()};
+  for (int i = 0; i < random_count; ++i) v.push_back(random_motor(rng, i % 3 != 2));
+  return v;
+}
+
+// Random operating points: |speed| in [0.02, speed_limit] p.u. either sign (motoring and
+// regenerating: the torque sign is drawn independently), current 0.05 ... 1.5 p.u. on the MTPA
+// locus, plus the schedule kinks; for the resistance loop also zero speed.
+std::vector<std::pair<double, double>> points(std::mt19937& rng, double speed_limit, bool with_zero) {
+  std::uniform_real_distribution<double> speed(0.02, speed_limit), current(0.05, 1.5);
+  std::bernoulli_distribution negative(0.5);
+  std::vector<std::pair<double, double>> v;
+  for (int k = 0; k < 12; ++k) v.emplace_back(negative(rng) ? -speed(rng) : speed(rng), current(rng));
+  for (double s : {0.13, -0.13, 0.2, -0.2, 1.0, -1.3})
+    if (std::abs(s) <= speed_limit) v.emplace_back(s, 1.0);
+  if (with_zero) v.emplace_back(0.0, 1.0);
+  return v;
+}
+
+ErrorDynamicsModel model_at(const MotorParameters& motor, const ObserverTuning& tuning, Loop loop,
+                            double speed, double current, int sign) {
+  AnalysisSetup s;
+  s.motor = motor;
+  s.tuning = tuning;
+  s.loop = loop;
+  s.current_pu = current;
+  s.torque_sign = sign;
+  return ClosedLoopBuilder(s).model(speed);
+}
+
+// |f_i(x0, u0)| <= tol * sum_j (|A_ij x0_j| + |B_ij u0_j|): the derivative vanishes to tol relative
+// to the size of the terms that cancel in it.
+bool is_equilibrium(const LoopLinearization& lin, double tol) {
+  const Eigen::VectorXd f = lin.model(lin.x0, lin.u0);
+  const Eigen::VectorXd scale =
+      lin.full.A.cwiseAbs() * lin.x0.cwiseAbs() + lin.full.B.cwiseAbs() * lin.u0.cwiseAbs();
+  for (Eigen::Index i = 0; i < f.size(); ++i)
+    if (!(std::abs(f(i)) <= tol * scale(i) + 1e-300)) {
+      UNSCOPED_INFO("state " << i << ": derivative " << f(i) << ", scale " << scale(i));
+      return false;
+    }
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("PMSM motor + observer builder equals (37), (38), (39) with exact observer parameters",
+          "[pmsm][nonlinear]") {
+  std::mt19937 rng(20261217);
+  std::bernoulli_distribution negative(0.5);
+  int flux = 0, resistance = 0;
+  for (const MotorParameters& m : motors(rng, 6)) {
+    for (PsiSchedule sched : {PsiSchedule::constant, PsiSchedule::scheduled}) {
+      ObserverTuning t;
+      t.psi_schedule = sched;
+      for (Loop loop : {Loop::flux, Loop::resistance}) {
+        if (loop == Loop::resistance && !m.salient()) continue;  // (39) needs L_d != L_q
+        for (auto [speed, current] : points(rng, loop == Loop::flux ? 1.6 : 0.3, loop == Loop::resistance)) {
+          const int sign = negative(rng) ? -1 : 1;
+          const ErrorDynamicsModel em = model_at(m, t, loop, speed, current, sign);
+          const LoopLinearization lin = linearize_loop(em);
+          INFO("R_s " << m.R_s << ", L_d " << m.L_d << ", L_q " << m.L_q << ", psi_pm " << m.psi_pm
+                      << ", loop " << to_string(loop) << ", schedule " << to_string(sched) << ", speed "
+                      << speed << " p.u., current " << current << " p.u., sign " << sign);
+          if (loop == Loop::flux) {
+            CHECK(near(lin.A, flux_loop_matrix(em), 1e-12));
+            ++flux;
+          } else {
+            CHECK(near(lin.A, resistance_loop_matrix(em), 1e-12));
+            ++resistance;
+          }
+          CHECK(lin.state_names == closed_loop_state_names(loop));
+          const OpenLoopModel ol = open_loop_model(em);
+          CHECK(near(lin.open_loop.A, ol.A, 1e-12));
+          CHECK(near(lin.open_loop.B, ol.B, 1e-12));
+          CHECK(near(lin.open_loop.C, ol.C, 1e-12));
+          CHECK(near(lin.open_loop.D, ol.D, 1e-12));
+          // the error rows do not see the motor's flux deviation
+          CHECK(lin.motor_coupling.norm() <= 1e-12 * lin.error.norm());
+          // the equilibrium is the motor's state: no estimation error
+          const LoopEquilibrium& e = lin.equilibrium;
+          CHECK(std::abs(e.theta_m_err) <= 1e-13);
+          CHECK(std::abs(e.omega_m_err) <= 1e-12 * std::max(1.0, std::abs(em.op.omega_m0)));
+          CHECK(std::abs(e.psi_pm_err) <= 1e-13 * m.psi_pm);
+          CHECK(std::abs(e.R_s_err) <= 1e-13 * m.R_s);
+          CHECK(std::abs(e.omega_eps) <= 1e-12);
+          CHECK(e.i_s_err.norm() <= 1e-12 * std::max(1.0, em.op.i_s0.norm()));
+          CHECK(lin.newton_iterations <= 2);
+          CHECK(is_equilibrium(lin, 1e-12));
+        }
+      }
+    }
+  }
+  // 9 motors x 2 schedules: 18 flux points each; 6 salient motors x 2 schedules: 17 resistance points
+  CHECK(flux == 9 * 2 * 18);
+  CHECK(resistance == 6 * 2 * 17);
+}
+
+TEST_CASE("PMSM motor + observer: blocks are (1) and the AutoDiff Jacobian equals differences",
+          "[pmsm][nonlinear]") {
+  const MotorParameters m = obstab::test_support::small_ipmsm();
+  for (Loop loop : {Loop::flux, Loop::resistance}) {
+    const ErrorDynamicsModel em =
+        model_at(m, ObserverTuning{}, loop, loop == Loop::flux ? 0.6 : -0.05, 0.8, 1);
+    MotorParameters obs = m;
+    obs.L_q *= 0.9;
+    obs.R_s *= 1.2;
+    obs.psi_pm *= 0.95;
+    const LoopLinearization lin = linearize_loop(em, obs);
+    // motor: psi_s' = u_s - R_s L^{-1} (psi_s - psi_pm) - omega_m J psi_s
+    const double w = em.op.omega_m0;
+    Eigen::Matrix2d Am;
+    Am << -m.R_s / m.L_d, w, -w, -m.R_s / m.L_q;
+    CHECK(near(lin.full.A.topLeftCorner<2, 2>(), Am, 1e-15));
+    CHECK(lin.full.A.topRightCorner<2, 7>().norm() == 0.0);  // the motor does not see the observer
+    // u_s0 holds the motor at i_s0: u_s0 = R_s i_s0 + omega_m0 J psi_s0
+    const Eigen::Vector2d psi0 = stator_flux(m, em.op.i_s0);
+    CHECK(lin.u0(0) == Approx(m.R_s * em.op.i_s0(0) - w * psi0(1)));
+    CHECK(lin.u0(1) == Approx(m.R_s * em.op.i_s0(1) + w * psi0(0)));
+    CHECK(lin.u0(2) == w);
+    const auto num =
+        obstab::core::linearize_numeric([&lin](const Eigen::VectorXd& x,
+                                               const Eigen::VectorXd& u) { return lin.model(x, u); },
+                                        lin.x0, lin.u0);
+    CHECK(near(lin.full.A, num.A, 1e-7));
+    CHECK(near(lin.full.B, num.B, 1e-7));
+    // with a mismatch the error rows depend on the motor's flux
+    CHECK(lin.motor_coupling.norm() > 1e-6 * lin.error.norm());
+  }
+}
+
+TEST_CASE("PMSM flux loop with mismatched parameters: equilibrium against the derived steady state",
+          "[pmsm][nonlinear]") {
+  // Steady state of the flux loop (derivation). At an equilibrium theta_m_err' = omega_m -
+  // omega_m_est = 0, x_w' = k_i i_q_err = 0 and psi_pm_est' = -k_psi i_d_err = 0 (k_psi > 0), so
+  // i_s_err = 0, omega_m_est = omega_m, omega_eps = 0 and R_s_est = R_s_obs (frozen). With
+  // i_s_est = i_s' = e^{J th} i_s, (14) at psi_s_est' = 0 reads
+  //   e^{J th} (u_s - R_s_obs i_s) = omega_m J psi_s_est,
+  // and with u_s = R_s i_s + omega_m J psi_s (the motor held) and J^{-1} = -J,
+  //   psi_s_est = e^{J th} v,  v = psi_s - (R_s - R_s_obs) J i_s / omega_m = psi_s + dR/omega_m [i_q, -i_d].
+  // (5) with i_s_est = e^{J th} i_s: L_obs e^{J th} i_s + [psi_pm_est 0]^T = e^{J th} v. Its q row,
+  //   sin(th) v_d + cos(th) v_q = L_q,obs (sin(th) i_d + cos(th) i_q),
+  // gives tan(th) = -(v_q - L_q,obs i_q) / (v_d - L_q,obs i_d), and its d row
+  //   psi_pm_est = cos(th) (v_d - L_d,obs i_d) - sin(th) (v_q - L_d,obs i_q).
+  // psi_pm_obs drops out: the PM-flux adaptation absorbs it.
+  std::mt19937 rng(4242);
+  std::uniform_real_distribution<double> rel(-0.2, 0.2), speed(0.05, 1.2), current(0.1, 1.5);
+  std::bernoulli_distribution negative(0.5);
+  int n = 0;
+  for (const MotorParameters& m : motors(rng, 4)) {
+    for (int rep = 0; rep < 6; ++rep) {
+      const double s = negative(rng) ? -speed(rng) : speed(rng);
+      const ErrorDynamicsModel em =
+          model_at(m, ObserverTuning{}, Loop::flux, s, current(rng), negative(rng) ? -1 : 1);
+      const MotorParameters obs = mismatched_parameters(m, {{"pmsm.R_s", rel(rng)},
+                                                            {"pmsm.L_d", rel(rng)},
+                                                            {"pmsm.L_q", rel(rng)},
+                                                            {"pmsm.psi_pm", rel(rng)}});
+      const LoopLinearization lin = linearize_loop(em, obs);
+      INFO("L_d " << m.L_d << ", L_q " << m.L_q << ", speed " << s << " p.u.");
+      CHECK(is_equilibrium(lin, 1e-10));
+      const Eigen::Vector2d i = em.op.i_s0, psi = stator_flux(m, i);
+      const double w = em.op.omega_m0, dR = m.R_s - obs.R_s;
+      const Eigen::Vector2d v(psi(0) + dR / w * i(1), psi(1) - dR / w * i(0));
+      const double th = std::atan(-(v(1) - obs.L_q * i(1)) / (v(0) - obs.L_q * i(0)));
+      const double psi_pm_est =
+          std::cos(th) * (v(0) - obs.L_d * i(0)) - std::sin(th) * (v(1) - obs.L_d * i(1));
+      const LoopEquilibrium& e = lin.equilibrium;
+      CHECK(e.theta_m_err == Approx(th).margin(1e-11));
+      CHECK(e.psi_pm_err == Approx(m.psi_pm - psi_pm_est).margin(1e-11 * m.psi_pm));
+      CHECK(e.R_s_err == Approx(dR).margin(1e-14 * m.R_s));
+      CHECK(std::abs(e.omega_m_err) <= 1e-9 * std::abs(w));
+      CHECK(e.i_s_err.norm() <= 1e-11 * i.norm());
+      CHECK(e.omega_eps == 0.0);
+      CHECK(std::abs(e.theta_m_err) > 1e-6);  // the mismatch does shift the equilibrium
+      ++n;
+    }
+  }
+  CHECK(n == 7 * 6);
+
+  // By hand: small IPMSM, i_s0 = [0, 5] A (not MTPA) at 0.5 p.u., exact R_s, L_q,obs = 0.9 L_q
+  // = 40.5 mH. v = psi_s0 = [0.38, 0.045 * 5] = [0.38, 0.225] Vs; tan(th) = -(0.225 - 0.0405 * 5) /
+  // 0.38 = -0.0225 / 0.38 = -0.0592105263, th = -0.0591414764 rad (-3.389 deg, at any speed);
+  // psi_pm_est = cos(th) 0.38 - sin(th) (0.225 - 0.020 * 5) = 0.3793360 + 0.0073904 = 0.3867240 Vs,
+  // psi_pm_err = 0.38 - 0.386724 = -0.006724 Vs.
+  const MotorParameters m = obstab::test_support::small_ipmsm();
+  ErrorDynamicsModel em = model_at(m, ObserverTuning{}, Loop::flux, 0.5, 1.0, 1);
+  em.op = operating_point(m, em.op.omega_m0, Eigen::Vector2d(0.0, 5.0));
+  const LoopLinearization lin = linearize_loop(em, mismatched_parameters(m, {{"pmsm.L_q", -0.1}}));
+  CHECK(lin.equilibrium.theta_m_err == Approx(-0.0591414764).epsilon(1e-9));
+  CHECK(lin.equilibrium.psi_pm_err == Approx(-0.006724004).epsilon(1e-6));
+  // a PM-flux error alone is removed by the adaptation: the equilibrium and the matrix are exact
+  const LoopLinearization pm = linearize_loop(em, mismatched_parameters(m, {{"pmsm.psi_pm", 0.15}}));
+  CHECK(std::abs(pm.equilibrium.theta_m_err) <= 1e-13);
+  CHECK(std::abs(pm.equilibrium.psi_pm_err) <= 1e-13);
+  CHECK(near(pm.A, flux_loop_matrix(em), 1e-12));
+}
+
+TEST_CASE("PMSM resistance loop with mismatched parameters: equilibrium against the derived steady state",
+          "[pmsm][nonlinear]") {
+  // Steady state of the resistance loop (derivation), |omega_m| < omega_Delta, i_q0 != 0. At an
+  // equilibrium x_e' = gamma_i K_eps sin(2 th) = 0 gives th = 0 (the branch at 0: the injection
+  // sees the true position), R_s_est' = -k_R omega_eps = 0 gives omega_eps = 0 (then x_e = 0),
+  // x_w' = k_i i_q_err = 0 gives i_q_err = 0 and omega_m_est = omega_m. psi_pm_est = psi_pm_obs
+  // (frozen). With x = i_d_err: i_s_est = [i_d - x, i_q], psi_s_est = [L_d,obs (i_d - x) +
+  // psi_pm_obs, L_q,obs i_q], lambda i_s_err = 2 R (a x, b x) by (7) with a = |w|/omega_B,
+  // b = w/omega_B, R = R_s_est. (14) at psi_s_est' = 0 with u_s = R_s i_s + w J psi_s:
+  //   d: R (i_d - (1 + 2a) x) = P,          P = u_d + w L_q,obs i_q
+  //   q: R (i_q - 2 b x) = Q + w L_d,obs x, Q = u_q - w (L_d,obs i_d + psi_pm_obs)
+  // Eliminating R = P / (i_d - (1 + 2a) x) from q:
+  //   w L_d,obs (1 + 2a) x^2 + (Q (1 + 2a) - 2 b P - w L_d,obs i_d) x + (P i_q - Q i_d) = 0,
+  // the root of smaller |x|; at w = 0 the linear equation gives x = 0, R = R_s (the inductances and
+  // psi_pm do not matter at standstill).
+  std::mt19937 rng(777);
+  std::uniform_real_distribution<double> rel(-0.15, 0.15), speed(0.0, 0.12), current(0.2, 1.5);
+  std::bernoulli_distribution negative(0.5);
+  int n = 0;
+  std::vector<MotorParameters> ms = motors(rng, 4);
+  for (const MotorParameters& m : ms) {
+    if (!m.salient()) continue;
+    for (int rep = 0; rep < 6; ++rep) {
+      const double s = rep == 0 ? 0.0 : (negative(rng) ? -speed(rng) : speed(rng));
+      const ErrorDynamicsModel em =
+          model_at(m, ObserverTuning{}, Loop::resistance, s, current(rng), negative(rng) ? -1 : 1);
+      const MotorParameters obs = mismatched_parameters(m, {{"pmsm.R_s", rel(rng)},
+                                                            {"pmsm.L_d", rel(rng)},
+                                                            {"pmsm.L_q", rel(rng)},
+                                                            {"pmsm.psi_pm", rel(rng)}});
+      const LoopLinearization lin = linearize_loop(em, obs);
+      INFO("L_d " << m.L_d << ", L_q " << m.L_q << ", speed " << s << " p.u.");
+      CHECK(is_equilibrium(lin, 1e-10));
+      const Eigen::Vector2d i = em.op.i_s0;
+      const double w = em.op.omega_m0, wB = em.observer.omega_B, a = std::abs(w) / wB, b = w / wB;
+      const double P = lin.u0(0) + w * obs.L_q * i(1);
+      const double Q = lin.u0(1) - w * (obs.L_d * i(0) + obs.psi_pm);
+      const double qa = w * obs.L_d * (1 + 2 * a), qb = Q * (1 + 2 * a) - 2 * b * P - w * obs.L_d * i(0),
+                   qc = P * i(1) - Q * i(0);
+      double x = 0.0;
+      if (qa == 0.0) {
+        x = -qc / qb;
+      } else {
+        const double disc = std::sqrt(qb * qb - 4 * qa * qc);
+        const double q = -0.5 * (qb + (qb >= 0 ? disc : -disc));  // the stable form of the roots
+        const double r1 = q / qa, r2 = qc / q;
+        x = std::abs(r1) < std::abs(r2) ? r1 : r2;
+      }
+      const double R = (Q + w * obs.L_d * x) / (i(1) - 2 * b * x);  // q row (i_q0 is not small)
+      const LoopEquilibrium& e = lin.equilibrium;
+      CHECK(std::abs(e.theta_m_err) <= 1e-12);
+      CHECK(std::abs(e.omega_eps) <= 1e-9);
+      CHECK(e.i_s_err(0) == Approx(x).margin(1e-10 * i.norm()));
+      CHECK(std::abs(e.i_s_err(1)) <= 1e-10 * i.norm());
+      CHECK(e.R_s_err == Approx(m.R_s - R).margin(1e-10 * m.R_s));
+      CHECK(e.psi_pm_err == Approx(m.psi_pm - obs.psi_pm).margin(1e-15));
+      if (s == 0.0) CHECK(std::abs(e.R_s_err) <= 1e-10 * m.R_s);
+      // The omega_eps row: omega_eps' = gamma_p eps' + gamma_i eps with eps = K_eps(motor) sin(2 th),
+      // th' = omega_m_err; at th = 0 only d/d th and d/d omega_m_err survive, scaled by
+      // rho = K_eps(motor) / K_eps(observer) against (39): [0 0 rho alpha_i^2/3 rho alpha_i 0 0 0].
+      const double rho = ((m.L_q - m.L_d) / (m.L_q * m.L_d)) / ((obs.L_q - obs.L_d) / (obs.L_q * obs.L_d));
+      const double alpha_i = (1.0 - std::abs(s) / em.observer.omega_delta * wB) * em.observer.alpha_i_prime;
+      Eigen::Matrix<double, 1, 7> row = Eigen::Matrix<double, 1, 7>::Zero();
+      row(theta_m_err) = rho * alpha_i * alpha_i / 3.0;
+      row(omega_m_err) = rho * alpha_i;
+      CHECK(near(lin.error.row(omega_eps), row, 1e-12));
+      CHECK(std::abs(rho - 1.0) > 1e-3);
+      ++n;
+    }
+  }
+  CHECK(n == 5 * 6);
+  // an R_s error alone is removed by the adaptation: the equilibrium and the matrix are exact
+  const MotorParameters m = MotorParameters{};
+  const ErrorDynamicsModel em = model_at(m, ObserverTuning{}, Loop::resistance, 0.05, 1.0, -1);
+  const LoopLinearization lr = linearize_loop(em, mismatched_parameters(m, {{"pmsm.R_s", -0.15}}));
+  CHECK(std::abs(lr.equilibrium.R_s_err) <= 1e-12 * m.R_s);
+  CHECK(near(lr.A, resistance_loop_matrix(em), 1e-12));
+}
+
+TEST_CASE("PMSM motor + observer: no equilibrium, no convergence, invalid input", "[pmsm][nonlinear]") {
+  const MotorParameters m;
+  // zero speed in the flux loop: the position is not observable
+  try {
+    linearize_loop(model_at(m, ObserverTuning{}, Loop::flux, 0.0, 1.0, 1));
+    FAIL("expected InputError");
+  } catch (const obstab::InputError& e) {
+    const std::string what = e.what();
+    CHECK(what.find("omega_m0 = 0 rad/s") != std::string::npos);
+    CHECK(what.find("loop flux") != std::string::npos);
+    CHECK(what.find("no isolated equilibrium") != std::string::npos);
+  }
+  // no load in the resistance loop: R_s is not observable
+  CHECK_THROWS_WITH(linearize_loop(model_at(m, ObserverTuning{}, Loop::resistance, 0.05, 0.0, 1)),
+                    Catch::Contains("no isolated equilibrium") && Catch::Contains("loop resistance"));
+  // one Newton step is not enough for a 20 % inductance error
+  const ErrorDynamicsModel em = model_at(m, ObserverTuning{}, Loop::flux, 0.5, 1.0, 1);
+  NewtonOptions one;
+  one.max_iterations = 1;
+  try {
+    linearize_loop(em, mismatched_parameters(m, {{"pmsm.L_q", 0.2}}), one);
+    FAIL("expected runtime_error");
+  } catch (const obstab::InputError&) {
+    FAIL("expected runtime_error, not InputError");
+  } catch (const std::runtime_error& e) {
+    CHECK(std::string(e.what()).find("did not converge in 1 iterations") != std::string::npos);
+    CHECK(std::string(e.what()).find("omega_m0 = ") != std::string::npos);
+  }
+  NewtonOptions bad;
+  bad.step_tolerance = 0.0;
+  CHECK_THROWS_WITH(linearize_loop(em, bad), Catch::Contains("pmsm::NewtonOptions::step_tolerance = 0"));
+  // resistance loop: the motor and the observer must be salient
+  const MotorParameters surface = obstab::test_support::large_spmsm();
+  ErrorDynamicsModel es = model_at(surface, ObserverTuning{}, Loop::flux, 0.05, 1.0, 1);
+  es.loop = Loop::resistance;
+  CHECK_THROWS_WITH(linearize_loop(es), Catch::StartsWith("pmsm.L_q = 0.002: must differ from pmsm.L_d"));
+  ErrorDynamicsModel er = model_at(m, ObserverTuning{}, Loop::resistance, 0.05, 1.0, 1);
+  MotorParameters round = m;
+  round.L_q = round.L_d;
+  CHECK_THROWS_WITH(linearize_loop(er, round), Catch::StartsWith("observer pmsm.L_q = 0.036"));
+  round.L_d = -1.0;
+  CHECK_THROWS_WITH(linearize_loop(er, round), Catch::StartsWith("pmsm.L_d = -1"));
+}
+
+TEST_CASE("PMSM parameter mismatch by key", "[pmsm][nonlinear]") {
+  const MotorParameters m = obstab::test_support::small_ipmsm();
+  CHECK(mismatch_keys() == std::vector<std::string>{"pmsm.R_s", "pmsm.L_d", "pmsm.L_q", "pmsm.psi_pm"});
+  const MotorParameters o =
+      mismatched_parameters(m, {{"pmsm.L_q", -0.1}, {"pmsm.R_s", 0.25}, {"pmsm.psi_pm", 0.0}});
+  CHECK(o.L_q == Approx(0.0405).epsilon(1e-15));  // 0.9 x 45 mH
+  CHECK(o.R_s == Approx(1.5).epsilon(1e-15));     // 1.25 x 1.2 Ohm
+  CHECK(o.psi_pm == m.psi_pm);
+  CHECK(o.L_d == m.L_d);
+  CHECK(o.pole_pairs == m.pole_pairs);
+  CHECK(o.I_N == m.I_N);
+  CHECK(mismatched_parameters(m, {}).L_q == m.L_q);
+  CHECK_THROWS_WITH(
+      mismatched_parameters(m, {{"pmsm.J", 0.1}}),
+      "pmsm.J = 0.1: unknown mismatch key: must be one of pmsm.R_s, pmsm.L_d, pmsm.L_q, pmsm.psi_pm");
+  CHECK_THROWS_WITH(mismatched_parameters(m, {{"pmsm.L_d", 0.1}, {"pmsm.L_d", 0.2}}),
+                    "pmsm.L_d = 0.2: mismatch given more than once");
+  CHECK_THROWS_WITH(mismatched_parameters(m, {{"pmsm.R_s", -1.0}}),
+                    Catch::StartsWith("pmsm.R_s = -1: must be finite and > -1"));
+  CHECK_THROWS_AS(mismatched_parameters(m, {{"pmsm.R_s", std::nan("")}}), obstab::InputError);
+}
