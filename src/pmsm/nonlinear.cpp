@@ -111,8 +111,10 @@ std::string NewtonOptions::validate() const {
   return "";
 }
 
-LoopLinearization linearize_loop(const ErrorDynamicsModel& model, const MotorParameters& observer_parameters,
-                                 const NewtonOptions& newton) {
+namespace {
+
+LoopLinearization build(const ErrorDynamicsModel& model, const MotorParameters& observer_parameters,
+                        const NewtonOptions& newton, bool speed_only) {
   throw_if_invalid(model.motor.validate());
   throw_if_invalid(observer_parameters.validate());
   throw_if_invalid(newton.validate());
@@ -131,6 +133,7 @@ LoopLinearization linearize_loop(const ErrorDynamicsModel& model, const MotorPar
   loop.motor.parameters = model.motor;
   loop.observer.parameters = observer_parameters;
   loop.observer.constants = constants_for(model.observer, observer_parameters);
+  if (speed_only) loop.observer.constants.k_psi_prime = 0.0;  // psi_pm_est pinned at the observer's psi_pm
   loop.observer.loop = model.loop;
   const double w_m = model.op.omega_m0;
 
@@ -205,12 +208,14 @@ LoopLinearization linearize_loop(const ErrorDynamicsModel& model, const MotorPar
   const Eigen::MatrixXd Aw = Tx * out.full.A * Tinv;
   out.error = Aw.bottomRightCorner<7, 7>();
   out.motor_coupling = Aw.block<7, 2>(2, 0);
-  const std::vector<int> idx = closed_loop_state_indices(model.loop);
+  std::vector<int> idx = closed_loop_state_indices(model.loop);
+  if (speed_only) idx.resize(4);
   out.A.resize(static_cast<Eigen::Index>(idx.size()), static_cast<Eigen::Index>(idx.size()));
   for (size_t i = 0; i < idx.size(); ++i)
     for (size_t j = 0; j < idx.size(); ++j)
       out.A(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = out.error(idx[i], idx[j]);
   out.state_names = closed_loop_state_names(model.loop);
+  if (speed_only) out.state_names.resize(4);
 
   // (37): the psi_s_err rows, and the current error (6) as a function of w.
   const Eigen::MatrixXd Ci = core::jacobian(
@@ -250,8 +255,24 @@ LoopLinearization linearize_loop(const ErrorDynamicsModel& model, const MotorPar
   return out;
 }
 
+}  // namespace
+
+LoopLinearization linearize_loop(const ErrorDynamicsModel& model, const MotorParameters& observer_parameters,
+                                 const NewtonOptions& newton) {
+  return build(model, observer_parameters, newton, false);
+}
+
 LoopLinearization linearize_loop(const ErrorDynamicsModel& model, const NewtonOptions& newton) {
-  return linearize_loop(model, model.motor, newton);
+  return build(model, model.motor, newton, false);
+}
+
+LoopLinearization linearize_speed_loop(const ErrorDynamicsModel& model,
+                                       const MotorParameters& observer_parameters,
+                                       const NewtonOptions& newton) {
+  if (model.loop != Loop::flux)
+    throw InputError("loop = " + to_string(model.loop) +
+                     ": the observer without parameter adaptation needs the flux loop (no HF injection)");
+  return build(model, observer_parameters, newton, true);
 }
 
 const std::vector<std::string>& mismatch_keys() {

@@ -313,6 +313,60 @@ TEST_CASE("PMSM resistance loop with mismatched parameters: equilibrium against 
   CHECK(near(lr.A, resistance_loop_matrix(em), 1e-12));
 }
 
+TEST_CASE("PMSM observer without parameter adaptation: [18], and the position error of a PM-flux error",
+          "[pmsm][nonlinear]") {
+  std::mt19937 rng(31);
+  std::bernoulli_distribution negative(0.5);
+  for (const MotorParameters& m : motors(rng, 3)) {
+    for (auto [speed, current] : points(rng, 1.6, false)) {
+      const ErrorDynamicsModel em =
+          model_at(m, ObserverTuning{}, Loop::flux, speed, current, negative(rng) ? -1 : 1);
+      const LoopLinearization lin = linearize_speed_loop(em, m);
+      INFO("L_d " << m.L_d << ", L_q " << m.L_q << ", speed " << speed << " p.u.");
+      CHECK(near(lin.A, speed_loop_matrix(em), 1e-12));
+      CHECK(lin.state_names ==
+            std::vector<std::string>{"psi_d_err", "psi_q_err", "theta_m_err", "omega_m_err"});
+      CHECK(lin.error.row(psi_pm_err).norm() == 0.0);  // psi_pm_est is not adapted
+    }
+  }
+  // No load, exact R_s and L, psi_pm_est = (1 + r) psi_pm (derivation). The equilibrium has
+  // omega_m_est = omega_m, i_q_err = 0, and i_s' = 0, so i_s_est = -i_s_err = [-x, 0] and
+  // psi_s_est = [psi_pm_est - L_d x, 0]. (14) at psi_s_est' = 0 with u_s = [0, w psi_pm] and
+  // lambda i_s_err = 2 R_s x [a, b] ((7): a = |w|/omega_B, b = w/omega_B for |w| <= omega_B, else
+  // a = 1, b = sign(w)):
+  //   d: -sin(th) w psi_pm + R_s (1 + 2a) x = 0            =>  x = sin(th) w psi_pm / (R_s (1 + 2a))
+  //   q: cos(th) w psi_pm - w (psi_pm_est - L_d x) + 2 R_s b x = 0
+  //   =>  cos(th) + K sin(th) = 1 + r,  K = (L_d + 2 R_s b / w) w / (R_s (1 + 2a)),
+  // so sqrt(1 + K^2) cos(th - atan K) = 1 + r and th = atan K - sign(K) acos((1 + r) / sqrt(1 + K^2))
+  // (the branch with th = 0 at r = 0).
+  for (const MotorParameters& m :
+       {MotorParameters{}, obstab::test_support::small_ipmsm(), obstab::test_support::large_spmsm()}) {
+    for (double speed : {0.3, -0.8, 1.4}) {
+      for (double r : {0.1, -0.1}) {
+        const ErrorDynamicsModel em = model_at(m, ObserverTuning{}, Loop::flux, speed, 0.0, 1);
+        const LoopLinearization lin =
+            linearize_speed_loop(em, mismatched_parameters(m, {{"pmsm.psi_pm", r}}));
+        const double w = em.op.omega_m0, wB = em.observer.omega_B;
+        const double a = std::abs(w) <= wB ? std::abs(w) / wB : 1.0,
+                     b = std::abs(w) <= wB ? w / wB : (w > 0 ? 1 : -1);
+        const double K = (m.L_d + 2 * m.R_s * b / w) * w / (m.R_s * (1 + 2 * a));
+        const double th = std::atan(K) - (K > 0 ? 1 : -1) * std::acos((1 + r) / std::sqrt(1 + K * K));
+        const double x = std::sin(th) * w * m.psi_pm / (m.R_s * (1 + 2 * a));
+        INFO("L_d " << m.L_d << ", speed " << speed << ", r " << r);
+        CHECK(is_equilibrium(lin, 1e-10));
+        CHECK(lin.equilibrium.theta_m_err == Approx(th).epsilon(1e-10));
+        CHECK(lin.equilibrium.i_s_err(0) == Approx(x).epsilon(1e-9));
+        CHECK(std::abs(lin.equilibrium.i_s_err(1)) <= 1e-12);
+        CHECK(lin.equilibrium.psi_pm_err == Approx(-r * m.psi_pm).epsilon(1e-14));
+      }
+    }
+  }
+  CHECK_THROWS_WITH(linearize_speed_loop(model_at(MotorParameters{}, ObserverTuning{}, Loop::resistance, 0.05,
+                                                  1.0, 1),
+                                         MotorParameters{}),
+                    Catch::StartsWith("loop = resistance: "));
+}
+
 TEST_CASE("PMSM motor + observer: no equilibrium, no convergence, invalid input", "[pmsm][nonlinear]") {
   const MotorParameters m;
   // zero speed in the flux loop: the position is not observable

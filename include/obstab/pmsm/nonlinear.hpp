@@ -220,7 +220,8 @@ struct LoopLinearization {
   Eigen::Matrix<double, 7, 7> error = Eigen::Matrix<double, 7, 7>::Zero();
   Eigen::Matrix<double, 7, 2> motor_coupling = Eigen::Matrix<double, 7, 2>::Zero();
   /// (38) (5x5) for Loop::flux or (39) (6x6) for Loop::resistance: `error` restricted to
-  /// closed_loop_state_indices(loop); names closed_loop_state_names(loop).
+  /// closed_loop_state_indices(loop); names closed_loop_state_names(loop). From
+  /// linearize_speed_loop(): the 4x4 matrix of the first four of those states.
   Eigen::MatrixXd A;
   std::vector<std::string> state_names;
   /// (37): the psi_s_err rows with theta_m_err, psi_pm_err, R_s_err, omega_eps as inputs and the
@@ -244,6 +245,14 @@ LoopLinearization linearize_loop(const ErrorDynamicsModel& model, const MotorPar
                                  const NewtonOptions& newton = {});
 /// The same with the observer's parameters equal to the motor's.
 LoopLinearization linearize_loop(const ErrorDynamicsModel& model, const NewtonOptions& newton = {});
+/// The speed-adaptive observer of [18] without parameter adaptation (model.loop must be
+/// Loop::flux; psi_pm_est stays at the observer's psi_pm): linearize_loop() with k'_psi = 0, and A
+/// the 4x4 matrix of [psi_d_err, psi_q_err, theta_m_err, omega_m_err] (speed_loop_matrix() of
+/// linear_models.hpp for equal parameters). Throws as linearize_loop(), and InputError for
+/// Loop::resistance.
+LoopLinearization linearize_speed_loop(const ErrorDynamicsModel& model,
+                                       const MotorParameters& observer_parameters,
+                                       const NewtonOptions& newton = {});
 
 /// A relative error of one observer parameter: the observer's value is (1 + relative) times the
 /// motor's. Keys (those of the motor configuration): "pmsm.R_s", "pmsm.L_d", "pmsm.L_q",
