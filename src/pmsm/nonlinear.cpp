@@ -113,6 +113,98 @@ std::string NewtonOptions::validate() const {
 
 namespace {
 
+enum class NewtonStatus { converged, not_converged, singular, non_finite };
+struct NewtonResult {
+  NewtonStatus status = NewtonStatus::not_converged;
+  Unknowns y = Unknowns::Zero();
+  int iterations = 0;
+  double rcond = 0.0;  // of the last equilibrated Jacobian
+};
+
+// Newton's method on equilibrium_residual from y (x_pin: the motor flux and the pinned values).
+NewtonResult newton_solve(const LoopModel& loop, Unknowns y, const StateVector& x_pin,
+                          const Eigen::Vector3d& u0, const Pins& pins, const NewtonOptions& newton) {
+  NewtonResult res;
+  Unknowns r;
+  NewtonJacobian J;
+  for (int k = 1; k <= newton.max_iterations; ++k) {
+    residual_and_jacobian(loop, y, x_pin, u0, pins, r, J);
+    if (!r.allFinite() || !J.allFinite()) {
+      res.status = NewtonStatus::non_finite;
+      return res;
+    }
+    // Singularity test on the equilibrated Jacobian (rows, then columns scaled to unit maximum).
+    Eigen::Matrix<double, n_unknowns, 1> rs = J.cwiseAbs().rowwise().maxCoeff();
+    for (int i = 0; i < n_unknowns; ++i) rs(i) = rs(i) > 0.0 ? 1.0 / rs(i) : 1.0;
+    NewtonJacobian S = rs.asDiagonal() * J;
+    Eigen::Matrix<double, 1, n_unknowns> cs = S.cwiseAbs().colwise().maxCoeff();
+    for (int i = 0; i < n_unknowns; ++i) cs(i) = cs(i) > 0.0 ? 1.0 / cs(i) : 1.0;
+    S = S * cs.asDiagonal();
+    const Eigen::MatrixXd Sd = S;
+    const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(Sd).singularValues();
+    res.rcond = sv(n_unknowns - 1) / sv(0);
+    if (!(res.rcond > 1e-12)) {
+      res.status = NewtonStatus::singular;
+      return res;
+    }
+    const Eigen::VectorXd rhs = rs.asDiagonal() * r;
+    const Eigen::VectorXd sol = Eigen::PartialPivLU<Eigen::MatrixXd>(Sd).solve(rhs);
+    const Unknowns dy = -(cs.transpose().asDiagonal() * sol);
+    y += dy;
+    res.iterations = k;
+    if (!y.allFinite()) {
+      res.status = NewtonStatus::non_finite;
+      return res;
+    }
+    if (dy.cwiseAbs().maxCoeff() <= newton.step_tolerance * std::max(1.0, y.cwiseAbs().maxCoeff())) {
+      res.status = NewtonStatus::converged;
+      res.y = y;
+      return res;
+    }
+  }
+  return res;
+}
+
+// The motor's parameters moved the fraction t of the way to the observer's (R_s, L_d, L_q, psi_pm).
+MotorParameters between(const MotorParameters& motor, const MotorParameters& obs, double t) {
+  if (t >= 1.0) return obs;
+  MotorParameters p = obs;
+  p.R_s = motor.R_s + t * (obs.R_s - motor.R_s);
+  p.L_d = motor.L_d + t * (obs.L_d - motor.L_d);
+  p.L_q = motor.L_q + t * (obs.L_q - motor.L_q);
+  p.psi_pm = motor.psi_pm + t * (obs.psi_pm - motor.psi_pm);
+  return p;
+}
+
+// The composed model with the observer's parameters `obs` and the values Newton's method starts
+// from and pins (the observer on the motor's state with its own parameters: i_s_est = i_s0).
+struct Problem {
+  LoopModel loop;
+  StateVector x_init;
+};
+Problem problem(const ErrorDynamicsModel& model, const MotorParameters& obs, bool speed_only,
+                const Eigen::Vector2d& psi_s0) {
+  Problem p;
+  p.loop.motor.parameters = model.motor;
+  p.loop.observer.parameters = obs;
+  p.loop.observer.constants = constants_for(model.observer, obs);
+  if (speed_only) p.loop.observer.constants.k_psi_prime = 0.0;  // psi_pm_est pinned at the observer's psi_pm
+  p.loop.observer.loop = model.loop;
+  const Eigen::Vector2d i_s0 = model.op.i_s0;
+  p.x_init << psi_s0(0), psi_s0(1), obs.L_d * i_s0(0) + obs.psi_pm, obs.L_q * i_s0(1), 0.0,
+      -model.op.omega_m0, obs.psi_pm, 0.0, obs.R_s;
+  return p;
+}
+
+std::string singular_message(const ErrorDynamicsModel& model, double rcond) {
+  return describe(model) +
+         ": no isolated equilibrium (the Jacobian of the observer is singular, smallest / largest singular "
+         "value " +
+         format_value(rcond) +
+         "; e.g. omega_m0 = 0 in the flux loop, where the position is not observable, or no load in the "
+         "resistance loop, where R_s is not)";
+}
+
 LoopLinearization build(const ErrorDynamicsModel& model, const MotorParameters& observer_parameters,
                         const NewtonOptions& newton, bool speed_only) {
   throw_if_invalid(model.motor.validate());
@@ -126,68 +218,88 @@ LoopLinearization build(const ErrorDynamicsModel& model, const MotorParameters& 
     if (!model.motor.salient()) throw InputError(non_salient_rule("pmsm", model.motor));
     if (!observer_parameters.salient())
       throw InputError(non_salient_rule("observer pmsm", observer_parameters));
+    if ((observer_parameters.L_q > observer_parameters.L_d) != (model.motor.L_q > model.motor.L_d))
+      throw InputError(detail::rule(
+          "observer pmsm.L_q", observer_parameters.L_q,
+          fmt::format("must be on the same side of observer pmsm.L_d = {} as pmsm.L_q = {} of pmsm.L_d = {} "
+                      "(the sign of K_eps in (13) and (16)) (H)",
+                      observer_parameters.L_d, model.motor.L_q, model.motor.L_d)));
   }
 
-  LoopLinearization out;
-  LoopModel& loop = out.model;
-  loop.motor.parameters = model.motor;
-  loop.observer.parameters = observer_parameters;
-  loop.observer.constants = constants_for(model.observer, observer_parameters);
-  if (speed_only) loop.observer.constants.k_psi_prime = 0.0;  // psi_pm_est pinned at the observer's psi_pm
-  loop.observer.loop = model.loop;
-  const double w_m = model.op.omega_m0;
-
   // The motor held at the operating point: psi_s0 of (2), u_s0 with psi_s0' = 0 in (1).
+  const double w_m = model.op.omega_m0;
   const Eigen::Vector2d i_s0 = model.op.i_s0;
   const Eigen::Vector2d psi_s0 = stator_flux(model.motor, i_s0);
   const Eigen::Vector3d u0(model.motor.R_s * i_s0(0) - w_m * psi_s0(1),
                            model.motor.R_s * i_s0(1) + w_m * psi_s0(0), w_m);
 
-  // Initial guess: the observer on the motor's state with its own parameters (i_s_est = i_s0).
-  const MotorParameters& ob = observer_parameters;
-  StateVector x_init;
-  x_init << psi_s0(0), psi_s0(1), ob.L_d * i_s0(0) + ob.psi_pm, ob.L_q * i_s0(1), 0.0, -w_m, ob.psi_pm, 0.0,
-      ob.R_s;
-  const Pins pins = pinned_states(loop, w_m);
-
-  Unknowns y = x_init.tail<n_unknowns>();
-  Unknowns r;
-  NewtonJacobian J;
-  bool converged = false;
-  for (int k = 1; k <= newton.max_iterations && !converged; ++k) {
-    residual_and_jacobian(loop, y, x_init, u0, pins, r, J);
-    if (!r.allFinite() || !J.allFinite())
+  const Problem target = problem(model, observer_parameters, speed_only, psi_s0);
+  const Pins pins = pinned_states(target.loop, w_m);  // the same for every parameter set (see Pins)
+  int iterations = 0;
+  Unknowns y;
+  const bool equal =
+      observer_parameters.R_s == model.motor.R_s && observer_parameters.L_d == model.motor.L_d &&
+      observer_parameters.L_q == model.motor.L_q && observer_parameters.psi_pm == model.motor.psi_pm;
+  if (equal) {
+    const NewtonResult r =
+        newton_solve(target.loop, target.x_init.tail<n_unknowns>(), target.x_init, u0, pins, newton);
+    iterations = r.iterations;
+    if (r.status == NewtonStatus::singular) throw InputError(singular_message(model, r.rcond));
+    if (r.status != NewtonStatus::converged)
       throw std::runtime_error(describe(model) +
-                               ": Newton's method for the equilibrium reached a non-finite value");
-    // Singularity test on the equilibrated Jacobian (rows, then columns scaled to unit maximum).
-    Eigen::Matrix<double, n_unknowns, 1> rs = J.cwiseAbs().rowwise().maxCoeff();
-    for (int i = 0; i < n_unknowns; ++i) rs(i) = rs(i) > 0.0 ? 1.0 / rs(i) : 1.0;
-    NewtonJacobian S = rs.asDiagonal() * J;
-    Eigen::Matrix<double, 1, n_unknowns> cs = S.cwiseAbs().colwise().maxCoeff();
-    for (int i = 0; i < n_unknowns; ++i) cs(i) = cs(i) > 0.0 ? 1.0 / cs(i) : 1.0;
-    S = S * cs.asDiagonal();
-    const Eigen::MatrixXd Sd = S;
-    const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(Sd).singularValues();
-    const double rcond = sv(n_unknowns - 1) / sv(0);
-    if (!(rcond > 1e-12))
-      throw InputError(
-          describe(model) +
-          ": no isolated equilibrium (the Jacobian of the observer is singular, smallest / largest "
-          "singular value " +
-          format_value(rcond) +
-          "; e.g. omega_m0 = 0 in the flux loop, where the position is not observable, or no "
-          "load in the resistance loop, where R_s is not)");
-    const Eigen::VectorXd rhs = rs.asDiagonal() * r;
-    const Eigen::VectorXd s = Eigen::PartialPivLU<Eigen::MatrixXd>(Sd).solve(rhs);
-    const Unknowns dy = -(cs.transpose().asDiagonal() * s);
-    y += dy;
-    out.newton_iterations = k;
-    converged = dy.cwiseAbs().maxCoeff() <= newton.step_tolerance * std::max(1.0, y.cwiseAbs().maxCoeff());
+                               ": Newton's method for the equilibrium did not converge in " +
+                               std::to_string(newton.max_iterations) + " iterations");
+    y = r.y;
+  } else {
+    // Continuation in the parameter error: from the exact observer (t = 0), whose equilibrium is the
+    // motor's state, to the given one (t = 1) along the straight line of the four parameters. A step
+    // is accepted when Newton's method converges from the last equilibrium and the position error
+    // moves by at most 0.1 rad (so that the branch connected to the exact equilibrium is followed);
+    // otherwise the step is halved, down to 1/1024 of the error.
+    const Problem start = problem(model, model.motor, speed_only, psi_s0);
+    const NewtonResult r0 =
+        newton_solve(start.loop, start.x_init.tail<n_unknowns>(), start.x_init, u0, pins, newton);
+    iterations = r0.iterations;
+    if (r0.status == NewtonStatus::singular) throw InputError(singular_message(model, r0.rcond));
+    if (r0.status != NewtonStatus::converged)
+      throw std::runtime_error(
+          describe(model) + ": Newton's method for the equilibrium did not converge in " +
+          std::to_string(newton.max_iterations) + " iterations with exact observer parameters");
+    y = r0.y;
+    double t = 0.0, h = 1.0;
+    constexpr double h_min = 1.0 / 1024.0, max_theta_step = 0.1;
+    while (t < 1.0) {
+      const double t_next = std::min(1.0, t + h);
+      const Problem p = t_next >= 1.0 ? target
+                                      : problem(model, between(model.motor, observer_parameters, t_next),
+                                                speed_only, psi_s0);
+      const NewtonResult r = newton_solve(p.loop, y, p.x_init, u0, pins, newton);
+      iterations += r.iterations;
+      const bool ok = r.status == NewtonStatus::converged && std::abs(r.y(2) - y(2)) <= max_theta_step;
+      if (ok) {
+        y = r.y;
+        t = t_next;
+        h = std::min(2.0 * h, 1.0);
+        continue;
+      }
+      h *= 0.5;
+      if (h < h_min)
+        throw NoEquilibriumError(
+            describe(model) + ": no equilibrium found: Newton's method (" +
+                std::to_string(newton.max_iterations) +
+                " iterations at most) followed the equilibrium from the exact observer parameters to " +
+                fmt::format("{:.4g}", 100.0 * t) +
+                " % of the parameter error (theta_m_err = " + fmt::format("{:.4g}", y(2)) +
+                " rad there) and did not converge beyond; the equilibrium may end there (a fold: a larger "
+                "parameter error leaves the observer without a steady state)",
+            t, y(2));
+    }
   }
-  if (!converged || !y.allFinite())
-    throw std::runtime_error(describe(model) + ": Newton's method for the equilibrium did not converge in " +
-                             std::to_string(newton.max_iterations) + " iterations");
 
+  LoopLinearization out;
+  LoopModel& loop = out.model;
+  loop = target.loop;
+  out.newton_iterations = iterations;
   out.x0.resize(LoopModel::n_states);
   out.x0 << psi_s0, y;
   out.u0 = u0;

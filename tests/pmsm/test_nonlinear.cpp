@@ -8,6 +8,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -252,7 +253,7 @@ TEST_CASE("PMSM resistance loop with mismatched parameters: equilibrium against 
   std::mt19937 rng(777);
   std::uniform_real_distribution<double> rel(-0.15, 0.15), speed(0.0, 0.12), current(0.2, 1.5);
   std::bernoulli_distribution negative(0.5);
-  int n = 0;
+  int n = 0, flipped = 0;
   std::vector<MotorParameters> ms = motors(rng, 4);
   for (const MotorParameters& m : ms) {
     if (!m.salient()) continue;
@@ -264,6 +265,14 @@ TEST_CASE("PMSM resistance loop with mismatched parameters: equilibrium against 
                                                             {"pmsm.L_d", rel(rng)},
                                                             {"pmsm.L_q", rel(rng)},
                                                             {"pmsm.psi_pm", rel(rng)}});
+      if ((obs.L_q > obs.L_d) !=
+          (m.L_q > m.L_d)) {  // the saliency of the other sign: (16) has the wrong sign
+        CHECK_THROWS_WITH(linearize_loop(em, obs),
+                          Catch::StartsWith("observer pmsm.L_q = ") &&
+                              Catch::Contains("must be on the same side of observer pmsm.L_d"));
+        ++flipped;
+        continue;
+      }
       const LoopLinearization lin = linearize_loop(em, obs);
       INFO("L_d " << m.L_d << ", L_q " << m.L_q << ", speed " << s << " p.u.");
       CHECK(is_equilibrium(lin, 1e-10));
@@ -304,7 +313,8 @@ TEST_CASE("PMSM resistance loop with mismatched parameters: equilibrium against 
       ++n;
     }
   }
-  CHECK(n == 5 * 6);
+  CHECK(n + flipped == 5 * 6);
+  CHECK(n >= 20);
   // an R_s error alone is removed by the adaptation: the equilibrium and the matrix are exact
   const MotorParameters m = MotorParameters{};
   const ErrorDynamicsModel em = model_at(m, ObserverTuning{}, Loop::resistance, 0.05, 1.0, -1);
@@ -361,10 +371,70 @@ TEST_CASE("PMSM observer without parameter adaptation: [18], and the position er
       }
     }
   }
+  // Where an adaptation's gain is zero at omega_m0 its estimate stays at the observer's value, and
+  // the loop is the observer without adaptation: the flux loop with the scheduled k_psi of (35)
+  // below omega_Delta, and the resistance loop above omega_Delta (f = 0 in (17), (36)). Same
+  // equilibrium and the same first four rows as linearize_speed_loop.
+  for (const MotorParameters& m : {MotorParameters{}, obstab::test_support::small_ipmsm()}) {
+    const MotorParameters obs =
+        mismatched_parameters(m, {{"pmsm.R_s", 0.01}, {"pmsm.L_q", -0.05}, {"pmsm.psi_pm", 0.03}});
+    ObserverTuning scheduled;
+    scheduled.psi_schedule = PsiSchedule::scheduled;
+    for (auto [loop, speed, tuning] :
+         {std::make_tuple(Loop::flux, 0.08, scheduled), std::make_tuple(Loop::flux, -0.12, scheduled),
+          std::make_tuple(Loop::resistance, 0.2, ObserverTuning{}),
+          std::make_tuple(Loop::resistance, -0.5, ObserverTuning{})}) {
+      const ErrorDynamicsModel em = model_at(m, tuning, loop, speed, 1.0, 1);
+      ErrorDynamicsModel ef = em;
+      ef.loop = Loop::flux;
+      const LoopLinearization a = linearize_loop(em, obs), b = linearize_speed_loop(ef, obs);
+      INFO("loop " << to_string(loop) << ", speed " << speed);
+      CHECK(std::abs(a.equilibrium.theta_m_err) > 1e-4);
+      CHECK(a.equilibrium.theta_m_err == Approx(b.equilibrium.theta_m_err).epsilon(1e-12));
+      CHECK(near(a.equilibrium.i_s_err, b.equilibrium.i_s_err, 1e-11));
+      CHECK(a.equilibrium.R_s_err == Approx(m.R_s - obs.R_s).epsilon(1e-14));
+      CHECK(near(a.error.topLeftCorner<4, 4>(), b.A, 1e-12));
+    }
+  }
   CHECK_THROWS_WITH(linearize_speed_loop(model_at(MotorParameters{}, ObserverTuning{}, Loop::resistance, 0.05,
                                                   1.0, 1),
                                          MotorParameters{}),
                     Catch::StartsWith("loop = resistance: "));
+}
+
+TEST_CASE(
+    "PMSM observer without parameter adaptation: a stator-resistance error ends the equilibrium in a fold",
+    "[pmsm][nonlinear]") {
+  // Table I at 0.08 p.u. and nominal current: the position error grows faster than linearly with
+  // the R_s error, and a few per cent end the equilibrium (the low-speed loaded operation the paper
+  // calls sensitive to R_s). At a fold (saddle-node) two equilibria merge, so a real eigenvalue of
+  // the linearization passes through zero: its smallest |eigenvalue| shrinks as the fold nears.
+  const MotorParameters m;
+  const ErrorDynamicsModel em = model_at(m, ObserverTuning{}, Loop::flux, 0.08, 1.0, 1);
+  double fraction = -1.0;
+  try {
+    linearize_speed_loop(em, mismatched_parameters(m, {{"pmsm.R_s", 0.1}}));
+    FAIL("expected NoEquilibriumError");
+  } catch (const NoEquilibriumError& e) {
+    fraction = e.fraction();
+    CHECK(e.theta_m_err() > 0.1);
+  }
+  REQUIRE(fraction > 0.1);
+  REQUIRE(fraction < 1.0);
+  const auto smallest = [&](double r) {
+    const LoopLinearization lin = linearize_speed_loop(em, mismatched_parameters(m, {{"pmsm.R_s", r}}));
+    CHECK(is_equilibrium(lin, 1e-10));
+    return Eigen::EigenSolver<Eigen::MatrixXd>(lin.A).eigenvalues().cwiseAbs().minCoeff();
+  };
+  const double far = smallest(0.05 * fraction), near_fold = smallest(0.1 * fraction);
+  CHECK(near_fold < 0.25 * far);
+  // the position error grows faster than linearly in the R_s error
+  const double th1 =
+      linearize_speed_loop(em, mismatched_parameters(m, {{"pmsm.R_s", 0.01}})).equilibrium.theta_m_err;
+  const double th2 =
+      linearize_speed_loop(em, mismatched_parameters(m, {{"pmsm.R_s", 0.02}})).equilibrium.theta_m_err;
+  CHECK(th1 > 0.0);
+  CHECK(th2 > 2.0 * th1);
 }
 
 TEST_CASE("PMSM motor + observer: no equilibrium, no convergence, invalid input", "[pmsm][nonlinear]") {
@@ -382,19 +452,19 @@ TEST_CASE("PMSM motor + observer: no equilibrium, no convergence, invalid input"
   // no load in the resistance loop: R_s is not observable
   CHECK_THROWS_WITH(linearize_loop(model_at(m, ObserverTuning{}, Loop::resistance, 0.05, 0.0, 1)),
                     Catch::Contains("no isolated equilibrium") && Catch::Contains("loop resistance"));
-  // one Newton step is not enough for a 20 % inductance error
+  // one Newton step is not enough for a 20 % inductance error: the continuation stops at once
   const ErrorDynamicsModel em = model_at(m, ObserverTuning{}, Loop::flux, 0.5, 1.0, 1);
   NewtonOptions one;
   one.max_iterations = 1;
   try {
     linearize_loop(em, mismatched_parameters(m, {{"pmsm.L_q", 0.2}}), one);
-    FAIL("expected runtime_error");
-  } catch (const obstab::InputError&) {
-    FAIL("expected runtime_error, not InputError");
-  } catch (const std::runtime_error& e) {
-    CHECK(std::string(e.what()).find("did not converge in 1 iterations") != std::string::npos);
+    FAIL("expected NoEquilibriumError");
+  } catch (const NoEquilibriumError& e) {
     CHECK(std::string(e.what()).find("omega_m0 = ") != std::string::npos);
+    CHECK(std::string(e.what()).find("no equilibrium found") != std::string::npos);
+    CHECK(e.fraction() == 0.0);
   }
+  CHECK(linearize_loop(em, mismatched_parameters(m, {{"pmsm.L_q", 0.2}})).newton_iterations > 2);
   NewtonOptions bad;
   bad.step_tolerance = 0.0;
   CHECK_THROWS_WITH(linearize_loop(em, bad), Catch::Contains("pmsm::NewtonOptions::step_tolerance = 0"));

@@ -53,6 +53,7 @@
 // flux deviation, so their Jacobian is (38) or (39) of linear_models.hpp; the psi_s_err rows are
 // the open-loop model (37). At every equilibrium omega_m_est = omega_m (theta_m_err is constant),
 // so the speed-scheduled gains are those at omega_m0.
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -229,18 +230,39 @@ struct LoopLinearization {
   OpenLoopModel open_loop;
 };
 
+/// No equilibrium found for a parameter error: the continuation of linearize_loop() followed the
+/// equilibrium from the exact observer parameters to `fraction` (0 ... 1) of the error, where the
+/// position error was `theta_m_err` (rad), and Newton's method did not converge beyond (typically a
+/// fold of the equilibrium, where a real eigenvalue of the loop reaches zero).
+class NoEquilibriumError : public std::runtime_error {
+ public:
+  NoEquilibriumError(const std::string& message, double fraction, double theta_m_err)
+      : std::runtime_error(message), fraction_(fraction), theta_m_err_(theta_m_err) {}
+  double fraction() const { return fraction_; }
+  double theta_m_err() const { return theta_m_err_; }
+
+ private:
+  double fraction_ = 0.0, theta_m_err_ = 0.0;
+};
+
 /// Composes MotorModel{model.motor} and ObserverModel{observer_parameters, constants, model.loop}
 /// at the operating point model.op (omega_m0, i_s0), finds the equilibrium by Newton's method
-/// (Jacobians by AutoDiff) from the observer at the motor's state (theta_m_err = 0,
-/// i_s_est = i_s0, omega_m_est = omega_m0, estimates at the observer's parameters) and linearizes
-/// with Eigen::AutoDiffScalar. The observer's constants are model.observer with its inductances
+/// (Jacobians by AutoDiff) and linearizes with Eigen::AutoDiffScalar. Newton's method starts from
+/// the observer at the motor's state (theta_m_err = 0, i_s_est = i_s0, omega_m_est = omega_m0,
+/// estimates at the observer's parameters). With a parameter error the equilibrium is followed by
+/// continuation from the exact parameters (the motor's state) along the straight line to the
+/// observer's, in steps that move theta_m_err by at most 0.1 rad (halved on failure, down to 1/1024
+/// of the error), so that the equilibrium is the one connected to the exact one;
+/// newton_iterations counts every iteration. The observer's constants are model.observer with its inductances
 /// L_d, L_q and k'_psi = k_psi_pu omega_B L_d (observer_constants()) taken from
 /// observer_parameters. Throws InputError for invalid parameters or options, for Loop::resistance
 /// with a non-salient motor or observer, and when the operating point has no isolated equilibrium
 /// (the row- and column-equilibrated Newton Jacobian has smallest / largest singular value <=
 /// 1e-12: e.g. omega_m0 = 0 in Loop::flux, where the position is not observable, or no load in
-/// Loop::resistance, where R_s is not); std::runtime_error when Newton's method does not converge.
-/// Both messages name the operating point.
+/// Loop::resistance, where R_s is not), also for a resistance loop whose observer has the
+/// saliency of the other sign (L_q - L_d); NoEquilibriumError when the continuation stops, and
+/// std::runtime_error when Newton's method does not converge with exact parameters. The messages
+/// name the operating point.
 LoopLinearization linearize_loop(const ErrorDynamicsModel& model, const MotorParameters& observer_parameters,
                                  const NewtonOptions& newton = {});
 /// The same with the observer's parameters equal to the motor's.
