@@ -252,10 +252,10 @@ class NoEquilibriumError : public std::runtime_error {
 /// estimates at the observer's parameters). With a parameter error the equilibrium is followed by
 /// continuation from the exact parameters (the motor's state) along the straight line to the
 /// observer's, in steps that move theta_m_err by at most 0.1 rad (halved on failure, down to 1/1024
-/// of the error), so that the equilibrium is the one connected to the exact one;
-/// newton_iterations counts every iteration. The observer's constants are model.observer with its inductances
-/// L_d, L_q and k'_psi = k_psi_pu omega_B L_d (observer_constants()) taken from
-/// observer_parameters. Throws InputError for invalid parameters or options, for Loop::resistance
+/// of the error), so that the equilibrium is the one connected to the exact one; newton_iterations
+/// counts every iteration. The observer's constants are model.observer with its inductances L_d,
+/// L_q and k'_psi = k_psi_pu omega_B L_d (observer_constants()) taken from observer_parameters.
+/// Throws InputError for invalid parameters or options, for Loop::resistance
 /// with a non-salient motor or observer, and when the operating point has no isolated equilibrium
 /// (the row- and column-equilibrated Newton Jacobian has smallest / largest singular value <=
 /// 1e-12: e.g. omega_m0 = 0 in Loop::flux, where the position is not observable, or no load in
