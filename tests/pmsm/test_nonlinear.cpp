@@ -168,6 +168,60 @@ TEST_CASE("PMSM motor + observer: blocks are (1) and the AutoDiff Jacobian equal
   }
 }
 
+TEST_CASE("PMSM motor + observer: the nonlinear loop settles at the builder's equilibrium",
+          "[pmsm][nonlinear]") {
+  // Integrating the nonlinear model (RK4) from the observer started on the motor's state with its
+  // own (wrong) parameters: where the linearization is stable, the trajectory ends at x0, and the
+  // distance to x0 shrinks at the rate of the spectral abscissa of the error system `error`.
+  const MotorParameters m = obstab::test_support::small_ipmsm();
+  const MotorParameters obs =
+      mismatched_parameters(m, {{"pmsm.L_q", -0.1}, {"pmsm.R_s", 0.05}, {"pmsm.psi_pm", 0.1}});
+  for (double speed : {0.5, -0.3}) {
+    const ErrorDynamicsModel em = model_at(m, ObserverTuning{}, Loop::flux, speed, 1.0, 1);
+    const LoopLinearization lin = linearize_loop(em, obs);
+    // the error states with the motor held (the motor's own modes are not excited: it starts, and
+    // stays, at its operating point); the fastest mode of the whole model sets the step
+    const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(Eigen::MatrixXd(lin.error)).eigenvalues();
+    const Eigen::VectorXcd ev_all = Eigen::EigenSolver<Eigen::MatrixXd>(lin.full.A).eigenvalues();
+    double abscissa = -1e300, fastest = ev_all.cwiseAbs().maxCoeff();
+    for (const auto& e : ev) {
+      if (std::abs(e) < 1e-9 * lin.error.norm()) continue;  // the frozen omega_eps, R_s_err
+      abscissa = std::max(abscissa, e.real());
+    }
+    INFO("speed " << speed << " p.u., abscissa " << abscissa);
+    REQUIRE(abscissa < 0.0);
+    const double dt = 0.1 / fastest, t_end = 12.0 / -abscissa;
+    REQUIRE(t_end / dt < 40000);
+    Eigen::VectorXd x = lin.x0;
+    x(2) = obs.L_d * em.op.i_s0(0) + obs.psi_pm;  // the observer on the motor's state
+    x(3) = obs.L_q * em.op.i_s0(1);
+    x(4) = 0.0;
+    x(5) = -em.op.omega_m0;
+    x(6) = obs.psi_pm;
+    const Eigen::VectorXd scale = lin.x0.cwiseAbs().cwiseMax(1e-3);
+    const auto distance = [&](const Eigen::VectorXd& v) { return (v - lin.x0).cwiseQuotient(scale).norm(); };
+    const double d0 = distance(x);
+    REQUIRE(d0 > 1e-3);
+    double d_mid = 0.0;
+    const int steps = static_cast<int>(t_end / dt);
+    for (int k = 0; k < steps; ++k) {
+      const Eigen::VectorXd k1 = lin.model(x, lin.u0);
+      const Eigen::VectorXd k2 = lin.model(Eigen::VectorXd(x + 0.5 * dt * k1), lin.u0);
+      const Eigen::VectorXd k3 = lin.model(Eigen::VectorXd(x + 0.5 * dt * k2), lin.u0);
+      const Eigen::VectorXd k4 = lin.model(Eigen::VectorXd(x + dt * k3), lin.u0);
+      x += dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+      if (k == steps / 2) d_mid = distance(x);
+    }
+    const double d_end = distance(x);
+    CHECK(d_end <= 1e-4 * d0);
+    // from the middle to the end (6 time constants of the slowest mode): exp(abscissa t) within a
+    // factor 3 (a complex pair and the other modes bend the pure exponential)
+    const double expected = std::exp(abscissa * (steps - steps / 2 - 1) * dt);
+    CHECK(d_end / d_mid < 3.0 * expected);
+    CHECK(d_end / d_mid > expected / 3.0);
+  }
+}
+
 TEST_CASE("PMSM flux loop with mismatched parameters: equilibrium against the derived steady state",
           "[pmsm][nonlinear]") {
   // Steady state of the flux loop (derivation). At an equilibrium theta_m_err' = omega_m -
