@@ -34,6 +34,7 @@ class ImSensorlessController {
   const ImAdaptiveObserver& observer() const { return observer_; }
 
  private:
+  friend struct detail::SampledStateAccess;  // src/sim/sampled_linear.cpp
   Eigen::Vector2d feedforward(const Eigen::Vector2d& i_dq, double lambda, double omega_e,
                               double omega_r) const;
   ImDriveOptions o_;

@@ -10,6 +10,10 @@
 
 namespace obstab::sim {
 
+namespace detail {
+struct SampledStateAccess;  // the drives' full state for the sampled-data linearization
+}
+
 // (5): derivative of x_est = [i_ds_est, i_qs_est, lambda_dr_est, lambda_qr_est] with the gains
 // and estimated speed given: A(omega_r_est) x_est + B v_s - [H1; H2] e_i, e_i = i_est - i.
 template <class T>
@@ -42,6 +46,7 @@ class ImAdaptiveObserver {
   const im::MotorParameters& model() const { return model_; }
 
  private:
+  friend struct detail::SampledStateAccess;  // src/sim/sampled_linear.cpp
   im::MotorParameters model_;
   ImCoefficients coefficients_;
   im::ObserverOptions options_;

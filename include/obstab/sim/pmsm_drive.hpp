@@ -87,6 +87,10 @@ class PmsmPlant {
 
 // ---- controller --------------------------------------------------------------------------------
 
+namespace detail {
+struct SampledStateAccess;  // the drives' full state for the sampled-data linearization
+}
+
 struct PmsmControlOptions {
   double speed_bandwidth_pu = 0.067;   // speed PI with active damping, alpha_s (p.u. of omega_B), > 0
   double current_bandwidth_pu = 5.33;  // current PI (IMC), alpha_c (p.u. of omega_B), > 0
@@ -150,7 +154,8 @@ class PmsmController {
   void set_R_s_est(double R_s_est) { R_s_est_ = R_s_est; }
 
  private:
-  struct Biquad {  // direct form II transposed
+  friend struct detail::SampledStateAccess;  // src/sim/sampled_linear.cpp
+  struct Biquad {                            // direct form II transposed
     double b0 = 0, b1 = 0, b2 = 0, a1 = 0, a2 = 0, z1 = 0, z2 = 0;
     double operator()(double x) {
       const double y = b0 * x + z1;

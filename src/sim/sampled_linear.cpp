@@ -1,0 +1,458 @@
+// Sampled-data small-signal analysis of the drives. See include/obstab/sim/sampled_linear.hpp.
+#include "obstab/sim/sampled_linear.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include <fmt/format.h>
+#include <Eigen/Eigenvalues>
+#include <Eigen/QR>
+
+#include "obstab/constants.hpp"
+#include "obstab/error.hpp"
+#include "obstab/sim/sampled_drive.hpp"
+
+namespace obstab::sim {
+
+namespace {
+
+// Rotation by +a and by -a.
+Eigen::Vector2d rotated(double a, const Eigen::Vector2d& v) {
+  const double c = std::cos(a), s = std::sin(a);
+  return {c * v(0) - s * v(1), s * v(0) + c * v(1)};
+}
+
+bool finite_in(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
+
+}  // namespace
+
+// The private state of the drives' controllers, read and written by the period maps only.
+struct detail::SampledStateAccess {
+  static PmsmController& settle_speed(PmsmController& c, double omega) {
+    c.x_omega_ = -omega;  // omega_est = -k_p i_q_err - x_omega (8) with zero current error
+    return c;
+  }
+  static bool resistance_adapted(const PmsmController& c) {
+    const PmsmControlOptions& o = c.p_.control;
+    return o.resistance_adaptation && o.injection && std::abs(c.s_.omega_m_est) < c.c_.omega_delta;
+  }
+
+  // Writes (save = true) or reads the controller's dynamic states at a carrier-period boundary
+  // (k % N == 0, so the circular buffers' index is 0 and the carrier phase is 0).
+  template <class Visit>
+  static void pmsm_controller(PmsmController& c, bool psi_adapted, bool R_s_adapted, bool speed_control,
+                              bool delay, double theta_est, Visit&& v) {
+    v(c.psi_s_est_(0));
+    v(c.psi_s_est_(1));
+    v(c.x_omega_);
+    if (psi_adapted) v(c.psi_pm_est_);
+    if (R_s_adapted) v(c.R_s_est_);
+    v(c.x_eps_);
+    if (speed_control) v(c.x_speed_);
+    v(c.x_current_(0));
+    v(c.x_current_(1));
+    if (delay) {
+      // the voltage computed at k-1, waiting in the delay: estimated frame
+      Eigen::Vector2d u = rotated(-theta_est, c.u_next_);
+      v(u(0));
+      v(u(1));
+      c.u_next_ = rotated(theta_est, u);
+    }
+    v(c.bpf_d_.z1);
+    v(c.bpf_d_.z2);
+    v(c.bpf_q_.z1);
+    v(c.bpf_q_.z2);
+    const int N = static_cast<int>(c.demod_buffer_.size());
+    for (int i = 0; i < N; ++i) v(c.demod_buffer_[(c.demod_index_ + i) % N]);
+    for (int i = 0; i < N; ++i) v(c.omega_buffer_[(c.demod_index_ + i) % N]);
+  }
+  static double& theta_m_est(PmsmController& c) { return c.theta_m_est_; }
+  static const Eigen::Vector2d& u_next(const PmsmController& c) { return c.u_next_; }
+  static void resum(PmsmController& c) {
+    c.demod_sum_ = 0;
+    c.omega_sum_ = 0;
+    for (double d : c.demod_buffer_) c.demod_sum_ += d;
+    for (double d : c.omega_buffer_) c.omega_sum_ += d;
+  }
+
+  // The IM controller's and observer's dynamic states in the estimated flux frame at angle theta
+  // (the angle of lambda_r_est when reading).
+  template <class Visit>
+  static void im_controller(ImSensorlessController& c, bool delay, double theta, Visit&& v) {
+    Eigen::Vector4d& x = c.observer_.x_est_;
+    Eigen::Vector2d i = rotated(-theta, x.head<2>());
+    Eigen::Vector2d lambda = rotated(-theta, x.tail<2>());
+    v(i(0));
+    v(i(1));
+    v(lambda(0));
+    x.head<2>() = rotated(theta, i);
+    x.tail<2>() = rotated(theta, Eigen::Vector2d(lambda(0), 0.0));
+    v(c.observer_.integral_);
+    v(c.speed_integral_);
+    v(c.current_integral_(0));
+    v(c.current_integral_(1));
+    if (delay) {
+      Eigen::Vector2d u = rotated(-theta, c.v_previous_);
+      v(u(0));
+      v(u(1));
+      c.v_previous_ = rotated(theta, u);
+    }
+  }
+  static const Eigen::Vector2d& v_previous(const ImSensorlessController& c) { return c.v_previous_; }
+};
+
+using Access = detail::SampledStateAccess;
+
+std::string SampledLinearOptions::validate() const {
+  if (!finite_in(step, 1e-9, 1e-2))
+    return rule_message("sim::SampledLinearOptions::step", step, "must be in [1e-09, 0.01] (p.u.)");
+  if (!(settle_time > 0 && settle_time <= 100))
+    return rule_message("sim::SampledLinearOptions::settle_time", settle_time, "must be in (0, 100] (s)");
+  if (newton_iterations < 0 || newton_iterations > 100)
+    return rule_message("sim::SampledLinearOptions::newton_iterations", newton_iterations,
+                        "must be in 0..100");
+  if (!(tolerance > 0 && tolerance <= 1e-3))
+    return rule_message("sim::SampledLinearOptions::tolerance", tolerance, "must be in (0, 0.001] (p.u.)");
+  return "";
+}
+
+// ---- the period map ----------------------------------------------------------------------------
+
+double SampledPeriodMap::scaled_norm(const Eigen::VectorXd& x) const {
+  double s = 0;
+  for (Eigen::Index i = 0; i < x.size(); ++i) s += (x(i) / scales_[i]) * (x(i) / scales_[i]);
+  return std::sqrt(s);
+}
+
+Eigen::MatrixXd SampledPeriodMap::jacobian(const Eigen::VectorXd& x, double step) const {
+  const int n = size();
+  Eigen::MatrixXd J(n, n);
+  for (int j = 0; j < n; ++j) {
+    const double h = step * scales_[j];
+    Eigen::VectorXd xp = x, xm = x;
+    xp(j) += h;
+    xm(j) -= h;
+    J.col(j) = ((*this)(xp) - (*this)(xm)) / (xp(j) - xm(j));
+  }
+  return J;
+}
+
+void sampled_eigenvalues(SampledLinearization& r) {
+  const Eigen::VectorXcd eig = Eigen::EigenSolver<Eigen::MatrixXd>(r.Phi, false).eigenvalues();
+  r.z.assign(eig.data(), eig.data() + eig.size());
+  std::stable_sort(r.z.begin(), r.z.end(), [](const auto& a, const auto& b) {
+    return std::abs(a) != std::abs(b) ? std::abs(a) > std::abs(b) : a.imag() > b.imag();
+  });
+  const double period = r.period_samples * r.sampling_period;
+  r.s.clear();
+  for (const auto& z : r.z)
+    r.s.push_back(z == 0.0 ? std::complex<double>(-std::numeric_limits<double>::infinity(), 0.0)
+                           : std::log(z) / period);
+  r.spectral_radius = r.z.empty() ? 0.0 : std::abs(r.z.front());
+  r.stable = r.spectral_radius < 1;
+}
+
+SampledLinearization SampledPeriodMap::linearize(const SampledLinearOptions& options) const {
+  throw_if_invalid(options.validate());
+  SampledLinearization r;
+  r.state_names = names_;
+  r.state_scales = scales_;
+  r.held_states = held_;
+  r.period_samples = period_samples_;
+  r.sampling_period = sampling_period_;
+  const int n = size();
+  const Eigen::VectorXd D = Eigen::Map<const Eigen::VectorXd>(scales_.data(), n);
+  Eigen::VectorXd x = settled_;
+  Eigen::VectorXd residual = x - (*this)(x);
+  r.fixed_point_residual = scaled_norm(residual);
+  while (r.newton_iterations < options.newton_iterations && r.fixed_point_residual > options.tolerance) {
+    // Newton on G(x) = x - F(x): G' = I - dF/dx, in scaled coordinates (each state / its scale).
+    const Eigen::MatrixXd J = jacobian(x, options.step);
+    const Eigen::MatrixXd G = Eigen::MatrixXd::Identity(n, n) - D.asDiagonal().inverse() * J * D.asDiagonal();
+    const Eigen::VectorXd dx = G.completeOrthogonalDecomposition().solve(residual.cwiseQuotient(D));
+    x -= dx.cwiseProduct(D);
+    residual = x - (*this)(x);
+    r.fixed_point_residual = scaled_norm(residual);
+    ++r.newton_iterations;
+    if (!std::isfinite(r.fixed_point_residual)) break;
+  }
+  r.converged = r.fixed_point_residual <= options.tolerance;
+  r.fixed_point = x;
+  r.Phi = jacobian(x, options.step);
+  sampled_eigenvalues(r);
+  return r;
+}
+
+// ---- PMSM --------------------------------------------------------------------------------------
+
+PmsmSimulation pmsm_sampled_setup(const pmsm::MotorParameters& motor, const pmsm::ObserverTuning& tuning,
+                                  double speed_pu, double current_pu, int torque_sign, double f_s,
+                                  bool computational_delay) {
+  throw_if_invalid(motor.validate());
+  throw_if_invalid(tuning.validate());
+  if (!finite_in(speed_pu, -10, 10))
+    throw InputError(rule_message("speed_pu", speed_pu, "must be in [-10, 10] (p.u.)"));
+  if (!finite_in(current_pu, 0, 10))
+    throw InputError(rule_message("current_pu", current_pu, "must be in [0, 10] (p.u.)"));
+  if (torque_sign != 1 && torque_sign != -1)
+    throw InputError(rule_message("torque_sign", torque_sign, "must be 1 or -1"));
+  if (!(f_s > 0) || !std::isfinite(f_s))
+    throw InputError(rule_message("f_s", f_s, "must be > 0 and finite (Hz)"));
+  PmsmSimulation sim = pmsm_scenario(PmsmScenario::flux_adaptation, motor, tuning);
+  const pmsm::BaseValues b = pmsm::base_values(motor);
+  const pmsm::OperatingPoint op = pmsm::mtpa_operating_point(motor, speed_pu, current_pu, torque_sign);
+  sim.controller.motor = motor;  // no parameter error
+  sim.plant.speed_imposed = true;
+  sim.plant.imposed_speed = StepProfile(speed_pu * b.omega_B);
+  sim.plant.load_torque = StepProfile(0.0);
+  sim.plant.R_s_added = StepProfile(0.0);
+  sim.controller.speed_ref = StepProfile(speed_pu * b.omega_B);
+  sim.controller.torque_control = true;
+  sim.controller.torque_ref = StepProfile(op.T_e0);
+  const pmsm::MotorParameters paper;
+  sim.controller.control.U_dc = 540.0 * motor.U_N / paper.U_N;
+  sim.controller.control.torque_limit = std::max(22.0 * motor.T_N / paper.T_N, 1.1 * std::abs(op.T_e0));
+  sim.sampling.sampling_period = 1.0 / f_s;
+  sim.sampling.computational_delay = computational_delay;
+  sim.controller.sampling_period = sim.sampling.sampling_period;
+  sim.controller.computational_delay = computational_delay;
+  throw_if_invalid(sim.validate());
+  return sim;
+}
+
+PmsmPeriodMap::PmsmPeriodMap(const PmsmSimulation& simulation, double settle_time)
+    : sim_(simulation), plant_(simulation.plant), controller_(simulation.controller) {
+  throw_if_invalid(sim_.validate());
+  if (!(settle_time > 0 && settle_time <= 100))
+    throw InputError(rule_message("settle_time", settle_time, "must be in (0, 100] (s)"));
+  const PmsmControllerParameters& cp = sim_.controller;
+  mechanics_ = !sim_.plant.speed_imposed;
+  speed_control_ = !cp.torque_control;
+  psi_adapted_ = cp.control.flux_adaptation;
+  delay_ = sim_.sampling.computational_delay;
+  carrier_ = cp.control.carrier_samples;
+  // The carrier, the band-pass demodulation and the moving averages run on k mod carrier_samples:
+  // the map spans one carrier period whether the injection is on or not.
+  period_samples_ = carrier_;
+  sampling_period_ = sim_.sampling.sampling_period;
+
+  // Settle: the observer starts at the actual speed and position (imposed speed), the drive runs
+  // for whole carrier periods.
+  PmsmPlant::State x0 = plant_.initial_state(sim_.theta_m0);
+  Access::theta_m_est(controller_) = sim_.theta_m0;
+  if (sim_.plant.speed_imposed) Access::settle_speed(controller_, sim_.plant.imposed_speed(0.0));
+  SampledDrive<PmsmPlant, PmsmController> drive(plant_, controller_, x0, Eigen::Vector2d::Zero(),
+                                                sim_.sampling);
+  const double periods = std::ceil(settle_time / (period_samples_ * sampling_period_) - 1e-9);
+  const long samples = static_cast<long>(std::max(1.0, periods)) * period_samples_;
+  for (long k = 0; k < samples; ++k) drive.step();
+  plant_state_ = drive.state();
+  R_s_adapted_ = Access::resistance_adapted(controller_);
+
+  const pmsm::MotorParameters& m = sim_.plant.motor;
+  const pmsm::BaseValues b = pmsm::base_values(m);
+  auto add = [this](const std::string& name, double scale) {
+    names_.push_back(name);
+    scales_.push_back(scale);
+  };
+  add("psi_d", m.psi_pm);
+  add("psi_q", m.psi_pm);
+  if (mechanics_) add("omega_m", b.omega_B);
+  add("theta_m_err", 1.0);
+  add("psi_d_est", m.psi_pm);
+  add("psi_q_est", m.psi_pm);
+  add("x_omega", b.omega_B);
+  if (psi_adapted_) add("psi_pm_est", m.psi_pm);
+  if (R_s_adapted_) add("R_s_est", m.R_s);
+  add("x_eps", b.omega_B);
+  if (speed_control_) add("x_speed", m.T_N);
+  add("x_cur_d", b.U_B);
+  add("x_cur_q", b.U_B);
+  if (delay_) {
+    add("u_delay_d", b.U_B);
+    add("u_delay_q", b.U_B);
+  }
+  add("bpf_d_1", b.I_B);
+  add("bpf_d_2", b.I_B);
+  add("bpf_q_1", b.I_B);
+  add("bpf_q_2", b.I_B);
+  for (int i = 0; i < carrier_; ++i) add(fmt::format("eps_buf_{}", i), b.I_B);
+  for (int i = 0; i < carrier_; ++i) add(fmt::format("omega_buf_{}", i), b.omega_B);
+  if (!mechanics_) held_.push_back("omega_m");
+  if (!psi_adapted_) held_.push_back("psi_pm_est");
+  if (!R_s_adapted_) held_.push_back("R_s_est");
+  if (!speed_control_) held_.push_back("x_speed");
+  settled_ = state(plant_state_, controller_);
+}
+
+int SampledPeriodMap::index(const std::string& name) const {
+  const auto it = std::find(names_.begin(), names_.end(), name);
+  return it == names_.end() ? -1 : static_cast<int>(it - names_.begin());
+}
+
+Eigen::VectorXd PmsmPeriodMap::state(const PmsmPlant::State& x, const PmsmController& controller) const {
+  PmsmController c = controller;
+  Eigen::VectorXd out(size());
+  int i = 0;
+  const double theta_est = Access::theta_m_est(c);
+  out(i++) = x(0);
+  out(i++) = x(1);
+  if (mechanics_) out(i++) = x(2);
+  out(i++) = wrap_angle(x(3) - theta_est);
+  Access::pmsm_controller(c, psi_adapted_, R_s_adapted_, speed_control_, delay_, theta_est,
+                          [&](double& v) { out(i++) = v; });
+  return out;
+}
+
+void PmsmPeriodMap::load(const Eigen::VectorXd& x, double theta_m_est0, PmsmPlant::State& plant_state,
+                         PmsmController& controller) const {
+  controller = controller_;
+  plant_state = plant_state_;
+  int i = 0;
+  plant_state(0) = x(i++);
+  plant_state(1) = x(i++);
+  if (mechanics_) plant_state(2) = x(i++);
+  plant_state(3) = theta_m_est0 + x(i++);
+  Access::theta_m_est(controller) = theta_m_est0;
+  Access::pmsm_controller(controller, psi_adapted_, R_s_adapted_, speed_control_, delay_, theta_m_est0,
+                          [&](double& v) { v = x(i++); });
+  Access::resum(controller);
+}
+
+Eigen::VectorXd PmsmPeriodMap::operator()(const Eigen::VectorXd& x) const {
+  PmsmPlant plant = plant_;
+  PmsmController controller = controller_;
+  PmsmPlant::State x0;
+  load(x, 0.0, x0, controller);
+  SampledDrive<PmsmPlant, PmsmController> drive(plant, controller, x0, Access::u_next(controller),
+                                                sim_.sampling);
+  for (int k = 0; k < period_samples_; ++k) drive.step();
+  return state(drive.state(), controller);
+}
+
+SampledLinearization linearize_pmsm_sampled(const PmsmSimulation& simulation,
+                                            const SampledLinearOptions& options) {
+  throw_if_invalid(options.validate());
+  return PmsmPeriodMap(simulation, options.settle_time).linearize(options);
+}
+
+// ---- induction motor ---------------------------------------------------------------------------
+
+namespace {
+double im_settled_angle(const ImSensorlessController& c) {
+  const Eigen::Vector2d lambda = c.observer().lambda_r_est();
+  return std::atan2(lambda(1), lambda(0));
+}
+SampledDriveOptions im_sampling(const ImDriveOptions& o) {
+  SampledDriveOptions d;
+  d.sampling_period = o.T_s;
+  d.substeps = o.plant_substeps;
+  d.computational_delay = o.control.computational_delay;
+  return d;
+}
+}  // namespace
+
+ImPeriodMap::ImPeriodMap(const ImDriveOptions& options, double speed_rpm, double load_torque,
+                         double settle_time)
+    : o_(options),
+      plant_((throw_if_invalid(options.validate()), options), StepProfile(load_torque)),
+      controller_(options, StepProfile(speed_rpm)) {
+  if (o_.dead_time != 0)
+    throw InputError(rule_message("sim.im.dead_time", o_.dead_time,
+                                  "must be 0 for the sampled-data linearization (s; the dead-time voltage is "
+                                  "not differentiable in the current)"));
+  if (!std::isfinite(speed_rpm))
+    throw InputError(rule_message("speed_rpm", speed_rpm, "must be finite (r/min)"));
+  if (!std::isfinite(load_torque))
+    throw InputError(rule_message("load_torque", load_torque, "must be finite (N m)"));
+  if (!(settle_time > 0 && settle_time <= 100))
+    throw InputError(rule_message("settle_time", settle_time, "must be in (0, 100] (s)"));
+  period_samples_ = 1;
+  sampling_period_ = o_.T_s;
+  const ImCoefficients& a = plant_.coefficients();
+  const double p = a.pole_pairs;
+  // The steady state of the operating point (as simulate_im_drive starts a scenario).
+  const double omega_m0 = speed_rpm * 2.0 * pi<double> / 60.0;
+  const double lambda0 = o_.control.rotor_flux_ref;
+  const double T_e0 = load_torque + o_.mechanics.B * omega_m0;
+  const im::OperatingPoint op0 = im::operating_point_from_torque(o_.plant, p * omega_m0, T_e0, lambda0);
+  const im::SteadyState ss0 = im::steady_state(o_.plant, op0);
+  const double omega_e0 = op0.omega_e();
+  const Eigen::Vector2d i0(ss0.i_s.real(), ss0.i_s.imag()), v0(ss0.u_s.real(), ss0.u_s.imag());
+  ImPlant::State x0;
+  x0 << i0(0), i0(1), lambda0, 0.0, omega_m0;
+  const Eigen::Vector2d v_first = rotated(0.5 * omega_e0 * o_.T_s, v0);
+  controller_.initialise(x0.head<4>(), p * omega_m0, T_e0, v0, i0, lambda0, omega_e0, v_first);
+  SampledDrive<ImPlant, ImSensorlessController> drive(plant_, controller_, x0, v_first, im_sampling(o_));
+  const long samples = std::max(1L, static_cast<long>(std::ceil(settle_time / o_.T_s - 1e-9)));
+  for (long k = 0; k < samples; ++k) drive.step();
+  plant_state_ = drive.state();
+
+  const double I = std::sqrt(2.0) * o_.plant.I_N, psi = im::rated_rotor_flux(o_.plant);
+  const double omega_B = 2.0 * pi<double> * o_.plant.f_N, U_B = std::sqrt(2.0 / 3.0) * o_.plant.U_N;
+  const std::vector<std::pair<const char*, double>> states = {{"i_d", I},
+                                                              {"i_q", I},
+                                                              {"lambda_d", psi},
+                                                              {"lambda_q", psi},
+                                                              {"omega_m", omega_B / p},
+                                                              {"i_d_est", I},
+                                                              {"i_q_est", I},
+                                                              {"lambda_est", psi},
+                                                              {"omega_I", omega_B},
+                                                              {"x_speed", o_.plant.rated_torque()},
+                                                              {"x_cur_d", U_B},
+                                                              {"x_cur_q", U_B}};
+  for (const auto& [name, scale] : states) {
+    names_.push_back(name);
+    scales_.push_back(scale);
+  }
+  if (o_.control.computational_delay) {
+    for (const char* name : {"v_delay_d", "v_delay_q"}) {
+      names_.push_back(name);
+      scales_.push_back(U_B);
+    }
+  }
+  settled_ = state(plant_state_, controller_);
+}
+
+Eigen::VectorXd ImPeriodMap::state(const ImPlant::State& x, const ImSensorlessController& controller) const {
+  ImSensorlessController c = controller;
+  const double theta = im_settled_angle(c);
+  Eigen::VectorXd out(size());
+  const Eigen::Vector2d i = rotated(-theta, x.head<2>()), lambda = rotated(-theta, x.segment<2>(2));
+  out.head<5>() << i(0), i(1), lambda(0), lambda(1), x(4);
+  int k = 5;
+  Access::im_controller(c, o_.control.computational_delay, theta, [&](double& v) { out(k++) = v; });
+  return out;
+}
+
+void ImPeriodMap::load(const Eigen::VectorXd& x, double theta0, ImPlant::State& plant_state,
+                       ImSensorlessController& controller) const {
+  controller = controller_;
+  plant_state.head<2>() = rotated(theta0, x.head<2>());
+  plant_state.segment<2>(2) = rotated(theta0, x.segment<2>(2));
+  plant_state(4) = x(4);
+  int k = 5;
+  Access::im_controller(controller, o_.control.computational_delay, theta0, [&](double& v) { v = x(k++); });
+}
+
+Eigen::VectorXd ImPeriodMap::operator()(const Eigen::VectorXd& x) const {
+  ImPlant plant = plant_;
+  ImSensorlessController controller = controller_;
+  ImPlant::State x0;
+  load(x, 0.0, x0, controller);
+  SampledDrive<ImPlant, ImSensorlessController> drive(plant, controller, x0, Access::v_previous(controller),
+                                                      im_sampling(o_));
+  drive.step();
+  return state(drive.state(), controller);
+}
+
+SampledLinearization linearize_im_sampled(const ImDriveOptions& drive, double speed_rpm, double load_torque,
+                                          const SampledLinearOptions& options) {
+  throw_if_invalid(options.validate());
+  return ImPeriodMap(drive, speed_rpm, load_torque, options.settle_time).linearize(options);
+}
+
+}  // namespace obstab::sim
