@@ -80,7 +80,8 @@ struct detail::SampledStateAccess {
   // The IM controller's and observer's dynamic states in the estimated flux frame at angle theta
   // (the angle of lambda_r_est when reading).
   template <class Visit>
-  static void im_controller(ImSensorlessController& c, bool delay, double theta, Visit&& v) {
+  static void im_controller(ImSensorlessController& c, bool speed_control, bool delay, double theta,
+                            Visit&& v) {
     Eigen::Vector4d& x = c.observer_.x_est_;
     Eigen::Vector2d i = rotated(-theta, x.head<2>());
     Eigen::Vector2d lambda = rotated(-theta, x.tail<2>());
@@ -90,7 +91,7 @@ struct detail::SampledStateAccess {
     x.head<2>() = rotated(theta, i);
     x.tail<2>() = rotated(theta, Eigen::Vector2d(lambda(0), 0.0));
     v(c.observer_.integral_);
-    v(c.speed_integral_);
+    if (speed_control) v(c.speed_integral_);
     v(c.current_integral_(0));
     v(c.current_integral_(1));
     if (delay) {
@@ -209,6 +210,7 @@ PmsmSimulation pmsm_sampled_setup(const pmsm::MotorParameters& motor, const pmsm
   sim.plant.load_torque = StepProfile(0.0);
   sim.plant.R_s_added = StepProfile(0.0);
   sim.controller.speed_ref = StepProfile(speed_pu * b.omega_B);
+  sim.controller.control.injection = motor.salient();  // nothing to inject on without saliency
   sim.controller.torque_control = true;
   sim.controller.torque_ref = StepProfile(op.T_e0);
   const pmsm::MotorParameters paper;
@@ -306,8 +308,8 @@ Eigen::VectorXd PmsmPeriodMap::state(const PmsmPlant::State& x, const PmsmContro
   return out;
 }
 
-void PmsmPeriodMap::load(const Eigen::VectorXd& x, double theta_m_est0, PmsmPlant::State& plant_state,
-                         PmsmController& controller) const {
+Eigen::Vector2d PmsmPeriodMap::load(const Eigen::VectorXd& x, double theta_m_est0,
+                                    PmsmPlant::State& plant_state, PmsmController& controller) const {
   controller = controller_;
   plant_state = plant_state_;
   int i = 0;
@@ -319,15 +321,15 @@ void PmsmPeriodMap::load(const Eigen::VectorXd& x, double theta_m_est0, PmsmPlan
   Access::pmsm_controller(controller, psi_adapted_, R_s_adapted_, speed_control_, delay_, theta_m_est0,
                           [&](double& v) { v = x(i++); });
   Access::resum(controller);
+  return Access::u_next(controller);
 }
 
 Eigen::VectorXd PmsmPeriodMap::operator()(const Eigen::VectorXd& x) const {
   PmsmPlant plant = plant_;
   PmsmController controller = controller_;
   PmsmPlant::State x0;
-  load(x, 0.0, x0, controller);
-  SampledDrive<PmsmPlant, PmsmController> drive(plant, controller, x0, Access::u_next(controller),
-                                                sim_.sampling);
+  const Eigen::Vector2d u_pending = load(x, 0.0, x0, controller);
+  SampledDrive<PmsmPlant, PmsmController> drive(plant, controller, x0, u_pending, sim_.sampling);
   for (int k = 0; k < period_samples_; ++k) drive.step();
   return state(drive.state(), controller);
 }
@@ -345,6 +347,38 @@ double im_settled_angle(const ImSensorlessController& c) {
   const Eigen::Vector2d lambda = c.observer().lambda_r_est();
   return std::atan2(lambda(1), lambda(0));
 }
+// The IM plant with the rotor speed held (the mechanics not integrated).
+struct ImSpeedHeldPlant {
+  using State = ImPlant::State;
+  using Input = ImPlant::Input;
+  using Measurement = ImPlant::Measurement;
+  const ImPlant* plant;
+  State derivative(double t, const State& x, const Input& v) const {
+    State dx = plant->derivative(t, x, v);
+    dx(4) = 0;
+    return dx;
+  }
+  Measurement measure(double t, const State& x) const { return plant->measure(t, x); }
+};
+
+// n sampling periods of the drive from x (the plant's state in place, the controller's in c).
+void run_im(const ImPlant& plant, bool hold_speed, ImSensorlessController& c, ImPlant::State& x,
+            const Eigen::Vector2d& v_initial, const SampledDriveOptions& sampling, long n) {
+  ImPlant p = plant;
+  ImSpeedHeldPlant held{&p};
+  auto run = [&](auto& drive) {
+    for (long k = 0; k < n; ++k) drive.step();
+    x = drive.state();
+  };
+  if (hold_speed) {
+    SampledDrive<ImSpeedHeldPlant, ImSensorlessController> drive(held, c, x, v_initial, sampling);
+    run(drive);
+  } else {
+    SampledDrive<ImPlant, ImSensorlessController> drive(p, c, x, v_initial, sampling);
+    run(drive);
+  }
+}
+
 SampledDriveOptions im_sampling(const ImDriveOptions& o) {
   SampledDriveOptions d;
   d.sampling_period = o.T_s;
@@ -355,8 +389,9 @@ SampledDriveOptions im_sampling(const ImDriveOptions& o) {
 }  // namespace
 
 ImPeriodMap::ImPeriodMap(const ImDriveOptions& options, double speed_rpm, double load_torque,
-                         double settle_time)
+                         double settle_time, bool hold_speed)
     : o_(options),
+      hold_speed_(hold_speed),
       plant_((throw_if_invalid(options.validate()), options), StepProfile(load_torque)),
       controller_(options, StepProfile(speed_rpm)) {
   if (o_.dead_time != 0)
@@ -385,35 +420,33 @@ ImPeriodMap::ImPeriodMap(const ImDriveOptions& options, double speed_rpm, double
   x0 << i0(0), i0(1), lambda0, 0.0, omega_m0;
   const Eigen::Vector2d v_first = rotated(0.5 * omega_e0 * o_.T_s, v0);
   controller_.initialise(x0.head<4>(), p * omega_m0, T_e0, v0, i0, lambda0, omega_e0, v_first);
-  SampledDrive<ImPlant, ImSensorlessController> drive(plant_, controller_, x0, v_first, im_sampling(o_));
   const long samples = std::max(1L, static_cast<long>(std::ceil(settle_time / o_.T_s - 1e-9)));
-  for (long k = 0; k < samples; ++k) drive.step();
-  plant_state_ = drive.state();
+  plant_state_ = x0;
+  run_im(plant_, hold_speed_, controller_, plant_state_, v_first, im_sampling(o_), samples);
 
   const double I = std::sqrt(2.0) * o_.plant.I_N, psi = im::rated_rotor_flux(o_.plant);
   const double omega_B = 2.0 * pi<double> * o_.plant.f_N, U_B = std::sqrt(2.0 / 3.0) * o_.plant.U_N;
-  const std::vector<std::pair<const char*, double>> states = {{"i_d", I},
-                                                              {"i_q", I},
-                                                              {"lambda_d", psi},
-                                                              {"lambda_q", psi},
-                                                              {"omega_m", omega_B / p},
-                                                              {"i_d_est", I},
-                                                              {"i_q_est", I},
-                                                              {"lambda_est", psi},
-                                                              {"omega_I", omega_B},
-                                                              {"x_speed", o_.plant.rated_torque()},
-                                                              {"x_cur_d", U_B},
-                                                              {"x_cur_q", U_B}};
-  for (const auto& [name, scale] : states) {
+  auto add = [this](const char* name, double scale) {
     names_.push_back(name);
     scales_.push_back(scale);
-  }
+  };
+  add("i_d", I);
+  add("i_q", I);
+  add("lambda_d", psi);
+  add("lambda_q", psi);
+  if (!hold_speed_) add("omega_m", omega_B / p);
+  add("i_d_est", I);
+  add("i_q_est", I);
+  add("lambda_est", psi);
+  add("omega_I", omega_B);
+  if (!hold_speed_) add("x_speed", o_.plant.rated_torque());
+  add("x_cur_d", U_B);
+  add("x_cur_q", U_B);
   if (o_.control.computational_delay) {
-    for (const char* name : {"v_delay_d", "v_delay_q"}) {
-      names_.push_back(name);
-      scales_.push_back(U_B);
-    }
+    add("v_delay_d", U_B);
+    add("v_delay_q", U_B);
   }
+  if (hold_speed_) held_ = {"omega_m", "x_speed"};
   settled_ = state(plant_state_, controller_);
 }
 
@@ -422,37 +455,39 @@ Eigen::VectorXd ImPeriodMap::state(const ImPlant::State& x, const ImSensorlessCo
   const double theta = im_settled_angle(c);
   Eigen::VectorXd out(size());
   const Eigen::Vector2d i = rotated(-theta, x.head<2>()), lambda = rotated(-theta, x.segment<2>(2));
-  out.head<5>() << i(0), i(1), lambda(0), lambda(1), x(4);
-  int k = 5;
-  Access::im_controller(c, o_.control.computational_delay, theta, [&](double& v) { out(k++) = v; });
+  out.head<4>() << i(0), i(1), lambda(0), lambda(1);
+  int k = 4;
+  if (!hold_speed_) out(k++) = x(4);
+  Access::im_controller(c, !hold_speed_, o_.control.computational_delay, theta,
+                        [&](double& v) { out(k++) = v; });
   return out;
 }
 
-void ImPeriodMap::load(const Eigen::VectorXd& x, double theta0, ImPlant::State& plant_state,
-                       ImSensorlessController& controller) const {
+Eigen::Vector2d ImPeriodMap::load(const Eigen::VectorXd& x, double theta0, ImPlant::State& plant_state,
+                                  ImSensorlessController& controller) const {
   controller = controller_;
+  plant_state = plant_state_;
   plant_state.head<2>() = rotated(theta0, x.head<2>());
   plant_state.segment<2>(2) = rotated(theta0, x.segment<2>(2));
-  plant_state(4) = x(4);
-  int k = 5;
-  Access::im_controller(controller, o_.control.computational_delay, theta0, [&](double& v) { v = x(k++); });
+  int k = 4;
+  if (!hold_speed_) plant_state(4) = x(k++);
+  Access::im_controller(controller, !hold_speed_, o_.control.computational_delay, theta0,
+                        [&](double& v) { v = x(k++); });
+  return Access::v_previous(controller);
 }
 
 Eigen::VectorXd ImPeriodMap::operator()(const Eigen::VectorXd& x) const {
-  ImPlant plant = plant_;
   ImSensorlessController controller = controller_;
   ImPlant::State x0;
-  load(x, 0.0, x0, controller);
-  SampledDrive<ImPlant, ImSensorlessController> drive(plant, controller, x0, Access::v_previous(controller),
-                                                      im_sampling(o_));
-  drive.step();
-  return state(drive.state(), controller);
+  const Eigen::Vector2d v_pending = load(x, 0.0, x0, controller);
+  run_im(plant_, hold_speed_, controller, x0, v_pending, im_sampling(o_), 1);
+  return state(x0, controller);
 }
 
 SampledLinearization linearize_im_sampled(const ImDriveOptions& drive, double speed_rpm, double load_torque,
-                                          const SampledLinearOptions& options) {
+                                          const SampledLinearOptions& options, bool hold_speed) {
   throw_if_invalid(options.validate());
-  return ImPeriodMap(drive, speed_rpm, load_torque, options.settle_time).linearize(options);
+  return ImPeriodMap(drive, speed_rpm, load_torque, options.settle_time, hold_speed).linearize(options);
 }
 
 }  // namespace obstab::sim

@@ -154,8 +154,7 @@ class PmsmController {
   void set_R_s_est(double R_s_est) { R_s_est_ = R_s_est; }
 
  private:
-  friend struct detail::SampledStateAccess;  // src/sim/sampled_linear.cpp
-  struct Biquad {                            // direct form II transposed
+  struct Biquad {  // direct form II transposed
     double b0 = 0, b1 = 0, b2 = 0, a1 = 0, a2 = 0, z1 = 0, z2 = 0;
     double operator()(double x) {
       const double y = b0 * x + z1;
@@ -165,6 +164,7 @@ class PmsmController {
     }
   };
   Eigen::Vector2d mtpa_reference(double T_ref);
+  friend struct detail::SampledStateAccess;  // src/sim/sampled_linear.cpp
 
   PmsmControllerParameters p_;
   pmsm::ObserverConstants c_;

@@ -103,7 +103,8 @@ void sampled_eigenvalues(SampledLinearization& r);
 // The PMSM drive at an operating point: the actual motor at the imposed electrical speed
 // speed_pu x omega_B, the torque reference of the MTPA current current_pu x I_B (sign
 // torque_sign) with the speed controller off (torque control), no parameter error, the drive of
-// pmsm_simulation (flux-adaptation scenario) otherwise: HF injection, both adaptation laws, k_psi
+// pmsm_simulation (flux-adaptation scenario) otherwise: HF injection (for a salient motor; off
+// for L_d = L_q, which gives no position information), both adaptation laws, k_psi
 // scheduled by (35), f_s and the delay as given, substeps 1, U_dc and the torque limit in the
 // paper drive's ratios to U_N and T_N. The observer starts at the actual speed and position.
 // Throws InputError for invalid arguments.
@@ -127,9 +128,10 @@ class PmsmPeriodMap : public SampledPeriodMap {
   // The state of a drive at a sampling instant k with k % M == 0 (plant state and controller).
   Eigen::VectorXd state(const PmsmPlant::State& x, const PmsmController& controller) const;
   // The map's state x into a plant state and a controller (a copy of the settled one), for
-  // running an independent drive from it; theta_m_est is set to theta_m_est0.
-  void load(const Eigen::VectorXd& x, double theta_m_est0, PmsmPlant::State& plant_state,
-            PmsmController& controller) const;
+  // running an independent drive from it; theta_m_est is set to theta_m_est0. Returns the
+  // voltage waiting in the delay (stationary frame; the drive's initial input).
+  Eigen::Vector2d load(const Eigen::VectorXd& x, double theta_m_est0, PmsmPlant::State& plant_state,
+                       PmsmController& controller) const;
   const PmsmSimulation& simulation() const { return sim_; }
   const PmsmController& settled_controller() const { return controller_; }
 
@@ -157,32 +159,38 @@ SampledLinearization linearize_pmsm_sampled(const PmsmSimulation& simulation,
 // i_d_est, i_q_est (sqrt2 I_N), lambda_est (|lambda_r_est|; its q component is 0 by the choice
 // of frame), omega_I (2 pi f_N; integral of (8)), x_speed (rated torque; speed PI), x_cur_d,
 // x_cur_q (U_B = sqrt(2/3) U_N; current PI), v_delay_d, v_delay_q (U_B; the voltage waiting in
-// the delay, with the delay on). The drive starts at the steady state of the operating point (as
-// simulate_im_drive) and runs for settle_time. Throws InputError for invalid options, a dead
+// the delay, with the delay on). hold_speed: the rotor speed is held at speed_rpm (the mechanics
+// are not integrated, as in the IM analysis' closed loop and `validate im`); omega_m and the speed
+// integrator x_speed (whose torque reference then does not move the speed) are held states. The
+// drive starts at the steady state of the operating point (as simulate_im_drive) and runs for
+// settle_time. Throws InputError for invalid options, a dead
 // time (its voltage is not differentiable in the current) or a non-finite operating point.
 class ImPeriodMap : public SampledPeriodMap {
  public:
-  ImPeriodMap(const ImDriveOptions& options, double speed_rpm, double load_torque, double settle_time);
+  ImPeriodMap(const ImDriveOptions& options, double speed_rpm, double load_torque, double settle_time,
+              bool hold_speed = false);
   Eigen::VectorXd operator()(const Eigen::VectorXd& x) const override;
   // The state of a drive at a sampling instant.
   Eigen::VectorXd state(const ImPlant::State& x, const ImSensorlessController& controller) const;
   // The map's state into a plant state and a controller (a copy of the settled one), with the
-  // estimated flux at the angle theta0 (rad) of the stationary frame.
-  void load(const Eigen::VectorXd& x, double theta0, ImPlant::State& plant_state,
-            ImSensorlessController& controller) const;
+  // estimated flux at the angle theta0 (rad) of the stationary frame. Returns the voltage waiting
+  // in the delay (stationary frame; the drive's initial input).
+  Eigen::Vector2d load(const Eigen::VectorXd& x, double theta0, ImPlant::State& plant_state,
+                       ImSensorlessController& controller) const;
   const ImDriveOptions& options() const { return o_; }
   const ImPlant& plant() const { return plant_; }
   const ImSensorlessController& settled_controller() const { return controller_; }
 
  private:
   ImDriveOptions o_;
+  bool hold_speed_ = false;
   ImPlant plant_;
   ImSensorlessController controller_;  // settled
   ImPlant::State plant_state_;
 };
 
-// ImPeriodMap(options, speed_rpm, load_torque, options.settle_time).linearize(options).
+// ImPeriodMap(drive, speed_rpm, load_torque, options.settle_time, hold_speed).linearize(options).
 SampledLinearization linearize_im_sampled(const ImDriveOptions& drive, double speed_rpm, double load_torque,
-                                          const SampledLinearOptions& options = {});
+                                          const SampledLinearOptions& options = {}, bool hold_speed = false);
 
 }  // namespace obstab::sim
