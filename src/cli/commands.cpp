@@ -13,6 +13,7 @@ void register_reproduce_command(Cli& cli);
 void register_sim_pmsm_commands(Cli& cli);  // sim_pmsm_commands.cpp
 void register_tune_commands(Cli& cli);      // tune_commands.cpp
 void register_ss_commands(Cli& cli);        // ss_commands.cpp (pmsm ss, im ss)
+void register_sampled_commands(Cli& cli);   // sampled_commands.cpp (pmsm sampled, im sampled)
 
 void register_all_commands(Cli& cli) {
   // One line per module:
@@ -24,5 +25,6 @@ void register_all_commands(Cli& cli) {
   register_reproduce_command(cli);
   register_sim_pmsm_commands(cli);
   register_tune_commands(cli);
+  register_sampled_commands(cli);
 }
 }  // namespace obstab::cli

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <utility>
 
 #include <fmt/format.h>
@@ -33,6 +34,9 @@ struct detail::SampledStateAccess {
   static PmsmController& settle_speed(PmsmController& c, double omega) {
     c.x_omega_ = -omega;  // omega_est = -k_p i_q_err - x_omega (8) with zero current error
     return c;
+  }
+  static bool psi_adapted(const PmsmController& c) {
+    return c.p_.control.flux_adaptation && pmsm::psi_adaptation_gain(c.c_, c.s_.omega_m_est) != 0.0;
   }
   static bool resistance_adapted(const PmsmController& c) {
     const PmsmControlOptions& o = c.p_.control;
@@ -152,7 +156,8 @@ void sampled_eigenvalues(SampledLinearization& r) {
     r.s.push_back(z == 0.0 ? std::complex<double>(-std::numeric_limits<double>::infinity(), 0.0)
                            : std::log(z) / period);
   r.spectral_radius = r.z.empty() ? 0.0 : std::abs(r.z.front());
-  r.stable = r.spectral_radius < 1;
+  r.stable = r.spectral_radius < 1 - kSampledMarginalTolerance;
+  r.marginal = std::abs(r.spectral_radius - 1) <= kSampledMarginalTolerance;
 }
 
 SampledLinearization SampledPeriodMap::linearize(const SampledLinearOptions& options) const {
@@ -165,6 +170,9 @@ SampledLinearization SampledPeriodMap::linearize(const SampledLinearOptions& opt
   r.sampling_period = sampling_period_;
   const int n = size();
   const Eigen::VectorXd D = Eigen::Map<const Eigen::VectorXd>(scales_.data(), n);
+  if (!settled_.allFinite())
+    throw std::runtime_error(
+        "the drive's state is not finite after settling at this operating point (the drive diverged)");
   Eigen::VectorXd x = settled_;
   Eigen::VectorXd residual = x - (*this)(x);
   r.fixed_point_residual = scaled_norm(residual);
@@ -182,46 +190,65 @@ SampledLinearization SampledPeriodMap::linearize(const SampledLinearOptions& opt
   r.converged = r.fixed_point_residual <= options.tolerance;
   r.fixed_point = x;
   r.Phi = jacobian(x, options.step);
+  if (!r.Phi.allFinite() || !x.allFinite())
+    throw std::runtime_error(fmt::format(
+        "the period map's Jacobian is not finite at this operating point (Newton's residual {}: the drive "
+        "diverged)",
+        format_value(r.fixed_point_residual)));
   sampled_eigenvalues(r);
   return r;
 }
 
 // ---- PMSM --------------------------------------------------------------------------------------
 
+PmsmSimulation pmsm_sampled_operating_point(PmsmSimulation drive, double speed_pu, double current_pu,
+                                            int torque_sign) {
+  const pmsm::MotorParameters& motor = drive.plant.motor;
+  throw_if_invalid(motor.validate());
+  if (!finite_in(speed_pu, -kSampledMaxSpeedPu, kSampledMaxSpeedPu))
+    throw InputError(
+        rule_message("speed_pu", speed_pu,
+                     fmt::format("must be in [-{0}, {0}] (p.u.)", format_value(kSampledMaxSpeedPu))));
+  if (!finite_in(current_pu, 0, kSampledMaxCurrentPu))
+    throw InputError(
+        rule_message("current_pu", current_pu,
+                     fmt::format("must be in [0, {}] (p.u.)", format_value(kSampledMaxCurrentPu))));
+  if (torque_sign != 1 && torque_sign != -1)
+    throw InputError(rule_message("torque_sign", torque_sign, "must be 1 or -1"));
+  const pmsm::BaseValues b = pmsm::base_values(motor);
+  const pmsm::OperatingPoint op = pmsm::mtpa_operating_point(motor, speed_pu, current_pu, torque_sign);
+  drive.controller.motor = motor;  // no parameter error
+  drive.plant.speed_imposed = true;
+  drive.plant.imposed_speed = StepProfile(speed_pu * b.omega_B);
+  drive.plant.load_torque = StepProfile(0.0);
+  drive.plant.R_s_added = StepProfile(0.0);
+  drive.controller.speed_ref = StepProfile(speed_pu * b.omega_B);
+  if (!motor.salient()) drive.controller.control.injection = false;  // nothing to inject on
+  drive.controller.torque_control = true;
+  drive.controller.torque_ref = StepProfile(op.T_e0);
+  drive.controller.control.torque_limit =
+      std::max(drive.controller.control.torque_limit, 1.1 * std::abs(op.T_e0));
+  drive.theta_m0 = 0;
+  throw_if_invalid(drive.validate());
+  return drive;
+}
+
 PmsmSimulation pmsm_sampled_setup(const pmsm::MotorParameters& motor, const pmsm::ObserverTuning& tuning,
                                   double speed_pu, double current_pu, int torque_sign, double f_s,
                                   bool computational_delay) {
   throw_if_invalid(motor.validate());
   throw_if_invalid(tuning.validate());
-  if (!finite_in(speed_pu, -10, 10))
-    throw InputError(rule_message("speed_pu", speed_pu, "must be in [-10, 10] (p.u.)"));
-  if (!finite_in(current_pu, 0, 10))
-    throw InputError(rule_message("current_pu", current_pu, "must be in [0, 10] (p.u.)"));
-  if (torque_sign != 1 && torque_sign != -1)
-    throw InputError(rule_message("torque_sign", torque_sign, "must be 1 or -1"));
   if (!(f_s > 0) || !std::isfinite(f_s))
     throw InputError(rule_message("f_s", f_s, "must be > 0 and finite (Hz)"));
   PmsmSimulation sim = pmsm_scenario(PmsmScenario::flux_adaptation, motor, tuning);
-  const pmsm::BaseValues b = pmsm::base_values(motor);
-  const pmsm::OperatingPoint op = pmsm::mtpa_operating_point(motor, speed_pu, current_pu, torque_sign);
-  sim.controller.motor = motor;  // no parameter error
-  sim.plant.speed_imposed = true;
-  sim.plant.imposed_speed = StepProfile(speed_pu * b.omega_B);
-  sim.plant.load_torque = StepProfile(0.0);
-  sim.plant.R_s_added = StepProfile(0.0);
-  sim.controller.speed_ref = StepProfile(speed_pu * b.omega_B);
-  sim.controller.control.injection = motor.salient();  // nothing to inject on without saliency
-  sim.controller.torque_control = true;
-  sim.controller.torque_ref = StepProfile(op.T_e0);
   const pmsm::MotorParameters paper;
   sim.controller.control.U_dc = 540.0 * motor.U_N / paper.U_N;
-  sim.controller.control.torque_limit = std::max(22.0 * motor.T_N / paper.T_N, 1.1 * std::abs(op.T_e0));
+  sim.controller.control.torque_limit = 22.0 * motor.T_N / paper.T_N;
   sim.sampling.sampling_period = 1.0 / f_s;
   sim.sampling.computational_delay = computational_delay;
   sim.controller.sampling_period = sim.sampling.sampling_period;
   sim.controller.computational_delay = computational_delay;
-  throw_if_invalid(sim.validate());
-  return sim;
+  return pmsm_sampled_operating_point(std::move(sim), speed_pu, current_pu, torque_sign);
 }
 
 PmsmPeriodMap::PmsmPeriodMap(const PmsmSimulation& simulation, double settle_time)
@@ -232,7 +259,6 @@ PmsmPeriodMap::PmsmPeriodMap(const PmsmSimulation& simulation, double settle_tim
   const PmsmControllerParameters& cp = sim_.controller;
   mechanics_ = !sim_.plant.speed_imposed;
   speed_control_ = !cp.torque_control;
-  psi_adapted_ = cp.control.flux_adaptation;
   delay_ = sim_.sampling.computational_delay;
   carrier_ = cp.control.carrier_samples;
   // The carrier, the band-pass demodulation and the moving averages run on k mod carrier_samples:
@@ -252,6 +278,7 @@ PmsmPeriodMap::PmsmPeriodMap(const PmsmSimulation& simulation, double settle_tim
   for (long k = 0; k < samples; ++k) drive.step();
   plant_state_ = drive.state();
   R_s_adapted_ = Access::resistance_adapted(controller_);
+  psi_adapted_ = Access::psi_adapted(controller_);
 
   const pmsm::MotorParameters& m = sim_.plant.motor;
   const pmsm::BaseValues b = pmsm::base_values(m);

@@ -25,7 +25,8 @@
 // States the drive holds constant at the operating point are not states of the map (listed in
 // held_states): the speed when it is imposed, the speed integrator under torque control, R_s_est
 // where (19) does not act (no injection, resistance adaptation off, or |omega_m_est| >=
-// omega_Delta), psi_pm_est when (18) is off.
+// omega_Delta), psi_pm_est where (18) does not act (off, or k_psi of (35) = 0: |omega_m_est| <=
+// omega_Delta with the scheduled k_psi).
 #include <complex>
 #include <functional>
 #include <string>
@@ -39,6 +40,10 @@
 #include "obstab/sim/pmsm_drive.hpp"
 
 namespace obstab::sim {
+
+// |z| within this of 1 is marginal (a state the drive does not move back, e.g. R_s_est at no
+// load, where (36) has no gain); the differences' error is far below it.
+inline constexpr double kSampledMarginalTolerance = 1e-9;
 
 struct SampledLinearOptions {
   double step = 1e-5;            // central-difference step relative to each state's scale, [1e-9, 1e-2]
@@ -62,7 +67,8 @@ struct SampledLinearization {
   std::vector<std::complex<double>> z;   // eigenvalues of Phi, by |z| descending
   std::vector<std::complex<double>> s;   // ln(z) / (M T_s), in the order of z (1/s)
   double spectral_radius = 0;            // max |z|
-  bool stable = false;                   // spectral_radius < 1
+  bool stable = false;                   // spectral_radius < 1 - kSampledMarginalTolerance
+  bool marginal = false;                 // |spectral_radius - 1| <= kSampledMarginalTolerance
 };
 
 // ---- the period map, for any drive -------------------------------------------------------------
@@ -100,14 +106,25 @@ void sampled_eigenvalues(SampledLinearization& r);
 
 // ---- PMSM --------------------------------------------------------------------------------------
 
-// The PMSM drive at an operating point: the actual motor at the imposed electrical speed
-// speed_pu x omega_B, the torque reference of the MTPA current current_pu x I_B (sign
-// torque_sign) with the speed controller off (torque control), no parameter error, the drive of
-// pmsm_simulation (flux-adaptation scenario) otherwise: HF injection (for a salient motor; off
-// for L_d = L_q, which gives no position information), both adaptation laws, k_psi
-// scheduled by (35), f_s and the delay as given, substeps 1, U_dc and the torque limit in the
-// paper drive's ratios to U_N and T_N. The observer starts at the actual speed and position.
-// Throws InputError for invalid arguments.
+// Range of the operating points of the sampled analyses (p.u.).
+inline constexpr double kSampledMaxSpeedPu = 10;
+inline constexpr double kSampledMaxCurrentPu = 10;
+
+// A PMSM drive (motor, observer tuning, control options, sampling: e.g. read_pmsm_simulation's)
+// at an operating point: the actual motor at the imposed electrical speed speed_pu x omega_B, the
+// torque reference of the MTPA current current_pu x I_B (sign torque_sign) with the speed
+// controller off (torque control; the torque limit raised to 1.1 |T| if below), no parameter
+// error (the controller's model = the motor), no load or resistance steps; the HF injection off
+// for a non-salient motor (L_d = L_q gives no position information). Throws InputError for
+// |speed_pu| > kSampledMaxSpeedPu, current_pu outside [0, kSampledMaxCurrentPu], a torque sign
+// other than +-1 or an invalid drive.
+PmsmSimulation pmsm_sampled_operating_point(PmsmSimulation drive, double speed_pu, double current_pu = 1.0,
+                                            int torque_sign = 1);
+
+// The paper's drive (pmsm_simulation of the flux-adaptation scenario: HF injection, both
+// adaptation laws, k_psi scheduled by (35), substeps 1) for a motor and tuning, with f_s (Hz) and
+// the delay as given, U_dc and the torque limit in the paper drive's ratios to U_N and T_N, at the
+// operating point of pmsm_sampled_operating_point.
 PmsmSimulation pmsm_sampled_setup(const pmsm::MotorParameters& motor, const pmsm::ObserverTuning& tuning,
                                   double speed_pu, double current_pu = 1.0, int torque_sign = 1,
                                   double f_s = 5000.0, bool computational_delay = true);
@@ -119,8 +136,10 @@ PmsmSimulation pmsm_sampled_setup(const pmsm::MotorParameters& motor, const pmsm
 // (15)), x_speed (T_N; speed PI, with speed control), x_cur_d, x_cur_q (U_B; current PI),
 // u_delay_d, u_delay_q (U_B; the voltage waiting in the delay, estimated frame), bpf_d_1, bpf_d_2,
 // bpf_q_1, bpf_q_2 (I_B; band-pass filter states), eps_buf_0.. (I_B; moving average of (12)),
-// omega_buf_0.. (omega_B; moving average of the speed estimate). M = carrier_samples with
-// injection, else 1. The constructor runs the drive for settle_time (rounded up to whole periods).
+// omega_buf_0.. (omega_B; moving average of the speed estimate). M = carrier_samples: the
+// carrier, its demodulation and the moving averages run on k mod carrier_samples (with the
+// injection off too). The constructor runs the drive for settle_time (rounded up to whole
+// periods), the observer started at the actual speed (imposed speed) and position.
 class PmsmPeriodMap : public SampledPeriodMap {
  public:
   PmsmPeriodMap(const PmsmSimulation& simulation, double settle_time);
