@@ -47,12 +47,11 @@ sim::SampledLinearOptions linear_options(const SampledOptions& o, double T_s, lo
         fmt::format("--settle-time = {}: must be > 0 and <= 100 (s)", format_value(o.settle_time)));
   const double samples = static_cast<double>(points) * std::ceil(o.settle_time / T_s);
   if (!(samples <= kMaxSettleSamples))
-    throw InputError(
-        fmt::format("--settle-time = {}: {} operating points x {} samples of settling at T_s = {} s exceed "
-                    "{} drive samples "
-                    "(fewer points, a shorter settling or a lower sampling frequency)",
-                    format_value(o.settle_time), points, format_value(std::ceil(o.settle_time / T_s)),
-                    format_value(T_s), format_value(kMaxSettleSamples)));
+    throw InputError(fmt::format(
+        "--settle-time = {}: {} operating points x {:.0f} samples of settling at T_s = {} s exceed "
+        "{:.0f} drive samples (fewer points, a shorter settling or a lower sampling frequency)",
+        format_value(o.settle_time), points, std::ceil(o.settle_time / T_s), format_value(T_s),
+        kMaxSettleSamples));
   sim::SampledLinearOptions lo;
   lo.settle_time = o.settle_time;
   return lo;
@@ -77,8 +76,12 @@ Grid read_grid(const SampledOptions& o, const SpeedConversion& c, double default
 }
 
 void add_range_options(CLI::App& cmd, SampledOptions& o, const std::string& min_default,
-                       const std::string& max_default) {
-  o.speeds.add_options(cmd, "lowest speed", "highest speed", min_default, max_default);
+                       const std::string& max_default, bool pmsm_alias) {
+  if (pmsm_alias)  // as pmsm poles: --speed-min, --speed-max in p.u.
+    o.speeds.add_options(cmd, "lowest speed", "highest speed", min_default, max_default, "--speed-min",
+                         "--speed-max", SpeedUnit::pu);
+  else
+    o.speeds.add_options(cmd, "lowest speed", "highest speed", min_default, max_default);
   cmd.add_option("--points", o.points, "number of speed grid points (>= 2, <= 1000)")->capture_default_str();
 }
 
@@ -255,7 +258,7 @@ void register_sampled_commands(Cli& cli) {
                             add_locus_rows(t, w.grid.pu[i], w.grid.rpm[i], w.points[i]);
                           ctx.write(t);
                         });
-    add_range_options(poles, *p, "default -1 p.u.", "default 1 p.u.");
+    add_range_options(poles, *p, "default -1 p.u.", "default 1 p.u.", true);
     add_pmsm_point_options(poles, *p);
 
     auto s = std::make_shared<PmsmSampled>();
@@ -296,7 +299,7 @@ void register_sampled_commands(Cli& cli) {
           doc["sampling_period"] = w.points.front().sampling_period;
           ctx.write(doc);
         });
-    add_range_options(stability, *s, "default -1 p.u.", "default 1 p.u.");
+    add_range_options(stability, *s, "default -1 p.u.", "default 1 p.u.", true);
     add_pmsm_point_options(stability, *s);
 
     auto m = std::make_shared<PmsmSampled>();
@@ -365,7 +368,7 @@ void register_sampled_commands(Cli& cli) {
                           ctx.write(t);
                         });
     cli.uses_paper_values(poles, {"im.observer"});
-    add_range_options(poles, *p, "default 0.05 p.u.", "default 1 p.u.");
+    add_range_options(poles, *p, "default 0.05 p.u.", "default 1 p.u.", false);
     add_im_point_options(poles, *p);
 
     auto m = std::make_shared<ImSampled>();
