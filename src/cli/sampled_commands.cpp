@@ -22,9 +22,9 @@ namespace obstab::cli {
 namespace {
 
 // Largest sweep and work of one command: at most kMaxSampledPoints operating points, and points x
-// settling samples at most kMaxSettleSamples (about 10 s of drive time at 0.5 us per sample).
-constexpr long kMaxSampledPoints = 1000;
-constexpr double kMaxSettleSamples = 2e7;
+// settling samples at most kMaxSettleSamples (a few seconds of CPU).
+constexpr long kMaxSampledPoints = 200;
+constexpr double kMaxSettleSamples = 2e6;
 
 struct SampledOptions {
   SpeedRange speeds;
@@ -82,7 +82,7 @@ void add_range_options(CLI::App& cmd, SampledOptions& o, const std::string& min_
                          "--speed-max", SpeedUnit::pu);
   else
     o.speeds.add_options(cmd, "lowest speed", "highest speed", min_default, max_default);
-  cmd.add_option("--points", o.points, "number of speed grid points (>= 2, <= 1000)")->capture_default_str();
+  cmd.add_option("--points", o.points, "number of speed grid points (>= 2, <= 200)")->capture_default_str();
 }
 
 // Columns of a sampled locus.
