@@ -5,6 +5,8 @@
 #include <cmath>
 #include <complex>
 #include <memory>
+#include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -12,6 +14,7 @@
 
 #include "cli.hpp"
 #include "im_options.hpp"
+#include "obstab/core/frequency_response.hpp"
 #include "obstab/sim/im_drive.hpp"
 #include "obstab/sim/pmsm_config.hpp"
 #include "obstab/sim/sampled_linear.hpp"
@@ -301,6 +304,101 @@ void register_sampled_commands(Cli& cli) {
         });
     add_range_options(stability, *s, "default -1 p.u.", "default 1 p.u.", true);
     add_pmsm_point_options(stability, *s);
+
+    struct Rates {
+      double min = 2000, max = 10000;
+      long points = 9;
+    };
+    auto mp = std::make_shared<PmsmSampled>();
+    mp->points = 11;
+    auto rates = std::make_shared<Rates>();
+    CLI::App& map = cli.add_command(
+        *group, "map",
+        "spectral radius of the sampled drive over a speed x sampling-frequency grid; CSV columns speed_pu, "
+        "f_s "
+        "(Hz), spectral_radius (empty where the drive diverged while settling), stable, marginal, converged "
+        "(1 "
+        "or 0; 0: no fixed point found), speed_rpm; JSON adds lowest_stable_f_s (the lowest grid f_s at "
+        "which "
+        "every grid speed is stable, null when none)",
+        Output::data, [mp, rates](Context& ctx) {
+          check_current(*mp);
+          require_grid("--f-s-min", rates->min, "--f-s-max", rates->max, "--f-s-points", rates->points,
+                       kMaxSampledPoints);
+          if (!(rates->min > 0))
+            throw InputError(fmt::format("--f-s-min = {}: must be > 0 (Hz)", format_value(rates->min)));
+          const sim::PmsmSimulation drive = pmsm_drive(ctx);
+          const Grid g = read_grid(*mp, SpeedConversion::of(drive.plant.motor), -1.0, 1.0);
+          const std::vector<double> rate_grid =
+              core::linspace(rates->min, rates->max, static_cast<int>(rates->points));
+          if (static_cast<double>(mp->points) * rates->points > kMaxSampledPoints * 10.0)
+            throw InputError(
+                fmt::format("--f-s-points = {}: {} x {} operating points exceed {} (fewer points)",
+                            rates->points, mp->points, rates->points, kMaxSampledPoints * 10));
+          // Settling work at the highest f_s bounds the whole grid.
+          const sim::SampledLinearOptions lo =
+              linear_options(*mp, 1.0 / rates->max, mp->points * rates->points);
+          ctx.progress() << "pmsm sampled map: " << g.pu.size() * rate_grid.size() << " operating points\n";
+          io::Table t;
+          t.add_double_column("speed_pu")
+              .add_double_column("f_s")
+              .add_double_column("spectral_radius", true)
+              .add_int_column("stable")
+              .add_int_column("marginal")
+              .add_int_column("converged")
+              .add_double_column("speed_rpm");
+          long diverged = 0, unconverged = 0;
+          std::optional<double> lowest;
+          for (double f_s : rate_grid) {
+            sim::PmsmSimulation d = drive;
+            d.sampling.sampling_period = d.controller.sampling_period = 1.0 / f_s;
+            bool all_stable = true;
+            for (std::size_t i = 0; i < g.pu.size(); ++i) {
+              const sim::PmsmSimulation point =
+                  sim::pmsm_sampled_operating_point(d, g.pu[i], mp->current, mp->torque_sign);
+              try {
+                const sim::SampledLinearization r = sim::linearize_pmsm_sampled(point, lo);
+                all_stable = all_stable && r.stable;
+                if (!r.converged) ++unconverged;
+                t.add_row({g.pu[i], f_s, r.spectral_radius, static_cast<long>(r.stable),
+                           static_cast<long>(r.marginal), static_cast<long>(r.converged), g.rpm[i]});
+              } catch (const std::runtime_error&) {
+                // The drive diverged while settling (its state overflowed): no steady state.
+                all_stable = false;
+                ++diverged;
+                t.add_row({g.pu[i], f_s, NAN, 0L, 0L, 0L, g.rpm[i]});
+              }
+            }
+            if (all_stable && !lowest) lowest = f_s;
+          }
+          if (diverged > 0)
+            ctx.warn(
+                fmt::format("pmsm sampled map: the drive diverged while settling at {} of {} points "
+                            "(converged = 0, spectral_radius empty, counted as not stable)",
+                            diverged, g.pu.size() * rate_grid.size()));
+          if (unconverged > 0)
+            ctx.warn(fmt::format(
+                "pmsm sampled map: the periodic steady state was not found to the tolerance at {} "
+                "of {} points (converged = 0)",
+                unconverged, g.pu.size() * rate_grid.size()));
+          if (ctx.format() != io::Format::json) {
+            ctx.write(t);
+            return;
+          }
+          Json doc = cli::to_json(t);
+          doc["lowest_stable_f_s"] = lowest ? Json(*lowest) : Json(nullptr);
+          ctx.write(doc);
+        });
+    add_range_options(map, *mp, "default -1 p.u.", "default 1 p.u.", true);
+    map.add_option("--f-s-min", rates->min, "lowest sampling frequency (Hz)")
+        ->check(finite_number())
+        ->capture_default_str();
+    map.add_option("--f-s-max", rates->max, "highest sampling frequency (Hz)")
+        ->check(finite_number())
+        ->capture_default_str();
+    map.add_option("--f-s-points", rates->points, "number of sampling frequencies (>= 2, <= 200)")
+        ->capture_default_str();
+    add_pmsm_point_options(map, *mp);
 
     auto m = std::make_shared<PmsmSampled>();
     CLI::App& matrix = cli.add_command(

@@ -493,3 +493,49 @@ TEST_CASE("sampled linearization: bad options throw InputError naming the option
   im.dead_time = 3e-6;
   CHECK_THROWS_AS(ImPeriodMap(im, 900.0, 0.0, 0.1), obstab::InputError);
 }
+
+TEST_CASE("sampled PMSM drive at 3 kHz: unstable where (38) is stable, and the time-domain drive confirms it",
+          "[sim][sampled]") {
+  // At 1 p.u. (38) is stable; the drive sampled at 3 kHz (carrier 500 Hz) is not: |z| = 1.049 per
+  // carrier period (measured), at 5 kHz 0.919. From x* and x* with the PM-flux estimate 1e-6 psi_pm
+  // lower, the drives' difference grows by |z| per period at 3 kHz (mean over periods 60..120:
+  // 1.04899 against |z| = 1.04898) and decays at 5 kHz (0.926 per period).
+  for (double f_s : {3000.0, 5000.0}) {
+    const PmsmSimulation sim = pmsm_sampled_setup({}, {}, 1.0, 1.0, 1, f_s);
+    const Eigen::MatrixXd A = continuous_38(sim, 1.0);
+    double abscissa = -INFINITY;
+    for (const auto& e : eigenvalues(A)) abscissa = std::max(abscissa, e.real());
+    CHECK(abscissa < 0);
+    const PmsmPeriodMap map(sim, 0.1);
+    const SampledLinearization r = map.linearize({});
+    REQUIRE(r.converged);
+    CHECK(r.stable == (f_s == 5000.0));
+    PmsmPlant plant_a(sim.plant), plant_b(sim.plant);
+    PmsmController ctrl_a(sim.controller), ctrl_b(sim.controller);
+    PmsmPlant::State xa, xb;
+    const Eigen::Vector2d u0 = map.load(r.fixed_point, 0.0, xa, ctrl_a);
+    map.load(r.fixed_point, 0.0, xb, ctrl_b);
+    ctrl_b.set_psi_pm_est(ctrl_b.signals().psi_pm_est - 1e-6 * sim.plant.motor.psi_pm);
+    SampledDrive<PmsmPlant, PmsmController> a(plant_a, ctrl_a, xa, u0, sim.sampling);
+    SampledDrive<PmsmPlant, PmsmController> b(plant_b, ctrl_b, xb, u0, sim.sampling);
+    std::vector<double> norms;
+    for (int n = 0; n <= 120; ++n) {
+      norms.push_back(map.scaled_norm(map.state(b.state(), ctrl_b) - map.state(a.state(), ctrl_a)));
+      for (int k = 0; k < r.period_samples; ++k) {
+        a.step();
+        b.step();
+      }
+    }
+    // mean growth per period over periods 60..120 (the dominant mode)
+    const double growth = std::pow(norms[120] / norms[60], 1.0 / 60.0);
+    INFO("f_s " << f_s << " radius " << r.spectral_radius << " growth per period " << growth);
+    if (f_s == 3000.0) {
+      CHECK(r.spectral_radius == Approx(1.049).epsilon(0.005));
+      CHECK(norms.back() > 10 * norms.front());
+      CHECK(growth == Approx(r.spectral_radius).epsilon(0.005));
+    } else {
+      CHECK(norms.back() < 0.1 * norms.front());
+      CHECK(growth < 1);
+    }
+  }
+}
