@@ -28,6 +28,8 @@ namespace {
 // settling samples at most kMaxSettleSamples (a few seconds of CPU).
 constexpr long kMaxSampledPoints = 200;
 constexpr double kMaxSettleSamples = 2e6;
+// Sampling frequencies of pmsm sampled map (Hz).
+constexpr double kMinSampling = 100, kMaxSampling = 1e6;
 
 struct SampledOptions {
   SpeedRange speeds;
@@ -187,6 +189,7 @@ PmsmSweep pmsm_sweep(Context& ctx, const PmsmSampled& o) {
   PmsmSweep w;
   w.grid = read_grid(o, SpeedConversion::of(drive.plant.motor), -1.0, 1.0);
   const sim::SampledLinearOptions lo = linear_options(o, drive.sampling.sampling_period, o.points);
+  sim::pmsm_sampled_operating_point(drive, w.grid.pu.front(), o.current, o.torque_sign);  // checks first
   ctx.progress() << "pmsm sampled: " << w.grid.pu.size() << " operating points\n";
   for (double speed : w.grid.pu) {
     w.points.push_back(
@@ -325,8 +328,12 @@ void register_sampled_commands(Cli& cli) {
           check_current(*mp);
           require_grid("--f-s-min", rates->min, "--f-s-max", rates->max, "--f-s-points", rates->points,
                        kMaxSampledPoints);
-          if (!(rates->min > 0))
-            throw InputError(fmt::format("--f-s-min = {}: must be > 0 (Hz)", format_value(rates->min)));
+          if (!(rates->min >= kMinSampling))
+            throw InputError(fmt::format("--f-s-min = {}: must be >= {} (Hz)", format_value(rates->min),
+                                         format_value(kMinSampling)));
+          if (!(rates->max <= kMaxSampling))
+            throw InputError(fmt::format("--f-s-max = {}: must be <= {} (Hz)", format_value(rates->max),
+                                         format_value(kMaxSampling)));
           const sim::PmsmSimulation drive = pmsm_drive(ctx);
           const Grid g = read_grid(*mp, SpeedConversion::of(drive.plant.motor), -1.0, 1.0);
           const std::vector<double> rate_grid =
@@ -336,8 +343,24 @@ void register_sampled_commands(Cli& cli) {
                 fmt::format("--f-s-points = {}: {} x {} operating points exceed {} (fewer points)",
                             rates->points, mp->points, rates->points, kMaxSampledPoints * 10));
           // Settling work at the highest f_s bounds the whole grid.
+          const double work =
+              static_cast<double>(mp->points) * rates->points * std::ceil(mp->settle_time * rates->max);
+          if (mp->settle_time > 0 && !(work <= kMaxSettleSamples))
+            throw InputError(
+                fmt::format("--f-s-max = {}: {} operating points x {:.0f} samples of settling exceed "
+                            "{:.0f} drive samples (fewer points, a shorter --settle-time or a lower "
+                            "--f-s-max)",
+                            format_value(rates->max), mp->points * rates->points,
+                            std::ceil(mp->settle_time * rates->max), kMaxSettleSamples));
           const sim::SampledLinearOptions lo =
               linear_options(*mp, 1.0 / rates->max, mp->points * rates->points);
+          std::vector<sim::PmsmSimulation> drives;  // per f_s; checked before the sweep starts
+          for (double f_s : rate_grid) {
+            sim::PmsmSimulation d = drive;
+            d.sampling.sampling_period = d.controller.sampling_period = 1.0 / f_s;
+            sim::pmsm_sampled_operating_point(d, g.pu.front(), mp->current, mp->torque_sign);
+            drives.push_back(std::move(d));
+          }
           ctx.progress() << "pmsm sampled map: " << g.pu.size() * rate_grid.size() << " operating points\n";
           io::Table t;
           t.add_double_column("speed_pu")
@@ -349,9 +372,9 @@ void register_sampled_commands(Cli& cli) {
               .add_double_column("speed_rpm");
           long diverged = 0, unconverged = 0;
           std::optional<double> lowest;
-          for (double f_s : rate_grid) {
-            sim::PmsmSimulation d = drive;
-            d.sampling.sampling_period = d.controller.sampling_period = 1.0 / f_s;
+          for (std::size_t j = 0; j < rate_grid.size(); ++j) {
+            const double f_s = rate_grid[j];
+            const sim::PmsmSimulation& d = drives[j];
             bool all_stable = true;
             for (std::size_t i = 0; i < g.pu.size(); ++i) {
               const sim::PmsmSimulation point =
