@@ -342,10 +342,11 @@ void register_sampled_commands(Cli& cli) {
             throw InputError(
                 fmt::format("--f-s-points = {}: {} x {} operating points exceed {} (fewer points)",
                             rates->points, mp->points, rates->points, kMaxSampledPoints * 10));
+          linear_options(*mp, 1.0 / rates->max, 1);  // --settle-time in range
           // Settling work at the highest f_s bounds the whole grid.
           const double work =
               static_cast<double>(mp->points) * rates->points * std::ceil(mp->settle_time * rates->max);
-          if (mp->settle_time > 0 && !(work <= kMaxSettleSamples))
+          if (!(work <= kMaxSettleSamples))
             throw InputError(
                 fmt::format("--f-s-max = {}: {} operating points x {:.0f} samples of settling exceed "
                             "{:.0f} drive samples (fewer points, a shorter --settle-time or a lower "

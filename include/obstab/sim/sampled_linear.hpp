@@ -6,21 +6,21 @@
 // The period map F: x_k -> x_(k+M) takes the drive's full state at a sampling instant (plant and
 // controller, every value the next samples depend on) over M sampling periods of the actual
 // SampledDrive, PmsmPlant / ImPlant and PmsmController / ImSensorlessController. M is the carrier
-// period in samples (PMSM with HF injection), else 1. The state is expressed in the estimated
-// rotor frame (PMSM: angle theta_m_est) or the estimated rotor-flux frame (IM: angle of
-// lambda_r_est), so that the periodic steady state of the drive is a fixed point x* = F(x*):
-// vectors of the stationary frame (the voltage waiting in the delay) are rotated into that frame,
-// the angle of the frame itself is not a state (the drive is invariant to a common rotation), and
-// the plant's angle enters as theta_m_err = theta_m - theta_m_est.
+// period in samples for the PMSM (sim.pmsm.carrier_samples) and 1 for the IM. The state is
+// expressed in the estimated rotor frame (PMSM: angle theta_m_est) or the estimated rotor-flux
+// frame (IM: angle of lambda_r_est), so that the periodic steady state of the drive is a fixed
+// point x* = F(x*): vectors of the stationary frame (the voltage waiting in the delay) are rotated
+// into that frame, the angle of the frame itself is not a state (the drive is invariant to a
+// common rotation), and the plant's angle enters as theta_m_err = theta_m - theta_m_est.
 //
 // x* is found by running the drive to its steady state and then Newton's method on x - F(x).
 // Phi = dF/dx at x* is computed by central differences with a state-scaled step
 // (h_j = step x scale_j): the drive's step has branches (limits, the injection schedule), a secant
 // solver (MTPA) and is not templated on the scalar type, so AutoDiff through it is not available.
 // The truncation error of the differences is O(h^2) (tested). The eigenvalues z of Phi give the
-// verdict (stable: every |z| < 1) and the equivalent continuous eigenvalues s = ln(z) / (M T_s)
-// (principal branch; z = 0 gives s = -inf), which converge to those of the continuous models as
-// T_s -> 0.
+// verdict (stable: every |z| < 1 - kSampledMarginalTolerance; marginal: the largest within it of
+// 1) and the equivalent continuous eigenvalues s = ln(z) / (M T_s) (principal branch; z = 0 gives
+// s = -inf), which converge to those of the continuous models as T_s -> 0.
 //
 // States the drive holds constant at the operating point are not states of the map (listed in
 // held_states): the speed when it is imposed, the speed integrator under torque control, R_s_est
@@ -28,7 +28,6 @@
 // omega_Delta), psi_pm_est where (18) does not act (off, or k_psi of (35) = 0: |omega_m_est| <=
 // omega_Delta with the scheduled k_psi).
 #include <complex>
-#include <functional>
 #include <string>
 #include <vector>
 
