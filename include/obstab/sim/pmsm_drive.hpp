@@ -87,6 +87,10 @@ class PmsmPlant {
 
 // ---- controller --------------------------------------------------------------------------------
 
+namespace detail {
+struct SampledStateAccess;  // the drives' full state for the sampled-data linearization
+}
+
 struct PmsmControlOptions {
   double speed_bandwidth_pu = 0.067;   // speed PI with active damping, alpha_s (p.u. of omega_B), > 0
   double current_bandwidth_pu = 5.33;  // current PI (IMC), alpha_c (p.u. of omega_B), > 0
@@ -160,6 +164,7 @@ class PmsmController {
     }
   };
   Eigen::Vector2d mtpa_reference(double T_ref);
+  friend struct detail::SampledStateAccess;  // src/sim/sampled_linear.cpp
 
   PmsmControllerParameters p_;
   pmsm::ObserverConstants c_;
