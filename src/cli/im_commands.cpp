@@ -2,23 +2,29 @@
 // Column and key names are part of the public interface (docs/cli.md, "obstab im").
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <complex>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <utility>
 
 #include <fmt/format.h>
+#include <Eigen/Eigenvalues>
 
 #include "cli.hpp"
 #include "im_options.hpp"
 #include "obstab/core/frequency_response.hpp"
+#include "obstab/core/margins.hpp"
 #include "obstab/core/stability.hpp"
 #include "obstab/im/closed_loop.hpp"
 #include "obstab/im/config.hpp"
 #include "obstab/im/motor.hpp"
+#include "obstab/im/nonlinear.hpp"
 #include "obstab/im/observer_gains.hpp"
 #include "obstab/im/transfer.hpp"
 #include "range_guard.hpp"
@@ -69,6 +75,106 @@ im::ObserverOptions observer_from(Context& ctx, const MethodOptions& m) {
   if (m.wn_min_opt->count() && o.method != im::ObserverMethod::proposed)
     ctx.warn("--wn-min applies to --method proposed; ignored with method " + method);
   return o;
+}
+
+const MismatchSpec& im_mismatch_spec() {
+  static const MismatchSpec spec{"im",
+                                 {"im.R_s", "im.R_r", "im.L_m", "im.L_sigma", "im.L_s", "im.L_r"},
+                                 {{"im.L_sigma", {"im.L_s", "im.L_r"}}}};
+  return spec;
+}
+
+const std::vector<MismatchKey<im::MotorParameters>>& im_mismatch_keys() {
+  using P = im::MotorParameters;
+  static const std::vector<MismatchKey<P>> keys = {
+      {"im.R_s", [](P& o, const P& m, double r) { o.R_s = (1.0 + r) * m.R_s; }},
+      {"im.R_r", [](P& o, const P& m, double r) { o.R_r = (1.0 + r) * m.R_r; }},
+      {"im.L_m",
+       [](P& o, const P& m, double r) {  // the leakage inductances L_s - L_m, L_r - L_m kept
+         o.L_m = (1.0 + r) * m.L_m;
+         o.L_s = m.L_s - m.L_m + o.L_m;
+         o.L_r = m.L_r - m.L_m + o.L_m;
+       }},
+      {"im.L_sigma",
+       [](P& o, const P& m, double r) {
+         // sigma L_s = L_s - L_m^2 / L_r = t with L_s = k L_r (k kept): k L_r^2 - t L_r - L_m^2 = 0
+         const double t = (1.0 + r) * m.L_sigma(), k = o.L_s / o.L_r;
+         o.L_r = (t + std::sqrt(t * t + 4.0 * k * o.L_m * o.L_m)) / (2.0 * k);
+         o.L_s = k * o.L_r;
+       }},
+      {"im.L_s", [](P& o, const P& m, double r) { o.L_s = (1.0 + r) * m.L_s; }},
+      {"im.L_r", [](P& o, const P& m, double r) { o.L_r = (1.0 + r) * m.L_r; }},
+  };
+  return keys;
+}
+
+im::MotorParameters im_observer_parameters(const im::MotorParameters& motor, const Mismatch& m,
+                                           const std::string& option) {
+  const im::MotorParameters o = apply_mismatch(motor, m, im_mismatch_keys());
+  const std::string why = o.validate();
+  if (!why.empty()) throw InputError(option + ": " + m.text() + ": gives the observer's " + why);
+  return o;
+}
+
+void add_mismatch_option(CLI::App& cmd, MismatchOption& m) {
+  m.opt =
+      cmd.add_option("--mismatch", m.typed,
+                     "KEY=REL (repeatable): the observer's parameter is (1 + REL) x the motor's, REL > -1; "
+                     "KEY one of " +
+                         im_mismatch_spec().key_list() +
+                         " (im.L_m keeps the leakage inductances, im.L_sigma keeps L_m and L_s/L_r); "
+                         "analyses the loop linearized at its equilibrium")
+          ->type_name("KEY=REL")
+          ->expected(1)
+          ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+          ->allow_extra_args(false);
+}
+
+LoopPoint evaluate_loop(const im::ClosedLoopModel& point, const im::MotorParameters& observer,
+                        double marginal_tolerance) {
+  LoopPoint p;
+  try {
+    p.lin = im::linearize_loop(point, observer);
+  } catch (const std::exception& e) {  // no isolated equilibrium, or Newton's method failed
+    p.why = e.what();
+    return p;
+  }
+  const Eigen::Matrix<double, 5, 5> A = p.lin.error.A;
+  if (!A.allFinite()) {
+    p.why = "non-finite linearization";
+    return p;
+  }
+  const Eigen::EigenSolver<Eigen::Matrix<double, 5, 5>> es(A, false);
+  if (es.info() != Eigen::Success) {
+    p.why = "eigenvalues did not converge";
+    return p;
+  }
+  p.verdict = core::classify_values(es.eigenvalues(), marginal_tolerance);
+  p.determined = true;
+  return p;
+}
+
+Json equilibrium_json(const im::LoopLinearization& lin, const im::MotorParameters& motor) {
+  const double w_r = lin.u0(2), dw = lin.omega_r_est - w_r;
+  const Eigen::Vector4d e = lin.x0.segment<4>(4) - lin.x0.head<4>();
+  const double lhd = lin.x0(6), lhq = lin.x0(7);
+  return Json{{"omega_r", w_r + 0.0},
+              {"omega_r_est", lin.omega_r_est + 0.0},
+              {"speed_error_rad_s", dw + 0.0},
+              {"speed_error_rpm", motor.electrical_to_rpm(dw) + 0.0},
+              {"current_error_d", e(0) + 0.0},
+              {"current_error_q", e(1) + 0.0},
+              {"flux_error_d", e(2) + 0.0},
+              {"flux_error_q", e(3) + 0.0},
+              {"flux_magnitude_error", std::hypot(lhd, lhq) - std::hypot(lin.x0(2), lin.x0(3)) + 0.0},
+              {"flux_angle_error_rad", std::atan2(lhq, lhd) + 0.0},
+              {"newton_iterations", lin.newton_iterations}};
+}
+
+Json mismatch_json(const Mismatch& m) {
+  Json j = Json::object();
+  for (const auto& [key, rel] : m.entries) j[key] = rel + 0.0;
+  return j;
 }
 
 namespace {
@@ -125,6 +231,173 @@ int stable_column(core::Verdict v) {
   return v == core::Verdict::stable ? 1 : v == core::Verdict::undetermined ? -1 : 0;
 }
 
+io::Table bode_table(const core::FrequencyResponse& fr, const std::vector<double>& w) {
+  io::Table t;
+  t.add_double_column("w_rad_s").add_double_column("re").add_double_column("im");
+  t.add_double_column("mag_db").add_double_column("phase_deg");
+  for (std::size_t i = 0; i < w.size(); ++i)
+    t.add_row({fr.w[i], fr.value[i].real(), fr.value[i].imag(), fr.mag_db[i], fr.phase_deg[i]});
+  return t;
+}
+
+void add_loop_json(Json& doc, const im::SpeedLoopAnalysis& a) {
+  doc["margins"] = Json{{"gain_margin_db", finite_or_null(a.margins.gain_margin_db)},
+                        {"phase_crossover_w", finite_or_null(a.margins.phase_crossover_w)},
+                        {"phase_margin_deg", finite_or_null(a.margins.phase_margin_deg)},
+                        {"gain_crossover_w", finite_or_null(a.margins.gain_crossover_w)}};
+  Json poles = Json::array();
+  for (const cd& p : a.closed_loop_poles) poles.push_back(Json{{"re", p.real()}, {"im", p.imag()}});
+  doc["closed_loop_poles"] = poles;
+  doc["closed_loop_stable"] = a.closed_loop_stable;
+}
+
+// The speed loop (10) of a linearization with a mismatched observer, broken at the speed estimate
+// the observer uses: states e (4) and omega_I, input v = omega_r - omega_r_est as the observer sees
+// it, output the deviation of omega_r_est = K_P eps + omega_I, eps = lambda_d_est e_iq -
+// lambda_q_est e_id with the gradient r = d eps / d e at the equilibrium (e_i(0) != 0 with a
+// mismatch). L(s) = C (sI - A)^-1 B; closing v = -y gives lin.error.A.
+im::SpeedLoopAnalysis linearized_speed_loop(const im::LoopLinearization& lin, const std::vector<double>& w,
+                                            double marginal_tolerance) {
+  const double flux = lin.x0(2);  // |lambda_r|: the motor's rotor flux along the d axis
+  const double KP = lin.model.observer.speed.K_P, KI = lin.model.observer.speed.K_I;
+  const Eigen::Vector4d e0 = lin.x0.segment<4>(4) - lin.x0.head<4>();
+  Eigen::Matrix<double, 1, 4> r;  // d eps / d e at fixed motor states
+  r << -lin.x0(7), lin.x0(6), e0(1), -e0(0);
+  Eigen::Matrix<double, 5, 5> A = Eigen::Matrix<double, 5, 5>::Zero();
+  A.topLeftCorner<4, 4>() = lin.observer_error.A;
+  A.block<1, 4>(4, 0) = KI * r;
+  Eigen::Matrix<double, 5, 1> B = Eigen::Matrix<double, 5, 1>::Zero();
+  B.head<4>() = lin.observer_error.B.col(0) * flux;
+  Eigen::Matrix<double, 1, 5> C;
+  C << KP * r, 1.0;
+  const auto L = [&](double wi) -> cd {
+    const Eigen::Matrix<cd, 5, 5> M = cd(0.0, wi) * Eigen::Matrix<cd, 5, 5>::Identity() - A.cast<cd>();
+    const Eigen::Matrix<cd, 5, 1> x = M.partialPivLu().solve(B.cast<cd>());
+    return (C.cast<cd>() * x)(0);
+  };
+  im::SpeedLoopAnalysis a;
+  std::vector<cd> value(w.size());
+  for (std::size_t i = 0; i < w.size(); ++i) value[i] = L(w[i]);
+  a.loop = core::make_frequency_response(w, std::move(value));
+  a.margins = core::margins(L, w.front(), w.back(), std::max<int>(2000, static_cast<int>(w.size())));
+  const Eigen::Matrix<double, 5, 5> Acl = lin.error.A;
+  const Eigen::EigenSolver<Eigen::Matrix<double, 5, 5>> es(Acl, false);
+  for (Eigen::Index i = 0; i < 5; ++i) a.closed_loop_poles.push_back(es.eigenvalues()(i));
+  std::sort(a.closed_loop_poles.begin(), a.closed_loop_poles.end(),
+            [](cd x, cd y) { return x.real() < y.real() || (x.real() == y.real() && x.imag() < y.imag()); });
+  const cd* worst = &a.closed_loop_poles.front();
+  for (const cd& p : a.closed_loop_poles)
+    if (p.real() > worst->real()) worst = &p;
+  a.closed_loop_stable = worst->real() < -marginal_tolerance * std::max(1.0, std::abs(*worst));
+  return a;
+}
+
+// A stability map of motor + mismatched observer through im::linearize_loop: speed x slip with
+// the errors of --mismatch, or speed x the relative error of one key (--vary) at one slip.
+struct MismatchMap {
+  Mismatch mismatch;
+  std::optional<MismatchAxis> axis;
+  std::vector<double> speeds_rpm, slips;
+  im::ClosedLoopModel model;  // motor, observer gains, speed loop, rotor flux
+};
+
+void run_mismatch_map(Context& ctx, const MismatchMap& mm) {
+  const im::MotorParameters& motor = mm.model.motor;
+  const std::vector<double> rels =
+      mm.axis ? core::linspace(mm.axis->lo, mm.axis->hi, static_cast<int>(mm.axis->points))
+              : std::vector<double>{0.0};
+  const std::vector<double>& second = mm.axis ? rels : mm.slips;
+  const core::StabilityMapOptions mo = stability_map_options(ctx.config());
+  const std::size_t n1 = mm.speeds_rpm.size(), n2 = second.size();
+  ctx.progress() << "im map: " << n1 * n2 << " points (motor + observer linearized at their equilibrium)\n";
+  // The observer's parameters of each column (an invalid observer: InputError naming the value).
+  std::vector<im::MotorParameters> observers;
+  for (std::size_t j = 0; j < n2; ++j) {
+    Mismatch m = mm.mismatch;
+    if (mm.axis) m.set(mm.axis->key, rels[j], mm.axis->key + "=" + format_value(rels[j]));
+    observers.push_back(im_observer_parameters(motor, m, mm.axis ? "--vary" : "--mismatch"));
+  }
+  std::vector<LoopPoint> points(n1 * n2);
+  const auto row = [&](std::size_t i) {
+    im::ClosedLoopModel point = mm.model;
+    point.omega_r = motor.rpm_to_electrical(mm.speeds_rpm[i]);
+    for (std::size_t j = 0; j < n2; ++j) {
+      point.omega_slip = mm.axis ? mm.slips[0] : second[j];
+      points[i * n2 + j] = evaluate_loop(point, observers[j], mo.marginal_tolerance);
+    }
+  };
+  const unsigned threads =
+      mo.threads > 0 ? static_cast<unsigned>(mo.threads) : std::max(1u, std::thread::hardware_concurrency());
+  if (threads <= 1 || n1 < 2) {
+    for (std::size_t i = 0; i < n1; ++i) row(i);
+  } else {
+    std::atomic<std::size_t> next{0};
+    std::vector<std::thread> pool;
+    for (unsigned t = 0; t < std::min<std::size_t>(threads, n1); ++t)
+      pool.emplace_back([&] {
+        for (std::size_t i = next++; i < n1; i = next++) row(i);
+      });
+    for (std::thread& t : pool) t.join();
+  }
+  int unstable = 0, undetermined = 0;
+  for (const LoopPoint& p : points) {
+    if (!p.determined)
+      ++undetermined;
+    else if (p.verdict.verdict != core::Verdict::stable)
+      ++unstable;
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  io::Table t;
+  t.add_double_column("speed_rpm");
+  if (mm.axis) t.add_double_column("mismatch");
+  t.add_double_column("slip").add_double_column("omega_e");
+  t.add_double_column("max_real_part", true).add_int_column("stable");
+  t.add_double_column("speed_error_rad_s", true).add_double_column("speed_error_rpm", true);
+  const auto rows = [&](io::RowSink& sink) {
+    for (std::size_t i = 0; i < n1; ++i) {
+      const double w_r = motor.rpm_to_electrical(mm.speeds_rpm[i]);
+      for (std::size_t j = 0; j < n2; ++j) {
+        const LoopPoint& p = points[i * n2 + j];
+        const double slip = mm.axis ? mm.slips[0] : second[j];
+        const double alpha = p.determined ? p.verdict.max_real_part : nan;
+        const double dw = p.determined ? p.lin.omega_r_est - w_r : nan;
+        const long stable = p.determined ? stable_column(p.verdict.verdict) : -1;
+        const double dw_rpm = p.determined ? motor.electrical_to_rpm(dw) + 0.0 : nan;
+        if (mm.axis)
+          sink.add_row({mm.speeds_rpm[i], rels[j], slip, w_r + slip, alpha, stable, dw + 0.0, dw_rpm});
+        else
+          sink.add_row({mm.speeds_rpm[i], slip, w_r + slip, alpha, stable, dw + 0.0, dw_rpm});
+      }
+    }
+  };
+  ctx.progress() << "im map: " << unstable << " of " << points.size() << " points unstable, " << undetermined
+                 << " without an isolated equilibrium\n";
+  if (ctx.format() != io::Format::json) {
+    const std::unique_ptr<io::TableWriter> out = ctx.stream(t);
+    rows(*out);
+    out->finish();
+  } else {
+    rows(t);
+    Json doc = obstab::cli::to_json(t);
+    doc["summary"] = Json{{"unstable_points", unstable},
+                          {"total_points", static_cast<int>(points.size())},
+                          {"undetermined_points", undetermined}};
+    doc["mismatch"] = mismatch_json(mm.mismatch);
+    if (mm.axis)
+      doc["vary"] = Json{{"key", mm.axis->key},
+                         {"lo", mm.axis->lo},
+                         {"hi", mm.axis->hi},
+                         {"points", mm.axis->points},
+                         {"slip", mm.slips[0]}};
+    ctx.write(doc);
+  }
+  if (undetermined > 0)
+    ctx.warn(
+        fmt::format("im map: {} of {} points have no isolated equilibrium (e.g. omega_e = 0) or Newton's "
+                    "method did not converge there: written as stable = -1 with empty values",
+                    undetermined, points.size()));
+}
+
 std::string fmt_interval(double lo, double hi) { return fmt::format("({:.4f}, {:.4f})", lo, hi); }
 
 // The speed range of poles, critical and map: --speed-rpm-min/-max or --speed-pu-min/-max, by
@@ -153,17 +426,36 @@ void register_im_commands(Cli& cli) {
     struct Opts {
       MethodOptions m;
       SpeedOption speed;
+      MismatchOption mismatch;
+      double slip = 0.0;
+      CLI::Option* slip_opt = nullptr;
     };
     auto o = std::make_shared<Opts>();
     CLI::App& cmd = cli.add_command(
         group, "gains", "observer gains h1..h4, observer and motor poles, critical frequency at one speed",
         Output::json, [o](Context& ctx) {
           const im::MotorParameters motor = im::read_motor(ctx.config());
+          const Mismatch mm = parse_mismatch("--mismatch", o->mismatch.typed, im_mismatch_spec());
+          const im::MotorParameters op = im_observer_parameters(motor, mm);  // the observer's copy
+          require_finite("--slip", o->slip);
           const im::ObserverOptions obs = observer_from(ctx, o->m);
           const double rpm = o->speed.resolve(motor.rated_rpm, SpeedUnit::rpm)
                                  .in(SpeedUnit::rpm, SpeedConversion::of(motor));
           const double w = motor.rpm_to_electrical(rpm);
-          const auto g = im::observer_gains(motor, w, obs);
+          if (o->slip_opt->count() && !o->mismatch.given())
+            ctx.warn("--slip applies to the equilibrium of --mismatch; ignored without it");
+          Json equilibrium;
+          if (o->mismatch.given()) {
+            im::ClosedLoopModel point;
+            point.motor = motor;
+            point.observer = obs;
+            point.speed = im::read_speed_loop(ctx.config());
+            point.rotor_flux = im::read_rotor_flux(ctx.config());
+            point.omega_r = w;
+            point.omega_slip = o->slip;
+            equilibrium = equilibrium_json(im::linearize_loop(point, op), motor);
+          }
+          const auto g = im::observer_gains(op, w, obs);
           const auto mp = im::motor_poles_complex(motor, w);
           std::array<cd, 4> motor_poles{mp.first, mp.second, std::conj(mp.first), std::conj(mp.second)};
           std::sort(motor_poles.begin(), motor_poles.end(), [](cd a, cd b) {
@@ -174,16 +466,26 @@ void register_im_commands(Cli& cli) {
           doc["h2"] = g.h2 + 0.0;
           doc["h3"] = g.h3 + 0.0;
           doc["h4"] = g.h4 + 0.0;
-          const std::array<cd, 4> poles = im::observer_poles(motor, w, g);
-          require_placed_poles(poles, im::requested_poles(motor, w, obs));
+          const std::array<cd, 4> poles = im::observer_poles(op, w, g);
+          require_placed_poles(poles, im::requested_poles(op, w, obs));
           doc["observer_poles"] = complex_list(poles);
           doc["motor_poles"] = complex_list(motor_poles);
-          doc["critical_frequency"] = im::critical_frequency(motor, w, obs) + 0.0;
+          doc["critical_frequency"] = im::critical_frequency(op, w, obs) + 0.0;
+          if (o->mismatch.given()) {
+            doc["mismatch"] = mismatch_json(mm);
+            doc["equilibrium"] = equilibrium;
+          }
           ctx.write(doc);
         });
     cli.uses_paper_values(cmd, {"im.observer"});
     add_method_options(cmd, o->m);
     o->speed.add_options(cmd, "rotor speed", "default im.rated_rpm");
+    add_mismatch_option(cmd, o->mismatch);
+    o->slip_opt =
+        cmd.add_option("--slip", o->slip,
+                       "with --mismatch: slip frequency w_e - w_r of the equilibrium (electrical rad/s)")
+            ->check(finite_number())
+            ->capture_default_str();
   }
 
   // ------------------------------------------------------------------ poles
@@ -239,6 +541,7 @@ void register_im_commands(Cli& cli) {
       double slip = 0.0, w_min = 0.1, w_max = 1e4;
       long points = 400;
       bool loop = false;
+      MismatchOption mismatch;
     };
     auto o = std::make_shared<Opts>();
     CLI::App& cmd = cli.add_command(
@@ -258,32 +561,44 @@ void register_im_commands(Cli& cli) {
           const auto w = core::logspace(o->w_min, o->w_max, static_cast<int>(o->points));
           core::FrequencyResponse fr;
           im::SpeedLoopAnalysis a;
-          if (o->loop) {
+          const Mismatch mm = parse_mismatch("--mismatch", o->mismatch.typed, im_mismatch_spec());
+          Json equilibrium;
+          if (o->mismatch.given()) {
+            im::ClosedLoopModel point;
+            point.motor = motor;
+            point.observer = obs;
+            point.speed = im::read_speed_loop(ctx.config());
+            point.rotor_flux = op.rotor_flux;
+            point.omega_r = op.omega_r;
+            point.omega_slip = op.omega_slip;
+            const im::LoopLinearization lin = im::linearize_loop(point, im_observer_parameters(motor, mm));
+            equilibrium = equilibrium_json(lin, motor);
+            if (o->loop)
+              a = linearized_speed_loop(lin, w, stability_map_options(ctx.config()).marginal_tolerance);
+            fr = o->loop ? a.loop : core::frequency_response(lin.observer_error, w);
+          } else if (o->loop) {
             a = im::analyze_speed_loop(motor, obs, im::read_speed_loop(ctx.config()), op, w,
                                        stability_map_options(ctx.config()).marginal_tolerance);
             fr = a.loop;
           } else {
             fr = im::bode_G22(motor, obs, op, w);
           }
-          io::Table t;
-          t.add_double_column("w_rad_s").add_double_column("re").add_double_column("im");
-          t.add_double_column("mag_db").add_double_column("phase_deg");
-          for (std::size_t i = 0; i < w.size(); ++i)
-            t.add_row({fr.w[i], fr.value[i].real(), fr.value[i].imag(), fr.mag_db[i], fr.phase_deg[i]});
+          if (o->mismatch.given() && ctx.format() == io::Format::json) {
+            Json doc = obstab::cli::to_json(bode_table(fr, w));
+            if (o->loop) add_loop_json(doc, a);
+            doc["mismatch"] = mismatch_json(mm);
+            doc["equilibrium"] = equilibrium;
+            ctx.write(doc);
+            return;
+          }
+          io::Table t = bode_table(fr, w);
           if (!o->loop) {
             ctx.write(t);
             return;
           }
           if (ctx.format() == io::Format::json) {
             Json doc = obstab::cli::to_json(t);
-            doc["margins"] = Json{{"gain_margin_db", finite_or_null(a.margins.gain_margin_db)},
-                                  {"phase_crossover_w", finite_or_null(a.margins.phase_crossover_w)},
-                                  {"phase_margin_deg", finite_or_null(a.margins.phase_margin_deg)},
-                                  {"gain_crossover_w", finite_or_null(a.margins.gain_crossover_w)}};
-            Json poles = Json::array();
-            for (const cd& p : a.closed_loop_poles) poles.push_back(Json{{"re", p.real()}, {"im", p.imag()}});
-            doc["closed_loop_poles"] = poles;
-            doc["closed_loop_stable"] = a.closed_loop_stable;
+            add_loop_json(doc, a);
             ctx.write(doc);
           } else {
             // margins repeated on every row (empty field = none: no crossover in [w-min, w-max])
@@ -313,6 +628,7 @@ void register_im_commands(Cli& cli) {
     cmd.add_option("--points", o->points, "number of frequencies (log spaced), >= 2")->capture_default_str();
     cmd.add_flag("--loop", o->loop,
                  "the speed loop L = |lambda_r|^2 G'22 (K_P + K_I/s) of (10), with margins");
+    add_mismatch_option(cmd, o->mismatch);
   }
 
   // ------------------------------------------------------------------ critical
@@ -352,7 +668,11 @@ void register_im_commands(Cli& cli) {
       SpeedRange speeds;
       double slip_min = -30.0, slip_max = 30.0;  // rad/s at 60 Hz: scaled by im.f_N / 60 Hz unless given
       long speed_points = 73, slip_points = 61;
-      CLI::Option *slip_min_opt = nullptr, *slip_max_opt = nullptr;
+      CLI::Option *slip_min_opt = nullptr, *slip_max_opt = nullptr, *slip_points_opt = nullptr;
+      MismatchOption mismatch;
+      std::string vary;
+      double slip = 0.0;
+      CLI::Option *vary_opt = nullptr, *slip_opt = nullptr;
     };
     auto o = std::make_shared<Opts>();
     CLI::App& cmd = cli.add_command(
@@ -363,6 +683,45 @@ void register_im_commands(Cli& cli) {
           const SpeedConversion c = SpeedConversion::of(motor);
           const SpeedRange::Resolved range =
               resolve_speed_range(o->speeds, c, "--speed-points", o->speed_points);
+          if (o->mismatch.given() || o->vary_opt->count()) {
+            MismatchMap mm;
+            mm.mismatch = parse_mismatch("--mismatch", o->mismatch.typed, im_mismatch_spec());
+            if (o->vary_opt->count()) {
+              for (CLI::Option* opt : {o->slip_min_opt, o->slip_max_opt, o->slip_points_opt})
+                if (opt->count())
+                  throw InputError(opt->get_name() +
+                                   ": not with --vary (the map's second axis is the "
+                                   "mismatch; give the slip with --slip)");
+              mm.axis = parse_mismatch_axis("--vary", o->vary, im_mismatch_spec());
+              std::vector<std::string> given;
+              for (const auto& e : mm.mismatch.entries) given.push_back(e.first);
+              require_compatible("--vary", o->vary, mm.axis->key, given, im_mismatch_spec());
+              require_grid_product("--speed-points", o->speed_points, "--vary", mm.axis->points);
+              require_finite("--slip", o->slip);
+              mm.slips = {o->slip};
+            } else {
+              if (o->slip_opt->count())
+                throw InputError(
+                    "--slip: only with --vary (the map without it is over --slip-min..--slip-max)");
+              const double slip_min = default_slip(o->slip_min, o->slip_min_opt, motor);
+              const double slip_max = default_slip(o->slip_max, o->slip_max_opt, motor);
+              require_grid("--slip-min", slip_min, "--slip-max", slip_max, "--slip-points", o->slip_points);
+              require_grid_product("--speed-points", o->speed_points, "--slip-points", o->slip_points);
+              require_slip_in_range("--slip-min", slip_min, motor);
+              require_slip_in_range("--slip-max", slip_max, motor);
+              mm.slips = core::linspace(slip_min, slip_max, static_cast<int>(o->slip_points));
+            }
+            im_observer_parameters(motor, mm.mismatch);  // the fixed errors alone make a valid observer
+            mm.speeds_rpm = core::linspace(range.min.in(SpeedUnit::rpm, c), range.max.in(SpeedUnit::rpm, c),
+                                           static_cast<int>(o->speed_points));
+            mm.model.motor = motor;
+            mm.model.observer = observer_from(ctx, o->m);
+            mm.model.speed = im::read_speed_loop(ctx.config());
+            mm.model.rotor_flux = im::read_rotor_flux(ctx.config());
+            run_mismatch_map(ctx, mm);
+            return;
+          }
+          if (o->slip_opt->count()) throw InputError("--slip: only with --vary");
           const double slip_min = default_slip(o->slip_min, o->slip_min_opt, motor);
           const double slip_max = default_slip(o->slip_max, o->slip_max_opt, motor);
           require_grid("--slip-min", slip_min, "--slip-max", slip_max, "--slip-points", o->slip_points);
@@ -436,8 +795,18 @@ void register_im_commands(Cli& cli) {
     o->slip_max_opt = cmd.add_option("--slip-max", o->slip_max,
                                      "highest slip frequency (electrical rad/s; default 30 x im.f_N / 60 Hz)")
                           ->check(finite_number());
-    cmd.add_option("--slip-points", o->slip_points, "number of slip frequencies, >= 2")
-        ->capture_default_str();
+    o->slip_points_opt = cmd.add_option("--slip-points", o->slip_points, "number of slip frequencies, >= 2")
+                             ->capture_default_str();
+    add_mismatch_option(cmd, o->mismatch);
+    o->vary_opt =
+        cmd.add_option("--vary", o->vary,
+                       "KEY=LO:HI:N: the second map axis, N relative errors LO..HI of the observer's KEY "
+                       "(the keys of --mismatch), at the slip --slip")
+            ->type_name("KEY=LO:HI:N");
+    o->slip_opt =
+        cmd.add_option("--slip", o->slip, "with --vary: slip frequency w_e - w_r (electrical rad/s)")
+            ->check(finite_number())
+            ->capture_default_str();
   }
 
   // ------------------------------------------------------------------ report

@@ -1,8 +1,14 @@
 #pragma once
-// The observer-gain options of the im commands (private to src/cli/; defined in im_commands.cpp).
+// The observer-gain and parameter-mismatch options of the im commands (private to src/cli/;
+// defined in im_commands.cpp).
 #include <string>
+#include <vector>
 
 #include "cli.hpp"
+#include "mismatch.hpp"
+#include "obstab/core/stability.hpp"
+#include "obstab/im/closed_loop.hpp"
+#include "obstab/im/nonlinear.hpp"
 #include "obstab/im/observer_gains.hpp"
 
 namespace obstab::cli {
@@ -18,5 +24,41 @@ void add_method_options(CLI::App& cmd, MethodOptions& m);
 // im.observer.* of the configuration with the options applied, validated; warns about options of
 // another method.
 im::ObserverOptions observer_from(Context& ctx, const MethodOptions& m);
+
+// ---- parameter mismatch of the IM observer ----
+// Keys im.R_s, im.R_r, im.L_m, im.L_sigma, im.L_s, im.L_r (im.L_sigma not with im.L_s, im.L_r).
+// The observer's copy of a key's quantity is (1 + REL) x the motor's; an im.L_m error keeps the
+// leakage inductances L_s - L_m and L_r - L_m of the inductances not given; an im.L_sigma error
+// (sigma L_s) keeps L_m and the ratio L_s / L_r.
+const MismatchSpec& im_mismatch_spec();
+const std::vector<MismatchKey<im::MotorParameters>>& im_mismatch_keys();
+// The observer's parameters; InputError "--mismatch: <as typed>: gives the observer's <rule>" when
+// they are not a valid motor.
+im::MotorParameters im_observer_parameters(const im::MotorParameters& motor, const Mismatch& m,
+                                           const std::string& option = "--mismatch");
+
+// --mismatch KEY=REL (repeatable).
+struct MismatchOption {
+  std::vector<std::string> typed;
+  CLI::Option* opt = nullptr;
+  bool given() const { return opt != nullptr && opt->count() > 0; }
+};
+void add_mismatch_option(CLI::App& cmd, MismatchOption& m);
+
+// The closed loop of motor + mismatched observer at one point (im::linearize_loop) and its verdict
+// from the eigenvalues of the 5-state error system (the motor's own poles, the other four of the
+// 9-state loop, do not depend on the observer). determined = false when the point has no
+// isolated equilibrium or Newton's method fails (why: the message).
+struct LoopPoint {
+  bool determined = false;
+  core::SpectrumVerdict verdict{};
+  im::LoopLinearization lin;
+  std::string why;
+};
+LoopPoint evaluate_loop(const im::ClosedLoopModel& point, const im::MotorParameters& observer,
+                        double marginal_tolerance);
+// "equilibrium": the steady-state estimation errors of a linearization.
+Json equilibrium_json(const im::LoopLinearization& lin, const im::MotorParameters& motor);
+Json mismatch_json(const Mismatch& m);
 
 }  // namespace obstab::cli
