@@ -130,15 +130,27 @@ void add_mismatch_option(CLI::App& cmd, MismatchOption& m) {
           ->allow_extra_args(false);
 }
 
+im::NewtonOptions loop_newton_options() {
+  im::NewtonOptions n;
+  n.continuation_steps = kContinuationSteps;
+  return n;
+}
+
 LoopPoint evaluate_loop(const im::ClosedLoopModel& point, const im::MotorParameters& observer,
                         double marginal_tolerance) {
   LoopPoint p;
   try {
-    p.lin = im::linearize_loop(point, observer);
-  } catch (const std::exception& e) {  // no isolated equilibrium, or Newton's method failed
+    p.lin = im::linearize_loop(point, observer, loop_newton_options());
+  } catch (const InputError& e) {  // the exact observer has no isolated equilibrium (omega_e = 0)
     p.why = e.what();
     return p;
+  } catch (const std::exception& e) {  // the continuation lost the equilibrium (or the first solve failed)
+    p.why = e.what();
+    if (p.why.find("the equilibrium is lost") != std::string::npos)
+      p.equilibrium = LoopPoint::Equilibrium::lost;
+    return p;
   }
+  p.equilibrium = LoopPoint::Equilibrium::found;
   const Eigen::Matrix<double, 5, 5> A = p.lin.error.A;
   if (!A.allFinite()) {
     p.why = "non-finite linearization";
@@ -339,9 +351,11 @@ void run_mismatch_map(Context& ctx, const MismatchMap& mm) {
       });
     for (std::thread& t : pool) t.join();
   }
-  int unstable = 0, undetermined = 0;
+  int unstable = 0, undetermined = 0, lost = 0;
   for (const LoopPoint& p : points) {
-    if (!p.determined)
+    if (p.equilibrium == LoopPoint::Equilibrium::lost)
+      ++lost;
+    else if (!p.determined)
       ++undetermined;
     else if (p.verdict.verdict != core::Verdict::stable)
       ++unstable;
@@ -353,6 +367,7 @@ void run_mismatch_map(Context& ctx, const MismatchMap& mm) {
   t.add_double_column("slip").add_double_column("omega_e");
   t.add_double_column("max_real_part", true).add_int_column("stable");
   t.add_double_column("speed_error_rad_s", true).add_double_column("speed_error_rpm", true);
+  t.add_int_column("equilibrium");
   const auto rows = [&](io::RowSink& sink) {
     for (std::size_t i = 0; i < n1; ++i) {
       const double w_r = motor.rpm_to_electrical(mm.speeds_rpm[i]);
@@ -361,17 +376,19 @@ void run_mismatch_map(Context& ctx, const MismatchMap& mm) {
         const double slip = mm.axis ? mm.slips[0] : second[j];
         const double alpha = p.determined ? p.verdict.max_real_part : nan;
         const double dw = p.determined ? p.lin.omega_r_est - w_r : nan;
-        const long stable = p.determined ? stable_column(p.verdict.verdict) : -1;
+        const long lost_here = p.equilibrium == LoopPoint::Equilibrium::lost;
+        const long stable = p.determined ? stable_column(p.verdict.verdict) : lost_here ? 0 : -1;
         const double dw_rpm = p.determined ? motor.electrical_to_rpm(dw) + 0.0 : nan;
+        const long eq = p.determined ? 1 : lost_here ? 0 : -1;
         if (mm.axis)
-          sink.add_row({mm.speeds_rpm[i], rels[j], slip, w_r + slip, alpha, stable, dw + 0.0, dw_rpm});
+          sink.add_row({mm.speeds_rpm[i], rels[j], slip, w_r + slip, alpha, stable, dw + 0.0, dw_rpm, eq});
         else
-          sink.add_row({mm.speeds_rpm[i], slip, w_r + slip, alpha, stable, dw + 0.0, dw_rpm});
+          sink.add_row({mm.speeds_rpm[i], slip, w_r + slip, alpha, stable, dw + 0.0, dw_rpm, eq});
       }
     }
   };
-  ctx.progress() << "im map: " << unstable << " of " << points.size() << " points unstable, " << undetermined
-                 << " without an isolated equilibrium\n";
+  ctx.progress() << "im map: " << unstable + lost << " of " << points.size() << " points not stable (" << lost
+                 << " of them with the equilibrium lost), " << undetermined << " undetermined\n";
   if (ctx.format() != io::Format::json) {
     const std::unique_ptr<io::TableWriter> out = ctx.stream(t);
     rows(*out);
@@ -379,7 +396,8 @@ void run_mismatch_map(Context& ctx, const MismatchMap& mm) {
   } else {
     rows(t);
     Json doc = obstab::cli::to_json(t);
-    doc["summary"] = Json{{"unstable_points", unstable},
+    doc["summary"] = Json{{"unstable_points", unstable + lost},
+                          {"lost_equilibrium_points", lost},
                           {"total_points", static_cast<int>(points.size())},
                           {"undetermined_points", undetermined}};
     doc["mismatch"] = mismatch_json(mm.mismatch);
@@ -392,10 +410,10 @@ void run_mismatch_map(Context& ctx, const MismatchMap& mm) {
     ctx.write(doc);
   }
   if (undetermined > 0)
-    ctx.warn(
-        fmt::format("im map: {} of {} points have no isolated equilibrium (e.g. omega_e = 0) or Newton's "
-                    "method did not converge there: written as stable = -1 with empty values",
-                    undetermined, points.size()));
+    ctx.warn(fmt::format(
+        "im map: {} of {} points have no isolated equilibrium of the exact observer (omega_e "
+        "= 0) or Newton's method did not converge for it: written as stable = -1 with empty values",
+        undetermined, points.size()));
 }
 
 std::string fmt_interval(double lo, double hi) { return fmt::format("({:.4f}, {:.4f})", lo, hi); }
@@ -453,7 +471,7 @@ void register_im_commands(Cli& cli) {
             point.rotor_flux = im::read_rotor_flux(ctx.config());
             point.omega_r = w;
             point.omega_slip = o->slip;
-            equilibrium = equilibrium_json(im::linearize_loop(point, op), motor);
+            equilibrium = equilibrium_json(im::linearize_loop(point, op, loop_newton_options()), motor);
           }
           const auto g = im::observer_gains(op, w, obs);
           const auto mp = im::motor_poles_complex(motor, w);
@@ -571,7 +589,8 @@ void register_im_commands(Cli& cli) {
             point.rotor_flux = op.rotor_flux;
             point.omega_r = op.omega_r;
             point.omega_slip = op.omega_slip;
-            const im::LoopLinearization lin = im::linearize_loop(point, im_observer_parameters(motor, mm));
+            const im::LoopLinearization lin =
+                im::linearize_loop(point, im_observer_parameters(motor, mm), loop_newton_options());
             equilibrium = equilibrium_json(lin, motor);
             if (o->loop)
               a = linearized_speed_loop(lin, w, stability_map_options(ctx.config()).marginal_tolerance);

@@ -45,11 +45,22 @@ struct MismatchOption {
 };
 void add_mismatch_option(CLI::App& cmd, MismatchOption& m);
 
+// The equilibrium of motor + mismatched observer: continued from the exact observer's in
+// kContinuationSteps steps of the parameters (im::NewtonOptions::continuation_steps).
+constexpr int kContinuationSteps = 8;
+im::NewtonOptions loop_newton_options();
+
 // The closed loop of motor + mismatched observer at one point (im::linearize_loop) and its verdict
 // from the eigenvalues of the 5-state error system (the motor's own poles, the other four of the
-// 9-state loop, do not depend on the observer). determined = false when the point has no
-// isolated equilibrium or Newton's method fails (why: the message).
+// 9-state loop, do not depend on the observer). determined = false without an equilibrium (why:
+// the message).
 struct LoopPoint {
+  // found: the equilibrium connected to the exact observer's; lost: the continuation from the
+  // exact observer's ends before the given parameters (no equilibrium near the true state: the
+  // estimate cannot stay there, not stable); not_isolated: the exact observer has no isolated
+  // equilibrium (omega_e = 0) or Newton's method failed for it.
+  enum class Equilibrium { found, lost, not_isolated };
+  Equilibrium equilibrium = Equilibrium::not_isolated;
   bool determined = false;
   core::SpectrumVerdict verdict{};
   im::LoopLinearization lin;

@@ -58,6 +58,40 @@ void residual_and_jacobian(const AdaptiveLoopModel& loop, const Unknowns& z, dou
   }
 }
 
+enum class NewtonStatus { converged, singular, non_finite, not_converged };
+
+// Newton's method on the equilibrium residual from z (updated in place). Singular when the row-
+// and column-equilibrated Jacobian has smallest / largest singular value <= 1e-12 (rcond).
+NewtonStatus newton_solve(const AdaptiveLoopModel& loop, Unknowns& z, double w_r, double flux,
+                          int max_iterations, double step_tolerance, int& iterations, double& rcond) {
+  Unknowns r;
+  NewtonJacobian J;
+  for (int k = 1; k <= max_iterations; ++k) {
+    residual_and_jacobian(loop, z, w_r, flux, r, J);
+    if (!r.allFinite() || !J.allFinite()) return NewtonStatus::non_finite;
+    // Singularity test on the equilibrated Jacobian (rows, then columns scaled to unit maximum).
+    Eigen::Matrix<double, n_unknowns, 1> rs = J.cwiseAbs().rowwise().maxCoeff();
+    for (int i = 0; i < n_unknowns; ++i) rs(i) = rs(i) > 0.0 ? 1.0 / rs(i) : 1.0;
+    NewtonJacobian S = rs.asDiagonal() * J;
+    Eigen::Matrix<double, 1, n_unknowns> cs = S.cwiseAbs().colwise().maxCoeff();
+    for (int i = 0; i < n_unknowns; ++i) cs(i) = cs(i) > 0.0 ? 1.0 / cs(i) : 1.0;
+    S = S * cs.asDiagonal();
+    const Eigen::MatrixXd Sd = S;
+    const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(Sd).singularValues();
+    rcond = sv(n_unknowns - 1) / sv(0);
+    if (!(rcond > 1e-12)) return NewtonStatus::singular;
+    const Eigen::VectorXd rhs = rs.asDiagonal() * r;
+    const Eigen::VectorXd y = Eigen::PartialPivLU<Eigen::MatrixXd>(Sd).solve(rhs);
+    const Unknowns dz = -(cs.transpose().asDiagonal() * y);
+    z += dz;
+    iterations = k;
+    if (!z.allFinite()) return NewtonStatus::non_finite;
+    if (dz.cwiseAbs().maxCoeff() <= step_tolerance * std::max(1.0, z.cwiseAbs().maxCoeff()))
+      return NewtonStatus::converged;
+  }
+  return NewtonStatus::not_converged;
+}
+
 // x = P [x_motor; e; rest] with e = x_observer - x_motor (the first 4 observer states).
 Eigen::MatrixXd error_coordinates(int n) {
   Eigen::MatrixXd P = Eigen::MatrixXd::Identity(n, n);
@@ -77,6 +111,9 @@ std::string NewtonOptions::validate() const {
     return rule_message("im::NewtonOptions::max_iterations", max_iterations, "must be >= 1");
   if (!(std::isfinite(step_tolerance) && step_tolerance > 0.0))
     return rule_message("im::NewtonOptions::step_tolerance", step_tolerance, "must be finite and > 0");
+  if (continuation_steps < 0 || continuation_steps > 1000)
+    return rule_message("im::NewtonOptions::continuation_steps", continuation_steps,
+                        "must be >= 0 and <= 1000");
   return "";
 }
 
@@ -98,39 +135,75 @@ LoopLinearization linearize_loop(const ClosedLoopModel& point, const MotorParame
   Unknowns z;
   const double i0 = flux / point.motor.L_m;
   z << i0, 0.0, flux, 0.0, 0.0, point.omega_e() * flux, i0, 0.0, flux, 0.0, w_r;
-  Unknowns r;
-  NewtonJacobian J;
-  bool converged = false;
-  for (int k = 1; k <= newton.max_iterations && !converged; ++k) {
-    residual_and_jacobian(loop, z, w_r, flux, r, J);
-    if (!r.allFinite() || !J.allFinite())
-      throw std::runtime_error(describe(point) +
-                               ": Newton's method for the equilibrium reached a non-finite value");
-    // Singularity test on the equilibrated Jacobian (rows, then columns scaled to unit maximum).
-    Eigen::Matrix<double, n_unknowns, 1> rs = J.cwiseAbs().rowwise().maxCoeff();
-    for (int i = 0; i < n_unknowns; ++i) rs(i) = rs(i) > 0.0 ? 1.0 / rs(i) : 1.0;
-    NewtonJacobian S = rs.asDiagonal() * J;
-    Eigen::Matrix<double, 1, n_unknowns> cs = S.cwiseAbs().colwise().maxCoeff();
-    for (int i = 0; i < n_unknowns; ++i) cs(i) = cs(i) > 0.0 ? 1.0 / cs(i) : 1.0;
-    S = S * cs.asDiagonal();
-    const Eigen::MatrixXd Sd = S;
-    const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(Sd).singularValues();
-    const double rcond = sv(n_unknowns - 1) / sv(0);
-    if (!(rcond > 1e-12))
+  const int steps = newton.continuation_steps;
+  if (steps == 0) {
+    double rcond = 0.0;
+    const NewtonStatus st = newton_solve(loop, z, w_r, flux, newton.max_iterations, newton.step_tolerance,
+                                         out.newton_iterations, rcond);
+    if (st == NewtonStatus::singular)
       throw InputError(describe(point) +
                        ": no isolated equilibrium (the Jacobian of the motor and observer is " +
                        "singular, smallest / largest singular value " + format_value(rcond) +
                        "; e.g. omega_e = 0, where the speed is not observable)");
-    const Eigen::VectorXd rhs = rs.asDiagonal() * r;
-    const Eigen::VectorXd y = Eigen::PartialPivLU<Eigen::MatrixXd>(Sd).solve(rhs);
-    const Unknowns dz = -(cs.transpose().asDiagonal() * y);
-    z += dz;
-    out.newton_iterations = k;
-    converged = dz.cwiseAbs().maxCoeff() <= newton.step_tolerance * std::max(1.0, z.cwiseAbs().maxCoeff());
+    if (st == NewtonStatus::non_finite)
+      throw std::runtime_error(describe(point) +
+                               ": Newton's method for the equilibrium reached a non-finite value");
+    if (st != NewtonStatus::converged)
+      throw std::runtime_error(describe(point) +
+                               ": Newton's method for the equilibrium did not converge in " +
+                               std::to_string(newton.max_iterations) + " iterations");
+  } else {
+    // The exact observer's equilibrium, then steps along the straight line of the parameters;
+    // a step whose Newton solve does not converge in kStepIterations iterations (or meets a
+    // singular Jacobian) is halved, down to 1/256 of the nominal step.
+    constexpr int kStepIterations = 8;
+    const MotorParameters& from = point.motor;
+    const MotorParameters& to = observer_parameters;
+    MotorParameters& o = loop.observer.parameters;
+    const auto at = [&](double t) {
+      o.R_s = from.R_s + t * (to.R_s - from.R_s);
+      o.R_r = from.R_r + t * (to.R_r - from.R_r);
+      o.L_m = from.L_m + t * (to.L_m - from.L_m);
+      o.L_s = from.L_s + t * (to.L_s - from.L_s);
+      o.L_r = from.L_r + t * (to.L_r - from.L_r);
+      if (t == 1.0) o = to;
+    };
+    at(0.0);
+    double rcond = 0.0;
+    const NewtonStatus st0 = newton_solve(loop, z, w_r, flux, newton.max_iterations, newton.step_tolerance,
+                                          out.newton_iterations, rcond);
+    if (st0 == NewtonStatus::singular)
+      throw InputError(describe(point) +
+                       ": no isolated equilibrium (the Jacobian of the motor and the exact " +
+                       "observer is singular, smallest / largest singular value " + format_value(rcond) +
+                       "; e.g. omega_e = 0, where the speed is not observable)");
+    if (st0 != NewtonStatus::converged)
+      throw std::runtime_error(describe(point) +
+                               ": Newton's method for the exact observer's equilibrium did not "
+                               "converge in " +
+                               std::to_string(newton.max_iterations) + " iterations");
+    const double nominal = 1.0 / steps, smallest = nominal / 256.0;
+    double t = 0.0, dt = nominal;
+    while (t < 1.0) {
+      const double t_next = std::min(1.0, t + dt);
+      at(t_next);
+      Unknowns trial = z;
+      int iterations = 0;
+      if (newton_solve(loop, trial, w_r, flux, kStepIterations, newton.step_tolerance, iterations, rcond) ==
+          NewtonStatus::converged) {
+        z = trial;
+        t = t_next;
+        out.newton_iterations += iterations;
+        dt = std::min(nominal, 2.0 * dt);
+        continue;
+      }
+      dt *= 0.5;
+      if (dt < smallest)
+        throw std::runtime_error(describe(point) + ": the equilibrium is lost " + format_value(t) +
+                                 " of the way from the exact observer's parameters to the given ones " +
+                                 "(continuation: no equilibrium near the previous one)");
+    }
   }
-  if (!converged || !z.allFinite())
-    throw std::runtime_error(describe(point) + ": Newton's method for the equilibrium did not converge in " +
-                             std::to_string(newton.max_iterations) + " iterations");
 
   out.x0.resize(9);
   out.x0 << z.head<4>(), z.segment<5>(6);

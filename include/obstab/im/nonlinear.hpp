@@ -112,6 +112,13 @@ struct NewtonOptions {
   // Converged when the step |dz|_inf <= step_tolerance max(1, |z|_inf) (the step is applied; with
   // quadratic convergence the remaining error is then at rounding level), finite, > 0.
   double step_tolerance = 1e-10;
+  // 0: one Newton solve from the initial guess below. n >= 1: continuation from the equilibrium of
+  // the exact observer (observer parameters equal to the motor's): the observer's parameters move
+  // along the straight line to the given ones in steps of at most 1/n of the way, each solve (at
+  // most 8 iterations) started from the previous equilibrium, a failed step halved down to
+  // 1/(256 n); so the equilibrium found is the one connected to the exact observer's, and where
+  // that branch ends (a fold) the error says how far along it was lost. 0 <= n <= 1000.
+  int continuation_steps = 0;
   std::string validate() const;  // "im::NewtonOptions::max_iterations = ...: ..."
 };
 
