@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 #include <Eigen/LU>
@@ -63,7 +65,8 @@ enum class NewtonStatus { converged, singular, non_finite, not_converged };
 // Newton's method on the equilibrium residual from z (updated in place). Singular when the row-
 // and column-equilibrated Jacobian has smallest / largest singular value <= 1e-12 (rcond).
 NewtonStatus newton_solve(const AdaptiveLoopModel& loop, Unknowns& z, double w_r, double flux,
-                          int max_iterations, double step_tolerance, int& iterations, double& rcond) {
+                          int max_iterations, double step_tolerance, int& iterations, double& rcond,
+                          bool damped = false) {
   Unknowns r;
   NewtonJacobian J;
   for (int k = 1; k <= max_iterations; ++k) {
@@ -82,7 +85,17 @@ NewtonStatus newton_solve(const AdaptiveLoopModel& loop, Unknowns& z, double w_r
     if (!(rcond > 1e-12)) return NewtonStatus::singular;
     const Eigen::VectorXd rhs = rs.asDiagonal() * r;
     const Eigen::VectorXd y = Eigen::PartialPivLU<Eigen::MatrixXd>(Sd).solve(rhs);
-    const Unknowns dz = -(cs.transpose().asDiagonal() * y);
+    Unknowns dz = -(cs.transpose().asDiagonal() * y);
+    if (damped) {
+      // Backtracking: halve the step until the row-scaled residual decreases (at most 10 times).
+      const double r0 = (rs.asDiagonal() * r).norm();
+      for (int h = 0; h < 10; ++h) {
+        const Unknowns trial = z + dz;
+        const Unknowns rt = equilibrium_residual<double>(loop, trial, w_r, flux);
+        if (rt.allFinite() && (rs.asDiagonal() * rt).norm() < r0) break;
+        dz *= 0.5;
+      }
+    }
     z += dz;
     iterations = k;
     if (!z.allFinite()) return NewtonStatus::non_finite;
@@ -156,7 +169,7 @@ LoopLinearization linearize_loop(const ClosedLoopModel& point, const MotorParame
     // The exact observer's equilibrium, then steps along the straight line of the parameters;
     // a step whose Newton solve does not converge in kStepIterations iterations (or meets a
     // singular Jacobian) is halved, down to 1/256 of the nominal step.
-    constexpr int kStepIterations = 8;
+    constexpr int kStepIterations = 20;
     const MotorParameters& from = point.motor;
     const MotorParameters& to = observer_parameters;
     MotorParameters& o = loop.observer.parameters;
@@ -182,15 +195,24 @@ LoopLinearization linearize_loop(const ClosedLoopModel& point, const MotorParame
                                ": Newton's method for the exact observer's equilibrium did not "
                                "converge in " +
                                std::to_string(newton.max_iterations) + " iterations");
+    // A step may move the speed estimate (omega_I) by at most 0.1 max(1, |omega_r|, |omega_e|) rad/s
+    // and the observer's flux by at most 0.1 |lambda_r|: a larger move is a jump to another
+    // branch of equilibria, not the continuation of this one. At most 64 n solves in all.
     const double nominal = 1.0 / steps, smallest = nominal / 256.0;
+    const double max_speed_move = 0.1 * std::max({1.0, std::abs(w_r), std::abs(point.omega_e())});
+    const double max_flux_move = 0.1 * flux;
     double t = 0.0, dt = nominal;
+    int solves = 0;
     while (t < 1.0) {
       const double t_next = std::min(1.0, t + dt);
       at(t_next);
       Unknowns trial = z;
       int iterations = 0;
-      if (newton_solve(loop, trial, w_r, flux, kStepIterations, newton.step_tolerance, iterations, rcond) ==
-          NewtonStatus::converged) {
+      if (++solves <= 64 * steps &&
+          newton_solve(loop, trial, w_r, flux, kStepIterations, newton.step_tolerance, iterations, rcond,
+                       true) == NewtonStatus::converged &&
+          std::abs(trial(10) - z(10)) <= max_speed_move &&
+          std::hypot(trial(8) - z(8), trial(9) - z(9)) <= max_flux_move) {
         z = trial;
         t = t_next;
         out.newton_iterations += iterations;
@@ -198,7 +220,7 @@ LoopLinearization linearize_loop(const ClosedLoopModel& point, const MotorParame
         continue;
       }
       dt *= 0.5;
-      if (dt < smallest)
+      if (dt < smallest || solves >= 64 * steps)
         throw std::runtime_error(describe(point) + ": the equilibrium is lost " + format_value(t) +
                                  " of the way from the exact observer's parameters to the given ones " +
                                  "(continuation: no equilibrium near the previous one)");

@@ -115,8 +115,10 @@ struct NewtonOptions {
   // 0: one Newton solve from the initial guess below. n >= 1: continuation from the equilibrium of
   // the exact observer (observer parameters equal to the motor's): the observer's parameters move
   // along the straight line to the given ones in steps of at most 1/n of the way, each solve (at
-  // most 8 iterations) started from the previous equilibrium, a failed step halved down to
-  // 1/(256 n); so the equilibrium found is the one connected to the exact observer's, and where
+  // most 20 damped Newton iterations) started from the previous equilibrium, a failed step halved down to
+  // 1/(256 n), a step that moves the speed estimate by more than 0.1 max(1, |omega_r|, |omega_e|)
+  // or the observer's flux by more than 0.1 |lambda_r| rejected as a jump to another branch, at most
+  // 64 n solves; so the equilibrium found is the one connected to the exact observer's, and where
   // that branch ends (a fold) the error says how far along it was lost. 0 <= n <= 1000.
   int continuation_steps = 0;
   std::string validate() const;  // "im::NewtonOptions::max_iterations = ...: ..."
