@@ -181,7 +181,7 @@ if(OBSTAB_BUILD_CLI)
   target_include_directories(obstab_cli_core PUBLIC ${PROJECT_SOURCE_DIR}/src/cli
                              PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(obstab_cli_core PUBLIC obstab CLI11::CLI11 nlohmann_json::nlohmann_json
-                        fmt::fmt tomlplusplus::tomlplusplus PRIVATE obstab_warnings)
+                        fmt::fmt tomlplusplus::tomlplusplus PRIVATE obstab_warnings ${OBSTAB_NLOPT_TARGET})
   # CLI11 and nlohmann_json (src/cli/cli.hpp) in every command source: one precompiled header.
   target_precompile_headers(obstab_cli_core PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <fmt/format.h>
                             <Eigen/Core> <Eigen/Eigenvalues> <string> <vector>)

@@ -21,6 +21,7 @@
 #include "obstab/core/frequency_response.hpp"
 #include "obstab/core/margins.hpp"
 #include "obstab/core/stability.hpp"
+#include "obstab/core/sweep.hpp"
 #include "obstab/im/closed_loop.hpp"
 #include "obstab/im/config.hpp"
 #include "obstab/im/motor.hpp"
@@ -400,13 +401,12 @@ void run_mismatch_map(Context& ctx, const MismatchMap& mm) {
                           {"lost_equilibrium_points", lost},
                           {"total_points", static_cast<int>(points.size())},
                           {"undetermined_points", undetermined}};
-    doc["mismatch"] = mismatch_json(mm.mismatch);
     if (mm.axis)
-      doc["vary"] = Json{{"key", mm.axis->key},
-                         {"lo", mm.axis->lo},
-                         {"hi", mm.axis->hi},
-                         {"points", mm.axis->points},
-                         {"slip", mm.slips[0]}};
+      doc["vary"] =
+          Json{{"key", mm.axis->key},       {"lo", mm.axis->lo},   {"hi", mm.axis->hi},
+               {"points", mm.axis->points}, {"slip", mm.slips[0]}, {"fixed", mismatch_json(mm.mismatch)}};
+    else
+      doc["mismatch"] = mismatch_json(mm.mismatch);
     ctx.write(doc);
   }
   if (undetermined > 0)
@@ -417,6 +417,8 @@ void run_mismatch_map(Context& ctx, const MismatchMap& mm) {
 }
 
 std::string fmt_interval(double lo, double hi) { return fmt::format("({:.4f}, {:.4f})", lo, hi); }
+
+}  // namespace
 
 // The speed range of poles, critical and map: --speed-rpm-min/-max or --speed-pu-min/-max, by
 // default minus to plus the motor's synchronous speed 60 f_N / (poles / 2) (-1800..1800 r/min for
@@ -432,8 +434,6 @@ SpeedRange::Resolved resolve_speed_range(const SpeedRange& speeds, const SpeedCo
   require_grid(r.min.option, r.min.value, r.max.option, r.max.value, points_option, points);
   return r;
 }
-
-}  // namespace
 
 void register_im_commands(Cli& cli) {
   im::register_config(cli.schema());
@@ -512,6 +512,9 @@ void register_im_commands(Cli& cli) {
       MethodOptions m;
       SpeedRange speeds;
       long points = 73;
+      MismatchOption mismatch;
+      double slip = 0.0;
+      CLI::Option* slip_opt = nullptr;
     };
     auto o = std::make_shared<Opts>();
     CLI::App& cmd = cli.add_command(
@@ -524,9 +527,53 @@ void register_im_commands(Cli& cli) {
           const SpeedConversion c = SpeedConversion::of(motor);
           const SpeedRange::Resolved range = resolve_speed_range(o->speeds, c, "--points", o->points);
           const im::ObserverOptions obs = observer_from(ctx, o->m);
-          const auto speeds = range.grid(o->points, SpeedUnit::rpm, c);
-          const auto speeds_pu = range.grid(o->points, SpeedUnit::pu, c);
-          const im::ObserverPoleLoci loci = im::observer_pole_loci(motor, obs, speeds);
+          const Mismatch mm = parse_mismatch("--mismatch", o->mismatch.typed, im_mismatch_spec());
+          const im::MotorParameters op = im_observer_parameters(motor, mm);
+          require_finite("--slip", o->slip);
+          if (o->slip_opt->count() && !o->mismatch.given())
+            ctx.warn("--slip applies to the equilibrium of --mismatch; ignored without it");
+          auto speeds = range.grid(o->points, SpeedUnit::rpm, c);
+          auto speeds_pu = range.grid(o->points, SpeedUnit::pu, c);
+          im::ObserverPoleLoci loci;
+          if (!o->mismatch.given()) {
+            loci = im::observer_pole_loci(motor, obs, speeds);
+          } else {
+            // The observer's poles with its own parameters, gains scheduled at the speed estimate of
+            // the equilibrium at (speed, --slip); speeds without an equilibrium are left out.
+            im::ClosedLoopModel point;
+            point.motor = motor;
+            point.observer = obs;
+            point.speed = im::read_speed_loop(ctx.config());
+            point.rotor_flux = im::read_rotor_flux(ctx.config());
+            point.omega_slip = o->slip;
+            std::vector<double> kept, kept_pu, estimate;
+            for (std::size_t i = 0; i < speeds.size(); ++i) {
+              point.omega_r = motor.rpm_to_electrical(speeds[i]);
+              const LoopPoint lp =
+                  evaluate_loop(point, op, stability_map_options(ctx.config()).marginal_tolerance);
+              if (!lp.determined) continue;
+              kept.push_back(speeds[i]);
+              kept_pu.push_back(speeds_pu[i]);
+              estimate.push_back(lp.lin.omega_r_est);
+            }
+            if (kept.size() < speeds.size())
+              ctx.warn(
+                  fmt::format("im poles: {} of {} speeds left out: no equilibrium of the mismatched observer "
+                              "there at slip {} rad/s (omega_e = 0 or the equilibrium lost)",
+                              speeds.size() - kept.size(), speeds.size(), format_value(o->slip)));
+            if (kept.empty()) throw std::runtime_error("im poles: no speed of the range has an equilibrium");
+            loci.motor = im::observer_pole_loci(motor, obs, kept).motor;
+            loci.observer = core::pole_locus(
+                                [&](double rpm) -> Eigen::MatrixXd {
+                                  const auto at = std::lower_bound(kept.begin(), kept.end(), rpm);
+                                  const double w = estimate[static_cast<std::size_t>(at - kept.begin())];
+                                  return im::observer_error_matrix(op, w, im::observer_gains(op, w, obs));
+                                },
+                                kept)
+                                .eigenvalues;
+            speeds = kept;
+            speeds_pu = kept_pu;
+          }
           io::Table columns;
           columns.add_double_column("speed_rpm").add_string_column("kind").add_int_column("branch");
           columns.add_double_column("re").add_double_column("im");
@@ -549,6 +596,12 @@ void register_im_commands(Cli& cli) {
     add_method_options(cmd, o->m);
     add_speed_range_options(cmd, o->speeds);
     cmd.add_option("--points", o->points, "number of speeds, >= 2")->capture_default_str();
+    add_mismatch_option(cmd, o->mismatch);
+    o->slip_opt =
+        cmd.add_option("--slip", o->slip,
+                       "with --mismatch: slip frequency w_e - w_r of the equilibrium (electrical rad/s)")
+            ->check(finite_number())
+            ->capture_default_str();
   }
 
   // ------------------------------------------------------------------ bode
@@ -827,6 +880,8 @@ void register_im_commands(Cli& cli) {
             ->check(finite_number())
             ->capture_default_str();
   }
+
+  register_im_robust_command(cli, group);
 
   // ------------------------------------------------------------------ report
   cli.add_report_section("IM (paper 002)", [](Context& ctx, std::ostream& out) {

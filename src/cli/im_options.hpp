@@ -10,6 +10,7 @@
 #include "obstab/im/closed_loop.hpp"
 #include "obstab/im/nonlinear.hpp"
 #include "obstab/im/observer_gains.hpp"
+#include "speeds.hpp"
 
 namespace obstab::cli {
 
@@ -71,5 +72,14 @@ LoopPoint evaluate_loop(const im::ClosedLoopModel& point, const im::MotorParamet
 // "equilibrium": the steady-state estimation errors of a linearization.
 Json equilibrium_json(const im::LoopLinearization& lin, const im::MotorParameters& motor);
 Json mismatch_json(const Mismatch& m);
+
+// The speed range of im poles, critical, map and robust: --speed-rpm-min/-max or --speed-pu-min/-max,
+// by default minus to plus the motor's synchronous speed.
+void add_speed_range_options(CLI::App& cmd, SpeedRange& speeds);
+SpeedRange::Resolved resolve_speed_range(const SpeedRange& speeds, const SpeedConversion& c,
+                                         const std::string& points_option, long points);
+
+// `im robust` (robust_commands.cpp), in the group `im`.
+void register_im_robust_command(Cli& cli, CLI::App& group);
 
 }  // namespace obstab::cli

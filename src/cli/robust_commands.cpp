@@ -1,0 +1,347 @@
+// `obstab im robust`: the robust stability margin of the speed-adaptive observer over a box of
+// parameter errors (docs/cli.md, "obstab im robust").
+//
+// Method. The box B = {rel : |rel_k| <= REL_k}; at scale s the box s B. A combination is
+// destabilizing when, at some point of the speed x slip grid, the closed loop of motor + observer
+// linearized at the equilibrium connected to the exact observer's (im::linearize_loop with
+// continuation) is not stable, or that equilibrium is lost. test(s): every corner of s B on the
+// whole grid (early exit at the first destabilizing one); then, from the corner and grid point of
+// the largest spectral abscissa, a local NLopt search (LN_BOBYQA, at most kPolishEvaluations
+// evaluations) over s B at that grid point for a larger abscissa. Bisection on s between the
+// largest scale found stable and the smallest found destabilizing, to the relative tolerance
+// --tolerance; the upper end starts at 1 and doubles up to --max-scale. The result is a lower
+// bound found by search, not a certificate: an interior combination, a point between the grid
+// points or an instability the local search does not reach can give a smaller margin.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlopt.hpp>
+
+#include "cli.hpp"
+#include "im_options.hpp"
+#include "mismatch.hpp"
+#include "obstab/core/frequency_response.hpp"
+#include "obstab/im/config.hpp"
+#include "obstab/im/transfer.hpp"
+#include "speeds.hpp"
+
+namespace obstab::cli {
+
+namespace {
+
+constexpr int kMaxKeys = 6;             // 2^6 = 64 corners
+constexpr int kPolishEvaluations = 40;  // NLopt evaluations per polish
+constexpr int kMaxBisections = 40;
+
+struct Witness {  // a destabilizing combination
+  std::vector<double> rel;
+  double speed_rpm = 0.0, slip = 0.0;
+  bool lost = false;           // the equilibrium is lost (else: not stable)
+  double max_real_part = 0.0;  // when not lost
+};
+
+struct Problem {
+  im::ClosedLoopModel model;
+  std::vector<std::string> keys;
+  std::vector<double> half;  // REL_k
+  std::vector<double> speeds_rpm, slips;
+  double tolerance = 1e-9;  // analysis.marginal_tolerance
+  long evaluations = 0;     // linearizations
+
+  // The loop at one combination and grid point: the spectral abscissa, +inf when the
+  // equilibrium is lost, nullopt when there is no isolated equilibrium of the exact observer.
+  std::optional<double> abscissa(const std::vector<double>& rel, double speed_rpm, double slip,
+                                 bool& stable) {
+    Mismatch m;
+    for (std::size_t k = 0; k < keys.size(); ++k) m.set(keys[k], rel[k], keys[k]);
+    const im::MotorParameters obs = apply_mismatch(model.motor, m, im_mismatch_keys());
+    stable = true;
+    if (!obs.validate().empty()) {  // an invalid observer (e.g. sigma <= 0): treated as destabilizing
+      stable = false;
+      return std::numeric_limits<double>::infinity();
+    }
+    im::ClosedLoopModel point = model;
+    point.omega_r = model.motor.rpm_to_electrical(speed_rpm);
+    point.omega_slip = slip;
+    ++evaluations;
+    const LoopPoint p = evaluate_loop(point, obs, tolerance);
+    if (p.equilibrium == LoopPoint::Equilibrium::lost) {
+      stable = false;
+      return std::numeric_limits<double>::infinity();
+    }
+    if (!p.determined) return std::nullopt;
+    stable = p.verdict.verdict == core::Verdict::stable;
+    return p.verdict.max_real_part;
+  }
+
+  // A destabilizing combination at scale s, or nullopt when the search finds none.
+  std::optional<Witness> test(double s) {
+    const std::size_t n = keys.size();
+    double worst = -std::numeric_limits<double>::infinity();
+    std::vector<double> worst_rel(n, 0.0);
+    double worst_speed = 0.0, worst_slip = 0.0;
+    for (unsigned corner = 0; corner < (1u << n); ++corner) {
+      std::vector<double> rel(n);
+      for (std::size_t k = 0; k < n; ++k) rel[k] = ((corner >> k) & 1u ? 1.0 : -1.0) * s * half[k];
+      for (const double speed : speeds_rpm)
+        for (const double slip : slips) {
+          bool stable = true;
+          const std::optional<double> a = abscissa(rel, speed, slip, stable);
+          if (!a) continue;
+          if (!stable) return Witness{rel, speed, slip, std::isinf(*a), std::isinf(*a) ? 0.0 : *a};
+          if (*a > worst) {
+            worst = *a;
+            worst_rel = rel;
+            worst_speed = speed;
+            worst_slip = slip;
+          }
+        }
+    }
+    if (!std::isfinite(worst) || s == 0.0) return std::nullopt;
+    // Local search for a larger abscissa at the worst grid point, from the worst corner.
+    nlopt::opt opt(nlopt::LN_BOBYQA, static_cast<unsigned>(n));
+    std::vector<double> lo(n), hi(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      lo[k] = -s * half[k];
+      hi[k] = s * half[k];
+    }
+    opt.set_lower_bounds(lo);
+    opt.set_upper_bounds(hi);
+    opt.set_maxeval(kPolishEvaluations);
+    struct Data {
+      Problem* p;
+      double speed, slip;
+      std::optional<Witness> found;
+    } data{this, worst_speed, worst_slip, std::nullopt};
+    opt.set_max_objective(
+        [](unsigned dim, const double* x, double*, void* d) -> double {
+          auto* dd = static_cast<Data*>(d);
+          const std::vector<double> rel(x, x + dim);
+          bool stable = true;
+          const std::optional<double> a = dd->p->abscissa(rel, dd->speed, dd->slip, stable);
+          if (!a) return -1e300;
+          if (!stable && !dd->found)
+            dd->found = Witness{rel, dd->speed, dd->slip, std::isinf(*a), std::isinf(*a) ? 0.0 : *a};
+          if (!stable) throw nlopt::forced_stop();
+          return *a;
+        },
+        &data);
+    std::vector<double> step(n);
+    for (std::size_t k = 0; k < n; ++k) step[k] = 0.25 * s * half[k];
+    opt.set_initial_step(step);
+    std::vector<double> x = worst_rel;
+    // start inside the box (BOBYQA needs a start within the bounds; a corner is on them)
+    for (std::size_t k = 0; k < n; ++k) x[k] *= 0.999;
+    double f = 0.0;
+    try {
+      opt.optimize(x, f);
+    } catch (const std::exception&) {  // forced stop (found) or an NLopt failure: the corners stand
+    }
+    return data.found;
+  }
+};
+
+Json rel_json(const std::vector<std::string>& keys, const std::vector<double>& rel) {
+  Json j = Json::object();
+  for (std::size_t k = 0; k < keys.size(); ++k) j[keys[k]] = rel[k] + 0.0;
+  return j;
+}
+
+// "im.R_s = -0.05, im.R_r = +0.1"; box: "im.R_s = +-0.1, ..."
+std::string rel_text(const std::vector<std::string>& keys, const std::vector<double>& rel, bool box = false) {
+  std::string out;
+  for (std::size_t k = 0; k < keys.size(); ++k)
+    out += box ? fmt::format("{}{} = +-{:.4g}", k ? ", " : "", keys[k], rel[k])
+               : fmt::format("{}{} = {:+.4g}", k ? ", " : "", keys[k], rel[k]);
+  return out;
+}
+
+}  // namespace
+
+void register_im_robust_command(Cli& cli, CLI::App& group) {
+  struct Opts {
+    MethodOptions m;
+    SpeedRange speeds;
+    std::vector<std::string> vary;
+    double slip_min = -30.0, slip_max = 30.0;
+    long speed_points = 13, slip_points = 9;
+    double tolerance = 0.01, max_scale = 8.0;
+    bool json = false;
+    CLI::Option *slip_min_opt = nullptr, *slip_max_opt = nullptr, *max_scale_opt = nullptr;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App& cmd = cli.add_command(
+      group, "robust",
+      "robust stability margin: the largest scale s of the box of observer parameter errors --vary (s = 1: "
+      "the box given) for which the loop stays stable over the speed x slip grid; a lower bound found by "
+      "corner enumeration and local search, not a certificate",
+      Output::text, [o](Context& ctx) {
+        const im::MotorParameters motor = im::read_motor(ctx.config());
+        const MismatchBox box = parse_mismatch_box("--vary", o->vary, im_mismatch_spec());
+        if (box.half_widths.empty()) throw InputError("--vary: required (e.g. --vary im.R_s=+-0.2)");
+        if (box.half_widths.size() > static_cast<std::size_t>(kMaxKeys))
+          throw InputError(fmt::format("--vary: {} keys given; at most {} (2^{} corners)",
+                                       box.half_widths.size(), kMaxKeys, kMaxKeys));
+        const SpeedConversion c = SpeedConversion::of(motor);
+        const SpeedRange::Resolved range =
+            resolve_speed_range(o->speeds, c, "--speed-points", o->speed_points);
+        const double slip_min = default_slip(o->slip_min, o->slip_min_opt, motor);
+        const double slip_max = default_slip(o->slip_max, o->slip_max_opt, motor);
+        require_grid("--slip-min", slip_min, "--slip-max", slip_max, "--slip-points", o->slip_points);
+        require_slip_in_range("--slip-min", slip_min, motor);
+        require_slip_in_range("--slip-max", slip_max, motor);
+        if (!(o->speed_points * o->slip_points <= 10000))
+          throw InputError(fmt::format("--speed-points = {}, --slip-points = {}: at most 10000 grid points",
+                                       o->speed_points, o->slip_points));
+        if (!(std::isfinite(o->tolerance) && o->tolerance >= 1e-6 && o->tolerance <= 0.5))
+          throw InputError("--tolerance = " + format_value(o->tolerance) + ": must be >= 1e-6 and <= 0.5");
+        double rel_max = 0.0;
+        for (const auto& [key, rel] : box.half_widths) rel_max = std::max(rel_max, rel);
+        // the observer's parameters stay > 0 while s REL < 1
+        const double scale_cap = std::min(o->max_scale, 0.999 / rel_max);
+        if (!(std::isfinite(o->max_scale) && o->max_scale >= 1.0))
+          throw InputError("--max-scale = " + format_value(o->max_scale) + ": must be >= 1");
+
+        Problem p;
+        p.model.motor = motor;
+        p.model.observer = observer_from(ctx, o->m);
+        p.model.speed = im::read_speed_loop(ctx.config());
+        p.model.rotor_flux = im::read_rotor_flux(ctx.config());
+        p.tolerance = stability_map_options(ctx.config()).marginal_tolerance;
+        for (const auto& [key, rel] : box.half_widths) {
+          p.keys.push_back(key);
+          p.half.push_back(rel);
+        }
+        p.speeds_rpm = core::linspace(range.min.in(SpeedUnit::rpm, c), range.max.in(SpeedUnit::rpm, c),
+                                      static_cast<int>(o->speed_points));
+        p.slips = core::linspace(slip_min, slip_max, static_cast<int>(o->slip_points));
+        // Every corner of the box at the cap must give a valid observer (e.g. sigma > 0).
+        for (unsigned corner = 0; corner < (1u << p.keys.size()); ++corner) {
+          Mismatch m;
+          for (std::size_t k = 0; k < p.keys.size(); ++k)
+            m.set(p.keys[k], ((corner >> k) & 1u ? 1.0 : -1.0) * p.half[k], box.typed[k]);
+          im_observer_parameters(motor, m, "--vary");
+        }
+        ctx.progress() << fmt::format("im robust: {} corners x {} grid points per scale\n",
+                                      1u << p.keys.size(), p.speeds_rpm.size() * p.slips.size());
+
+        std::optional<Witness> witness = p.test(0.0);  // the exact observer
+        double s_lo = 0.0, s_hi = 0.0;
+        bool capped = false;
+        int bisections = 0;
+        if (!witness) {
+          double s = std::min(1.0, scale_cap);
+          for (;;) {
+            std::optional<Witness> w = p.test(s);
+            if (w) {
+              witness = w;
+              s_hi = s;
+              break;
+            }
+            s_lo = s;
+            if (s >= scale_cap) {
+              capped = true;
+              break;
+            }
+            s = std::min(2.0 * s, scale_cap);
+          }
+          while (!capped && s_hi - s_lo > o->tolerance * s_hi && bisections < kMaxBisections) {
+            const double mid = 0.5 * (s_lo + s_hi);
+            ++bisections;
+            std::optional<Witness> w = p.test(mid);
+            if (w) {
+              witness = w;
+              s_hi = mid;
+            } else {
+              s_lo = mid;
+            }
+          }
+        }
+        Json doc;
+        doc["margin"] = s_lo;
+        doc["destabilizing_scale"] = witness ? Json(s_hi) : Json(nullptr);
+        doc["capped"] = capped;
+        doc["max_scale"] = scale_cap;
+        doc["tolerance"] = o->tolerance;
+        doc["box"] = rel_json(p.keys, p.half);
+        if (witness) {
+          Json w{{"mismatch", rel_json(p.keys, witness->rel)},
+                 {"speed_rpm", witness->speed_rpm + 0.0},
+                 {"slip", witness->slip + 0.0},
+                 {"reason", witness->lost ? "equilibrium lost" : "not stable"}};
+          w["max_real_part"] = witness->lost ? Json(nullptr) : Json(witness->max_real_part);
+          doc["destabilizing"] = w;
+        } else {
+          doc["destabilizing"] = nullptr;
+        }
+        doc["grid"] = Json{{"speed_rpm_min", p.speeds_rpm.front()},
+                           {"speed_rpm_max", p.speeds_rpm.back()},
+                           {"speed_points", o->speed_points},
+                           {"slip_min", slip_min},
+                           {"slip_max", slip_max},
+                           {"slip_points", o->slip_points}};
+        doc["bisections"] = bisections;
+        doc["linearizations"] = p.evaluations;
+        if (o->json) {
+          ctx.write_text(doc.dump() + "\n");
+          return;
+        }
+        std::string text = fmt::format(
+            "im robust: box {} over speed {:.6g}..{:.6g} r/min ({} points) x slip "
+            "{:.6g}..{:.6g} rad/s ({} points)\n",
+            rel_text(p.keys, p.half, true), p.speeds_rpm.front(), p.speeds_rpm.back(), o->speed_points,
+            slip_min, slip_max, o->slip_points);
+        if (witness && s_hi == 0.0)
+          text += "  margin 0: the exact observer is not stable on the grid\n";
+        else if (capped)
+          text +=
+              fmt::format("  margin >= {:.6g} (no destabilizing combination found up to the largest scale)\n",
+                          s_lo);
+        else
+          text += fmt::format("  margin {:.6g} (destabilizing at scale {:.6g}; bisection tolerance {:g})\n",
+                              s_lo, s_hi, o->tolerance);
+        if (witness)
+          text +=
+              fmt::format("  destabilizing: {} at {:.6g} r/min, slip {:.6g} rad/s: {}\n",
+                          rel_text(p.keys, witness->rel), witness->speed_rpm, witness->slip,
+                          witness->lost ? std::string("the equilibrium is lost")
+                                        : fmt::format("max real part {:.6g} 1/s", witness->max_real_part));
+        text += fmt::format("  {} linearizations; a lower bound found by search, not a certificate\n",
+                            p.evaluations);
+        ctx.write_text(text);
+      });
+  cli.uses_paper_values(cmd, {"im.observer"});
+  add_method_options(cmd, o->m);
+  cmd.add_option(
+         "--vary", o->vary,
+         "KEY=+-REL (repeatable, 1 to 6 keys): the box of relative errors of the observer's parameters, "
+         "0 < REL < 1; keys as --mismatch")
+      ->type_name("KEY=+-REL")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->allow_extra_args(false);
+  add_speed_range_options(cmd, o->speeds);
+  cmd.add_option("--speed-points", o->speed_points, "number of speeds, >= 2")->capture_default_str();
+  o->slip_min_opt = cmd.add_option("--slip-min", o->slip_min,
+                                   "lowest slip frequency (electrical rad/s; default -30 x im.f_N / 60 Hz)")
+                        ->check(finite_number());
+  o->slip_max_opt = cmd.add_option("--slip-max", o->slip_max,
+                                   "highest slip frequency (electrical rad/s; default 30 x im.f_N / 60 Hz)")
+                        ->check(finite_number());
+  cmd.add_option("--slip-points", o->slip_points, "number of slip frequencies, >= 2")->capture_default_str();
+  cmd.add_option("--tolerance", o->tolerance, "relative bisection tolerance on the scale, 1e-6..0.5")
+      ->check(finite_number())
+      ->capture_default_str();
+  cmd.add_flag("--json", o->json, "write the result as one JSON object instead of text");
+  cmd.add_option("--max-scale", o->max_scale, "largest scale searched, >= 1 (and below 1 / the largest REL)")
+      ->check(finite_number())
+      ->capture_default_str();
+}
+
+}  // namespace obstab::cli
