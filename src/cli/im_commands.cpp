@@ -773,8 +773,8 @@ void register_im_commands(Cli& cli) {
               mm.slips = {o->slip};
             } else {
               if (o->slip_opt->count())
-                throw InputError(
-                    "--slip: only with --vary (the map without it is over --slip-min..--slip-max)");
+                throw InputError("--slip = " + format_value(o->slip) +
+                                 ": only with --vary (the map without it is over --slip-min..--slip-max)");
               const double slip_min = default_slip(o->slip_min, o->slip_min_opt, motor);
               const double slip_max = default_slip(o->slip_max, o->slip_max_opt, motor);
               require_grid("--slip-min", slip_min, "--slip-max", slip_max, "--slip-points", o->slip_points);
@@ -793,7 +793,8 @@ void register_im_commands(Cli& cli) {
             run_mismatch_map(ctx, mm);
             return;
           }
-          if (o->slip_opt->count()) throw InputError("--slip: only with --vary");
+          if (o->slip_opt->count())
+            throw InputError("--slip = " + format_value(o->slip) + ": only with --vary");
           const double slip_min = default_slip(o->slip_min, o->slip_min_opt, motor);
           const double slip_max = default_slip(o->slip_max, o->slip_max_opt, motor);
           require_grid("--slip-min", slip_min, "--slip-max", slip_max, "--slip-points", o->slip_points);

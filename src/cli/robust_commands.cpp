@@ -38,6 +38,9 @@ namespace {
 constexpr int kMaxKeys = 6;             // 2^6 = 64 corners
 constexpr int kPolishEvaluations = 40;  // NLopt evaluations per polish
 constexpr int kMaxBisections = 40;
+constexpr long kMaxLinearizations = 20000;  // the work cap of one run
+
+struct WorkCap {};  // thrown when kMaxLinearizations is reached
 
 struct Witness {  // a destabilizing combination
   std::vector<double> rel;
@@ -69,7 +72,7 @@ struct Problem {
     im::ClosedLoopModel point = model;
     point.omega_r = model.motor.rpm_to_electrical(speed_rpm);
     point.omega_slip = slip;
-    ++evaluations;
+    if (++evaluations > kMaxLinearizations) throw WorkCap{};
     const LoopPoint p = evaluate_loop(point, obs, tolerance);
     if (p.equilibrium == LoopPoint::Equilibrium::lost) {
       stable = false;
@@ -118,13 +121,20 @@ struct Problem {
       Problem* p;
       double speed, slip;
       std::optional<Witness> found;
-    } data{this, worst_speed, worst_slip, std::nullopt};
+      bool capped = false;
+    } data{this, worst_speed, worst_slip, std::nullopt, false};
     opt.set_max_objective(
         [](unsigned dim, const double* x, double*, void* d) -> double {
           auto* dd = static_cast<Data*>(d);
           const std::vector<double> rel(x, x + dim);
           bool stable = true;
-          const std::optional<double> a = dd->p->abscissa(rel, dd->speed, dd->slip, stable);
+          std::optional<double> a;
+          try {
+            a = dd->p->abscissa(rel, dd->speed, dd->slip, stable);
+          } catch (const WorkCap&) {
+            dd->capped = true;
+            throw nlopt::forced_stop();
+          }
           if (!a) return -1e300;
           if (!stable && !dd->found)
             dd->found = Witness{rel, dd->speed, dd->slip, std::isinf(*a), std::isinf(*a) ? 0.0 : *a};
@@ -143,6 +153,7 @@ struct Problem {
       opt.optimize(x, f);
     } catch (const std::exception&) {  // forced stop (found) or an NLopt failure: the corners stand
     }
+    if (data.capped && !data.found) throw WorkCap{};
     return data.found;
   }
 };
@@ -183,11 +194,6 @@ void register_im_robust_command(Cli& cli, CLI::App& group) {
       "corner enumeration and local search, not a certificate",
       Output::text, [o](Context& ctx) {
         const im::MotorParameters motor = im::read_motor(ctx.config());
-        const MismatchBox box = parse_mismatch_box("--vary", o->vary, im_mismatch_spec());
-        if (box.half_widths.empty()) throw InputError("--vary: required (e.g. --vary im.R_s=+-0.2)");
-        if (box.half_widths.size() > static_cast<std::size_t>(kMaxKeys))
-          throw InputError(fmt::format("--vary: {} keys given; at most {} (2^{} corners)",
-                                       box.half_widths.size(), kMaxKeys, kMaxKeys));
         const SpeedConversion c = SpeedConversion::of(motor);
         const SpeedRange::Resolved range =
             resolve_speed_range(o->speeds, c, "--speed-points", o->speed_points);
@@ -201,16 +207,22 @@ void register_im_robust_command(Cli& cli, CLI::App& group) {
                                        o->speed_points, o->slip_points));
         if (!(std::isfinite(o->tolerance) && o->tolerance >= 1e-6 && o->tolerance <= 0.5))
           throw InputError("--tolerance = " + format_value(o->tolerance) + ": must be >= 1e-6 and <= 0.5");
+        if (!(std::isfinite(o->max_scale) && o->max_scale >= 1.0))
+          throw InputError("--max-scale = " + format_value(o->max_scale) + ": must be >= 1");
+        const im::ObserverOptions observer = observer_from(ctx, o->m);
+        const MismatchBox box = parse_mismatch_box("--vary", o->vary, im_mismatch_spec());
+        if (box.half_widths.empty()) throw InputError("--vary: required (e.g. --vary im.R_s=+-0.2)");
+        if (box.half_widths.size() > static_cast<std::size_t>(kMaxKeys))
+          throw InputError(fmt::format("--vary: {} keys given; at most {} (2^{} corners)",
+                                       box.half_widths.size(), kMaxKeys, kMaxKeys));
         double rel_max = 0.0;
         for (const auto& [key, rel] : box.half_widths) rel_max = std::max(rel_max, rel);
         // the observer's parameters stay > 0 while s REL < 1
         const double scale_cap = std::min(o->max_scale, 0.999 / rel_max);
-        if (!(std::isfinite(o->max_scale) && o->max_scale >= 1.0))
-          throw InputError("--max-scale = " + format_value(o->max_scale) + ": must be >= 1");
 
         Problem p;
         p.model.motor = motor;
-        p.model.observer = observer_from(ctx, o->m);
+        p.model.observer = observer;
         p.model.speed = im::read_speed_loop(ctx.config());
         p.model.rotor_flux = im::read_rotor_flux(ctx.config());
         p.tolerance = stability_map_options(ctx.config()).marginal_tolerance;
@@ -231,42 +243,48 @@ void register_im_robust_command(Cli& cli, CLI::App& group) {
         ctx.progress() << fmt::format("im robust: {} corners x {} grid points per scale\n",
                                       1u << p.keys.size(), p.speeds_rpm.size() * p.slips.size());
 
-        std::optional<Witness> witness = p.test(0.0);  // the exact observer
+        std::optional<Witness> witness;
         double s_lo = 0.0, s_hi = 0.0;
-        bool capped = false;
+        bool capped = false, work_capped = false;
         int bisections = 0;
-        if (!witness) {
-          double s = std::min(1.0, scale_cap);
-          for (;;) {
-            std::optional<Witness> w = p.test(s);
-            if (w) {
-              witness = w;
-              s_hi = s;
-              break;
+        try {
+          witness = p.test(0.0);  // the exact observer
+          if (!witness) {
+            double s = std::min(1.0, scale_cap);
+            for (;;) {
+              std::optional<Witness> w = p.test(s);
+              if (w) {
+                witness = w;
+                s_hi = s;
+                break;
+              }
+              s_lo = s;
+              if (s >= scale_cap) {
+                capped = true;
+                break;
+              }
+              s = std::min(2.0 * s, scale_cap);
             }
-            s_lo = s;
-            if (s >= scale_cap) {
-              capped = true;
-              break;
+            while (!capped && s_hi - s_lo > o->tolerance * s_hi && bisections < kMaxBisections) {
+              const double mid = 0.5 * (s_lo + s_hi);
+              ++bisections;
+              std::optional<Witness> w = p.test(mid);
+              if (w) {
+                witness = w;
+                s_hi = mid;
+              } else {
+                s_lo = mid;
+              }
             }
-            s = std::min(2.0 * s, scale_cap);
           }
-          while (!capped && s_hi - s_lo > o->tolerance * s_hi && bisections < kMaxBisections) {
-            const double mid = 0.5 * (s_lo + s_hi);
-            ++bisections;
-            std::optional<Witness> w = p.test(mid);
-            if (w) {
-              witness = w;
-              s_hi = mid;
-            } else {
-              s_lo = mid;
-            }
-          }
+        } catch (const WorkCap&) {
+          work_capped = true;
         }
         Json doc;
         doc["margin"] = s_lo;
         doc["destabilizing_scale"] = witness ? Json(s_hi) : Json(nullptr);
         doc["capped"] = capped;
+        doc["work_capped"] = work_capped;
         doc["max_scale"] = scale_cap;
         doc["tolerance"] = o->tolerance;
         doc["box"] = rel_json(p.keys, p.half);
@@ -287,7 +305,7 @@ void register_im_robust_command(Cli& cli, CLI::App& group) {
                            {"slip_max", slip_max},
                            {"slip_points", o->slip_points}};
         doc["bisections"] = bisections;
-        doc["linearizations"] = p.evaluations;
+        doc["linearizations"] = std::min(p.evaluations, kMaxLinearizations);
         if (o->json) {
           ctx.write_text(doc.dump() + "\n");
           return;
@@ -312,8 +330,11 @@ void register_im_robust_command(Cli& cli, CLI::App& group) {
                           rel_text(p.keys, witness->rel), witness->speed_rpm, witness->slip,
                           witness->lost ? std::string("the equilibrium is lost")
                                         : fmt::format("max real part {:.6g} 1/s", witness->max_real_part));
+        if (work_capped)
+          text += fmt::format("  stopped at the work limit of {} linearizations: the bracket so far\n",
+                              kMaxLinearizations);
         text += fmt::format("  {} linearizations; a lower bound found by search, not a certificate\n",
-                            p.evaluations);
+                            std::min(p.evaluations, kMaxLinearizations));
         ctx.write_text(text);
       });
   cli.uses_paper_values(cmd, {"im.observer"});

@@ -197,7 +197,7 @@ LoopLinearization linearize_loop(const ClosedLoopModel& point, const MotorParame
                                std::to_string(newton.max_iterations) + " iterations");
     // A step may move the speed estimate (omega_I) by at most 0.1 max(1, |omega_r|, |omega_e|) rad/s
     // and the observer's flux by at most 0.1 |lambda_r|: a larger move is a jump to another
-    // branch of equilibria, not the continuation of this one. At most 64 n solves in all.
+    // branch of equilibria, not the continuation of this one. At most 16 n solves in all.
     const double nominal = 1.0 / steps, smallest = nominal / 256.0;
     const double max_speed_move = 0.1 * std::max({1.0, std::abs(w_r), std::abs(point.omega_e())});
     const double max_flux_move = 0.1 * flux;
@@ -208,7 +208,7 @@ LoopLinearization linearize_loop(const ClosedLoopModel& point, const MotorParame
       at(t_next);
       Unknowns trial = z;
       int iterations = 0;
-      if (++solves <= 64 * steps &&
+      if (++solves <= 16 * steps &&
           newton_solve(loop, trial, w_r, flux, kStepIterations, newton.step_tolerance, iterations, rcond,
                        true) == NewtonStatus::converged &&
           std::abs(trial(10) - z(10)) <= max_speed_move &&
@@ -220,7 +220,7 @@ LoopLinearization linearize_loop(const ClosedLoopModel& point, const MotorParame
         continue;
       }
       dt *= 0.5;
-      if (dt < smallest || solves >= 64 * steps)
+      if (dt < smallest || solves >= 16 * steps)
         throw std::runtime_error(describe(point) + ": the equilibrium is lost " + format_value(t) +
                                  " of the way from the exact observer's parameters to the given ones " +
                                  "(continuation: no equilibrium near the previous one)");

@@ -118,7 +118,7 @@ struct NewtonOptions {
   // most 20 damped Newton iterations) started from the previous equilibrium, a failed step halved down to
   // 1/(256 n), a step that moves the speed estimate by more than 0.1 max(1, |omega_r|, |omega_e|)
   // or the observer's flux by more than 0.1 |lambda_r| rejected as a jump to another branch, at most
-  // 64 n solves; so the equilibrium found is the one connected to the exact observer's, and where
+  // 16 n solves; so the equilibrium found is the one connected to the exact observer's, and where
   // that branch ends (a fold) the error says how far along it was lost. 0 <= n <= 1000.
   int continuation_steps = 0;
   std::string validate() const;  // "im::NewtonOptions::max_iterations = ...: ..."
