@@ -41,7 +41,8 @@ std::string split_key(const std::string& option, const std::string& typed, const
   const std::size_t dot = key.find('.');
   const std::string prefix = dot == std::string::npos ? "" : key.substr(0, dot);
   if (prefix != spec.family && std::find(families().begin(), families().end(), prefix) != families().end())
-    fail(option, typed, "a " + prefix + " key; the " + spec.family + " commands take " + spec.key_list());
+    fail(option, typed,
+         "a key of the " + prefix + " motor; the " + spec.family + " commands take " + spec.key_list());
   fail(option, typed, "unknown key; one of " + spec.key_list());
 }
 

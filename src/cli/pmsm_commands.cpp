@@ -10,9 +10,11 @@
 
 #include "cli.hpp"
 #include "io/table_json.hpp"
+#include "mismatch.hpp"
 #include "obstab/core/frequency_response.hpp"
 #include "obstab/pmsm/analysis.hpp"
 #include "obstab/pmsm/config.hpp"
+#include "obstab/pmsm/nonlinear.hpp"
 #include "pmsm_options.hpp"
 #include "range_guard.hpp"
 #include "speeds.hpp"
@@ -59,6 +61,51 @@ void add_model_option(CLI::App& cmd, PmsmOptions& o) {
 }
 void add_operating_point_options(CLI::App& cmd, PmsmOptions& o) {
   add_mtpa_point_options(cmd, o.current, o.torque_sign);
+}
+
+// --mismatch KEY=REL of the PMSM observer (pmsm/nonlinear.hpp).
+struct PmsmMismatchOption {
+  std::vector<std::string> typed;
+  CLI::Option* opt = nullptr;
+  bool given() const { return opt != nullptr && opt->count() > 0; }
+};
+
+const MismatchSpec& pmsm_mismatch_spec() {
+  static const MismatchSpec spec{"pmsm", pmsm::mismatch_keys(), {}};
+  return spec;
+}
+
+void add_pmsm_mismatch_option(CLI::App& cmd, PmsmMismatchOption& m) {
+  m.opt = cmd.add_option(
+                 "--mismatch", m.typed,
+                 "KEY=REL (repeatable): the observer's parameter is (1 + REL) x the motor's, REL > -1; KEY "
+                 "one of " +
+                     pmsm_mismatch_spec().key_list() +
+                     "; the matrix of motor + observer linearized at their equilibrium, with the "
+                     "steady-state estimation errors (\"equilibrium\")")
+              ->type_name("KEY=REL")
+              ->expected(1)
+              ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+              ->allow_extra_args(false);
+}
+
+// The observer's parameters under the parameter errors of --mismatch.
+pmsm::MotorParameters pmsm_observer_parameters(const pmsm::MotorParameters& motor, const Mismatch& m) {
+  std::vector<pmsm::ParameterMismatch> errors;
+  for (const auto& [key, rel] : m.entries) errors.push_back({key, rel});
+  return pmsm::mismatched_parameters(motor, errors);
+}
+
+Json pmsm_equilibrium_json(const pmsm::LoopLinearization& lin) {
+  const pmsm::LoopEquilibrium& e = lin.equilibrium;
+  return Json{{"theta_m_err_rad", e.theta_m_err + 0.0},
+              {"omega_m_err_rad_s", e.omega_m_err + 0.0},
+              {"psi_pm_err_Vs", e.psi_pm_err + 0.0},
+              {"R_s_err_ohm", e.R_s_err + 0.0},
+              {"omega_eps_rad_s", e.omega_eps + 0.0},
+              {"psi_s_err_Vs", {e.psi_s_err(0) + 0.0, e.psi_s_err(1) + 0.0}},
+              {"i_s_err_A", {e.i_s_err(0) + 0.0, e.i_s_err(1) + 0.0}},
+              {"newton_iterations", lin.newton_iterations}};
 }
 void add_speed_range_options(CLI::App& cmd, PmsmOptions& o, const std::string& points_name) {
   o.speeds.add_options(cmd, "lowest speed", "highest speed",
@@ -265,36 +312,58 @@ void register_pmsm_commands(Cli& cli) {
   {
     auto o = std::make_shared<PmsmOptions>();
     auto speed_option = std::make_shared<SpeedOption>();
-    CLI::App& cmd = cli.add_command(group, "matrix", "state matrix of (38) or (39) at one operating point",
-                                    Output::json, [o, speed_option](Context& ctx) {
-                                      const GivenSpeed given = speed_option->required();
-                                      const AnalysisSetup s = read_setup(ctx, *o);
-                                      const double speed =
-                                          given.in(SpeedUnit::pu, SpeedConversion::of(s.motor));
-                                      const pmsm::SweepModel model = read_model(*o, s);
-                                      const Eigen::MatrixXd A = pmsm::speed_builder(s, model)(speed);
-                                      Json doc;
-                                      doc["loop"] = o->loop;
-                                      doc["speed_pu"] = speed;
-                                      doc["current_pu"] = s.current_pu;
-                                      doc["states"] = state_names(s, model);
-                                      Json rows = Json::array();
-                                      for (Eigen::Index i = 0; i < A.rows(); ++i) {
-                                        Json row = Json::array();
-                                        for (Eigen::Index j = 0; j < A.cols(); ++j) row.push_back(A(i, j));
-                                        rows.push_back(row);
-                                      }
-                                      doc["A"] = rows;
-                                      if (auto note = no_load_note(s)) {
-                                        doc["note"] = *note;
-                                        ctx.warn(*note);
-                                      }
-                                      ctx.write(doc);
-                                    });
+    auto mismatch = std::make_shared<PmsmMismatchOption>();
+    CLI::App& cmd =
+        cli.add_command(group, "matrix", "state matrix of (38) or (39) at one operating point", Output::json,
+                        [o, speed_option, mismatch](Context& ctx) {
+                          const GivenSpeed given = speed_option->required();
+                          const AnalysisSetup s = read_setup(ctx, *o);
+                          const double speed = given.in(SpeedUnit::pu, SpeedConversion::of(s.motor));
+                          const pmsm::SweepModel model = read_model(*o, s);
+                          Eigen::MatrixXd A;
+                          Json equilibrium, errors;
+                          if (mismatch->given()) {
+                            const Mismatch mm =
+                                parse_mismatch("--mismatch", mismatch->typed, pmsm_mismatch_spec());
+                            const pmsm::MotorParameters observer = pmsm_observer_parameters(s.motor, mm);
+                            const pmsm::ErrorDynamicsModel m = pmsm::ClosedLoopBuilder(s).model(speed);
+                            const pmsm::LoopLinearization lin = model == pmsm::SweepModel::speed_only
+                                                                    ? pmsm::linearize_speed_loop(m, observer)
+                                                                    : pmsm::linearize_loop(m, observer);
+                            A = lin.A;
+                            equilibrium = pmsm_equilibrium_json(lin);
+                            errors = Json::object();
+                            for (const auto& [key, rel] : mm.entries) errors[key] = rel + 0.0;
+                          } else {
+                            A = pmsm::speed_builder(s, model)(speed);
+                          }
+                          Json doc;
+                          doc["loop"] = o->loop;
+                          doc["speed_pu"] = speed;
+                          doc["current_pu"] = s.current_pu;
+                          doc["states"] = state_names(s, model);
+                          Json rows = Json::array();
+                          for (Eigen::Index i = 0; i < A.rows(); ++i) {
+                            Json row = Json::array();
+                            for (Eigen::Index j = 0; j < A.cols(); ++j) row.push_back(A(i, j));
+                            rows.push_back(row);
+                          }
+                          doc["A"] = rows;
+                          if (mismatch->given()) {
+                            doc["mismatch"] = errors;
+                            doc["equilibrium"] = equilibrium;
+                          }
+                          if (auto note = no_load_note(s)) {
+                            doc["note"] = *note;
+                            ctx.warn(*note);
+                          }
+                          ctx.write(doc);
+                        });
     add_loop_option(cmd, *o);
     add_model_option(cmd, *o);
     speed_option->add_options(cmd, "speed", "required, in one of the three forms", "--speed", SpeedUnit::pu);
     add_operating_point_options(cmd, *o);
+    add_pmsm_mismatch_option(cmd, *mismatch);
   }
 
   // ---- poles ----

@@ -272,7 +272,8 @@ TEST_CASE("mismatch: the observer's parameters of each key", "[cli][mismatch]") 
   CHECK_THROWS_WITH(im_observer_parameters(big, im_mismatch({"im.L_s=-0.9"})),
                     Contains("--mismatch: im.L_s=-0.9: gives the observer's im.L_m"));
   // parse errors name what was typed
-  CHECK_THROWS_WITH(im_mismatch({"pmsm.L_q=-0.1"}), Contains("--mismatch: pmsm.L_q=-0.1: a pmsm key"));
+  CHECK_THROWS_WITH(im_mismatch({"pmsm.L_q=-0.1"}),
+                    Contains("--mismatch: pmsm.L_q=-0.1: a key of the pmsm motor"));
   CHECK_THROWS_WITH(im_mismatch({"im.R_s=0.1", "im.R_s=0.2"}), Contains("im.R_s given twice"));
   CHECK_THROWS_WITH(im_mismatch({"im.R_s=-1"}), Contains("must be > -1"));
   CHECK_THROWS_WITH(im_mismatch({"im.R_s=0.1x"}), Contains("REL '0.1x' is not a finite number"));
