@@ -300,6 +300,71 @@ void write_locus_json(const Context& ctx, const std::vector<double>& grid,
   out.commit();
 }
 
+// pmsm poles --mismatch: at every grid speed motor + observer linearized at their equilibrium
+// (pmsm::linearize_loop; a few Newton iterations a point), the speeds without one left out with a
+// warning; the locus over the speeds kept, with the position error of the equilibrium as a column.
+constexpr long kMaxMismatchPoints = 200'000;
+void mismatched_poles(Context& ctx, const PmsmOptions& o, const PmsmMismatchOption& mismatch) {
+  const Mismatch mm = parse_mismatch("--mismatch", mismatch.typed, pmsm_mismatch_spec());
+  const SpeedSweep sweep = read_speed_sweep(ctx, o, "--points", kMaxMismatchPoints);
+  const pmsm::MotorParameters observer = pmsm_observer_parameters(sweep.setup.motor, mm);
+  const pmsm::ClosedLoopBuilder builder(sweep.setup);
+  const std::vector<double> all_pu = sweep.grid_pu(), all_rpm = sweep.grid_rpm();
+  std::vector<double> grid, grid_rpm, theta;
+  std::vector<Eigen::MatrixXd> matrices;
+  std::string first_reason;
+  for (std::size_t i = 0; i < all_pu.size(); ++i) {
+    try {
+      const pmsm::ErrorDynamicsModel m = builder.model(all_pu[i]);
+      const pmsm::LoopLinearization lin = sweep.model == pmsm::SweepModel::speed_only
+                                              ? pmsm::linearize_speed_loop(m, observer)
+                                              : pmsm::linearize_loop(m, observer);
+      matrices.push_back(lin.A);
+      theta.push_back(lin.equilibrium.theta_m_err);
+      grid.push_back(all_pu[i]);
+      grid_rpm.push_back(all_rpm[i]);
+    } catch (const std::exception& e) {  // no isolated equilibrium, or the continuation lost it
+      if (first_reason.empty()) first_reason = fmt::format("at {} p.u.: {}", all_pu[i], e.what());
+    }
+  }
+  if (grid.size() < all_pu.size())
+    ctx.warn(
+        fmt::format("pmsm poles: {} of {} speeds left out: no equilibrium of the mismatched observer ({}; "
+                    "first {})",
+                    all_pu.size() - grid.size(), all_pu.size(), mm.text(), first_reason));
+  if (grid.empty())
+    throw std::runtime_error(
+        fmt::format("pmsm poles --mismatch {}: no speed of the grid has an equilibrium", mm.text()));
+  // the grid's speeds are distinct: the matrix of a speed by its position in the grid
+  const core::PoleLocus locus = core::pole_locus(
+      [&](double w) {
+        const auto at = std::lower_bound(grid.begin(), grid.end(), w);
+        if (at == grid.end() || *at != w)
+          throw std::logic_error("pmsm poles --mismatch: a speed off the grid");
+        return matrices[static_cast<std::size_t>(at - grid.begin())];
+      },
+      grid);
+  if (ctx.format() == io::Format::json) {
+    write_locus_json(ctx, grid, grid_rpm, locus);
+    return;
+  }
+  io::Table columns;
+  columns.add_double_column("speed_pu")
+      .add_int_column("branch")
+      .add_double_column("re")
+      .add_double_column("im");
+  columns.add_double_column("zeta").add_double_column("wn_rad_s").add_double_column("speed_rpm");
+  columns.add_double_column("theta_m_err_rad");
+  const std::unique_ptr<io::TableWriter> out = ctx.stream(columns);
+  for (std::size_t i = 0; i < grid.size(); ++i)
+    for (Eigen::Index k = 0; k < locus.branches(); ++k) {
+      const std::complex<double> p = locus.eigenvalues(static_cast<Eigen::Index>(i), k);
+      const Damping d = pole_damping(p);
+      out->add_row({grid[i], static_cast<long>(k), p.real(), p.imag(), d.zeta, d.wn, grid_rpm[i], theta[i]});
+    }
+  out->finish();
+}
+
 }  // namespace
 
 void register_pmsm_loop_commands(Cli& cli, CLI::App& group);  // pmsm_bode_commands.cpp
@@ -369,15 +434,20 @@ void register_pmsm_commands(Cli& cli) {
   // ---- poles ----
   {
     auto o = std::make_shared<PmsmOptions>();
+    auto mismatch = std::make_shared<PmsmMismatchOption>();
     CLI::App& cmd = cli.add_command(
         group, "poles",
         "eigenvalue loci of (38) or (39) against speed (Fig. 5); CSV columns speed_pu, branch, re, im (1/s), "
         "zeta "
         "(-re/|p|; -1 at p = 0), wn_rad_s (|p|), speed_rpm (mechanical r/min)",
-        Output::data, [o](Context& ctx) {
+        Output::data, [o, mismatch](Context& ctx) {
           // CSV rows are streamed as the locus is computed; npy and mat keep the columns (8 bytes a
           // value); JSON is written from the computed locus arrays, without a document tree.
           const bool table = ctx.format() != io::Format::json;
+          if (mismatch->given()) {
+            mismatched_poles(ctx, *o, *mismatch);
+            return;
+          }
           const SpeedSweep sweep =
               read_speed_sweep(ctx, *o, "--points",
                                ctx.format() == io::Format::csv ? kMaxStreamedPoints : kMaxGridPoints);
@@ -418,6 +488,7 @@ void register_pmsm_commands(Cli& cli) {
           write_locus_json(ctx, grid, grid_rpm, locus);
         });
     add_speed_sweep_options(cmd, *o);
+    add_pmsm_mismatch_option(cmd, *mismatch);
   }
 
   // ---- stability ----
