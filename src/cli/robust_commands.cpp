@@ -183,7 +183,6 @@ void register_im_robust_command(Cli& cli, CLI::App& group) {
     double slip_min = -30.0, slip_max = 30.0;
     long speed_points = 13, slip_points = 9;
     double tolerance = 0.01, max_scale = 8.0;
-    bool json = false;
     CLI::Option *slip_min_opt = nullptr, *slip_max_opt = nullptr, *max_scale_opt = nullptr;
   };
   auto o = std::make_shared<Opts>();
@@ -191,8 +190,9 @@ void register_im_robust_command(Cli& cli, CLI::App& group) {
       group, "robust",
       "robust stability margin: the largest scale s of the box of observer parameter errors --vary (s = 1: "
       "the box given) for which the loop stays stable over the speed x slip grid; a lower bound found by "
-      "corner enumeration and local search, not a certificate",
-      Output::text, [o](Context& ctx) {
+      "corner enumeration and local search, not a certificate; JSON on stdout (or --out), a summary on "
+      "stderr",
+      Output::json, [o](Context& ctx) {
         const im::MotorParameters motor = im::read_motor(ctx.config());
         const SpeedConversion c = SpeedConversion::of(motor);
         const SpeedRange::Resolved range =
@@ -306,10 +306,6 @@ void register_im_robust_command(Cli& cli, CLI::App& group) {
                            {"slip_points", o->slip_points}};
         doc["bisections"] = bisections;
         doc["linearizations"] = std::min(p.evaluations, kMaxLinearizations);
-        if (o->json) {
-          ctx.write_text(doc.dump() + "\n");
-          return;
-        }
         std::string text = fmt::format(
             "im robust: box {} over speed {:.6g}..{:.6g} r/min ({} points) x slip "
             "{:.6g}..{:.6g} rad/s ({} points)\n",
@@ -335,7 +331,8 @@ void register_im_robust_command(Cli& cli, CLI::App& group) {
                               kMaxLinearizations);
         text += fmt::format("  {} linearizations; a lower bound found by search, not a certificate\n",
                             std::min(p.evaluations, kMaxLinearizations));
-        ctx.write_text(text);
+        ctx.progress() << text;
+        ctx.write(doc);
       });
   cli.uses_paper_values(cmd, {"im.observer"});
   add_method_options(cmd, o->m);
@@ -359,7 +356,6 @@ void register_im_robust_command(Cli& cli, CLI::App& group) {
   cmd.add_option("--tolerance", o->tolerance, "relative bisection tolerance on the scale, 1e-6..0.5")
       ->check(finite_number())
       ->capture_default_str();
-  cmd.add_flag("--json", o->json, "write the result as one JSON object instead of text");
   cmd.add_option("--max-scale", o->max_scale, "largest scale searched, >= 1 (and below 1 / the largest REL)")
       ->check(finite_number())
       ->capture_default_str();
