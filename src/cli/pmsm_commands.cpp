@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -365,6 +366,93 @@ void mismatched_poles(Context& ctx, const PmsmOptions& o, const PmsmMismatchOpti
   out->finish();
 }
 
+// pmsm map --mismatch / --vary: the verdict of motor + observer linearized at their equilibrium
+// over speed x current (--mismatch) or speed x the relative error of one key (--vary KEY=LO:HI:N,
+// at --current); "no_equilibrium" where there is none (zero speed in the flux loop, a fold).
+void mismatched_map(Context& ctx, const PmsmOptions& o, const PmsmMismatchOption& mismatch,
+                    const std::string& vary_typed, const std::vector<double>& currents) {
+  const MismatchSpec& spec = pmsm_mismatch_spec();
+  const Mismatch mm = parse_mismatch("--mismatch", mismatch.typed, spec);
+  std::optional<MismatchAxis> axis;
+  if (!vary_typed.empty()) {
+    axis = parse_mismatch_axis("--vary", vary_typed, spec);
+    std::vector<std::string> given;
+    for (const auto& entry : mm.entries) given.push_back(entry.first);
+    require_compatible("--vary", vary_typed, axis->key, given, spec);
+  }
+  const SpeedSweep sweep = read_speed_sweep(ctx, o, "--speed-points");
+  const std::vector<double> second =
+      axis ? core::linspace(axis->lo, axis->hi, static_cast<int>(axis->points)) : currents;
+  require_grid_product("--speed-points", o.points, axis ? "--vary" : "--current-points",
+                       static_cast<long>(second.size()));
+  if (static_cast<double>(o.points) * static_cast<double>(second.size()) > kMaxMismatchPoints)
+    throw InputError(fmt::format("--speed-points x {} = {} x {}: at most {} points with --mismatch or --vary",
+                                 axis ? "--vary" : "--current-points", o.points, second.size(),
+                                 kMaxMismatchPoints));
+  const std::vector<double> speeds = sweep.grid_pu();
+  const double mt = ctx.config().get_double("analysis.marginal_tolerance");
+  struct Point {
+    double max_real_part = std::numeric_limits<double>::quiet_NaN();
+    std::string verdict = "no_equilibrium";
+    double theta_m_err = std::numeric_limits<double>::quiet_NaN();
+  };
+  std::vector<Point> points(speeds.size() * second.size());  // speed-major, as the map without mismatch
+  long not_stable = 0, lost = 0;
+  for (std::size_t j = 0; j < second.size(); ++j) {
+    AnalysisSetup s = sweep.setup;
+    Mismatch m = mm;
+    if (axis)
+      m.set(axis->key, second[j], fmt::format("{}={}", axis->key, second[j]));
+    else
+      s.current_pu = second[j];
+    const pmsm::MotorParameters observer = pmsm_observer_parameters(s.motor, m);
+    const pmsm::ClosedLoopBuilder builder(s);
+    for (std::size_t i = 0; i < speeds.size(); ++i) {
+      Point& p = points[i * second.size() + j];
+      try {
+        const pmsm::ErrorDynamicsModel model = builder.model(speeds[i]);
+        const pmsm::LoopLinearization lin = sweep.model == pmsm::SweepModel::speed_only
+                                                ? pmsm::linearize_speed_loop(model, observer)
+                                                : pmsm::linearize_loop(model, observer);
+        const core::SpectrumVerdict v = core::classify(core::eigenvalues(lin.A), mt);
+        p = {v.max_real_part, core::to_string(v.verdict), lin.equilibrium.theta_m_err};
+        if (v.verdict != core::Verdict::stable) ++not_stable;
+      } catch (const std::exception&) {  // no isolated equilibrium, or the continuation lost it
+        ++not_stable;
+        ++lost;
+      }
+    }
+  }
+  ctx.progress() << "pmsm map: " << not_stable << " of " << points.size() << " points not stable (" << lost
+                 << " of them without an equilibrium)\n";
+  io::Table rows;
+  rows.add_double_column("speed_pu").add_double_column(axis ? "mismatch" : "current_pu");
+  rows.add_double_column("max_real_part", true).add_string_column("verdict");
+  rows.add_double_column("theta_m_err_rad", true);
+  const auto fill = [&](io::RowSink& sink) {
+    for (std::size_t i = 0; i < speeds.size(); ++i)
+      for (std::size_t j = 0; j < second.size(); ++j) {
+        const Point& p = points[i * second.size() + j];
+        sink.add_row({speeds[i], second[j], p.max_real_part, p.verdict, p.theta_m_err});
+      }
+  };
+  if (ctx.format() != io::Format::json) {
+    const std::unique_ptr<io::TableWriter> out = ctx.stream(rows);
+    fill(*out);
+    out->finish();
+    return;
+  }
+  fill(rows);
+  Json doc = obstab::cli::to_json(rows);
+  Json errors = Json::object();
+  for (const auto& [key, rel] : mm.entries) errors[key] = rel + 0.0;
+  doc["mismatch"] = errors;
+  if (axis)
+    doc["vary"] = Json{{"key", axis->key}, {"lo", axis->lo}, {"hi", axis->hi}, {"points", axis->points}};
+  doc["summary"] = Json{{"not_stable_points", not_stable}, {"no_equilibrium_points", lost}};
+  ctx.write(doc);
+}
+
 }  // namespace
 
 void register_pmsm_loop_commands(Cli& cli, CLI::App& group);  // pmsm_bode_commands.cpp
@@ -535,11 +623,36 @@ void register_pmsm_commands(Cli& cli) {
     struct Currents {
       double min = 0.0, max = 1.5;
       long points = 16;
+      std::vector<CLI::Option*> options;  // --current-min, --current-max, --current-points
     };
     auto c = std::make_shared<Currents>();
+    auto mismatch = std::make_shared<PmsmMismatchOption>();
+    auto vary = std::make_shared<std::string>();
+    auto vary_opt = std::make_shared<CLI::Option*>(nullptr);
     CLI::App& cmd = cli.add_command(
         group, "map", "spectral abscissa of (38) or (39) over a speed x current grid", Output::data,
-        [o, c](Context& ctx) {
+        [o, c, mismatch, vary, vary_opt](Context& ctx) {
+          if ((*vary_opt)->count() == 0 && c->options.back()->count() > 0)
+            throw InputError("--current = " + c->options.back()->results().front() +
+                             ": only with --vary (the map's current axis is --current-min .. --current-max)");
+          if (mismatch->given() || (*vary_opt)->count() > 0) {
+            std::vector<double> currents;
+            if ((*vary_opt)->count() > 0) {
+              for (const CLI::Option* given : c->options)
+                if (given->get_name() != "--current" && given->count() > 0)
+                  throw InputError(given->get_name() +
+                                   ": not with --vary (the map is speed x relative error at "
+                                   "--current)");
+            } else {
+              require_grid("--current-min", c->min, "--current-max", c->max, "--current-points", c->points);
+              if (c->min < 0)
+                throw InputError(fmt::format("--current-min = {}: must be >= 0 (p.u.)", c->min));
+              require_current_in_range("--current-max", c->max);
+              currents = core::linspace(c->min, c->max, static_cast<int>(c->points));
+            }
+            mismatched_map(ctx, *o, *mismatch, (*vary_opt)->count() > 0 ? *vary : std::string(), currents);
+            return;
+          }
           const SpeedSweep sweep = read_speed_sweep(ctx, *o, "--speed-points");
           const PmsmOptions& opt = sweep.opt;
           const AnalysisSetup& s = sweep.setup;
@@ -613,14 +726,26 @@ void register_pmsm_commands(Cli& cli) {
     add_loop_option(cmd, *o);
     add_model_option(cmd, *o);
     add_speed_range_options(cmd, *o, "--speed-points");
-    cmd.add_option("--current-min", c->min, "lowest current magnitude (p.u. of I_B, >= 0)")
-        ->check(finite_number())
-        ->capture_default_str();
-    cmd.add_option("--current-max", c->max, "highest current magnitude (p.u. of I_B)")
-        ->check(finite_number())
-        ->capture_default_str();
-    cmd.add_option("--current-points", c->points, "number of current grid points (>= 2)")
-        ->capture_default_str();
+    c->options.push_back(
+        cmd.add_option("--current-min", c->min, "lowest current magnitude (p.u. of I_B, >= 0)")
+            ->check(finite_number())
+            ->capture_default_str());
+    c->options.push_back(cmd.add_option("--current-max", c->max, "highest current magnitude (p.u. of I_B)")
+                             ->check(finite_number())
+                             ->capture_default_str());
+    c->options.push_back(cmd.add_option("--current-points", c->points, "number of current grid points (>= 2)")
+                             ->capture_default_str());
+    add_pmsm_mismatch_option(cmd, *mismatch);
+    *vary_opt = cmd.add_option(
+        "--vary", *vary,
+        "KEY=LO:HI:N: the second axis of the map is N relative errors LO..HI of the observer's "
+        "KEY (as --mismatch) at the current --current, instead of the current");
+    (*vary_opt)->type_name("KEY=LO:HI:N");
+    c->options.push_back(
+        cmd.add_option("--current", o->current,
+                       "with --vary: the current magnitude on the MTPA locus (p.u. of I_B, >= 0)")
+            ->check(finite_number())
+            ->capture_default_str());
     cmd.add_option("--torque-sign", o->torque_sign, "sign of the electromagnetic torque: 1 or -1")
         ->check(CLI::IsMember({1, -1}))
         ->capture_default_str();
