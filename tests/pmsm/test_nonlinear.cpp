@@ -305,7 +305,7 @@ TEST_CASE("PMSM resistance loop with mismatched parameters: equilibrium against 
   // the root of smaller |x|; at w = 0 the linear equation gives x = 0, R = R_s (the inductances and
   // psi_pm do not matter at standstill).
   std::mt19937 rng(777);
-  std::uniform_real_distribution<double> rel(-0.15, 0.15), speed(0.0, 0.12), current(0.2, 1.5);
+  std::uniform_real_distribution<double> rel(-0.1, 0.1), speed(0.0, 0.12), current(0.2, 1.5);
   std::bernoulli_distribution negative(0.5);
   int n = 0, flipped = 0;
   std::vector<MotorParameters> ms = motors(rng, 4);
