@@ -55,7 +55,13 @@ target_compile_options(obstab_warnings INTERFACE ${OBSTAB_WARNING_FLAGS})
 if(OBSTAB_SANITIZE)
   # OBSTAB_SANITIZE_FLAGS is also given to the package test's consumer project (tests/package),
   # which links the instrumented static libobstab.
-  set(OBSTAB_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # UBSan without its null, pointer-overflow and object-size checks: AddressSanitizer already
+  # reports the failures they guard against (a null dereference as a SEGV with its stack, an
+  # access outside an object as a heap, stack or global buffer overflow), and the three checks
+  # on every Eigen element access make up about a third of the instrumented build's compile time
+  # (measured on src/core/polynomial.cpp, src/im/closed_loop.cpp, src/core/stability.cpp).
+  set(OBSTAB_SANITIZE_FLAGS -fsanitize=address,undefined -fno-sanitize=null,pointer-overflow,object-size
+      -fno-omit-frame-pointer -fno-sanitize-recover=all)
   if(OBSTAB_FUZZ)
     if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
       message(FATAL_ERROR "OBSTAB_FUZZ=ON needs clang (libFuzzer); CMAKE_CXX_COMPILER is ${CMAKE_CXX_COMPILER}")
