@@ -43,9 +43,19 @@ endif()
 if(OBSTAB_BUILD_TESTS AND NOT OBSTAB_BUILD_CLI)
   message(FATAL_ERROR "OBSTAB_BUILD_TESTS=ON needs OBSTAB_BUILD_CLI=ON (the end-to-end tests run the obstab program)")
 endif()
-# libmatio (Debian libmatio-dev) for --format mat (io).
+# libmatio (Debian libmatio-dev) for --format mat (io): its header at compile time; the library is
+# opened with dlopen by its soname on the first MAT write (src/io/binary_formats.cpp), so that the
+# ~40 shared libraries it depends on (HDF5, libcurl, GnuTLS, ...) are not loaded by every process.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED matio)
+find_library(OBSTAB_MATIO_LIBRARY NAMES matio HINTS ${MATIO_LIBRARY_DIRS} REQUIRED)
+execute_process(COMMAND ${CMAKE_OBJDUMP} -p "${OBSTAB_MATIO_LIBRARY}" OUTPUT_VARIABLE _obstab_matio_dump
+                RESULT_VARIABLE _obstab_matio_rc)
+string(REGEX MATCH "SONAME +([^ \n]+)" _obstab_matio_match "${_obstab_matio_dump}")
+set(OBSTAB_MATIO_SONAME "${CMAKE_MATCH_1}")
+if(NOT _obstab_matio_rc EQUAL 0 OR NOT OBSTAB_MATIO_SONAME)
+  message(FATAL_ERROR "libmatio: no soname in ${OBSTAB_MATIO_LIBRARY}")
+endif()
 
 # The warnings of every target of this project (the libraries take the flags directly: a
 # link-only dependency on an INTERFACE target would end up in their export sets).
@@ -145,7 +155,10 @@ endforeach()
 
 obstab_add_layer(core SOURCES ${PROJECT_SOURCE_DIR}/src/version.cpp
                  PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
-obstab_add_layer(io NO_PCH PRIVATE fmt::fmt tomlplusplus::tomlplusplus ${MATIO_LINK_LIBRARIES})
+obstab_add_layer(io NO_PCH PRIVATE fmt::fmt tomlplusplus::tomlplusplus ${CMAKE_DL_LIBS})
+target_include_directories(obstab_io SYSTEM PRIVATE ${MATIO_INCLUDE_DIRS})
+set_property(SOURCE ${PROJECT_SOURCE_DIR}/src/io/binary_formats.cpp APPEND PROPERTY
+             COMPILE_DEFINITIONS OBSTAB_MATIO_SONAME="${OBSTAB_MATIO_SONAME}")
 # nlohmann_json is header-only: its headers for io's sources, nothing to link or export.
 target_include_directories(obstab_io SYSTEM PRIVATE
                            $<TARGET_PROPERTY:nlohmann_json::nlohmann_json,INTERFACE_INCLUDE_DIRECTORIES>)

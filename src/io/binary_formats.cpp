@@ -1,6 +1,7 @@
 // NumPy (.npy / .npz) and MATLAB (.mat, through libmatio) tables. See include/obstab/io/tables.hpp.
 #include "binary_formats.hpp"
 
+#include <dlfcn.h>
 #include <fmt/format.h>
 #include <matio.h>
 
@@ -291,16 +292,60 @@ bool matlab_name(const std::string& s) {
   return true;
 }
 
+// ---- libmatio, loaded on the first MAT write
+// libmatio is opened with dlopen when a MAT file is written, not linked: its dependencies (HDF5
+// and, through it, libcurl, GnuTLS, Kerberos, LDAP: about 40 shared libraries) took about two
+// thirds of the start-up time of every obstab process, whatever its output format.
+// OBSTAB_MATIO_SONAME is the soname of the libmatio found at configure time (CMakeLists.txt).
+struct Matio {
+  decltype(&::Mat_CreateVer) CreateVer = nullptr;
+  decltype(&::Mat_Close) Close = nullptr;
+  decltype(&::Mat_VarCreate) VarCreate = nullptr;
+  decltype(&::Mat_VarFree) VarFree = nullptr;
+  decltype(&::Mat_VarWrite) VarWrite = nullptr;
+  std::string error;  // why it could not be loaded (empty when loaded)
+};
+
+template <class F>
+void resolve(void* handle, const char* symbol, F& f, std::string& error) {
+  f = reinterpret_cast<F>(dlsym(handle, symbol));
+  if (!f && error.empty()) error = std::string("no symbol ") + symbol + " in " OBSTAB_MATIO_SONAME;
+}
+
+Matio load_matio() {
+  Matio m;
+  void* handle = dlopen(OBSTAB_MATIO_SONAME, RTLD_NOW | RTLD_LOCAL);
+  if (!handle) {
+    const char* why = dlerror();
+    m.error = why ? why : "dlopen(" OBSTAB_MATIO_SONAME ") failed";
+    return m;
+  }
+  resolve(handle, "Mat_CreateVer", m.CreateVer, m.error);
+  resolve(handle, "Mat_Close", m.Close, m.error);
+  resolve(handle, "Mat_VarCreate", m.VarCreate, m.error);
+  resolve(handle, "Mat_VarFree", m.VarFree, m.error);
+  resolve(handle, "Mat_VarWrite", m.VarWrite, m.error);
+  return m;  // the handle stays open for the life of the process
+}
+
+// The loaded library (throws std::runtime_error naming the library when it cannot be loaded).
+const Matio& matio() {
+  static const Matio m = load_matio();
+  if (!m.error.empty())
+    throw std::runtime_error("mat: cannot load libmatio (" OBSTAB_MATIO_SONAME "): " + m.error);
+  return m;
+}
+
 struct MatFile {
   mat_t* mat = nullptr;
   ~MatFile() {
-    if (mat) Mat_Close(mat);
+    if (mat) matio().Close(mat);
   }
 };
 struct MatVar {
   matvar_t* var = nullptr;
   ~MatVar() {
-    if (var) Mat_VarFree(var);
+    if (var) matio().VarFree(var);
   }
 };
 
@@ -310,17 +355,17 @@ matvar_t* mat_strings(const std::string& name, const std::vector<std::string>& d
   std::vector<matvar_t*> cells(d.size(), nullptr);
   for (std::size_t i = 0; i < d.size(); ++i) {
     std::size_t sdims[2] = {1, d[i].size()};
-    cells[i] = Mat_VarCreate(nullptr, MAT_C_CHAR, MAT_T_UTF8, 2, sdims, const_cast<char*>(d[i].data()),
-                             0);  // copied
+    cells[i] = matio().VarCreate(nullptr, MAT_C_CHAR, MAT_T_UTF8, 2, sdims, const_cast<char*>(d[i].data()),
+                                 0);  // copied
     if (!cells[i]) {
-      for (matvar_t* m : cells) Mat_VarFree(m);
+      for (matvar_t* m : cells) matio().VarFree(m);
       throw std::runtime_error("mat: libmatio cannot create a string of column '" + name + "'");
     }
   }
   std::size_t dims[2] = {d.size(), 1};
-  matvar_t* var = Mat_VarCreate(name.c_str(), MAT_C_CELL, MAT_T_CELL, 2, dims, cells.data(), 0);
+  matvar_t* var = matio().VarCreate(name.c_str(), MAT_C_CELL, MAT_T_CELL, 2, dims, cells.data(), 0);
   if (!var)
-    for (matvar_t* m : cells) Mat_VarFree(m);
+    for (matvar_t* m : cells) matio().VarFree(m);
   return var;
 }
 
@@ -333,7 +378,7 @@ void write_mat_arrays(const std::vector<Array>& arrays, OutputFile& out) {
   ScratchFile scratch;
   {
     MatFile file;
-    file.mat = Mat_CreateVer(scratch.path().c_str(), nullptr, MAT_FT_MAT5);
+    file.mat = matio().CreateVer(scratch.path().c_str(), nullptr, MAT_FT_MAT5);
     if (!file.mat) throw std::runtime_error("mat: libmatio cannot create " + scratch.path());
     for (const Array& a : arrays) {
       MatVar v;
@@ -345,14 +390,14 @@ void write_mat_arrays(const std::vector<Array>& arrays, OutputFile& out) {
         for (std::size_t i = 0; i < a.rows; ++i)
           for (std::size_t j = 0; j < a.cols; ++j) column_major[j * a.rows + i] = a.values[i * a.cols + j];
         std::size_t dims[2] = {a.rows, a.cols};
-        v.var = Mat_VarCreate(a.name.c_str(), MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, column_major.data(),
-                              MAT_F_DONT_COPY_DATA);
+        v.var = matio().VarCreate(a.name.c_str(), MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, column_major.data(),
+                                  MAT_F_DONT_COPY_DATA);
       }
       if (!v.var) throw std::runtime_error("mat: libmatio cannot create the variable '" + a.name + "'");
-      if (Mat_VarWrite(file.mat, v.var, MAT_COMPRESSION_NONE) != 0)
+      if (matio().VarWrite(file.mat, v.var, MAT_COMPRESSION_NONE) != 0)
         throw std::runtime_error("mat: libmatio failed writing the variable '" + a.name + "'");
     }
-    const int closed = Mat_Close(file.mat);
+    const int closed = matio().Close(file.mat);
     file.mat = nullptr;
     if (closed != 0) throw std::runtime_error("mat: libmatio failed closing " + scratch.path());
   }
@@ -384,7 +429,7 @@ void write_mat(const Table& table, OutputFile& out) {
   ScratchFile scratch;
   {
     MatFile file;
-    file.mat = Mat_CreateVer(scratch.path().c_str(), nullptr, v73 ? MAT_FT_MAT73 : MAT_FT_MAT5);
+    file.mat = matio().CreateVer(scratch.path().c_str(), nullptr, v73 ? MAT_FT_MAT73 : MAT_FT_MAT5);
     if (!file.mat) {
       throw std::runtime_error(
           v73 ? "mat: a variable exceeds 2 GB and this libmatio cannot write MAT 7.3 (no HDF5)"
@@ -394,21 +439,22 @@ void write_mat(const Table& table, OutputFile& out) {
       MatVar v;
       std::visit(Overload{[&](const std::vector<double>& d) {
                             std::size_t dims[2] = {d.size(), 1};
-                            v.var = Mat_VarCreate(c.name.c_str(), MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims,
-                                                  const_cast<double*>(d.data()), MAT_F_DONT_COPY_DATA);
+                            v.var = matio().VarCreate(c.name.c_str(), MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims,
+                                                      const_cast<double*>(d.data()), MAT_F_DONT_COPY_DATA);
                           },
                           [&](const std::vector<std::int64_t>& d) {
                             std::size_t dims[2] = {d.size(), 1};
-                            v.var = Mat_VarCreate(c.name.c_str(), MAT_C_INT64, MAT_T_INT64, 2, dims,
+                            v.var =
+                                matio().VarCreate(c.name.c_str(), MAT_C_INT64, MAT_T_INT64, 2, dims,
                                                   const_cast<std::int64_t*>(d.data()), MAT_F_DONT_COPY_DATA);
                           },
                           [&](const std::vector<std::string>& d) { v.var = mat_strings(c.name, d); }},
                  c.data);
       if (!v.var) throw std::runtime_error("mat: libmatio cannot create the variable '" + c.name + "'");
-      if (Mat_VarWrite(file.mat, v.var, MAT_COMPRESSION_NONE) != 0)
+      if (matio().VarWrite(file.mat, v.var, MAT_COMPRESSION_NONE) != 0)
         throw std::runtime_error("mat: libmatio failed writing the variable '" + c.name + "'");
     }
-    const int closed = Mat_Close(file.mat);
+    const int closed = matio().Close(file.mat);
     file.mat = nullptr;
     if (closed != 0) throw std::runtime_error("mat: libmatio failed closing " + scratch.path());
   }
