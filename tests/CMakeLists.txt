@@ -23,6 +23,12 @@ target_include_directories(obstab_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # Every test source includes catch.hpp and Eigen: parsed once into a precompiled header instead of
 # once per source (about 1.5 s each of the ~45 sources, in both the release and the asan build).
 target_precompile_headers(obstab_tests PRIVATE <catch2/catch.hpp> <Eigen/Core> <Eigen/Eigenvalues>)
+# In the sanitizer build the test sources are compiled without optimisation (still instrumented):
+# the Catch2 and Eigen code of ~70 test sources took about a third of that build at -O1 and three
+# times less at -O0, while the code under test, the libraries, stays at -O1.
+if(OBSTAB_SANITIZE)
+  target_compile_options(obstab_tests PRIVATE -O0)
+endif()
 include(Catch)
 catch_discover_tests(obstab_tests)
 
@@ -30,6 +36,9 @@ catch_discover_tests(obstab_tests)
 file(GLOB OBSTAB_CLI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(obstab_cli_tests $<TARGET_OBJECTS:obstab_catch_main> ${OBSTAB_CLI_TEST_SOURCES})
 target_link_libraries(obstab_cli_tests PRIVATE obstab_cli_core obstab_warnings Catch2::Catch2)
+if(OBSTAB_SANITIZE)
+  target_compile_options(obstab_cli_tests PRIVATE -O0)
+endif()
 catch_discover_tests(obstab_cli_tests TEST_PREFIX "cli: ")
 
 # End-to-end tests of the obstab command: one ctest test per cases file tests/cli/cases/*.toml
