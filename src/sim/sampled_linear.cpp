@@ -106,6 +106,7 @@ struct detail::SampledStateAccess {
     }
   }
   static const Eigen::Vector2d& v_previous(const ImSensorlessController& c) { return c.v_previous_; }
+  static bool voltage_saturated(const ImSensorlessController& c) { return c.voltage_saturated_; }
 };
 
 using Access = detail::SampledStateAccess;
@@ -160,8 +161,17 @@ void sampled_eigenvalues(SampledLinearization& r) {
   r.marginal = std::abs(r.spectral_radius - 1) <= kSampledMarginalTolerance;
 }
 
-SampledLinearization SampledPeriodMap::linearize(const SampledLinearOptions& options) const {
-  throw_if_invalid(options.validate());
+namespace {
+// Chord steps at most in one fixed-point search (each one map evaluation).
+constexpr int kMaxChordSteps = 40;
+}  // namespace
+
+// Newton's method on G(x) = x - F(x) from x (chord steps: G' = I - dF/dx, in scaled coordinates,
+// reused while each step at least halves the residual; a step of a reused Jacobian that does not
+// is taken back and the Jacobian evaluated anew), then Phi and its eigenvalues. J0: a Jacobian to
+// start with (nullptr: evaluated at x when needed).
+SampledLinearization SampledPeriodMap::solve(Eigen::VectorXd x, const Eigen::MatrixXd* J0,
+                                             const SampledLinearOptions& options) const {
   SampledLinearization r;
   r.state_names = names_;
   r.state_scales = scales_;
@@ -170,22 +180,37 @@ SampledLinearization SampledPeriodMap::linearize(const SampledLinearOptions& opt
   r.sampling_period = sampling_period_;
   const int n = size();
   const Eigen::VectorXd D = Eigen::Map<const Eigen::VectorXd>(scales_.data(), n);
-  if (!settled_.allFinite())
-    throw std::runtime_error(
-        "the drive's state is not finite after settling at this operating point (the drive diverged)");
-  Eigen::VectorXd x = settled_;
   Eigen::VectorXd residual = x - (*this)(x);
   r.fixed_point_residual = scaled_norm(residual);
-  while (r.newton_iterations < options.newton_iterations && r.fixed_point_residual > options.tolerance) {
-    // Newton on G(x) = x - F(x): G' = I - dF/dx, in scaled coordinates (each state / its scale).
-    const Eigen::MatrixXd J = jacobian(x, options.step);
-    const Eigen::MatrixXd G = Eigen::MatrixXd::Identity(n, n) - D.asDiagonal().inverse() * J * D.asDiagonal();
-    const Eigen::VectorXd dx = G.completeOrthogonalDecomposition().solve(residual.cwiseQuotient(D));
-    x -= dx.cwiseProduct(D);
-    residual = x - (*this)(x);
-    r.fixed_point_residual = scaled_norm(residual);
+  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> G;
+  bool have = false, fresh = false;
+  auto factor = [&](const Eigen::MatrixXd& J) {
+    G.compute(Eigen::MatrixXd::Identity(n, n) - D.asDiagonal().inverse() * J * D.asDiagonal());
+    have = true;
+  };
+  if (J0 != nullptr) factor(*J0);
+  int chord = 0;
+  while (r.fixed_point_residual > options.tolerance && std::isfinite(r.fixed_point_residual)) {
+    if (!have) {
+      if (r.jacobian_evaluations >= options.newton_iterations) break;
+      factor(jacobian(x, options.step));
+      ++r.jacobian_evaluations;
+      fresh = true;
+    } else if (!fresh && ++chord > kMaxChordSteps) {
+      break;
+    }
+    const Eigen::VectorXd next = x - G.solve(residual.cwiseQuotient(D)).cwiseProduct(D);
+    const Eigen::VectorXd next_residual = next - (*this)(next);
+    const double norm = scaled_norm(next_residual);
+    if (!fresh && !(norm <= 0.5 * r.fixed_point_residual)) {
+      have = false;  // the reused Jacobian no longer contracts: a Newton step
+      continue;
+    }
+    x = next;
+    residual = next_residual;
+    r.fixed_point_residual = norm;
     ++r.newton_iterations;
-    if (!std::isfinite(r.fixed_point_residual)) break;
+    fresh = false;
   }
   r.converged = r.fixed_point_residual <= options.tolerance;
   r.fixed_point = x;
@@ -197,6 +222,53 @@ SampledLinearization SampledPeriodMap::linearize(const SampledLinearOptions& opt
         format_value(r.fixed_point_residual)));
   sampled_eigenvalues(r);
   return r;
+}
+
+SampledLinearization SampledPeriodMap::linearize(const SampledLinearOptions& options) const {
+  throw_if_invalid(options.validate());
+  if (!settled_.allFinite())
+    throw std::runtime_error(
+        "the drive's state is not finite after settling at this operating point (the drive diverged)");
+  return solve(settled_, nullptr, options);
+}
+
+SampledLinearization SampledPeriodMap::linearize_from(const SampledLinearization& start,
+                                                      const SampledLinearOptions& options) const {
+  throw_if_invalid(options.validate());
+  if (start.state_names != names_ || !start.fixed_point.allFinite() || !start.Phi.allFinite() ||
+      start.Phi.rows() != size())
+    return {};
+  SampledLinearOptions o = options;
+  o.newton_iterations = std::min(o.newton_iterations, 1);
+  try {
+    SampledLinearization r = solve(start.fixed_point, &start.Phi, o);
+    r.warm_start = r.converged && consistent(r.fixed_point);
+    return r;
+  } catch (const std::runtime_error&) {
+    return {};  // diverged from the neighbour's state: the cold path
+  }
+}
+
+double SampledPeriodMap::perturbation_growth(const SampledLinearization& r, double amplitude,
+                                             int periods) const {
+  if (r.Phi.rows() != size() || periods < 2 || !(amplitude > 0)) return NAN;
+  Eigen::EigenSolver<Eigen::MatrixXd> es(r.Phi);
+  Eigen::Index k = 0;
+  es.eigenvalues().cwiseAbs().maxCoeff(&k);
+  Eigen::VectorXd v = es.eigenvectors().col(k).real();
+  if (scaled_norm(v) == 0) v = es.eigenvectors().col(k).imag();
+  v *= amplitude / scaled_norm(v);
+  Eigen::VectorXd a = r.fixed_point, b = r.fixed_point + v;
+  std::vector<double> norms{scaled_norm(b - a)};
+  for (int p = 0; p < periods && norms.back() < 1e3 * norms.front(); ++p) {
+    a = (*this)(a);
+    b = (*this)(b);
+    norms.push_back(scaled_norm(b - a));
+    if (!std::isfinite(norms.back())) return NAN;
+  }
+  const std::size_t end = norms.size() - 1, half = end / 2;
+  if (end - half < 1 || norms[half] == 0) return NAN;
+  return std::pow(norms[end] / norms[half], 1.0 / static_cast<double>(end - half));
 }
 
 // ---- PMSM --------------------------------------------------------------------------------------
@@ -367,6 +439,19 @@ SampledLinearization linearize_pmsm_sampled(const PmsmSimulation& simulation,
   return PmsmPeriodMap(simulation, options.settle_time).linearize(options);
 }
 
+SampledLinearization linearize_pmsm_sampled(const PmsmSimulation& simulation,
+                                            const SampledLinearOptions& options,
+                                            const SampledLinearization* previous) {
+  throw_if_invalid(options.validate());
+  if (previous != nullptr && previous->converged) {
+    const double period = simulation.controller.control.carrier_samples * simulation.sampling.sampling_period;
+    const PmsmPeriodMap warm(simulation, std::min(period, options.settle_time));
+    SampledLinearization r = warm.linearize_from(*previous, options);
+    if (r.warm_start) return r;
+  }
+  return linearize_pmsm_sampled(simulation, options);
+}
+
 // ---- induction motor ---------------------------------------------------------------------------
 
 namespace {
@@ -511,10 +596,31 @@ Eigen::VectorXd ImPeriodMap::operator()(const Eigen::VectorXd& x) const {
   return state(x0, controller);
 }
 
+bool ImPeriodMap::consistent(const Eigen::VectorXd& x) const {
+  ImSensorlessController controller = controller_;
+  ImPlant::State x0;
+  const Eigen::Vector2d v_pending = load(x, 0.0, x0, controller);
+  run_im(plant_, hold_speed_, controller, x0, v_pending, im_sampling(o_), 1);
+  return Access::voltage_saturated(controller) == Access::voltage_saturated(controller_);
+}
+
 SampledLinearization linearize_im_sampled(const ImDriveOptions& drive, double speed_rpm, double load_torque,
                                           const SampledLinearOptions& options, bool hold_speed) {
   throw_if_invalid(options.validate());
   return ImPeriodMap(drive, speed_rpm, load_torque, options.settle_time, hold_speed).linearize(options);
+}
+
+SampledLinearization linearize_im_sampled(const ImDriveOptions& drive, double speed_rpm, double load_torque,
+                                          const SampledLinearOptions& options, bool hold_speed,
+                                          const SampledLinearization* previous) {
+  throw_if_invalid(options.validate());
+  if (previous != nullptr && previous->converged) {
+    const ImPeriodMap warm(drive, speed_rpm, load_torque, std::min(drive.T_s, options.settle_time),
+                           hold_speed);
+    SampledLinearization r = warm.linearize_from(*previous, options);
+    if (r.warm_start) return r;
+  }
+  return linearize_im_sampled(drive, speed_rpm, load_torque, options, hold_speed);
 }
 
 }  // namespace obstab::sim

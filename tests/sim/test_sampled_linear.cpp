@@ -13,6 +13,7 @@
 #include <Eigen/Eigenvalues>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "../support/motors.hpp"
 #include "obstab/constants.hpp"
 #include "obstab/error.hpp"
 #include "obstab/im/motor.hpp"
@@ -20,37 +21,13 @@
 #include "obstab/sim/sampled_linear.hpp"
 
 using namespace obstab::sim;
+using obstab::test_support::im_2k2;
+using obstab::test_support::im_30k;
+using obstab::test_support::large_spmsm;
+using obstab::test_support::small_ipmsm;
 
 namespace {
 
-// Non-paper motors (docs/development.md's test motors).
-obstab::pmsm::MotorParameters small_ipmsm() {
-  obstab::pmsm::MotorParameters m;
-  m.R_s = 1.2;
-  m.L_d = 20e-3;
-  m.L_q = 45e-3;
-  m.psi_pm = 0.38;
-  m.pole_pairs = 4;
-  m.J = 0.005;
-  m.U_N = 400;
-  m.I_N = 5;
-  m.f_N = 100;
-  m.T_N = 16;  // 3/2 x 4 x 0.38 x 5 sqrt2 = 16.1 N m
-  return m;
-}
-obstab::pmsm::MotorParameters large_spmsm() {
-  obstab::pmsm::MotorParameters m;
-  m.R_s = 0.05;
-  m.L_d = m.L_q = 2e-3;
-  m.psi_pm = 0.9;
-  m.pole_pairs = 5;
-  m.J = 0.5;
-  m.U_N = 400;
-  m.I_N = 90;
-  m.f_N = 50;
-  m.T_N = 300;
-  return m;
-}
 // The drive of an induction motor in the paper drive's ratios (sim.im.* derived keys).
 ImDriveOptions im_drive(const obstab::im::MotorParameters& m, double J) {
   ImDriveOptions o;
@@ -60,34 +37,6 @@ ImDriveOptions im_drive(const obstab::im::MotorParameters& m, double J) {
   o.control.current_max = 40.0 * m.I_N / 14.1;
   o.control.U_dc = 311.0 * m.U_N / 220.0;
   return o;
-}
-obstab::im::MotorParameters im_2_2kw() {
-  obstab::im::MotorParameters m;
-  m.R_s = 3.0;
-  m.R_r = 2.2;
-  m.L_m = 0.40;
-  m.L_s = m.L_r = 0.412;
-  m.poles = 4;
-  m.f_N = 50;
-  m.U_N = 400;
-  m.I_N = 4.8;
-  m.rated_rpm = 1430;
-  m.P_N = 2200;
-  return m;
-}
-obstab::im::MotorParameters im_30kw() {
-  obstab::im::MotorParameters m;
-  m.R_s = 0.10;
-  m.R_r = 0.07;
-  m.L_m = 0.030;
-  m.L_s = m.L_r = 0.0312;
-  m.poles = 4;
-  m.f_N = 50;
-  m.U_N = 400;
-  m.I_N = 55;
-  m.rated_rpm = 1475;
-  m.P_N = 30000;
-  return m;
 }
 
 std::vector<std::complex<double>> eigenvalues(const Eigen::MatrixXd& A) {
@@ -468,7 +417,7 @@ TEST_CASE("sampled IM drive, non-paper motors: fixed point and prediction within
   // 2.2 kW (J 0.01 kg m^2) and 30 kW (J 0.3 kg m^2) at 80 % of rated speed and half load; measured
   // relative errors 0.22 % and 0.32 % for a 0.2 % flux step.
   for (int motor = 0; motor < 2; ++motor) {
-    const obstab::im::MotorParameters m = motor == 0 ? im_2_2kw() : im_30kw();
+    const obstab::im::MotorParameters m = motor == 0 ? im_2k2() : im_30k();
     const ImDriveOptions o = im_drive(m, motor == 0 ? 0.01 : 0.3);
     const ImPeriodMap map(o, 0.8 * m.rated_rpm, 0.5 * m.rated_torque(), 0.3);
     const SampledLinearization r = map.linearize({});
@@ -529,6 +478,11 @@ TEST_CASE("sampled PMSM drive at 3 kHz: unstable where (38) is stable, and the t
     // mean growth per period over periods 60..120 (the dominant mode)
     const double growth = std::pow(norms[120] / norms[60], 1.0 / 60.0);
     INFO("f_s " << f_s << " radius " << r.spectral_radius << " growth per period " << growth);
+    // perturbation_growth: the period map iterated from x* + 1e-6 v (the dominant eigenvector),
+    // the drive run period after period, against the eigenvalue
+    const double map_growth = map.perturbation_growth(r);
+    INFO("perturbation_growth " << map_growth);
+    CHECK(map_growth == Approx(r.spectral_radius).epsilon(0.005));
     if (f_s == 3000.0) {
       CHECK(r.spectral_radius == Approx(1.049).epsilon(0.005));
       CHECK(norms.back() > 10 * norms.front());
@@ -537,5 +491,62 @@ TEST_CASE("sampled PMSM drive at 3 kHz: unstable where (38) is stable, and the t
       CHECK(norms.back() < 0.1 * norms.front());
       CHECK(growth < 1);
     }
+  }
+}
+
+TEST_CASE(
+    "sampled drives, non-paper motors: a warm start from the neighbouring speed gives the cold path's "
+    "fixed point and Phi without a Jacobian evaluation",
+    "[sim][sampled]") {
+  // Two paths to the same point: the cold one (0.5 s of settling, Newton) and the warm one (one
+  // period of settling, chord steps from the neighbour's x* with the neighbour's Phi). Measured
+  // differences (per unit): fixed point 1.1e-10, Phi 1.9e-10 (IPMSM); 2.7e-10, 8.3e-11 (IM).
+  auto scaled_diff = [](const SampledLinearization& a, const SampledLinearization& b) {
+    double x = 0, phi = 0;
+    for (Eigen::Index i = 0; i < a.Phi.rows(); ++i) {
+      x = std::max(x, std::abs(a.fixed_point(i) - b.fixed_point(i)) / a.state_scales[i]);
+      for (Eigen::Index j = 0; j < a.Phi.cols(); ++j)
+        phi = std::max(phi, std::abs(a.Phi(i, j) - b.Phi(i, j)) * a.state_scales[j] / a.state_scales[i]);
+    }
+    return std::make_pair(x, phi);
+  };
+  SECTION("small IPMSM, 0.5 -> 0.55 p.u.") {
+    const obstab::pmsm::MotorParameters m = small_ipmsm();
+    const SampledLinearization near = linearize_pmsm_sampled(pmsm_sampled_setup(m, {}, 0.5), {});
+    REQUIRE(near.converged);
+    const PmsmSimulation sim = pmsm_sampled_setup(m, {}, 0.55);
+    const SampledLinearization cold = linearize_pmsm_sampled(sim, {});
+    const SampledLinearization warm = linearize_pmsm_sampled(sim, {}, &near);
+    REQUIRE(cold.converged);
+    CHECK_FALSE(cold.warm_start);
+    CHECK(warm.warm_start);
+    CHECK(warm.jacobian_evaluations == 0);
+    REQUIRE(warm.state_names == cold.state_names);
+    const auto d = scaled_diff(cold, warm);
+    INFO("fixed point " << d.first << " Phi " << d.second);
+    CHECK(d.first < 1e-8);
+    CHECK(d.second < 1e-8);
+    CHECK(warm.spectral_radius == Approx(cold.spectral_radius).margin(1e-8));
+    // a neighbour with other states (no computational delay: no u_delay states) is not used
+    PmsmSimulation no_delay = sim;
+    no_delay.sampling.computational_delay = no_delay.controller.computational_delay = false;
+    CHECK_FALSE(linearize_pmsm_sampled(no_delay, {}, &near).warm_start);
+  }
+  SECTION("2.2 kW IM, 0.7 -> 0.75 of rated speed, half load") {
+    const obstab::im::MotorParameters m = im_2k2();
+    const ImDriveOptions o = im_drive(m, 0.01);
+    const double T_L = 0.5 * m.rated_torque();
+    const SampledLinearization near = linearize_im_sampled(o, 0.7 * m.rated_rpm, T_L, {});
+    REQUIRE(near.converged);
+    const SampledLinearization cold = linearize_im_sampled(o, 0.75 * m.rated_rpm, T_L, {});
+    const SampledLinearization warm = linearize_im_sampled(o, 0.75 * m.rated_rpm, T_L, {}, false, &near);
+    REQUIRE(cold.converged);
+    CHECK(warm.warm_start);
+    CHECK(warm.jacobian_evaluations == 0);
+    const auto d = scaled_diff(cold, warm);
+    INFO("fixed point " << d.first << " Phi " << d.second);
+    CHECK(d.first < 1e-8);
+    CHECK(d.second < 1e-8);
+    CHECK(warm.spectral_radius == Approx(cold.spectral_radius).margin(1e-8));
   }
 }

@@ -13,7 +13,12 @@
 // into that frame, the angle of the frame itself is not a state (the drive is invariant to a
 // common rotation), and the plant's angle enters as theta_m_err = theta_m - theta_m_est.
 //
-// x* is found by running the drive to its steady state and then Newton's method on x - F(x).
+// x* is found by running the drive to its steady state and then Newton's method on x - F(x)
+// (chord steps: the Jacobian is reused while each step at least halves the residual). Along a
+// sweep, a point can start instead from its neighbour's fixed point and Jacobian (warm start: a
+// settling of one period, then the chord steps from the neighbour's x* with its Phi), which
+// spares the settling run; the cold path is taken when the neighbour's states differ or the warm
+// steps do not converge.
 // Phi = dF/dx at x* is computed by central differences with a state-scaled step
 // (h_j = step x scale_j): the drive's step has branches (limits, the injection schedule), a secant
 // solver (MTPA) and is not templated on the scalar type, so AutoDiff through it is not available.
@@ -47,7 +52,8 @@ inline constexpr double kSampledMarginalTolerance = 1e-9;
 struct SampledLinearOptions {
   double step = 1e-5;            // central-difference step relative to each state's scale, [1e-9, 1e-2]
   double settle_time = 0.5;      // drive time (s) run before Newton's method, (0, 100]
-  int newton_iterations = 10;    // at most, 0..100 (0: the settled state is taken as it is)
+  int newton_iterations = 10;    // Jacobian evaluations of Newton's method at most, 0..100 (0: the
+                                 // settled state is taken as it is); chord steps in between
   double tolerance = 1e-10;      // accepted fixed-point residual ||x - F(x)||_s (p.u.), (0, 1e-3]
   std::string validate() const;  // "" when valid
 };
@@ -60,7 +66,9 @@ struct SampledLinearization {
   double sampling_period = 0;            // T_s (s)
   Eigen::VectorXd fixed_point;           // x*
   double fixed_point_residual = 0;       // ||x* - F(x*)||_s (p.u.)
-  int newton_iterations = 0;             // taken
+  int newton_iterations = 0;             // steps taken (Newton and chord)
+  int jacobian_evaluations = 0;          // of the fixed-point search (Phi not counted)
+  bool warm_start = false;               // started from a neighbour's fixed point (and converged)
   bool converged = false;                // residual <= tolerance
   Eigen::MatrixXd Phi;                   // dF/dx at x*
   std::vector<std::complex<double>> z;   // eigenvalues of Phi, by |z| descending
@@ -77,6 +85,9 @@ class SampledPeriodMap {
  public:
   virtual ~SampledPeriodMap() = default;
   virtual Eigen::VectorXd operator()(const Eigen::VectorXd& x) const = 0;
+  // Whether the drive's discrete internal state that is not a state of the map (the IM's
+  // voltage-limit flag) is, after one period from x, what the map holds it at.
+  virtual bool consistent(const Eigen::VectorXd& /*x*/) const { return true; }
   const std::vector<std::string>& state_names() const { return names_; }
   const std::vector<double>& state_scales() const { return scales_; }
   const std::vector<std::string>& held_states() const { return held_; }
@@ -91,6 +102,16 @@ class SampledPeriodMap {
   Eigen::MatrixXd jacobian(const Eigen::VectorXd& x, double step) const;
   // Newton's method from the settled state, then Phi and its eigenvalues.
   SampledLinearization linearize(const SampledLinearOptions& options) const;
+  // The same from the fixed point and Jacobian of `start` (a neighbouring operating point with the
+  // same states); the result has warm_start = false and converged = false when its steps did not
+  // reach the tolerance (the caller then takes the cold path).
+  SampledLinearization linearize_from(const SampledLinearization& start,
+                                      const SampledLinearOptions& options) const;
+  // The map iterated from x* + amplitude v (v: the real part of Phi's dominant eigenvector, ||v||_s = 1)
+  // and from x*, for at most `periods` periods (stopping when the difference has grown 1000-fold):
+  // the growth per period of the difference over the second half of the periods run, the
+  // time-domain counterpart of the spectral radius.
+  double perturbation_growth(const SampledLinearization& r, double amplitude = 1e-6, int periods = 120) const;
 
  protected:
   std::vector<std::string> names_, held_;
@@ -98,6 +119,10 @@ class SampledPeriodMap {
   int period_samples_ = 1;
   double sampling_period_ = 0;
   Eigen::VectorXd settled_;
+
+ private:
+  SampledLinearization solve(Eigen::VectorXd x, const Eigen::MatrixXd* J0,
+                             const SampledLinearOptions& options) const;
 };
 
 // Eigenvalues z of Phi, s = ln(z) / (M T_s), radius and verdict into r (r.Phi set).
@@ -166,6 +191,12 @@ class PmsmPeriodMap : public SampledPeriodMap {
 // PmsmPeriodMap(simulation, options.settle_time).linearize(options). Throws InputError.
 SampledLinearization linearize_pmsm_sampled(const PmsmSimulation& simulation,
                                             const SampledLinearOptions& options = {});
+// Warm start from `previous` (a neighbouring point of a sweep; nullptr or not converged: the cold
+// path): the map settled for one period, linearize_from(*previous); the cold path when the states
+// differ or the warm steps do not converge.
+SampledLinearization linearize_pmsm_sampled(const PmsmSimulation& simulation,
+                                            const SampledLinearOptions& options,
+                                            const SampledLinearization* previous);
 
 // ---- induction motor ---------------------------------------------------------------------------
 
@@ -188,6 +219,7 @@ class ImPeriodMap : public SampledPeriodMap {
   ImPeriodMap(const ImDriveOptions& options, double speed_rpm, double load_torque, double settle_time,
               bool hold_speed = false);
   Eigen::VectorXd operator()(const Eigen::VectorXd& x) const override;
+  bool consistent(const Eigen::VectorXd& x) const override;
   // The state of a drive at a sampling instant.
   Eigen::VectorXd state(const ImPlant::State& x, const ImSensorlessController& controller) const;
   // The map's state into a plant state and a controller (a copy of the settled one), with the
@@ -210,5 +242,9 @@ class ImPeriodMap : public SampledPeriodMap {
 // ImPeriodMap(drive, speed_rpm, load_torque, options.settle_time, hold_speed).linearize(options).
 SampledLinearization linearize_im_sampled(const ImDriveOptions& drive, double speed_rpm, double load_torque,
                                           const SampledLinearOptions& options = {}, bool hold_speed = false);
+// Warm start from `previous` as linearize_pmsm_sampled's (the map settled for one sample).
+SampledLinearization linearize_im_sampled(const ImDriveOptions& drive, double speed_rpm, double load_torque,
+                                          const SampledLinearOptions& options, bool hold_speed,
+                                          const SampledLinearization* previous);
 
 }  // namespace obstab::sim
