@@ -21,6 +21,7 @@
 #include "obstab/pmsm/analysis.hpp"
 #include "obstab/sim/im_drive.hpp"
 #include "obstab/sim/pmsm_drive.hpp"
+#include "obstab/sim/sampled_linear.hpp"
 #include "obstab/tune/pmsm_problems.hpp"
 
 using namespace obstab;
@@ -172,6 +173,26 @@ void BM_SpeedCurrentMap(benchmark::State& state) {
   set_points(state, static_cast<double>(speeds.size() * currents.size()));
 }
 BENCHMARK(BM_SpeedCurrentMap)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// ---- sampled-data locus points against (38) points, side by side (points_per_s of each) ----
+// A sweep of the paper's PMSM drive at 5 kHz over 0.2 .. 1 p.u. (21 points, rated current):
+// Arg 1: warm start from the neighbouring point (as the sampled commands sweep), Arg 0: every point
+// settled from standstill (0.5 s) first. Compare with BM_PoleLocus/flux38 (the (38) locus).
+void BM_SampledLocus(benchmark::State& state) {
+  const bool warm = state.range(0) != 0;
+  const auto grid = core::linspace(0.2, 1.0, 21);
+  std::vector<sim::PmsmSimulation> points;
+  for (double w : grid) points.push_back(sim::pmsm_sampled_setup({}, {}, w));
+  for (auto _ : state) {
+    sim::SampledLinearization previous;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      previous = sim::linearize_pmsm_sampled(points[i], {}, warm && i > 0 ? &previous : nullptr);
+      benchmark::DoNotOptimize(previous.spectral_radius);
+    }
+  }
+  set_points(state, static_cast<double>(grid.size()));
+}
+BENCHMARK(BM_SampledLocus)->Arg(0)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 // ---- G'22 frequency response (closed form (9)), frequency points / s ----
 void BM_G22Response(benchmark::State& state) {
