@@ -6,7 +6,8 @@
 # For the IM speed x slip map (xcol speed_rpm, ycol slip) the four quadrants are labelled:
 # regenerating where speed and slip have opposite signs.
 # Extra variables: file, xcol, ycol (column names), verdictcol, xlabel_text, ylabel_text, title_text,
-# xrange / yrange (gnuplot ranges, optional).
+# xrange / yrange (gnuplot ranges, optional), hline / hline_text (a horizontal line at y = hline
+# with its label, optional).
 load "common.gp"
 set title title_text
 set xlabel xlabel_text
@@ -33,6 +34,10 @@ if (xcol eq "speed_rpm" && ycol eq "slip") {
   set label 2 "motoring" at graph 0.98, 0.96 right front boxed
   set label 3 "motoring" at graph 0.02, 0.04 left front boxed
   set label 4 "regenerating" at graph 0.98, 0.04 right front boxed
+}
+if (exists("hline")) {
+  set arrow 10 from graph 0, first hline to graph 1, first hline nohead front lw 2 dt 2 lc rgb "black"
+  set label 10 (exists("hline_text") ? hline_text : "") at graph 0.02, first hline offset 0, 0.7 left front
 }
 plot data(file) using xcol:ycol:(code(0)) with image notitle, \
      keyentry with boxes fs solid fc rgb "#4dac26" title "stable", \

@@ -323,6 +323,48 @@ void pmsm_map(Reproduction& r) {
              {"title_text", "(38): speed x current stability map, |{/Symbol w}_{m0}| < 0.2 p.u."}}});
 }
 
+// Sampled-data analysis of the digital PMSM drive (docs/sampled.md): the equivalent s-plane
+// eigenvalues of the drive against those of (38) (k_psi scheduled by (35), as the drive), above
+// omega_Delta; the speed x sampling-frequency stability map with the drive's f_s marked.
+void pmsm_sampled(Reproduction& r) {
+  const std::string wd = num(std::max(0.2, pmsm::read_observer_tuning(r.config()).omega_delta_pu * 1.5));
+  r.run({"--set", "pmsm.observer.psi_schedule=scheduled", "pmsm", "poles", "--loop", "flux", "--speed-min",
+         wd, "--speed-max", "1", "--points", "41", "--format", "csv", "--out",
+         r.data("pmsm_sampled_continuous_poles.csv")});
+  r.run({"pmsm", "sampled", "poles", "--speed-min", wd, "--speed-max", "1", "--points", "41", "--format",
+         "csv", "--out", r.data("pmsm_sampled_poles.csv")});
+  r.run({"pmsm", "sampled", "stability", "--speed-min", "-1", "--speed-max", "1", "--points", "21",
+         "--format", "json", "--out", r.data("pmsm_sampled_stability.json")});
+  const double f_s = 1.0 / r.read_json("pmsm_sampled_stability.json").at("sampling_period").get<double>();
+  const double f_lo = std::min(2000.0, 0.4 * f_s), f_hi = std::max(10000.0, 2.0 * f_s);
+  r.run({"pmsm", "sampled", "map", "--speed-min", "-1", "--speed-max", "1", "--points", "21", "--f-s-min",
+         num(f_lo), "--f-s-max", num(f_hi), "--f-s-points", "17", "--format", "csv", "--out",
+         r.data("pmsm_sampled_map.csv")});
+  r.figure(
+      {"pmsm_sampled_loci",
+       "Eigenvalues of (38) (k_psi scheduled by (35)) and the equivalent s = ln(z) / (M T_s) of the sampled "
+       "drive at f_s = " +
+           num(f_s) + " Hz, " + wd + " .. 1 p.u., rated current",
+       "sampled_loci.gp",
+       {{"file", "pmsm_sampled_continuous_poles.csv"},
+        {"sampled_file", "pmsm_sampled_poles.csv"},
+        {"title_text", "(38) and the sampled drive at f_s = " + num(f_s) + " Hz"}}});
+  r.figure(
+      {"pmsm_sampled_map",
+       "Stability of the sampled drive over speed and sampling frequency (spectral radius of the "
+       "one-carrier-period map < 1), rated current; dashed: the drive's f_s",
+       "stability_map.gp",
+       {{"file", "pmsm_sampled_map.csv"},
+        {"xcol", "speed_pu"},
+        {"ycol", "f_s"},
+        {"xlabel_text", "speed {/Symbol w}_{m0} (p.u.)"},
+        {"ylabel_text", "sampling frequency f_s (Hz)"},
+        {"title_text", "sampled drive: speed x f_s stability map"},
+        {"hline", num(f_s)},
+        {"hline_text", (r.paper_motor("001") && f_s == 5000.0 ? "paper 001: f_s = " : "the drive: f_s = ") +
+                           num(f_s) + " Hz"}}});
+}
+
 // Time-domain PMSM drive (paper 001, Section V).
 
 // Index of the first sample with t >= time.
@@ -1132,6 +1174,8 @@ const std::vector<ReproducePart>& reproduce_parts() {
       {"pmsm-poles", "paper 001 Fig. 5: pole loci of (38) and (39) against speed", pmsm_poles},
       {"pmsm-stability", "paper 001 Sec. IV-D: unstable speed ranges of (38) and (39)", pmsm_stability},
       {"pmsm-map", "paper 001: speed x current stability map of (38)", pmsm_map},
+      {"pmsm-sampled", "sampled-data analysis of the digital PMSM drive: loci against (38), speed x f_s map",
+       pmsm_sampled},
       {"pmsm-sim", "paper 001 Figs. 7, 10, 13: time-domain drive with PM-flux and R_s adaptation", pmsm_sim},
       {"im-poles", "paper 002 Figs. 3, 6: observer and motor pole loci against speed", im_poles},
       {"im-bode", "paper 002 Figs. 4, 7: Bode plots of G'22(s), conventional and proposed gains", im_bode},
