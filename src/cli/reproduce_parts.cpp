@@ -327,19 +327,24 @@ void pmsm_map(Reproduction& r) {
 // eigenvalues of the drive against those of (38) (k_psi scheduled by (35), as the drive), above
 // omega_Delta; the speed x sampling-frequency stability map with the drive's f_s marked.
 void pmsm_sampled(Reproduction& r) {
+  // A non-salient motor runs without the HF injection (as in pmsm-sim).
+  const std::vector<std::string> injection =
+      pmsm::read_motor(r.config()).salient() ? std::vector<std::string>{}
+                                             : std::vector<std::string>{"--set", "sim.pmsm.injection=false"};
   const std::string wd = num(std::max(0.2, pmsm::read_observer_tuning(r.config()).omega_delta_pu * 1.5));
   r.run({"--set", "pmsm.observer.psi_schedule=scheduled", "pmsm", "poles", "--loop", "flux", "--speed-min",
          wd, "--speed-max", "1", "--points", "41", "--format", "csv", "--out",
          r.data("pmsm_sampled_continuous_poles.csv")});
-  r.run({"pmsm", "sampled", "poles", "--speed-min", wd, "--speed-max", "1", "--points", "41", "--format",
-         "csv", "--out", r.data("pmsm_sampled_poles.csv")});
-  r.run({"pmsm", "sampled", "stability", "--speed-min", "-1", "--speed-max", "1", "--points", "21",
-         "--format", "json", "--out", r.data("pmsm_sampled_stability.json")});
+  r.run(concat(injection, {"pmsm", "sampled", "poles", "--speed-min", wd, "--speed-max", "1", "--points",
+                           "41", "--format", "csv", "--out", r.data("pmsm_sampled_poles.csv")}));
+  r.run(
+      concat(injection, {"pmsm", "sampled", "stability", "--speed-min", "-1", "--speed-max", "1", "--points",
+                         "21", "--format", "json", "--out", r.data("pmsm_sampled_stability.json")}));
   const double f_s = 1.0 / r.read_json("pmsm_sampled_stability.json").at("sampling_period").get<double>();
   const double f_lo = std::min(2000.0, 0.4 * f_s), f_hi = std::max(10000.0, 2.0 * f_s);
-  r.run({"pmsm", "sampled", "map", "--speed-min", "-1", "--speed-max", "1", "--points", "21", "--f-s-min",
-         num(f_lo), "--f-s-max", num(f_hi), "--f-s-points", "17", "--format", "csv", "--out",
-         r.data("pmsm_sampled_map.csv")});
+  r.run(concat(injection, {"pmsm", "sampled", "map", "--speed-min", "-1", "--speed-max", "1", "--points",
+                           "21", "--f-s-min", num(f_lo), "--f-s-max", num(f_hi), "--f-s-points", "17",
+                           "--format", "csv", "--out", r.data("pmsm_sampled_map.csv")}));
   r.figure(
       {"pmsm_sampled_loci",
        "Eigenvalues of (38) (k_psi scheduled by (35)) and the equivalent s = ln(z) / (M T_s) of the sampled "
