@@ -763,10 +763,10 @@ void register_sampled_commands(Cli& cli) {
                           ctx.progress() << "im sampled: " << g.pu.size() << " operating points\n";
                           io::Table t = locus_columns();
                           std::vector<double> unconverged;
+                          sim::SampledLinearization r;
                           for (std::size_t i = 0; i < g.pu.size(); ++i) {
-                            const sim::SampledLinearization r =
-                                sim::linearize_im_sampled(d, g.rpm[i], p->load * d.plant.rated_torque(), lo,
-                                                          p->hold_speed);
+                            r = sim::linearize_im_sampled(d, g.rpm[i], p->load * d.plant.rated_torque(), lo,
+                                                          p->hold_speed, i > 0 ? &r : nullptr);
                             if (!r.converged) unconverged.push_back(g.rpm[i]);
                             add_locus_rows(t, g.pu[i], g.rpm[i], r);
                           }
