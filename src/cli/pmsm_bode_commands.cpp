@@ -5,6 +5,7 @@
 #include <cmath>
 #include <complex>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,8 @@
 #include "obstab/core/frequency_response.hpp"
 #include "obstab/pmsm/config.hpp"
 #include "obstab/pmsm/loop_response.hpp"
+#include "obstab/pmsm/nonlinear.hpp"
+#include "pmsm_mismatch.hpp"
 #include "pmsm_options.hpp"
 #include "speeds.hpp"
 
@@ -112,6 +115,18 @@ double marginal_tolerance(const Context& ctx) {
   return opt.marginal_tolerance;
 }
 
+// With --mismatch: motor + observer linearized at their equilibrium (the observer of [18] for the
+// speed loop) and the loop broken in its matrix (pmsm::broken_loop_from_matrix).
+pmsm::LoopLinearization mismatched_linearization(const pmsm::ErrorDynamicsModel& m, BrokenLoop loop,
+                                                 const pmsm::MotorParameters& observer) {
+  return loop == BrokenLoop::speed ? pmsm::linearize_speed_loop(m, observer)
+                                   : pmsm::linearize_loop(m, observer);
+}
+
+const char* const kBodeMismatchEffect =
+    "the loop of motor + observer linearized at their equilibrium, with the steady-state estimation "
+    "errors (\"equilibrium\", JSON)";
+
 }  // namespace
 
 void register_pmsm_loop_commands(Cli& cli, CLI::App& group) {
@@ -121,6 +136,7 @@ void register_pmsm_loop_commands(Cli& cli, CLI::App& group) {
       LoopOptions l;
       SpeedOption speed;
       long points = 400;
+      PmsmMismatchOption mismatch;
     };
     auto o = std::make_shared<Opts>();
     CLI::App& cmd = cli.add_command(
@@ -141,7 +157,14 @@ void register_pmsm_loop_commands(Cli& cli, CLI::App& group) {
             throw InputError(fmt::format("--loop {} at {} = {}: {}; the loop is open, L(s) = 0", o->l.loop,
                                          given.option,
                                          given.typed.empty() ? format_value(given.value) : given.typed, why));
-          const core::RealStateSpace L = pmsm::broken_loop_state_space(m, loop);
+          std::optional<Mismatch> mm;
+          std::optional<pmsm::LoopLinearization> lin;
+          if (o->mismatch.given()) {
+            mm = parse_mismatch("--mismatch", o->mismatch.typed, pmsm_mismatch_spec());
+            lin = mismatched_linearization(m, loop, pmsm_observer_parameters(s.motor, *mm));
+          }
+          const core::RealStateSpace L =
+              lin ? pmsm::broken_loop_from_matrix(lin->A, loop) : pmsm::broken_loop_state_space(m, loop);
           const auto w = core::logspace(o->l.w_min, o->l.w_max, static_cast<int>(o->points));
           const core::FrequencyResponse fr = core::frequency_response(L, w);
           const pmsm::LoopMargins a =
@@ -166,6 +189,10 @@ void register_pmsm_loop_commands(Cli& cli, CLI::App& group) {
                                   {"gain_crossover_w", finite_or_null(mg.gain_crossover_w)}};
             doc["closed_loop_poles"] = poles_json(a.closed_loop_poles);
             doc["closed_loop_stable"] = a.closed_loop_stable;
+            if (lin) {
+              doc["mismatch"] = pmsm_mismatch_json(*mm);
+              doc["equilibrium"] = pmsm_equilibrium_json(*lin);
+            }
             ctx.write(doc);
             return;
           }
@@ -183,6 +210,7 @@ void register_pmsm_loop_commands(Cli& cli, CLI::App& group) {
     add_point_options(cmd, o->l);
     add_band_options(cmd, o->l);
     cmd.add_option("--points", o->points, "number of frequencies (log spaced), >= 2")->capture_default_str();
+    add_pmsm_mismatch_option(cmd, o->mismatch, kBodeMismatchEffect);
   }
 
   // ---- margins ----
@@ -192,6 +220,7 @@ void register_pmsm_loop_commands(Cli& cli, CLI::App& group) {
       SpeedRange speeds;
       long points = 101;
       long w_points = 2000;
+      PmsmMismatchOption mismatch;
     };
     auto o = std::make_shared<Opts>();
     CLI::App& cmd = cli.add_command(
@@ -220,6 +249,12 @@ void register_pmsm_loop_commands(Cli& cli, CLI::App& group) {
           r.max.in(SpeedUnit::rpm, c);
           const double tol = marginal_tolerance(ctx);
           const pmsm::ClosedLoopBuilder builder(s);
+          std::optional<Mismatch> mm;
+          pmsm::MotorParameters observer = s.motor;
+          if (o->mismatch.given()) {
+            mm = parse_mismatch("--mismatch", o->mismatch.typed, pmsm_mismatch_spec());
+            observer = pmsm_observer_parameters(s.motor, *mm);
+          }
           io::Table t;
           t.add_double_column("speed_pu")
               .add_double_column("gain_margin_db", true)
@@ -229,24 +264,53 @@ void register_pmsm_loop_commands(Cli& cli, CLI::App& group) {
               .add_int_column("closed_loop_stable")
               .add_double_column("max_real_part")
               .add_double_column("speed_rpm");
-          long zero_loops = 0, unstable = 0;
+          if (mm) t.add_double_column("theta_m_err_rad");
+          long zero_loops = 0, unstable = 0, lost = 0;
+          std::string first_reason;
           const auto rows = [&](io::RowSink& sink) {
             for (long i = 0; i < o->points; ++i) {
               const auto k = static_cast<std::size_t>(i);
               const double speed_pu = r.point(o->points, k, SpeedUnit::pu, c);
               const pmsm::ErrorDynamicsModel m = builder.model(speed_pu);
+              std::optional<pmsm::LoopLinearization> lin;
+              if (mm) {
+                try {
+                  lin = mismatched_linearization(m, loop, observer);
+                } catch (const std::exception& e) {  // no isolated equilibrium, or the continuation lost it
+                  if (first_reason.empty()) first_reason = fmt::format("at {} p.u.: {}", speed_pu, e.what());
+                  ++lost;
+                  continue;
+                }
+              }
               if (!zero_loop_reason(m, loop).empty()) ++zero_loops;
               const pmsm::LoopMargins a =
-                  pmsm::loop_margins(pmsm::broken_loop_state_space(m, loop), o->l.w_min, o->l.w_max,
-                                     static_cast<int>(o->w_points), tol);
+                  pmsm::loop_margins(lin ? pmsm::broken_loop_from_matrix(lin->A, loop)
+                                         : pmsm::broken_loop_state_space(m, loop),
+                                     o->l.w_min, o->l.w_max, static_cast<int>(o->w_points), tol);
               if (!a.closed_loop_stable) ++unstable;
               const core::Margins& mg = a.margins;
-              sink.add_row({speed_pu, mg.gain_margin_db, mg.phase_crossover_w, mg.phase_margin_deg,
-                            mg.gain_crossover_w, a.closed_loop_stable ? 1 : 0, a.max_real_part,
-                            r.point(o->points, k, SpeedUnit::rpm, c)});
+              std::vector<io::Cell> row = {speed_pu,
+                                           mg.gain_margin_db,
+                                           mg.phase_crossover_w,
+                                           mg.phase_margin_deg,
+                                           mg.gain_crossover_w,
+                                           a.closed_loop_stable ? 1 : 0,
+                                           a.max_real_part,
+                                           r.point(o->points, k, SpeedUnit::rpm, c)};
+              if (lin) row.emplace_back(lin->equilibrium.theta_m_err);
+              sink.add_row(row);
             }
+            if (mm && lost == o->points)
+              throw std::runtime_error(fmt::format(
+                  "pmsm margins --mismatch {}: no speed of the grid has an equilibrium (first {})",
+                  mm->text(), first_reason));
           };
           const auto notes = [&] {
+            if (lost > 0)
+              ctx.warn(
+                  fmt::format("pmsm margins: {} of {} speeds left out: no equilibrium of the mismatched "
+                              "observer ({}; first {})",
+                              lost, o->points, mm->text(), first_reason));
             if (zero_loops > 0)
               ctx.warn(
                   fmt::format("pmsm margins: at {} of {} speeds the adaptation gain of --loop {} is 0 (L(s) "
@@ -265,7 +329,11 @@ void register_pmsm_loop_commands(Cli& cli, CLI::App& group) {
           Json doc = obstab::cli::to_json(t);
           doc["loop"] = o->l.loop;
           doc["current_pu"] = s.current_pu;
-          doc["summary"] = Json{{"not_stable_points", unstable}, {"total_points", o->points}};
+          doc["summary"] = Json{{"not_stable_points", unstable}, {"total_points", o->points - lost}};
+          if (mm) {
+            doc["mismatch"] = pmsm_mismatch_json(*mm);
+            doc["summary"]["no_equilibrium_points"] = lost;
+          }
           ctx.write(doc);
           notes();
         });
@@ -282,6 +350,9 @@ void register_pmsm_loop_commands(Cli& cli, CLI::App& group) {
     cmd.add_option("--w-points", o->w_points,
                    "frequency grid points (log spaced) of the crossover search at each speed, >= 2")
         ->capture_default_str();
+    add_pmsm_mismatch_option(cmd, o->mismatch,
+                             "the loop of motor + observer linearized at their equilibrium at each speed, "
+                             "with its position error (theta_m_err_rad); speeds without one left out");
   }
 }
 

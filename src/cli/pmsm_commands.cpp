@@ -16,6 +16,7 @@
 #include "obstab/pmsm/analysis.hpp"
 #include "obstab/pmsm/config.hpp"
 #include "obstab/pmsm/nonlinear.hpp"
+#include "pmsm_mismatch.hpp"
 #include "pmsm_options.hpp"
 #include "range_guard.hpp"
 #include "speeds.hpp"
@@ -31,7 +32,54 @@ void add_mtpa_point_options(CLI::App& cmd, double& current, int& torque_sign) {
       ->capture_default_str();
 }
 
+// ---- --mismatch (pmsm_mismatch.hpp) ----
+
+const MismatchSpec& pmsm_mismatch_spec() {
+  static const MismatchSpec spec{"pmsm", pmsm::mismatch_keys(), {}};
+  return spec;
+}
+
+void add_pmsm_mismatch_option(CLI::App& cmd, PmsmMismatchOption& m, const std::string& effect) {
+  m.opt = cmd.add_option("--mismatch", m.typed,
+                         "KEY=REL (repeatable): the observer's parameter is (1 + REL) x the motor's, REL > "
+                         "-1; KEY one of " +
+                             pmsm_mismatch_spec().key_list() + "; " + effect)
+              ->type_name("KEY=REL")
+              ->expected(1)
+              ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+              ->allow_extra_args(false);
+}
+
+pmsm::MotorParameters pmsm_observer_parameters(const pmsm::MotorParameters& motor, const Mismatch& m) {
+  std::vector<pmsm::ParameterMismatch> errors;
+  for (const auto& [key, rel] : m.entries) errors.push_back({key, rel});
+  return pmsm::mismatched_parameters(motor, errors);
+}
+
+Json pmsm_mismatch_json(const Mismatch& m) {
+  Json errors = Json::object();
+  for (const auto& [key, rel] : m.entries) errors[key] = rel + 0.0;
+  return errors;
+}
+
+Json pmsm_equilibrium_json(const pmsm::LoopLinearization& lin) {
+  const pmsm::LoopEquilibrium& e = lin.equilibrium;
+  return Json{{"theta_m_err_rad", e.theta_m_err + 0.0},
+              {"omega_m_err_rad_s", e.omega_m_err + 0.0},
+              {"psi_pm_err_Vs", e.psi_pm_err + 0.0},
+              {"R_s_err_ohm", e.R_s_err + 0.0},
+              {"omega_eps_rad_s", e.omega_eps + 0.0},
+              {"psi_s_err_Vs", {e.psi_s_err(0) + 0.0, e.psi_s_err(1) + 0.0}},
+              {"i_s_err_A", {e.i_s_err(0) + 0.0, e.i_s_err(1) + 0.0}},
+              {"newton_iterations", lin.newton_iterations}};
+}
+
 namespace {
+
+// The help of --mismatch on matrix, poles and map.
+const char* const kMismatchEffect =
+    "the matrix of motor + observer linearized at their equilibrium, with the steady-state estimation "
+    "errors (\"equilibrium\")";
 
 using pmsm::AnalysisSetup;
 using pmsm::Loop;
@@ -64,50 +112,6 @@ void add_operating_point_options(CLI::App& cmd, PmsmOptions& o) {
   add_mtpa_point_options(cmd, o.current, o.torque_sign);
 }
 
-// --mismatch KEY=REL of the PMSM observer (pmsm/nonlinear.hpp).
-struct PmsmMismatchOption {
-  std::vector<std::string> typed;
-  CLI::Option* opt = nullptr;
-  bool given() const { return opt != nullptr && opt->count() > 0; }
-};
-
-const MismatchSpec& pmsm_mismatch_spec() {
-  static const MismatchSpec spec{"pmsm", pmsm::mismatch_keys(), {}};
-  return spec;
-}
-
-void add_pmsm_mismatch_option(CLI::App& cmd, PmsmMismatchOption& m) {
-  m.opt = cmd.add_option(
-                 "--mismatch", m.typed,
-                 "KEY=REL (repeatable): the observer's parameter is (1 + REL) x the motor's, REL > -1; KEY "
-                 "one of " +
-                     pmsm_mismatch_spec().key_list() +
-                     "; the matrix of motor + observer linearized at their equilibrium, with the "
-                     "steady-state estimation errors (\"equilibrium\")")
-              ->type_name("KEY=REL")
-              ->expected(1)
-              ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
-              ->allow_extra_args(false);
-}
-
-// The observer's parameters under the parameter errors of --mismatch.
-pmsm::MotorParameters pmsm_observer_parameters(const pmsm::MotorParameters& motor, const Mismatch& m) {
-  std::vector<pmsm::ParameterMismatch> errors;
-  for (const auto& [key, rel] : m.entries) errors.push_back({key, rel});
-  return pmsm::mismatched_parameters(motor, errors);
-}
-
-Json pmsm_equilibrium_json(const pmsm::LoopLinearization& lin) {
-  const pmsm::LoopEquilibrium& e = lin.equilibrium;
-  return Json{{"theta_m_err_rad", e.theta_m_err + 0.0},
-              {"omega_m_err_rad_s", e.omega_m_err + 0.0},
-              {"psi_pm_err_Vs", e.psi_pm_err + 0.0},
-              {"R_s_err_ohm", e.R_s_err + 0.0},
-              {"omega_eps_rad_s", e.omega_eps + 0.0},
-              {"psi_s_err_Vs", {e.psi_s_err(0) + 0.0, e.psi_s_err(1) + 0.0}},
-              {"i_s_err_A", {e.i_s_err(0) + 0.0, e.i_s_err(1) + 0.0}},
-              {"newton_iterations", lin.newton_iterations}};
-}
 void add_speed_range_options(CLI::App& cmd, PmsmOptions& o, const std::string& points_name) {
   o.speeds.add_options(cmd, "lowest speed", "highest speed",
                        "default -1 p.u. (flux), -omega_delta_pu (resistance)",
@@ -366,6 +370,90 @@ void mismatched_poles(Context& ctx, const PmsmOptions& o, const PmsmMismatchOpti
   out->finish();
 }
 
+// pmsm stability --mismatch: the unstable and marginal speed intervals of motor + observer
+// linearized at their equilibrium. The grid speeds without an equilibrium (zero speed in the flux
+// loop, beyond a fold) split the grid into runs of speeds with one; the intervals of each run are
+// refined by bisection inside it (core::stability_intervals_spectrum), the speeds without an
+// equilibrium reported as intervals of grid points ("no_equilibrium").
+void mismatched_stability(Context& ctx, const PmsmOptions& o, const PmsmMismatchOption& mismatch) {
+  const Mismatch mm = parse_mismatch("--mismatch", mismatch.typed, pmsm_mismatch_spec());
+  const SpeedSweep sweep = read_speed_sweep(ctx, o, "--points", kMaxMismatchPoints);
+  const pmsm::MotorParameters observer = pmsm_observer_parameters(sweep.setup.motor, mm);
+  const pmsm::ClosedLoopBuilder builder(sweep.setup);
+  const core::StabilityOptions options = stability_options(ctx);
+  const auto A_of = [&](double speed_pu) {
+    const pmsm::ErrorDynamicsModel m = builder.model(speed_pu);
+    return (sweep.model == pmsm::SweepModel::speed_only ? pmsm::linearize_speed_loop(m, observer)
+                                                        : pmsm::linearize_loop(m, observer))
+        .A;
+  };
+  const std::vector<double> grid = sweep.grid_pu();
+  std::vector<char> has(grid.size(), 0);
+  std::string first_reason;
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    try {
+      A_of(grid[i]);
+      has[i] = 1;
+    } catch (const std::exception& e) {  // no isolated equilibrium, or the continuation lost it
+      if (first_reason.empty()) first_reason = fmt::format("at {} p.u.: {}", grid[i], e.what());
+    }
+  }
+  std::vector<core::Interval> unstable, marginal, lost;
+  double max_real_part = -std::numeric_limits<double>::infinity(), at_max = 0.0;
+  std::size_t without = 0;
+  for (std::size_t i = 0; i < grid.size();) {
+    std::size_t j = i;
+    while (j < grid.size() && has[j] == has[i]) ++j;
+    if (!has[i]) {
+      lost.push_back({grid[i], grid[j - 1]});
+      without += j - i;
+    } else {
+      const std::vector<double> run(grid.begin() + static_cast<std::ptrdiff_t>(i),
+                                    grid.begin() + static_cast<std::ptrdiff_t>(j));
+      core::StabilityReport r;
+      try {
+        r = core::stability_intervals_spectrum([&](double p) { return core::eigenvalues(A_of(p)); }, run,
+                                               options);
+      } catch (const InputError&) {
+        throw;
+      } catch (const std::exception& e) {  // an equilibrium lost between two grid speeds
+        throw std::runtime_error(
+            fmt::format("pmsm stability --mismatch {}: refining a stability boundary in [{}, {}] p.u.: {}; "
+                        "refine the grid "
+                        "(--points)",
+                        mm.text(), run.front(), run.back(), e.what()));
+      }
+      unstable.insert(unstable.end(), r.unstable.begin(), r.unstable.end());
+      marginal.insert(marginal.end(), r.marginal.begin(), r.marginal.end());
+      if (r.max_real_part > max_real_part) {
+        max_real_part = r.max_real_part;
+        at_max = r.parameter_at_max;
+      }
+    }
+    i = j;
+  }
+  if (without == grid.size())
+    throw std::runtime_error(
+        fmt::format("pmsm stability --mismatch {}: no speed of the grid has an equilibrium (first {})",
+                    mm.text(), first_reason));
+  Json doc;
+  doc["unstable"] = intervals_json(unstable);
+  doc["marginal"] = intervals_json(marginal);
+  doc["no_equilibrium"] = intervals_json(lost);
+  doc["max_real_part"] = max_real_part;
+  doc["speed_pu_at_max"] = at_max;
+  doc["mismatch"] = pmsm_mismatch_json(mm);
+  if (auto note = no_load_note(sweep.setup)) {
+    doc["note"] = *note;
+    ctx.warn(*note);
+  }
+  ctx.write(doc);
+  if (without > 0)
+    ctx.warn(fmt::format(
+        "pmsm stability: {} of {} speeds without an equilibrium of the mismatched observer ({}; first {})",
+        without, grid.size(), mm.text(), first_reason));
+}
+
 // pmsm map --mismatch / --vary: the verdict of motor + observer linearized at their equilibrium
 // over speed x current (--mismatch) or speed x the relative error of one key (--vary KEY=LO:HI:N,
 // at --current); "no_equilibrium" where there is none (zero speed in the flux loop, a fold).
@@ -455,7 +543,8 @@ void mismatched_map(Context& ctx, const PmsmOptions& o, const PmsmMismatchOption
 
 }  // namespace
 
-void register_pmsm_loop_commands(Cli& cli, CLI::App& group);  // pmsm_bode_commands.cpp
+void register_pmsm_loop_commands(Cli& cli, CLI::App& group);   // pmsm_bode_commands.cpp
+void register_pmsm_robust_command(Cli& cli, CLI::App& group);  // robust_commands.cpp
 
 void register_pmsm_commands(Cli& cli) {
   pmsm::register_config(cli.schema());
@@ -516,7 +605,7 @@ void register_pmsm_commands(Cli& cli) {
     add_model_option(cmd, *o);
     speed_option->add_options(cmd, "speed", "required, in one of the three forms", "--speed", SpeedUnit::pu);
     add_operating_point_options(cmd, *o);
-    add_pmsm_mismatch_option(cmd, *mismatch);
+    add_pmsm_mismatch_option(cmd, *mismatch, kMismatchEffect);
   }
 
   // ---- poles ----
@@ -576,16 +665,21 @@ void register_pmsm_commands(Cli& cli) {
           write_locus_json(ctx, grid, grid_rpm, locus);
         });
     add_speed_sweep_options(cmd, *o);
-    add_pmsm_mismatch_option(cmd, *mismatch);
+    add_pmsm_mismatch_option(cmd, *mismatch, kMismatchEffect);
   }
 
   // ---- stability ----
   {
     auto o = std::make_shared<PmsmOptions>();
     o->points = 2001;
+    auto mismatch = std::make_shared<PmsmMismatchOption>();
     CLI::App& cmd = cli.add_command(
         group, "stability", "unstable and marginal speed intervals of (38) or (39)", Output::json,
-        [o](Context& ctx) {
+        [o, mismatch](Context& ctx) {
+          if (mismatch->given()) {
+            mismatched_stability(ctx, *o, *mismatch);
+            return;
+          }
           const SpeedSweep sweep = read_speed_sweep(ctx, *o, "--points");
           const PmsmOptions& opt = sweep.opt;
           const AnalysisSetup& s = sweep.setup;
@@ -614,6 +708,9 @@ void register_pmsm_commands(Cli& cli) {
                                    ctx.inputs()));
         });
     add_speed_sweep_options(cmd, *o);
+    add_pmsm_mismatch_option(cmd, *mismatch,
+                             "the intervals of motor + observer linearized at their equilibrium, with the "
+                             "grid speeds that have none (\"no_equilibrium\")");
   }
 
   // ---- map ----
@@ -735,7 +832,7 @@ void register_pmsm_commands(Cli& cli) {
                              ->capture_default_str());
     c->options.push_back(cmd.add_option("--current-points", c->points, "number of current grid points (>= 2)")
                              ->capture_default_str());
-    add_pmsm_mismatch_option(cmd, *mismatch);
+    add_pmsm_mismatch_option(cmd, *mismatch, kMismatchEffect);
     *vary_opt = cmd.add_option(
         "--vary", *vary,
         "KEY=LO:HI:N: the second axis of the map is N relative errors LO..HI of the observer's "
@@ -801,6 +898,7 @@ void register_pmsm_commands(Cli& cli) {
   }
 
   register_pmsm_loop_commands(cli, group);  // bode, margins
+  register_pmsm_robust_command(cli, group);
 
   // ---- report ----
   cli.add_report_section("PMSM (paper 001)", [](Context& ctx, std::ostream& out) {

@@ -8,11 +8,18 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
+#include "mismatch.hpp"
+#include "obstab/im/motor.hpp"
 #include "obstab/sim/im_drive.hpp"
 #include "sim_common.hpp"
 #include "speeds.hpp"
 
 namespace obstab::cli {
+
+// Defined in im_commands.cpp (im_options.hpp, whose MethodOptions differs from the one below).
+const MismatchSpec& im_mismatch_spec();
+im::MotorParameters im_observer_parameters(const im::MotorParameters& motor, const Mismatch& m,
+                                           const std::string& option);
 
 namespace {
 
@@ -65,17 +72,24 @@ void register_sim_im_commands(Cli& cli) {
   };
   auto s = std::make_shared<Simulate>();
   auto ms = std::make_shared<MethodOptions>();
+  auto mismatch = std::make_shared<std::vector<std::string>>();
   CLI::App& sim_im = add_simulate_command(
       cli, "im",
       "sensorless IM drive of paper 002 (plant (1)-(4), observer (5)-(8), flux-oriented control, "
       "10 kHz; Section IV scenarios, or your own with --scenario-file); columns t, speed_rpm, speed_rpm_est, "
       "speed_rpm_ref, T_L, T_e, i_ds, i_qs, "
       "i_ds_est, i_qs_est, rotor_flux, rotor_flux_est, current_error",
-      [s, ms](Context& ctx) {
+      [s, ms, mismatch](Context& ctx) {
         if (print_scenario(ctx, "im", s->scenario)) return;
         const sim::Scenario scenario = selected_scenario("im", s->scenario);
         sim::ImDriveOptions o = sim::read_im_drive_options(ctx.config());
         apply_method(ctx, *ms, o.observer);
+        if (!mismatch->empty()) {
+          // the observer's and the controller's copy of the parameters; the plant keeps the true ones
+          const Mismatch mm = parse_mismatch("--mismatch", *mismatch, im_mismatch_spec());
+          o.observer_model = im_observer_parameters(o.plant, mm, "--mismatch");
+          ctx.progress() << "simulate im: the observer's parameters " << mm.text() << "\n";
+        }
         const SimulationWork work{o.T_s,
                                   "sim.im.T_s = " + format_value(o.T_s),
                                   o.record_every,
@@ -101,6 +115,17 @@ void register_sim_im_commands(Cli& cli) {
   sim_im.add_option("--t-end", s->t_end, "end time (s); 0 = the scenario's")
       ->check(finite_number())
       ->capture_default_str();
+  sim_im
+      .add_option("--mismatch", *mismatch,
+                  "KEY=REL (repeatable): the observer's (and the controller's) parameter is (1 + REL) x the "
+                  "motor's, REL > -1; KEY one of " +
+                      im_mismatch_spec().key_list() +
+                      " (im.L_m keeps the leakage inductances, im.L_sigma keeps L_m and L_s/L_r); the motor "
+                      "keeps the true values")
+      ->type_name("KEY=REL")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->allow_extra_args(false);
 
   // ---- obstab validate im ---------------------------------------------------------------------
   auto v = std::make_shared<sim::ImValidationOptions>();

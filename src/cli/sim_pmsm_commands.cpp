@@ -9,9 +9,11 @@
 
 #include "cli.hpp"
 #include "obstab/pmsm/config.hpp"
+#include "obstab/pmsm/nonlinear.hpp"
 #include "obstab/sim/pmsm_config.hpp"
 #include "obstab/sim/pmsm_drive.hpp"
 #include "obstab/sim/pmsm_validation.hpp"
+#include "pmsm_mismatch.hpp"
 #include "sim_common.hpp"
 #include "speeds.hpp"
 
@@ -30,13 +32,14 @@ void register_sim_pmsm_commands(Cli& cli) {
   };
   auto s = std::make_shared<Simulate>();
   auto resistance_error = std::make_shared<CLI::Option*>(nullptr);
+  auto mismatch = std::make_shared<PmsmMismatchOption>();
   CLI::App& sim_pmsm = add_simulate_command(
       cli, "pmsm",
       "sensorless PMSM drive of paper 001 (Section V scenarios, or your own with --scenario-file); columns "
       "t, omega_m, omega_m_est, "
       "omega_m_ref, theta_m_err, T_L, T_e, T_e_est, psi_pm, psi_pm_est, R_s, R_s_est, eps, "
       "omega_eps, i_d, i_q (SI, electrical rad/s and rad)",
-      [s, resistance_error](Context& ctx) {
+      [s, resistance_error, mismatch](Context& ctx) {
         require_positive("--resistance-error", s->resistance_error);
         // The initial estimate R_s_est(0) = factor x R_s: beyond 1000 (or below 1/1000) it is no
         // estimate of the motor's resistance, and far beyond it overflows.
@@ -61,6 +64,29 @@ void register_sim_pmsm_commands(Cli& cli) {
           ctx.warn("--resistance-error applies to --scenario resistance-error; ignored with --scenario " +
                    s->scenario.name);
         sim::PmsmSimulation setup = sim::read_pmsm_simulation(ctx.config(), scenario, s->adaptation == "on");
+        if (mismatch->given()) {
+          // the controller's motor model (observer and current controller): its L_d, L_q are
+          // (1 + REL) x the motor's, its R_s, psi_pm (the initial estimates) (1 + REL) x the
+          // scenario's
+          const Mismatch mm = parse_mismatch("--mismatch", mismatch->typed, pmsm_mismatch_spec());
+          pmsm::MotorParameters& c = setup.controller.motor;
+          const pmsm::MotorParameters scaled = pmsm_observer_parameters(c, mm);
+          c.R_s = scaled.R_s;
+          c.psi_pm = scaled.psi_pm;
+          const pmsm::MotorParameters from_motor = pmsm_observer_parameters(setup.plant.motor, mm);
+          c.L_d = from_motor.L_d;
+          c.L_q = from_motor.L_q;
+          if (mm.has("pmsm.L_d") || mm.has("pmsm.L_q")) {
+            if ((c.L_q - c.L_d) * (setup.plant.motor.L_q - setup.plant.motor.L_d) <= 0.0 &&
+                setup.plant.motor.salient())
+              throw InputError(
+                  fmt::format("--mismatch: {}: gives the observer L_q - L_d = {} H against the "
+                              "motor's {} H: the saliency must keep its sign (HF injection)",
+                              mm.text(), c.L_q - c.L_d, setup.plant.motor.L_q - setup.plant.motor.L_d));
+          }
+          throw_if_invalid(setup.validate());
+          ctx.progress() << "simulate pmsm: the observer's parameters " << mm.text() << "\n";
+        }
         const SimulationWork work{setup.sampling.sampling_period,
                                   "sim.pmsm.f_s = " + format_value(ctx.config().get_double("sim.pmsm.f_s")),
                                   s->record_every,
@@ -101,6 +127,9 @@ void register_sim_pmsm_commands(Cli& cli) {
                           ->capture_default_str();
   sim_pmsm.add_option("--record-every", s->record_every, "write every n-th sample (1)")
       ->capture_default_str();
+  add_pmsm_mismatch_option(sim_pmsm, *mismatch,
+                           "the controller's motor model (observer, current control) holds it, the motor the "
+                           "true value; pmsm.R_s and pmsm.psi_pm scale the scenario's initial estimates");
 
   // ---- obstab validate pmsm ---------------------------------------------------------------------
   auto v = std::make_shared<sim::PmsmValidationOptions>();

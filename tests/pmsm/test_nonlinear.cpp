@@ -5,6 +5,8 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <complex>
+#include <limits>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -12,12 +14,15 @@
 #include <vector>
 
 #include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
 
 #include "../support/matrix_compare.hpp"
 #include "../support/motors.hpp"
 #include "obstab/core/linearize.hpp"
 #include "obstab/error.hpp"
+#include "obstab/pmsm/analysis.hpp"
 #include "obstab/pmsm/linear_models.hpp"
+#include "obstab/pmsm/loop_response.hpp"
 #include "obstab/pmsm/nonlinear.hpp"
 #include "pmsm_test_util.hpp"
 
@@ -303,22 +308,28 @@ TEST_CASE("PMSM resistance loop with mismatched parameters: equilibrium against 
   // Eliminating R = P / (i_d - (1 + 2a) x) from q:
   //   w L_d,obs (1 + 2a) x^2 + (Q (1 + 2a) - 2 b P - w L_d,obs i_d) x + (P i_q - Q i_d) = 0,
   // the root of smaller |x|; at w = 0 the linear equation gives x = 0, R = R_s (the inductances and
-  // psi_pm do not matter at standstill).
+  // psi_pm do not matter at standstill). Where the discriminant is negative there is no equilibrium:
+  // the two roots meet at a fold (a real eigenvalue of the loop reaches zero) at a fraction t* of the
+  // parameter error, and linearize_loop must stop its continuation there with NoEquilibriumError.
   std::mt19937 rng(777);
-  std::uniform_real_distribution<double> rel(-0.1, 0.1), speed(0.0, 0.12), current(0.2, 1.5);
+  std::uniform_real_distribution<double> rel(-0.15, 0.15), speed(0.0, 0.12), current(0.2, 1.5);
   std::bernoulli_distribution negative(0.5);
-  int n = 0, flipped = 0;
+  int n = 0, flipped = 0, folds = 0;
   std::vector<MotorParameters> ms = motors(rng, 4);
   for (const MotorParameters& m : ms) {
     if (!m.salient()) continue;
     for (int rep = 0; rep < 6; ++rep) {
+      // one draw per statement: the order of evaluation of function arguments is unspecified, and
+      // GCC and clang would draw different cases
       const double s = rep == 0 ? 0.0 : (negative(rng) ? -speed(rng) : speed(rng));
-      const ErrorDynamicsModel em =
-          model_at(m, ObserverTuning{}, Loop::resistance, s, current(rng), negative(rng) ? -1 : 1);
-      const MotorParameters obs = mismatched_parameters(m, {{"pmsm.R_s", rel(rng)},
-                                                            {"pmsm.L_d", rel(rng)},
-                                                            {"pmsm.L_q", rel(rng)},
-                                                            {"pmsm.psi_pm", rel(rng)}});
+      const double cur = current(rng);
+      const int sign = negative(rng) ? -1 : 1;
+      const ErrorDynamicsModel em = model_at(m, ObserverTuning{}, Loop::resistance, s, cur, sign);
+      const std::vector<ParameterMismatch> errors = {{"pmsm.R_s", rel(rng)},
+                                                     {"pmsm.L_d", rel(rng)},
+                                                     {"pmsm.L_q", rel(rng)},
+                                                     {"pmsm.psi_pm", rel(rng)}};
+      const MotorParameters obs = mismatched_parameters(m, errors);
       if ((obs.L_q > obs.L_d) !=
           (m.L_q > m.L_d)) {  // the saliency of the other sign: (16) has the wrong sign
         CHECK_THROWS_WITH(linearize_loop(em, obs),
@@ -327,15 +338,47 @@ TEST_CASE("PMSM resistance loop with mismatched parameters: equilibrium against 
         ++flipped;
         continue;
       }
-      const LoopLinearization lin = linearize_loop(em, obs);
-      INFO("L_d " << m.L_d << ", L_q " << m.L_q << ", speed " << s << " p.u.");
-      CHECK(is_equilibrium(lin, 1e-10));
+      INFO("L_d " << m.L_d << ", L_q " << m.L_q << ", speed " << s << " p.u., current " << cur << " p.u.");
       const Eigen::Vector2d i = em.op.i_s0;
       const double w = em.op.omega_m0, wB = em.observer.omega_B, a = std::abs(w) / wB, b = w / wB;
-      const double P = lin.u0(0) + w * obs.L_q * i(1);
-      const double Q = lin.u0(1) - w * (obs.L_d * i(0) + obs.psi_pm);
-      const double qa = w * obs.L_d * (1 + 2 * a), qb = Q * (1 + 2 * a) - 2 * b * P - w * obs.L_d * i(0),
-                   qc = P * i(1) - Q * i(0);
+      // u_s0 = R_s i_s0 + w J psi_s0 (the motor held at the point)
+      const Eigen::Vector2d psi0 = stator_flux(m, i);
+      const Eigen::Vector2d u0(m.R_s * i(0) - w * psi0(1), m.R_s * i(1) + w * psi0(0));
+      // the quadratic's coefficients for the observer's parameters moved the fraction t of the way
+      const auto quadratic = [&](double t) {
+        std::vector<ParameterMismatch> part = errors;
+        for (ParameterMismatch& e : part) e.relative *= t;
+        const MotorParameters o = mismatched_parameters(m, part);
+        const double P = u0(0) + w * o.L_q * i(1);
+        const double Q = u0(1) - w * (o.L_d * i(0) + o.psi_pm);
+        return std::make_tuple(w * o.L_d * (1 + 2 * a), Q * (1 + 2 * a) - 2 * b * P - w * o.L_d * i(0),
+                               P * i(1) - Q * i(0), P, Q);
+      };
+      const auto discriminant = [&](double t) {
+        const auto [qa, qb, qc, P, Q] = quadratic(t);
+        return qb * qb - 4 * qa * qc;
+      };
+      if (discriminant(1.0) < 0.0) {
+        // the fold t*: the discriminant is positive at t = 0 (x = 0 is a root there); bisection
+        double lo = 0.0, hi = 1.0;
+        REQUIRE(discriminant(lo) > 0.0);
+        for (int k = 0; k < 60; ++k) (discriminant(0.5 * (lo + hi)) > 0.0 ? lo : hi) = 0.5 * (lo + hi);
+        try {
+          linearize_loop(em, obs);
+          FAIL("an equilibrium beyond the fold at t* = " << lo);
+        } catch (const NoEquilibriumError& e) {
+          // the continuation reaches the fold's neighbourhood and never passes it
+          INFO("stopped at " << e.fraction() << ", fold at " << lo);
+          CHECK(e.fraction() <= lo);
+          CHECK(e.fraction() >= lo - 0.05);
+        }
+        ++folds;
+        continue;
+      }
+      const LoopLinearization lin = linearize_loop(em, obs);
+      CHECK(is_equilibrium(lin, 1e-10));
+      CHECK(near(lin.u0.head<2>(), u0, 1e-14));
+      const auto [qa, qb, qc, P, Q] = quadratic(1.0);
       double x = 0.0;
       if (qa == 0.0) {
         x = -qc / qb;
@@ -367,8 +410,9 @@ TEST_CASE("PMSM resistance loop with mismatched parameters: equilibrium against 
       ++n;
     }
   }
-  CHECK(n + flipped == 5 * 6);
+  CHECK(n + flipped + folds == 5 * 6);
   CHECK(n >= 20);
+  CHECK(folds >= 1);  // +-15 % reaches the fold of one case (the small IPMSM at -0.10 p.u.)
   // an R_s error alone is removed by the adaptation: the equilibrium and the matrix are exact
   const MotorParameters m = MotorParameters{};
   const ErrorDynamicsModel em = model_at(m, ObserverTuning{}, Loop::resistance, 0.05, 1.0, -1);
@@ -555,4 +599,99 @@ TEST_CASE("PMSM parameter mismatch by key", "[pmsm][nonlinear]") {
   CHECK_THROWS_WITH(mismatched_parameters(m, {{"pmsm.R_s", -1.0}}),
                     Catch::StartsWith("pmsm.R_s = -1: must be finite and > -1"));
   CHECK_THROWS_AS(mismatched_parameters(m, {{"pmsm.R_s", std::nan("")}}), obstab::InputError);
+}
+
+// ---- loops broken in the matrix of a mismatched observer (loop_response.hpp) -----------------
+
+namespace {
+
+// L(s) = C (sI - A)^-1 B + D at a complex s, by an LU solve.
+std::complex<double> loop_at(const obstab::core::RealStateSpace& L, std::complex<double> s) {
+  const Eigen::Index n = L.A.rows();
+  const Eigen::MatrixXcd M = s * Eigen::MatrixXcd::Identity(n, n) - L.A.cast<std::complex<double>>();
+  const Eigen::VectorXcd x = M.partialPivLu().solve(L.B.col(0).cast<std::complex<double>>());
+  return (L.C.row(0).cast<std::complex<double>>() * x)(0) + L.D(0, 0);
+}
+
+std::complex<double> det_at(const Eigen::MatrixXd& A, std::complex<double> s) {
+  const Eigen::Index n = A.rows();
+  return (s * Eigen::MatrixXcd::Identity(n, n) - A.cast<std::complex<double>>()).determinant();
+}
+
+LoopLinearization mismatched(const ErrorDynamicsModel& m, BrokenLoop loop, const MotorParameters& obs) {
+  return loop == BrokenLoop::speed ? linearize_speed_loop(m, obs) : linearize_loop(m, obs);
+}
+
+}  // namespace
+
+TEST_CASE(
+    "PMSM loops broken in the linearized matrix: exact parameters give today's L(s), a mismatch its "
+    "characteristic equation",
+    "[pmsm][nonlinear]") {
+  const std::vector<BrokenLoop> loops = {BrokenLoop::speed, BrokenLoop::flux, BrokenLoop::resistance};
+  const std::vector<double> w = obstab::core::logspace(0.1, 1e5, 25);
+  std::mt19937 rng(9090);
+  std::uniform_real_distribution<double> rel(-0.15, 0.15), current(0.2, 1.5);
+  std::bernoulli_distribution negative(0.5);
+  int exact = 0, checked = 0;
+  for (const MotorParameters& motor : motors(rng, 3)) {
+    for (BrokenLoop loop : loops) {
+      if (loop == BrokenLoop::resistance && !motor.salient()) continue;
+      // the resistance loop below omega_Delta (0.13 p.u.); the speed loop (no parameter adaptation)
+      // away from low speeds, where a resistance error leaves it without an equilibrium
+      const std::vector<double> speeds = loop == BrokenLoop::resistance ? std::vector<double>{0.03, -0.08}
+                                         : loop == BrokenLoop::flux     ? std::vector<double>{0.07, -0.6}
+                                                                        : std::vector<double>{0.4, -0.7};
+      for (double speed : speeds) {
+        const int sign = negative(rng) ? -1 : 1;
+        const ErrorDynamicsModel m =
+            model_at(motor, ObserverTuning{}, closed_loop_of(loop), speed, current(rng), sign);
+        INFO("L_d " << motor.L_d << ", L_q " << motor.L_q << ", loop " << to_string(loop) << ", speed "
+                    << speed);
+        // exact parameters: the frequency response of broken_loop_state_space (a second assembly of
+        // the same loop, with x_w as the speed loop's state) to 1e-12 of |L|
+        const obstab::core::RealStateSpace ref = broken_loop_state_space(m, loop);
+        const obstab::core::RealStateSpace L0 = broken_loop_from_matrix(mismatched(m, loop, motor).A, loop);
+        for (double wk : w) {
+          const std::complex<double> a = loop_at(L0, {0.0, wk}), b = loop_at(ref, {0.0, wk});
+          INFO("w " << wk << ": " << a << " against " << b);
+          CHECK(std::abs(a - b) <= 1e-12 * std::abs(b) + 1e-300);
+        }
+        ++exact;
+        // a mismatch of every parameter (the resistance loop's observer keeps the sign of the saliency)
+        const MotorParameters obs = mismatched_parameters(motor, {{"pmsm.R_s", rel(rng)},
+                                                                  {"pmsm.L_d", rel(rng) / 3},
+                                                                  {"pmsm.L_q", rel(rng) / 3},
+                                                                  {"pmsm.psi_pm", rel(rng)}});
+        const LoopLinearization lin = mismatched(m, loop, obs);
+        const obstab::core::RealStateSpace L = broken_loop_from_matrix(lin.A, loop);
+        CHECK((L.B.cols() == 1 && L.C.rows() == 1));  // SISO
+        CHECK(L.D(0, 0) == 0.0);
+        // 1 + L(s) = det(sI - A + B C) / det(sI - A), and A - B C is similar to lin.A (the sign of
+        // the last state): 1 + L(s) = det(sI - lin.A) / det(sI - A) at points off both spectra
+        for (std::complex<double> s : {std::complex<double>(0.0, 3.0), std::complex<double>(1.0, 40.0),
+                                       std::complex<double>(-5.0, 700.0), std::complex<double>(20.0, 0.0)}) {
+          const std::complex<double> lhs = 1.0 + loop_at(L, s);
+          const std::complex<double> rhs = det_at(lin.A, s) / det_at(L.A, s);
+          INFO("s " << s << ": 1 + L = " << lhs << ", det ratio " << rhs);
+          CHECK(std::abs(lhs - rhs) <= 1e-8 * std::abs(rhs));
+        }
+        // the closed loop u = -y has the eigenvalues of lin.A
+        const Eigen::VectorXcd closed = Eigen::EigenSolver<Eigen::MatrixXd>(L.A - L.B * L.C).eigenvalues();
+        const Eigen::VectorXcd direct = Eigen::EigenSolver<Eigen::MatrixXd>(lin.A).eigenvalues();
+        for (Eigen::Index i = 0; i < closed.size(); ++i) {
+          double best = std::numeric_limits<double>::infinity();
+          for (Eigen::Index j = 0; j < direct.size(); ++j)
+            best = std::min(best, std::abs(closed(i) - direct(j)));
+          CHECK(best <= 1e-9 * std::max(1.0, std::abs(closed(i))));
+        }
+        ++checked;
+      }
+    }
+  }
+  CHECK(exact == checked);
+  CHECK(exact ==
+        6 * 2 * 2 + 4 * 2);  // 6 motors x 2 speeds in speed and flux, the 4 salient ones in resistance
+  CHECK_THROWS_AS(broken_loop_from_matrix(Eigen::MatrixXd::Zero(5, 5), BrokenLoop::speed),
+                  obstab::InputError);
 }
