@@ -80,8 +80,8 @@ void register_sim_pmsm_commands(Cli& cli) {
             if ((c.L_q - c.L_d) * (setup.plant.motor.L_q - setup.plant.motor.L_d) <= 0.0 &&
                 setup.plant.motor.salient())
               throw InputError(
-                  fmt::format("--mismatch: {}: gives the observer L_q - L_d = {} H against the "
-                              "motor's {} H: the saliency must keep its sign (HF injection)",
+                  fmt::format("--mismatch: {}: gives the observer L_q - L_d = {:.6g} H against the "
+                              "motor's {:.6g} H: the saliency must keep its sign (HF injection)",
                               mm.text(), c.L_q - c.L_d, setup.plant.motor.L_q - setup.plant.motor.L_d));
           }
           throw_if_invalid(setup.validate());
