@@ -529,11 +529,20 @@ void register_pmsm_robust_command(Cli& cli, CLI::App& group) {
         Json doc;
         search_fields(doc, r, scale_cap, o->tolerance, p);
         doc["loop"] = o->loop;
+        // an infinite abscissa is a lost equilibrium or (resistance loop) a reversed saliency
+        std::string reason = "not stable";
+        if (r.witness && r.witness->lost) {
+          std::vector<pmsm::ParameterMismatch> errors;
+          for (std::size_t k = 0; k < p.keys.size(); ++k) errors.push_back({p.keys[k], r.witness->rel[k]});
+          const pmsm::MotorParameters obs = pmsm::mismatched_parameters(motor, errors);
+          reason = res && !((obs.L_q - obs.L_d) * (motor.L_q - motor.L_d) > 0.0) ? "saliency reversed"
+                                                                                 : "equilibrium lost";
+        }
         if (r.witness) {
           Json w{{"mismatch", rel_json(p.keys, r.witness->rel)},
                  {"speed_pu", r.witness->speed_rpm + 0.0},
                  {"current_pu", r.witness->slip + 0.0},
-                 {"reason", r.witness->lost ? "equilibrium lost" : "not stable"}};
+                 {"reason", reason}};
           w["max_real_part"] = r.witness->lost ? Json(nullptr) : Json(r.witness->max_real_part);
           doc["destabilizing"] = w;
         } else {
@@ -566,7 +575,9 @@ void register_pmsm_robust_command(Cli& cli, CLI::App& group) {
         if (r.witness)
           text += fmt::format("  destabilizing: {} at {:.6g} p.u., current {:.6g} p.u.: {}\n",
                               rel_text(p.keys, r.witness->rel), r.witness->speed_rpm, r.witness->slip,
-                              r.witness->lost
+                              reason == "saliency reversed"
+                                  ? std::string("the observer's saliency L_q - L_d is reversed")
+                              : r.witness->lost
                                   ? std::string("the equilibrium is lost")
                                   : fmt::format("max real part {:.6g} 1/s", r.witness->max_real_part));
         if (r.work_capped)
