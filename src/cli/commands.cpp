@@ -14,6 +14,7 @@ void register_sim_pmsm_commands(Cli& cli);  // sim_pmsm_commands.cpp
 void register_tune_commands(Cli& cli);      // tune_commands.cpp
 void register_ss_commands(Cli& cli);        // ss_commands.cpp (pmsm ss, im ss)
 void register_sampled_commands(Cli& cli);   // sampled_commands.cpp (pmsm sampled, im sampled)
+void register_merge_command(Cli& cli);      // merge_commands.cpp (obstab merge)
 
 void register_all_commands(Cli& cli) {
   // One line per module:
@@ -26,5 +27,6 @@ void register_all_commands(Cli& cli) {
   register_sim_pmsm_commands(cli);
   register_tune_commands(cli);
   register_sampled_commands(cli);
+  register_merge_command(cli);
 }
 }  // namespace obstab::cli

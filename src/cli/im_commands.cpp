@@ -29,6 +29,7 @@
 #include "obstab/im/observer_gains.hpp"
 #include "obstab/im/transfer.hpp"
 #include "range_guard.hpp"
+#include "shard.hpp"
 #include "speeds.hpp"
 
 namespace obstab::cli {
@@ -239,6 +240,32 @@ RangeGuard guard_map(core::StabilityMap& map, const im::MotorParameters& motor, 
   return guard;
 }
 
+// The rows [first_row, end_row) of im::stability_map (the same points, each verdict computed as
+// there), in parts with progress for a long run (map_in_parts).
+core::StabilityMap im_map_rows(const Context& ctx, const im::ClosedLoopModel& base,
+                               const im::MapOptions& grid, std::size_t first_row, std::size_t end_row) {
+  throw_if_invalid(grid.validate());
+  throw_if_invalid(base.validate());
+  const std::vector<double> speeds =
+      core::linspace(grid.speed_rpm_min, grid.speed_rpm_max, grid.speed_points);
+  const std::vector<double> slips = core::linspace(grid.slip_min, grid.slip_max, grid.slip_points);
+  core::StabilityMapOptions options;
+  options.marginal_tolerance = grid.marginal_tolerance;
+  options.threads = grid.threads;
+  return map_in_parts(ctx, "im map", end_row - first_row, slips.size(), [&](std::size_t lo, std::size_t hi) {
+    return core::stability_map_verdicts(
+        [&](double speed_rpm, double slip) {
+          im::ClosedLoopModel model = base;
+          model.omega_r = base.motor.rpm_to_electrical(speed_rpm);
+          model.omega_slip = slip;
+          return im::closed_loop_spectrum_verdict(model, grid.marginal_tolerance);
+        },
+        std::vector<double>(speeds.begin() + static_cast<std::ptrdiff_t>(first_row + lo),
+                            speeds.begin() + static_cast<std::ptrdiff_t>(first_row + hi)),
+        slips, options);
+  });
+}
+
 // The map's `stable` column: 1 stable, 0 not stable (unstable or marginal), -1 undetermined.
 int stable_column(core::Verdict v) {
   return v == core::Verdict::stable ? 1 : v == core::Verdict::undetermined ? -1 : 0;
@@ -314,7 +341,7 @@ struct MismatchMap {
   im::ClosedLoopModel model;  // motor, observer gains, speed loop, rotor flux
 };
 
-void run_mismatch_map(Context& ctx, const MismatchMap& mm) {
+void run_mismatch_map(Context& ctx, const MismatchMap& mm, Shard& shard) {
   const im::MotorParameters& motor = mm.model.motor;
   const std::vector<double> rels =
       mm.axis ? core::linspace(mm.axis->lo, mm.axis->hi, static_cast<int>(mm.axis->points))
@@ -322,7 +349,10 @@ void run_mismatch_map(Context& ctx, const MismatchMap& mm) {
   const std::vector<double>& second = mm.axis ? rels : mm.slips;
   const core::StabilityMapOptions mo = stability_map_options(ctx.config());
   const std::size_t n1 = mm.speeds_rpm.size(), n2 = second.size();
-  ctx.progress() << "im map: " << n1 * n2 << " points (motor + observer linearized at their equilibrium)\n";
+  shard.resolve(ctx, {{"speed_rpm", n1}, {mm.axis ? "mismatch" : "slip", n2}});
+  Progress progress(ctx, "im map", shard.end() - shard.begin());
+  ctx.progress() << "im map: " << shard.end() - shard.begin()
+                 << " points (motor + observer linearized at their equilibrium)\n";
   // The observer's parameters of each column (an invalid observer: InputError naming the value).
   std::vector<im::MotorParameters> observers;
   for (std::size_t j = 0; j < n2; ++j) {
@@ -336,7 +366,9 @@ void run_mismatch_map(Context& ctx, const MismatchMap& mm) {
     point.omega_r = motor.rpm_to_electrical(mm.speeds_rpm[i]);
     for (std::size_t j = 0; j < n2; ++j) {
       point.omega_slip = mm.axis ? mm.slips[0] : second[j];
+      if (!shard.contains(i * n2 + j)) continue;
       points[i * n2 + j] = evaluate_loop(point, observers[j], mo.marginal_tolerance);
+      progress.advance();
     }
   };
   const unsigned threads =
@@ -353,7 +385,8 @@ void run_mismatch_map(Context& ctx, const MismatchMap& mm) {
     for (std::thread& t : pool) t.join();
   }
   int unstable = 0, undetermined = 0, lost = 0;
-  for (const LoopPoint& p : points) {
+  for (std::size_t k = shard.begin(); k < shard.end(); ++k) {
+    const LoopPoint& p = points[k];
     if (p.equilibrium == LoopPoint::Equilibrium::lost)
       ++lost;
     else if (!p.determined)
@@ -373,6 +406,7 @@ void run_mismatch_map(Context& ctx, const MismatchMap& mm) {
     for (std::size_t i = 0; i < n1; ++i) {
       const double w_r = motor.rpm_to_electrical(mm.speeds_rpm[i]);
       for (std::size_t j = 0; j < n2; ++j) {
+        if (!shard.contains(i * n2 + j)) continue;
         const LoopPoint& p = points[i * n2 + j];
         const double slip = mm.axis ? mm.slips[0] : second[j];
         const double alpha = p.determined ? p.verdict.max_real_part : nan;
@@ -388,10 +422,11 @@ void run_mismatch_map(Context& ctx, const MismatchMap& mm) {
       }
     }
   };
-  ctx.progress() << "im map: " << unstable + lost << " of " << points.size() << " points not stable (" << lost
-                 << " of them with the equilibrium lost), " << undetermined << " undetermined\n";
+  ctx.progress() << "im map: " << unstable + lost << " of " << shard.end() - shard.begin()
+                 << " points not stable (" << lost << " of them with the equilibrium lost), " << undetermined
+                 << " undetermined\n";
   if (ctx.format() != io::Format::json) {
-    const std::unique_ptr<io::TableWriter> out = ctx.stream(t);
+    const auto out = shard.stream(ctx, t);
     rows(*out);
     out->finish();
   } else {
@@ -747,10 +782,11 @@ void register_im_commands(Cli& cli) {
       CLI::Option *vary_opt = nullptr, *slip_opt = nullptr;
     };
     auto o = std::make_shared<Opts>();
+    auto shard = std::make_shared<Shard>();
     CLI::App& cmd = cli.add_command(
         group, "map",
         "stability of the 5-state closed loop (6)+(8) over speed x slip, compared with condition (13)",
-        Output::data, [o](Context& ctx) {
+        Output::data, [o, shard](Context& ctx) {
           const im::MotorParameters motor = im::read_motor(ctx.config());
           const SpeedConversion c = SpeedConversion::of(motor);
           const SpeedRange::Resolved range =
@@ -790,7 +826,7 @@ void register_im_commands(Cli& cli) {
             mm.model.observer = observer_from(ctx, o->m);
             mm.model.speed = im::read_speed_loop(ctx.config());
             mm.model.rotor_flux = im::read_rotor_flux(ctx.config());
-            run_mismatch_map(ctx, mm);
+            run_mismatch_map(ctx, mm, *shard);
             return;
           }
           if (o->slip_opt->count())
@@ -812,13 +848,20 @@ void register_im_commands(Cli& cli) {
           const core::StabilityMapOptions mo = stability_map_options(ctx.config());  // analysis.* keys
           grid.marginal_tolerance = mo.marginal_tolerance;
           grid.threads = mo.threads;
-          ctx.progress() << "im map: " << grid.speed_points * grid.slip_points << " points\n";
+          const std::size_t n2 = static_cast<std::size_t>(grid.slip_points);
+          shard->resolve(ctx, {{"speed_rpm", static_cast<std::size_t>(grid.speed_points)}, {"slip", n2}});
+          ctx.progress() << "im map: " << shard->end() - shard->begin() << " points\n";
           im::ClosedLoopModel model;
           model.motor = motor;
           model.observer = obs;
           model.speed = im::read_speed_loop(ctx.config());
           model.rotor_flux = im::read_rotor_flux(ctx.config());
-          core::StabilityMap map = im::stability_map(motor, obs, model.speed, model.rotor_flux, grid);
+          // the speed rows the shard's points touch (all without --shard); map.p1[i] is row first_row + i
+          const std::size_t first_row = shard->begin() / n2, end_row = (shard->end() - 1) / n2 + 1;
+          core::StabilityMap map =
+              !shard->given() && grid.speed_points * grid.slip_points < static_cast<int>(kProgressMinPoints)
+                  ? im::stability_map(motor, obs, model.speed, model.rotor_flux, grid)
+                  : im_map_rows(ctx, model, grid, first_row, end_row);
           const RangeGuard guard = guard_map(map, motor, model);
           const im::CriticalConditionMap cc = im::critical_condition_map(motor, obs, map);
           const int unstable_points = im::not_stable_points(map) - guard.undetermined;
@@ -831,6 +874,7 @@ void register_im_commands(Cli& cli) {
               const double w_r = motor.rpm_to_electrical(map.p1[i]);
               for (std::size_t j = 0; j < map.p2.size(); ++j) {
                 const std::size_t k = i * map.p2.size() + j;
+                if (!shard->contains((first_row + i) * n2 + j)) continue;
                 sink.add_row({map.p1[i], map.p2[j], w_r + map.p2[j],
                               map.max_real_part(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)),
                               stable_column(map.verdict[k]), cc.holds[k] ? 1 : 0});
@@ -840,7 +884,7 @@ void register_im_commands(Cli& cli) {
           ctx.progress() << "im map: " << unstable_points << " of " << total_points
                          << " points unstable; agreement with (13): " << cc.agreement << "\n";
           if (ctx.format() != io::Format::json) {
-            const std::unique_ptr<io::TableWriter> out = ctx.stream(t);
+            const auto out = shard->stream(ctx, t);
             rows(*out);
             out->finish();
           } else {
@@ -880,6 +924,7 @@ void register_im_commands(Cli& cli) {
         cmd.add_option("--slip", o->slip, "with --vary: slip frequency w_e - w_r (electrical rad/s)")
             ->check(finite_number())
             ->capture_default_str();
+    shard->add_option(cmd);
   }
 
   register_im_robust_command(cli, group);

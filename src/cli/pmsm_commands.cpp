@@ -18,6 +18,7 @@
 #include "obstab/pmsm/nonlinear.hpp"
 #include "pmsm_options.hpp"
 #include "range_guard.hpp"
+#include "shard.hpp"
 #include "speeds.hpp"
 
 namespace obstab::cli {
@@ -370,7 +371,7 @@ void mismatched_poles(Context& ctx, const PmsmOptions& o, const PmsmMismatchOpti
 // over speed x current (--mismatch) or speed x the relative error of one key (--vary KEY=LO:HI:N,
 // at --current); "no_equilibrium" where there is none (zero speed in the flux loop, a fold).
 void mismatched_map(Context& ctx, const PmsmOptions& o, const PmsmMismatchOption& mismatch,
-                    const std::string& vary_typed, const std::vector<double>& currents) {
+                    const std::string& vary_typed, const std::vector<double>& currents, Shard& shard) {
   const MismatchSpec& spec = pmsm_mismatch_spec();
   const Mismatch mm = parse_mismatch("--mismatch", mismatch.typed, spec);
   std::optional<MismatchAxis> axis;
@@ -390,6 +391,8 @@ void mismatched_map(Context& ctx, const PmsmOptions& o, const PmsmMismatchOption
                                  axis ? "--vary" : "--current-points", o.points, second.size(),
                                  kMaxMismatchPoints));
   const std::vector<double> speeds = sweep.grid_pu();
+  shard.resolve(ctx, {{"speed_pu", speeds.size()}, {axis ? "mismatch" : "current_pu", second.size()}});
+  Progress progress(ctx, "pmsm map", shard.end() - shard.begin());
   const double mt = ctx.config().get_double("analysis.marginal_tolerance");
   struct Point {
     double max_real_part = std::numeric_limits<double>::quiet_NaN();
@@ -408,7 +411,9 @@ void mismatched_map(Context& ctx, const PmsmOptions& o, const PmsmMismatchOption
     const pmsm::MotorParameters observer = pmsm_observer_parameters(s.motor, m);
     const pmsm::ClosedLoopBuilder builder(s);
     for (std::size_t i = 0; i < speeds.size(); ++i) {
+      if (!shard.contains(i * second.size() + j)) continue;
       Point& p = points[i * second.size() + j];
+      progress.advance();
       try {
         const pmsm::ErrorDynamicsModel model = builder.model(speeds[i]);
         const pmsm::LoopLinearization lin = sweep.model == pmsm::SweepModel::speed_only
@@ -423,8 +428,8 @@ void mismatched_map(Context& ctx, const PmsmOptions& o, const PmsmMismatchOption
       }
     }
   }
-  ctx.progress() << "pmsm map: " << not_stable << " of " << points.size() << " points not stable (" << lost
-                 << " of them without an equilibrium)\n";
+  ctx.progress() << "pmsm map: " << not_stable << " of " << shard.end() - shard.begin()
+                 << " points not stable (" << lost << " of them without an equilibrium)\n";
   io::Table rows;
   rows.add_double_column("speed_pu").add_double_column(axis ? "mismatch" : "current_pu");
   rows.add_double_column("max_real_part", true).add_string_column("verdict");
@@ -432,12 +437,13 @@ void mismatched_map(Context& ctx, const PmsmOptions& o, const PmsmMismatchOption
   const auto fill = [&](io::RowSink& sink) {
     for (std::size_t i = 0; i < speeds.size(); ++i)
       for (std::size_t j = 0; j < second.size(); ++j) {
+        if (!shard.contains(i * second.size() + j)) continue;
         const Point& p = points[i * second.size() + j];
         sink.add_row({speeds[i], second[j], p.max_real_part, p.verdict, p.theta_m_err});
       }
   };
   if (ctx.format() != io::Format::json) {
-    const std::unique_ptr<io::TableWriter> out = ctx.stream(rows);
+    const auto out = shard.stream(ctx, rows);
     fill(*out);
     out->finish();
     return;
@@ -629,9 +635,10 @@ void register_pmsm_commands(Cli& cli) {
     auto mismatch = std::make_shared<PmsmMismatchOption>();
     auto vary = std::make_shared<std::string>();
     auto vary_opt = std::make_shared<CLI::Option*>(nullptr);
+    auto shard = std::make_shared<Shard>();
     CLI::App& cmd = cli.add_command(
         group, "map", "spectral abscissa of (38) or (39) over a speed x current grid", Output::data,
-        [o, c, mismatch, vary, vary_opt](Context& ctx) {
+        [o, c, mismatch, vary, vary_opt, shard](Context& ctx) {
           if ((*vary_opt)->count() == 0 && c->options.back()->count() > 0)
             throw InputError("--current = " + c->options.back()->results().front() +
                              ": only with --vary (the map's current axis is --current-min .. --current-max)");
@@ -650,7 +657,8 @@ void register_pmsm_commands(Cli& cli) {
               require_current_in_range("--current-max", c->max);
               currents = core::linspace(c->min, c->max, static_cast<int>(c->points));
             }
-            mismatched_map(ctx, *o, *mismatch, (*vary_opt)->count() > 0 ? *vary : std::string(), currents);
+            mismatched_map(ctx, *o, *mismatch, (*vary_opt)->count() > 0 ? *vary : std::string(), currents,
+                           *shard);
             return;
           }
           const SpeedSweep sweep = read_speed_sweep(ctx, *o, "--speed-points");
@@ -661,18 +669,35 @@ void register_pmsm_commands(Cli& cli) {
           if (c->min < 0) throw InputError(fmt::format("--current-min = {}: must be >= 0 (p.u.)", c->min));
           require_current_in_range("--current-max", c->max);
           require_grid_product("--speed-points", opt.points, "--current-points", c->points);
-          const auto speeds = sweep.grid_pu();
+          const auto all_speeds = sweep.grid_pu();
           const auto currents = core::linspace(c->min, c->max, static_cast<int>(c->points));
           const core::StabilityMapOptions mo = stability_map_options(ctx.config());  // analysis.* keys
-          ctx.progress() << "pmsm map: " << speeds.size() * currents.size() << " operating points\n";
-          core::StabilityMap map = pmsm::speed_current_map(s, speeds, currents, mo, model);
+          shard->resolve(ctx, {{"speed_pu", all_speeds.size()}, {"current_pu", currents.size()}});
+          ctx.progress() << "pmsm map: " << shard->end() - shard->begin() << " operating points\n";
+          // the speed rows the shard's points touch (all of them without --shard), in chunks for
+          // the progress; speeds[i] is the grid's row first_row + i
+          const std::size_t first_row = shard->begin() / currents.size();
+          const std::vector<double> speeds(all_speeds.begin() + static_cast<std::ptrdiff_t>(first_row),
+                                           all_speeds.begin() +
+                                               static_cast<std::ptrdiff_t>(
+                                                   (shard->end() - 1) / currents.size() + 1));
+          core::StabilityMap map =
+              map_in_parts(ctx, "pmsm map", speeds.size(), currents.size(),
+                           [&](std::size_t lo, std::size_t hi) {
+                             return pmsm::speed_current_map(
+                                 s,
+                                 std::vector<double>(speeds.begin() + static_cast<std::ptrdiff_t>(lo),
+                                                     speeds.begin() + static_cast<std::ptrdiff_t>(hi)),
+                                 currents, mo, model);
+                           });
           // Range guard (see RangeGuard) on the unstable points.
           RangeGuard guard;
           for (std::size_t j = 0; j < currents.size(); ++j) {
             std::optional<core::MatrixBuilder> A_of;
             for (std::size_t i = 0; i < speeds.size(); ++i) {
               core::Verdict& v = map.verdict[i * currents.size() + j];
-              if (v != core::Verdict::unstable) continue;
+              if (v != core::Verdict::unstable || !shard->contains((first_row + i) * currents.size() + j))
+                continue;
               if (!A_of) {
                 AnalysisSetup at = s;
                 at.current_pu = currents[j];
@@ -696,11 +721,12 @@ void register_pmsm_commands(Cli& cli) {
                 .add_double_column("current_pu")
                 .add_double_column("max_real_part")
                 .add_string_column("verdict");
-            const std::unique_ptr<io::TableWriter> out = ctx.stream(columns);
+            const auto out = shard->stream(ctx, columns);
             for (std::size_t i = 0; i < speeds.size(); ++i)
               for (std::size_t j = 0; j < currents.size(); ++j)
-                out->add_row(
-                    {speeds[i], currents[j], map.max_real_part(i, j), core::to_string(map.at(i, j))});
+                if (shard->contains((first_row + i) * currents.size() + j))
+                  out->add_row(
+                      {speeds[i], currents[j], map.max_real_part(i, j), core::to_string(map.at(i, j))});
             out->finish();
             warn_undetermined();
             return;
@@ -749,6 +775,7 @@ void register_pmsm_commands(Cli& cli) {
     cmd.add_option("--torque-sign", o->torque_sign, "sign of the electromagnetic torque: 1 or -1")
         ->check(CLI::IsMember({1, -1}))
         ->capture_default_str();
+    shard->add_option(cmd);
   }
 
   // ---- bandwidth ----
