@@ -448,7 +448,7 @@ void run_mismatch_map(Context& ctx, const MismatchMap& mm, Shard& shard) {
     ctx.warn(fmt::format(
         "im map: {} of {} points have no isolated equilibrium of the exact observer (omega_e "
         "= 0) or Newton's method did not converge for it: written as stable = -1 with empty values",
-        undetermined, points.size()));
+        undetermined, shard.end() - shard.begin()));
 }
 
 std::string fmt_interval(double lo, double hi) { return fmt::format("({:.4f}, {:.4f})", lo, hi); }

@@ -4,8 +4,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cinttypes>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <sstream>
 
@@ -52,22 +57,26 @@ std::string fnv1a64_hex(const std::string& bytes) {
   return fmt::format("{:016x}", h);
 }
 
-void ShardStream::add_row(const io::Cell* cells, std::size_t count) {
-  if (writer_)
-    writer_->add_row(cells, count);
-  else
-    rows_.add_row(cells, count);
+ShardStream::~ShardStream() {
+  writer_.reset();
+  if (!temp_.empty()) std::remove(temp_.c_str());
 }
 
+void ShardStream::add_row(const io::Cell* cells, std::size_t count) { writer_->add_row(cells, count); }
+
 void ShardStream::finish() {
-  if (writer_) {
-    writer_->finish();
-    return;
-  }
-  const std::string csv = io::to_csv(rows_);  // the header and rows of the unsharded CSV
+  writer_->finish();
+  if (temp_.empty()) return;
   std::string meta = meta_;
-  meta.insert(meta.size() - 1, fmt::format(",\"rows\":{}", rows_.rows()));
-  io::write_output("# obstab-shard " + meta + "\n" + csv, out_);
+  meta.insert(meta.size() - 1, fmt::format(",\"rows\":{}", writer_->rows()));
+  io::OutputFile out(out_);
+  out.write("# obstab-shard " + meta + "\n");
+  std::ifstream in(temp_, std::ios::binary);
+  std::vector<char> buffer(1 << 20);
+  while (in.read(buffer.data(), static_cast<std::streamsize>(buffer.size())) || in.gcount() > 0)
+    out.write(std::string_view(buffer.data(), static_cast<std::size_t>(in.gcount())));
+  if (in.bad()) throw io::OutputError(temp_, "cannot read back the shard's rows");
+  out.commit();
 }
 
 void Shard::add_option(CLI::App& cmd) {
@@ -131,8 +140,22 @@ std::unique_ptr<ShardStream> Shard::stream(Context& ctx, const io::Table& column
     s->writer_ = ctx.stream(columns);
     return s;
   }
-  s->rows_ = columns;
   s->out_ = ctx.out_path();
+  // the temporary next to the output (same file system), or in TMPDIR for standard output
+  std::string dir = "/tmp";
+  if (const char* tmp = std::getenv("TMPDIR"); tmp && *tmp) dir = tmp;
+  if (!s->out_.empty() && s->out_ != "-") {
+    const std::filesystem::path parent = std::filesystem::path(s->out_).parent_path();
+    dir = parent.empty() ? "." : parent.string();
+  }
+  std::string name = dir + "/.obstab-shard-XXXXXX";
+  const int fd = ::mkstemp(name.data());
+  if (fd < 0)
+    throw InputError(fmt::format("--shard = {}: cannot create a temporary file in {} ({})", typed_, dir,
+                                 std::strerror(errno)));
+  ::close(fd);
+  s->temp_ = name;
+  s->writer_ = std::make_unique<io::TableWriter>(columns, io::Format::csv, name);
   const std::string command = command_path(cmd_);
   Json grid = Json::array();
   for (const auto& [name, n] : axes_) grid.push_back(Json::array({name, n}));

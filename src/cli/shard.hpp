@@ -50,16 +50,22 @@ std::string fnv1a64_hex(const std::string& bytes);
 
 // The rows of a command's table: the unsharded CSV stream (Context::stream), or a shard's rows
 // collected and written at finish() behind the "# obstab-shard" line.
+// The rows of a shard go to a temporary file (in the directory of --out, else TMPDIR or /tmp) as
+// they come; finish() writes the output, the metadata line and then that file's text.
 class ShardStream : public io::RowSink {
  public:
+  ShardStream() = default;
+  ShardStream(const ShardStream&) = delete;
+  ShardStream& operator=(const ShardStream&) = delete;
+  ~ShardStream() override;
   using io::RowSink::add_row;
   void add_row(const io::Cell* cells, std::size_t count) override;
   void finish();
 
  private:
   friend class Shard;
-  std::unique_ptr<io::TableWriter> writer_;  // unsharded
-  io::Table rows_;                           // sharded
+  std::unique_ptr<io::TableWriter> writer_;  // the rows: to the output, or unsharded to the temporary
+  std::string temp_;                         // sharded: the temporary file ("" unsharded)
   std::string meta_;                         // sharded: the metadata object without "rows"
   std::string out_;
 };
