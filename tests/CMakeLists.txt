@@ -73,6 +73,24 @@ add_test(NAME cli.data_formats
 add_test(NAME cli.state_space
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/state_space.py $<TARGET_FILE:obstab_cli>)
 
+# Sharded runs: every command with --shard in 1, 2 and 7 shards merged byte-identical to its
+# unsharded CSV (about 2.5 s CPU, ~200 short runs); the GNU parallel recipe of docs/scale-out.md
+# as written (Debian's parallel); the Slurm recipe on a single-node Slurm that the test starts and
+# stops (Debian's slurm-wlm and munge, as root): label slurm, not in the default run
+# (`ctest --preset slurm`, docs/development.md).
+add_test(NAME cli.shard_merge COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/shard_merge.sh $<TARGET_FILE:obstab_cli>)
+find_program(OBSTAB_GNU_PARALLEL parallel)
+if(OBSTAB_GNU_PARALLEL)
+  add_test(NAME recipes.gnu_parallel
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/recipes/run_recipe.py
+                   ${PROJECT_SOURCE_DIR}/docs/scale-out.md $<TARGET_FILE:obstab_cli> parallel)
+endif()
+add_test(NAME recipes.slurm
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/recipes/single_node_slurm.sh ${Python3_EXECUTABLE}
+                 ${CMAKE_CURRENT_SOURCE_DIR}/recipes/run_recipe.py ${PROJECT_SOURCE_DIR}/docs/scale-out.md
+                 $<TARGET_FILE:obstab_cli> slurm)
+set_tests_properties(recipes.slurm PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
+
 # Documentation: docs/configuration.md is the output of tests/docs/gen_configuration.py (fails
 # with the regeneration command when stale), and the links between the Markdown files resolve.
 add_test(NAME docs.configuration
