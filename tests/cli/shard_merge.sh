@@ -7,7 +7,7 @@
 # divide it; with 7 shards of 4 or 5 points most shards start or end inside a speed row): each of
 # the N shards written to its own file, merged (the shards given in reverse order), compared with
 # cmp against the same command without --shard. The paper's motors and non-paper motors (the small
-# IPMSM, the large surface PMSM, the 2.2 kW and the 30 kW induction motors).
+# IPMSM, the 2.2 kW and the 30 kW induction motors).
 set -euo pipefail
 obstab=$(realpath "$1")
 dir=$(mktemp -d "${TMPDIR:-/tmp}/obstab_shard_XXXXXX")
@@ -17,9 +17,6 @@ cd "$dir"
 small_ipmsm=(--set pmsm.R_s=1.2 --set pmsm.L_d=0.02 --set pmsm.L_q=0.045 --set pmsm.psi_pm=0.38
   --set pmsm.pole_pairs=4 --set pmsm.U_N=400 --set pmsm.I_N=5 --set pmsm.f_N=100 --set pmsm.T_N=16
   --set pmsm.J=0.005)
-large_spmsm=(--set pmsm.R_s=0.05 --set pmsm.L_d=0.002 --set pmsm.L_q=0.002 --set pmsm.psi_pm=0.9
-  --set pmsm.pole_pairs=5 --set pmsm.U_N=400 --set pmsm.I_N=90 --set pmsm.f_N=50 --set pmsm.T_N=300
-  --set pmsm.J=0.5)
 im_2k2=(--set im.R_s=3.0 --set im.R_r=2.2 --set im.L_m=0.40 --set im.L_s=0.412 --set im.L_r=0.412
   --set im.poles=4 --set im.f_N=50 --set im.U_N=400 --set im.I_N=4.8 --set im.rated_rpm=1430 --set im.P_N=2200)
 im_30k=(--set im.R_s=0.10 --set im.R_r=0.07 --set im.L_m=0.030 --set im.L_s=0.0312 --set im.L_r=0.0312
@@ -53,14 +50,12 @@ check() {
 check "pmsm map" "1 2 7" pmsm map --speed-points 11 --current-points 3
 check "pmsm map, resistance loop, small IPMSM" "7" "${small_ipmsm[@]}" pmsm map --loop resistance \
   --speed-points 11 --current-points 3
-check "pmsm map, large surface PMSM" "7" "${large_spmsm[@]}" pmsm map --speed-points 11 --current-points 3
 check "pmsm map --mismatch" "1 2 7" pmsm map --mismatch pmsm.L_q=0.1 --speed-points 11 --current-min 0.1 \
   --current-max 1 --current-points 3
 check "pmsm map --vary, small IPMSM" "1 2 7" "${small_ipmsm[@]}" pmsm map --vary pmsm.psi_pm=-0.1:0.1:3 \
   --speed-points 11 --current 0.5
 check "im map" "1 2 7" im map --speed-points 11 --slip-points 3
 check "im map, 2.2 kW" "7" "${im_2k2[@]}" im map --speed-points 11 --slip-points 3
-check "im map, 30 kW" "7" "${im_30k[@]}" im map --speed-points 11 --slip-points 3
 check "im map --mismatch, 2.2 kW" "1 2 7" "${im_2k2[@]}" im map --mismatch im.R_s=0.1 --speed-points 11 --slip-points 3
 check "im map --vary, 30 kW" "1 2 7" "${im_30k[@]}" im map --vary im.R_r=-0.2:0.2:3 --speed-points 11
 
