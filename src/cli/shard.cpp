@@ -9,7 +9,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -69,7 +68,7 @@ void ShardStream::finish() {
   if (temp_.empty()) return;
   std::string meta = meta_;
   meta.insert(meta.size() - 1, fmt::format(",\"rows\":{}", writer_->rows()));
-  io::OutputFile out(out_);
+  io::OutputFile& out = *out_;
   out.write("# obstab-shard " + meta + "\n");
   std::ifstream in(temp_, std::ios::binary);
   std::vector<char> buffer(1 << 20);
@@ -140,19 +139,14 @@ std::unique_ptr<ShardStream> Shard::stream(Context& ctx, const io::Table& column
     s->writer_ = ctx.stream(columns);
     return s;
   }
-  s->out_ = ctx.out_path();
-  // the temporary next to the output (same file system), or in TMPDIR for standard output
+  s->out_ = std::make_unique<io::OutputFile>(ctx.out_path());  // opened now: a bad --out fails first
   std::string dir = "/tmp";
   if (const char* tmp = std::getenv("TMPDIR"); tmp && *tmp) dir = tmp;
-  if (!s->out_.empty() && s->out_ != "-") {
-    const std::filesystem::path parent = std::filesystem::path(s->out_).parent_path();
-    dir = parent.empty() ? "." : parent.string();
-  }
-  std::string name = dir + "/.obstab-shard-XXXXXX";
+  std::string name = dir + "/obstab-shard-XXXXXX";
   const int fd = ::mkstemp(name.data());
   if (fd < 0)
-    throw InputError(fmt::format("--shard = {}: cannot create a temporary file in {} ({})", typed_, dir,
-                                 std::strerror(errno)));
+    throw InputError(fmt::format("--shard = {}: cannot create a temporary file in {} (TMPDIR) ({})", typed_,
+                                 dir, std::strerror(errno)));
   ::close(fd);
   s->temp_ = name;
   s->writer_ = std::make_unique<io::TableWriter>(columns, io::Format::csv, name);

@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "obstab/io/output.hpp"
 
 namespace obstab::cli {
 
@@ -50,8 +51,8 @@ std::string fnv1a64_hex(const std::string& bytes);
 
 // The rows of a command's table: the unsharded CSV stream (Context::stream), or a shard's rows
 // collected and written at finish() behind the "# obstab-shard" line.
-// The rows of a shard go to a temporary file (in the directory of --out, else TMPDIR or /tmp) as
-// they come; finish() writes the output, the metadata line and then that file's text.
+// The rows of a shard go to a temporary file (in TMPDIR, else /tmp) as they come; finish() writes
+// the output (opened at the start), the metadata line and then that file's text.
 class ShardStream : public io::RowSink {
  public:
   ShardStream() = default;
@@ -67,7 +68,7 @@ class ShardStream : public io::RowSink {
   std::unique_ptr<io::TableWriter> writer_;  // the rows: to the output, or unsharded to the temporary
   std::string temp_;                         // sharded: the temporary file ("" unsharded)
   std::string meta_;                         // sharded: the metadata object without "rows"
-  std::string out_;
+  std::unique_ptr<io::OutputFile> out_;      // sharded: the output
 };
 
 class Shard {
