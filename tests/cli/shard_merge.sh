@@ -59,8 +59,21 @@ check "im map, 2.2 kW" "7" "${im_2k2[@]}" im map --speed-points 11 --slip-points
 check "im map --mismatch, 2.2 kW" "1 2 7" "${im_2k2[@]}" im map --mismatch im.R_s=0.1 --speed-points 11 --slip-points 3
 check "im map --vary, 30 kW" "1 2 7" "${im_30k[@]}" im map --vary im.R_r=-0.2:0.2:3 --speed-points 11
 
+# Progress on a terminal (script(1) gives the run a pseudo-terminal): not the lines per 10 % of a
+# log, and whatever the bar drew (after a second, if the run takes that long) erased at the end.
+if command -v script > /dev/null; then
+  script -qec "'$obstab' pmsm map --speed-points 1000 --current-points 100 --out tty.csv" /dev/null > tty.txt
+  cases=$((cases + 1))
+  if grep -q ' % (10000 of 100000 points)' tty.txt || ! grep -q '^pmsm map: 100000 operating points' tty.txt ||
+    { grep -q 'ETA' tty.txt && ! grep -q $'\r\033\[K' tty.txt; }; then
+    echo "FAIL: progress on a terminal:" >&2
+    cat -v tty.txt >&2
+    failures=$((failures + 1))
+  fi
+fi
+
 if ((failures > 0)); then
-  echo "$failures of $cases merges differ" >&2
+  echo "$failures of $cases checks failed" >&2
   exit 1
 fi
-echo "$cases merges byte-identical to the unsharded output"
+echo "$cases checks passed (merges byte-identical to the unsharded output, progress on a terminal)"

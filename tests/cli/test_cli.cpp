@@ -16,6 +16,7 @@
 #include "cli.hpp"
 #include "obstab/io/output.hpp"
 #include "range_guard.hpp"
+#include "shard.hpp"
 
 using Catch::Matchers::Contains;
 using Catch::Matchers::Equals;
@@ -258,4 +259,35 @@ TEST_CASE("range guard: first-order eigenvalue perturbation settles a verdict be
   CHECK_FALSE(eigenvalues_resolve_verdict(A, accuracy(A)));
   A << -1, 0, 0, -1e-11;  // 1 <= 1e12 * 1e-11 = 10: stable, resolved
   CHECK(eigenvalues_resolve_verdict(A, accuracy(A)));
+}
+
+TEST_CASE("shards: the point ranges of K/N and the FNV-1a hash", "[cli][shard]") {
+  using obstab::cli::shard_range;
+  // 33 points in 7 shards: floor(k * 33 / 7) for k = 0..7 is 0, 4, 9, 14, 18, 23, 28, 33
+  const std::size_t ends[] = {0, 4, 9, 14, 18, 23, 28, 33};
+  for (long k = 1; k <= 7; ++k) CHECK(shard_range(k, 7, 33) == std::make_pair(ends[k - 1], ends[k]));
+  // every N from 1 to M covers 0..M-1 once: each shard begins where the previous one ended
+  for (long n = 1; n <= 40; ++n) {
+    std::size_t next = 0;
+    for (long k = 1; k <= n; ++k) {
+      const auto [b, e] = shard_range(k, n, 40);
+      CHECK(b == next);
+      CHECK(e > b);  // N <= M: no empty shard
+      next = e;
+    }
+    CHECK(next == 40);
+  }
+  // the largest grids: 1e8 points in 1e8 shards, shard 99999999 = [99999998, 99999999)
+  CHECK(shard_range(99'999'999, 100'000'000, 100'000'000) ==
+        std::make_pair<std::size_t, std::size_t>(99'999'998, 99'999'999));
+  // FNV-1a 64 test vectors (offset basis 0xcbf29ce484222325, prime 0x100000001b3)
+  CHECK(obstab::cli::fnv1a64_hex("") == "cbf29ce484222325");
+  CHECK(obstab::cli::fnv1a64_hex("a") == "af63dc4c8601ec8c");
+  CHECK(obstab::cli::fnv1a64_hex("foobar") == "85944171f73967e8");
+  // --shard values
+  CHECK(obstab::cli::parse_shard("3/8").k == 3);
+  CHECK(obstab::cli::parse_shard("3/8").n == 8);
+  CHECK_THROWS_WITH(obstab::cli::parse_shard("-1/8"), Contains("--shard = -1/8: must be K/N"));
+  CHECK_THROWS_WITH(obstab::cli::parse_shard("9/8"), Equals("--shard = 9/8: K must be <= N"));
+  CHECK_THROWS_WITH(obstab::cli::parse_shard("99999999999999/2"), Contains("must be K/N"));
 }
