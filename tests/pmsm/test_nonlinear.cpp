@@ -54,7 +54,11 @@ std::vector<std::pair<double, double>> points(std::mt19937& rng, double speed_li
   std::uniform_real_distribution<double> speed(0.02, speed_limit), current(0.05, 1.5);
   std::bernoulli_distribution negative(0.5);
   std::vector<std::pair<double, double>> v;
-  for (int k = 0; k < 12; ++k) v.emplace_back(negative(rng) ? -speed(rng) : speed(rng), current(rng));
+  for (int k = 0; k < 12; ++k) {  // one draw per statement: the order of arguments is unspecified
+    const double s = negative(rng) ? -speed(rng) : speed(rng);
+    const double i = current(rng);
+    v.emplace_back(s, i);
+  }
   for (double s : {0.13, -0.13, 0.2, -0.2, 1.0, -1.3})
     if (std::abs(s) <= speed_limit) v.emplace_back(s, 1.0);
   if (with_zero) v.emplace_back(0.0, 1.0);
@@ -248,8 +252,9 @@ TEST_CASE("PMSM flux loop with mismatched parameters: equilibrium against the de
   for (const MotorParameters& m : motors(rng, 4)) {
     for (int rep = 0; rep < 6; ++rep) {
       const double s = negative(rng) ? -speed(rng) : speed(rng);
-      const ErrorDynamicsModel em =
-          model_at(m, ObserverTuning{}, Loop::flux, s, current(rng), negative(rng) ? -1 : 1);
+      const double cur = current(rng);  // one draw per statement (unspecified argument order)
+      const int sign = negative(rng) ? -1 : 1;
+      const ErrorDynamicsModel em = model_at(m, ObserverTuning{}, Loop::flux, s, cur, sign);
       const MotorParameters obs = mismatched_parameters(m, {{"pmsm.R_s", rel(rng)},
                                                             {"pmsm.L_d", rel(rng)},
                                                             {"pmsm.L_q", rel(rng)},
