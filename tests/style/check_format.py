@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """The C++ sources follow .clang-format: `clang-format --dry-run --Werror` over every C++ file of
-include/, src/, tests/ and examples/. Fails with the list of files and the command that formats them.
+include/, src/, tests/, examples/ and python/. Fails with the list of files and the command that formats them.
 
 usage: check_format.py CLANG_FORMAT SOURCE_DIR
 """
@@ -11,7 +11,7 @@ import sys
 
 def main() -> int:
     clang_format, root = sys.argv[1], pathlib.Path(sys.argv[2])
-    files = sorted(str(p) for d in ("include", "src", "tests", "examples")
+    files = sorted(str(p) for d in ("include", "src", "tests", "examples", "python")
                    for p in (root / d).rglob("*")
                    if p.suffix in (".hpp", ".cpp", ".h", ".cc") and p.is_file())
     if not files:
