@@ -216,3 +216,13 @@ def test_tune_pmsm_equals_the_program():
     # the tuned configuration holds the tuned values
     for name, value in r["params"].items():
         assert r["config"].get("pmsm.observer." + name) == value
+
+
+def test_result_arrays_are_the_computed_buffers():
+    # one copy: numpy views of the buffers the library computed (owned by a capsule), no lists
+    loc = obstab.pmsm.poles(obstab.Config.defaults(), points=11)
+    for a in (loc.poles, loc.speed_pu, loc.zeta, loc.branch):
+        assert isinstance(a, np.ndarray) and not a.flags.owndata and a.base is not None
+    assert loc.poles.flags.f_contiguous  # Eigen's column-major matrix, rows = speeds
+    m = obstab.pmsm.map(obstab.Config.defaults(), speed_points=3, current_points=2)
+    assert m.verdict_code.dtype == np.int64 and m.max_real_part.dtype == np.float64
