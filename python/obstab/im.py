@@ -16,6 +16,21 @@ _i = _obstab.im
 __all__ = ["poles", "map", "critical", "SpeedLoop", "ObserverPoleLoci", "StabilityMap"]
 
 
+def _observer(config, method=None, k=None, zeta=None, wn_min=None):
+    """The configuration with the program's observer options (--method, --k, --zeta, --wn-min) applied:
+    im.observer.method ("conventional", "proposed" or "poles"), im.observer.k (conventional (12)),
+    im.observer.zeta and im.observer.wn_min (rad/s; proposed (21)). The configuration itself is left
+    unchanged; the values are checked by the keys' rules."""
+    given = {"method": method, "k": k, "zeta": zeta, "wn_min": wn_min}
+    if all(v is None for v in given.values()):
+        return config
+    c = config.copy()
+    for name, value in given.items():
+        if value is not None:
+            c.set("im.observer." + name, float(value) if name != "method" else value)
+    return c
+
+
 class ObserverPoleLoci:
     """Observer pole loci (6) beside the motor poles (3) against speed (Figs. 3, 6).
 
@@ -54,26 +69,35 @@ class StabilityMap:
         return f"<StabilityMap: {n} speeds x {m} slips, {int((self.stable != 1).sum())} not stable>"
 
 
-def poles(config, *, speed_rpm_min=None, speed_rpm_max=None, points=73):
-    """Observer and motor pole loci against speed (``obstab im poles``); an :class:`ObserverPoleLoci`."""
+def poles(config, *, speed_rpm_min=None, speed_rpm_max=None, points=73, method=None, k=None, zeta=None,
+          wn_min=None):
+    """Observer and motor pole loci against speed (``obstab im poles``); an :class:`ObserverPoleLoci`.
+
+    method, k, zeta, wn_min: the observer gain design (default: im.observer.* of the configuration).
+    """
+    config = _observer(config, method, k, zeta, wn_min)
     return ObserverPoleLoci(_i._poles(config, speed_rpm_min, speed_rpm_max, points))
 
 
 def map(config, *, speed_rpm_min=None, speed_rpm_max=None, speed_points=73, slip_min=None, slip_max=None,
-        slip_points=61):  # noqa: A001 (the CLI verb)
+        slip_points=61, method=None, k=None, zeta=None, wn_min=None):  # noqa: A001 (the CLI verb)
     """Stability of the closed loop over speed x slip (``obstab im map``), with condition (13).
 
-    Slip defaults: -/+ 30 rad/s x im.f_N / 60 Hz. Returns a :class:`StabilityMap`.
+    Slip defaults: -/+ 30 rad/s x im.f_N / 60 Hz; method, k, zeta, wn_min as :func:`poles`.
+    Returns a :class:`StabilityMap`.
     """
+    config = _observer(config, method, k, zeta, wn_min)
     d = _i._map(config, speed_rpm_min, speed_rpm_max, speed_points, slip_min, slip_max, slip_points)
     pole_pairs = config.get("im.poles") / 2
     omega_r = d["speed_rpm"] * (2 * np.pi / 60 * pole_pairs)
     return StabilityMap(d, omega_r[:, None] + d["slip"][None, :])
 
 
-def critical(config, *, speed_rpm_min=None, speed_rpm_max=None, points=73):
+def critical(config, *, speed_rpm_min=None, speed_rpm_max=None, points=73, method=None, k=None, zeta=None,
+             wn_min=None):
     """Critical frequency w_c (14) over speed (``obstab im critical``): dict of speed_rpm, omega_r,
-    omega_c (electrical rad/s) arrays."""
+    omega_c (electrical rad/s) arrays. method, k, zeta, wn_min as :func:`poles`."""
+    config = _observer(config, method, k, zeta, wn_min)
     return _i._critical(config, speed_rpm_min, speed_rpm_max, points)
 
 
@@ -84,7 +108,8 @@ class SpeedLoop:
     speed_rpm: rotor speed (mechanical r/min; default im.rated_rpm), slip: w_e - w_r (rad/s).
     """
 
-    def __init__(self, config, *, speed_rpm=None, slip=0.0):
+    def __init__(self, config, *, speed_rpm=None, slip=0.0, method=None, k=None, zeta=None, wn_min=None):
+        config = _observer(config, method, k, zeta, wn_min)
         self._impl = _i.SpeedLoop(config, speed_rpm=speed_rpm, slip=slip)
         self.speed_rpm, self.slip = self._impl.speed_rpm, slip
         self.omega_r, self.omega_e = self._impl.omega_r, self._impl.omega_e

@@ -173,6 +173,20 @@ PmsmLoop make_loop(const io::Config& config, double speed, const std::string& lo
     throw InputError(fmt::format("speed = {}: must be within +-{} p.u.", format_value(speed),
                                  format_value(cli::kMaxSpeedPu)));
   const pmsm::ErrorDynamicsModel m = pmsm::ClosedLoopBuilder(s).model(speed);
+  // as the program's `pmsm bode`: a loop whose adaptation gain is zero at this point is no loop
+  const pmsm::OperatingGains g = pmsm::operating_gains(m);
+  std::string why;
+  if (where == pmsm::BrokenLoop::flux && g.k_psi0 == 0.0)
+    why =
+        "the PM-flux adaptation gain k_psi of (35) is 0 at this speed (scheduled, |speed| <= "
+        "pmsm.observer.omega_delta_pu)";
+  if (where == pmsm::BrokenLoop::resistance && g.k_R0 == 0.0)
+    why = m.op.i_s0(1) == 0.0 ? "the R_s adaptation gain k_R of (36) is 0 at no load (i_q = 0)"
+                              : "the R_s adaptation gain k_R of (36) is 0 at this speed (|speed| >= "
+                                "pmsm.observer.omega_delta_pu)";
+  if (!why.empty())
+    throw InputError(
+        fmt::format("loop {} at speed = {}: {}; the loop is open, L(s) = 0", loop, format_value(speed), why));
   PmsmLoop out{pmsm::broken_loop_state_space(m, where), loop, speed, current,
                stability_options(config).marginal_tolerance};
   return out;

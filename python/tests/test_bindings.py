@@ -226,3 +226,38 @@ def test_result_arrays_are_the_computed_buffers():
     assert loc.poles.flags.f_contiguous  # Eigen's column-major matrix, rows = speeds
     m = obstab.pmsm.map(obstab.Config.defaults(), speed_points=3, current_points=2)
     assert m.verdict_code.dtype == np.int64 and m.max_real_part.dtype == np.float64
+
+
+def test_im_method_keywords_equal_the_programs_options():
+    ref = cli_json(["im", "critical", "--points", "5", "--method", "conventional", "--k", "1.5"], IM_2K2)
+    c = config_of(IM_2K2)
+    d = obstab.im.critical(c, points=5, method="conventional", k=1.5)
+    assert np.array_equal(d["omega_c"], ref["omega_c"])
+    assert (d["omega_c"][d["omega_r"] != 0] != 0).all()  # conventional gains: w_c = 0.533 k w_r-like, not 0
+    assert c.get("im.observer.method") == "proposed"  # the configuration itself is unchanged
+    with pytest.raises(obstab.InputError, match="im.observer.k"):
+        obstab.im.critical(c, method="conventional", k=-1.0)
+
+
+def test_the_gil_is_released_in_a_map():
+    # while a worker thread computes a map, the main thread keeps running Python code; with the GIL
+    # held for the whole computation it could not run between the worker's start and its end
+    import threading
+
+    c = obstab.Config.defaults()
+    started = threading.Event()
+    done = []
+
+    def work():
+        started.set()
+        done.append(obstab.pmsm.map(c, speed_points=401, current_points=21))
+
+    t = threading.Thread(target=work)
+    t.start()
+    started.wait()
+    ticks = 0
+    while t.is_alive():
+        ticks += 1
+    t.join()
+    assert done and done[0].max_real_part.shape == (401, 21)
+    assert ticks > 100

@@ -90,3 +90,13 @@ def test_config_round_trip_and_dict():
 def test_computation_error_is_a_runtime_error():
     assert issubclass(obstab.ComputationError, RuntimeError)
     assert not issubclass(obstab.ComputationError, ValueError)
+
+
+def test_open_loop_is_refused_like_the_program():
+    # scheduled k_psi: no PM-flux adaptation at |speed| <= omega_delta_pu, L(s) = 0 there
+    cli = program_error(["--set", "pmsm.observer.psi_schedule=scheduled", "pmsm", "bode", "--loop", "flux",
+                         "--speed", "0.05"])
+    c = obstab.Config.defaults().set("pmsm.observer.psi_schedule", "scheduled")
+    with pytest.raises(obstab.InputError) as e:
+        obstab.pmsm.Loop(c, loop="flux", speed=0.05)
+    assert cli.replace("--", "") == str(e.value)
