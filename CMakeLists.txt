@@ -46,7 +46,7 @@ if(OBSTAB_BUILD_TESTS AND NOT OBSTAB_BUILD_CLI)
 endif()
 # libmatio (Debian libmatio-dev) for --format mat (io): its header at compile time; the library is
 # opened with dlopen by its soname on the first MAT write (src/io/binary_formats.cpp), so that the
-# ~40 shared libraries it depends on (HDF5, libcurl, GnuTLS, ...) are not loaded by every process.
+# ~35 shared libraries it depends on (HDF5, libcurl, GnuTLS, ...) are not loaded by every process.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED matio)
 find_library(OBSTAB_MATIO_LIBRARY NAMES matio HINTS ${MATIO_LIBRARY_DIRS} REQUIRED)

@@ -294,7 +294,7 @@ bool matlab_name(const std::string& s) {
 
 // ---- libmatio, loaded on the first MAT write
 // libmatio is opened with dlopen when a MAT file is written, not linked: its dependencies (HDF5
-// and, through it, libcurl, GnuTLS, Kerberos, LDAP: about 40 shared libraries) took about two
+// and, through it, libcurl, GnuTLS, Kerberos, LDAP: about 35 shared libraries) took about two
 // thirds of the start-up time of every obstab process, whatever its output format.
 // OBSTAB_MATIO_SONAME is the soname of the libmatio found at configure time (CMakeLists.txt).
 struct Matio {
